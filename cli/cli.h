@@ -1,0 +1,49 @@
+/* The migumi command: shared helpers for the sub-command files (cli/cmd_*.c).
+ * The CLI only parses arguments, calls libmigumi and prints. */
+#ifndef MIGUMI_CLI_H
+#define MIGUMI_CLI_H
+
+#include "migumi/common.h"
+#include "migumi/mxg.h"
+
+/* Exit codes. */
+enum { EXIT_OK_ = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BADINPUT = 3 };
+
+/* Print err as one line on stderr; return the exit code for its status. */
+int cli_report(const mg_error *err);
+/* Exit code for a status (MG_ERR_INPUT -> 3, others -> 1). */
+int cli_exit_code(mg_status s);
+/* Print "migumi CMD: MSG" and a hint to stderr; returns EXIT_USAGE. */
+int cli_usage_error(const char *cmd, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+
+/* Collected --set NAME=VALUE overrides. */
+typedef struct cli_sets {
+    mg_override items[64];
+    size_t n;
+} cli_sets;
+/* Parse one "NAME=VALUE" into sets; returns false (and prints) on a malformed one. */
+bool cli_add_set(cli_sets *s, const char *cmd, const char *arg);
+void cli_sets_free(cli_sets *s);
+
+/* Load a joint from .mxg (default) or MiGumi .json (by extension), printing warnings.
+ * Returns EXIT_OK_ or the exit code after printing the error. */
+int cli_load_joint(const char *path, const cli_sets *sets, mg_joint **out);
+
+/* Parse a number argument strictly (whole string, finite). */
+bool cli_parse_double(const char *s, double *out);
+
+/* Sub-commands: each gets argv starting at the sub-command name. */
+int cmd_info(int argc, char **argv);
+int cmd_import(int argc, char **argv);
+int cmd_export_json(int argc, char **argv);
+int cmd_geom(int argc, char **argv);
+int cmd_mesh(int argc, char **argv);
+int cmd_render(int argc, char **argv);
+int cmd_slice(int argc, char **argv);
+int cmd_demo(int argc, char **argv);
+
+/* Per-command help text printed by `migumi help CMD` and `migumi CMD --help`. */
+extern const char *const help_info, *const help_import, *const help_export_json,
+    *const help_geom, *const help_mesh, *const help_render, *const help_slice, *const help_demo;
+
+#endif

@@ -1,0 +1,151 @@
+/* migumi geom2 — the exact 2D kernel: closed loops of lines and circular arcs in
+ * vertex-bulge form, shapes (sets of loops), 2D CSG expression trees, and the
+ * operations on them (distance, intersection, offset, booleans, morphology).
+ *
+ * Conventions
+ *  - A loop is a closed list of vertices (x, y, bulge). Segment i runs from v[i] to
+ *    v[(i+1) % n]; its shape is set by v[i].bulge: 0 = straight, otherwise
+ *    bulge = tan(theta/4) with theta the signed sweep (+ = counter-clockwise arc).
+ *    This is the MiGumi / CavalierContours convention.
+ *  - A shape is a set of loops without crossings: outer loops counter-clockwise,
+ *    holes clockwise, any nesting depth (normalised output of every operation).
+ *  - Units are whatever the caller uses (migumi uses millimetres).
+ *  - SDF sign: negative inside, positive outside. */
+#ifndef MIGUMI_GEOM2_H
+#define MIGUMI_GEOM2_H
+
+#include "migumi/common.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef struct mg_vertex { double x, y, bulge; } mg_vertex;
+
+typedef struct mg_loop {
+    mg_vertex *v;
+    size_t n;
+} mg_loop;
+
+typedef struct mg_shape {
+    mg_loop *loops;
+    size_t n;
+} mg_shape;
+
+typedef struct mg_bbox2 { double minx, miny, maxx, maxy; } mg_bbox2; /* empty: min > max */
+
+/* ---- loops and shapes: memory ---- */
+mg_status mg_loop_init(mg_loop *l, size_t n, mg_error *err); /* n zeroed vertices */
+mg_status mg_loop_copy(mg_loop *dst, const mg_loop *src, mg_error *err);
+void mg_loop_free(mg_loop *l);
+void mg_shape_free(mg_shape *s);
+mg_status mg_shape_copy(mg_shape *dst, const mg_shape *src, mg_error *err);
+/* Append a copy of l to s. */
+mg_status mg_shape_add_loop(mg_shape *s, const mg_loop *l, mg_error *err);
+
+/* ---- 2D CSG expression trees (a profile as written by the user) ----
+ * Leaves are loops (every primitive and transform is lowered to a loop by the
+ * language front end). DIFFERENCE is kids[0] minus the union of kids[1..].
+ * COMPLEMENT has one kid. The morphology nodes have one kid and use `amount`:
+ * OFFSET by signed distance, ERODE/DILATE/OPEN/CLOSE by radius. */
+typedef enum mg_csg_kind {
+    MG_CSG_LOOP = 0,
+    MG_CSG_UNION,
+    MG_CSG_INTERSECTION,
+    MG_CSG_DIFFERENCE,
+    MG_CSG_XOR,
+    MG_CSG_COMPLEMENT,
+    MG_CSG_OFFSET,
+    MG_CSG_ERODE,
+    MG_CSG_DILATE,
+    MG_CSG_OPEN,
+    MG_CSG_CLOSE
+} mg_csg_kind;
+
+typedef struct mg_csg {
+    mg_csg_kind kind;
+    mg_loop loop;          /* MG_CSG_LOOP */
+    struct mg_csg **kids;  /* operators */
+    size_t nkids;
+    double amount;         /* morphology distance/radius */
+    int line, col;         /* source location (0 = unknown), for error messages */
+} mg_csg;
+
+mg_csg *mg_csg_new(mg_csg_kind kind);
+mg_csg *mg_csg_new_loop(const mg_vertex *v, size_t n); /* copies v; NULL on OOM */
+mg_status mg_csg_add_kid(mg_csg *parent, mg_csg *kid, mg_error *err); /* takes ownership */
+mg_csg *mg_csg_clone(const mg_csg *c);
+void mg_csg_free(mg_csg *c);
+const char *mg_csg_kind_name(mg_csg_kind k); /* "loop", "union", ..., "close" */
+/* Structural equality with every number within tol. */
+bool mg_csg_equal(const mg_csg *a, const mg_csg *b, double tol);
+/* Total number of leaf vertices. */
+size_t mg_csg_vertex_count(const mg_csg *c);
+/* Bounding box of a loop, arcs included (exact). */
+mg_bbox2 mg_loop_bbox(const mg_loop *l);
+/* Conservative bounding box of a tree (exact for leaves, unions and difference
+ * minuends; a complement has an unbounded box: returns inf extents). */
+mg_bbox2 mg_csg_bbox(const mg_csg *c);
+/* Apply p -> A p + t to every leaf (bulges negate when det A < 0). Only similarity
+ * transforms keep arcs circular: fails with MG_ERR_INPUT if A is not a rotation /
+ * reflection times a uniform scale and the tree has an arc. Morphology amounts scale. */
+mg_status mg_csg_transform(mg_csg *c, const double A[2][2], mg_vec2 t, mg_error *err);
+
+/* Arc geometry of segment (a -> b, bulge). */
+typedef struct mg_arc { mg_vec2 c; double r; double a0, sweep; } mg_arc;
+bool mg_seg_arc(mg_vertex a, mg_vertex b, mg_arc *out); /* false for a straight segment */
+
+/* ==== The kernel proper (src/geom2/): see docs/geometry.md ==================== */
+
+/* Area (signed: + for CCW), perimeter, orientation. */
+double mg_loop_signed_area(const mg_loop *l);
+double mg_loop_perimeter(const mg_loop *l);
+double mg_shape_area(const mg_shape *s);
+double mg_shape_perimeter(const mg_shape *s);
+mg_bbox2 mg_shape_bbox(const mg_shape *s);
+
+/* Exact signed distance to the boundary of s (negative inside), and its gradient. */
+double mg_shape_sdf(const mg_shape *s, mg_vec2 p, mg_vec2 *grad);
+bool mg_shape_contains(const mg_shape *s, mg_vec2 p);
+
+/* Min/max pseudo-SDF of a CSG tree evaluated leaf by leaf (exact sign, distances only
+ * near the boundary). Morphology nodes are evaluated exactly via the kernel. */
+double mg_csg_pseudo_sdf(const mg_csg *c, mg_vec2 p);
+
+/* Normalise arbitrary input loops (either orientation, even-odd rule) into a shape. */
+mg_status mg_shape_from_loops(const mg_loop *loops, size_t n, mg_shape *out, mg_error *err);
+/* Convert a whole CSG tree (booleans and morphology) into one clean shape. */
+mg_status mg_csg_eval(const mg_csg *c, mg_shape *out, mg_error *err);
+
+typedef enum mg_boolop { MG_BOOL_UNION, MG_BOOL_INTERSECTION, MG_BOOL_DIFFERENCE, MG_BOOL_XOR } mg_boolop;
+mg_status mg_shape_boolean(const mg_shape *a, const mg_shape *b, mg_boolop op, mg_shape *out, mg_error *err);
+mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *err);
+mg_status mg_shape_erode(const mg_shape *s, double r, mg_shape *out, mg_error *err);
+mg_status mg_shape_dilate(const mg_shape *s, double r, mg_shape *out, mg_error *err);
+mg_status mg_shape_open(const mg_shape *s, double r, mg_shape *out, mg_error *err);
+mg_status mg_shape_close(const mg_shape *s, double r, mg_shape *out, mg_error *err);
+/* The bit centre's path: the boundary loops of erode(s, r). */
+mg_status mg_shape_mill_path(const mg_shape *s, double r, mg_shape *out, mg_error *err);
+
+
+/* Sampling by arc length (src/geom2/sample.c). Points spaced at most `spacing` apart
+ * along every loop (each segment gets ceil(len/spacing) samples, at segment-parameter
+ * midpoints t = (k + 0.5)/m), with the outward unit normal (pointing out of the
+ * shape's interior) and the segment they lie on. */
+typedef struct mg_sample {
+    mg_vec2 p;       /* point on the boundary */
+    mg_vec2 normal;  /* outward unit normal */
+    size_t loop;     /* loop index in the shape */
+    size_t seg;      /* segment index (starting vertex) in that loop */
+    double t;        /* segment parameter in [0, 1] (arc: fraction of the sweep) */
+    double ds;       /* arc length this sample stands for */
+} mg_sample;
+mg_status mg_shape_sample(const mg_shape *s, double spacing, mg_sample **out, size_t *n, mg_error *err);
+/* Derivatives of a sample point w.r.t. its segment's parameters (ax, ay, bx, by, bulge):
+ * dp[k] = d p / d param_k, for the optimiser's chain rule. */
+void mg_sample_point_derivs(mg_vertex a, mg_vertex b, double t, mg_vec2 dp[5]);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

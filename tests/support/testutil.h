@@ -1,0 +1,25 @@
+/* Helpers shared by the cmocka tests. Include after <cmocka.h>'s prerequisites:
+ *   #include <stdarg.h> <stddef.h> <stdint.h> <setjmp.h> <cmocka.h> then "testutil.h" */
+#ifndef MG_TESTUTIL_H
+#define MG_TESTUTIL_H
+
+#include <stddef.h>
+#include <stdint.h>
+
+/* cmocka's assert_float_equal works in float; this one is for doubles. */
+#define assert_near(a, b, tol) mg_assert_near_impl((double)(a), (double)(b), (double)(tol), #a, #b, __FILE__, __LINE__)
+void mg_assert_near_impl(double a, double b, double tol, const char *as, const char *bs,
+                         const char *file, int line);
+
+/* Deterministic PRNG (splitmix64 / xorshift) for property tests. */
+typedef struct mg_rng { uint64_t s; } mg_rng;
+uint64_t mg_rng_next(mg_rng *r);
+double mg_rng_uniform(mg_rng *r, double lo, double hi);
+
+/* Paths: MG_SOURCE_DIR, MG_BINARY_DIR, MG_SHARED_DIR, MG_CLI_PATH are compile definitions. */
+/* Join dir and name into a static-lifetime buffer owned by the caller (cap bytes). */
+const char *mg_test_path(char *buf, size_t cap, const char *dir, const char *name);
+/* Run a shell command, capture stdout+stderr into *out (malloc'd), return exit status. */
+int mg_test_run(const char *cmd, char **out);
+
+#endif
