@@ -41,9 +41,13 @@ int cmd_mesh(int argc, char **argv);
 int cmd_render(int argc, char **argv);
 int cmd_slice(int argc, char **argv);
 int cmd_demo(int argc, char **argv);
+int cmd_check(int argc, char **argv);
+int cmd_baseline(int argc, char **argv);
+int cmd_optimize(int argc, char **argv);
 
 /* Per-command help text printed by `migumi help CMD` and `migumi CMD --help`. */
 extern const char *const help_info, *const help_import, *const help_export_json,
-    *const help_geom, *const help_mesh, *const help_render, *const help_slice, *const help_demo;
+    *const help_geom, *const help_mesh, *const help_render, *const help_slice, *const help_demo,
+    *const help_check, *const help_baseline, *const help_optimize;
 
 #endif

@@ -1,14 +1,144 @@
-/* Placeholder until the mesh command is implemented; its owner replaces this file. */
+/* migumi mesh: closed per-part meshes (STL, OBJ or one 3MF) at a bit radius. */
 #include "cli.h"
 
-#include <stdio.h>
+#include "migumi/solid.h"
 
-const char *const help_mesh = "usage: migumi mesh ... (not implemented yet)\n";
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const help_mesh =
+    "usage: migumi mesh FILE [-r R] [--state K] [--format stl|obj|3mf] [--resolution N]\n"
+    "                   [--tolerance T] [--set NAME=VALUE]... -o DIR\n"
+    "\n"
+    "Write one closed, outward-oriented mesh per part: DIR/<part>.stl (binary, unit\n"
+    "normals) or DIR/<part>.obj (shared vertices), or all parts in DIR/<file>.3mf\n"
+    "(unit=\"millimeter\"). Each part is its stock minus its cuts, each cut profile\n"
+    "replaced by its opening at the bit radius (per-cut radius overrides apply).\n"
+    "\n"
+    "options:\n"
+    "  -r R              bit radius in mm (default: the joint's `tool radius`);\n"
+    "                    -r 0 gives the sharp design (MXG_0)\n"
+    "  --design          the design: every cut at r = 0, overrides ignored\n"
+    "  --state K         assembly state (default 0 = assembled)\n"
+    "  --format F        stl (default), obj or 3mf\n"
+    "  --resolution N    grid cells along the longest side of each part\n"
+    "  --tolerance T     chord error target on curved walls in mm (default 0.01);\n"
+    "                    sets the cell size when --resolution is not given\n"
+    "  --set NAME=VALUE  override a `param` of the file\n"
+    "  -o DIR            output directory (created if missing)\n"
+    "\n"
+    "example: migumi mesh joints/koshikake-ari-tsugi.mxg -r 3.175 --format 3mf -o out\n";
+
+static const char *file_stem(const char *path, char *buf, size_t cap)
+{
+    const char *b = strrchr(path, '/');
+    b = b ? b + 1 : path;
+    snprintf(buf, cap, "%s", b);
+    char *dot = strrchr(buf, '.');
+    if (dot && dot != buf)
+        *dot = '\0';
+    return buf;
+}
 
 int cmd_mesh(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi mesh: not implemented yet\n");
-    return EXIT_FAIL;
+    const char *file = NULL, *outdir = NULL, *format = "stl";
+    double radius = NAN, key = 0, tol = 0;
+    int resolution = 0;
+    bool design = false;
+    cli_sets sets = {0};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        bool has = i + 1 < argc;
+        if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
+            if (!has || !cli_parse_double(argv[++i], &radius) || radius < 0)
+                return cli_usage_error("mesh", "%s needs a radius >= 0 in mm", a);
+        } else if (!strcmp(a, "--design")) {
+            design = true;
+        } else if (!strcmp(a, "--state")) {
+            if (!has || !cli_parse_double(argv[++i], &key) || key < 0)
+                return cli_usage_error("mesh", "--state needs a state key >= 0");
+        } else if (!strcmp(a, "--format")) {
+            if (!has)
+                return cli_usage_error("mesh", "--format needs stl, obj or 3mf");
+            format = argv[++i];
+            if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "3mf"))
+                return cli_usage_error("mesh", "unknown format '%s' (stl, obj or 3mf)", format);
+        } else if (!strcmp(a, "--resolution")) {
+            double v;
+            if (!has || !cli_parse_double(argv[++i], &v) || v < 4 || v > 2000 || v != floor(v))
+                return cli_usage_error("mesh", "--resolution needs an integer in [4, 2000]");
+            resolution = (int)v;
+        } else if (!strcmp(a, "--tolerance")) {
+            if (!has || !cli_parse_double(argv[++i], &tol) || !(tol > 0))
+                return cli_usage_error("mesh", "--tolerance needs a length > 0 in mm");
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+            if (!has)
+                return cli_usage_error("mesh", "-o needs a directory");
+            outdir = argv[++i];
+        } else if (!strcmp(a, "--set")) {
+            if (!has)
+                return cli_usage_error("mesh", "--set needs NAME=VALUE");
+            if (!cli_add_set(&sets, "mesh", argv[++i]))
+                return EXIT_USAGE;
+        } else if (!strncmp(a, "--set=", 6)) {
+            if (!cli_add_set(&sets, "mesh", a + 6))
+                return EXIT_USAGE;
+        } else if (a[0] == '-' && a[1]) {
+            return cli_usage_error("mesh", "unknown option '%s'", a);
+        } else if (file) {
+            return cli_usage_error("mesh", "more than one FILE given");
+        } else {
+            file = a;
+        }
+    }
+    if (!file)
+        return cli_usage_error("mesh", "missing FILE");
+    if (!outdir)
+        return cli_usage_error("mesh", "missing -o DIR");
+    mg_joint *j = NULL;
+    int rc = cli_load_joint(file, &sets, &j);
+    if (rc != EXIT_OK_)
+        return rc;
+    mg_error err;
+    mg_error_clear(&err);
+    mg_solid *s = NULL;
+    mg_status st = mg_solid_build(j, radius, key, design ? MG_SOLID_DESIGN : 0, &s, &err);
+    if (st == MG_OK && key != 0) {
+        bool found = false;
+        for (size_t k = 0; k < j->nstates; k++)
+            found |= j->states[k].key == key;
+        if (!found) {
+            fprintf(stderr, "migumi mesh: %s has no assembly state %g\n", file, key);
+            mg_solid_free(s);
+            mg_joint_free(j);
+            return EXIT_BADINPUT;
+        }
+    }
+    mg_mesh_file *files = NULL;
+    size_t nfiles = 0;
+    if (st == MG_OK) {
+        char stem[512];
+        mg_mesh_opts o = {.resolution = resolution, .tolerance = tol};
+        st = mg_solid_write_meshes(s, &o, format, outdir, file_stem(file, stem, sizeof stem),
+                                   &files, &nfiles, &err);
+    }
+    if (st != MG_OK) {
+        if (!err.file[0])
+            snprintf(err.file, sizeof err.file, "%s", file);
+        rc = cli_report(&err);
+    } else {
+        for (size_t i = 0; i < nfiles; i++) {
+            printf("%s  %zu triangles  %.3f mm^3  %s  %.2f s\n", files[i].path, files[i].triangles,
+                   files[i].volume, files[i].closed ? "closed" : "NOT CLOSED", files[i].seconds);
+            if (!files[i].closed)
+                rc = EXIT_FAIL;
+        }
+    }
+    mg_mesh_files_free(files, nfiles);
+    mg_solid_free(s);
+    mg_joint_free(j);
+    return rc;
 }

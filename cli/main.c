@@ -25,6 +25,9 @@ static const char *const main_help =
     "  mesh FILE           per-part meshes (STL/OBJ/3MF) at a bit radius\n"
     "  render FILE         shaded PNG picture of the joint\n"
     "  slice FILE          SVG cross-section with design, milled profile and mill path\n"
+    "  check FILE          millability and coupling (gap/overlap volumes) at a bit radius\n"
+    "  baseline FILE       write the MO / ODF / dogbone / T-bone baseline joint\n"
+    "  optimize FILE       co-optimise the mill paths: millable and tightly coupled\n"
     "  demo                run the main job on the bundled joint, write results to out/\n"
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n"
@@ -47,6 +50,9 @@ static const command commands[] = {
     {"mesh", cmd_mesh, &help_mesh},
     {"render", cmd_render, &help_render},
     {"slice", cmd_slice, &help_slice},
+    {"check", cmd_check, &help_check},
+    {"baseline", cmd_baseline, &help_baseline},
+    {"optimize", cmd_optimize, &help_optimize},
     {"demo", cmd_demo, &help_demo},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

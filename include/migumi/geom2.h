@@ -126,6 +126,12 @@ mg_status mg_shape_open(const mg_shape *s, double r, mg_shape *out, mg_error *er
 mg_status mg_shape_close(const mg_shape *s, double r, mg_shape *out, mg_error *err);
 /* The bit centre's path: the boundary loops of erode(s, r). */
 mg_status mg_shape_mill_path(const mg_shape *s, double r, mg_shape *out, mg_error *err);
+/* Validity of a normalised shape: at least 2 vertices per loop, finite values,
+ * |bulge| <= 1, no zero-length segment, no crossing or overlapping segments, every
+ * loop oriented by its nesting depth (even depth CCW, odd depth CW). tol <= 0 picks
+ * the kernel's default (1e-9 times the shape's scale). On failure writes a reason
+ * into why (if non-NULL). */
+bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap);
 
 
 /* Sampling by arc length (src/geom2/sample.c). Points spaced at most `spacing` apart

@@ -1,0 +1,183 @@
+/* migumi analysis — millability and coupling of a joint at a bit radius, and the
+ * baselines MO, ODF, dogbone and T-bone (issue #5). See docs/analysis.md.
+ *
+ * Evaluation semantics. A part is its stock minus its cuts; a cut removes the prism
+ * { origin + x u + y v + z n : (x, y) in S, z >= -depth } where S, the region the cut
+ * "actually removes", is
+ *   - open(eval(profile), r_c) by default (the MXG_r semantics, r_c = the cut's radius
+ *     in force, mg_cut_radius), which is millable by construction;
+ *   - eval(profile) itself with MG_AN_EXACT: the profile must be milled as written.
+ *     Baseline outputs (ODF's flipped cuts, dogbone unions) are evaluated this way and
+ *     their millability is what the test decides.
+ * With radius 0 both coincide: the design (MXG_0).
+ *
+ * All volumes are in mm^3, lengths in mm, points in world coordinates of the state
+ * analysed (millability points: the assembled frame). */
+#ifndef MIGUMI_ANALYSIS_H
+#define MIGUMI_ANALYSIS_H
+
+#include "migumi/common.h"
+#include "migumi/geom2.h"
+#include "migumi/mxg.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+#define MG_MILL_EPS_DEFAULT 0.01   /* mm: Hausdorff threshold of the Minkowski test */
+#define MG_TAU_DEFAULT 135.0       /* mm^3: coupled when violation < tau */
+#define MG_VOXELS_DEFAULT 256      /* cells across the smallest extent of the joint */
+
+enum {
+    MG_AN_EXACT = 1u /* cuts remove their profile as written (no opening) */
+};
+
+/* ---- evaluated joint: every part's stock and cuts as 2D shapes on frames ---- */
+
+/* A prism { frame(x, y, z) : (x, y) in shape, zlo <= z <= zhi } (zhi may be +inf). */
+typedef struct mg_prism {
+    mg_frame frame;     /* in the part's assembled frame */
+    double zlo, zhi;
+    mg_shape shape;
+    mg_bbox2 bbox;
+} mg_prism;
+
+typedef struct mg_an_part {
+    const mg_part *src;
+    mg_prism stock;
+    mg_prism *cuts;     /* one per src->cuts[k], same order */
+    size_t ncuts;
+    mg_xform place, inv;/* world = place(assembled) in the state analysed */
+    mg_vec3 lo, hi;     /* stock bounding box, assembled frame */
+} mg_an_part;
+
+typedef struct mg_an_joint {
+    const mg_joint *joint; /* referenced, not copied */
+    double radius;
+    unsigned flags;
+    double key;
+    mg_an_part *parts;
+    size_t nparts;
+} mg_an_joint;
+
+/* radius: the radius in force (NAN = the joint's tool radius; per-cut overrides apply
+ * unless MG_AN_EXACT); key: assembly state (0 = assembled). */
+mg_status mg_an_build(const mg_joint *j, double radius, unsigned flags, double key,
+                      mg_an_joint **out, mg_error *err);
+void mg_an_free(mg_an_joint *a);
+/* Exact point membership (world point). */
+bool mg_an_part_contains(const mg_an_part *p, mg_vec3 world);
+
+/* ---- 1D interval sets (sorted, disjoint, closed) ---- */
+typedef struct mg_ivals {
+    double *t;   /* 2 * n values: [t[2i], t[2i+1]] */
+    size_t n, cap;
+} mg_ivals;
+void mg_ivals_free(mg_ivals *s);
+/* Intervals of the world line p + t d (|d| need not be 1) inside the part, clipped to
+ * [tmin, tmax]. */
+mg_status mg_an_part_line(const mg_an_part *p, mg_vec3 p0, mg_vec3 d, double tmin, double tmax,
+                          mg_ivals *out, mg_error *err);
+/* Intervals of the 2D line p + t d inside a shape (any t). */
+mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err);
+
+/* ---- sections ---- */
+/* Exact 2D cross-section of part `part` in the world plane z = 0 of `plane` (2D
+ * coordinates = the plane's (u, v) components): stock section minus each cut's
+ * section. A cut parallel to the plane contributes its (opened) profile, a cut whose
+ * normal lies in the plane rectangles from the profile's intersection with a line, an
+ * oblique one the affine pre-image of its profile with arcs flattened to chord error
+ * `flatten_tol` (<= 0: 1e-4 mm). */
+mg_status mg_an_part_section(const mg_an_joint *a, size_t part, const mg_frame *plane,
+                             double flatten_tol, mg_shape *out, mg_error *err);
+/* The same from a joint: part at `radius` (flags as mg_an_build) in state `key`. */
+mg_status mg_part_section(const mg_joint *j, size_t part, double radius, unsigned flags,
+                          double key, const mg_frame *plane, double flatten_tol, mg_shape *out,
+                          mg_error *err);
+
+/* ---- millability (Proposition 1.1) ---- */
+typedef struct mg_cut_mill {
+    size_t part, cut;
+    bool millable;        /* max_deviation <= eps (nesting/access hold by construction) */
+    bool nesting;         /* height field from the tool side: true for every MXG cut */
+    double max_deviation; /* mm: Hausdorff distance of the removed region to its opening */
+    mg_vec3 where;        /* world (assembled) point of the worst deviation */
+    double radius;        /* tool radius tested */
+} mg_cut_mill;
+
+typedef struct mg_mill_report {
+    mg_cut_mill *cuts;
+    size_t ncuts;
+    bool millable;        /* every cut millable */
+    double eps;
+} mg_mill_report;
+
+/* Test every cut of the evaluated joint `a` against a bit of radius `radius` (NAN: the
+ * radius of each cut in force). eps <= 0: MG_MILL_EPS_DEFAULT. */
+mg_status mg_millability(const mg_an_joint *a, double radius, double eps, mg_mill_report *out,
+                         mg_error *err);
+void mg_mill_report_free(mg_mill_report *r);
+
+/* ---- coupling ---- */
+typedef struct mg_pair_metrics {
+    size_t a, b;
+    bool mating;              /* the design parts share an interface in this state */
+    double overlap, gap;      /* slice-wise exact, mm^3 */
+    double voxel_overlap, voxel_gap;
+    mg_vec3 omega_lo, omega_hi; /* coupling box of the pair (empty: lo > hi) */
+} mg_pair_metrics;
+
+typedef struct mg_coupling_opts {
+    double tau;        /* <= 0: MG_TAU_DEFAULT */
+    int voxels;        /* <= 0: MG_VOXELS_DEFAULT */
+    double margin;     /* Omega dilation in mm; <= 0: 2 r + one voxel */
+    int axis;          /* slice axis 1/2/3 = x/y/z; 0: chosen from the cut normals */
+    int gauss;         /* Gauss-Legendre points per interval; <= 0: 5 */
+    double max_step;   /* mm, longest integration interval; <= 0: extent / 32 */
+    bool skip_exact;   /* voxel metrics only */
+} mg_coupling_opts;
+
+typedef struct mg_coupling {
+    mg_pair_metrics *pairs;
+    size_t npairs;
+    double overlap, gap, violation, deviation;             /* slice-wise exact */
+    double voxel_overlap, voxel_gap, voxel_violation, voxel_deviation;
+    double tau;
+    bool coupled;             /* violation < tau (slice-wise; voxel when skip_exact) */
+    double voxel_cell;        /* mm */
+    int grid[3];
+    int axis;                 /* slice axis used (0/1/2 = x/y/z; -1: none) */
+    size_t slices;            /* sections evaluated */
+    mg_vec3 omega_lo, omega_hi; /* bounding box of Omega */
+} mg_coupling;
+
+/* Coupling metrics of the evaluated joint `a` against the design `design` (the same
+ * joint's parts at r = 0 in the same state: built with mg_an_build(j, 0, MG_AN_EXACT, key)).
+ * Both must have the same parts. */
+mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
+                              const mg_coupling_opts *opt, mg_coupling *out, mg_error *err);
+void mg_coupling_free(mg_coupling *c);
+
+/* ---- baselines ---- */
+typedef enum mg_method {
+    MG_METHOD_DESIGN = 0, /* the file as written (MXG_r semantics) */
+    MG_METHOD_MO,         /* every profile -> OPEN(profile, r) */
+    MG_METHOD_ODF,        /* MO, then residuals flipped into the mating parts */
+    MG_METHOD_DOGBONE,    /* disks on the bisector of every rounded convex corner */
+    MG_METHOD_TBONE       /* disks pushed along the longer adjacent edge */
+} mg_method;
+const char *mg_method_name(mg_method m);
+bool mg_method_parse(const char *s, mg_method *out);
+
+/* Build the baseline joint model of `j` (taken as the MXG_0 design) at radius r (NAN:
+ * the joint's tool radius; per-cut overrides apply). The result is a new joint whose
+ * cuts are to be evaluated with MG_AN_EXACT; MG_METHOD_DESIGN returns a copy. */
+mg_status mg_baseline(const mg_joint *j, mg_method m, double radius, mg_joint **out,
+                      mg_error *err);
+/* A deep copy of a joint. */
+mg_joint *mg_joint_clone(const mg_joint *j);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

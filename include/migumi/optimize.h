@@ -1,0 +1,151 @@
+/* migumi optimize — the MiGumi co-optimisation of mill paths (project issue #6).
+ *
+ * Layer 1 (this header's core): a *slice problem*. One plane orthogonal to a tool
+ * direction; K parts, each a fixed 2D region F_k (its stock section minus the cuts of
+ * other directions, frozen); cuts i with a mill path g_i (a shape of line/arc loops
+ * whose vertex coordinates and bulges are the optimisation variables) and a bit radius
+ * r_i. The part's slice is
+ *        P_k = F_k - U_{i in k} dilate(g_i, r_i)
+ * so every result is millable by construction. The design (MXG_0) slice is
+ *        D_k = F_k - U_{i in k} f_i          (f_i = the cut's design profile, r = 0).
+ * The losses (surface gap L_S, mill-path distance L_P, occupancy L_occ, boundary L_B)
+ * and their exact gradients are described in docs/optimize.md.
+ *
+ * Layer 2 (mg_joint_optimize): builds slice problems from a joint for every tool
+ * direction, optimises them and writes the result back as a joint whose optimised cuts
+ * hold dilate(polyarc(g), r) profiles.
+ *
+ * All lengths are millimetres. Everything is deterministic (fixed-order reductions, no
+ * threads, no global state). */
+#ifndef MIGUMI_OPTIMIZE_H
+#define MIGUMI_OPTIMIZE_H
+
+#include "migumi/common.h"
+#include "migumi/geom2.h"
+#include "migumi/mxg.h"
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* Progress: stage name, iteration (0-based), total iterations, current total loss. */
+typedef void (*mg_opt_progress_fn)(void *user, const char *stage, int iter, int total, double loss);
+
+typedef struct mg_opt_options {
+    /* AdamW. lr is the coordinate step in mm: the paper's 0.003 in its 30 mm units is
+     * 0.09 mm. Bulges are unitless and use lr / unit_mm (= 0.003 by default). */
+    double lr;            /* 0.09 mm */
+    double unit_mm;       /* 30: millimetres per paper unit (bulge learning rate = lr / unit_mm) */
+    double beta1, beta2;  /* 0.9, 0.999 */
+    double adam_eps;      /* 1e-8 */
+    double weight_decay;  /* 0.01, decoupled, towards the initial iterate (not towards 0) */
+    double lr_final;      /* 0.1: lr decays (cosine) to lr * lr_final over the hold phase */
+    int iterations;       /* 250 */
+    /* radius schedule: r(t) = r * (f0 + (1 - f0) * min(1, t / (ramp * T))) */
+    double r_start;       /* f0 = 0.5 */
+    double ramp;          /* 0.6 */
+    /* loss weights: L = lambda_s L_S + lambda_p L_P + lambda_occ L_occ + lambda_b L_B */
+    double lambda_s, lambda_p, lambda_occ, lambda_b; /* 1, 1, 0.1, 50 */
+    double clearance;     /* extra mill-path spacing in L_P (mm); 0 */
+    double spacing;       /* contour sample spacing (mm); 0 = r / 8 */
+    double grid;          /* occupancy grid cell (mm); 0 = r / 4 */
+    double alpha;         /* occupancy sigmoid sharpness (1/mm); 0 = 4 / grid */
+    double omega;         /* coupling-region half width (mm); 0 = 1.5 r */
+    double contact;       /* design contact threshold for frozen interfaces (mm); 0.3 */
+    int max_halvings;     /* topology safeguard: step halvings before a step is dropped; 8 */
+    mg_opt_progress_fn progress; /* may be NULL */
+    void *progress_user;
+} mg_opt_options;
+
+void mg_opt_options_default(mg_opt_options *o);
+
+/* ---- Layer 1: slice problems ---- */
+typedef struct mg_slice_cut {
+    size_t part;      /* index of the owning part */
+    mg_shape design;  /* design profile f_i (region removed by the MXG_0 cut in this slice) */
+    mg_shape path;    /* mill path g_i: the variables, updated in place by the optimiser */
+    double radius;    /* target bit radius r_i (mm) */
+    bool frozen;      /* held fixed (not a variable) */
+} mg_slice_cut;
+
+typedef struct mg_slice_part {
+    mg_shape fixed;   /* F_k */
+} mg_slice_part;
+
+typedef struct mg_slice_problem {
+    mg_slice_part *parts;
+    size_t nparts;
+    mg_slice_cut *cuts;
+    size_t ncuts;
+    double weight;    /* extrusion length the slice stands for (3D glue); 1 in 2D */
+} mg_slice_problem;
+
+/* Frees every shape and the arrays; leaves *p zeroed. */
+void mg_slice_problem_free(mg_slice_problem *p);
+
+/* Loss terms (unweighted values, and how many samples / grid points each used). */
+enum { MG_TERM_S = 1, MG_TERM_P = 2, MG_TERM_OCC = 4, MG_TERM_B = 8, MG_TERM_ALL = 15 };
+typedef struct mg_slice_terms {
+    double surface, path, occ, boundary; /* L_S, L_P, L_occ, L_B */
+    double total;                        /* weighted sum over the requested terms */
+    size_t n_surface, n_path, n_occ, n_boundary;
+} mg_slice_terms;
+
+/* Variables: for every non-frozen cut, loop, vertex: x, y, bulge (in that order). */
+size_t mg_slice_nvars(const mg_slice_problem *p);
+void mg_slice_get_vars(const mg_slice_problem *p, double *x);
+void mg_slice_set_vars(mg_slice_problem *p, const double *x);
+
+/* Evaluate the requested terms (mask of MG_TERM_*) with the per-cut radii `radii`
+ * (NULL = the targets r_i), and, if grad != NULL, d total / d vars (mg_slice_nvars
+ * entries, overwritten). Exact derivatives: see docs/optimize.md. */
+mg_status mg_slice_loss(const mg_slice_problem *p, const mg_opt_options *o, const double *radii,
+                        unsigned terms, mg_slice_terms *out, double *grad, mg_error *err);
+
+/* Initialise every non-frozen cut's path as erode(design, r_start * r_i) (MO mill path
+ * at the schedule's first radius). */
+mg_status mg_slice_init_mo(mg_slice_problem *p, const mg_opt_options *o, mg_error *err);
+
+/* Topology safeguard: every path loop is finite, has >= 2 vertices, no segment shorter
+ * than min_len, |bulge| <= 4, keeps a non-degenerate area, and no two segments of one
+ * path cross (arcs tested through fine chords). */
+bool mg_slice_paths_valid(const mg_slice_problem *p, double min_len);
+
+typedef struct mg_opt_report {
+    mg_slice_terms initial;  /* at the target radii, before optimisation */
+    mg_slice_terms final;    /* at the target radii, the selected iterate */
+    int iterations;
+    int best_iter;           /* selected iterate (iterations = the one after the last step) */
+    int rejected_steps;      /* steps dropped by the topology safeguard */
+    int halvings;            /* step halvings done by the safeguard */
+} mg_opt_report;
+
+/* Run AdamW with the radius schedule from the current paths; keeps the iterate with the
+ * lowest boundary loss among those at the final radius (ties: lowest total loss). */
+mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt_report *rep,
+                            mg_error *err);
+
+/* Violation areas at the target radii on a grid of cell `cell` (mm) over the parts:
+ * overlap = area covered by two or more parts; gap = area of the design union covered
+ * by no part. */
+mg_status mg_slice_violation(const mg_slice_problem *p, double cell, double *overlap, double *gap,
+                             mg_error *err);
+
+/* ---- Layer 2: whole joints ---- */
+typedef struct mg_joint_opt_report {
+    size_t nslices;            /* slice problems optimised */
+    size_t ncuts_optimised;
+    double overlap_before, gap_before, overlap_after, gap_after; /* summed slice areas x weight (mm^3) */
+    double loss_before, loss_after;
+} mg_joint_opt_report;
+
+/* Optimise a joint at tool radius r (> 0). Returns a new joint (*out) whose cuts with a
+ * profile in some slice problem hold dilate(polyarc(g), r) profiles. init: "mo" (the
+ * only one implemented; "odf" fails with MG_ERR_UNSUPPORTED). */
+mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const mg_opt_options *o,
+                            mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
+
+#ifdef __cplusplus
+}
+#endif
+#endif

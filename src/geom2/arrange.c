@@ -1,0 +1,597 @@
+/* The arrangement engine: split a soup of segments at all mutual intersections,
+ * weld end points within tolerance, group coincident pieces, classify every group
+ * with a caller-supplied rule and stitch the kept, oriented pieces into loops.
+ *
+ * Complexity: candidate pairs come from a sort-and-sweep over bounding boxes
+ * (O(n log n + k) for k overlapping pairs); welding uses a hash grid (O(n));
+ * classification queries a BVH over the pieces (O(log n) each). */
+#include "geom2/kernel.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct split_rec {
+    size_t seg;
+    double t;
+    mg_vec2 p;
+} split_rec;
+
+typedef struct sweep_rec {
+    double minx;
+    size_t i;
+} sweep_rec;
+
+static int cmp_split(const void *a, const void *b)
+{
+    const split_rec *x = a, *y = b;
+    if (x->seg != y->seg)
+        return x->seg < y->seg ? -1 : 1;
+    if (x->t != y->t)
+        return x->t < y->t ? -1 : 1;
+    return 0;
+}
+
+static int cmp_sweep(const void *a, const void *b)
+{
+    const sweep_rec *x = a, *y = b;
+    if (x->minx != y->minx)
+        return x->minx < y->minx ? -1 : 1;
+    return x->i < y->i ? -1 : (x->i > y->i);
+}
+
+typedef struct vec_split {
+    split_rec *d;
+    size_t n, cap;
+} vec_split;
+
+static int push_split(vec_split *v, size_t seg, double t, mg_vec2 p)
+{
+    if (v->n == v->cap) {
+        size_t nc = v->cap ? 2 * v->cap : 256;
+        split_rec *d = realloc(v->d, nc * sizeof *d);
+        if (!d)
+            return -1;
+        v->d = d;
+        v->cap = nc;
+    }
+    split_rec r = {seg, t, p};
+    v->d[v->n++] = r;
+    return 0;
+}
+
+static inline double dist2(mg_vec2 a, mg_vec2 b)
+{
+    double dx = a.x - b.x, dy = a.y - b.y;
+    return dx * dx + dy * dy;
+}
+
+/* ---- union-find welding on a hash grid ---- */
+static size_t uf_find(size_t *par, size_t i)
+{
+    while (par[i] != i) {
+        par[i] = par[par[i]];
+        i = par[i];
+    }
+    return i;
+}
+
+static void uf_union(size_t *par, size_t a, size_t b)
+{
+    a = uf_find(par, a);
+    b = uf_find(par, b);
+    if (a == b)
+        return;
+    if (a < b)
+        par[b] = a;
+    else
+        par[a] = b;
+}
+
+static uint64_t cell_hash(int64_t ix, int64_t iy)
+{
+    uint64_t h = (uint64_t)ix * 0x9e3779b97f4a7c15ULL ^ ((uint64_t)iy + 0x632be59bd9b4e019ULL) * 0xc2b2ae3d27d4eb4fULL;
+    h ^= h >> 29;
+    return h;
+}
+
+/* Weld points within tol: vid[i] in [0, *nv), rep coordinates in *vpos. */
+static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_vec2 **vpos,
+                      size_t *nv, mg_error *err)
+{
+    double h = 2.0 * tol;
+    size_t hcap = 16;
+    while (hcap < 2 * n + 16)
+        hcap <<= 1;
+    int64_t *kx = malloc(hcap * sizeof *kx), *ky = malloc(hcap * sizeof *ky);
+    size_t *head = malloc(hcap * sizeof *head);
+    size_t *next = malloc((n + 1) * sizeof *next);
+    size_t *par = malloc((n + 1) * sizeof *par);
+    size_t *cid = malloc((n + 1) * sizeof *cid);
+    mg_status st = MG_OK;
+    if (!kx || !ky || !head || !next || !par || !cid) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    const size_t NONE = (size_t)-1;
+    for (size_t i = 0; i < hcap; i++)
+        head[i] = NONE;
+    for (size_t i = 0; i < n; i++) {
+        par[i] = i;
+        int64_t ix = (int64_t)floor(pts[i].x / h), iy = (int64_t)floor(pts[i].y / h);
+        for (int64_t dx = -1; dx <= 1; dx++)
+            for (int64_t dy = -1; dy <= 1; dy++) {
+                int64_t cx = ix + dx, cy = iy + dy;
+                size_t slot = (size_t)(cell_hash(cx, cy) & (hcap - 1));
+                while (head[slot] != NONE && (kx[slot] != cx || ky[slot] != cy))
+                    slot = (slot + 1) & (hcap - 1);
+                if (head[slot] == NONE)
+                    continue;
+                for (size_t j = head[slot]; j != NONE; j = next[j])
+                    if (dist2(pts[i], pts[j]) <= tol * tol)
+                        uf_union(par, i, j);
+            }
+        size_t slot = (size_t)(cell_hash(ix, iy) & (hcap - 1));
+        while (head[slot] != NONE && (kx[slot] != ix || ky[slot] != iy))
+            slot = (slot + 1) & (hcap - 1);
+        if (head[slot] == NONE) {
+            kx[slot] = ix;
+            ky[slot] = iy;
+            next[i] = NONE;
+        } else {
+            next[i] = head[slot];
+        }
+        head[slot] = i;
+    }
+    size_t cnt = 0;
+    for (size_t i = 0; i < n; i++)
+        cid[i] = NONE;
+    for (size_t i = 0; i < n; i++) {
+        size_t r = uf_find(par, i);
+        if (cid[r] == NONE)
+            cid[r] = cnt++;
+        vid[i] = cid[r];
+    }
+    *vpos = malloc((cnt + 1) * sizeof **vpos);
+    if (!*vpos) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (size_t i = 0; i < n; i++) {
+        size_t r = uf_find(par, i);
+        if (r == i)
+            (*vpos)[vid[i]] = pts[i];
+    }
+    *nv = cnt;
+done:
+    free(kx);
+    free(ky);
+    free(head);
+    free(next);
+    free(par);
+    free(cid);
+    return st;
+}
+
+/* ---- classification helpers ---- */
+int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag)
+{
+    return bvh_parity(&A->index, p, axis, tag);
+}
+
+void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
+{
+    mg_vec2 m = gseg_point(rep, 0.5);
+    mg_vec2 t = gseg_tangent(rep, 0.5);
+    mg_vec2 n = {-t.y, t.x};
+    left->x = m.x + delta * n.x;
+    left->y = m.y + delta * n.y;
+    right->x = m.x - delta * n.x;
+    right->y = m.y - delta * n.y;
+    *axis = fabs(t.x) > fabs(t.y) ? 1 : 0;
+}
+
+/* ---- stitching ---- */
+typedef struct dedge {
+    size_t from, to, piece;
+    int rev;
+} dedge;
+
+static mg_vec2 dedge_tangent(const gseg *p, int rev, int at_end)
+{
+    mg_vec2 t = gseg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
+    if (rev) {
+        t.x = -t.x;
+        t.y = -t.y;
+    }
+    return t;
+}
+
+static bool can_merge(mg_vertex A, mg_vertex B, mg_vertex C, double tol, double *nb)
+{
+    if (A.bulge == 0.0 && B.bulge == 0.0) {
+        double ux = B.x - A.x, uy = B.y - A.y, wx = C.x - B.x, wy = C.y - B.y;
+        double L = hypot(C.x - A.x, C.y - A.y);
+        if (L <= tol)
+            return false;
+        if (ux * wx + uy * wy <= 0)
+            return false;
+        if (fabs(ux * wy - uy * wx) / L > 0.25 * tol)
+            return false;
+        *nb = 0.0;
+        return true;
+    }
+    if (A.bulge == 0.0 || B.bulge == 0.0 || (A.bulge > 0) != (B.bulge > 0))
+        return false;
+    mg_arc a1, a2;
+    if (!mg_seg_arc(A, B, &a1) || !mg_seg_arc(B, C, &a2))
+        return false;
+    if (fabs(a1.r - a2.r) > 0.25 * tol || hypot(a1.c.x - a2.c.x, a1.c.y - a2.c.y) > 0.25 * tol)
+        return false;
+    double sw = a1.sweep + a2.sweep;
+    if (fabs(sw) > MG_PI * (1.0 + 1e-12))
+        return false;
+    if (hypot(C.x - A.x, C.y - A.y) <= tol)
+        return false;
+    *nb = tan(sw / 4.0);
+    return true;
+}
+
+/* Merge collinear lines and co-circular arcs; returns the new vertex count. */
+static size_t simplify_loop(mg_vertex *v, size_t n, double tol)
+{
+    bool changed = true;
+    int guard = 0;
+    while (changed && n >= 3 && guard++ < 8) {
+        changed = false;
+        size_t m = 1;
+        for (size_t i = 1; i < n; i++) {
+            mg_vertex C = v[(i + 1) % n];
+            double nb;
+            if (can_merge(v[m - 1], v[i], C, tol, &nb)) {
+                v[m - 1].bulge = nb;
+                changed = true;
+            } else {
+                v[m++] = v[i];
+            }
+        }
+        n = m;
+        /* seam: last -> 0 -> 1 */
+        if (n >= 3) {
+            double nb;
+            if (can_merge(v[n - 1], v[0], v[1], tol, &nb)) {
+                v[n - 1].bulge = nb;
+                memmove(v, v + 1, (n - 1) * sizeof *v);
+                n--;
+                changed = true;
+            }
+        }
+    }
+    return n;
+}
+
+static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path, size_t np,
+                           double tol, mg_shape *out, mg_error *err)
+{
+    if (np == 0)
+        return MG_OK;
+    mg_loop l;
+    mg_status st = mg_loop_init(&l, np, err);
+    if (st != MG_OK)
+        return st;
+    for (size_t k = 0; k < np; k++) {
+        const dedge *e = &E[path[k]];
+        const gseg *p = &A->pieces[e->piece];
+        mg_vec2 s = e->rev ? p->b : p->a;
+        l.v[k].x = s.x;
+        l.v[k].y = s.y;
+        l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
+    }
+    l.n = simplify_loop(l.v, l.n, tol);
+    double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
+    if (l.n >= 2 && fabs(area) > 0.5 * tol * per && fabs(area) > 0)
+        st = mg_shape_add_loop(out, &l, err);
+    mg_loop_free(&l);
+    return st;
+}
+
+static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, double tol,
+                        mg_shape *out, mg_error *err)
+{
+    mg_status st = MG_OK;
+    size_t *start = calloc(nv + 1, sizeof *start);
+    size_t *adj = malloc((m + 1) * sizeof *adj);
+    size_t *fill = calloc(nv + 1, sizeof *fill);
+    unsigned char *used = calloc(m + 1, 1);
+    size_t *onpath = malloc((nv + 1) * sizeof *onpath);
+    size_t *path = malloc((m + 1) * sizeof *path);
+    if (!start || !adj || !fill || !used || !onpath || !path) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    const size_t NONE = (size_t)-1;
+    for (size_t i = 0; i < m; i++)
+        start[E[i].from + 1]++;
+    for (size_t v = 0; v < nv; v++)
+        start[v + 1] += start[v];
+    for (size_t i = 0; i < m; i++)
+        adj[start[E[i].from] + fill[E[i].from]++] = i;
+    for (size_t v = 0; v < nv; v++)
+        onpath[v] = NONE;
+    for (size_t e0 = 0; e0 < m && st == MG_OK; e0++) {
+        if (used[e0])
+            continue;
+        size_t np = 0;
+        path[np++] = e0;
+        used[e0] = 1;
+        onpath[E[e0].from] = 0;
+        size_t cur = E[e0].to;
+        while (np > 0 && st == MG_OK) {
+            if (onpath[cur] != NONE) {
+                size_t pos = onpath[cur];
+                st = emit_loop(A, E, path + pos, np - pos, tol, out, err);
+                for (size_t k = pos; k < np; k++)
+                    onpath[E[path[k]].from] = NONE;
+                np = pos;
+                if (np == 0)
+                    break;
+                /* the path now ends at cur again */
+            }
+            const dedge *last = &E[path[np - 1]];
+            const gseg *lp = &A->pieces[last->piece];
+            mg_vec2 tin = dedge_tangent(lp, last->rev, 1);
+            size_t best = NONE;
+            double bth = -INFINITY, bk = -INFINITY;
+            for (size_t k = start[cur]; k < start[cur + 1]; k++) {
+                size_t ei = adj[k];
+                if (used[ei])
+                    continue;
+                const gseg *p = &A->pieces[E[ei].piece];
+                mg_vec2 to = dedge_tangent(p, E[ei].rev, 0);
+                double th = atan2(tin.x * to.y - tin.y * to.x, tin.x * to.x + tin.y * to.y);
+                double kap = E[ei].rev ? -gseg_curvature(p) : gseg_curvature(p);
+                if (th > bth + 1e-9 || (fabs(th - bth) <= 1e-9 && kap > bk)) {
+                    best = ei;
+                    bth = th;
+                    bk = kap;
+                }
+            }
+            if (best == NONE) {
+                /* dead end: drop the last piece and back up */
+                np--;
+                onpath[E[path[np]].from] = NONE;
+                cur = E[path[np]].from;
+                continue;
+            }
+            used[best] = 1;
+            onpath[cur] = np;
+            path[np++] = best;
+            cur = E[best].to;
+        }
+        for (size_t k = 0; k < np; k++)
+            onpath[E[path[k]].from] = NONE;
+    }
+done:
+    free(start);
+    free(adj);
+    free(fill);
+    free(used);
+    free(onpath);
+    free(path);
+    return st;
+}
+
+/* ---- the driver ---- */
+mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
+                  mg_shape *out, mg_error *err)
+{
+    mg_status st = MG_OK;
+    vec_split sp = {0};
+    sweep_rec *sw = NULL;
+    mg_vec2 *pts = NULL, *vpos = NULL;
+    size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL;
+    int *dirs = NULL;
+    dedge *E = NULL;
+    arr_ctx A = {0};
+    size_t *pva = NULL, *pvb = NULL;
+    if (n == 0)
+        return MG_OK;
+
+    /* 1. candidate pairs by sort-and-sweep */
+    sw = malloc(n * sizeof *sw);
+    if (!sw)
+        goto nomem;
+    for (size_t i = 0; i < n; i++) {
+        sw[i].minx = segs[i].bb.minx;
+        sw[i].i = i;
+    }
+    qsort(sw, n, sizeof *sw, cmp_sweep);
+    for (size_t ii = 0; ii < n; ii++) {
+        const gseg *s = &segs[sw[ii].i];
+        for (size_t jj = ii + 1; jj < n && sw[jj].minx <= s->bb.maxx + tol; jj++) {
+            const gseg *t = &segs[sw[jj].i];
+            if (t->bb.miny > s->bb.maxy + tol || t->bb.maxy < s->bb.miny - tol)
+                continue;
+            mg_vec2 pt[8];
+            int np = gseg_intersect(s, t, tol, pt);
+            for (int k = 0; k < np; k++) {
+                const gseg *g[2] = {s, t};
+                size_t gi[2] = {sw[ii].i, sw[jj].i};
+                for (int q = 0; q < 2; q++) {
+                    if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
+                        continue;
+                    double tp = gseg_param(g[q], pt[k], 2.0 * tol);
+                    if (tp <= 0.0 || tp >= 1.0)
+                        continue;
+                    if (push_split(&sp, gi[q], tp, pt[k]))
+                        goto nomem;
+                }
+            }
+        }
+    }
+    free(sw);
+    sw = NULL;
+    if (sp.n)
+        qsort(sp.d, sp.n, sizeof *sp.d, cmp_split);
+
+    /* 2. pieces */
+    size_t cap = n + sp.n + 1;
+    A.pieces = malloc(cap * sizeof *A.pieces);
+    if (!A.pieces)
+        goto nomem;
+    {
+        size_t k = 0;
+        for (size_t i = 0; i < n; i++) {
+            const gseg *s = &segs[i];
+            mg_vec2 prev = s->a;
+            double tprev = 0.0;
+            for (; k < sp.n && sp.d[k].seg == i; k++) {
+                if (dist2(sp.d[k].p, prev) <= tol * tol)
+                    continue;
+                gseg *pc = &A.pieces[A.npieces++];
+                gseg_make(pc, prev, sp.d[k].p, s->arc ? tan((sp.d[k].t - tprev) * s->sw / 4.0) : 0.0);
+                pc->tag = s->tag;
+                prev = sp.d[k].p;
+                tprev = sp.d[k].t;
+            }
+            gseg *pc = &A.pieces[A.npieces++];
+            gseg_make(pc, prev, s->b, s->arc ? tan((1.0 - tprev) * s->sw / 4.0) : 0.0);
+            pc->tag = s->tag;
+        }
+    }
+    free(sp.d);
+    sp.d = NULL;
+
+    /* 3. weld end points */
+    pts = malloc(2 * A.npieces * sizeof *pts);
+    vid = malloc(2 * A.npieces * sizeof *vid);
+    if (!pts || !vid)
+        goto nomem;
+    for (size_t i = 0; i < A.npieces; i++) {
+        pts[2 * i] = A.pieces[i].a;
+        pts[2 * i + 1] = A.pieces[i].b;
+    }
+    size_t nv = 0;
+    st = weld(pts, 2 * A.npieces, tol, vid, &vpos, &nv, err);
+    if (st != MG_OK)
+        goto out;
+    pva = malloc((A.npieces + 1) * sizeof *pva);
+    pvb = malloc((A.npieces + 1) * sizeof *pvb);
+    if (!pva || !pvb)
+        goto nomem;
+    {
+        size_t m = 0;
+        for (size_t i = 0; i < A.npieces; i++) {
+            size_t va = vid[2 * i], vb = vid[2 * i + 1];
+            if (va == vb)
+                continue;
+            gseg g;
+            int tag = A.pieces[i].tag;
+            gseg_make(&g, vpos[va], vpos[vb], A.pieces[i].bulge);
+            g.tag = tag;
+            A.pieces[m] = g;
+            pva[m] = va;
+            pvb[m] = vb;
+            m++;
+        }
+        A.npieces = m;
+    }
+    free(pts);
+    pts = NULL;
+    A.tol = tol;
+    st = bvh_build(&A.index, A.pieces, A.npieces, err);
+    if (st != MG_OK)
+        goto out;
+
+    /* 4. groups of coincident pieces: same end vertices, same midpoint */
+    order = malloc((A.npieces + 1) * sizeof *order);
+    group = malloc((A.npieces + 1) * sizeof *group);
+    members = malloc((A.npieces + 1) * sizeof *members);
+    dirs = malloc((A.npieces + 1) * sizeof *dirs);
+    E = malloc((A.npieces + 1) * sizeof *E);
+    if (!order || !group || !members || !dirs || !E)
+        goto nomem;
+    {
+        /* sort by (min vid, max vid) with a counting sort on min vid, then insertion
+         * inside buckets (buckets are tiny) */
+        size_t *cnt = calloc(nv + 1, sizeof *cnt);
+        if (!cnt)
+            goto nomem;
+        for (size_t i = 0; i < A.npieces; i++)
+            cnt[(pva[i] < pvb[i] ? pva[i] : pvb[i]) + 1]++;
+        for (size_t v = 0; v < nv; v++)
+            cnt[v + 1] += cnt[v];
+        for (size_t i = 0; i < A.npieces; i++) {
+            size_t key = pva[i] < pvb[i] ? pva[i] : pvb[i];
+            order[cnt[key]++] = i;
+        }
+        free(cnt);
+    }
+    const size_t NONE = (size_t)-1;
+    for (size_t i = 0; i < A.npieces; i++)
+        group[i] = NONE;
+    double ctol = MG_COINCIDE_FACTOR * tol;
+    size_t ne = 0;
+    for (size_t a = 0; a < A.npieces;) {
+        size_t i0 = order[a];
+        size_t key = pva[i0] < pvb[i0] ? pva[i0] : pvb[i0];
+        size_t b = a;
+        while (b < A.npieces && (pva[order[b]] < pvb[order[b]] ? pva[order[b]] : pvb[order[b]]) == key)
+            b++;
+        for (size_t x = a; x < b; x++) {
+            size_t pi = order[x];
+            if (group[pi] != NONE)
+                continue;
+            size_t nm = 0;
+            group[pi] = pi;
+            members[nm] = pi;
+            dirs[nm++] = 1;
+            size_t kmax = pva[pi] < pvb[pi] ? pvb[pi] : pva[pi];
+            mg_vec2 mid = gseg_point(&A.pieces[pi], 0.5);
+            for (size_t y = x + 1; y < b; y++) {
+                size_t pj = order[y];
+                size_t kj = pva[pj] < pvb[pj] ? pvb[pj] : pva[pj];
+                if (group[pj] != NONE || kj != kmax)
+                    continue;
+                mg_vec2 mj = gseg_point(&A.pieces[pj], 0.5);
+                if (dist2(mid, mj) > ctol * ctol)
+                    continue;
+                group[pj] = pi;
+                members[nm] = pj;
+                dirs[nm++] = pva[pj] == pva[pi] ? 1 : -1;
+            }
+            int keep = fn(&A, &A.pieces[pi], members, dirs, nm, user);
+            if (keep != 0) {
+                E[ne].piece = pi;
+                E[ne].rev = keep < 0;
+                E[ne].from = keep < 0 ? pvb[pi] : pva[pi];
+                E[ne].to = keep < 0 ? pva[pi] : pvb[pi];
+                ne++;
+            }
+        }
+        a = b;
+    }
+
+    /* 5. stitch */
+    st = stitch(&A, E, ne, nv, tol, out, err);
+    goto out;
+
+nomem:
+    st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+out:
+    free(sp.d);
+    free(sw);
+    free(pts);
+    free(vpos);
+    free(vid);
+    free(order);
+    free(group);
+    free(members);
+    free(dirs);
+    free(E);
+    free(pva);
+    free(pvb);
+    bvh_free(&A.index);
+    free(A.pieces);
+    return st;
+}

@@ -1,0 +1,124 @@
+/* Internal header of the geom2 kernel: segment geometry, tolerance, spatial index,
+ * and the arrangement (split / classify / stitch) engine shared by normalisation,
+ * booleans and offsets. Not part of the public API. See docs/geometry.md. */
+#ifndef MG_GEOM2_KERNEL_H
+#define MG_GEOM2_KERNEL_H
+
+#include "migumi/geom2.h"
+
+#include <stdint.h>
+
+/* ---- tolerance policy ------------------------------------------------------------
+ * One scale-aware tolerance: tol = MG_TOL_REL * S, S = the largest coordinate
+ * magnitude / extent of the operation's input (and |d| for offsets), floored at
+ * MG_TOL_MIN_SCALE. Points closer than tol are the same point; side probes sit at
+ * MG_PROBE_FACTOR * tol from a curve; features thinner than that are treated as
+ * having no interior. */
+#define MG_TOL_REL 1e-9
+#define MG_TOL_MIN_SCALE 1e-6
+#define MG_PROBE_FACTOR 8.0
+#define MG_COINCIDE_FACTOR 4.0
+
+/* A segment with its derived geometry. Arcs have |sweep| <= 2*pi here; the
+ * arrangement only ever holds arcs with |sweep| <= pi. */
+typedef struct gseg {
+    mg_vec2 a, b;
+    double bulge;
+    int arc;       /* 1 if a circular arc */
+    mg_vec2 c;     /* arc centre */
+    double r;      /* arc radius */
+    double a0, sw; /* start angle, signed sweep */
+    mg_bbox2 bb;   /* exact bounding box */
+    int tag;       /* operand id in an arrangement */
+    int loop;      /* source loop index (offsets) */
+} gseg;
+
+void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge);
+double gseg_length(const gseg *s);
+/* Point at parameter t in [0, 1] (arcs: fraction of the sweep). */
+mg_vec2 gseg_point(const gseg *s, double t);
+/* Unit tangent at parameter t. */
+mg_vec2 gseg_tangent(const gseg *s, double t);
+/* Signed curvature (+ turns left). */
+double gseg_curvature(const gseg *s);
+/* Distance from p to the segment; closest point in *q (may be NULL). */
+double gseg_dist(const gseg *s, mg_vec2 p, mg_vec2 *q);
+/* Number of crossings of the ray from p in +x (axis 0), +y (1), -x (2) or -y (3)
+ * with the segment, with the half-open rule in the other coordinate (exact parity for points
+ * not on the boundary). */
+int gseg_ray_cross(const gseg *s, mg_vec2 p, int axis);
+/* Parameter of a point known to be on (within tol of) the segment; -1 if off. */
+double gseg_param(const gseg *s, mg_vec2 p, double tol);
+/* Intersection points of two segments within tol (tangencies, touching end points
+ * and the end points of coincident overlapping spans included). Returns count (<= 8). */
+int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8]);
+/* Is the angle on the arc (start a0, signed sweep)? */
+bool mg_angle_on_arc(double ang, double a0, double sweep);
+
+/* Build gsegs from a shape; arcs with |sweep| > pi are split; zero-length segments
+ * skipped. *out malloc'd. Returns MG_ERR_NOMEM / MG_ERR_INPUT (non-finite). */
+mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **out, size_t *n,
+                           size_t *cap, mg_error *err);
+double mg_scale_of_loops(const mg_loop *loops, size_t n);
+
+/* ---- bounding volume hierarchy over segments ---- */
+typedef struct bvh_node {
+    mg_bbox2 bb;
+    int32_t left, right; /* children, or -1 for a leaf */
+    int32_t start, count;
+} bvh_node;
+
+typedef struct bvh {
+    const gseg *segs;
+    size_t nsegs;
+    int32_t *idx;
+    bvh_node *nodes;
+    size_t nnodes;
+} bvh;
+
+mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err);
+void bvh_free(bvh *t);
+/* Nearest segment distance (INFINITY if empty); closest point and segment index. */
+double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg);
+/* Parity of crossings of a ray from p with the segments whose tag matches (tag < 0:
+ * all). axis 0: along x, 1: along y, in the direction (+ or -) that leaves the
+ * index's box soonest; axis -1: the shortest of all four directions. */
+int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag);
+/* Signed distance to a valid shape's segments (even-odd sign; negative inside). */
+double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad);
+
+/* ---- arrangement ---- */
+/* Classification of one group of coincident pieces. rep is the representative
+ * piece; members[] are the pieces of the group with dir[k] = +1 when oriented like
+ * rep, -1 when reversed. Returns +1 to keep rep as is, -1 to keep it reversed, 0 to
+ * drop it. */
+typedef struct arr_ctx arr_ctx;
+typedef int (*arr_classify_fn)(const arr_ctx *A, const gseg *rep, const size_t *members,
+                               const int *dir, size_t nmem, void *user);
+
+struct arr_ctx {
+    gseg *pieces;
+    size_t npieces;
+    bvh index; /* over pieces */
+    double tol;
+};
+
+/* Split all segments at all mutual intersections, group coincident pieces, classify
+ * each group and stitch the kept pieces into loops (appended to out). */
+mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
+                  mg_shape *out, mg_error *err);
+/* Even-odd parity of point p with respect to the pieces tagged tag. */
+int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag);
+/* Side probe points of a piece at distance delta: left and right of its midpoint;
+ * *axis gets the ray axis to use (the one most transversal to the piece). */
+void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);
+
+/* Segments of a shape with every loop re-oriented by its nesting depth (outer CCW,
+ * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. */
+mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n, size_t *cap,
+                              mg_error *err);
+
+/* CSG evaluation to a bounded shape or the complement of one (*neg). */
+mg_status csg_eval_signed(const mg_csg *c, mg_shape *out, bool *neg, mg_error *err);
+
+#endif

@@ -1,0 +1,213 @@
+/* Parallel offset with round joins and exact arcs, and the morphology built on it.
+ *
+ * 1. Raw offset: every segment moves d to its right (outward for a normalised shape:
+ *    outer loops CCW, holes CW); arcs keep their centre and change radius (a radius
+ *    that reaches zero becomes the chord between the two reflected end points, which
+ *    is always closer than |d| to the arc and gets filtered); consecutive offsets are
+ *    always joined by an arc of radius |d| around the original vertex.
+ * 2. All raw loops of the shape go into one arrangement: split at every crossing.
+ * 3. Filter: a piece survives if its midpoint's signed distance to the original
+ *    shape is d (within tolerance): sdf >= d - eps for d > 0, sdf <= d + eps for d < 0.
+ * 4. Coincident surviving pieces cancel by direction; stitch. */
+#include "geom2/kernel.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct off_user {
+    const bvh *orig;
+    double d, eps;
+} off_user;
+
+static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members, const int *dir,
+                        size_t nmem, void *user)
+{
+    (void)A;
+    (void)members;
+    const off_user *u = user;
+    mg_vec2 m = gseg_point(rep, 0.5);
+    double sd = bvh_sdf(u->orig, m, NULL);
+    bool ok = u->d > 0 ? sd >= u->d - u->eps : sd <= u->d + u->eps;
+    if (!ok)
+        return 0;
+    int net = 0;
+    for (size_t k = 0; k < nmem; k++)
+        net += dir[k];
+    return net > 0 ? 1 : (net < 0 ? -1 : 0);
+}
+
+static mg_status push(gseg **out, size_t *n, size_t *cap, mg_vec2 a, mg_vec2 b, double bulge,
+                      mg_error *err)
+{
+    if (a.x == b.x && a.y == b.y)
+        return MG_OK;
+    if (*n == *cap) {
+        size_t nc = *cap ? 2 * *cap : 64;
+        gseg *p = realloc(*out, nc * sizeof *p);
+        if (!p)
+            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        *out = p;
+        *cap = nc;
+    }
+    gseg_make(&(*out)[*n], a, b, bulge);
+    (*out)[*n].tag = 0;
+    (*n)++;
+    return MG_OK;
+}
+
+/* End points of the offset of one segment. */
+static void seg_offset(const gseg *s, double d, double tol, mg_vec2 *P, mg_vec2 *Q, double *bulge)
+{
+    if (s->arc) {
+        double R2 = s->r + (s->sw > 0 ? d : -d);
+        double k = R2 / s->r;
+        P->x = s->c.x + (s->a.x - s->c.x) * k;
+        P->y = s->c.y + (s->a.y - s->c.y) * k;
+        Q->x = s->c.x + (s->b.x - s->c.x) * k;
+        Q->y = s->c.y + (s->b.y - s->c.y) * k;
+        *bulge = R2 > tol ? s->bulge : 0.0;
+        return;
+    }
+    mg_vec2 t = gseg_tangent(s, 0.0);
+    P->x = s->a.x + d * t.y;
+    P->y = s->a.y - d * t.x;
+    Q->x = s->b.x + d * t.y;
+    Q->y = s->b.y - d * t.x;
+    *bulge = 0.0;
+}
+
+static mg_status raw_offset_loop(const gseg *g, size_t m, double d, double tol, gseg **out,
+                                 size_t *n, size_t *cap, mg_error *err)
+{
+    for (size_t j = 0; j < m; j++) {
+        const gseg *s = &g[j], *nx = &g[(j + 1) % m];
+        mg_vec2 P, Q, P2, Q2;
+        double b, b2;
+        seg_offset(s, d, tol, &P, &Q, &b);
+        seg_offset(nx, d, tol, &P2, &Q2, &b2);
+        mg_status st = push(out, n, cap, P, Q, b, err);
+        if (st != MG_OK)
+            return st;
+        if (hypot(Q.x - P2.x, Q.y - P2.y) <= tol) {
+            /* tangent-continuous: close the gap with a tiny line (welded later) */
+            st = push(out, n, cap, Q, P2, 0.0, err);
+            if (st != MG_OK)
+                return st;
+            continue;
+        }
+        mg_vec2 t1 = gseg_tangent(s, 1.0), t2 = gseg_tangent(nx, 0.0);
+        double phi = atan2(t1.x * t2.y - t1.y * t2.x, t1.x * t2.x + t1.y * t2.y);
+        if (fabs(phi) >= MG_PI * (1.0 - 1e-12))
+            phi = d > 0 ? MG_PI : -MG_PI;
+        st = push(out, n, cap, Q, P2, tan(phi / 4.0), err);
+        if (st != MG_OK)
+            return st;
+    }
+    return MG_OK;
+}
+
+mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *err)
+{
+    out->loops = NULL;
+    out->n = 0;
+    if (!isfinite(d))
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "offset distance is not finite");
+    if (d == 0.0)
+        return mg_shape_copy(out, s, err);
+    gseg *g = NULL, *raw = NULL;
+    size_t ng = 0, cap = 0, nr = 0, rcap = 0;
+    bvh orig = {0};
+    mg_status st = shape_oriented_segs(s, 0, &g, &ng, &cap, err);
+    if (st != MG_OK || ng == 0)
+        goto done;
+    double S = fmax(mg_scale_of_loops(s->loops, s->n), fabs(d));
+    double tol = MG_TOL_REL * S;
+    st = bvh_build(&orig, g, ng, err);
+    if (st != MG_OK)
+        goto done;
+    for (size_t i = 0; i < ng;) {
+        size_t j = i;
+        while (j < ng && g[j].loop == g[i].loop)
+            j++;
+        st = raw_offset_loop(g + i, j - i, d, tol, &raw, &nr, &rcap, err);
+        if (st != MG_OK)
+            goto done;
+        i = j;
+    }
+    off_user u = {&orig, d, MG_PROBE_FACTOR * tol};
+    st = arr_run(raw, nr, tol, off_classify, &u, out, err);
+done:
+    bvh_free(&orig);
+    free(g);
+    free(raw);
+    if (st != MG_OK)
+        mg_shape_free(out);
+    return st;
+}
+
+static mg_status check_r(double r, mg_error *err)
+{
+    if (!isfinite(r) || r < 0)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "radius must be finite and >= 0 (got %g)", r);
+    return MG_OK;
+}
+
+mg_status mg_shape_erode(const mg_shape *s, double r, mg_shape *out, mg_error *err)
+{
+    out->loops = NULL;
+    out->n = 0;
+    mg_status st = check_r(r, err);
+    if (st != MG_OK)
+        return st;
+    return mg_shape_offset(s, -r, out, err);
+}
+
+mg_status mg_shape_dilate(const mg_shape *s, double r, mg_shape *out, mg_error *err)
+{
+    out->loops = NULL;
+    out->n = 0;
+    mg_status st = check_r(r, err);
+    if (st != MG_OK)
+        return st;
+    return mg_shape_offset(s, r, out, err);
+}
+
+static mg_status two_step(const mg_shape *s, double d1, double d2, mg_shape *out, mg_error *err)
+{
+    mg_shape tmp = {0};
+    mg_status st = mg_shape_offset(s, d1, &tmp, err);
+    if (st == MG_OK)
+        st = mg_shape_offset(&tmp, d2, out, err);
+    mg_shape_free(&tmp);
+    return st;
+}
+
+mg_status mg_shape_open(const mg_shape *s, double r, mg_shape *out, mg_error *err)
+{
+    out->loops = NULL;
+    out->n = 0;
+    mg_status st = check_r(r, err);
+    if (st != MG_OK)
+        return st;
+    if (r == 0)
+        return mg_shape_copy(out, s, err);
+    return two_step(s, -r, r, out, err);
+}
+
+mg_status mg_shape_close(const mg_shape *s, double r, mg_shape *out, mg_error *err)
+{
+    out->loops = NULL;
+    out->n = 0;
+    mg_status st = check_r(r, err);
+    if (st != MG_OK)
+        return st;
+    if (r == 0)
+        return mg_shape_copy(out, s, err);
+    return two_step(s, r, -r, out, err);
+}
+
+mg_status mg_shape_mill_path(const mg_shape *s, double r, mg_shape *out, mg_error *err)
+{
+    return mg_shape_erode(s, r, out, err);
+}

@@ -1,0 +1,637 @@
+/* Slice-problem losses with exact gradients (see docs/optimize.md).
+ *
+ *   P_k(x) SDF  = max( sdf_Fk(x), max_{i in k} (r_i - sdf_gi(x)) )    (min/max pseudo-SDF)
+ *   L_S  = sum_a sum_{x in dC_i, i in a, coupled}  ds * (min_{b != a} SDF_Pb(x))^2
+ *   L_P  = sum_i sum_{x in dg_i, wall coupled}     ds * (sdf_gj(x) - (r_i + r_j + c))^2
+ *   L_occ= sum_a sum_{x in grid G_a}  h^2 * (sigmoid(-alpha SDF_Pa(x)) - O_a(x))^2
+ *   L_B  = sum_a sum_{y in frozen interfaces of a} ds * sum_{i in a} max(0, r_i - sdf_gi(y))^2
+ *
+ * Derivatives: every contribution is evaluated once more in forward-mode dual numbers
+ * (optimize/dual.h) over the <= 13 scalars it depends on: the sample's own segment
+ * (5) or vertex corner (8) and the witness segment (5) of the distance it is measured
+ * against. The nearest-point parameter of a distance is held fixed (envelope theorem),
+ * which makes the derivative of the exact distance exact; the discrete sample layout
+ * (counts per segment, filters, nearest-feature choice) is piecewise constant. */
+#include "optimize/opt_internal.h"
+#include "optimize/slice_ctx.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+void mg_opt_options_default(mg_opt_options *o)
+{
+    memset(o, 0, sizeof *o);
+    o->lr = 0.09;
+    o->unit_mm = 30.0;
+    o->beta1 = 0.9;
+    o->beta2 = 0.999;
+    o->adam_eps = 1e-8;
+    o->weight_decay = 0.01;
+    o->lr_final = 0.1;
+    o->iterations = 250;
+    o->r_start = 0.5;
+    o->ramp = 0.6;
+    o->lambda_s = 1.0;
+    o->lambda_p = 1.0;
+    o->lambda_occ = 0.1;
+    o->lambda_b = 50.0;
+    o->clearance = 0.0;
+    o->contact = 0.3;
+    o->max_halvings = 8;
+}
+
+void mg_slice_problem_free(mg_slice_problem *p)
+{
+    if (!p)
+        return;
+    for (size_t k = 0; k < p->nparts; k++)
+        mg_shape_free(&p->parts[k].fixed);
+    for (size_t i = 0; i < p->ncuts; i++) {
+        mg_shape_free(&p->cuts[i].design);
+        mg_shape_free(&p->cuts[i].path);
+    }
+    free(p->parts);
+    free(p->cuts);
+    memset(p, 0, sizeof *p);
+}
+
+size_t mg_slice_nvars(const mg_slice_problem *p)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        if (p->cuts[i].frozen)
+            continue;
+        for (size_t l = 0; l < p->cuts[i].path.n; l++)
+            n += 3 * p->cuts[i].path.loops[l].n;
+    }
+    return n;
+}
+
+void mg_slice_get_vars(const mg_slice_problem *p, double *x)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        if (p->cuts[i].frozen)
+            continue;
+        const mg_shape *s = &p->cuts[i].path;
+        for (size_t l = 0; l < s->n; l++)
+            for (size_t v = 0; v < s->loops[l].n; v++) {
+                x[k++] = s->loops[l].v[v].x;
+                x[k++] = s->loops[l].v[v].y;
+                x[k++] = s->loops[l].v[v].bulge;
+            }
+    }
+}
+
+void mg_slice_set_vars(mg_slice_problem *p, const double *x)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        if (p->cuts[i].frozen)
+            continue;
+        mg_shape *s = &p->cuts[i].path;
+        for (size_t l = 0; l < s->n; l++)
+            for (size_t v = 0; v < s->loops[l].n; v++) {
+                s->loops[l].v[v].x = x[k++];
+                s->loops[l].v[v].y = x[k++];
+                s->loops[l].v[v].bulge = x[k++];
+            }
+    }
+}
+
+/* ---------------------------------------------------------------- context ---- */
+
+static mg_bbox2 shape_box(const mg_shape *s)
+{
+    mg_bbox2 b = {HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t l = 0; l < s->n; l++) {
+        const mg_loop *lp = &s->loops[l];
+        for (size_t i = 0; i < lp->n; i++) {
+            mg_vertex a = lp->v[i], c = lp->v[(i + 1) % lp->n];
+            for (int k = 0; k <= 8; k++) {
+                mg_vec2 q = pseg_point(a, c, k / 8.0);
+                b.minx = fmin(b.minx, q.x);
+                b.miny = fmin(b.miny, q.y);
+                b.maxx = fmax(b.maxx, q.x);
+                b.maxy = fmax(b.maxy, q.y);
+            }
+        }
+    }
+    return b;
+}
+
+double sctx_design_sdf(const sctx *c, size_t b, mg_vec2 x)
+{
+    const mg_slice_problem *p = c->p;
+    double v = oshape_sdf(&p->parts[b].fixed, x, NULL);
+    for (size_t j = 0; j < p->ncuts; j++) {
+        if (p->cuts[j].part != b || p->cuts[j].design.n == 0)
+            continue;
+        double w = -oshape_sdf(&p->cuts[j].design, x, NULL);
+        if (w > v)
+            v = w;
+    }
+    return v;
+}
+
+double sctx_part_sdf(const sctx *c, size_t b, mg_vec2 x, pwit *pw)
+{
+    const mg_slice_problem *p = c->p;
+    owit w;
+    double v = oshape_sdf(&p->parts[b].fixed, x, &w);
+    if (pw) {
+        pw->part = b;
+        pw->comp = -1;
+        pw->w = w;
+    }
+    for (size_t j = 0; j < p->ncuts; j++) {
+        if (p->cuts[j].part != b || p->cuts[j].path.n == 0)
+            continue;
+        double s = oshape_sdf(&p->cuts[j].path, x, &w);
+        double e = c->rad[j] - s;
+        if (e > v) {
+            v = e;
+            if (pw) {
+                pw->comp = (long)j;
+                pw->w = w;
+            }
+        }
+    }
+    return v;
+}
+
+/* Dual parameters of segment `seg` of loop `loop` of a cut path (cut >= 0) or of a fixed
+ * shape (cut < 0), using tangent slots slot0..slot0+4 for the cut's variables. */
+void sctx_dseg(const sctx *c, const mg_shape *s, long cut, size_t loop, size_t seg, int slot0, dseg *out,
+               long slotvar[MG_DN])
+{
+    const mg_loop *l = &s->loops[loop];
+    size_t sb = (seg + 1) % l->n;
+    mg_vertex a = l->v[seg], b = l->v[sb];
+    long base = cut >= 0 ? c->lbase[c->lfirst[cut] + loop] : -1;
+    if (base < 0) {
+        out->ax = dn_c(a.x);
+        out->ay = dn_c(a.y);
+        out->bx = dn_c(b.x);
+        out->by = dn_c(b.y);
+        out->bu = dn_c(a.bulge);
+        for (int k = 0; k < 5; k++)
+            slotvar[slot0 + k] = -1;
+        return;
+    }
+    long ia = base + 3 * (long)seg, ib = base + 3 * (long)sb;
+    out->ax = dn_var(a.x, slot0);
+    out->ay = dn_var(a.y, slot0 + 1);
+    out->bx = dn_var(b.x, slot0 + 2);
+    out->by = dn_var(b.y, slot0 + 3);
+    out->bu = dn_var(a.bulge, slot0 + 4);
+    slotvar[slot0] = ia;
+    slotvar[slot0 + 1] = ia + 1;
+    slotvar[slot0 + 2] = ib;
+    slotvar[slot0 + 3] = ib + 1;
+    slotvar[slot0 + 4] = ia + 2;
+}
+
+/* SDF of a part as a dual number from its witness; uses target slots 8..12. */
+dn sctx_part_sdf_dual(const sctx *c, const pwit *pw, dn x, dn y, long slotvar[MG_DN])
+{
+    const mg_slice_problem *p = c->p;
+    dseg S;
+    if (pw->comp < 0) {
+        sctx_dseg(c, &p->parts[pw->part].fixed, -1, pw->w.loop, pw->w.seg, 8, &S, slotvar);
+        return owit_sdf_dual(&pw->w, &S, x, y);
+    }
+    size_t j = (size_t)pw->comp;
+    sctx_dseg(c, &p->cuts[j].path, (long)j, pw->w.loop, pw->w.seg, 8, &S, slotvar);
+    return dn_sub(dn_c(c->rad[j]), owit_sdf_dual(&pw->w, &S, x, y));
+}
+
+static void acc(sctx *c, double *sum, double lambda, dn f, const long slotvar[MG_DN])
+{
+    *sum += f.v;
+    if (!c->grad)
+        return;
+    double w = lambda * c->weight;
+    for (int k = 0; k < MG_DN; k++)
+        if (slotvar[k] >= 0)
+            c->grad[slotvar[k]] += w * f.d[k];
+}
+
+mg_status sctx_init(sctx *c, const mg_slice_problem *p, const mg_opt_options *o, mg_error *err)
+{
+    memset(c, 0, sizeof *c);
+    c->p = p;
+    c->o = *o;
+    c->weight = p->weight > 0.0 ? p->weight : 1.0;
+    double rmax = 0.0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        if (p->cuts[i].part >= p->nparts)
+            return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "slice cut %zu names part %zu of %zu", i,
+                           p->cuts[i].part, p->nparts);
+        if (!(p->cuts[i].radius >= 0.0) || !isfinite(p->cuts[i].radius))
+            return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "slice cut %zu has an invalid radius", i);
+        rmax = fmax(rmax, p->cuts[i].radius);
+    }
+    if (!(rmax > 0.0))
+        rmax = 1.0;
+    c->rmax = rmax;
+    c->spacing = o->spacing > 0.0 ? o->spacing : rmax / 8.0;
+    c->cell = o->grid > 0.0 ? o->grid : rmax / 4.0;
+    c->alpha = o->alpha > 0.0 ? o->alpha : 4.0 / c->cell;
+    c->omega = o->omega > 0.0 ? o->omega : 1.5 * rmax;
+    c->contact = o->contact > 0.0 ? o->contact : 0.3;
+    c->tol = 1e-7 * (1.0 + rmax);
+    size_t nl = 0;
+    for (size_t i = 0; i < p->ncuts; i++)
+        nl += p->cuts[i].path.n;
+    c->lfirst = calloc(p->ncuts + 1, sizeof *c->lfirst);
+    c->lbase = calloc(nl + 1, sizeof *c->lbase);
+    c->rad = calloc(p->ncuts + 1, sizeof *c->rad);
+    if (!c->lfirst || !c->lbase || !c->rad) {
+        sctx_free(c);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    size_t li = 0;
+    long vb = 0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        c->lfirst[i] = li;
+        c->rad[i] = p->cuts[i].radius;
+        for (size_t l = 0; l < p->cuts[i].path.n; l++) {
+            if (p->cuts[i].frozen) {
+                c->lbase[li++] = -1;
+            } else {
+                c->lbase[li++] = vb;
+                vb += 3 * (long)p->cuts[i].path.loops[l].n;
+            }
+        }
+    }
+    c->nvars = (size_t)vb;
+
+    /* Occupancy grid: cells near the design interface of part a with another part. */
+    size_t cap = 0;
+    for (size_t a = 0; a < p->nparts; a++) {
+        mg_bbox2 bb = shape_box(&p->parts[a].fixed);
+        if (!(bb.maxx >= bb.minx))
+            continue;
+        double h = c->cell;
+        long nx = (long)ceil((bb.maxx - bb.minx) / h), ny = (long)ceil((bb.maxy - bb.miny) / h);
+        if ((double)nx * (double)ny > 2e7) {
+            sctx_free(c);
+            return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "occupancy grid cell %g mm is too small", h);
+        }
+        for (long iy = 0; iy < ny; iy++)
+            for (long ix = 0; ix < nx; ix++) {
+                mg_vec2 x = {bb.minx + ((double)ix + 0.5) * h, bb.miny + ((double)iy + 0.5) * h};
+                double da = sctx_design_sdf(c, a, x);
+                if (fabs(da) > c->omega)
+                    continue;
+                bool near = false;
+                for (size_t b = 0; b < p->nparts && !near; b++)
+                    if (b != a && fabs(sctx_design_sdf(c, b, x)) <= c->omega)
+                        near = true;
+                if (!near)
+                    continue;
+                if (c->nocc == cap) {
+                    size_t nc = cap ? 2 * cap : 256;
+                    occ_pt *q = realloc(c->occ, nc * sizeof *q);
+                    if (!q) {
+                        sctx_free(c);
+                        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+                    }
+                    c->occ = q;
+                    cap = nc;
+                }
+                c->occ[c->nocc].x = x;
+                c->occ[c->nocc].part = a;
+                c->occ[c->nocc].target = da < 0.0 ? 1.0 : 0.0;
+                c->nocc++;
+            }
+    }
+
+    /* Frozen interfaces: samples of dF_a kept by the design (not inside a design cut of
+     * a) with another part's design right across (within `contact`). */
+    cap = 0;
+    for (size_t a = 0; a < p->nparts; a++) {
+        mg_sample *sm = NULL;
+        size_t ns = 0;
+        if (p->parts[a].fixed.n == 0)
+            continue;
+        mg_status st = mg_shape_sample(&p->parts[a].fixed, c->spacing, &sm, &ns, err);
+        if (st != MG_OK) {
+            sctx_free(c);
+            return st;
+        }
+        for (size_t k = 0; k < ns; k++) {
+            mg_vec2 y = sm[k].p;
+            bool kept = true;
+            for (size_t j = 0; j < p->ncuts && kept; j++)
+                if (p->cuts[j].part == a && p->cuts[j].design.n &&
+                    oshape_sdf(&p->cuts[j].design, y, NULL) < -c->tol)
+                    kept = false;
+            if (!kept)
+                continue;
+            mg_vec2 y2 = {y.x + c->contact * sm[k].normal.x, y.y + c->contact * sm[k].normal.y};
+            bool across = false;
+            for (size_t b = 0; b < p->nparts && !across; b++)
+                if (b != a && sctx_design_sdf(c, b, y2) < 0.0)
+                    across = true;
+            if (!across)
+                continue;
+            if (c->nfb == cap) {
+                size_t nc = cap ? 2 * cap : 256;
+                fb_pt *q = realloc(c->fb, nc * sizeof *q);
+                if (!q) {
+                    free(sm);
+                    sctx_free(c);
+                    return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+                }
+                c->fb = q;
+                cap = nc;
+            }
+            c->fb[c->nfb].y = y;
+            c->fb[c->nfb].ds = sm[k].ds;
+            c->fb[c->nfb].part = a;
+            c->nfb++;
+        }
+        free(sm);
+    }
+    return MG_OK;
+}
+
+void sctx_free(sctx *c)
+{
+    free(c->lfirst);
+    free(c->lbase);
+    free(c->rad);
+    free(c->occ);
+    free(c->fb);
+    memset(c, 0, sizeof *c);
+}
+
+/* --------------------------------------------------------------- the terms ---- */
+
+static bool coupled(const sctx *c, size_t a, mg_vec2 x)
+{
+    for (size_t b = 0; b < c->p->nparts; b++)
+        if (b != a && fabs(sctx_design_sdf(c, b, x)) <= c->omega)
+            return true;
+    return false;
+}
+
+/* Is x (on the dilated contour of cut i) a surface point of part a? */
+static bool wall_point(const sctx *c, size_t i, mg_vec2 x)
+{
+    const mg_slice_problem *p = c->p;
+    size_t a = p->cuts[i].part;
+    if (oshape_dist(&p->cuts[i].path, x) < c->rad[i] - c->tol)
+        return false; /* inside its own dilation: not on the offset contour */
+    if (oshape_sdf(&p->parts[a].fixed, x, NULL) > c->tol)
+        return false;
+    for (size_t j = 0; j < p->ncuts; j++)
+        if (j != i && p->cuts[j].part == a && p->cuts[j].path.n &&
+            oshape_sdf(&p->cuts[j].path, x, NULL) < c->rad[j] - c->tol)
+            return false;
+    return coupled(c, a, x);
+}
+
+static void surface_term(sctx *c, size_t a, dn x, dn y, dn ds, long slotvar[MG_DN])
+{
+    const mg_slice_problem *p = c->p;
+    mg_vec2 xp = {x.v, y.v};
+    double best = HUGE_VAL;
+    pwit bw = {0};
+    for (size_t b = 0; b < p->nparts; b++) {
+        if (b == a)
+            continue;
+        pwit w;
+        double v = sctx_part_sdf(c, b, xp, &w);
+        if (v < best) {
+            best = v;
+            bw = w;
+        }
+    }
+    if (best == HUGE_VAL)
+        return;
+    dn d = sctx_part_sdf_dual(c, &bw, x, y, slotvar);
+    acc(c, &c->t.surface, c->o.lambda_s, dn_mul(ds, dn_mul(d, d)), slotvar);
+    c->t.n_surface++;
+}
+
+static void path_term(sctx *c, size_t i, dn x, dn y, dn ds, long slotvar[MG_DN])
+{
+    const mg_slice_problem *p = c->p;
+    size_t a = p->cuts[i].part;
+    mg_vec2 xp = {x.v, y.v};
+    double best = HUGE_VAL;
+    owit bw = {0};
+    size_t bj = 0;
+    for (size_t j = 0; j < p->ncuts; j++) {
+        if (p->cuts[j].part == a || p->cuts[j].path.n == 0)
+            continue;
+        owit w;
+        double v = oshape_sdf(&p->cuts[j].path, xp, &w);
+        if (v < best) {
+            best = v;
+            bw = w;
+            bj = j;
+        }
+    }
+    if (best == HUGE_VAL)
+        return;
+    double tau = c->rad[i] + c->rad[bj] + c->o.clearance;
+    if (best - tau > c->rad[i] + c->rad[bj] + c->tol)
+        return; /* no mating mill path across this wall */
+    dseg S;
+    sctx_dseg(c, &p->cuts[bj].path, (long)bj, bw.loop, bw.seg, 8, &S, slotvar);
+    dn e = dn_addc(owit_sdf_dual(&bw, &S, x, y), -tau);
+    acc(c, &c->t.path, c->o.lambda_p, dn_mul(ds, dn_mul(e, e)), slotvar);
+    c->t.n_path++;
+}
+
+static size_t seg_count(double len, double spacing)
+{
+    double m = ceil(len / spacing);
+    if (m < 1.0)
+        m = 1.0;
+    if (m > 20000.0)
+        m = 20000.0;
+    return (size_t)m;
+}
+
+/* Samples of cut i: its mill path (L_P) and its dilated contour (L_S). */
+static void cut_terms(sctx *c, size_t i, unsigned terms)
+{
+    const mg_slice_problem *p = c->p;
+    const mg_shape *g = &p->cuts[i].path;
+    size_t a = p->cuts[i].part;
+    double r = c->rad[i];
+    long slotvar[MG_DN];
+    for (size_t l = 0; l < g->n; l++) {
+        const mg_loop *lp = &g->loops[l];
+        size_t n = lp->n;
+        for (size_t s = 0; s < n; s++) {
+            mg_vertex va = lp->v[s], vb = lp->v[(s + 1) % n];
+            double len = pseg_length(va, vb);
+            if (!(len > 1e-12) || !isfinite(len))
+                continue;
+            size_t m = seg_count(len, c->spacing);
+            for (int k = 0; k < MG_DN; k++)
+                slotvar[k] = -1;
+            dseg S;
+            sctx_dseg(c, g, (long)i, l, s, 0, &S, slotvar);
+            dn ds = dn_scale(dseg_length(&S), 1.0 / (double)m);
+            for (size_t k = 0; k < m; k++) {
+                double t = ((double)k + 0.5) / (double)m;
+                mg_vec2 pp = pseg_point(va, vb, t), nn = pseg_normal(va, vb, t);
+                mg_vec2 xw = {pp.x + r * nn.x, pp.y + r * nn.y};
+                if (!wall_point(c, i, xw))
+                    continue;
+                dn px, py, nx, ny;
+                dseg_point(&S, t, &px, &py);
+                if (terms & MG_TERM_S) {
+                    dseg_normal(&S, t, &nx, &ny);
+                    dn wx = dn_add(px, dn_scale(nx, r)), wy = dn_add(py, dn_scale(ny, r));
+                    surface_term(c, a, wx, wy, ds, slotvar);
+                }
+                if (terms & MG_TERM_P)
+                    path_term(c, i, px, py, ds, slotvar);
+            }
+        }
+        if (!(terms & MG_TERM_S) || r <= 0.0)
+            continue;
+        /* Corner arcs of radius r around convex vertices. Slots: prev (x, y, bulge) 0-2,
+         * this vertex 3-5, next (x, y) 6-7. */
+        long base = c->lbase[c->lfirst[i] + l];
+        for (size_t s = 0; s < n; s++) {
+            size_t ip = (s + n - 1) % n, inx = (s + 1) % n;
+            mg_vertex vp = lp->v[ip], v = lp->v[s], vn = lp->v[inx];
+            if (!(pseg_length(vp, v) > 1e-12) || !(pseg_length(v, vn) > 1e-12))
+                continue;
+            mg_vec2 n0 = pseg_normal(vp, v, 1.0), n1 = pseg_normal(v, vn, 0.0);
+            double turn = atan2(n0.x * n1.y - n0.y * n1.x, n0.x * n1.x + n0.y * n1.y);
+            if (!(turn > 1e-9))
+                continue;
+            size_t m = seg_count(r * turn, c->spacing);
+            for (int k = 0; k < MG_DN; k++)
+                slotvar[k] = -1;
+            dn q[8];
+            double qv[8] = {vp.x, vp.y, vp.bulge, v.x, v.y, v.bulge, vn.x, vn.y};
+            long qi[8] = {3 * (long)ip, 3 * (long)ip + 1, 3 * (long)ip + 2, 3 * (long)s,
+                          3 * (long)s + 1, 3 * (long)s + 2, 3 * (long)inx, 3 * (long)inx + 1};
+            for (int k = 0; k < 8; k++) {
+                if (base >= 0) {
+                    q[k] = dn_var(qv[k], k);
+                    slotvar[k] = base + qi[k];
+                } else {
+                    q[k] = dn_c(qv[k]);
+                }
+            }
+            dseg Sp = {q[0], q[1], q[3], q[4], q[2]}, Sn = {q[3], q[4], q[6], q[7], q[5]};
+            dn n0x, n0y, n1x, n1y;
+            dseg_normal(&Sp, 1.0, &n0x, &n0y);
+            dseg_normal(&Sn, 0.0, &n1x, &n1y);
+            dn phi0 = dn_atan2(n0y, n0x);
+            dn dturn = dn_atan2(dn_sub(dn_mul(n0x, n1y), dn_mul(n0y, n1x)),
+                                dn_add(dn_mul(n0x, n1x), dn_mul(n0y, n1y)));
+            dn ds = dn_scale(dturn, r / (double)m);
+            for (size_t k = 0; k < m; k++) {
+                double f = ((double)k + 0.5) / (double)m;
+                double ph = phi0.v + f * turn;
+                mg_vec2 xw = {v.x + r * cos(ph), v.y + r * sin(ph)};
+                if (!wall_point(c, i, xw))
+                    continue;
+                dn phk = dn_add(phi0, dn_scale(dturn, f));
+                dn wx = dn_add(q[3], dn_scale(dn_cos(phk), r));
+                dn wy = dn_add(q[4], dn_scale(dn_sin(phk), r));
+                surface_term(c, a, wx, wy, ds, slotvar);
+            }
+        }
+    }
+}
+
+static void occ_terms(sctx *c)
+{
+    long slotvar[MG_DN];
+    double h2 = c->cell * c->cell;
+    for (size_t k = 0; k < c->nocc; k++) {
+        const occ_pt *q = &c->occ[k];
+        pwit w;
+        sctx_part_sdf(c, q->part, q->x, &w);
+        for (int s = 0; s < MG_DN; s++)
+            slotvar[s] = -1;
+        dn d = sctx_part_sdf_dual(c, &w, dn_c(q->x.x), dn_c(q->x.y), slotvar);
+        double z = -c->alpha * d.v;
+        double sg = z >= 0.0 ? 1.0 / (1.0 + exp(-z)) : exp(z) / (1.0 + exp(z));
+        dn o = dn_chain(d, sg, -c->alpha * sg * (1.0 - sg));
+        dn e = dn_addc(o, -q->target);
+        acc(c, &c->t.occ, c->o.lambda_occ, dn_scale(dn_mul(e, e), h2), slotvar);
+        c->t.n_occ++;
+    }
+}
+
+static void boundary_terms(sctx *c)
+{
+    const mg_slice_problem *p = c->p;
+    long slotvar[MG_DN];
+    for (size_t k = 0; k < c->nfb; k++) {
+        const fb_pt *q = &c->fb[k];
+        for (size_t i = 0; i < p->ncuts; i++) {
+            if (p->cuts[i].part != q->part || p->cuts[i].path.n == 0)
+                continue;
+            owit w;
+            double s = oshape_sdf(&p->cuts[i].path, q->y, &w);
+            if (!(c->rad[i] - s > 0.0))
+                continue;
+            for (int z = 0; z < MG_DN; z++)
+                slotvar[z] = -1;
+            dseg S;
+            sctx_dseg(c, &p->cuts[i].path, (long)i, w.loop, w.seg, 8, &S, slotvar);
+            dn e = dn_sub(dn_c(c->rad[i]), owit_sdf_dual(&w, &S, dn_c(q->y.x), dn_c(q->y.y)));
+            acc(c, &c->t.boundary, c->o.lambda_b, dn_scale(dn_mul(e, e), q->ds), slotvar);
+            c->t.n_boundary++;
+        }
+    }
+}
+
+void sctx_eval(sctx *c, unsigned terms, double *grad)
+{
+    memset(&c->t, 0, sizeof c->t);
+    c->grad = grad;
+    if (grad)
+        memset(grad, 0, c->nvars * sizeof *grad);
+    if (terms & (MG_TERM_S | MG_TERM_P))
+        for (size_t i = 0; i < c->p->ncuts; i++)
+            cut_terms(c, i, terms);
+    if (terms & MG_TERM_OCC)
+        occ_terms(c);
+    if (terms & MG_TERM_B)
+        boundary_terms(c);
+    c->t.total = c->weight * ((terms & MG_TERM_S ? c->o.lambda_s * c->t.surface : 0.0) +
+                              (terms & MG_TERM_P ? c->o.lambda_p * c->t.path : 0.0) +
+                              (terms & MG_TERM_OCC ? c->o.lambda_occ * c->t.occ : 0.0) +
+                              (terms & MG_TERM_B ? c->o.lambda_b * c->t.boundary : 0.0));
+    c->grad = NULL;
+}
+
+mg_status mg_slice_loss(const mg_slice_problem *p, const mg_opt_options *o, const double *radii,
+                        unsigned terms, mg_slice_terms *out, double *grad, mg_error *err)
+{
+    mg_opt_options def;
+    if (!o) {
+        mg_opt_options_default(&def);
+        o = &def;
+    }
+    sctx c;
+    mg_status st = sctx_init(&c, p, o, err);
+    if (st != MG_OK)
+        return st;
+    if (radii)
+        for (size_t i = 0; i < p->ncuts; i++)
+            c.rad[i] = radii[i];
+    sctx_eval(&c, terms, grad);
+    if (out)
+        *out = c.t;
+    sctx_free(&c);
+    return MG_OK;
+}
