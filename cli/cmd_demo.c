@@ -1,14 +1,196 @@
-/* Placeholder until the demo command is implemented; its owner replaces this file. */
+/* migumi demo: the main job on the bundled joint, results written to a directory. */
 #include "cli.h"
 
-#include <stdio.h>
+#include "migumi/render.h"
+#include "migumi/solid.h"
 
-const char *const help_demo = "usage: migumi demo ... (not implemented yet)\n";
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+const char *const help_demo =
+    "usage: migumi demo [-o DIR] [--joint FILE]\n"
+    "\n"
+    "Run the main job on the bundled joint (joints/koshikake-ari-tsugi.mxg; a small\n"
+    "built-in peg-in-pocket joint if that file cannot be found) and write to DIR\n"
+    "(default: out): meshes of the design (r = 0) and of the naively milled joint at\n"
+    "r = 3.175 mm (an STL per part and one 3MF each), iso renders of both, an exploded\n"
+    "render and SVG slices in the plane of every cut. Prints the paths.\n";
+
+static const char DEMO_JOINT[] =
+    "# built-in demo joint: a square peg in a square pocket\n"
+    "units mm\n"
+    "tool radius 3.175\n"
+    "joint \"Peg in pocket\" {\n"
+    "  family other\n"
+    "  description \"built-in fallback demo joint: a square peg in a square pocket\"\n"
+    "}\n"
+    "part base {\n"
+    "  stock box(min = [0, 0, 0], max = [40, 40, 20])\n"
+    "  cut pocket {\n"
+    "    plane origin [20, 20, 20] normal [0, 0, 1]\n"
+    "    depth 10\n"
+    "    profile rect([16, 16])\n"
+    "  }\n"
+    "}\n"
+    "part peg {\n"
+    "  stock box(min = [12, 12, 10], max = [28, 28, 40])\n"
+    "}\n"
+    "assembly {\n"
+    "  state 1 { move peg by [0, 0, 30] }\n"
+    "}\n";
+
+static bool file_exists(const char *p) { return access(p, R_OK) == 0; }
+
+static bool find_default_joint(char *buf, size_t cap)
+{
+    const char *rel = "joints/koshikake-ari-tsugi.mxg";
+    if (file_exists(rel)) {
+        snprintf(buf, cap, "%s", rel);
+        return true;
+    }
+    char exe[PATH_MAX];
+    ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+    if (n <= 0)
+        return false;
+    exe[n] = '\0';
+    for (int up = 0; up < 4; up++) {
+        char *slash = strrchr(exe, '/');
+        if (!slash)
+            break;
+        *slash = '\0';
+        snprintf(buf, cap, "%s/%s", exe, rel);
+        if (file_exists(buf))
+            return true;
+    }
+    return false;
+}
+
+static int report_fail(mg_error *err)
+{
+    return cli_report(err);
+}
 
 int cmd_demo(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi demo: not implemented yet\n");
-    return EXIT_FAIL;
+    const char *dir = "out", *jfile = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) {
+            if (i + 1 >= argc)
+                return cli_usage_error("demo", "-o needs a directory");
+            dir = argv[++i];
+        } else if (!strcmp(argv[i], "--joint")) {
+            if (i + 1 >= argc)
+                return cli_usage_error("demo", "--joint needs a file");
+            jfile = argv[++i];
+        } else {
+            return cli_usage_error("demo", "unknown argument '%s'", argv[i]);
+        }
+    }
+    char path[PATH_MAX + 64];
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_error_clear(&err);
+    const char *stem = "koshikake-ari-tsugi";
+    if (jfile || find_default_joint(path, sizeof path)) {
+        const char *src = jfile ? jfile : path;
+        int rc = cli_load_joint(src, NULL, &j);
+        if (rc != EXIT_OK_)
+            return rc;
+        printf("joint: %s\n", src);
+        if (jfile) {
+            const char *b = strrchr(jfile, '/');
+            stem = b ? b + 1 : jfile;
+        }
+    } else {
+        if (mg_mxg_parse(DEMO_JOINT, sizeof DEMO_JOINT - 1, "<built-in demo joint>", NULL, 0, &j, &err) != MG_OK)
+            return report_fail(&err);
+        printf("joint: built-in peg-in-pocket (joints/koshikake-ari-tsugi.mxg not found)\n");
+        stem = "peg-in-pocket";
+    }
+    char stembuf[256];
+    snprintf(stembuf, sizeof stembuf, "%s", stem);
+    char *dot = strrchr(stembuf, '.');
+    if (dot && dot != stembuf)
+        *dot = '\0';
+    int rc = EXIT_OK_;
+    mg_status st = mg_make_dirs(dir, &err);
+    const double r = MG_DEFAULT_TOOL_RADIUS;
+    mg_solid *design = NULL, *milled = NULL;
+    if (st == MG_OK)
+        st = mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &design, &err);
+    if (st == MG_OK)
+        st = mg_solid_build(j, r, 0, 0, &milled, &err);
+    /* meshes */
+    const struct { const char *sub; mg_solid *s; } sets[2] = {{"design", design}, {"r3.175", milled}};
+    for (int k = 0; k < 2 && st == MG_OK; k++) {
+        char sub[PATH_MAX + 64];
+        snprintf(sub, sizeof sub, "%s/%s", dir, sets[k].sub);
+        const char *fmts[2] = {"stl", "3mf"};
+        for (int f = 0; f < 2 && st == MG_OK; f++) {
+            mg_mesh_file *files = NULL;
+            size_t nf = 0;
+            mg_mesh_opts mo = {0};
+            st = mg_solid_write_meshes(sets[k].s, &mo, fmts[f], sub, stembuf, &files, &nf, &err);
+            for (size_t i = 0; st == MG_OK && i < nf; i++) {
+                printf("%s  %zu triangles  %.1f mm^3%s\n", files[i].path, files[i].triangles, files[i].volume,
+                       files[i].closed ? "" : "  NOT CLOSED");
+                if (!files[i].closed)
+                    rc = EXIT_FAIL;
+            }
+            mg_mesh_files_free(files, nf);
+        }
+    }
+    /* renders */
+    struct { const char *name; mg_solid *s; bool exploded; } renders[3] = {
+        {"render-design.png", design, false},
+        {"render-r3.175.png", milled, false},
+        {"render-exploded.png", milled, true}};
+    for (int k = 0; k < 3 && st == MG_OK; k++) {
+        mg_render_opts ro = {0};
+        ro.exploded = renders[k].exploded;
+        mg_image im = {0};
+        st = mg_render_solid(renders[k].s, &ro, &im, &err);
+        snprintf(path, sizeof path, "%s/%s", dir, renders[k].name);
+        if (st == MG_OK)
+            st = mg_image_write_png(&im, path, &err);
+        if (st == MG_OK)
+            printf("%s  %dx%d\n", path, im.w, im.h);
+        mg_image_free(&im);
+    }
+    /* slices in the plane of every cut, half way down the cut */
+    for (size_t p = 0; st == MG_OK && milled && p < milled->nparts; p++) {
+        const mg_solid_part *sp = &milled->parts[p];
+        for (size_t c = 0; st == MG_OK && c < sp->ncuts; c++) {
+            const mg_solid_cut *sc = &sp->cuts[c];
+            double z = -0.5 * sc->depth;
+            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c};
+            so.plane = sc->frame;
+            so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x,
+                                        sc->frame.origin.y + z * sc->frame.n.y,
+                                        sc->frame.origin.z + z * sc->frame.n.z};
+            char title[512];
+            snprintf(title, sizeof title, "%s: plane of %s/%s at z = %g mm, r = %g mm",
+                     j->meta.name ? j->meta.name : stembuf, sp->src->name, sc->src->name, z, r);
+            so.title = title;
+            mg_buf svg = {0};
+            mg_slice_stats ss;
+            st = mg_slice_svg_stats(milled, design, &so, &svg, &ss, &err);
+            snprintf(path, sizeof path, "%s/slice-%s-%s.svg", dir, sp->src->name, sc->src->name);
+            if (st == MG_OK)
+                st = mg_write_file_atomic(path, svg.data, svg.len, &err);
+            if (st == MG_OK)
+                printf("%s  overlap %.2f mm^2  gap %.2f mm^2\n", path, ss.overlap_area, ss.gap_area);
+            mg_buf_free(&svg);
+        }
+    }
+    if (st != MG_OK)
+        rc = report_fail(&err);
+    mg_solid_free(design);
+    mg_solid_free(milled);
+    mg_joint_free(j);
+    return rc;
 }

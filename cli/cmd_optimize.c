@@ -1,14 +1,215 @@
-/* Placeholder until the optimize command is implemented; its owner replaces this file. */
+/* migumi optimize — the MiGumi co-optimisation of mill paths (docs/optimize.md). */
 #include "cli.h"
+#include "migumi/optimize.h"
 
+#include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+#include <unistd.h>
 
-const char *const help_optimize = "usage: migumi optimize FILE ... (not implemented yet)\n";
+const char *const help_optimize =
+    "usage: migumi optimize FILE -r R -o OUT.mxg [--clearance C] [--iterations N] [--lr X]\n"
+    "                       [--init odf|mo] [--report REPORT.json] [--set NAME=VALUE]... [--quiet]\n"
+    "\n"
+    "Co-optimise the mill paths of every cut so that the joint is millable with a bit of\n"
+    "radius R and its parts stay tightly coupled (MiGumi, SIGGRAPH Asia 2025). For every\n"
+    "tool direction the joint is cut into equivalence sets of slices; each representative\n"
+    "slice is optimised (surface gap + mill-path distance + occupancy + boundary losses,\n"
+    "AdamW, radius ramp) and the optimised cuts are written as dilate(polyarc(g), R)\n"
+    "profiles, millable by construction.\n"
+    "\n"
+    "  -r, --radius R      bit radius in mm (default: the file's tool radius)\n"
+    "  -o OUT.mxg          output joint (written atomically)\n"
+    "  --clearance C       extra spacing between mating mill paths, mm (default 0)\n"
+    "  --iterations N      AdamW iterations per slice (default 250)\n"
+    "  --lr X              coordinate learning rate in mm (default 0.09 = 0.003 x 30 mm)\n"
+    "  --init mo|odf       initial mill paths: mo = erode(profile, R/2) (default; odf is\n"
+    "                      not implemented yet)\n"
+    "  --report FILE.json  write the losses and slice violation areas as JSON\n"
+    "  --set NAME=VALUE    override a `param` of the file\n"
+    "  --quiet             no progress on stderr\n"
+    "\n"
+    "example: migumi optimize joints/koshikake-ari-tsugi.mxg -r 3.175 -o out.mxg\n";
+
+typedef struct progress {
+    bool tty;
+    char last_stage[96];
+    double t0;
+} progress;
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void on_progress(void *user, const char *stage, int iter, int total, double loss)
+{
+    progress *p = user;
+    if (!p->tty) {
+        if (strcmp(stage, p->last_stage) != 0) {
+            fprintf(stderr, "migumi optimize: %s\n", stage);
+            snprintf(p->last_stage, sizeof p->last_stage, "%s", stage);
+        }
+        return;
+    }
+    if (iter % 5 != 0 && iter != total)
+        return;
+    int width = 30, filled = total > 0 ? (int)((double)width * iter / total) : width;
+    char bar[64];
+    for (int k = 0; k < width; k++)
+        bar[k] = k < filled ? '#' : '.';
+    bar[width] = '\0';
+    fprintf(stderr, "\r%-32s [%s] %3d/%d  loss %.5g  %.0fs   ", stage, bar, iter, total, loss, now_s() - p->t0);
+    if (iter == total)
+        fputc('\n', stderr);
+    fflush(stderr);
+}
 
 int cmd_optimize(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi optimize: not implemented yet\n");
-    return EXIT_FAIL;
+    const char *in = NULL, *outp = NULL, *report = NULL, *init = "mo";
+    double r = NAN;
+    bool quiet = false;
+    cli_sets sets = {0};
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    int rc = EXIT_OK_;
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        bool has = i + 1 < argc;
+        if (!strcmp(a, "-h") || !strcmp(a, "--help")) {
+            fputs(help_optimize, stdout);
+            cli_sets_free(&sets);
+            return EXIT_OK_;
+        } else if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
+            if (!has || !cli_parse_double(argv[++i], &r) || !(r > 0.0)) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "-r expects a positive radius in mm");
+            }
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+            if (!has) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "-o expects a file name");
+            }
+            outp = argv[++i];
+        } else if (!strcmp(a, "--clearance")) {
+            if (!has || !cli_parse_double(argv[++i], &o.clearance) || o.clearance < 0.0) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--clearance expects a number >= 0 (mm)");
+            }
+        } else if (!strcmp(a, "--iterations")) {
+            double v;
+            if (!has || !cli_parse_double(argv[++i], &v) || v < 0 || v > 1e6 || v != floor(v)) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--iterations expects a whole number >= 0");
+            }
+            o.iterations = (int)v;
+        } else if (!strcmp(a, "--lr")) {
+            if (!has || !cli_parse_double(argv[++i], &o.lr) || !(o.lr > 0.0)) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--lr expects a positive number (mm)");
+            }
+        } else if (!strcmp(a, "--init")) {
+            if (!has || (strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf"))) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--init expects mo or odf");
+            }
+            init = argv[++i];
+        } else if (!strcmp(a, "--report")) {
+            if (!has) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--report expects a file name");
+            }
+            report = argv[++i];
+        } else if (!strcmp(a, "--set")) {
+            if (!has || !cli_add_set(&sets, "optimize", argv[++i])) {
+                cli_sets_free(&sets);
+                return EXIT_USAGE;
+            }
+        } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
+            quiet = true;
+        } else if (a[0] == '-' && a[1]) {
+            cli_sets_free(&sets);
+            return cli_usage_error("optimize", "unknown option '%s'", a);
+        } else if (!in) {
+            in = a;
+        } else {
+            cli_sets_free(&sets);
+            return cli_usage_error("optimize", "more than one input file");
+        }
+    }
+    if (!in || !outp) {
+        cli_sets_free(&sets);
+        return cli_usage_error("optimize", "needs FILE and -o OUT.mxg");
+    }
+    mg_joint *j = NULL;
+    rc = cli_load_joint(in, &sets, &j);
+    if (rc != EXIT_OK_) {
+        cli_sets_free(&sets);
+        return rc;
+    }
+    if (isnan(r))
+        r = j->tool_radius;
+    progress pr = {isatty(2) != 0, "", now_s()};
+    if (!quiet) {
+        o.progress = on_progress;
+        o.progress_user = &pr;
+    }
+    mg_error err;
+    mg_error_clear(&err);
+    mg_joint *out = NULL;
+    mg_joint_opt_report rep;
+    double t0 = now_s();
+    mg_status st = mg_joint_optimize(j, r, init, &o, &out, &rep, &err);
+    double secs = now_s() - t0;
+    if (st != MG_OK) {
+        rc = cli_report(&err);
+        goto done;
+    }
+    st = mg_mxg_save(out, outp, &err);
+    if (st != MG_OK) {
+        rc = cli_report(&err);
+        goto done;
+    }
+    if (!quiet)
+        fprintf(stderr,
+                "migumi optimize: %zu slice(s), %zu cut(s) optimised in %.1f s; slice violation "
+                "(overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
+                rep.nslices, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
+                rep.overlap_after + rep.gap_after, outp);
+    if (report) {
+        mg_buf b = {0};
+        mg_buf_printf(&b,
+                      "{\n  \"input\": \"%s\",\n  \"output\": \"%s\",\n  \"radius_mm\": %.17g,\n"
+                      "  \"clearance_mm\": %.17g,\n  \"iterations\": %d,\n  \"lr_mm\": %.17g,\n"
+                      "  \"init\": \"%s\",\n  \"slices\": %zu,\n  \"cuts_optimised\": %zu,\n"
+                      "  \"loss_before\": %.17g,\n  \"loss_after\": %.17g,\n"
+                      "  \"slice_overlap_before_mm3\": %.17g,\n  \"slice_gap_before_mm3\": %.17g,\n"
+                      "  \"slice_overlap_after_mm3\": %.17g,\n  \"slice_gap_after_mm3\": %.17g,\n"
+                      "  \"weights\": {\"lambda_s\": %g, \"lambda_p\": %g, \"lambda_occ\": %g, \"lambda_b\": %g}\n}\n",
+                      in, outp, r, o.clearance, o.iterations, o.lr, init, rep.nslices, rep.ncuts_optimised,
+                      rep.loss_before, rep.loss_after, rep.overlap_before, rep.gap_before, rep.overlap_after,
+                      rep.gap_after, o.lambda_s, o.lambda_p, o.lambda_occ, o.lambda_b);
+        if (b.failed) {
+            mg_buf_free(&b);
+            fprintf(stderr, "migumi optimize: out of memory\n");
+            rc = EXIT_FAIL;
+            goto done;
+        }
+        st = mg_write_file_atomic(report, b.data, b.len, &err);
+        mg_buf_free(&b);
+        if (st != MG_OK) {
+            rc = cli_report(&err);
+            goto done;
+        }
+    }
+done:
+    mg_joint_free(out);
+    mg_joint_free(j);
+    cli_sets_free(&sets);
+    return rc;
 }

@@ -1,14 +1,127 @@
-/* Placeholder until the render command is implemented; its owner replaces this file. */
+/* migumi render: a shaded PNG of the joint. */
 #include "cli.h"
 
-#include <stdio.h>
+#include "migumi/render.h"
 
-const char *const help_render = "usage: migumi render ... (not implemented yet)\n";
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const help_render =
+    "usage: migumi render FILE [-r R] [--state K | --exploded] [--view iso|front|top|side]\n"
+    "                     [--size WxH] [--resolution N] [--set NAME=VALUE]... -o OUT.png\n"
+    "\n"
+    "Shaded picture of all parts, one colour per part, outlines on silhouettes and sharp\n"
+    "edges, soft shadows and ambient occlusion (CPU rasteriser over the part meshes).\n"
+    "\n"
+    "options:\n"
+    "  -r R             bit radius in mm (default: the joint's `tool radius`; 0 = design)\n"
+    "  --design         the design: every cut at r = 0, overrides ignored\n"
+    "  --state K        show assembly state K (default 0 = assembled)\n"
+    "  --exploded       separate the parts along their last assembly state (or along the\n"
+    "                   line between part centres when the joint has no states)\n"
+    "  --view V         iso (default), front (from -Y), top (from +Z), side (from +X)\n"
+    "  --size WxH       image size in pixels (default 960x720)\n"
+    "  --resolution N   mesh cells along each part's longest side (default: automatic)\n"
+    "  --set NAME=VALUE override a `param` of the file\n"
+    "  -o OUT.png       output file\n"
+    "\n"
+    "example: migumi render joints/koshikake-ari-tsugi.mxg --exploded -o joint.png\n";
 
 int cmd_render(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi render: not implemented yet\n");
-    return EXIT_FAIL;
+    const char *file = NULL, *outp = NULL;
+    double radius = NAN, key = 0;
+    bool design = false, exploded = false, have_state = false;
+    mg_render_opts ro = {0};
+    cli_sets sets = {0};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        bool has = i + 1 < argc;
+        if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
+            if (!has || !cli_parse_double(argv[++i], &radius) || radius < 0)
+                return cli_usage_error("render", "%s needs a radius >= 0 in mm", a);
+        } else if (!strcmp(a, "--design")) {
+            design = true;
+        } else if (!strcmp(a, "--state")) {
+            if (!has || !cli_parse_double(argv[++i], &key) || key < 0)
+                return cli_usage_error("render", "--state needs a state key >= 0");
+            have_state = true;
+        } else if (!strcmp(a, "--exploded")) {
+            exploded = true;
+        } else if (!strcmp(a, "--view")) {
+            if (!has || !mg_view_parse(argv[++i], &ro.view))
+                return cli_usage_error("render", "--view needs iso, front, top or side");
+        } else if (!strcmp(a, "--size")) {
+            int w = 0, h = 0;
+            char tail = 0;
+            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192)
+                return cli_usage_error("render", "--size needs WxH, each in [16, 8192]");
+            ro.width = w;
+            ro.height = h;
+        } else if (!strcmp(a, "--resolution")) {
+            double v;
+            if (!has || !cli_parse_double(argv[++i], &v) || v < 4 || v > 2000 || v != floor(v))
+                return cli_usage_error("render", "--resolution needs an integer in [4, 2000]");
+            ro.mesh.resolution = (int)v;
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+            if (!has)
+                return cli_usage_error("render", "-o needs a file name");
+            outp = argv[++i];
+        } else if (!strcmp(a, "--set")) {
+            if (!has)
+                return cli_usage_error("render", "--set needs NAME=VALUE");
+            if (!cli_add_set(&sets, "render", argv[++i]))
+                return EXIT_USAGE;
+        } else if (!strncmp(a, "--set=", 6)) {
+            if (!cli_add_set(&sets, "render", a + 6))
+                return EXIT_USAGE;
+        } else if (a[0] == '-' && a[1]) {
+            return cli_usage_error("render", "unknown option '%s'", a);
+        } else if (file) {
+            return cli_usage_error("render", "more than one FILE given");
+        } else {
+            file = a;
+        }
+    }
+    if (!file)
+        return cli_usage_error("render", "missing FILE");
+    if (!outp)
+        return cli_usage_error("render", "missing -o OUT.png");
+    if (exploded && have_state)
+        return cli_usage_error("render", "--state and --exploded exclude each other");
+    mg_joint *j = NULL;
+    int rc = cli_load_joint(file, &sets, &j);
+    if (rc != EXIT_OK_)
+        return rc;
+    if (key != 0) {
+        bool found = false;
+        for (size_t k = 0; k < j->nstates; k++)
+            found |= j->states[k].key == key;
+        if (!found) {
+            fprintf(stderr, "migumi render: %s has no assembly state %g\n", file, key);
+            mg_joint_free(j);
+            return EXIT_BADINPUT;
+        }
+    }
+    ro.exploded = exploded;
+    mg_error err;
+    mg_error_clear(&err);
+    mg_solid *s = NULL;
+    mg_image im = {0};
+    mg_status st = mg_solid_build(j, radius, key, design ? MG_SOLID_DESIGN : 0, &s, &err);
+    if (st == MG_OK)
+        st = mg_render_solid(s, &ro, &im, &err);
+    if (st == MG_OK)
+        st = mg_image_write_png(&im, outp, &err);
+    if (st != MG_OK) {
+        rc = cli_report(&err);
+    } else {
+        printf("%s  %dx%d\n", outp, im.w, im.h);
+    }
+    mg_image_free(&im);
+    mg_solid_free(s);
+    mg_joint_free(j);
+    return rc;
 }

@@ -1,14 +1,187 @@
-/* Placeholder until the slice command is implemented; its owner replaces this file. */
+/* migumi slice: an SVG cross-section of all parts in a plane. */
 #include "cli.h"
 
-#include <stdio.h>
+#include "migumi/render.h"
 
-const char *const help_slice = "usage: migumi slice ... (not implemented yet)\n";
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const help_slice =
+    "usage: migumi slice FILE [-r R] [--state K] (--cut PART/CUT [--at Z] | --plane X,Y,Z NX,NY,NZ)\n"
+    "                    [--samples N] [--set NAME=VALUE]... -o OUT.svg\n"
+    "\n"
+    "Draw the section of every part in a plane: parts filled per colour, overlaps of two\n"
+    "parts hatched red, gaps (material of the r = 0 design that no part has now) hatched\n"
+    "blue. For cuts parallel to the plane: the design profile dashed, the opened profile\n"
+    "(bit radius R) solid and the mill path (bit centre) dotted. Scale bar in mm, legend.\n"
+    "\n"
+    "options:\n"
+    "  -r R             bit radius in mm (default: the joint's `tool radius`)\n"
+    "  --state K        assembly state (default 0 = assembled)\n"
+    "  --cut PART/CUT   slice in that cut's plane, drawn in its sketch frame\n"
+    "  --at Z           height along the cut normal (default: half the cut depth, -depth/2)\n"
+    "  --plane O N      any plane: origin and normal, each as X,Y,Z (frame from the normal\n"
+    "                   as for cuts)\n"
+    "  --samples N      contouring samples along the longer side (default 480)\n"
+    "  --set NAME=VALUE override a `param` of the file\n"
+    "  -o OUT.svg       output file\n"
+    "\n"
+    "example: migumi slice joints/koshikake-ari-tsugi.mxg --cut female/socket -o socket.svg\n";
+
+static bool parse_vec3(const char *s, mg_vec3 *v)
+{
+    char buf[256];
+    if (strlen(s) >= sizeof buf)
+        return false;
+    strcpy(buf, s);
+    double c[3];
+    char *save = NULL, *tok = strtok_r(buf, ",", &save);
+    for (int k = 0; k < 3; k++) {
+        if (!tok || !cli_parse_double(tok, &c[k]))
+            return false;
+        tok = strtok_r(NULL, ",", &save);
+    }
+    if (tok)
+        return false;
+    *v = (mg_vec3){c[0], c[1], c[2]};
+    return true;
+}
 
 int cmd_slice(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi slice: not implemented yet\n");
-    return EXIT_FAIL;
+    const char *file = NULL, *outp = NULL, *cutname = NULL;
+    double radius = NAN, key = 0, at = NAN;
+    bool have_plane = false;
+    mg_vec3 po = {0, 0, 0}, pn = {0, 0, 1};
+    int samples = 0;
+    cli_sets sets = {0};
+    for (int i = 1; i < argc; i++) {
+        const char *a = argv[i];
+        bool has = i + 1 < argc;
+        if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
+            if (!has || !cli_parse_double(argv[++i], &radius) || radius < 0)
+                return cli_usage_error("slice", "%s needs a radius >= 0 in mm", a);
+        } else if (!strcmp(a, "--state")) {
+            if (!has || !cli_parse_double(argv[++i], &key) || key < 0)
+                return cli_usage_error("slice", "--state needs a state key >= 0");
+        } else if (!strcmp(a, "--cut")) {
+            if (!has || !strchr(argv[i + 1], '/'))
+                return cli_usage_error("slice", "--cut needs PART/CUT");
+            cutname = argv[++i];
+        } else if (!strcmp(a, "--at")) {
+            if (!has || !cli_parse_double(argv[++i], &at))
+                return cli_usage_error("slice", "--at needs a number (mm)");
+        } else if (!strcmp(a, "--plane")) {
+            if (i + 2 >= argc || !parse_vec3(argv[i + 1], &po) || !parse_vec3(argv[i + 2], &pn))
+                return cli_usage_error("slice", "--plane needs ORIGIN NORMAL, each X,Y,Z");
+            i += 2;
+            have_plane = true;
+        } else if (!strcmp(a, "--samples")) {
+            double v;
+            if (!has || !cli_parse_double(argv[++i], &v) || v < 16 || v > 4000 || v != floor(v))
+                return cli_usage_error("slice", "--samples needs an integer in [16, 4000]");
+            samples = (int)v;
+        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+            if (!has)
+                return cli_usage_error("slice", "-o needs a file name");
+            outp = argv[++i];
+        } else if (!strcmp(a, "--set")) {
+            if (!has)
+                return cli_usage_error("slice", "--set needs NAME=VALUE");
+            if (!cli_add_set(&sets, "slice", argv[++i]))
+                return EXIT_USAGE;
+        } else if (!strncmp(a, "--set=", 6)) {
+            if (!cli_add_set(&sets, "slice", a + 6))
+                return EXIT_USAGE;
+        } else if (a[0] == '-' && a[1]) {
+            return cli_usage_error("slice", "unknown option '%s'", a);
+        } else if (file) {
+            return cli_usage_error("slice", "more than one FILE given");
+        } else {
+            file = a;
+        }
+    }
+    if (!file)
+        return cli_usage_error("slice", "missing FILE");
+    if (!outp)
+        return cli_usage_error("slice", "missing -o OUT.svg");
+    if (!!cutname == have_plane)
+        return cli_usage_error("slice", "give exactly one of --cut PART/CUT and --plane ORIGIN NORMAL");
+    if (have_plane && !isnan(at))
+        return cli_usage_error("slice", "--at goes with --cut");
+    mg_joint *j = NULL;
+    int rc = cli_load_joint(file, &sets, &j);
+    if (rc != EXIT_OK_)
+        return rc;
+    mg_error err;
+    mg_error_clear(&err);
+    mg_solid *now = NULL, *design = NULL;
+    mg_buf svg = {0};
+    char title[600];
+    mg_status st = mg_solid_build(j, radius, key, 0, &now, &err);
+    if (st == MG_OK)
+        st = mg_solid_build(j, 0, key, MG_SOLID_DESIGN, &design, &err);
+    mg_slice_opts so = {.cut_part = -1, .cut = -1, .samples = samples, .title = title};
+    if (st == MG_OK && cutname) {
+        char pname[256];
+        const char *slash = strchr(cutname, '/');
+        size_t pl = (size_t)(slash - cutname);
+        if (pl >= sizeof pname)
+            pl = sizeof pname - 1;
+        memcpy(pname, cutname, pl);
+        pname[pl] = '\0';
+        long pi = mg_joint_find_part(j, pname);
+        long ci = -1;
+        if (pi >= 0)
+            for (size_t c = 0; c < j->parts[pi].ncuts; c++)
+                if (!strcmp(j->parts[pi].cuts[c].name, slash + 1))
+                    ci = (long)c;
+        if (pi < 0 || ci < 0) {
+            fprintf(stderr, "migumi slice: %s has no cut '%s'\n", file, cutname);
+            rc = EXIT_BADINPUT;
+        } else {
+            const mg_solid_part *sp = &now->parts[pi];
+            const mg_solid_cut *sc = &sp->cuts[ci];
+            double z = isnan(at) ? -0.5 * sc->depth : at;
+            mg_frame f = sc->frame;
+            f.origin = (mg_vec3){f.origin.x + z * f.n.x, f.origin.y + z * f.n.y, f.origin.z + z * f.n.z};
+            /* to world (part placement) */
+            mg_vec3 o = mg_xform_apply(&sp->place, f.origin);
+            mg_vec3 ends[3] = {f.u, f.v, f.n};
+            mg_vec3 *dst[3] = {&f.u, &f.v, &f.n};
+            for (int k = 0; k < 3; k++) {
+                mg_vec3 e = {f.origin.x + ends[k].x, f.origin.y + ends[k].y, f.origin.z + ends[k].z};
+                mg_vec3 w = mg_xform_apply(&sp->place, e);
+                *dst[k] = (mg_vec3){w.x - o.x, w.y - o.y, w.z - o.z};
+            }
+            f.origin = o;
+            so.plane = f;
+            so.cut_part = pi;
+            so.cut = ci;
+            snprintf(title, sizeof title, "%s: section in the plane of %s at z = %g mm, r = %g mm",
+                     j->meta.name ? j->meta.name : file, cutname, z, now->radius);
+        }
+    } else if (st == MG_OK) {
+        st = mg_frame_from_normal(po, pn, &so.plane, &err);
+        snprintf(title, sizeof title, "%s: section through (%g, %g, %g) normal (%g, %g, %g), r = %g mm",
+                 j->meta.name ? j->meta.name : file, po.x, po.y, po.z, pn.x, pn.y, pn.z,
+                 st == MG_OK ? now->radius : 0.0);
+    }
+    if (st == MG_OK && rc == EXIT_OK_) {
+        mg_slice_stats stats;
+        st = mg_slice_svg_stats(now, design, &so, &svg, &stats, &err);
+        if (st == MG_OK)
+            st = mg_write_file_atomic(outp, svg.data, svg.len, &err);
+        if (st == MG_OK)
+            printf("%s  overlap %.3f mm^2  gap %.3f mm^2\n", outp, stats.overlap_area, stats.gap_area);
+    }
+    if (st != MG_OK)
+        rc = cli_report(&err);
+    mg_buf_free(&svg);
+    mg_solid_free(now);
+    mg_solid_free(design);
+    mg_joint_free(j);
+    return rc;
 }

@@ -564,6 +564,174 @@ static void test_comb(void **st)
     mg_shape_free(&s);
 }
 
+
+/* ---- randomised properties (deterministic RNG) ---- */
+static void rand_star(mg_rng *rng, mg_shape *s, int n, double sc, double maxb)
+{
+    mg_loop l;
+    assert_int_equal(mg_loop_init(&l, (size_t)n, NULL), MG_OK);
+    double cx = mg_rng_uniform(rng, -1, 1) * sc, cy = mg_rng_uniform(rng, -1, 1) * sc;
+    double r0 = mg_rng_uniform(rng, 0.4, 1) * sc, r1 = mg_rng_uniform(rng, 1, 2) * sc;
+    for (int i = 0; i < n; i++) {
+        double a = 2 * PI * i / n, r = (i % 2 ? r0 : r1) * mg_rng_uniform(rng, 0.8, 1.2);
+        l.v[i].x = cx + r * cos(a);
+        l.v[i].y = cy + r * sin(a);
+        l.v[i].bulge = mg_rng_uniform(rng, -maxb, maxb);
+    }
+    assert_int_equal(mg_shape_from_loops(&l, 1, s, NULL), MG_OK);
+    mg_loop_free(&l);
+}
+
+static void test_sdf_polyarc_gradient_index(void **st)
+{
+    (void)st;
+    mg_rng rng = {99};
+    mg_shape s;
+    rand_star(&rng, &s, 12, 1.0, 0.6);
+    assert_valid(&s);
+    mg_shape_index *ix;
+    assert_int_equal(mg_shape_index_new(&s, &ix, NULL), MG_OK);
+    int checked = 0;
+    for (int i = 0; i < 3000; i++) {
+        mg_vec2 p = {mg_rng_uniform(&rng, -3.5, 3.5), mg_rng_uniform(&rng, -3.5, 3.5)}, g, g2;
+        double d = mg_shape_sdf(&s, p, &g);
+        assert_near(mg_shape_index_sdf(ix, p, &g2), d, 1e-12);
+        assert_true(mg_shape_index_contains(ix, p) == (d < 0));
+        assert_true(mg_shape_contains(&s, p) == (d < 0));
+        double e = 1e-6;
+        mg_vec2 px = {p.x + e, p.y}, mx = {p.x - e, p.y}, py = {p.x, p.y + e}, my = {p.x, p.y - e};
+        double gx = (mg_shape_sdf(&s, px, NULL) - mg_shape_sdf(&s, mx, NULL)) / (2 * e);
+        double gy = (mg_shape_sdf(&s, py, NULL) - mg_shape_sdf(&s, my, NULL)) / (2 * e);
+        if (fabs(hypot(gx, gy) - 1) < 1e-6 && fabs(d) > 1e-3) { /* not on the medial axis */
+            assert_near(g.x, gx, 1e-5);
+            assert_near(g.y, gy, 1e-5);
+            checked++;
+        }
+    }
+    assert_true(checked > 2000);
+    mg_shape_index_free(ix);
+    mg_shape_free(&s);
+}
+
+static void test_random_booleans(void **st)
+{
+    (void)st;
+    mg_rng rng = {2024};
+    const double scales[3] = {1.0, 0.01, 10000.0};
+    for (int it = 0; it < 60; it++) {
+        double sc = scales[it % 3];
+        mg_shape a, b, r[5];
+        rand_star(&rng, &a, 5 + it % 7, sc, it % 2 ? 1.5 : 0.5);
+        rand_star(&rng, &b, 4 + it % 5, sc, it % 2 ? 0.5 : 1.5);
+        assert_valid(&a);
+        assert_valid(&b);
+        const mg_boolop ops[4] = {MG_BOOL_UNION, MG_BOOL_INTERSECTION, MG_BOOL_DIFFERENCE, MG_BOOL_XOR};
+        for (int k = 0; k < 4; k++) {
+            assert_int_equal(mg_shape_boolean(&a, &b, ops[k], &r[k], NULL), MG_OK);
+            assert_valid(&r[k]);
+        }
+        assert_int_equal(mg_shape_boolean(&b, &a, MG_BOOL_DIFFERENCE, &r[4], NULL), MG_OK);
+        double A = mg_shape_area(&a), B = mg_shape_area(&b), U = mg_shape_area(&r[0]);
+        double X = mg_shape_area(&r[1]), D = mg_shape_area(&r[2]), XO = mg_shape_area(&r[3]);
+        double D2 = mg_shape_area(&r[4]), T = 1e-9 * sc * sc;
+        assert_near(U + X, A + B, T);
+        assert_near(D + X, A, T);
+        assert_near(D2 + X, B, T);
+        assert_near(XO, U - X, T);
+        /* morphology ordering and idempotence */
+        double rr = mg_rng_uniform(&rng, 0.05, 0.4) * sc;
+        mg_shape e, o, c, eo;
+        assert_int_equal(mg_shape_erode(&r[0], rr, &e, NULL), MG_OK);
+        assert_int_equal(mg_shape_open(&r[0], rr, &o, NULL), MG_OK);
+        assert_int_equal(mg_shape_close(&r[0], rr, &c, NULL), MG_OK);
+        assert_int_equal(mg_shape_erode(&o, rr, &eo, NULL), MG_OK);
+        if (e.n)
+            assert_valid(&e);
+        if (o.n)
+            assert_valid(&o);
+        assert_valid(&c);
+        double E = mg_shape_area(&e), O = mg_shape_area(&o), C = mg_shape_area(&c);
+        assert_true(E <= O + T && O <= U + T && U <= C + T);
+        assert_near(mg_shape_area(&eo), E, 1e-6 * sc * sc);
+        mg_shape_free(&e);
+        mg_shape_free(&o);
+        mg_shape_free(&c);
+        mg_shape_free(&eo);
+        for (int k = 0; k < 5; k++)
+            mg_shape_free(&r[k]);
+        mg_shape_free(&a);
+        mg_shape_free(&b);
+    }
+}
+
+/* shared edges and vertices on a grid, with arcs on some edges */
+static void test_grid_booleans(void **st)
+{
+    (void)st;
+    mg_rng rng = {5};
+    for (int it = 0; it < 80; it++) {
+        mg_loop ls[3];
+        mg_shape a, b, r[4];
+        for (int side = 0; side < 2; side++) {
+            for (int q = 0; q < 3; q++) {
+                int x0 = (int)mg_rng_uniform(&rng, 0, 4), y0 = (int)mg_rng_uniform(&rng, 0, 4);
+                int x1 = x0 + 1 + (int)mg_rng_uniform(&rng, 0, 3), y1 = y0 + 1 + (int)mg_rng_uniform(&rng, 0, 3);
+                double b1 = mg_rng_uniform(&rng, 0, 1) < 0.3 ? tan(PI / 8) : 0.0;
+                mg_vertex v[4] = {{x0, y0, 0}, {x1, y0, b1}, {x1, y1, 0}, {x0, y1, -b1}};
+                ls[q] = mk_loop(v, 4);
+            }
+            assert_int_equal(mg_shape_from_loops(ls, 3, side ? &b : &a, NULL), MG_OK);
+            for (int q = 0; q < 3; q++)
+                mg_loop_free(&ls[q]);
+        }
+        assert_valid(&a);
+        assert_valid(&b);
+        const mg_boolop ops[4] = {MG_BOOL_UNION, MG_BOOL_INTERSECTION, MG_BOOL_DIFFERENCE, MG_BOOL_XOR};
+        for (int k = 0; k < 4; k++) {
+            assert_int_equal(mg_shape_boolean(&a, &b, ops[k], &r[k], NULL), MG_OK);
+            if (r[k].n)
+                assert_valid(&r[k]);
+        }
+        double A = mg_shape_area(&a), B = mg_shape_area(&b), U = mg_shape_area(&r[0]);
+        double X = mg_shape_area(&r[1]), D = mg_shape_area(&r[2]), XO = mg_shape_area(&r[3]);
+        assert_near(U + X, A + B, 1e-9);
+        assert_near(D + X, A, 1e-9);
+        assert_near(XO, U - X, 1e-9);
+        for (int k = 0; k < 4; k++)
+            mg_shape_free(&r[k]);
+        mg_shape_free(&a);
+        mg_shape_free(&b);
+    }
+}
+
+/* the offset of a shape with arcs: a rounded square offset stays exact */
+static void test_offset_arcs_scale(void **st)
+{
+    (void)st;
+    const double scales[3] = {0.01, 1, 10000};
+    for (int k = 0; k < 3; k++) {
+        double sc = scales[k], w = 10 * sc, h = 4 * sc, r = 1 * sc, bb = tan(PI / 8);
+        mg_vertex v[8] = {{r, 0, 0}, {w - r, 0, bb}, {w, r, 0}, {w, h - r, bb},
+                          {w - r, h, 0}, {r, h, bb}, {0, h - r, 0}, {0, r, bb}};
+        mg_loop l = mk_loop(v, 8);
+        mg_shape s = {0};
+        assert_int_equal(mg_shape_add_loop(&s, &l, NULL), MG_OK);
+        mg_loop_free(&l);
+        double A0 = w * h - (4 - PI) * r * r;
+        double P0 = 2 * (w + h) - 8 * r + 2 * PI * r;
+        for (double d = -1.5; d <= 2.0; d += 0.5) {
+            if (d == 0)
+                continue;
+            double dd = d * sc;
+            /* offsets of a convex shape: A + P d + pi d^2 while corners remain (d > -r);
+             * below that the corners are sharp rectangles */
+            double want = d > -1.0 ? A0 + P0 * dd + PI * dd * dd : (w + 2 * dd) * (h + 2 * dd);
+            offset_check(&s, dd, want, 1);
+        }
+        mg_shape_free(&s);
+    }
+}
+
 /* ---- CSG ---- */
 static void test_csg_eval(void **st)
 {
@@ -635,6 +803,10 @@ int main(void)
         cmocka_unit_test(test_mill_paths),
         cmocka_unit_test(test_comb),
         cmocka_unit_test(test_csg_eval),
+        cmocka_unit_test(test_sdf_polyarc_gradient_index),
+        cmocka_unit_test(test_random_booleans),
+        cmocka_unit_test(test_grid_booleans),
+        cmocka_unit_test(test_offset_arcs_scale),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

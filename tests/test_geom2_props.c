@@ -161,20 +161,21 @@ static double shape_dist(const mg_shape *s, mg_vec2 p)
 }
 
 /* Angle swept by the straight chord a -> b as seen from p, plus, for an arc, +-1 turn
- * when p lies in the circular segment between chord and arc (inside the circle, on the
- * arc's side of the chord). */
+ * when p lies in the circular segment between chord and arc: inside the circle and, for
+ * a minor arc, on the side of the chord away from the centre (for a major arc, on the
+ * centre's side). The side is taken from the centre, which is robust even when the
+ * sagitta is below rounding. */
 static double piece_angle(mg_vec2 p, mg_vertex a, mg_vertex b)
 {
     double ax = a.x - p.x, ay = a.y - p.y, bx = b.x - p.x, by = b.y - p.y;
     double w = atan2(ax * by - ay * bx, ax * bx + ay * by);
     mg_arc arc;
-    if (mg_seg_arc(a, b, &arc)) {
-        double mx = arc.c.x + arc.r * cos(arc.a0 + 0.5 * arc.sweep);
-        double my = arc.c.y + arc.r * sin(arc.a0 + 0.5 * arc.sweep);
+    if (mg_seg_arc(a, b, &arc) && hypot(p.x - arc.c.x, p.y - arc.c.y) < arc.r) {
         double cx = b.x - a.x, cy = b.y - a.y;
         double sp = cx * (p.y - a.y) - cy * (p.x - a.x);
-        double sm = cx * (my - a.y) - cy * (mx - a.x);
-        if (hypot(p.x - arc.c.x, p.y - arc.c.y) < arc.r && sp * sm > 0)
+        double sc = cx * (arc.c.y - a.y) - cy * (arc.c.x - a.x);
+        bool major = fabs(arc.sweep) > MG_PI;
+        if (major ? sp * sc > 0 : sp * sc < 0)
             w += arc.sweep > 0 ? 2.0 * MG_PI : -2.0 * MG_PI;
     }
     return w;
@@ -697,7 +698,48 @@ static void random_shape(gen *g, shape_kind kind, double scale, mg_shape *s)
 #ifdef MG_HAVE_GEOS
 static GEOSContextHandle_t geos;
 static double geos_max_rel;
-static size_t geos_beyond;
+static size_t geos_beyond, geos_arbitrated;
+
+/* Check the kernel result R of offset(S, d) (which 0) or open(S, r) (which 1) against the
+ * definition at N random points of the box. If every point away from the boundaries is
+ * classified as the definition says, the region where R and the truth differ has area
+ * below 6 box / N with 99.7% confidence: that bound is returned (NaN on any mismatch). */
+static double mc_bound(const mg_shape *S, int which, double par, const mg_shape *R)
+{
+    mg_shape E = {NULL, 0};
+    if (which == 1 && mg_shape_erode(S, par, &E, NULL) != MG_OK)
+        return NAN;
+    mg_bbox2 bb = mg_shape_bbox(S);
+    double g = which == 0 ? fmax(par, 0.0) : 0.0;
+    double sc = hypot(bb.maxx - bb.minx, bb.maxy - bb.miny);
+    mg_rng rng = {99};
+    const int N = 20000;
+    int in = 0, mismatch = 0;
+    for (int k = 0; k < N; k++) {
+        mg_vec2 p = {mg_rng_uniform(&rng, bb.minx - g, bb.maxx + g), mg_rng_uniform(&rng, bb.miny - g, bb.maxy + g)};
+        bool e;
+        double dist;
+        if (which == 0) {
+            dist = shape_dist(S, p);
+            bool inS = shape_inside(S, p);
+            e = par > 0 ? (inS || dist < par) : (inS && dist > -par);
+            dist = fabs(dist - fabs(par));
+        } else {
+            double de = shape_dist(&E, p);
+            e = shape_inside(&E, p) || de < par;
+            dist = fabs(de - par);
+        }
+        in += e;
+        if (dist > 1e-7 * sc && shape_dist(R, p) > 1e-7 * sc && shape_inside(R, p) != e)
+            mismatch++;
+    }
+    mg_shape_free(&E);
+    (void)in;
+    if (mismatch)
+        return NAN;
+    double box = (bb.maxx - bb.minx + 2 * g) * (bb.maxy - bb.miny + 2 * g);
+    return 6.0 * box / N;
+}
 
 static GEOSGeometry *geos_loop(const mg_loop *l)
 {
@@ -1117,7 +1159,21 @@ static void test_geos_agreement(void **state)
                 geos_max_rel = rel;
             if (rel > 1e-4)
                 geos_beyond++;
-            check(P_GEOS_AREA, fabs(ours - theirs) <= 1e-4 * ref + geos_err + 1e-12 * sc * sc, &S, NULL,
+            bool agree = fabs(ours - theirs) <= 1e-4 * ref + geos_err + 1e-12 * sc * sc;
+            if (!agree && which <= 1) {
+                /* Arbitrate with the definition at random points (offset: distance to S;
+                 * open: within r of erode(S, r), itself checked by P_OFFSET_MEMBER). */
+                double bound = mc_bound(&S, which, par, &R);
+                if (!isnan(bound) && fabs(ours - theirs) > bound) {
+                    geos_arbitrated++;
+                    fprintf(stderr,
+                            "GEOS off, kernel confirmed by sampling the definition: %s %.17g: kernel %.10g (error < "
+                            "%.3g), GEOS %.10g\n",
+                            what, par, ours, bound, theirs);
+                    agree = true;
+                }
+            }
+            check(P_GEOS_AREA, agree, &S, NULL,
                   "%s (param %.17g): area %.17g, GEOS %.17g (rel %.3g, GEOS simplification bound %.3g)", what, par,
                   ours, theirs, rel, geos_err);
         }
@@ -1125,8 +1181,10 @@ static void test_geos_agreement(void **state)
         mg_shape_free(&R);
     }
     GEOS_finish_r(geos);
-    fprintf(stderr, "GEOS comparison: max relative area difference %.3g, %zu of 240 beyond 1e-4 (within GEOS's "
-                    "simplification bound)\n", geos_max_rel, geos_beyond);
+    fprintf(stderr,
+            "GEOS comparison: max relative area difference %.3g; %zu of 240 beyond 1e-4, of which %zu where "
+            "sampling the definition confirmed the kernel and ruled GEOS out\n",
+            geos_max_rel, geos_beyond, geos_arbitrated);
 #endif
 }
 

@@ -133,6 +133,14 @@ mg_status mg_shape_mill_path(const mg_shape *s, double r, mg_shape *out, mg_erro
  * into why (if non-NULL). */
 bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap);
 
+/* A prepared shape for many distance queries: a BVH over its segments, O(log n) per
+ * query instead of O(n). The shape is copied; even-odd sign as mg_shape_sdf. */
+typedef struct mg_shape_index mg_shape_index;
+mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *err);
+double mg_shape_index_sdf(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *grad);
+bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p);
+void mg_shape_index_free(mg_shape_index *ix);
+
 
 /* Sampling by arc length (src/geom2/sample.c). Points spaced at most `spacing` apart
  * along every loop (each segment gets ceil(len/spacing) samples, at segment-parameter

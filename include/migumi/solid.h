@@ -105,6 +105,7 @@ typedef struct mg_mesh_opts {
     double tolerance;  /* mm, chord error target on curved walls; 0 = 0.01 */
     double cell;       /* mm, explicit cell size (overrides both when > 0) */
     int max_cells;     /* cap on cells along the longest side; 0 = 400 */
+    bool keep_grid;    /* skip the geometry-preserving simplification (mg_mesh_simplify) */
 } mg_mesh_opts;
 
 /* Statistics of the last meshing (optional output). */
@@ -121,6 +122,10 @@ void mg_mesh_free(mg_mesh *m);
 /* Mesh one part in world coordinates (its placement applied). */
 mg_status mg_solid_part_mesh(const mg_solid_part *p, const mg_mesh_opts *o, mg_mesh *out,
                              mg_mesh_stats *stats, mg_error *err);
+
+/* Collapse edges that do not change the surface (planar regions, straight feature
+ * lines): the point set, closedness and orientation are preserved. */
+mg_status mg_mesh_simplify(mg_mesh *m, mg_error *err);
 
 /* Enclosed (signed) volume; > 0 for an outward oriented closed mesh. */
 double mg_mesh_volume(const mg_mesh *m);

@@ -591,8 +591,15 @@ mg_status mg_an_build(const mg_joint *j, double radius, unsigned flags, double k
         if (st && err && err->msg[0] && src->name) {
             /* name the part and cut in the message */
             char m[sizeof err->msg];
-            snprintf(m, sizeof m, "part %s: %s", src->name, err->msg);
-            memcpy(err->msg, m, sizeof m);
+            int k = snprintf(m, sizeof m, "part %.200s: ", src->name);
+            if (k > 0 && (size_t)k < sizeof m) {
+                size_t room = sizeof m - (size_t)k - 1, ml = strlen(err->msg);
+                if (ml > room)
+                    ml = room;
+                memcpy(m + k, err->msg, ml);
+                m[(size_t)k + ml] = 0;
+                memcpy(err->msg, m, sizeof m);
+            }
         }
     }
     if (st) {

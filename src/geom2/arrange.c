@@ -10,6 +10,9 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+#ifdef G1DEBUG
+#include <stdio.h>
+#endif
 
 typedef struct split_rec {
     size_t seg;
@@ -90,8 +93,12 @@ static void uf_union(size_t *par, size_t a, size_t b)
 
 static uint64_t cell_hash(int64_t ix, int64_t iy)
 {
-    uint64_t h = (uint64_t)ix * 0x9e3779b97f4a7c15ULL ^ ((uint64_t)iy + 0x632be59bd9b4e019ULL) * 0xc2b2ae3d27d4eb4fULL;
-    h ^= h >> 29;
+    uint64_t h = (uint64_t)ix * 0x9e3779b97f4a7c15ULL + (uint64_t)iy;
+    h ^= h >> 30;
+    h *= 0xbf58476d1ce4e5b9ULL;
+    h ^= h >> 27;
+    h *= 0x94d049bb133111ebULL;
+    h ^= h >> 31;
     return h;
 }
 
@@ -383,7 +390,7 @@ done:
 
 /* ---- the driver ---- */
 mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
-                  mg_shape *out, mg_error *err)
+                  bool need_index, mg_shape *out, mg_error *err)
 {
     mg_status st = MG_OK;
     vec_split sp = {0};
@@ -425,6 +432,10 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
                         continue;
                     if (push_split(&sp, gi[q], tp, pt[k]))
                         goto nomem;
+#ifdef G1DEBUG
+                    fprintf(stderr, "split seg %zu (other %zu) t=%.12g at %.12g %.12g  d0 %.3g d1 %.3g\n", gi[q], gi[1 - q], tp, pt[k].x, pt[k].y, gseg_dist(g[0], pt[k], NULL), gseg_dist(g[1], pt[k], NULL));
+                    if (gseg_dist(g[0], pt[k], NULL) > 1e-9 || gseg_dist(g[1], pt[k], NULL) > 1e-9) fprintf(stderr, "  s: %.17g %.17g %.17g %.17g %.17g  t: %.17g %.17g %.17g %.17g %.17g\n", s->a.x, s->a.y, s->b.x, s->b.y, s->bulge, t->a.x, t->a.y, t->b.x, t->b.y, t->bulge);
+#endif
                 }
             }
         }
@@ -443,6 +454,10 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         size_t k = 0;
         for (size_t i = 0; i < n; i++) {
             const gseg *s = &segs[i];
+            if (k >= sp.n || sp.d[k].seg != i) {
+                A.pieces[A.npieces++] = *s; /* not split */
+                continue;
+            }
             mg_vec2 prev = s->a;
             double tprev = 0.0;
             for (; k < sp.n && sp.d[k].seg == i; k++) {
@@ -485,11 +500,16 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             size_t va = vid[2 * i], vb = vid[2 * i + 1];
             if (va == vb)
                 continue;
-            gseg g;
-            int tag = A.pieces[i].tag;
-            gseg_make(&g, vpos[va], vpos[vb], A.pieces[i].bulge);
-            g.tag = tag;
-            A.pieces[m] = g;
+            const gseg *o = &A.pieces[i];
+            if (o->a.x != vpos[va].x || o->a.y != vpos[va].y || o->b.x != vpos[vb].x ||
+                o->b.y != vpos[vb].y) {
+                gseg g;
+                gseg_make(&g, vpos[va], vpos[vb], o->bulge);
+                g.tag = o->tag;
+                A.pieces[m] = g;
+            } else if (m != i) {
+                A.pieces[m] = *o;
+            }
             pva[m] = va;
             pvb[m] = vb;
             m++;
@@ -499,9 +519,11 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     free(pts);
     pts = NULL;
     A.tol = tol;
-    st = bvh_build(&A.index, A.pieces, A.npieces, err);
-    if (st != MG_OK)
-        goto out;
+    if (need_index) {
+        st = bvh_build(&A.index, A.pieces, A.npieces, err);
+        if (st != MG_OK)
+            goto out;
+    }
 
     /* 4. groups of coincident pieces: same end vertices, same midpoint */
     order = malloc((A.npieces + 1) * sizeof *order);
@@ -572,6 +594,9 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         a = b;
     }
 
+#ifdef G1DEBUG
+    fprintf(stderr, "arr_run: %zu segs, %zu splits?, %zu pieces, %zu vertices, %zu kept\n", n, (size_t)0, A.npieces, nv, ne);
+#endif
     /* 5. stitch */
     st = stitch(&A, E, ne, nv, tol, out, err);
     goto out;

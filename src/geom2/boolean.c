@@ -73,7 +73,7 @@ mg_status mg_shape_from_loops(const mg_loop *loops, size_t n, mg_shape *out, mg_
     if (st == MG_OK) {
         double tol = MG_TOL_REL * scale_of_segs(g, ng);
         bool_user u = {1, MG_BOOL_UNION, MG_PROBE_FACTOR * tol};
-        st = arr_run(g, ng, tol, bool_classify, &u, out, err);
+        st = arr_run(g, ng, tol, bool_classify, &u, true, out, err);
     }
     free(g);
     if (st != MG_OK)
@@ -96,12 +96,51 @@ mg_status mg_shape_boolean(const mg_shape *a, const mg_shape *b, mg_boolop op, m
     if (st == MG_OK) {
         double tol = MG_TOL_REL * scale_of_segs(g, ng);
         bool_user u = {2, op, MG_PROBE_FACTOR * tol};
-        st = arr_run(g, ng, tol, bool_classify, &u, out, err);
+        st = arr_run(g, ng, tol, bool_classify, &u, true, out, err);
     }
     free(g);
     if (st != MG_OK)
         mg_shape_free(out);
     return st;
+}
+
+/* Nesting depth of loop i: how many other loops contain it. The sample point is a
+ * segment midpoint of loop i that keeps clear of the other loops (loops may touch). */
+static int loop_depth(const mg_shape *s, size_t i, double tol)
+{
+    const mg_loop *l = &s->loops[i];
+    mg_vec2 best_m = {0, 0};
+    double best_clear = -1.0;
+    size_t step = l->n > 16 ? l->n / 16 : 1;
+    for (size_t k = 0; k < l->n; k += step) {
+        mg_vertex va = l->v[k], vb = l->v[(k + 1) % l->n];
+        gseg g0;
+        mg_vec2 pa = {va.x, va.y}, pb = {vb.x, vb.y};
+        gseg_make(&g0, pa, pb, va.bulge);
+        mg_vec2 m = gseg_point(&g0, 0.5);
+        double clear = INFINITY;
+        for (size_t j = 0; j < s->n && clear > best_clear; j++) {
+            if (j == i)
+                continue;
+            mg_shape one = {(mg_loop *)&s->loops[j], 1};
+            clear = fmin(clear, fabs(mg_shape_sdf(&one, m, NULL)));
+        }
+        if (clear > best_clear) {
+            best_clear = clear;
+            best_m = m;
+        }
+        if (best_clear > 100.0 * tol)
+            break;
+    }
+    int depth = 0;
+    for (size_t j = 0; j < s->n; j++) {
+        if (j == i)
+            continue;
+        mg_shape one = {(mg_loop *)&s->loops[j], 1};
+        if (mg_shape_contains(&one, best_m))
+            depth++;
+    }
+    return depth;
 }
 
 /* Segments of a shape with every loop oriented by its nesting depth (outer CCW, holes
@@ -116,21 +155,7 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
         double area = mg_loop_signed_area(l);
         if (area == 0.0)
             continue;
-        /* depth: how many other loops contain a point of this one. Use a point just
-         * inside the first segment's midpoint to avoid touching vertices. */
-        int depth = 0;
-        mg_vertex va = l->v[0], vb = l->v[1 % l->n];
-        gseg g0;
-        mg_vec2 pa = {va.x, va.y}, pb = {vb.x, vb.y};
-        gseg_make(&g0, pa, pb, va.bulge);
-        mg_vec2 m = gseg_point(&g0, 0.5);
-        for (size_t j = 0; j < s->n; j++) {
-            if (j == i)
-                continue;
-            mg_shape one = {(mg_loop *)&s->loops[j], 1};
-            if (mg_shape_contains(&one, m))
-                depth++;
-        }
+        int depth = loop_depth(s, i, MG_TOL_REL * mg_scale_of_loops(s->loops, s->n));
         bool want_ccw = (depth % 2) == 0;
         size_t n0 = *n;
         mg_status st = gsegs_from_loops(l, 1, tag, out, n, cap, err);
@@ -214,18 +239,7 @@ bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap)
         double area = mg_loop_signed_area(l);
         if (fabs(area) <= tol * mg_loop_perimeter(l) * 0.5)
             return why_set(why, whycap, "loop %zu has no area", i);
-        gseg g0;
-        mg_vec2 pa = {l->v[0].x, l->v[0].y}, pb = {l->v[1].x, l->v[1].y};
-        gseg_make(&g0, pa, pb, l->v[0].bulge);
-        mg_vec2 m = gseg_point(&g0, 0.5);
-        int depth = 0;
-        for (size_t j = 0; j < s->n; j++) {
-            if (j == i)
-                continue;
-            mg_shape one = {(mg_loop *)&s->loops[j], 1};
-            if (mg_shape_contains(&one, m))
-                depth++;
-        }
+        int depth = loop_depth(s, i, tol);
         if ((depth % 2 == 0) != (area > 0))
             return why_set(why, whycap, "loop %zu (nesting depth %d) is %s", i, depth,
                            area > 0 ? "counter-clockwise, should be clockwise"

@@ -7,7 +7,7 @@
 
 #define BVH_LEAF 4
 
-static double centre(const gseg *s, int axis)
+static inline double centre(const gseg *s, int axis)
 {
     return axis ? 0.5 * (s->bb.miny + s->bb.maxy) : 0.5 * (s->bb.minx + s->bb.maxx);
 }
@@ -106,10 +106,10 @@ void bvh_free(bvh *t)
     t->nnodes = 0;
 }
 
-static double bb_dist2(const mg_bbox2 *b, mg_vec2 p)
+static inline double bb_dist2(const mg_bbox2 *b, mg_vec2 p)
 {
-    double dx = fmax(fmax(b->minx - p.x, p.x - b->maxx), 0.0);
-    double dy = fmax(fmax(b->miny - p.y, p.y - b->maxy), 0.0);
+    double dx = p.x < b->minx ? b->minx - p.x : (p.x > b->maxx ? p.x - b->maxx : 0.0);
+    double dy = p.y < b->miny ? b->miny - p.y : (p.y > b->maxy ? p.y - b->maxy : 0.0);
     return dx * dx + dy * dy;
 }
 
@@ -159,6 +159,36 @@ double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg)
     if (seg)
         *seg = bs;
     return best;
+}
+
+bool bvh_any_within(const bvh *t, mg_vec2 p, double r)
+{
+    if (t->nnodes == 0)
+        return false;
+    double r2 = r * r;
+    int32_t stack[128];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const bvh_node *nd = &t->nodes[stack[--sp]];
+        if (bb_dist2(&nd->bb, p) >= r2)
+            continue;
+        if (nd->left < 0) {
+            for (int32_t i = nd->start; i < nd->start + nd->count; i++) {
+                const gseg *s = &t->segs[t->idx[i]];
+                if (bb_dist2(&s->bb, p) >= r2)
+                    continue;
+                if (gseg_dist(s, p, NULL) < r)
+                    return true;
+            }
+            continue;
+        }
+        if (sp + 2 > 128)
+            continue;
+        stack[sp++] = nd->left;
+        stack[sp++] = nd->right;
+    }
+    return false;
 }
 
 int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)
@@ -230,4 +260,53 @@ double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad)
         }
     }
     return sg * d;
+}
+
+/* ---- public prepared shape ---- */
+struct mg_shape_index {
+    gseg *segs;
+    size_t n;
+    bvh tree;
+};
+
+mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *err)
+{
+    *out = NULL;
+    mg_shape_index *ix = calloc(1, sizeof *ix);
+    if (!ix)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    size_t cap = 0;
+    mg_status st = gsegs_from_loops(s->loops, s->n, 0, &ix->segs, &ix->n, &cap, err);
+    if (st == MG_OK)
+        st = bvh_build(&ix->tree, ix->segs, ix->n, err);
+    if (st != MG_OK) {
+        mg_shape_index_free(ix);
+        return st;
+    }
+    *out = ix;
+    return MG_OK;
+}
+
+double mg_shape_index_sdf(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *grad)
+{
+    if (!ix || ix->n == 0) {
+        if (grad)
+            grad->x = grad->y = 0;
+        return INFINITY;
+    }
+    return bvh_sdf(&ix->tree, p, grad);
+}
+
+bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p)
+{
+    return ix && ix->n && bvh_parity(&ix->tree, p, -1, -1);
+}
+
+void mg_shape_index_free(mg_shape_index *ix)
+{
+    if (!ix)
+        return;
+    bvh_free(&ix->tree);
+    free(ix->segs);
+    free(ix);
 }

@@ -80,6 +80,8 @@ mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err);
 void bvh_free(bvh *t);
 /* Nearest segment distance (INFINITY if empty); closest point and segment index. */
 double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg);
+/* Is any segment closer than r to p? (early exit) */
+bool bvh_any_within(const bvh *t, mg_vec2 p, double r);
 /* Parity of crossings of a ray from p with the segments whose tag matches (tag < 0:
  * all). axis 0: along x, 1: along y, in the direction (+ or -) that leaves the
  * index's box soonest; axis -1: the shortest of all four directions. */
@@ -99,14 +101,14 @@ typedef int (*arr_classify_fn)(const arr_ctx *A, const gseg *rep, const size_t *
 struct arr_ctx {
     gseg *pieces;
     size_t npieces;
-    bvh index; /* over pieces */
+    bvh index; /* over pieces (built only when arr_run is asked for it) */
     double tol;
 };
 
 /* Split all segments at all mutual intersections, group coincident pieces, classify
  * each group and stitch the kept pieces into loops (appended to out). */
 mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
-                  mg_shape *out, mg_error *err);
+                  bool need_index, mg_shape *out, mg_error *err);
 /* Even-odd parity of point p with respect to the pieces tagged tag. */
 int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag);
 /* Side probe points of a piece at distance delta: left and right of its midpoint;

@@ -27,9 +27,12 @@ static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members
     (void)members;
     const off_user *u = user;
     mg_vec2 m = gseg_point(rep, 0.5);
-    double sd = bvh_sdf(u->orig, m, NULL);
-    bool ok = u->d > 0 ? sd >= u->d - u->eps : sd <= u->d + u->eps;
-    if (!ok)
+    /* valid iff no original segment is closer than |d| - eps and m is on the offset
+     * side (outside for d > 0, inside for d < 0) */
+    if (bvh_any_within(u->orig, m, fabs(u->d) - u->eps))
+        return 0;
+    bool inside = bvh_parity(u->orig, m, -1, -1) != 0;
+    if (inside != (u->d < 0))
         return 0;
     int net = 0;
     for (size_t k = 0; k < nmem; k++)
@@ -136,7 +139,7 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
         i = j;
     }
     off_user u = {&orig, d, MG_PROBE_FACTOR * tol};
-    st = arr_run(raw, nr, tol, off_classify, &u, out, err);
+    st = arr_run(raw, nr, tol, off_classify, &u, false, out, err);
 done:
     bvh_free(&orig);
     free(g);

@@ -23,10 +23,19 @@ bool mg_angle_on_arc(double ang, double a0, double sweep)
     double d = ang - a0;
     if (sweep < 0)
         d = -d;
-    d = fmod(d, 2.0 * MG_PI);
-    if (d < 0)
+    if (d < -8.0 * MG_PI || d > 8.0 * MG_PI) {
+        d = fmod(d, 2.0 * MG_PI);
+    }
+    while (d < 0)
         d += 2.0 * MG_PI;
+    while (d >= 2.0 * MG_PI)
+        d -= 2.0 * MG_PI;
     return d <= fabs(sweep);
+}
+
+static inline bool near_box(const mg_bbox2 *b, mg_vec2 p, double tol)
+{
+    return p.x >= b->minx - tol && p.x <= b->maxx + tol && p.y >= b->miny - tol && p.y <= b->maxy + tol;
 }
 
 static void bb_add(mg_bbox2 *bb, double x, double y)
@@ -278,7 +287,7 @@ int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8])
     mg_vec2 ends[4] = {s->a, s->b, t->a, t->b};
     for (int k = 0; k < 4; k++) {
         const gseg *o = k < 2 ? t : s;
-        if (gseg_dist(o, ends[k], NULL) <= tol)
+        if (near_box(&o->bb, ends[k], tol) && gseg_dist(o, ends[k], NULL) <= tol)
             n = add_pt(out, n, ends[k], tol);
     }
     if (!s->arc && !t->arc) {
@@ -327,23 +336,29 @@ int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8])
         }
         return n;
     }
-    /* arc / arc */
-    mg_vec2 dv = vsub(t->c, s->c);
+    /* arc / arc, computed from the smaller circle's centre with factored differences
+     * (a nearly flat arc has a huge radius: R^2 - a^2 would cancel catastrophically) */
+    const gseg *sm = s->r <= t->r ? s : t, *lg = s->r <= t->r ? t : s;
+    mg_vec2 dv = vsub(lg->c, sm->c);
     double D = vlen(dv);
-    double R1 = s->r, R2 = t->r;
+    double R1 = sm->r, R2 = lg->r;
     if (D <= tol && fabs(R1 - R2) <= tol)
         return n; /* co-circular: the end point checks did the work */
-    if (D > R1 + R2 + tol || D < fabs(R1 - R2) - tol || D <= 0)
+    if (D > R1 + R2 + tol || D < (R2 - R1) - tol || D <= 0)
         return n;
-    double a = (D * D + R1 * R1 - R2 * R2) / (2.0 * D);
-    double h2 = R1 * R1 - a * a;
+    double a = ((D - R2) * (D + R2) + R1 * R1) / (2.0 * D);
+    double h2 = (R1 - a) * (R1 + a);
     double h = h2 > 0 ? sqrt(h2) : 0.0;
     mg_vec2 e = vmul(dv, 1.0 / D);
     mg_vec2 perp = v2(-e.y, e.x);
-    mg_vec2 base = vadd(s->c, vmul(e, a));
+    mg_vec2 base = vadd(sm->c, vmul(e, a));
     mg_vec2 pts[2];
     int np = 0;
-    if (h <= tol) {
+    if (fabs(D - (R2 - R1)) <= tol) {
+        pts[np++] = vsub(sm->c, vmul(e, R1)); /* internal tangency */
+    } else if (fabs(D - (R1 + R2)) <= tol) {
+        pts[np++] = vadd(sm->c, vmul(e, R1)); /* external tangency */
+    } else if (h <= tol) {
         pts[np++] = base;
     } else {
         pts[np++] = vadd(base, vmul(perp, h));

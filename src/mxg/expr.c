@@ -410,6 +410,10 @@ static mg_status parse_list(mx_parser *p, mx_value *out)
             break;
         }
         kind = (int)it.k;
+        if (it.k == MX_VEC && (s = mx_charge(p, 1, it.line, it.col)) != MG_OK) {
+            mx_value_free(&it);
+            break;
+        }
         if (r.nitems == cap) {
             size_t nc = cap ? cap * 2 : 4;
             mx_value *ni = realloc(r.items, nc * sizeof *ni);
@@ -476,7 +480,14 @@ static mg_status parse_primary(mx_parser *p, mx_value *out)
             return parse_call(p, out);
         size_t idx;
         if (mx_map_get(&p->symmap, t.start, t.len, &idx)) {
-            if (mx_value_copy(out, &p->syms[idx].val) != MG_OK)
+            const mx_value *sv = &p->syms[idx].val;
+            size_t cost = sv->k == MX_SHAPE  ? mg_csg_vertex_count(sv->shape) + 1
+                          : sv->k == MX_LIST ? sv->nitems
+                                             : 0;
+            mg_status cs = mx_charge(p, cost, t.line, t.col);
+            if (cs != MG_OK)
+                return cs;
+            if (mx_value_copy(out, sv) != MG_OK)
                 return mg_fail(p->err, MG_ERR_NOMEM, p->file, t.line, t.col, "out of memory");
             out->line = t.line;
             out->col = t.col;

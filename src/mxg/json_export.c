@@ -417,8 +417,12 @@ static void emit(ectx *x, const mg_joint *j, mg_buf *out)
     put_num(x, out, j->tool_radius);
     mg_buf_printf(out, ",\n    \"%s\": %s,\n    \"%s\": [", MG_JX_INCH, j->units_inch ? "true" : "false",
                   MG_JX_PARAMS);
+    bool firstp = true;
     for (size_t k = 0; k < j->nparams; k++) {
-        mg_buf_printf(out, "%s{\"name\": ", k ? ", " : "");
+        if (!isfinite(j->params[k].value)) /* a vector param: informative only, skipped */
+            continue;
+        mg_buf_printf(out, "%s{\"name\": ", firstp ? "" : ", ");
+        firstp = false;
         mg_buf_quoted(out, j->params[k].name ? j->params[k].name : "");
         mg_buf_printf(out, ", \"value\": ");
         put_num(x, out, j->params[k].value);

@@ -336,9 +336,28 @@ static mg_status oom(jctx *c)
     return mg_fail(c->err, MG_ERR_NOMEM, c->file, 0, 0, "out of memory");
 }
 
-static mg_status leaf(jctx *c, const mg_vertex *v, size_t n, mg_csg **out)
+/* A loop leaf; it must enclose some area (as in the .mxg language, with a 100x margin
+ * for rounding): chord polygon plus the circular segments of the arcs, against the
+ * loop's extent. */
+static mg_status leaf(jctx *c, size_t i, const mg_vertex *v, size_t m, mg_csg **out)
 {
-    *out = mg_csg_new_loop(v, n);
+    double area = 0, ext = 0;
+    for (size_t k = 0; k < m; k++) {
+        mg_vertex a = v[k], b = v[(k + 1) % m];
+        ext = fmax(ext, fmax(fabs(a.x - v[0].x), fabs(a.y - v[0].y)));
+        area += 0.5 * (a.x * b.y - b.x * a.y);
+        if (a.bulge != 0.0) {
+            double chord = hypot(b.x - a.x, b.y - a.y), th = 4.0 * atan(a.bulge), sh = sin(0.5 * th);
+            if (sh != 0.0) {
+                double r = chord / (2.0 * sh);
+                area += 0.5 * r * r * (th - sin(th));
+            }
+        }
+    }
+    if (!(fabs(area) > 1e-10 * ext * ext) || !isfinite(area))
+        return NFAIL(c, i, MG_ERR_INPUT, "%s: the shape encloses no area (or is too small or too large)",
+                     c->nodes[i].type);
+    *out = mg_csg_new_loop(v, m);
     return *out ? MG_OK : oom(c);
 }
 
@@ -382,6 +401,11 @@ static mg_status polyline(jctx *c, size_t i, mg_csg **out)
             free(v);
             return NFAIL(c, i, MG_ERR_INPUT, "%s: point %zu is not finite", c->nodes[i].type, k);
         }
+        double ab = fabs(v[k].bulge);
+        if (ab > 1e6) { /* the .mxg language's limit */
+            free(v);
+            return NFAIL(c, i, MG_ERR_INPUT, "%s: point %zu: |bulge| %g exceeds 1e6", c->nodes[i].type, k, ab);
+        }
     }
     /* Skip zero-length segments (a repeated vertex; also a last point equal to the first):
      * drop the segment's start vertex, the next one continues at the same place. */
@@ -410,7 +434,7 @@ static mg_status polyline(jctx *c, size_t i, mg_csg **out)
         v[k].x *= c->unit;
         v[k].y *= c->unit;
     }
-    mg_status s = leaf(c, v, m, out);
+    mg_status s = leaf(c, i, v, m, out);
     free(v);
     return s;
 }
@@ -525,7 +549,7 @@ static mg_status eval2d_inner(jctx *c, size_t i, mg_csg **out)
             return NFAIL(c, i, MG_ERR_INPUT, "%s: size must be positive, got [%g, %g]", t, sz.v[0], sz.v[1]);
         double w = 0.5 * sz.v[0] * u, h = 0.5 * sz.v[1] * u;
         mg_vertex v[4] = {{-w, -h, 0}, {w, -h, 0}, {w, h, 0}, {-w, h, 0}};
-        return leaf(c, v, 4, out);
+        return leaf(c, i, v, 4, out);
     }
     if (!strcmp(t, "Circle2D")) {
         double r;
@@ -534,7 +558,7 @@ static mg_status eval2d_inner(jctx *c, size_t i, mg_csg **out)
         if (!(r > 0))
             return NFAIL(c, i, MG_ERR_INPUT, "Circle2D: radius must be positive, got %g", r);
         mg_vertex v[2] = {{-r * u, 0, 1}, {r * u, 0, 1}};
-        return leaf(c, v, 2, out);
+        return leaf(c, i, v, 2, out);
     }
     if (!strcmp(t, "Trapezoid2D")) {
         double r1, r2, h;
@@ -552,7 +576,7 @@ static mg_status eval2d_inner(jctx *c, size_t i, mg_csg **out)
         v[n++] = (mg_vertex){r2 * u, h * u, 0};
         if (r2 > 0)
             v[n++] = (mg_vertex){-r2 * u, h * u, 0};
-        return leaf(c, v, n, out);
+        return leaf(c, i, v, n, out);
     }
     if (!strcmp(t, "PolyLine2D") || !strcmp(t, "PolyArc2D"))
         return polyline(c, i, out);
@@ -1411,6 +1435,12 @@ static void apply_extras(jctx *c, json_t *x, mg_joint *j)
         j->meta.name = extra_str(m, "name");
         j->meta.japanese = extra_str(m, "japanese");
         j->meta.family = extra_str(m, "family");
+        const char *fam = j->meta.family;
+        if (fam && strcmp(fam, "splice") && strcmp(fam, "corner") && strcmp(fam, "cross") && strcmp(fam, "other")) {
+            mg_warn(c->warn, "x-migumi: unknown joint family '%s' ignored (splice, corner, cross, other)", fam);
+            free(j->meta.family);
+            j->meta.family = NULL;
+        }
         j->meta.source = extra_str(m, "source");
         j->meta.description = extra_str(m, "description");
     }

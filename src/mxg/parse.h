@@ -9,7 +9,9 @@
 
 #include <stdint.h>
 
-#define MX_MAX_DEPTH 256 /* expression nesting limit */
+#define MX_MAX_DEPTH 256            /* expression nesting limit */
+#define MX_MAX_SHAPE_DEPTH 1000     /* depth of a profile's CSG tree */
+#define MX_MAX_WORK 8000000u        /* vertices and list items created or copied, in all */
 
 /* ---- values ---- */
 typedef enum mx_kind { MX_NUM = 0, MX_VEC, MX_LIST, MX_SHAPE } mx_kind;
@@ -21,6 +23,7 @@ typedef struct mx_value {
     struct mx_value *items; /* MX_LIST: owned */
     size_t nitems;
     mg_csg *shape;          /* MX_SHAPE: owned */
+    int sdepth;             /* MX_SHAPE: depth of the tree (a leaf is 1) */
     int line, col;          /* where the expression starts */
 } mx_value;
 
@@ -63,6 +66,7 @@ typedef struct mx_parser {
     const char *file; /* current error file name (the .mxg file, or "--set NAME") */
     mg_error *err;    /* never NULL inside the parser */
     int depth;
+    size_t work; /* against MX_MAX_WORK: keeps lets that double a shape from exploding */
     mx_sym *syms;
     size_t nsyms, capsyms;
     mx_map symmap;
@@ -83,6 +87,9 @@ void mx_quote(char *buf, size_t cap, const char *s, size_t len);
 const char *mx_suggest(const char *s, size_t len, const char *const *cands, size_t ncands);
 /* Closest declared param/let name, or NULL. */
 const char *mx_suggest_sym(const mx_parser *p, const char *s, size_t len);
+
+/* Charge n units of work; fails past MX_MAX_WORK. */
+mg_status mx_charge(mx_parser *p, size_t n, int line, int col);
 
 /* Parse and evaluate one expression at cur. */
 mg_status mx_expr(mx_parser *p, mx_value *out);

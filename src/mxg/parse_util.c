@@ -158,6 +158,17 @@ mg_status mx_fail(mx_parser *p, int line, int col, const char *fmt, ...)
                    msg);
 }
 
+mg_status mx_charge(mx_parser *p, size_t n, int line, int col)
+{
+    if (n > MX_MAX_WORK || p->work > MX_MAX_WORK - n)
+        return mx_fail(p, line, col,
+                       "the shapes and point lists are too large (more than %u vertices and "
+                       "items made or copied in all)",
+                       MX_MAX_WORK);
+    p->work += n;
+    return MG_OK;
+}
+
 mg_status mx_advance(mx_parser *p)
 {
     if (p->has_nxt) {
@@ -235,7 +246,7 @@ static bool better(const char *s, size_t len, const char *c, size_t *bestd)
         return false;
     size_t d = edit_distance(s, len, c, lc);
     size_t limit = len <= 3 ? 1 : 2;
-    if (d <= limit && d < *bestd && d < lc) {
+    if (d <= limit && d < *bestd && d < (lc > len ? lc : len)) {
         *bestd = d;
         return true;
     }

@@ -163,6 +163,15 @@ static mg_status frame_at(stp *s, mg_vec3 origin, mg_vec3 normal, st_pos at, mg_
     mg_error_clear(&e);
     if (mg_frame_from_normal(origin, n, f, &e) != MG_OK)
         return mx_fail(&s->p, at.line, at.col, "%s", e.msg);
+    mg_vec3 *vs[4] = {&f->origin, &f->u, &f->v, &f->n};
+    for (int i = 0; i < 4; i++) { /* no -0 in the model */
+        if (vs[i]->x == 0.0)
+            vs[i]->x = 0.0;
+        if (vs[i]->y == 0.0)
+            vs[i]->y = 0.0;
+        if (vs[i]->z == 0.0)
+            vs[i]->z = 0.0;
+    }
     return MG_OK;
 }
 
@@ -842,6 +851,21 @@ static void axis_rot(mg_vec3 k, double deg, double R[3][3])
     R[2][2] = c + k.z * k.z * t;
 }
 
+static void clean_xform(mg_xform *x)
+{
+    double *d[12];
+    int k = 0;
+    for (int i = 0; i < 3; i++)
+        for (int m = 0; m < 3; m++)
+            d[k++] = &x->rot[i][m];
+    d[k++] = &x->t.x;
+    d[k++] = &x->t.y;
+    d[k++] = &x->t.z;
+    for (int i = 0; i < k; i++)
+        if (*d[i] == 0.0)
+            *d[i] = 0.0;
+}
+
 static mg_status parse_state(stp *s, mx_map *keys)
 {
     mx_parser *p = &s->p;
@@ -939,6 +963,7 @@ static mg_status parse_state(stp *s, mx_map *keys)
         size_t mi;
         if (mx_map_get(&moved, (const char *)&part, sizeof part, &mi)) {
             S->moves[mi].x = mg_xform_compose(&op, &S->moves[mi].x);
+            clean_xform(&S->moves[mi].x);
         } else {
             if (S->nmoves == capmoves) {
                 size_t nc = capmoves ? capmoves * 2 : 4;
@@ -951,6 +976,7 @@ static mg_status parse_state(stp *s, mx_map *keys)
                 capmoves = nc;
             }
             S->moves[S->nmoves].part = part;
+            clean_xform(&op);
             S->moves[S->nmoves].x = op;
             if (mx_map_put(&moved, (const char *)&part, sizeof part, S->nmoves) != MG_OK) {
                 st = nomem(s);

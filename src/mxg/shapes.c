@@ -34,6 +34,22 @@ bool mx_is_shape_fn(const char *name, size_t len)
     return shape_index(name, len) >= 0;
 }
 
+/* Replace -0 by +0 in every leaf so that output never shows "-0". */
+static void clean_zeros(mg_csg *c)
+{
+    for (size_t i = 0; i < c->loop.n; i++) {
+        mg_vertex *v = &c->loop.v[i];
+        if (v->x == 0.0)
+            v->x = 0.0;
+        if (v->y == 0.0)
+            v->y = 0.0;
+        if (v->bulge == 0.0)
+            v->bulge = 0.0;
+    }
+    for (size_t i = 0; i < c->nkids; i++)
+        clean_zeros(c->kids[i]);
+}
+
 static mg_status oom(mx_parser *p, const mx_args *a)
 {
     return mg_fail(p->err, MG_ERR_NOMEM, p->file, a->line, a->col, "out of memory");
@@ -47,6 +63,9 @@ static mg_status missing(mx_parser *p, const mx_args *a, const char *name)
 /* A loop leaf from vertices; checks that every coordinate is finite. */
 static mg_status leaf(mx_parser *p, const mx_args *a, const mg_vertex *v, size_t n, mx_value *out)
 {
+    mg_status st = mx_charge(p, n, a->line, a->col);
+    if (st != MG_OK)
+        return st;
     for (size_t i = 0; i < n; i++)
         if (!isfinite(v[i].x) || !isfinite(v[i].y) || !isfinite(v[i].bulge))
             return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
@@ -55,9 +74,21 @@ static mg_status leaf(mx_parser *p, const mx_args *a, const mg_vertex *v, size_t
         return oom(p, a);
     c->line = a->line;
     c->col = a->col;
+    clean_zeros(c);
     memset(out, 0, sizeof *out);
     out->k = MX_SHAPE;
     out->shape = c;
+    out->sdepth = 1;
+    return MG_OK;
+}
+
+/* Depth of a new operator node over the given kids; fails past the limit. */
+static mg_status node_depth(mx_parser *p, const mx_args *a, int kid_depth, int *out)
+{
+    if (kid_depth + 1 > MX_MAX_SHAPE_DEPTH)
+        return mx_fail(p, a->line, a->col, "%s(): the shape is nested too deeply (more than %d levels)",
+                       a->fname, MX_MAX_SHAPE_DEPTH);
+    *out = kid_depth + 1;
     return MG_OK;
 }
 
@@ -281,19 +312,29 @@ static mg_status do_boolean(mx_parser *p, mx_args *a, shape_id id, mx_value *out
             return mx_fail(p, a->a[i].v.line, a->a[i].v.col,
                            "%s() expects shapes, argument %zu is %s", a->fname, i + 1, t);
         }
+    int kd = 0;
+    for (size_t i = 0; i < a->n; i++)
+        if (a->a[i].v.sdepth > kd)
+            kd = a->a[i].v.sdepth;
     memset(out, 0, sizeof *out);
     out->k = MX_SHAPE;
     if (a->n == 1 && (id == S_UNION || id == S_INTERSECTION)) {
+        out->sdepth = kd;
         out->shape = a->a[0].v.shape;
         a->a[0].v.shape = NULL;
         a->a[0].v.k = MX_NUM;
         return MG_OK;
     }
+    int nd;
+    mg_status st = node_depth(p, a, kd, &nd);
+    if (st != MG_OK)
+        return st;
     mg_csg *c = mg_csg_new(kind);
     if (!c)
         return oom(p, a);
     c->line = a->line;
     c->col = a->col;
+    out->sdepth = nd;
     for (size_t i = 0; i < a->n; i++) {
         mg_csg *k = a->a[i].v.shape;
         a->a[i].v.shape = NULL;
@@ -320,8 +361,8 @@ static bool csg_finite(const mg_csg *c)
     return true;
 }
 
-static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, const double A[2][2],
-                       mg_vec2 t, mx_value *out)
+static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, int sdepth,
+                       const double A[2][2], mg_vec2 t, mx_value *out)
 {
     mg_error e;
     mg_error_clear(&e);
@@ -333,6 +374,7 @@ static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, const double A
         mg_csg_free(c);
         return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
     }
+    clean_zeros(c);
     memset(out, 0, sizeof *out);
     out->k = MX_SHAPE;
     out->shape = c;
@@ -419,9 +461,10 @@ static mg_status do_transform(mx_parser *p, mx_args *a, shape_id id, mx_value *o
         A[1][1] = k[1];
     }
     mg_csg *c = sl[0]->shape;
+    int sd = sl[0]->sdepth;
     sl[0]->shape = NULL;
     sl[0]->k = MX_NUM;
-    return apply(p, a, c, A, t, out);
+    return apply(p, a, c, sd, A, t, out);
 }
 
 static mg_status do_morph(mx_parser *p, mx_args *a, shape_id id, mx_value *out)
@@ -450,6 +493,9 @@ static mg_status do_morph(mx_parser *p, mx_args *a, shape_id id, mx_value *out)
     mg_csg_kind kind = id == S_OFFSET ? MG_CSG_OFFSET : id == S_ERODE ? MG_CSG_ERODE
                        : id == S_DILATE ? MG_CSG_DILATE : id == S_OPEN ? MG_CSG_OPEN
                                                                        : MG_CSG_CLOSE;
+    int nd;
+    if ((s = node_depth(p, a, sl[0]->sdepth, &nd)) != MG_OK)
+        return s;
     mg_csg *c = mg_csg_new(kind);
     if (!c)
         return oom(p, a);
@@ -466,6 +512,7 @@ static mg_status do_morph(mx_parser *p, mx_args *a, shape_id id, mx_value *out)
     memset(out, 0, sizeof *out);
     out->k = MX_SHAPE;
     out->shape = c;
+    out->sdepth = nd;
     return MG_OK;
 }
 

@@ -339,7 +339,7 @@ static bool rot_axis_angle(const double R[3][3], mg_vec3 *axis, double *deg)
 
 static bool family_ok(const char *f)
 {
-    return f && is_ident(f);
+    return f && (!strcmp(f, "splice") || !strcmp(f, "corner") || !strcmp(f, "cross") || !strcmp(f, "other"));
 }
 
 mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
@@ -364,7 +364,7 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
             if (isfinite(p->value))
                 mg_fmt_double(num, sizeof num, p->value);
             else
-                snprintf(num, sizeof num, "(not finite)");
+                snprintf(num, sizeof num, "(a vector)");
             char name[80];
             snprintf(name, sizeof name, "%s", p->name ? p->name : "?");
             for (char *c = name; *c; c++)
@@ -388,7 +388,7 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
         if (m->family && *m->family) {
             if (!family_ok(m->family) && w.st == MG_OK)
                 w.st = mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0,
-                               "cannot write .mxg: joint family '%s' is not an identifier", m->family);
+                               "cannot write .mxg: joint family '%s' is not splice, corner, cross or other", m->family);
             mg_buf_printf(out, "  family %s\n", m->family);
         }
         if (m->source) {

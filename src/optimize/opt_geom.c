@@ -152,6 +152,48 @@ bool oshape_inside(const mg_shape *s, mg_vec2 x)
     return lround(w / (2.0 * MG_PI)) != 0;
 }
 
+/* Distance from x to a segment without trigonometry, or HUGE_VAL when a bounding disc
+ * proves it is not below `bound`. */
+static double seg_dist_fast(mg_vertex a, mg_vertex b, mg_vec2 x, double bound)
+{
+    double hx = 0.5 * (b.x - a.x), hy = 0.5 * (b.y - a.y), h2 = hx * hx + hy * hy;
+    double mx = a.x + hx, my = a.y + hy;
+    double ex = x.x - mx, ey = x.y - my, e2 = ex * ex + ey * ey;
+    double bu = a.bulge, b2 = bu * bu;
+    double hl = sqrt(h2);
+    double rho = fabs(bu) <= 1.0 ? hl : hl * ((b2 - 1.0) + (1.0 + b2)) / (2.0 * fabs(bu));
+    if (bound < HUGE_VAL) {
+        double lim = bound + rho;
+        if (e2 > lim * lim)
+            return HUGE_VAL;
+    }
+    if (!(h2 > 0.0))
+        return sqrt((x.x - a.x) * (x.x - a.x) + (x.y - a.y) * (x.y - a.y));
+    if (fabs(bu) < 1e-9) {
+        double s = ((x.x - a.x) * hx + (x.y - a.y) * hy) / (2.0 * h2);
+        s = s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
+        double px = x.x - (a.x + 2.0 * s * hx), py = x.y - (a.y + 2.0 * s * hy);
+        return sqrt(px * px + py * py);
+    }
+    double cot = (1.0 - b2) / (2.0 * bu);
+    double cx = mx - cot * hy, cy = my + cot * hx;
+    double R = hl * (1.0 + b2) / (2.0 * fabs(bu));
+    double dx = x.x - cx, dy = x.y - cy, dl = sqrt(dx * dx + dy * dy);
+    bool in_arc;
+    if (dl > 0.0) {
+        double qx = cx + R * dx / dl, qy = cy + R * dy / dl;
+        double side = hx * (qy - a.y) - hy * (qx - a.x);
+        in_arc = bu > 0.0 ? side <= 0.0 : side >= 0.0;
+    } else {
+        in_arc = true;
+    }
+    if (in_arc)
+        return fabs(dl - R);
+    double da = (x.x - a.x) * (x.x - a.x) + (x.y - a.y) * (x.y - a.y);
+    double db = (x.x - b.x) * (x.x - b.x) + (x.y - b.y) * (x.y - b.y);
+    return sqrt(fmin(da, db));
+}
+
 double oshape_sdf(const mg_shape *s, mg_vec2 x, owit *w)
 {
     double best = HUGE_VAL;
@@ -159,13 +201,11 @@ double oshape_sdf(const mg_shape *s, mg_vec2 x, owit *w)
     for (size_t li = 0; li < s->n; li++) {
         const mg_loop *l = &s->loops[li];
         for (size_t i = 0; i < l->n; i++) {
-            double t;
-            double d = pseg_nearest(l->v[i], l->v[(i + 1) % l->n], x, &t);
+            double d = seg_dist_fast(l->v[i], l->v[(i + 1) % l->n], x, best);
             if (d < best) {
                 best = d;
                 bw.loop = li;
                 bw.seg = i;
-                bw.t = t;
             }
         }
     }
@@ -174,11 +214,14 @@ double oshape_sdf(const mg_shape *s, mg_vec2 x, owit *w)
             *w = bw;
         return HUGE_VAL;
     }
-    bw.vertex = (bw.t <= 0.0 || bw.t >= 1.0);
     const mg_loop *l = &s->loops[bw.loop];
     mg_vertex a = l->v[bw.seg], b = l->v[(bw.seg + 1) % l->n];
+    double t;
+    best = pseg_nearest(a, b, x, &t);
+    bw.t = t;
+    bw.vertex = (t <= 0.0 || t >= 1.0);
     if (!bw.vertex) {
-        mg_vec2 p = pseg_point(a, b, bw.t), n = pseg_normal(a, b, bw.t);
+        mg_vec2 p = pseg_point(a, b, t), n = pseg_normal(a, b, t);
         bw.sign = (x.x - p.x) * n.x + (x.y - p.y) * n.y >= 0.0 ? 1.0 : -1.0;
     } else {
         bw.sign = oshape_inside(s, x) ? -1.0 : 1.0;
@@ -194,8 +237,7 @@ double oshape_dist(const mg_shape *s, mg_vec2 x)
     for (size_t li = 0; li < s->n; li++) {
         const mg_loop *l = &s->loops[li];
         for (size_t i = 0; i < l->n; i++) {
-            double t;
-            double d = pseg_nearest(l->v[i], l->v[(i + 1) % l->n], x, &t);
+            double d = seg_dist_fast(l->v[i], l->v[(i + 1) % l->n], x, best);
             if (d < best)
                 best = d;
         }

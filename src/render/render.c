@@ -328,8 +328,8 @@ mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n
     if (st == MG_OK)
         st = raster_alloc(&r, SW, SH, true);
     /* light and its shadow map */
-    mg_vec3 L = vnorm(v3(-0.45, -0.85, 1.5));
-    mg_vec3 Lfill = vnorm(v3(0.8, 0.6, 0.4));
+    mg_vec3 L = vnorm(v3(0.4, -0.85, 1.3));
+    mg_vec3 Lfill = vnorm(v3(0.9, -0.2, 0.3));
     if (st == MG_OK) {
         sm.v = make_view(vscale(L, -1), fabs(L.z) > 0.99 ? v3(1, 0, 0) : v3(0, 0, 1));
         double a0 = INFINITY, a1 = -INFINITY, b0 = INFINITY, b1 = -INFINITY;
@@ -417,7 +417,7 @@ mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n
                     double base[3];
                     mg_part_color(colors ? colors[id] : (size_t)id, base);
                     for (int q = 0; q < 3; q++)
-                        c[q] = base[q] * (0.34 * ao + 0.62 * diff + 0.16 * fill * ao) + 0.16 * spec;
+                        c[q] = base[q] * (0.42 * ao + 0.55 * diff + 0.22 * fill * ao) + 0.14 * spec;
                 }
                 col[3 * pi] = (float)c[0];
                 col[3 * pi + 1] = (float)c[1];

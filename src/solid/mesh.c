@@ -749,8 +749,12 @@ mg_status mg_solid_part_mesh(const mg_solid_part *p, const mg_mesh_opts *o, mg_m
                              mg_mesh_stats *stats, mg_error *err)
 {
     mg_status st = mesh_build(p, o, out, stats, err);
-    if (st != MG_OK)
+    if (st == MG_OK && !(o && o->keep_grid))
+        st = mg_mesh_simplify(out, err);
+    if (st != MG_OK) {
+        mg_mesh_free(out);
         return st;
+    }
     if (!mg_xform_is_identity(&p->place, 0)) {
         for (size_t i = 0; i < out->nv; i++) {
             mg_vec3 w = mg_xform_apply(&p->place, v3(out->v[3 * i], out->v[3 * i + 1], out->v[3 * i + 2]));

@@ -1,0 +1,372 @@
+/* geom_bench — morphological opening (erode then dilate by the bit radius) of fixed
+ * profiles by the exact geom2 kernel and by GEOS buffer(buffer(P, -r), r) at 8 and 32
+ * quadrant segments, in the same run: time per call, the ratio GEOS/migumi and the area
+ * error of each against the exact area.
+ *
+ *   usage: geom_bench [--quick]
+ *
+ * Profiles (millimetres, r = 3.175 mm, a 1/4" bit):
+ *   joint    a dovetail pocket with a neck and an entry channel (12 segments); exact
+ *            area of the opening known in closed form (corner roundings)
+ *   star     a 200-vertex random star polygon, 70% of its edges arcs
+ *   comb     a 2 002-segment comb, half of its 500 teeth thinner than 2r (they vanish
+ *            but for a circular cap at the root); exact area in closed form
+ *   rounded  dilate(160-vertex star, 4 mm): ~80 arcs; open by r <= 4 leaves it unchanged,
+ *            so the exact area is its own
+ * GEOS gets the arcs flattened to chords of at most 1/256 turn. */
+#include "migumi/geom2.h"
+
+#include <math.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+#ifdef MG_HAVE_GEOS
+#include <geos_c.h>
+#endif
+
+#define BIT_R 3.175
+
+static uint64_t rng_state = 0x6d6967756d69ULL;
+static double urand(double lo, double hi)
+{
+    uint64_t z = (rng_state += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    z ^= z >> 31;
+    return lo + (hi - lo) * ((double)(z >> 11) * (1.0 / 9007199254740992.0));
+}
+
+static double now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static int add_loop(mg_shape *s, const mg_vertex *v, size_t n)
+{
+    mg_loop l = {(mg_vertex *)v, n};
+    return mg_shape_add_loop(s, &l, NULL) == MG_OK ? 0 : -1;
+}
+
+/* Exact area removed by rounding a convex corner of interior angle a with radius r. */
+static double corner_loss(double a, double r)
+{
+    return r * r * (1.0 / tan(a / 2.0) - (MG_PI - a) / 2.0);
+}
+
+static double joint_profile(mg_shape *s)
+{
+    /* dovetail 28 wide at the bottom, 20 at the top, 20 deep; neck 12 wide, 10 long;
+     * entry channel 60 x 10. CCW. */
+    static const mg_vertex v[] = {{-14, 0, 0}, {14, 0, 0},  {10, 20, 0},  {6, 20, 0},
+                                  {6, 30, 0},  {30, 30, 0}, {30, 40, 0},  {-30, 40, 0},
+                                  {-30, 30, 0}, {-6, 30, 0}, {-6, 20, 0}, {-10, 20, 0}};
+    add_loop(s, v, sizeof v / sizeof v[0]);
+    double area = 0.5 * (28 + 20) * 20 + 12 * 10 + 60 * 10;
+    double a_bottom = atan2(20.0, 4.0), a_top = MG_PI - a_bottom;
+    return area - 4 * corner_loss(MG_PI / 2, BIT_R) - 2 * corner_loss(a_bottom, BIT_R) -
+           2 * corner_loss(a_top, BIT_R);
+}
+
+static double vertex_angle(mg_vertex p, double qx, double qy, mg_vertex r)
+{
+    double ax = qx - p.x, ay = qy - p.y, bx = r.x - p.x, by = r.y - p.y;
+    return fabs(atan2(ax * by - ay * bx, ax * bx + ay * by));
+}
+
+/* Star polygon around the origin; with arcs, each arc stays in its own triangle (inward)
+ * or wedge (outward) so the loop stays simple. */
+static void star(mg_vertex *v, size_t n, double R, double rmin, double arc_prob)
+{
+    double a0 = urand(0, 2 * MG_PI);
+    for (size_t i = 0; i < n; i++) {
+        double th = a0 + 2 * MG_PI * ((double)i + urand(-0.3, 0.3)) / (double)n;
+        double rho = R * urand(rmin, 1.0);
+        v[i].x = rho * cos(th);
+        v[i].y = rho * sin(th);
+        v[i].bulge = 0.0;
+    }
+    for (size_t i = 0; i < n && arc_prob > 0; i++) {
+        size_t j = (i + 1) % n;
+        if (urand(0, 1) >= arc_prob)
+            continue;
+        double bi = vertex_angle(v[i], 0, 0, v[j]), bj = vertex_angle(v[j], 0, 0, v[i]);
+        bool inward = urand(0, 1) < 0.5;
+        double lim = inward ? fmin(bi, bj) : fmin(MG_PI - bi, MG_PI - bj);
+        lim = fmin(lim, 0.9 * MG_PI / 2);
+        double b = tan(urand(0.1, 0.9) * lim / 2);
+        v[i].bulge = inward ? -b : b;
+    }
+}
+
+static double star_profile(mg_shape *s)
+{
+    mg_vertex v[200];
+    star(v, 200, 60.0, 0.55, 0.7);
+    add_loop(s, v, 200);
+    return NAN; /* no closed form: the kernel's result is the reference */
+}
+
+static double comb_profile(mg_shape *s)
+{
+    const size_t teeth = 500;
+    const double base = 10.0, d = 2 * BIT_R;
+    mg_vertex *v = malloc((2 + 4 * teeth) * sizeof *v);
+    double *cell = malloc(teeth * sizeof *cell), *tw = malloc(teeth * sizeof *tw), *th = malloc(teeth * sizeof *th);
+    double total = 0.0;
+    for (size_t t = 0; t < teeth; t++) {
+        bool wide = (t % 2 == 0) || t + 1 == teeth; /* the rightmost tooth is wide */
+        tw[t] = wide ? d * urand(1.1, 3.0) : d * urand(0.2, 0.9);
+        cell[t] = tw[t] + urand(0.5, 6.0); /* gap on the tooth's left */
+        th[t] = urand(d + 1.0, 30.0);
+        total += cell[t];
+    }
+    size_t k = 0;
+    v[k++] = (mg_vertex){0, 0, 0};
+    v[k++] = (mg_vertex){total, 0, 0};
+    double xr = total, area = total * base;
+    double exact = 0.0;
+    for (size_t t = teeth; t-- > 0;) {
+        double xl = xr - cell[t], xt = xr - tw[t];
+        v[k++] = (mg_vertex){xr, base + th[t], 0};
+        v[k++] = (mg_vertex){xt, base + th[t], 0};
+        v[k++] = (mg_vertex){xt, base, 0};
+        v[k++] = (mg_vertex){xl, base, 0};
+        area += tw[t] * th[t];
+        if (tw[t] > d) {
+            exact += tw[t] * th[t] - 2 * corner_loss(MG_PI / 2, BIT_R);
+        } else {
+            /* A thin tooth vanishes except for the cap that discs of radius r in the base
+             * can poke into it: the circular segment of radius r on the chord tw. */
+            double c = tw[t], h = sqrt(BIT_R * BIT_R - c * c / 4);
+            exact += BIT_R * BIT_R * acos(h / BIT_R) - h * c / 2;
+        }
+        xr = xl;
+    }
+    add_loop(s, v, k);
+    (void)area;
+    /* base with its three convex corners (bottom two, top-left), plus the wide teeth */
+    exact += total * base - 3 * corner_loss(MG_PI / 2, BIT_R);
+    free(v);
+    free(cell);
+    free(tw);
+    free(th);
+    return exact;
+}
+
+static double rounded_profile(mg_shape *s)
+{
+    mg_vertex v[160];
+    star(v, 160, 50.0, 0.7, 0.0);
+    mg_shape p = {NULL, 0};
+    add_loop(&p, v, 160);
+    mg_error err;
+    if (mg_shape_dilate(&p, 4.0, s, &err) != MG_OK) {
+        fprintf(stderr, "geom_bench: dilate failed: %s\n", err.msg);
+        mg_shape_free(&p);
+        return NAN;
+    }
+    mg_shape_free(&p);
+    return mg_shape_area(s);
+}
+
+static size_t seg_count(const mg_shape *s, size_t *arcs)
+{
+    size_t n = 0;
+    *arcs = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        n += s->loops[i].n;
+        for (size_t k = 0; k < s->loops[i].n; k++)
+            *arcs += s->loops[i].v[k].bulge != 0.0;
+    }
+    return n;
+}
+
+#ifdef MG_HAVE_GEOS
+static GEOSContextHandle_t ctx;
+
+static GEOSGeometry *geos_loop(const mg_loop *l)
+{
+    size_t cap = 256, n = 0;
+    double *xy = malloc(cap * 2 * sizeof *xy);
+    for (size_t i = 0; i < l->n; i++) {
+        mg_vertex a = l->v[i], b = l->v[(i + 1) % l->n];
+        mg_arc arc;
+        size_t m = mg_seg_arc(a, b, &arc) ? (size_t)ceil(fabs(arc.sweep) / (2 * MG_PI / 256)) : 1;
+        for (size_t k = 0; k < m; k++) {
+            if (n + 2 >= cap) {
+                cap *= 2;
+                xy = realloc(xy, cap * 2 * sizeof *xy);
+            }
+            double ang = m > 1 ? arc.a0 + arc.sweep * (double)k / (double)m : 0.0;
+            xy[2 * n] = k == 0 ? a.x : arc.c.x + arc.r * cos(ang);
+            xy[2 * n + 1] = k == 0 ? a.y : arc.c.y + arc.r * sin(ang);
+            n++;
+        }
+    }
+    xy[2 * n] = xy[0];
+    xy[2 * n + 1] = xy[1];
+    n++;
+    GEOSCoordSequence *cs = GEOSCoordSeq_create_r(ctx, (unsigned)n, 2);
+    for (size_t i = 0; i < n; i++)
+        GEOSCoordSeq_setXY_r(ctx, cs, (unsigned)i, xy[2 * i], xy[2 * i + 1]);
+    free(xy);
+    return GEOSGeom_createPolygon_r(ctx, GEOSGeom_createLinearRing_r(ctx, cs), NULL, 0);
+}
+
+static GEOSGeometry *geos_shape(const mg_shape *s)
+{
+    GEOSGeometry *acc = NULL;
+    for (size_t i = 0; i < s->n; i++) {
+        GEOSGeometry *p = geos_loop(&s->loops[i]);
+        if (!acc) {
+            acc = p;
+            continue;
+        }
+        GEOSGeometry *x = GEOSSymDifference_r(ctx, acc, p);
+        GEOSGeom_destroy_r(ctx, acc);
+        GEOSGeom_destroy_r(ctx, p);
+        acc = x;
+    }
+    return acc;
+}
+
+static size_t geos_points(const GEOSGeometry *g)
+{
+    int n = GEOSGetNumCoordinates_r(ctx, g);
+    return n > 0 ? (size_t)n : 0;
+}
+#endif
+
+typedef struct timing {
+    double per_call; /* seconds */
+    double area;
+} timing;
+
+static timing time_migumi(const mg_shape *s, double min_time)
+{
+    timing t = {NAN, NAN};
+    size_t reps = 0;
+    double t0 = now(), el = 0.0;
+    do {
+        mg_shape out = {NULL, 0};
+        mg_error err;
+        if (mg_shape_open(s, BIT_R, &out, &err) != MG_OK) {
+            fprintf(stderr, "geom_bench: mg_shape_open failed: %s\n", err.msg);
+            return t;
+        }
+        if (reps == 0)
+            t.area = mg_shape_area(&out);
+        mg_shape_free(&out);
+        reps++;
+        el = now() - t0;
+    } while ((el < min_time || reps < 3) && reps < 100000);
+    t.per_call = el / (double)reps;
+    return t;
+}
+
+#ifdef MG_HAVE_GEOS
+static timing time_geos(const GEOSGeometry *g, int quadsegs, double min_time)
+{
+    timing t = {NAN, NAN};
+    size_t reps = 0;
+    double t0 = now(), el = 0.0;
+    do {
+        GEOSGeometry *e = GEOSBuffer_r(ctx, g, -BIT_R, quadsegs);
+        GEOSGeometry *o = e ? GEOSBuffer_r(ctx, e, BIT_R, quadsegs) : NULL;
+        if (!o) {
+            fprintf(stderr, "geom_bench: GEOSBuffer failed\n");
+            if (e)
+                GEOSGeom_destroy_r(ctx, e);
+            return t;
+        }
+        if (reps == 0)
+            GEOSArea_r(ctx, o, &t.area);
+        GEOSGeom_destroy_r(ctx, e);
+        GEOSGeom_destroy_r(ctx, o);
+        reps++;
+        el = now() - t0;
+    } while ((el < min_time || reps < 3) && reps < 100000);
+    t.per_call = el / (double)reps;
+    return t;
+}
+#endif
+
+static void fmt_time(char *buf, size_t cap, double s)
+{
+    if (!(s == s))
+        snprintf(buf, cap, "-");
+    else if (s < 1e-3)
+        snprintf(buf, cap, "%.1f us", s * 1e6);
+    else
+        snprintf(buf, cap, "%.2f ms", s * 1e3);
+}
+
+int main(int argc, char **argv)
+{
+    double min_time = 0.5;
+    if (argc > 1 && !strcmp(argv[1], "--quick"))
+        min_time = 0.05;
+    else if (argc > 1) {
+        fprintf(stderr, "usage: geom_bench [--quick]\n");
+        return 2;
+    }
+#ifdef MG_HAVE_GEOS
+    ctx = GEOS_init_r();
+    printf("geom_bench: opening by r = %.3f mm, migumi %s vs GEOS %s\n", BIT_R, mg_version(), GEOSversion());
+#else
+    printf("geom_bench: opening by r = %.3f mm, migumi %s (built without GEOS: no comparison)\n", BIT_R,
+           mg_version());
+#endif
+    printf("%-8s %6s %5s | %10s %12s | %10s %7s %9s | %10s %7s %9s | %s\n", "profile", "segs", "arcs", "migumi",
+           "err(exact)", "GEOS q=8", "ratio", "err", "GEOS q=32", "ratio", "err", "area (mm^2)");
+    struct {
+        const char *name;
+        double (*make)(mg_shape *);
+    } profiles[] = {{"joint", joint_profile}, {"star", star_profile}, {"comb", comb_profile}, {"rounded", rounded_profile}};
+    int rc = 0;
+    for (size_t p = 0; p < sizeof profiles / sizeof profiles[0]; p++) {
+        mg_shape s = {NULL, 0};
+        double exact = profiles[p].make(&s);
+        size_t arcs, segs = seg_count(&s, &arcs);
+        timing m = time_migumi(&s, min_time);
+        if (m.per_call != m.per_call)
+            rc = 1;
+        double ref = exact == exact ? exact : m.area;
+        char tm[32], t8[32] = "-", t32[32] = "-", em[32] = "(reference)", e8[32] = "-", e32[32] = "-",
+                     r8[32] = "-", r32[32] = "-";
+        fmt_time(tm, sizeof tm, m.per_call);
+        if (exact == exact)
+            snprintf(em, sizeof em, "%.1e", fabs(m.area - exact) / fabs(exact));
+#ifdef MG_HAVE_GEOS
+        GEOSGeometry *g = geos_shape(&s);
+        timing g8 = time_geos(g, 8, min_time), g32 = time_geos(g, 32, min_time);
+        fmt_time(t8, sizeof t8, g8.per_call);
+        fmt_time(t32, sizeof t32, g32.per_call);
+        snprintf(r8, sizeof r8, "%.1fx", g8.per_call / m.per_call);
+        snprintf(r32, sizeof r32, "%.1fx", g32.per_call / m.per_call);
+        snprintf(e8, sizeof e8, "%.1e", fabs(g8.area - ref) / fabs(ref));
+        snprintf(e32, sizeof e32, "%.1e", fabs(g32.area - ref) / fabs(ref));
+        size_t gp = geos_points(g);
+        GEOSGeom_destroy_r(ctx, g);
+#else
+        size_t gp = 0;
+#endif
+        printf("%-8s %6zu %5zu | %10s %12s | %10s %7s %9s | %10s %7s %9s | %.10g", profiles[p].name, segs, arcs, tm, em,
+               t8, r8, e8, t32, r32, e32, m.area);
+        if (gp)
+            printf(" (GEOS input %zu points)", gp);
+        printf("\n");
+        mg_shape_free(&s);
+    }
+#ifdef MG_HAVE_GEOS
+    GEOS_finish_r(ctx);
+#endif
+    printf("ratio = GEOS time / migumi time (> 1: migumi faster); err = |area - exact| / exact, exact from the\n"
+           "closed form (joint, comb, rounded) or the kernel's own result (star).\n");
+    return rc;
+}

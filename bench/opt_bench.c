@@ -1,0 +1,129 @@
+/* Benchmark of the slice optimiser: the 2D square-peg and dovetail cases at r = 3.175 mm
+ * (time per loss+gradient evaluation, time of a full 250-iteration run, violation areas
+ * before/after), and optionally a whole joint: opt_bench [FILE.mxg [ITERATIONS]]. */
+#include "migumi/optimize.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static double now_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static void add_loop(mg_shape *s, const double *xy, size_t n)
+{
+    mg_loop l = {0};
+    if (mg_loop_init(&l, n, NULL) != MG_OK)
+        exit(1);
+    for (size_t i = 0; i < n; i++) {
+        l.v[i].x = xy[2 * i];
+        l.v[i].y = xy[2 * i + 1];
+    }
+    if (mg_shape_add_loop(s, &l, NULL) != MG_OK)
+        exit(1);
+    mg_loop_free(&l);
+}
+
+static void build(mg_slice_problem *p, int which)
+{
+    memset(p, 0, sizeof *p);
+    p->nparts = 2;
+    p->parts = calloc(2, sizeof *p->parts);
+    p->ncuts = 2;
+    p->cuts = calloc(2, sizeof *p->cuts);
+    p->weight = 1.0;
+    double box[] = {-15, -15, 15, -15, 15, 15, -15, 15};
+    for (size_t k = 0; k < 2; k++) {
+        add_loop(&p->parts[k].fixed, box, 4);
+        p->cuts[k].part = k;
+        p->cuts[k].radius = 3.175;
+    }
+    if (which == 0) {
+        double pocket[] = {-6, -6, 6, -6, 6, 6, -6, 6};
+        double outer[] = {-20, -20, 20, -20, 20, 20, -20, 20};
+        double hole[] = {-6, -6, -6, 6, 6, 6, 6, -6};
+        add_loop(&p->cuts[0].design, pocket, 4);
+        add_loop(&p->cuts[1].design, outer, 4);
+        add_loop(&p->cuts[1].design, hole, 4);
+    } else {
+        double fa[] = {0, -20, 35, -20, 35, 20, 0, 20, 0, 5, -12, 8, -12, -8, 0, -5};
+        double fb[] = {-35, -20, 0, -20, 0, -5, -12, -8, -12, 8, 0, 5, 0, 20, -35, 20};
+        add_loop(&p->cuts[0].design, fa, 8);
+        add_loop(&p->cuts[1].design, fb, 8);
+    }
+}
+
+int main(int argc, char **argv)
+{
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    const char *names[2] = {"square peg", "dovetail"};
+    for (int w = 0; w < 2; w++) {
+        mg_slice_problem mo, p;
+        build(&mo, w);
+        build(&p, w);
+        mg_opt_options full = o;
+        full.r_start = 1.0;
+        if (mg_slice_init_mo(&mo, &full, NULL) != MG_OK || mg_slice_init_mo(&p, &o, NULL) != MG_OK)
+            return 1;
+        double ov0, gp0, ov1, gp1;
+        mg_slice_violation(&mo, 0.05, &ov0, &gp0, NULL);
+        size_t n = mg_slice_nvars(&p);
+        double *g = calloc(n + 1, sizeof *g);
+        mg_slice_terms t;
+        double t0 = now_s();
+        int reps = 50;
+        for (int k = 0; k < reps; k++)
+            mg_slice_loss(&p, &o, NULL, MG_TERM_ALL, &t, g, NULL);
+        double per = (now_s() - t0) / reps;
+        mg_opt_report rep;
+        t0 = now_s();
+        if (mg_slice_optimize(&p, &o, &rep, NULL) != MG_OK)
+            return 1;
+        double topt = now_s() - t0;
+        mg_slice_violation(&p, 0.05, &ov1, &gp1, NULL);
+        printf("%-11s vars %3zu  loss+grad %.2f ms (S %zu P %zu occ %zu)  optimise %d it %.2f s  "
+               "V_MO %.4f mm^2 -> V %.4f mm^2 (overlap %.4f gap %.4f, ratio %.4f)\n",
+               names[w], n, 1e3 * per, t.n_surface, t.n_path, t.n_occ, rep.iterations, topt, ov0 + gp0, ov1 + gp1,
+               ov1, gp1, (ov1 + gp1) / (ov0 + gp0));
+        free(g);
+        mg_slice_problem_free(&mo);
+        mg_slice_problem_free(&p);
+    }
+    if (argc > 1) {
+        mg_joint *j = NULL;
+        mg_error err;
+        if (mg_mxg_load(argv[1], NULL, 0, &j, &err) != MG_OK) {
+            char line[2048];
+            mg_error_format(&err, line, sizeof line);
+            fprintf(stderr, "%s\n", line);
+            return 1;
+        }
+        if (argc > 2)
+            o.iterations = atoi(argv[2]);
+        mg_joint *out = NULL;
+        mg_joint_opt_report rep;
+        double t0 = now_s();
+        if (mg_joint_optimize(j, j->tool_radius, "mo", &o, &out, &rep, &err) != MG_OK) {
+            char line[2048];
+            mg_error_format(&err, line, sizeof line);
+            fprintf(stderr, "%s\n", line);
+            mg_joint_free(j);
+            return 1;
+        }
+        printf("%s: %zu slices, %zu cuts, %d iterations, %.2f s; slice V %.3f -> %.3f mm^3 (overlap %.3f -> %.3f, gap "
+               "%.3f -> %.3f); loss %.4f -> %.4f\n",
+               argv[1], rep.nslices, rep.ncuts_optimised, o.iterations, now_s() - t0,
+               rep.overlap_before + rep.gap_before, rep.overlap_after + rep.gap_after, rep.overlap_before,
+               rep.overlap_after, rep.gap_before, rep.gap_after, rep.loss_before, rep.loss_after);
+        mg_joint_free(out);
+        mg_joint_free(j);
+    }
+    return 0;
+}

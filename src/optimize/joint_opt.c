@@ -1,0 +1,550 @@
+/* Layer 2: optimise a whole joint (supplement Algorithm 1, §2.1-2.2).
+ *
+ * For every tool direction n (cuts grouped by |n_i . n| ~ 1):
+ *  1. slicing planes orthogonal to n every `slice_step` mm over the stocks' extent;
+ *  2. signature of a plane = the set of extrusions it meets (aligned cuts: the plane is
+ *     above the cut's floor; other cuts: the plane crosses the cut prism's extent along
+ *     n, clipped to its part's stock); planes with equal signatures form one equivalence
+ *     set, represented by the middle plane of its longest run, with weight = number of
+ *     planes x slice_step (the extrusion length it stands for);
+ *  3. per set (heaviest first) a slice problem: F_k = section of part k with the cuts of
+ *     this direction removed (other directions frozen at their current, millable state),
+ *     the aligned cuts' design profiles in the plane, paths initialised from MO at
+ *     r_start * r; a cut already optimised in a heavier set is frozen there (a cut is one
+ *     extrusion, so it has one mill path);
+ *  4. the optimised cuts get the profile dilate(polyarc(g), r) in their own frame.
+ * Directions are processed in order of first appearance; each sees the previous ones'
+ * results as fixed. */
+#include "migumi/analysis.h"
+#include "optimize/slice_ctx.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define SLICE_STEP 0.5 /* mm between slicing planes (paper-notes §13 #9) */
+
+static double dot3(mg_vec3 a, mg_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
+static mg_vec3 sub3(mg_vec3 a, mg_vec3 b) { return (mg_vec3){a.x - b.x, a.y - b.y, a.z - b.z}; }
+static mg_vec3 axpy3(mg_vec3 a, double s, mg_vec3 b) { return (mg_vec3){a.x + s * b.x, a.y + s * b.y, a.z + s * b.z}; }
+
+static mg_vec3 unit3(mg_vec3 a)
+{
+    double l = sqrt(dot3(a, a));
+    return l > 0.0 ? (mg_vec3){a.x / l, a.y / l, a.z / l} : a;
+}
+
+/* out = A p + t on every vertex (A orthogonal; bulges negate when det A < 0). */
+static mg_status shape_xform(const mg_shape *in, const double A[2][2], mg_vec2 t, mg_shape *out, mg_error *err)
+{
+    mg_status st = mg_shape_copy(out, in, err);
+    if (st != MG_OK)
+        return st;
+    bool flip = A[0][0] * A[1][1] - A[0][1] * A[1][0] < 0.0;
+    for (size_t l = 0; l < out->n; l++)
+        for (size_t i = 0; i < out->loops[l].n; i++) {
+            mg_vertex *v = &out->loops[l].v[i];
+            double x = A[0][0] * v->x + A[0][1] * v->y + t.x, y = A[1][0] * v->x + A[1][1] * v->y + t.y;
+            v->x = x;
+            v->y = y;
+            if (flip)
+                v->bulge = -v->bulge;
+        }
+    if (flip) {
+        /* a reflection reverses the orientation: reverse the loops (bulge of segment i
+         * moves to the reversed segment and changes sign once more) */
+        for (size_t l = 0; l < out->n; l++) {
+            mg_loop *lp = &out->loops[l];
+            size_t n = lp->n;
+            mg_vertex *w = malloc(n * sizeof *w);
+            if (!w)
+                return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            for (size_t i = 0; i < n; i++) {
+                size_t src = n - 1 - i;              /* vertex order reversed */
+                size_t seg = (src + n - 1) % n;      /* segment that ended at src */
+                w[i].x = lp->v[src].x;
+                w[i].y = lp->v[src].y;
+                w[i].bulge = -lp->v[seg].bulge;
+            }
+            memcpy(lp->v, w, n * sizeof *w);
+            free(w);
+        }
+    }
+    return MG_OK;
+}
+
+/* p_cut = A p_slice + t for a slice frame S and a cut frame C with parallel normals. */
+static void slice_to_cut(const mg_frame *S, const mg_frame *C, double A[2][2], mg_vec2 *t)
+{
+    A[0][0] = dot3(S->u, C->u);
+    A[0][1] = dot3(S->v, C->u);
+    A[1][0] = dot3(S->u, C->v);
+    A[1][1] = dot3(S->v, C->v);
+    mg_vec3 d = sub3(S->origin, C->origin);
+    t->x = dot3(d, C->u);
+    t->y = dot3(d, C->v);
+}
+
+static void cut_to_slice(const mg_frame *S, const mg_frame *C, double B[2][2], mg_vec2 *tb)
+{
+    double A[2][2];
+    mg_vec2 t;
+    slice_to_cut(S, C, A, &t);
+    B[0][0] = A[0][0];
+    B[0][1] = A[1][0];
+    B[1][0] = A[0][1];
+    B[1][1] = A[1][1];
+    tb->x = -(B[0][0] * t.x + B[0][1] * t.y);
+    tb->y = -(B[1][0] * t.x + B[1][1] * t.y);
+}
+
+/* dilate(polyarc(g), r) as a CSG tree (XOR of the loops = the even-odd region). */
+static mg_csg *dilated_profile(const mg_shape *g, double r)
+{
+    mg_csg *d = mg_csg_new(MG_CSG_DILATE);
+    if (!d)
+        return NULL;
+    d->amount = r;
+    mg_csg *body = g->n == 1 ? NULL : mg_csg_new(MG_CSG_XOR);
+    if (g->n != 1 && !body) {
+        mg_csg_free(d);
+        return NULL;
+    }
+    for (size_t l = 0; l < g->n; l++) {
+        mg_csg *leaf = mg_csg_new_loop(g->loops[l].v, g->loops[l].n);
+        if (!leaf || mg_csg_add_kid(body ? body : d, leaf, NULL) != MG_OK) {
+            mg_csg_free(leaf);
+            mg_csg_free(body);
+            mg_csg_free(d);
+            return NULL;
+        }
+    }
+    if (body && mg_csg_add_kid(d, body, NULL) != MG_OK) {
+        mg_csg_free(body);
+        mg_csg_free(d);
+        return NULL;
+    }
+    return d;
+}
+
+typedef struct gcut {
+    size_t part, cut;
+    mg_vec3 n;
+    mg_frame frame;
+    double depth, radius;
+    long group;
+    mg_shape design; /* eval(profile), cut frame */
+    mg_shape opt;    /* optimised mill path, cut frame */
+    bool done;
+} gcut;
+
+typedef struct prog_wrap {
+    mg_opt_progress_fn fn;
+    void *user;
+    char label[96];
+} prog_wrap;
+
+static void prog_cb(void *user, const char *stage, int iter, int total, double loss)
+{
+    (void)stage;
+    prog_wrap *w = user;
+    w->fn(w->user, w->label, iter, total, loss);
+}
+
+typedef struct sigset {
+    unsigned char *bits; /* nplanes x ncuts */
+    size_t ncut;
+} sigset;
+
+/* Remove the cuts of group gi from a joint (in place). */
+static void drop_group_cuts(mg_joint *w, const gcut *gc, size_t ng, long gi)
+{
+    for (size_t k = 0; k < w->nparts; k++) {
+        mg_part *p = &w->parts[k];
+        size_t o = 0;
+        for (size_t c = 0; c < p->ncuts; c++) {
+            bool drop = false;
+            for (size_t g = 0; g < ng; g++)
+                if (gc[g].group == gi && gc[g].part == k && gc[g].cut == c)
+                    drop = true;
+            if (drop) {
+                free(p->cuts[c].name);
+                mg_csg_free(p->cuts[c].profile);
+            } else {
+                p->cuts[o++] = p->cuts[c];
+            }
+        }
+        p->ncuts = o;
+    }
+}
+
+static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, size_t ng, long gi, size_t ngroups,
+                                double r, const mg_opt_options *o, mg_joint_opt_report *R, mg_error *err)
+{
+    mg_status st = MG_OK;
+    mg_vec3 nh = {0, 0, 0};
+    size_t first = 0;
+    for (size_t g = 0; g < ng; g++)
+        if (gc[g].group == gi) {
+            nh = gc[g].n;
+            first = g;
+            break;
+        }
+    mg_joint *wo = mg_joint_clone(work);
+    if (!wo)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    mg_an_joint *aw = NULL, *af = NULL;
+    unsigned char *bits = NULL;
+    size_t *order = NULL, *rep = NULL, *cnt = NULL;
+    st = mg_an_build(work, r, 0, 0.0, &aw, err);
+    if (st != MG_OK)
+        goto out;
+    drop_group_cuts(wo, gc, ng, gi);
+    st = mg_an_build(wo, r, 0, 0.0, &af, err);
+    if (st != MG_OK)
+        goto out;
+
+    /* extent along n and of every cut prism */
+    double smin = HUGE_VAL, smax = -HUGE_VAL;
+    double *elo = calloc(ng + 1, sizeof *elo), *ehi = calloc(ng + 1, sizeof *ehi);
+    if (!elo || !ehi) {
+        free(elo);
+        free(ehi);
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto out;
+    }
+    for (size_t k = 0; k < j->nparts; k++) {
+        mg_vec3 lo, hi;
+        mg_stock_bbox(&work->parts[k].stock, &lo, &hi);
+        double plo = HUGE_VAL, phi = -HUGE_VAL;
+        for (int c = 0; c < 8; c++) {
+            mg_vec3 q = {c & 1 ? hi.x : lo.x, c & 2 ? hi.y : lo.y, c & 4 ? hi.z : lo.z};
+            double s = dot3(q, nh);
+            plo = fmin(plo, s);
+            phi = fmax(phi, s);
+        }
+        smin = fmin(smin, plo);
+        smax = fmax(smax, phi);
+        for (size_t g = 0; g < ng; g++) {
+            if (gc[g].part != k)
+                continue;
+            const mg_prism *pr = &aw->parts[k].cuts[gc[g].cut];
+            double zhi = isfinite(pr->zhi) ? pr->zhi : pr->zlo + 1e4;
+            double lo2 = HUGE_VAL, hi2 = -HUGE_VAL;
+            for (int c = 0; c < 8; c++) {
+                double x = c & 1 ? pr->bbox.maxx : pr->bbox.minx, y = c & 2 ? pr->bbox.maxy : pr->bbox.miny;
+                double z = c & 4 ? zhi : pr->zlo;
+                mg_vec3 q = mg_frame_to_world(&pr->frame, x, y, z);
+                double s = dot3(q, nh);
+                lo2 = fmin(lo2, s);
+                hi2 = fmax(hi2, s);
+            }
+            elo[g] = fmax(lo2, plo);
+            ehi[g] = fmin(hi2, phi);
+        }
+    }
+    if (!(smax > smin)) {
+        free(elo);
+        free(ehi);
+        goto out;
+    }
+    size_t np = (size_t)ceil((smax - smin) / SLICE_STEP);
+    if (np > 4000)
+        np = 4000;
+    double step = (smax - smin) / (double)np;
+    bits = calloc(np * ng + 1, 1);
+    order = calloc(np + 1, sizeof *order);
+    if (!bits || !order) {
+        free(elo);
+        free(ehi);
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto out;
+    }
+    for (size_t k = 0; k < np; k++) {
+        double s = smin + ((double)k + 0.5) * step;
+        for (size_t g = 0; g < ng; g++) {
+            bool in;
+            if (gc[g].group == gi) {
+                double zeta = s * dot3(nh, gc[g].n) - dot3(gc[g].frame.origin, gc[g].n);
+                in = zeta >= -gc[g].depth && s >= elo[g] && s <= ehi[g];
+            } else {
+                in = s >= elo[g] && s <= ehi[g];
+            }
+            bits[k * ng + g] = in ? 1 : 0;
+        }
+    }
+    free(elo);
+    free(ehi);
+    /* unique signatures with an aligned cut, in plane order; representative = middle of
+     * the longest run; weight = planes x step */
+    size_t nsig = 0;
+    rep = calloc(np + 1, sizeof *rep);
+    cnt = calloc(np + 1, sizeof *cnt);
+    size_t *bestrun = calloc(np + 1, sizeof *bestrun);
+    if (!rep || !cnt || !bestrun) {
+        free(bestrun);
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto out;
+    }
+    for (size_t k = 0; k < np; k++) {
+        bool any = false;
+        for (size_t g = 0; g < ng; g++)
+            if (gc[g].group == gi && bits[k * ng + g])
+                any = true;
+        if (!any)
+            continue;
+        size_t s = 0;
+        while (s < nsig && memcmp(&bits[rep[s] * ng], &bits[k * ng], ng) != 0)
+            s++;
+        if (s == nsig) {
+            rep[nsig] = k;
+            cnt[nsig] = 0;
+            bestrun[nsig] = 0;
+            nsig++;
+        }
+        cnt[s]++;
+        /* run length ending at k */
+        size_t run = 1;
+        while (run <= k && memcmp(&bits[(k - run) * ng], &bits[k * ng], ng) == 0)
+            run++;
+        if (run > bestrun[s]) {
+            bestrun[s] = run;
+            rep[s] = k - (run - 1) / 2; /* middle of the run so far (rounded towards its start) */
+        }
+    }
+    free(bestrun);
+    /* heaviest first (stable) */
+    for (size_t s = 0; s < nsig; s++)
+        order[s] = s;
+    for (size_t a = 1; a < nsig; a++)
+        for (size_t b = a; b > 0 && cnt[order[b]] > cnt[order[b - 1]]; b--) {
+            size_t tmp = order[b];
+            order[b] = order[b - 1];
+            order[b - 1] = tmp;
+        }
+
+    for (size_t oi = 0; oi < nsig; oi++) {
+        size_t s = order[oi];
+        size_t k = rep[s];
+        double sh = smin + ((double)k + 0.5) * step;
+        const mg_frame *ref = &gc[first].frame;
+        for (size_t g = 0; g < ng; g++)
+            if (gc[g].group == gi && bits[k * ng + g]) {
+                ref = &gc[g].frame;
+                break;
+            }
+        mg_frame plane = *ref;
+        plane.origin = axpy3(ref->origin, sh - dot3(ref->origin, nh), nh);
+        mg_slice_problem P;
+        memset(&P, 0, sizeof P);
+        P.nparts = j->nparts;
+        P.parts = calloc(j->nparts + 1, sizeof *P.parts);
+        P.cuts = calloc(ng + 1, sizeof *P.cuts);
+        P.weight = (double)cnt[s] * step;
+        size_t *gid = calloc(ng + 1, sizeof *gid);
+        if (!P.parts || !P.cuts || !gid) {
+            free(gid);
+            mg_slice_problem_free(&P);
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            goto out;
+        }
+        size_t nonempty = 0;
+        for (size_t p = 0; p < j->nparts && st == MG_OK; p++) {
+            st = mg_an_part_section(af, p, &plane, 1e-3, &P.parts[p].fixed, err);
+            if (st == MG_OK && P.parts[p].fixed.n)
+                nonempty++;
+        }
+        bool anyvar = false;
+        for (size_t g = 0; g < ng && st == MG_OK; g++) {
+            if (gc[g].group != gi || !bits[k * ng + g])
+                continue;
+            double B[2][2];
+            mg_vec2 tb;
+            cut_to_slice(&plane, &gc[g].frame, B, &tb);
+            mg_slice_cut *c = &P.cuts[P.ncuts];
+            c->part = gc[g].part;
+            c->radius = gc[g].radius;
+            st = shape_xform(&gc[g].design, B, tb, &c->design, err);
+            if (st == MG_OK && gc[g].done) {
+                st = shape_xform(&gc[g].opt, B, tb, &c->path, err);
+                c->frozen = true;
+            }
+            if (!gc[g].done)
+                anyvar = true;
+            gid[P.ncuts++] = g;
+        }
+        if (st == MG_OK && anyvar && nonempty >= 2) {
+            st = mg_slice_init_mo(&P, o, err);
+            for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
+                if (!P.cuts[i].frozen && P.cuts[i].path.n == 0)
+                    P.cuts[i].frozen = true; /* thinner than the bit: nothing to optimise */
+            double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0;
+            if (st == MG_OK) {
+                /* MO baseline of this slice: paths at the full radius */
+                mg_slice_problem M;
+                memset(&M, 0, sizeof M);
+                M.nparts = P.nparts;
+                M.ncuts = P.ncuts;
+                M.weight = P.weight;
+                M.parts = calloc(P.nparts + 1, sizeof *M.parts);
+                M.cuts = calloc(P.ncuts + 1, sizeof *M.cuts);
+                if (!M.parts || !M.cuts)
+                    st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+                for (size_t p = 0; p < P.nparts && st == MG_OK; p++)
+                    st = mg_shape_copy(&M.parts[p].fixed, &P.parts[p].fixed, err);
+                for (size_t i = 0; i < P.ncuts && st == MG_OK; i++) {
+                    M.cuts[i].part = P.cuts[i].part;
+                    M.cuts[i].radius = P.cuts[i].radius;
+                    M.cuts[i].frozen = P.cuts[i].frozen;
+                    st = mg_shape_copy(&M.cuts[i].design, &P.cuts[i].design, err);
+                    if (st == MG_OK)
+                        st = mg_shape_copy(&M.cuts[i].path, &P.cuts[i].path, err);
+                }
+                mg_opt_options full = *o;
+                full.r_start = 1.0;
+                if (st == MG_OK)
+                    st = mg_slice_init_mo(&M, &full, err);
+                if (st == MG_OK)
+                    st = mg_slice_violation(&M, 0.1, &ov0, &gp0, err);
+                mg_slice_terms t0;
+                if (st == MG_OK)
+                    st = mg_slice_loss(&M, o, NULL, MG_TERM_ALL, &t0, NULL, err);
+                if (st == MG_OK)
+                    R->loss_before += t0.total;
+                mg_slice_problem_free(&M);
+            }
+            prog_wrap pw;
+            mg_opt_options oo = *o;
+            if (o->progress) {
+                pw.fn = o->progress;
+                pw.user = o->progress_user;
+                snprintf(pw.label, sizeof pw.label, "direction %ld/%zu slice %zu/%zu", gi + 1, ngroups, oi + 1,
+                         nsig);
+                oo.progress = prog_cb;
+                oo.progress_user = &pw;
+            }
+            mg_opt_report orep;
+            if (st == MG_OK)
+                st = mg_slice_optimize(&P, &oo, &orep, err);
+            if (st == MG_OK)
+                st = mg_slice_violation(&P, 0.1, &ov1, &gp1, err);
+            if (st == MG_OK) {
+                R->loss_after += orep.final.total;
+                R->overlap_before += ov0 * P.weight;
+                R->gap_before += gp0 * P.weight;
+                R->overlap_after += ov1 * P.weight;
+                R->gap_after += gp1 * P.weight;
+                R->nslices++;
+                for (size_t i = 0; i < P.ncuts && st == MG_OK; i++) {
+                    if (P.cuts[i].frozen)
+                        continue;
+                    gcut *G = &gc[gid[i]];
+                    double A[2][2];
+                    mg_vec2 t;
+                    slice_to_cut(&plane, &G->frame, A, &t);
+                    mg_shape_free(&G->opt);
+                    st = shape_xform(&P.cuts[i].path, A, t, &G->opt, err);
+                    G->done = st == MG_OK;
+                    if (G->done)
+                        R->ncuts_optimised++;
+                }
+            }
+        }
+        free(gid);
+        mg_slice_problem_free(&P);
+        if (st != MG_OK)
+            goto out;
+    }
+    /* write the group's results into the working joint */
+    for (size_t g = 0; g < ng; g++) {
+        if (gc[g].group != gi || !gc[g].done)
+            continue;
+        mg_csg *prof = dilated_profile(&gc[g].opt, gc[g].radius);
+        if (!prof) {
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            goto out;
+        }
+        mg_cut *c = &work->parts[gc[g].part].cuts[gc[g].cut];
+        mg_csg_free(c->profile);
+        c->profile = prof;
+    }
+out:
+    free(bits);
+    free(order);
+    free(rep);
+    free(cnt);
+    mg_an_free(aw);
+    mg_an_free(af);
+    mg_joint_free(wo);
+    return st;
+}
+
+mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const mg_opt_options *o,
+                            mg_joint **out, mg_joint_opt_report *rep, mg_error *err)
+{
+    *out = NULL;
+    mg_opt_options def;
+    if (!o) {
+        mg_opt_options_default(&def);
+        o = &def;
+    }
+    if (!(r > 0.0) || !isfinite(r))
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "tool radius must be a positive number (got %g)", r);
+    if (init && strcmp(init, "mo") != 0) {
+        if (strcmp(init, "odf") == 0)
+            return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0,
+                           "--init odf is not implemented yet; use --init mo");
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected mo or odf)", init);
+    }
+    mg_joint_opt_report R;
+    memset(&R, 0, sizeof R);
+    size_t ng = 0;
+    for (size_t k = 0; k < j->nparts; k++)
+        ng += j->parts[k].ncuts;
+    gcut *gc = calloc(ng + 1, sizeof *gc);
+    if (!gc)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    mg_status st = MG_OK;
+    size_t g = 0;
+    for (size_t k = 0; k < j->nparts && st == MG_OK; k++)
+        for (size_t c = 0; c < j->parts[k].ncuts && st == MG_OK; c++, g++) {
+            const mg_cut *cut = &j->parts[k].cuts[c];
+            gc[g].part = k;
+            gc[g].cut = c;
+            gc[g].frame = cut->frame;
+            gc[g].n = unit3(cut->frame.n);
+            gc[g].depth = cut->depth;
+            gc[g].radius = mg_cut_radius(j, cut, r);
+            gc[g].group = -1;
+            st = mg_csg_eval(cut->profile, &gc[g].design, err);
+        }
+    long ngroups = 0;
+    for (size_t a = 0; a < ng && st == MG_OK; a++) {
+        if (gc[a].group >= 0)
+            continue;
+        gc[a].group = ngroups;
+        for (size_t b = a + 1; b < ng; b++)
+            if (gc[b].group < 0 && fabs(dot3(gc[a].n, gc[b].n)) > 1.0 - 1e-9)
+                gc[b].group = ngroups;
+        ngroups++;
+    }
+    mg_joint *work = st == MG_OK ? mg_joint_clone(j) : NULL;
+    if (st == MG_OK && !work)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (long gi = 0; gi < ngroups && st == MG_OK; gi++)
+        st = optimise_group(work, j, gc, ng, gi, (size_t)ngroups, r, o, &R, err);
+    for (size_t a = 0; a < ng; a++) {
+        mg_shape_free(&gc[a].design);
+        mg_shape_free(&gc[a].opt);
+    }
+    free(gc);
+    if (st != MG_OK) {
+        mg_joint_free(work);
+        return st;
+    }
+    *out = work;
+    if (rep)
+        *rep = R;
+    return MG_OK;
+}

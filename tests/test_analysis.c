@@ -1,0 +1,484 @@
+/* Millability, coupling metrics and baselines (issue #5): the square peg in a square
+ * pocket, sections, an ODF notch, and slice-wise vs voxel agreement on the joints/ files. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include "testutil.h"
+#include "migumi/analysis.h"
+#include "migumi/mxg.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <time.h>
+
+static const double R = 3.175; /* the paper's bit radius */
+static const double L = 20;    /* pocket depth */
+
+/* Block S^3 with a 10 x 10 pocket of depth L from the top; a 10 x 10 x L peg in it.
+ * S = 30: the paper's stock; S = 25.6: the same with every wall on a voxel boundary
+ * (cell 0.1 mm), so that the voxel numbers are free of grid-phase bias. */
+static char *peg_text(double S)
+{
+    char *t = malloc(2048);
+    snprintf(t, 2048,
+             "units mm\n"
+             "tool radius 3.175\n"
+             "part block {\n"
+             "  stock box(min = [0, 0, 0], max = [%.17g, %.17g, %.17g])\n"
+             "  cut pocket {\n"
+             "    plane origin [%.17g, %.17g, %.17g] normal [0, 0, 1]\n"
+             "    depth 20\n"
+             "    profile rect([10, 10])\n"
+             "  }\n"
+             "}\n"
+             "part peg {\n"
+             "  stock box(min = [%.17g, %.17g, %.17g], max = [%.17g, %.17g, %.17g])\n"
+             "}\n",
+             S, S, S, S / 2, S / 2, S, S / 2 - 5, S / 2 - 5, S - 20, S / 2 + 5, S / 2 + 5, S);
+    return t;
+}
+
+/* A lap: part a loses x < 15, y < 20, z > 15 (a convex corner of its cut at (15, 20));
+ * part b fills it, its x = 15 face made by a cut from +x. ODF flips a's corner residual
+ * into b as a +z cut whose tip, pinned between b's x > 15 material and the arc, is a
+ * cusp the bit cannot reach. */
+static const char *LAP =
+    "units mm\n"
+    "tool radius 3.175\n"
+    "part a {\n"
+    "  stock box(min = [0, 0, 0], max = [30, 30, 30])\n"
+    "  cut lap {\n"
+    "    plane origin [0, 0, 30] normal [0, 0, 1]\n"
+    "    depth 15\n"
+    "    profile rect(min = [-20, -5], max = [5, 15])\n"
+    "  }\n"
+    "}\n"
+    "part b {\n"
+    "  stock box(min = [0, 0, 15], max = [30, 20, 30])\n"
+    "  cut side {\n"
+    "    plane origin [15, 0, 0] normal [1, 0, 0]\n"
+    "    depth 0\n"
+    "    profile rect(min = [-10, -10], max = [40, 40])\n"
+    "  }\n"
+    "}\n";
+
+static mg_joint *parse(const char *text);
+
+static mg_joint *parse_peg(double S)
+{
+    char *t = peg_text(S);
+    mg_joint *j = parse(t);
+    free(t);
+    return j;
+}
+
+static mg_joint *parse(const char *text)
+{
+    mg_joint *j = NULL;
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    mg_status st = mg_mxg_parse(text, strlen(text), "test.mxg", NULL, 0, &j, &err);
+    if (st)
+        fprintf(stderr, "parse: %s\n", err.msg);
+    assert_int_equal(st, MG_OK);
+    return j;
+}
+
+typedef struct result {
+    mg_coupling c;
+    mg_mill_report m;
+} result;
+
+/* Evaluate joint j (exact when `exact`) at radius r against its own design j0. */
+static void analyse(const mg_joint *j, const mg_joint *j0, double r, bool exact, result *res)
+{
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    mg_an_joint *a = NULL, *d = NULL;
+    mg_status st = mg_an_build(j, r, exact ? MG_AN_EXACT : 0, 0, &a, &err);
+    if (st)
+        fprintf(stderr, "build: %s\n", err.msg);
+    assert_int_equal(st, MG_OK);
+    assert_int_equal(mg_an_build(j0, 0, MG_AN_EXACT, 0, &d, &err), MG_OK);
+    mg_coupling_opts o = {0};
+    st = mg_coupling_compute(a, d, &o, &res->c, &err);
+    if (st)
+        fprintf(stderr, "coupling: %s\n", err.msg);
+    assert_int_equal(st, MG_OK);
+    st = mg_millability(a, r, 0, &res->m, &err);
+    if (st)
+        fprintf(stderr, "millability: %s\n", err.msg);
+    assert_int_equal(st, MG_OK);
+    mg_an_free(a);
+    mg_an_free(d);
+}
+
+static void result_free(result *r)
+{
+    mg_coupling_free(&r->c);
+    mg_mill_report_free(&r->m);
+}
+
+static void print_result(const char *what, const result *r)
+{
+    fprintf(stderr, "%-10s overlap %.6f gap %.6f V %.6f D %.6f | voxel ov %.4f gap %.4f D %.4f | slices %zu millable %d",
+            what, r->c.overlap, r->c.gap, r->c.violation, r->c.deviation, r->c.voxel_overlap,
+            r->c.voxel_gap, r->c.voxel_deviation, r->c.slices, r->m.millable);
+    for (size_t k = 0; k < r->m.ncuts; k++)
+        fprintf(stderr, " [%zu.%zu dev %.4f]", r->m.cuts[k].part, r->m.cuts[k].cut, r->m.cuts[k].max_deviation);
+    fprintf(stderr, "\n");
+}
+
+static void test_peg_design_r0(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(30);
+    result r;
+    analyse(j, j, 0, false, &r);
+    print_result("design r0", &r);
+    assert_near(r.c.violation, 0, 1e-9);
+    assert_near(r.c.deviation, 0, 1e-9);
+    assert_near(r.c.voxel_violation, 0, 1e-9);
+    assert_near(r.c.voxel_deviation, 0, 1e-9);
+    assert_true(r.c.coupled);
+    assert_true(r.m.millable);
+    assert_int_equal(r.c.npairs, 1);
+    assert_true(r.c.pairs[0].mating);
+    result_free(&r);
+    mg_joint_free(j);
+}
+
+static void test_peg_mo(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(30), *mo = NULL;
+    mg_error err;
+    assert_int_equal(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), MG_OK);
+    assert_int_equal(mo->parts[0].cuts[0].profile->kind, MG_CSG_OPEN);
+    double expect = (4 - MG_PI) * R * R * L;
+    result r;
+    analyse(mo, j, R, true, &r);
+    print_result("mo", &r);
+    assert_near(r.c.overlap, expect, 1e-6 * expect);
+    assert_near(r.c.pairs[0].overlap, expect, 1e-6 * expect);
+    assert_near(r.c.gap, 0, 1e-6 * expect);
+    /* off-grid walls (10 and 20 on a 30/256 grid): the voxel count is biased by the
+     * grid phase; reported, checked loosely */
+    assert_near(r.c.voxel_overlap, expect, 0.15 * expect);
+    /* D: the block gains the four corner fillets */
+    assert_near(r.c.deviation, expect, 1e-6 * expect);
+    assert_true(r.m.millable);
+    assert_false(r.c.coupled); /* 173 mm^3 > 135 */
+    result_free(&r);
+    /* the design evaluated at r (MXG_r semantics) is the same thing */
+    analyse(j, j, R, false, &r);
+    print_result("design r", &r);
+    assert_near(r.c.overlap, expect, 1e-6 * expect);
+    assert_true(r.m.millable);
+    result_free(&r);
+    mg_joint_free(mo);
+    mg_joint_free(j);
+}
+
+static void test_peg_odf(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(30), *odf = NULL;
+    mg_error err;
+    assert_int_equal(mg_baseline(j, MG_METHOD_ODF, R, &odf, &err), MG_OK);
+    assert_int_equal(odf->parts[1].ncuts, 1); /* the peg received the flipped residual */
+    double ref = (4 - MG_PI) * R * R * L;
+    result r;
+    analyse(odf, j, R, true, &r);
+    print_result("odf", &r);
+    assert_near(r.c.overlap, 0, 1e-6 * ref);
+    assert_near(r.c.gap, 0, 1e-6 * ref);
+    assert_near(r.c.deviation, 2 * ref, 1e-6 * ref);
+    assert_true(r.m.millable);
+    assert_true(r.c.coupled);
+    result_free(&r);
+    mg_joint_free(odf);
+    mg_joint_free(j);
+}
+
+static void test_peg_bones(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(30), *db = NULL, *tb = NULL;
+    mg_error err;
+    assert_int_equal(mg_baseline(j, MG_METHOD_DOGBONE, R, &db, &err), MG_OK);
+    assert_int_equal(mg_baseline(j, MG_METHOD_TBONE, R, &tb, &err), MG_OK);
+    /* dogbone: centre r from the corner on the bisector; the disk leaves the pocket
+     * through two circular segments at distance r / sqrt 2 from its centre */
+    double seg = R * R * (MG_PI / 4 - 0.5);
+    double expect = 4 * 2 * seg * L;
+    result r;
+    analyse(db, j, R, true, &r);
+    print_result("dogbone", &r);
+    assert_near(r.c.overlap, 0, 1e-9);
+    assert_near(r.c.gap, expect, 1e-6 * expect);
+    assert_near(r.c.voxel_gap, expect, 0.10 * expect);
+    assert_true(r.m.millable);
+    result_free(&r);
+    /* T-bone: the disk centred on an edge, half of it outside the pocket */
+    double texpect = 4 * (MG_PI * R * R / 2) * L;
+    analyse(tb, j, R, true, &r);
+    print_result("tbone", &r);
+    assert_near(r.c.overlap, 0, 1e-9);
+    assert_near(r.c.gap, texpect, 1e-6 * texpect);
+    assert_true(r.m.millable);
+    result_free(&r);
+    mg_joint_free(db);
+    mg_joint_free(tb);
+    mg_joint_free(j);
+}
+
+/* The same on a grid-aligned stock: voxels within 2 % of the analytic values. */
+static void test_peg_voxels_aligned(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(25.6), *mo = NULL, *db = NULL;
+    mg_error err;
+    assert_int_equal(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), MG_OK);
+    assert_int_equal(mg_baseline(j, MG_METHOD_DOGBONE, R, &db, &err), MG_OK);
+    result r;
+    analyse(mo, j, R, true, &r);
+    print_result("mo 25.6", &r);
+    double expect = (4 - MG_PI) * R * R * L;
+    assert_near(r.c.voxel_cell, 0.1, 1e-12);
+    assert_near(r.c.overlap, expect, 1e-6 * expect);
+    assert_near(r.c.voxel_overlap, expect, 0.02 * expect);
+    result_free(&r);
+    analyse(db, j, R, true, &r);
+    print_result("dogbone 25.6", &r);
+    double gexp = 8 * R * R * (MG_PI / 4 - 0.5) * L;
+    assert_near(r.c.gap, gexp, 1e-6 * gexp);
+    assert_near(r.c.voxel_gap, gexp, 0.02 * gexp);
+    result_free(&r);
+    mg_joint_free(mo);
+    mg_joint_free(db);
+    mg_joint_free(j);
+}
+
+static void test_odf_notch(void **state)
+{
+    (void)state;
+    mg_joint *j = parse(LAP), *odf = NULL;
+    mg_error err;
+    assert_int_equal(mg_baseline(j, MG_METHOD_ODF, R, &odf, &err), MG_OK);
+    assert_int_equal(odf->parts[1].ncuts, 2);
+    result r;
+    analyse(odf, j, R, true, &r);
+    print_result("odf notch", &r);
+    assert_false(r.m.millable);
+    bool found = false;
+    for (size_t k = 0; k < r.m.ncuts; k++) {
+        const mg_cut_mill *c = &r.m.cuts[k];
+        if (c->part == 1 && c->cut == 1) {
+            found = true;
+            assert_false(c->millable);
+            assert_true(c->max_deviation > 0.1);
+            fprintf(stderr, "notch at (%.3f, %.3f, %.3f), deviation %.4f\n", c->where.x, c->where.y,
+                    c->where.z, c->max_deviation);
+            assert_true(fabs(c->where.x - 15) < R);
+            assert_true(c->where.y > 20 - R - 0.01 && c->where.y < 20 + 0.01);
+            assert_true(c->where.z >= 15 && c->where.z <= 30);
+        } else {
+            assert_true(c->millable);
+        }
+    }
+    assert_true(found);
+    assert_near(r.c.overlap, 0, 1e-6);
+    result_free(&r);
+    /* MO of the same joint is millable and overlaps by (1 - pi/4) r^2 per unit depth */
+    mg_joint *mo = NULL;
+    assert_int_equal(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), MG_OK);
+    analyse(mo, j, R, true, &r);
+    print_result("lap mo", &r);
+    double ex = (1 - MG_PI / 4) * R * R * 15;
+    assert_near(r.c.overlap, ex, 1e-6 * ex);
+    assert_true(r.m.millable);
+    result_free(&r);
+    mg_joint_free(mo);
+    mg_joint_free(odf);
+    mg_joint_free(j);
+}
+
+static void test_sections(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(30);
+    mg_error err;
+    mg_shape s;
+    mg_frame f;
+    /* horizontal: through the pocket and below it */
+    assert_int_equal(mg_frame_from_normal((mg_vec3){0, 0, 20}, (mg_vec3){0, 0, 1}, &f, &err), MG_OK);
+    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_near(mg_shape_area(&s), 800, 1e-9);
+    mg_shape_free(&s);
+    assert_int_equal(mg_part_section(j, 0, R, 0, 0, &f, 0, &s, &err), MG_OK);
+    assert_near(mg_shape_area(&s), 800 + (4 - MG_PI) * R * R, 1e-9);
+    mg_shape_free(&s);
+    f.origin.z = 5;
+    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_near(mg_shape_area(&s), 900, 1e-9);
+    mg_shape_free(&s);
+    /* vertical through the pocket centre: the pocket's normal lies in the plane */
+    assert_int_equal(mg_frame_from_normal((mg_vec3){15, 0, 0}, (mg_vec3){1, 0, 0}, &f, &err), MG_OK);
+    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_near(mg_shape_area(&s), 900 - 200, 1e-9);
+    mg_shape_free(&s);
+    /* at r the pocket is still 10 wide at x = 15 */
+    assert_int_equal(mg_part_section(j, 0, R, 0, 0, &f, 0, &s, &err), MG_OK);
+    assert_near(mg_shape_area(&s), 700, 1e-9);
+    mg_shape_free(&s);
+    /* oblique plane through the block's centre, normal (1, 0, 1): a 30 x 30 sqrt 2
+     * rectangle minus the pocket's section (a 10 x (10 sqrt 2) strip, cut at the floor) */
+    assert_int_equal(mg_frame_from_normal((mg_vec3){15, 15, 15}, (mg_vec3){1, 0, 1}, &f, &err), MG_OK);
+    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    /* the plane x + z = 30 meets the pocket (10 <= x <= 20, z >= 10) over x in [10, 20]
+     * (z = 30 - x in [10, 20]): a 10 (y) by 10 sqrt 2 parallelogram */
+    assert_near(mg_shape_area(&s), 900 * sqrt(2) - 100 * sqrt(2), 1e-6);
+    mg_shape_free(&s);
+    /* the peg in the second state-less placement */
+    assert_int_equal(mg_frame_from_normal((mg_vec3){0, 0, 25}, (mg_vec3){0, 0, 1}, &f, &err), MG_OK);
+    assert_int_equal(mg_part_section(j, 1, R, 0, 0, &f, 0, &s, &err), MG_OK);
+    assert_near(mg_shape_area(&s), 100, 1e-9);
+    mg_shape_free(&s);
+    mg_joint_free(j);
+}
+
+static void test_line_intervals(void **state)
+{
+    (void)state;
+    mg_joint *j = parse_peg(30);
+    mg_an_joint *a;
+    mg_error err;
+    assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &a, &err), MG_OK);
+    mg_ivals iv = {0};
+    /* vertical line through the pocket: block from 0 to 10 only */
+    assert_int_equal(mg_an_part_line(&a->parts[0], (mg_vec3){15, 15, 0}, (mg_vec3){0, 0, 1}, -100, 100, &iv, &err), MG_OK);
+    assert_int_equal(iv.n, 1);
+    assert_near(iv.t[0], 0, 1e-12);
+    assert_near(iv.t[1], 10, 1e-12);
+    /* horizontal line at z = 20: block [0, 10] and [20, 30] */
+    assert_int_equal(mg_an_part_line(&a->parts[0], (mg_vec3){0, 15, 20}, (mg_vec3){1, 0, 0}, -100, 100, &iv, &err), MG_OK);
+    assert_int_equal(iv.n, 2);
+    assert_near(iv.t[1], 10, 1e-12);
+    assert_near(iv.t[2], 20, 1e-12);
+    assert_true(mg_an_part_contains(&a->parts[1], (mg_vec3){15, 15, 20}));
+    assert_false(mg_an_part_contains(&a->parts[0], (mg_vec3){15, 15, 20}));
+    mg_ivals_free(&iv);
+    mg_an_free(a);
+    mg_joint_free(j);
+}
+
+static void test_clone_and_methods(void **state)
+{
+    (void)state;
+    mg_joint *j = parse(LAP);
+    mg_joint *c = mg_joint_clone(j);
+    assert_non_null(c);
+    char why[256];
+    assert_true(mg_joint_equal(j, c, 0, why, sizeof why));
+    mg_joint_free(c);
+    mg_method m;
+    assert_true(mg_method_parse("odf", &m));
+    assert_int_equal(m, MG_METHOD_ODF);
+    assert_string_equal(mg_method_name(MG_METHOD_TBONE), "tbone");
+    assert_false(mg_method_parse("bogus", &m));
+    mg_joint_free(j);
+}
+
+/* Slice-wise and voxel violation agree on every dataset joint (design at r). */
+static void test_joints_agree(void **state)
+{
+    (void)state;
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s/joints", MG_SOURCE_DIR);
+    DIR *d = opendir(dir);
+    if (!d) {
+        fprintf(stderr, "no joints/ directory: skipped\n");
+        return;
+    }
+    struct dirent *e;
+    char *names[256];
+    size_t n = 0;
+    while ((e = readdir(d)) && n < 256) {
+        size_t l = strlen(e->d_name);
+        if (l > 4 && strcmp(e->d_name + l - 4, ".mxg") == 0)
+            names[n++] = strdup(e->d_name);
+    }
+    closedir(d);
+    int failures = 0;
+    for (size_t k = 0; k < n; k++) {
+        char path[2048];
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        mg_joint *j = NULL;
+        mg_error err;
+        memset(&err, 0, sizeof err);
+        if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK) {
+            fprintf(stderr, "%s: does not load (%s): skipped\n", names[k], err.msg);
+            free(names[k]);
+            continue;
+        }
+        mg_an_joint *a = NULL, *dz = NULL;
+        mg_coupling c;
+        clock_t t0 = clock();
+        mg_status st = mg_an_build(j, NAN, 0, 0, &a, &err);
+        if (!st)
+            st = mg_an_build(j, 0, MG_AN_EXACT, 0, &dz, &err);
+        mg_coupling_opts o = {0};
+        if (!st)
+            st = mg_coupling_compute(a, dz, &o, &c, &err);
+        double secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
+        if (st) {
+            fprintf(stderr, "%s: analysis failed: %s\n", names[k], err.msg);
+            failures++;
+        } else {
+            double h3 = c.voxel_cell * c.voxel_cell * c.voxel_cell;
+            double diag = 0;
+            for (size_t p = 0; p < c.npairs; p++)
+                if (c.pairs[p].mating)
+                    diag += sqrt(pow(c.pairs[p].omega_hi.x - c.pairs[p].omega_lo.x, 2) +
+                                 pow(c.pairs[p].omega_hi.y - c.pairs[p].omega_lo.y, 2) +
+                                 pow(c.pairs[p].omega_hi.z - c.pairs[p].omega_lo.z, 2));
+            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 2 * h3 * diag);
+            bool ok = fabs(c.violation - c.voxel_violation) <= allow;
+            fprintf(stderr, "%-32s V %10.3f voxel %10.3f (ov %.3f/%.3f gap %.3f/%.3f) D %.3f/%.3f %s (%.2fs cpu, %zu slices)\n",
+                    names[k], c.violation, c.voxel_violation, c.overlap, c.voxel_overlap, c.gap, c.voxel_gap,
+                    c.deviation, c.voxel_deviation, ok ? "ok" : "DISAGREE", secs, c.slices);
+            if (!ok)
+                failures++;
+            mg_coupling_free(&c);
+        }
+        mg_an_free(a);
+        mg_an_free(dz);
+        mg_joint_free(j);
+        free(names[k]);
+    }
+    assert_int_equal(failures, 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_clone_and_methods),
+        cmocka_unit_test(test_line_intervals),
+        cmocka_unit_test(test_sections),
+        cmocka_unit_test(test_peg_design_r0),
+        cmocka_unit_test(test_peg_mo),
+        cmocka_unit_test(test_peg_odf),
+        cmocka_unit_test(test_peg_bones),
+        cmocka_unit_test(test_peg_voxels_aligned),
+        cmocka_unit_test(test_odf_notch),
+        cmocka_unit_test(test_joints_agree),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
