@@ -3,7 +3,7 @@
  * quadrant segments, in the same run: time per call, the ratio GEOS/migumi and the area
  * error of each against the exact area.
  *
- *   usage: geom_bench [--quick]
+ *   usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]
  *
  * Profiles (millimetres, r = 3.175 mm, a 1/4" bit):
  *   joint    a dovetail pocket with a neck and an entry channel (12 segments); exact
@@ -242,6 +242,10 @@ static size_t geos_points(const GEOSGeometry *g)
 }
 #endif
 
+/* --reps N: exactly N calls each (for instruction counting under callgrind). */
+static size_t fixed_reps;
+static bool more(size_t reps, double el, double min_time);
+
 typedef struct timing {
     double per_call; /* seconds */
     double area;
@@ -264,7 +268,7 @@ static timing time_migumi(const mg_shape *s, double min_time)
         mg_shape_free(&out);
         reps++;
         el = now() - t0;
-    } while ((el < min_time || reps < 3) && reps < 100000);
+    } while (more(reps, el, min_time));
     t.per_call = el / (double)reps;
     return t;
 }
@@ -290,11 +294,29 @@ static timing time_geos(const GEOSGeometry *g, int quadsegs, double min_time)
         GEOSGeom_destroy_r(ctx, o);
         reps++;
         el = now() - t0;
-    } while ((el < min_time || reps < 3) && reps < 100000);
+    } while (more(reps, el, min_time));
     t.per_call = el / (double)reps;
     return t;
 }
+
+/* Separate functions so that a profiler attributes the two settings apart. */
+__attribute__((noinline)) static timing time_geos_q8(const GEOSGeometry *g, double min_time)
+{
+    return time_geos(g, 8, min_time);
+}
+
+__attribute__((noinline)) static timing time_geos_q32(const GEOSGeometry *g, double min_time)
+{
+    return time_geos(g, 32, min_time);
+}
 #endif
+
+static bool more(size_t reps, double el, double min_time)
+{
+    if (fixed_reps)
+        return reps < fixed_reps;
+    return (el < min_time || reps < 3) && reps < 100000;
+}
 
 static void fmt_time(char *buf, size_t cap, double s)
 {
@@ -309,11 +331,18 @@ static void fmt_time(char *buf, size_t cap, double s)
 int main(int argc, char **argv)
 {
     double min_time = 0.5;
-    if (argc > 1 && !strcmp(argv[1], "--quick"))
-        min_time = 0.05;
-    else if (argc > 1) {
-        fprintf(stderr, "usage: geom_bench [--quick]\n");
-        return 2;
+    const char *only = NULL;
+    for (int i = 1; i < argc; i++) {
+        if (!strcmp(argv[i], "--quick"))
+            min_time = 0.05;
+        else if (!strcmp(argv[i], "--profile") && i + 1 < argc)
+            only = argv[++i];
+        else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
+            fixed_reps = (size_t)strtoul(argv[++i], NULL, 10);
+        else {
+            fprintf(stderr, "usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]\n");
+            return 2;
+        }
     }
 #ifdef MG_HAVE_GEOS
     ctx = GEOS_init_r();
@@ -330,6 +359,8 @@ int main(int argc, char **argv)
     } profiles[] = {{"joint", joint_profile}, {"star", star_profile}, {"comb", comb_profile}, {"rounded", rounded_profile}};
     int rc = 0;
     for (size_t p = 0; p < sizeof profiles / sizeof profiles[0]; p++) {
+        if (only && strcmp(only, profiles[p].name) != 0)
+            continue;
         mg_shape s = {NULL, 0};
         double exact = profiles[p].make(&s);
         size_t arcs, segs = seg_count(&s, &arcs);
@@ -344,7 +375,7 @@ int main(int argc, char **argv)
             snprintf(em, sizeof em, "%.1e", fabs(m.area - exact) / fabs(exact));
 #ifdef MG_HAVE_GEOS
         GEOSGeometry *g = geos_shape(&s);
-        timing g8 = time_geos(g, 8, min_time), g32 = time_geos(g, 32, min_time);
+        timing g8 = time_geos_q8(g, min_time), g32 = time_geos_q32(g, min_time);
         fmt_time(t8, sizeof t8, g8.per_call);
         fmt_time(t32, sizeof t32, g32.per_call);
         snprintf(r8, sizeof r8, "%.1fx", g8.per_call / m.per_call);

@@ -1,23 +1,355 @@
-/* Placeholder until the check/baseline commands are implemented; its owner replaces this file. */
+/* migumi check / baseline: millability and coupling analysis, and the baselines
+ * MO, ODF, dogbone and T-bone (docs/analysis.md). */
 #include "cli.h"
 
-#include <stdio.h>
+#include "migumi/analysis.h"
 
-const char *const help_check = "usage: migumi check FILE ... (not implemented yet)\n";
-const char *const help_baseline = "usage: migumi baseline FILE ... (not implemented yet)\n";
+#include <jansson.h>
+#include <math.h>
+#include <omp.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+const char *const help_check =
+    "usage: migumi check FILE [-r R] [--method design|mo|odf|dogbone|tbone] [--state K]\n"
+    "                    [--tau T] [--eps E] [--voxels N] [--exact] [--set NAME=VALUE]... [--json]\n"
+    "\n"
+    "Millability and coupling of a joint at bit radius R (default: the file's tool radius).\n"
+    "FILE is taken as the MXG_0 design. With --method design the file is evaluated as\n"
+    "written with the MXG_r semantics (every cut removes open(profile, r)); the other\n"
+    "methods first build that baseline (as `migumi baseline` does) and evaluate its cuts\n"
+    "exactly as written. Reports, per cut, whether it is millable (Proposition 1.1:\n"
+    "Hausdorff distance of the removed region to its opening <= E, default 0.01 mm) and\n"
+    "where its worst deviation is; per pair of parts the overlap and gap volumes; the\n"
+    "totals V = overlap + gap, the design deviation D = sum vol(part_r xor part_0), and\n"
+    "coupled = V < T (default 135 mm^3). Volumes come from exact slice-wise integration\n"
+    "and, for comparison, from a voxel grid of N cells (default 256) across the joint's\n"
+    "smallest extent.\n"
+    "\n"
+    "  -r R            bit radius in mm\n"
+    "  --method M      design (default), mo, odf, dogbone or tbone\n"
+    "  --state K       assembly state key (default 0, assembled)\n"
+    "  --tau T         coupling threshold in mm^3 (default 135)\n"
+    "  --eps E         millability threshold in mm (default 0.01)\n"
+    "  --voxels N      voxel cells across the smallest extent (default 256)\n"
+    "  --exact         (design) evaluate the cuts as written, without opening\n"
+    "  --set NAME=VALUE  override a `param` of the file\n"
+    "  --json          machine-readable output (docs/analysis.md)\n"
+    "\n"
+    "example: migumi check joints/koshikake-ari-tsugi.mxg -r 3.175 --method odf --json\n";
+
+const char *const help_baseline =
+    "usage: migumi baseline FILE -r R --method mo|odf|dogbone|tbone -o OUT.mxg [--set NAME=VALUE]...\n"
+    "\n"
+    "Build a baseline joint from the MXG_0 design FILE at bit radius R and write it as\n"
+    "MXG text. mo: every cut profile becomes open(profile, R). odf: mo, then each cut's\n"
+    "residual profile - open(profile, R) is added as an extra cut (same plane and depth)\n"
+    "to every mating part it lies in. dogbone / tbone: a disk of radius R is added at\n"
+    "every convex corner the opening would round (on the corner's bisector / pushed\n"
+    "along the longer adjacent edge). The output's extra cuts are meant to be milled as\n"
+    "written: check it with `migumi check OUT.mxg -r R --exact`.\n"
+    "\n"
+    "  -r R          bit radius in mm (default: the file's tool radius)\n"
+    "  --method M    mo, odf, dogbone or tbone\n"
+    "  -o OUT.mxg    output file (written atomically)\n";
+
+typedef struct check_args {
+    const char *file, *out;
+    double radius, key, tau, eps;
+    int voxels;
+    mg_method method;
+    bool json, exact, have_method;
+    cli_sets sets;
+} check_args;
+
+static int parse_args(const char *cmd, int argc, char **argv, check_args *a, bool baseline)
+{
+    memset(a, 0, sizeof *a);
+    a->radius = NAN;
+    a->method = MG_METHOD_DESIGN;
+    for (int i = 1; i < argc; i++) {
+        const char *s = argv[i];
+        const char *val = NULL;
+        bool takes = !strcmp(s, "-r") || !strcmp(s, "--radius") || !strcmp(s, "--method") ||
+                     !strcmp(s, "--state") || !strcmp(s, "--tau") || !strcmp(s, "--eps") ||
+                     !strcmp(s, "--voxels") || !strcmp(s, "--set") || !strcmp(s, "-o");
+        if (takes) {
+            if (i + 1 >= argc)
+                return cli_usage_error(cmd, "%s needs a value", s);
+            val = argv[++i];
+        }
+        if (!strcmp(s, "-r") || !strcmp(s, "--radius")) {
+            if (!cli_parse_double(val, &a->radius) || a->radius < 0)
+                return cli_usage_error(cmd, "bad radius '%s'", val);
+        } else if (!strcmp(s, "--method")) {
+            if (!mg_method_parse(val, &a->method))
+                return cli_usage_error(cmd, "unknown method '%s' (design, mo, odf, dogbone, tbone)", val);
+            a->have_method = true;
+        } else if (!strcmp(s, "--state") && !baseline) {
+            if (!cli_parse_double(val, &a->key) || a->key < 0)
+                return cli_usage_error(cmd, "bad state '%s'", val);
+        } else if (!strcmp(s, "--tau") && !baseline) {
+            if (!cli_parse_double(val, &a->tau) || !(a->tau > 0))
+                return cli_usage_error(cmd, "bad --tau '%s'", val);
+        } else if (!strcmp(s, "--eps") && !baseline) {
+            if (!cli_parse_double(val, &a->eps) || !(a->eps > 0))
+                return cli_usage_error(cmd, "bad --eps '%s'", val);
+        } else if (!strcmp(s, "--voxels") && !baseline) {
+            double v;
+            if (!cli_parse_double(val, &v) || v < 4 || v > 4096 || v != floor(v))
+                return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..4096)", val);
+            a->voxels = (int)v;
+        } else if (!strcmp(s, "--set")) {
+            if (!cli_add_set(&a->sets, cmd, val))
+                return EXIT_USAGE;
+        } else if (!strncmp(s, "--set=", 6)) {
+            if (!cli_add_set(&a->sets, cmd, s + 6))
+                return EXIT_USAGE;
+        } else if (!strcmp(s, "-o") && baseline) {
+            a->out = val;
+        } else if (!strcmp(s, "--json") && !baseline) {
+            a->json = true;
+        } else if (!strcmp(s, "--exact") && !baseline) {
+            a->exact = true;
+        } else if (s[0] == '-' && s[1]) {
+            return cli_usage_error(cmd, "unknown option '%s'", s);
+        } else if (a->file) {
+            return cli_usage_error(cmd, "more than one FILE given");
+        } else {
+            a->file = s;
+        }
+    }
+    if (!a->file)
+        return cli_usage_error(cmd, "missing FILE");
+    if (baseline) {
+        if (!a->have_method || a->method == MG_METHOD_DESIGN)
+            return cli_usage_error(cmd, "--method mo|odf|dogbone|tbone is required");
+        if (!a->out)
+            return cli_usage_error(cmd, "missing -o OUT.mxg");
+    }
+    return EXIT_OK_;
+}
+
+static double clean(double v)
+{
+    return fabs(v) < 1e-9 ? 0.0 : v;
+}
+
+static const char *part_name(const mg_joint *j, size_t i)
+{
+    return j->parts[i].name ? j->parts[i].name : "?";
+}
+
+static json_t *jvec(mg_vec3 v)
+{
+    return json_pack("[f,f,f]", clean(v.x), clean(v.y), clean(v.z));
+}
+
+static void print_json(const check_args *a, const mg_joint *model, double radius, const mg_mill_report *m,
+                       const mg_coupling *c, double secs)
+{
+    json_t *root = json_object();
+    json_object_set_new(root, "file", json_string(a->file));
+    json_object_set_new(root, "radius_mm", json_real(radius));
+    json_object_set_new(root, "method", json_string(mg_method_name(a->method)));
+    json_object_set_new(root, "exact", json_boolean(a->method != MG_METHOD_DESIGN || a->exact));
+    json_object_set_new(root, "state", json_real(a->key));
+    json_object_set_new(root, "eps_mm", json_real(m->eps));
+    json_object_set_new(root, "millable", json_boolean(m->millable));
+    json_t *cuts = json_array();
+    for (size_t k = 0; k < m->ncuts; k++) {
+        const mg_cut_mill *cm = &m->cuts[k];
+        const mg_cut *cut = &model->parts[cm->part].cuts[cm->cut];
+        json_t *o = json_object();
+        json_object_set_new(o, "part", json_string(part_name(model, cm->part)));
+        json_object_set_new(o, "cut", json_string(cut->name ? cut->name : "?"));
+        json_object_set_new(o, "millable", json_boolean(cm->millable));
+        json_object_set_new(o, "nesting", json_boolean(cm->nesting));
+        json_object_set_new(o, "max_deviation_mm", json_real(clean(cm->max_deviation)));
+        json_object_set_new(o, "where", cm->max_deviation > 0 ? jvec(cm->where) : json_null());
+        json_object_set_new(o, "radius_mm", json_real(cm->radius));
+        json_array_append_new(cuts, o);
+    }
+    json_object_set_new(root, "cuts", cuts);
+    json_t *pairs = json_array();
+    for (size_t k = 0; k < c->npairs; k++) {
+        const mg_pair_metrics *p = &c->pairs[k];
+        json_t *o = json_object();
+        json_object_set_new(o, "a", json_string(part_name(model, p->a)));
+        json_object_set_new(o, "b", json_string(part_name(model, p->b)));
+        json_object_set_new(o, "mating", json_boolean(p->mating));
+        json_object_set_new(o, "overlap_mm3", json_real(clean(p->overlap)));
+        json_object_set_new(o, "gap_mm3", json_real(clean(p->gap)));
+        json_object_set_new(o, "voxel_overlap_mm3", json_real(clean(p->voxel_overlap)));
+        json_object_set_new(o, "voxel_gap_mm3", json_real(clean(p->voxel_gap)));
+        json_array_append_new(pairs, o);
+    }
+    json_object_set_new(root, "pairs", pairs);
+    json_object_set_new(root, "overlap_mm3", json_real(clean(c->overlap)));
+    json_object_set_new(root, "gap_mm3", json_real(clean(c->gap)));
+    json_object_set_new(root, "violation_mm3", json_real(clean(c->violation)));
+    json_object_set_new(root, "deviation_mm3", json_real(clean(c->deviation)));
+    json_object_set_new(root, "tau_mm3", json_real(c->tau));
+    json_object_set_new(root, "coupled", json_boolean(c->coupled));
+    json_t *vox = json_object();
+    json_object_set_new(vox, "cell_mm", json_real(c->voxel_cell));
+    json_object_set_new(vox, "grid", json_pack("[i,i,i]", c->grid[0], c->grid[1], c->grid[2]));
+    json_object_set_new(vox, "overlap_mm3", json_real(clean(c->voxel_overlap)));
+    json_object_set_new(vox, "gap_mm3", json_real(clean(c->voxel_gap)));
+    json_object_set_new(vox, "violation_mm3", json_real(clean(c->voxel_violation)));
+    json_object_set_new(vox, "deviation_mm3", json_real(clean(c->voxel_deviation)));
+    json_object_set_new(vox, "coupled", json_boolean(c->voxel_violation < c->tau));
+    json_object_set_new(root, "voxel", vox);
+    json_t *om = json_object();
+    bool have_omega = c->omega_lo.x <= c->omega_hi.x;
+    json_object_set_new(om, "lo", have_omega ? jvec(c->omega_lo) : json_null());
+    json_object_set_new(om, "hi", have_omega ? jvec(c->omega_hi) : json_null());
+    json_object_set_new(root, "omega", om);
+    static const char *axes[] = {"x", "y", "z"};
+    json_object_set_new(root, "slice_axis", c->axis >= 0 && c->axis < 3 ? json_string(axes[c->axis]) : json_null());
+    json_object_set_new(root, "slices", json_integer((json_int_t)c->slices));
+    json_object_set_new(root, "time_s", json_real(secs));
+    char *s = json_dumps(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
+    if (s)
+        printf("%s\n", s);
+    free(s);
+    json_decref(root);
+}
+
+static void print_text(const check_args *a, const mg_joint *model, double radius, const mg_mill_report *m,
+                       const mg_coupling *c, double secs)
+{
+    printf("%s: method %s at r = %g mm%s, state %g\n", a->file, mg_method_name(a->method), radius,
+           (a->method != MG_METHOD_DESIGN || a->exact) ? " (cuts milled as written)" : " (cuts opened)", a->key);
+    printf("\nmillability (eps %g mm): %s\n", m->eps, m->millable ? "millable" : "NOT millable");
+    printf("  %-16s %-24s %-9s %12s  %s\n", "part", "cut", "millable", "max dev mm", "worst at (x, y, z)");
+    for (size_t k = 0; k < m->ncuts; k++) {
+        const mg_cut_mill *cm = &m->cuts[k];
+        const mg_cut *cut = &model->parts[cm->part].cuts[cm->cut];
+        printf("  %-16s %-24s %-9s %12.4f", part_name(model, cm->part), cut->name ? cut->name : "?",
+               cm->millable ? "yes" : "NO", clean(cm->max_deviation));
+        if (cm->max_deviation > 0)
+            printf("  (%.3f, %.3f, %.3f)", clean(cm->where.x), clean(cm->where.y), clean(cm->where.z));
+        printf("\n");
+    }
+    printf("\ncoupling (mm^3; exact slice-wise, voxel %.4g mm in brackets)\n", c->voxel_cell);
+    printf("  %-16s %-16s %-6s %22s %22s\n", "part a", "part b", "mating", "overlap", "gap");
+    for (size_t k = 0; k < c->npairs; k++) {
+        const mg_pair_metrics *p = &c->pairs[k];
+        printf("  %-16s %-16s %-6s %10.3f [%9.3f] %10.3f [%9.3f]\n", part_name(model, p->a), part_name(model, p->b),
+               p->mating ? "yes" : "no", clean(p->overlap), clean(p->voxel_overlap), clean(p->gap), clean(p->voxel_gap));
+    }
+    printf("\n  overlap   %12.3f [%12.3f]\n", clean(c->overlap), clean(c->voxel_overlap));
+    printf("  gap       %12.3f [%12.3f]\n", clean(c->gap), clean(c->voxel_gap));
+    printf("  V         %12.3f [%12.3f]\n", clean(c->violation), clean(c->voxel_violation));
+    printf("  D         %12.3f [%12.3f]\n", clean(c->deviation), clean(c->voxel_deviation));
+    printf("  coupled   %s (V %s tau = %g)\n", c->coupled ? "yes" : "no", c->coupled ? "<" : ">=", c->tau);
+    printf("\n%zu slices, voxel grid %d x %d x %d, %.2f s\n", c->slices, c->grid[0], c->grid[1], c->grid[2], secs);
+}
+
+static bool valid_state(const mg_joint *j, double key)
+{
+    if (key == 0)
+        return true;
+    for (size_t s = 0; s < j->nstates; s++)
+        if (j->states[s].key == key)
+            return true;
+    return false;
+}
 
 int cmd_check(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi check: not implemented yet\n");
-    return EXIT_FAIL;
+    check_args a;
+    int rc = parse_args("check", argc, argv, &a, false);
+    mg_joint *j = NULL, *model = NULL;
+    mg_an_joint *an = NULL, *des = NULL;
+    mg_mill_report m = {0};
+    mg_coupling c = {0};
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    if (rc != EXIT_OK_)
+        goto done;
+    rc = cli_load_joint(a.file, &a.sets, &j);
+    if (rc != EXIT_OK_)
+        goto done;
+    if (!valid_state(j, a.key)) {
+        rc = cli_usage_error("check", "the joint has no state %g", a.key);
+        goto done;
+    }
+    double t0 = omp_get_wtime();
+    double radius = isnan(a.radius) ? j->tool_radius : a.radius;
+    unsigned flags = 0;
+    mg_status st;
+    if (a.method == MG_METHOD_DESIGN) {
+        model = j;
+        flags = a.exact ? MG_AN_EXACT : 0;
+        st = MG_OK;
+    } else {
+        st = mg_baseline(j, a.method, radius, &model, &err);
+        flags = MG_AN_EXACT;
+    }
+    if (!st)
+        st = mg_an_build(model, isnan(a.radius) ? NAN : radius, flags, a.key, &an, &err);
+    if (!st)
+        st = mg_an_build(j, 0, MG_AN_EXACT, a.key, &des, &err);
+    if (!st)
+        st = mg_millability(an, NAN, a.eps, &m, &err);
+    mg_coupling_opts o = {0};
+    o.tau = a.tau;
+    o.voxels = a.voxels;
+    if (!st)
+        st = mg_coupling_compute(an, des, &o, &c, &err);
+    double secs = omp_get_wtime() - t0;
+    if (st) {
+        rc = cli_report(&err);
+        goto done;
+    }
+    if (a.json)
+        print_json(&a, model, radius, &m, &c, secs);
+    else
+        print_text(&a, model, radius, &m, &c, secs);
+    rc = EXIT_OK_;
+done:
+    mg_mill_report_free(&m);
+    mg_coupling_free(&c);
+    mg_an_free(an);
+    mg_an_free(des);
+    if (model && model != j)
+        mg_joint_free(model);
+    mg_joint_free(j);
+    cli_sets_free(&a.sets);
+    return rc;
 }
 
 int cmd_baseline(int argc, char **argv)
 {
-    (void)argc;
-    (void)argv;
-    fprintf(stderr, "migumi baseline: not implemented yet\n");
-    return EXIT_FAIL;
+    check_args a;
+    int rc = parse_args("baseline", argc, argv, &a, true);
+    mg_joint *j = NULL, *model = NULL;
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    if (rc != EXIT_OK_)
+        goto done;
+    rc = cli_load_joint(a.file, &a.sets, &j);
+    if (rc != EXIT_OK_)
+        goto done;
+    mg_status st = mg_baseline(j, a.method, isnan(a.radius) ? j->tool_radius : a.radius, &model, &err);
+    if (!st)
+        st = mg_mxg_save(model, a.out, &err);
+    if (st) {
+        rc = cli_report(&err);
+        goto done;
+    }
+    size_t added = 0;
+    for (size_t i = 0; i < model->nparts; i++)
+        added += model->parts[i].ncuts - j->parts[i].ncuts;
+    fprintf(stderr, "migumi baseline: %s at r = %g mm: wrote %s (%zu extra cut%s)\n", mg_method_name(a.method),
+            isnan(a.radius) ? j->tool_radius : a.radius, a.out, added, added == 1 ? "" : "s");
+    rc = EXIT_OK_;
+done:
+    mg_joint_free(model);
+    mg_joint_free(j);
+    cli_sets_free(&a.sets);
+    return rc;
 }

@@ -167,7 +167,7 @@ int cmd_demo(int argc, char **argv)
         for (size_t c = 0; st == MG_OK && c < sp->ncuts; c++) {
             const mg_solid_cut *sc = &sp->cuts[c];
             double z = -0.5 * sc->depth;
-            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c};
+            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .focus = true};
             so.plane = sc->frame;
             so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x,
                                         sc->frame.origin.y + z * sc->frame.n.y,

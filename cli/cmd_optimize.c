@@ -2,6 +2,7 @@
 #include "cli.h"
 #include "migumi/optimize.h"
 
+#include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -25,8 +26,8 @@ const char *const help_optimize =
     "  --clearance C       extra spacing between mating mill paths, mm (default 0)\n"
     "  --iterations N      AdamW iterations per slice (default 250)\n"
     "  --lr X              coordinate learning rate in mm (default 0.09 = 0.003 x 30 mm)\n"
-    "  --init mo|odf       initial mill paths: mo = erode(profile, R/2) (default; odf is\n"
-    "                      not implemented yet)\n"
+    "  --init mo|odf       initial mill paths at R/2: mo = erode(profile) (default),\n"
+    "                      odf = opening + diff-flip, then erode\n"
     "  --report FILE.json  write the losses and slice violation areas as JSON\n"
     "  --set NAME=VALUE    override a `param` of the file\n"
     "  --quiet             no progress on stderr\n"
@@ -182,26 +183,31 @@ int cmd_optimize(int argc, char **argv)
                 rep.nslices, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
     if (report) {
-        mg_buf b = {0};
-        mg_buf_printf(&b,
-                      "{\n  \"input\": \"%s\",\n  \"output\": \"%s\",\n  \"radius_mm\": %.17g,\n"
-                      "  \"clearance_mm\": %.17g,\n  \"iterations\": %d,\n  \"lr_mm\": %.17g,\n"
-                      "  \"init\": \"%s\",\n  \"slices\": %zu,\n  \"cuts_optimised\": %zu,\n"
-                      "  \"loss_before\": %.17g,\n  \"loss_after\": %.17g,\n"
-                      "  \"slice_overlap_before_mm3\": %.17g,\n  \"slice_gap_before_mm3\": %.17g,\n"
-                      "  \"slice_overlap_after_mm3\": %.17g,\n  \"slice_gap_after_mm3\": %.17g,\n"
-                      "  \"weights\": {\"lambda_s\": %g, \"lambda_p\": %g, \"lambda_occ\": %g, \"lambda_b\": %g}\n}\n",
-                      in, outp, r, o.clearance, o.iterations, o.lr, init, rep.nslices, rep.ncuts_optimised,
-                      rep.loss_before, rep.loss_after, rep.overlap_before, rep.gap_before, rep.overlap_after,
-                      rep.gap_after, o.lambda_s, o.lambda_p, o.lambda_occ, o.lambda_b);
-        if (b.failed) {
-            mg_buf_free(&b);
+        json_t *root = json_pack(
+            "{s:s, s:s, s:f, s:f, s:i, s:f, s:s, s:I, s:I, s:f, s:f, s:f, s:f, s:f, s:f, s:f,"
+            " s:{s:f, s:f, s:f, s:f}}",
+            "input", in, "output", outp, "radius_mm", r, "clearance_mm", o.clearance, "iterations", o.iterations,
+            "lr_mm", o.lr, "init", init, "slices", (json_int_t)rep.nslices, "cuts_optimised",
+            (json_int_t)rep.ncuts_optimised, "seconds", secs, "loss_before", rep.loss_before, "loss_after",
+            rep.loss_after, "slice_overlap_before_mm3", rep.overlap_before, "slice_gap_before_mm3", rep.gap_before,
+            "slice_overlap_after_mm3", rep.overlap_after, "slice_gap_after_mm3", rep.gap_after, "weights",
+            "lambda_s", o.lambda_s, "lambda_p", o.lambda_p, "lambda_occ", o.lambda_occ, "lambda_b", o.lambda_b);
+        char *text = root ? json_dumps(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17)) : NULL;
+        json_decref(root);
+        if (!text) {
             fprintf(stderr, "migumi optimize: out of memory\n");
             rc = EXIT_FAIL;
             goto done;
         }
-        st = mg_write_file_atomic(report, b.data, b.len, &err);
-        mg_buf_free(&b);
+        size_t tl = strlen(text);
+        char *t2 = realloc(text, tl + 2);
+        if (t2) {
+            text = t2;
+            text[tl++] = '\n';
+            text[tl] = '\0';
+        }
+        st = mg_write_file_atomic(report, text, tl, &err);
+        free(text);
         if (st != MG_OK) {
             rc = cli_report(&err);
             goto done;

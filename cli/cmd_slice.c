@@ -10,7 +10,7 @@
 
 const char *const help_slice =
     "usage: migumi slice FILE [-r R] [--state K] (--cut PART/CUT [--at Z] | --plane X,Y,Z NX,NY,NZ)\n"
-    "                    [--samples N] [--set NAME=VALUE]... -o OUT.svg\n"
+    "                    [--focus] [--samples N] [--set NAME=VALUE]... -o OUT.svg\n"
     "\n"
     "Draw the section of every part in a plane: parts filled per colour, overlaps of two\n"
     "parts hatched red, gaps (material of the r = 0 design that no part has now) hatched\n"
@@ -24,6 +24,7 @@ const char *const help_slice =
     "  --at Z           height along the cut normal (default: half the cut depth, -depth/2)\n"
     "  --plane O N      any plane: origin and normal, each as X,Y,Z (frame from the normal\n"
     "                   as for cuts)\n"
+    "  --focus          with --cut: frame the drawing around the cut's profile\n"
     "  --samples N      contouring samples along the longer side (default 480)\n"
     "  --set NAME=VALUE override a `param` of the file\n"
     "  -o OUT.svg       output file\n"
@@ -53,7 +54,7 @@ int cmd_slice(int argc, char **argv)
 {
     const char *file = NULL, *outp = NULL, *cutname = NULL;
     double radius = NAN, key = 0, at = NAN;
-    bool have_plane = false;
+    bool have_plane = false, focus = false;
     mg_vec3 po = {0, 0, 0}, pn = {0, 0, 1};
     int samples = 0;
     cli_sets sets = {0};
@@ -78,6 +79,8 @@ int cmd_slice(int argc, char **argv)
                 return cli_usage_error("slice", "--plane needs ORIGIN NORMAL, each X,Y,Z");
             i += 2;
             have_plane = true;
+        } else if (!strcmp(a, "--focus")) {
+            focus = true;
         } else if (!strcmp(a, "--samples")) {
             double v;
             if (!has || !cli_parse_double(argv[++i], &v) || v < 16 || v > 4000 || v != floor(v))
@@ -123,7 +126,7 @@ int cmd_slice(int argc, char **argv)
     mg_status st = mg_solid_build(j, radius, key, 0, &now, &err);
     if (st == MG_OK)
         st = mg_solid_build(j, 0, key, MG_SOLID_DESIGN, &design, &err);
-    mg_slice_opts so = {.cut_part = -1, .cut = -1, .samples = samples, .title = title};
+    mg_slice_opts so = {.cut_part = -1, .cut = -1, .samples = samples, .title = title, .focus = focus};
     if (st == MG_OK && cutname) {
         char pname[256];
         const char *slash = strchr(cutname, '/');

@@ -28,6 +28,9 @@ static const char *const main_help =
     "  check FILE          millability and coupling (gap/overlap volumes) at a bit radius\n"
     "  baseline FILE       write the MO / ODF / dogbone / T-bone baseline joint\n"
     "  optimize FILE       co-optimise the mill paths: millable and tightly coupled\n"
+    "  validate FILE...    check joints at r = 0: connected parts, no overlap, no voids, assembly\n"
+    "  bench DIR           every method on every joint: the paper's Table 1, side by side\n"
+    "  gallery DIR         render every joint and write docs/joints.md\n"
     "  demo                run the main job on the bundled joint, write results to out/\n"
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n"
@@ -53,6 +56,9 @@ static const command commands[] = {
     {"check", cmd_check, &help_check},
     {"baseline", cmd_baseline, &help_baseline},
     {"optimize", cmd_optimize, &help_optimize},
+    {"validate", cmd_validate, &help_validate},
+    {"bench", cmd_bench, &help_bench},
+    {"gallery", cmd_gallery, &help_gallery},
     {"demo", cmd_demo, &help_demo},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

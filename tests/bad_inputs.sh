@@ -7,7 +7,7 @@
 # Directives in a file's leading comment lines:
 #   # expect: TEXT    (required, first line) a substring of the error message
 #   # set: NAME=VALUE pass --set NAME=VALUE
-#   first line may end with "  @@ LINE:COL": the error must be at this position
+#   # at: LINE:COL    (optional, second line) the error must be at this position
 # usage: bash bad_inputs.sh MIGUMI SOURCE_DIR BINARY_DIR
 set -u
 MIGUMI=$1
@@ -32,6 +32,8 @@ printf 'joint "caf\303' | gen utf8_truncated_eof "invalid UTF-8 byte 0xc3 in a s
 printf 'let x = 1 +' | gen truncated_expr "expected an expression, found end of file"
 printf 'part a {\n  stock box(min = [0, 0, 0], max = [1, 1, 1])\n  cut c {\n    plane origin [0, 0' | gen truncated_vector "expected ',' or ']' in a list, found end of file"
 # 10 MB on one line: a long sum that ends in an unknown name.
+# A 10 MB number.
+{ printf 'let x = 1'; head -c 10000000 /dev/zero | tr '\0' '0'; printf '\n'; } | gen long_number "number out of range"
 { printf 'let x = 0'; head -c 10000000 /dev/zero | tr '\0' '+' | sed 's/+/+1/g' | head -c 10000000; printf ' + zz\n'; } | gen long_line "unknown name 'zz'"
 # 10 MB comment line, then an error on the next line.
 { printf '#'; head -c 10000000 /dev/zero | tr '\0' 'x'; printf '\nlet y = 1 / 0\n'; } | gen long_comment "division by zero"
@@ -41,6 +43,10 @@ printf 'part a {\n  stock box(min = [0, 0, 0], max = [1, 1, 1])\n  cut c {\n    
 { printf 'let x = '; for i in $(seq 1000); do printf '['; done; printf '1'; } | gen deep_brackets "nesting too deep"
 { printf 'let x = '; for i in $(seq 500); do printf 'abs('; done; printf '1'; } | gen deep_calls "nesting too deep"
 { printf 'let x = 2'; for i in $(seq 400); do printf '^2'; done; printf '\n'; } | gen deep_power "nesting too deep"
+# Lets that double a shape 40 times: must stop at the work limit, not run out of memory.
+{ printf 'let a0 = rect([1, 1])\n'; for i in $(seq 1 40); do printf 'let a%d = union(a%d, a%d)\n' "$i" $((i - 1)) $((i - 1)); done; } | gen shape_doubling "too large"
+# A 1100-deep CSG tree built one let at a time.
+{ printf 'let a0 = rect([1, 1])\n'; for i in $(seq 1 1100); do printf 'let a%d = complement(a%d)\n' "$i" $((i - 1)); done; } | gen shape_chain "nested too deeply"
 
 fail=0
 count=0
@@ -55,11 +61,7 @@ check() { # file
         return
     fi
     setarg=$(head -n 5 "$f" | grep -a -m1 '^# set: ' | sed 's/^# set: //')
-    at=""
-    if [[ "$expect" =~ ^(.*[^ ])\ +@@\ +([0-9]+:[0-9]+)$ ]]; then
-        expect=${BASH_REMATCH[1]}
-        at=${BASH_REMATCH[2]}
-    fi
+    at=$(head -n 2 "$f" | tail -n 1 | grep -a '^# at: ' | sed 's/^# at: //')
     local out="$WORK/out.txt" err="$WORK/err.txt" rc
     if [ -n "$setarg" ]; then
         "$MIGUMI" info "$f" --set "$setarg" >"$out" 2>"$err"

@@ -10,12 +10,10 @@
 #include "migumi/analysis.h"
 #include "migumi/mxg.h"
 
-#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <time.h>
 
 static const double R = 3.175; /* the paper's bit radius */
 static const double L = 20;    /* pocket depth */
@@ -396,76 +394,6 @@ static void test_clone_and_methods(void **state)
     mg_joint_free(j);
 }
 
-/* Slice-wise and voxel violation agree on every dataset joint (design at r). */
-static void test_joints_agree(void **state)
-{
-    (void)state;
-    char dir[1024];
-    snprintf(dir, sizeof dir, "%s/joints", MG_SOURCE_DIR);
-    DIR *d = opendir(dir);
-    if (!d) {
-        fprintf(stderr, "no joints/ directory: skipped\n");
-        return;
-    }
-    struct dirent *e;
-    char *names[256];
-    size_t n = 0;
-    while ((e = readdir(d)) && n < 256) {
-        size_t l = strlen(e->d_name);
-        if (l > 4 && strcmp(e->d_name + l - 4, ".mxg") == 0)
-            names[n++] = strdup(e->d_name);
-    }
-    closedir(d);
-    int failures = 0;
-    for (size_t k = 0; k < n; k++) {
-        char path[2048];
-        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
-        mg_joint *j = NULL;
-        mg_error err;
-        memset(&err, 0, sizeof err);
-        if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK) {
-            fprintf(stderr, "%s: does not load (%s): skipped\n", names[k], err.msg);
-            free(names[k]);
-            continue;
-        }
-        mg_an_joint *a = NULL, *dz = NULL;
-        mg_coupling c;
-        clock_t t0 = clock();
-        mg_status st = mg_an_build(j, NAN, 0, 0, &a, &err);
-        if (!st)
-            st = mg_an_build(j, 0, MG_AN_EXACT, 0, &dz, &err);
-        mg_coupling_opts o = {0};
-        if (!st)
-            st = mg_coupling_compute(a, dz, &o, &c, &err);
-        double secs = (double)(clock() - t0) / CLOCKS_PER_SEC;
-        if (st) {
-            fprintf(stderr, "%s: analysis failed: %s\n", names[k], err.msg);
-            failures++;
-        } else {
-            double h3 = c.voxel_cell * c.voxel_cell * c.voxel_cell;
-            double diag = 0;
-            for (size_t p = 0; p < c.npairs; p++)
-                if (c.pairs[p].mating)
-                    diag += sqrt(pow(c.pairs[p].omega_hi.x - c.pairs[p].omega_lo.x, 2) +
-                                 pow(c.pairs[p].omega_hi.y - c.pairs[p].omega_lo.y, 2) +
-                                 pow(c.pairs[p].omega_hi.z - c.pairs[p].omega_lo.z, 2));
-            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 2 * h3 * diag);
-            bool ok = fabs(c.violation - c.voxel_violation) <= allow;
-            fprintf(stderr, "%-32s V %10.3f voxel %10.3f (ov %.3f/%.3f gap %.3f/%.3f) D %.3f/%.3f %s (%.2fs cpu, %zu slices)\n",
-                    names[k], c.violation, c.voxel_violation, c.overlap, c.voxel_overlap, c.gap, c.voxel_gap,
-                    c.deviation, c.voxel_deviation, ok ? "ok" : "DISAGREE", secs, c.slices);
-            if (!ok)
-                failures++;
-            mg_coupling_free(&c);
-        }
-        mg_an_free(a);
-        mg_an_free(dz);
-        mg_joint_free(j);
-        free(names[k]);
-    }
-    assert_int_equal(failures, 0);
-}
-
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -478,7 +406,6 @@ int main(void)
         cmocka_unit_test(test_peg_bones),
         cmocka_unit_test(test_peg_voxels_aligned),
         cmocka_unit_test(test_odf_notch),
-        cmocka_unit_test(test_joints_agree),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -21,7 +21,7 @@ contains "--version" "$out" "migumi 0."
 "$MIGUMI" >/dev/null 2>&1; check "no command" 2 $?
 out=$("$MIGUMI" frobnicate 2>&1); check "unknown command" 2 $?
 contains "unknown command message" "$out" "unknown command 'frobnicate'"
-for c in info import export-json geom mesh render slice check baseline optimize demo; do
+for c in info import export-json geom mesh render slice check baseline optimize validate bench gallery demo; do
     out=$("$MIGUMI" help "$c" 2>&1); check "help $c" 0 $?
     contains "help $c shows usage" "$out" "usage: migumi $c"
 done

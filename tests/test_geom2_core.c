@@ -732,6 +732,77 @@ static void test_offset_arcs_scale(void **st)
     }
 }
 
+
+/* holes with islands: a 1-wide ring [0,10]^2 - [1,9]^2 around a 4x4 island */
+static void test_offset_nested(void **st)
+{
+    (void)st;
+    for (int orient = 0; orient < 2; orient++) {
+        mg_shape s = {0};
+        /* orient 1: every loop counter-clockwise (hand-built): re-oriented by depth */
+        add_rect(&s, 0, 0, 10, 10, true);
+        add_rect(&s, 1, 1, 9, 9, orient == 1);
+        add_rect(&s, 3, 3, 7, 7, true);
+        /* erode 0.5: the ring is exactly 2r wide, it vanishes but for 4 corner slivers
+         * (0.5^2 - pi 0.5^2 / 4 each); the island shrinks to 3x3 */
+        offset_check(&s, -0.5, 9 + 4 * (0.25 - PI / 16), 5);
+        /* dilate 0.5: outer grows, hole shrinks, island grows */
+        offset_check(&s, 0.5, (100 + 20 + PI * 0.25) - 49 + (16 + 8 + PI * 0.25), 3);
+        /* dilate 1.2: the island and the outer ring fill the hole */
+        offset_check(&s, 1.2, 100 + 1.2 * 40 + PI * 1.44, 1);
+        mg_shape_free(&s);
+    }
+    /* dilation merges two close squares: same as the union of their dilations */
+    mg_shape a = {0}, b = {0}, ab, da, db, dab, d2;
+    add_rect(&a, 0, 0, 2, 2, true);
+    add_rect(&b, 3, 0.5, 5, 2.5, true);
+    assert_int_equal(mg_shape_boolean(&a, &b, MG_BOOL_UNION, &ab, NULL), MG_OK);
+    assert_int_equal(ab.n, 2);
+    assert_int_equal(mg_shape_dilate(&ab, 0.7, &d2, NULL), MG_OK);
+    assert_int_equal(d2.n, 1);
+    assert_valid(&d2);
+    assert_int_equal(mg_shape_dilate(&a, 0.7, &da, NULL), MG_OK);
+    assert_int_equal(mg_shape_dilate(&b, 0.7, &db, NULL), MG_OK);
+    assert_int_equal(mg_shape_boolean(&da, &db, MG_BOOL_UNION, &dab, NULL), MG_OK);
+    assert_near(mg_shape_area(&d2), mg_shape_area(&dab), 1e-9);
+    mg_shape_free(&a);
+    mg_shape_free(&b);
+    mg_shape_free(&ab);
+    mg_shape_free(&da);
+    mg_shape_free(&db);
+    mg_shape_free(&dab);
+    mg_shape_free(&d2);
+}
+
+/* mg_shape_is_valid rejects what it should */
+static void test_validity_checker(void **st)
+{
+    (void)st;
+    char why[128];
+    mg_shape s = {0};
+    add_rect(&s, 0, 0, 2, 2, false); /* a lone CW loop */
+    assert_false(mg_shape_is_valid(&s, 0, why, sizeof why));
+    mg_shape_free(&s);
+    mg_vertex bt[4] = {{0, 0, 0}, {1, 1, 0}, {1, 0, 0}, {0, 1, 0}}; /* bow tie */
+    mg_loop l = mk_loop(bt, 4);
+    assert_int_equal(mg_shape_add_loop(&s, &l, NULL), MG_OK);
+    mg_loop_free(&l);
+    assert_false(mg_shape_is_valid(&s, 0, why, sizeof why));
+    mg_shape_free(&s);
+    add_rect(&s, 0, 0, 2, 2, true);
+    add_rect(&s, 1, 1, 3, 3, true); /* overlapping outers */
+    assert_false(mg_shape_is_valid(&s, 0, why, sizeof why));
+    assert_non_null(strstr(why, "cross"));
+    mg_shape_free(&s);
+    add_rect(&s, 0, 0, 2, 2, true);
+    add_rect(&s, 0, 0, 2, 2, true); /* duplicated loop: overlapping spans */
+    assert_false(mg_shape_is_valid(&s, 0, why, sizeof why));
+    mg_shape_free(&s);
+    add_circle(&s, 0, 0, 1, true);
+    assert_true(mg_shape_is_valid(&s, 0, why, sizeof why));
+    mg_shape_free(&s);
+}
+
 /* ---- CSG ---- */
 static void test_csg_eval(void **st)
 {
@@ -807,6 +878,8 @@ int main(void)
         cmocka_unit_test(test_random_booleans),
         cmocka_unit_test(test_grid_booleans),
         cmocka_unit_test(test_offset_arcs_scale),
+        cmocka_unit_test(test_offset_nested),
+        cmocka_unit_test(test_validity_checker),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -37,7 +37,7 @@ typedef struct prop {
 } prop;
 
 enum {
-    P_VALID, P_VALID_INDEP, P_AREA_EXACT, P_OFFSET_DIST, P_OFFSET_SIDE, P_OFFSET_MEMBER, P_OPEN_IDEM, P_OPEN_SUBSET, P_INCL_EXCL,
+    P_VALID, P_VALID_INDEP, P_AREA_EXACT, P_OFFSET_DIST, P_OFFSET_SIDE, P_OFFSET_MEMBER, P_SAMPLE_NORMAL, P_OPEN_IDEM, P_OPEN_SUBSET, P_INCL_EXCL,
     P_BOOL_CONSIST, P_GEOS_AREA, P_CSG_INSIDE, P_SDF, P_STATUS, P_COUNT
 };
 static prop props[P_COUNT] = {
@@ -47,6 +47,7 @@ static prop props[P_COUNT] = {
     {"offset boundary at distance |d| from the input boundary (1e-9 x scale)", 0, 0},
     {"offset boundary on the right side of the input (outside for d > 0)", 0, 0},
     {"random points: p in offset(S,d) iff (d>0: p in S or dist < d; d<0: p in S, dist > |d|)", 0, 0},
+    {"mg_shape_sample normals of offset results point out of the result", 0, 0},
     {"open(open(S,r),r) = open(S,r) (area 1e-9 rel, XOR area ~ 0)", 0, 0},
     {"open(S,r) within S (area(open - S) ~ 0, area(open) <= area(S))", 0, 0},
     {"area(A u B) = area(A) + area(B) - area(A n B)", 0, 0},
@@ -267,9 +268,85 @@ static bool on_seg_param(mg_vertex a, mg_vertex b, const mg_arc *arc, bool is_ar
     return hypot(p.x - a.x, p.y - a.y) <= tol || hypot(p.x - b.x, p.y - b.y) <= tol;
 }
 
+/* Two segments that share an endpoint V meet at V and at most one more point, computed
+ * here from V directly (well conditioned even for nearly tangent or collinear pairs). */
+static bool shared_end(mg_vertex a0, mg_vertex a1, mg_vertex b0, mg_vertex b1, double tol, mg_vertex *V,
+                       mg_vertex *ao, mg_vertex *bo, bool *a_from_v, bool *b_from_v)
+{
+    mg_vertex as[2] = {a0, a1}, bs[2] = {b0, b1};
+    for (int i = 0; i < 2; i++)
+        for (int j = 0; j < 2; j++)
+            if (hypot(as[i].x - bs[j].x, as[i].y - bs[j].y) <= tol) {
+                *V = as[i];
+                *ao = as[1 - i];
+                *bo = bs[1 - j];
+                *a_from_v = i == 0;
+                *b_from_v = j == 0;
+                return true;
+            }
+    return false;
+}
+
+static segx seg_intersect_shared(mg_vertex a0, mg_vertex a1, mg_vertex b0, mg_vertex b1, double tol, mg_vertex V,
+                                 mg_vertex ao, mg_vertex bo, bool *handled)
+{
+    segx r = {0, {{0, 0}, {0, 0}}, false};
+    mg_arc A, B;
+    bool aa = mg_seg_arc(a0, a1, &A), ba = mg_seg_arc(b0, b1, &B);
+    *handled = true;
+    r.p[r.n].x = V.x;
+    r.p[r.n].y = V.y;
+    r.n++;
+    if (!aa && !ba) {
+        double ux = ao.x - V.x, uy = ao.y - V.y, vx = bo.x - V.x, vy = bo.y - V.y;
+        double lu = hypot(ux, uy), lv = hypot(vx, vy);
+        double sn = (ux * vy - uy * vx) / (lu * lv), cs = (ux * vx + uy * vy) / (lu * lv);
+        if (fabs(sn) * fmin(lu, lv) <= tol && cs > 0)
+            r.overlap = true;
+        return r;
+    }
+    if (aa != ba) {
+        mg_vertex lo = aa ? bo : ao;
+        const mg_arc *C = aa ? &A : &B;
+        mg_vertex c0 = aa ? a0 : b0, c1 = aa ? a1 : b1;
+        double ux = lo.x - V.x, uy = lo.y - V.y, L = hypot(ux, uy);
+        ux /= L;
+        uy /= L;
+        double t2 = -2.0 * ((V.x - C->c.x) * ux + (V.y - C->c.y) * uy);
+        if (t2 > tol && t2 <= L + tol) {
+            mg_vec2 p = {V.x + t2 * ux, V.y + t2 * uy};
+            if (on_seg_param(c0, c1, C, true, p, tol))
+                r.p[r.n++] = p;
+        }
+        return r;
+    }
+    /* arc-arc */
+    double dx = B.c.x - A.c.x, dy = B.c.y - A.c.y, d = hypot(dx, dy);
+    if (d <= tol && fabs(A.r - B.r) <= tol) {
+        *handled = false; /* same circle: the general overlap test */
+        return r;
+    }
+    double ux = dx / d, uy = dy / d;
+    double wx = V.x - A.c.x, wy = V.y - A.c.y, along = wx * ux + wy * uy;
+    mg_vec2 p = {A.c.x + 2 * along * ux - wx, A.c.y + 2 * along * uy - wy}; /* reflection of V */
+    if (hypot(p.x - V.x, p.y - V.y) > tol && on_seg_param(a0, a1, &A, true, p, tol) &&
+        on_seg_param(b0, b1, &B, true, p, tol))
+        r.p[r.n++] = p;
+    return r;
+}
+
 static segx seg_intersect(mg_vertex a0, mg_vertex a1, mg_vertex b0, mg_vertex b1, double tol)
 {
     segx r = {0, {{0, 0}, {0, 0}}, false};
+    {
+        mg_vertex V, ao, bo;
+        bool af, bf, handled;
+        if (shared_end(a0, a1, b0, b1, tol, &V, &ao, &bo, &af, &bf)) {
+            segx sr = seg_intersect_shared(a0, a1, b0, b1, tol, V, ao, bo, &handled);
+            if (handled)
+                return sr;
+        }
+    }
     mg_arc A, B;
     bool aa = mg_seg_arc(a0, a1, &A), ba = mg_seg_arc(b0, b1, &B);
     mg_vec2 cand[2];
@@ -886,7 +963,14 @@ static void check_offset_boundary(const mg_shape *S, const mg_shape *off, double
     double worst = 0.0, worst_side = 0.0;
     mg_vec2 wp = {0, 0};
     size_t wrong_side = 0;
+    size_t bad_normals = 0;
     for (size_t k = 0; k < n; k++) {
+        double eps = 1e-6 * scale;
+        mg_vec2 qo = {smp[k].p.x + eps * smp[k].normal.x, smp[k].p.y + eps * smp[k].normal.y};
+        mg_vec2 qi = {smp[k].p.x - eps * smp[k].normal.x, smp[k].p.y - eps * smp[k].normal.y};
+        if (shape_dist(off, qo) > 0.5 * eps && shape_dist(off, qi) > 0.5 * eps &&
+            (shape_inside(off, qo) || !shape_inside(off, qi)))
+            bad_normals++;
         double dist = shape_dist(S, smp[k].p);
         double e = fabs(dist - fabs(d));
         if (e > worst) {
@@ -900,6 +984,8 @@ static void check_offset_boundary(const mg_shape *S, const mg_shape *off, double
         }
     }
     free(smp);
+    check(P_SAMPLE_NORMAL, bad_normals == 0, S, NULL, "offset d=%.17g: %zu of %zu sample normals point inward", d,
+          bad_normals, n);
     /* membership of random points by the definition of the offset */
     mg_bbox2 bb = mg_shape_bbox(S);
     double grow = fmax(d, 0.0) + 0.05 * scale;
@@ -1004,8 +1090,8 @@ static void test_offset_open(void **state)
         if (run_ok(mg_shape_offset(&S, d, &off, &err), &err, "offset", &S, NULL, d)) {
             char what[96];
             snprintf(what, sizeof what, "offset d=%.17g", d);
-            if (check_valid(what, &off, &S, NULL))
-                check_offset_boundary(&S, &off, d, sc, 200);
+            check_valid(what, &off, &S, NULL);
+            check_offset_boundary(&S, &off, d, sc, 200);
         }
         /* opening: idempotent and a subset */
         double r = pick_radius(&g, sc);
@@ -1274,6 +1360,68 @@ static void test_csg_eval(void **state)
     }
 }
 
+/* ---- minimal reproducers of kernel bugs found by the random properties (kept as
+ * regression tests; they fail until the kernel is fixed) ---- */
+
+static void regression_offset(const char *name, const mg_vertex *const *loops, const size_t *ns, size_t nl, double d)
+{
+    mg_shape S = {NULL, 0}, R = {NULL, 0};
+    for (size_t i = 0; i < nl; i++)
+        add_loop(&S, loops[i], ns[i]);
+    mg_error err;
+    mg_error_clear(&err);
+    char what[128];
+    snprintf(what, sizeof what, "%s: offset d=%.17g", name, d);
+    if (run_ok(mg_shape_offset(&S, d, &R, &err), &err, what, &S, NULL, d)) {
+        check_valid(what, &R, &S, NULL);
+        double sc = shape_scale(&S);
+        check_offset_boundary(&S, &R, d, sc, 2000);
+    }
+    mg_shape_free(&S);
+    mg_shape_free(&R);
+}
+
+/* Bug A (found at seed 202): dilating a shape with a hole and an island in the hole by a
+ * small distance (0.033; also 0.1, not 0.01 or 1) drops the hole: the result has the
+ * outer loop and the island only (the island then sits at depth 1 with CCW orientation).
+ * Scaled down by 10 it works: a scale-relative tolerance problem. */
+static void test_regression_offset_drops_hole(void **state)
+{
+    (void)state;
+    static const mg_vertex outer[] = {{826.8859791754135, 586.72223591511, 0.0},
+                                      {-3243.5964043289214, 1704.9924467758738, 0.0},
+                                      {-4035.0159681548785, 106.72336787830079, 0.13991895895845938}};
+    static const mg_vertex hole[] = {{-1124.5679856613467, 971.4493756849517, 0.0},
+                                     {-836.8019775229141, 918.788524872044, 0.14420781265005084},
+                                     {-824.049600481509, 652.7158242624888, 0.0},
+                                     {-728.5364688918621, 376.91837133531953, 0.0},
+                                     {-1309.127250512597, 325.2455299844444, -0.14835805878119987}};
+    static const mg_vertex island[] = {{-1016.6558512194462, 626.2397719587672, 0.0},
+                                       {-1236.1798867392895, 626.2397719587672, 1.0}};
+    const mg_vertex *loops[] = {outer, hole, island};
+    const size_t ns[] = {3, 5, 2};
+    regression_offset("bug A", loops, ns, 3, 0.033142413660841738);
+    regression_offset("bug A", loops, ns, 3, 0.1);
+}
+
+/* Bug B (found at seed 202): eroding a very thin triangle (one vertex angle near 180
+ * degrees) by 0.406 leaves a spurious 3-vertex clockwise sliver loop (area -9.6e-8 mm^2)
+ * at (-2440.634, 1016.479), next to the offset of the middle vertex. The second,
+ * unrelated triangle is needed to reproduce (it sets the shape's scale). */
+static void test_regression_offset_sliver(void **state)
+{
+    (void)state;
+    static const mg_vertex thin[] = {{-1770.2846115040802, 642.3854713002409, 0.0},
+                                     {-2440.4401535178613, 1016.8359157070897, 0.0},
+                                     {-2955.6285379242336, 1288.6583992770277, 0.0}};
+    static const mg_vertex other[] = {{3935.480739082648, -2818.2116993769864, 0.0},
+                                      {7882.377790206293, -2528.984067808935, 0.0},
+                                      {7470.311529189768, 224.7807217904542, 0.0}};
+    const mg_vertex *loops[] = {thin, other};
+    const size_t ns[] = {3, 3};
+    regression_offset("bug B", loops, ns, 2, -0.4060172728443327);
+}
+
 static void test_summary(void **state)
 {
     (void)state;
@@ -1292,7 +1440,8 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_area_and_sdf), cmocka_unit_test(test_offset_open),
         cmocka_unit_test(test_booleans),     cmocka_unit_test(test_geos_agreement),
-        cmocka_unit_test(test_csg_eval),     cmocka_unit_test(test_summary),
+        cmocka_unit_test(test_csg_eval),     cmocka_unit_test(test_regression_offset_drops_hole),
+        cmocka_unit_test(test_regression_offset_sliver), cmocka_unit_test(test_summary),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

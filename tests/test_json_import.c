@@ -625,6 +625,253 @@ static void test_state_errors(void **state)
     assert_non_null(strstr(e.msg, "zzz"));
 }
 
+
+/* Geometry transforms above an LHF are baked into its plane and sketch: every sketch
+ * vertex lands where the transformed original would. */
+static void test_geometry_transforms(void **state)
+{
+    (void)state;
+    const char *q =
+        "{'moduleList': {'m': {'nodes': ["
+        "{'id': 'g', 'name': 'RegisterGeometry', 'data': {'name': 'p'}},"
+        "{'id': 'tr', 'name': 'Translate3D', 'data': {'param': [1, 2, 3]}},"
+        "{'id': 'rot', 'name': 'EulerRotate3D', 'data': {'param': [0.3, -0.7, 1.1]}},"
+        "{'id': 'l', 'name': 'LinkedHeightField3D', 'data': {}},"
+        "{'id': 'pl', 'name': 'Plane3D', 'data': {'origin': [0.1, 0.2, 0.3], 'normal': [0, 0.6, 0.8]}},"
+        "{'id': 'ah', 'name': 'ApplyHeight', 'data': {'height': [0.5]}},"
+        "{'id': 's', 'name': 'PolyLine2D', 'data': {'points': [[0, 0, 0.3], [1, 0, 0], [0.2, 0.7, -0.1]]}}"
+        "], 'connections': ["
+        "{'source': 'tr', 'sourceOutput': 'expr', 'target': 'g', 'targetInput': 'expr'},"
+        "{'source': 'rot', 'sourceOutput': 'expr', 'target': 'tr', 'targetInput': 'expr'},"
+        "{'source': 'l', 'sourceOutput': 'expr', 'target': 'rot', 'targetInput': 'expr'},"
+        "{'source': 'pl', 'sourceOutput': 'expr', 'target': 'l', 'targetInput': 'plane'},"
+        "{'source': 'ah', 'sourceOutput': 'expr', 'target': 'l', 'targetInput': 'apply_height'},"
+        "{'source': 's', 'sourceOutput': 'expr', 'target': 'ah', 'targetInput': 'expr'}"
+        "]}}}";
+    mg_joint *j = NULL;
+    mg_error e;
+    mg_error_clear(&e);
+    assert_int_equal(import_q(q, &j, NULL, &e), MG_OK);
+    const mg_stock *st = &j->parts[0].stock;
+    assert_int_equal(st->kind, MG_STOCK_EXTRUDE);
+    /* Expected: world = t + Rx(ax) Ry(ay) Rz(az) (o + x u + y v + z n), in mm. */
+    double ax = 0.3, ay = -0.7, az = 1.1;
+    double Rx[3][3] = {{1, 0, 0}, {0, cos(ax), -sin(ax)}, {0, sin(ax), cos(ax)}};
+    double Ry[3][3] = {{cos(ay), 0, sin(ay)}, {0, 1, 0}, {-sin(ay), 0, cos(ay)}};
+    double Rz[3][3] = {{cos(az), -sin(az), 0}, {sin(az), cos(az), 0}, {0, 0, 1}};
+    double T[3][3], R[3][3];
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) {
+            T[a][b] = 0;
+            for (int k = 0; k < 3; k++)
+                T[a][b] += Ry[a][k] * Rz[k][b];
+        }
+    for (int a = 0; a < 3; a++)
+        for (int b = 0; b < 3; b++) {
+            R[a][b] = 0;
+            for (int k = 0; k < 3; k++)
+                R[a][b] += Rx[a][k] * T[k][b];
+        }
+    mg_frame f0;
+    assert_int_equal(mg_frame_from_normal((mg_vec3){3, 6, 9}, (mg_vec3){0, 0.6, 0.8}, &f0, NULL), MG_OK);
+    const double pts[3][2] = {{0, 0}, {1, 0}, {0.2, 0.7}};
+    for (int k = 0; k < 3; k++) {
+        for (int z = 0; z <= 1; z++) {
+            mg_vec3 p0 = mg_frame_to_world(&f0, pts[k][0] * 30, pts[k][1] * 30, z * 15.0);
+            mg_vec3 w = {30 + R[0][0] * p0.x + R[0][1] * p0.y + R[0][2] * p0.z,
+                         60 + R[1][0] * p0.x + R[1][1] * p0.y + R[1][2] * p0.z,
+                         90 + R[2][0] * p0.x + R[2][1] * p0.y + R[2][2] * p0.z};
+            const mg_vertex *v = &st->profile->loop.v[k];
+            mg_vec3 got = mg_frame_to_world(&st->frame, v->x, v->y, z * st->height);
+            assert_vec(got, w.x, w.y, w.z);
+        }
+    }
+    assert_near(st->profile->loop.v[0].bulge, 0.3, 0); /* a rotation keeps bulges */
+    mg_joint_free(j);
+}
+
+static void test_xor_export(void **state)
+{
+    (void)state;
+    mg_joint *j = mg_joint_new();
+    j->parts = calloc(1, sizeof *j->parts);
+    j->nparts = 1;
+    mg_part *p = &j->parts[0];
+    p->name = mg_strdup("p");
+    p->stock.kind = MG_STOCK_BOX;
+    p->stock.min = (mg_vec3){-30, -30, 0};
+    p->stock.max = (mg_vec3){30, 30, 30};
+    p->cuts = calloc(1, sizeof *p->cuts);
+    p->ncuts = 1;
+    mg_cut *c = &p->cuts[0];
+    c->name = mg_strdup("x");
+    c->radius = NAN;
+    c->depth = 10;
+    assert_int_equal(mg_frame_from_normal((mg_vec3){0, 0, 30}, (mg_vec3){0, 0, 1}, &c->frame, NULL), MG_OK);
+    mg_vertex a[4] = {{-10, -10, 0}, {10, -10, 0}, {10, 10, 0}, {-10, 10, 0}};
+    mg_vertex b[4] = {{0, 0, 0}, {20, 0, 0}, {20, 20, 0}, {0, 20, 0}};
+    c->profile = mg_csg_new(MG_CSG_XOR);
+    mg_csg_add_kid(c->profile, mg_csg_new_loop(a, 4), NULL);
+    mg_csg_add_kid(c->profile, mg_csg_new_loop(b, 4), NULL);
+    mg_buf out = {0};
+    mg_error e;
+    assert_int_equal(mg_json_export(j, NULL, &out, &e), MG_OK);
+    mg_joint *back = NULL;
+    assert_int_equal(mg_json_import(out.data, out.len, "x.json", NULL, &back, NULL, &e), MG_OK);
+    const mg_csg *u = back->parts[0].cuts[0].profile;
+    assert_int_equal(u->kind, MG_CSG_UNION);
+    assert_int_equal(u->nkids, 2);
+    assert_int_equal(u->kids[0]->kind, MG_CSG_DIFFERENCE);
+    /* Same set as the xor. */
+    const double probe[][2] = {{-5, -5}, {5, 5}, {15, 15}, {-15, 0}, {5, -5}, {15, -5}};
+    for (size_t k = 0; k < sizeof probe / sizeof probe[0]; k++) {
+        bool ina = in_loop(&c->profile->kids[0]->loop, probe[k][0], probe[k][1]);
+        bool inb = in_loop(&c->profile->kids[1]->loop, probe[k][0], probe[k][1]);
+        assert_int_equal(in_csg(u, probe[k][0], probe[k][1]), ina != inb);
+    }
+    mg_buf_free(&out);
+    mg_joint_free(back);
+    mg_joint_free(j);
+}
+
+static void test_degenerate_shapes(void **state)
+{
+    (void)state;
+    mg_joint *j = NULL;
+    mg_error e;
+    mg_error_clear(&e);
+    assert_int_equal(import_q(PART_HEAD "{'id': 's', 'name': 'Circle2D', 'data': {'radius': 1e-320}}" PART_CONN
+                                  PART_TAIL,
+                              &j, NULL, &e),
+                     MG_ERR_INPUT);
+    assert_non_null(strstr(e.msg, "no area"));
+    assert_int_equal(import_q(PART_HEAD "{'id': 's', 'name': 'PolyLine2D', 'data': {'points': [[0, 0], [1, 1], [2, 2]]}}"
+                                  PART_CONN PART_TAIL,
+                              &j, NULL, &e),
+                     MG_ERR_INPUT);
+    assert_non_null(strstr(e.msg, "no area"));
+    assert_int_equal(import_q(PART_HEAD "{'id': 's', 'name': 'PolyLine2D', 'data': {'points': [[0, 0, 0], [0, 0, 0]]}}"
+                                  PART_CONN PART_TAIL,
+                              &j, NULL, &e),
+                     MG_ERR_INPUT);
+    assert_int_equal(import_q(PART_HEAD "{'id': 's', 'name': 'PolyLine2D', 'data': {'points': [[0, 0, 1e7], [1, 0, 0]]}}"
+                                  PART_CONN PART_TAIL,
+                              &j, NULL, &e),
+                     MG_ERR_INPUT);
+    assert_non_null(strstr(e.msg, "bulge"));
+    /* A two-vertex loop of half circles is fine (a circle). */
+    assert_int_equal(import_q(PART_HEAD "{'id': 's', 'name': 'PolyArc2D', 'data': {'points': [[0, 0, 1], [1, 0, 1]]}}"
+                                  PART_CONN PART_TAIL,
+                              &j, NULL, &e),
+                     MG_OK);
+    assert_int_equal(j->parts[0].stock.kind, MG_STOCK_CYLINDER);
+    mg_joint_free(j);
+}
+
+/* A long chain is refused cleanly, not by overflowing the stack. */
+static void test_deep_chain(void **state)
+{
+    (void)state;
+    mg_buf b = {0};
+    mg_buf_printf(&b, "{\"moduleList\": {\"m\": {\"nodes\": ["
+                      "{\"id\": \"g\", \"name\": \"RegisterGeometry\", \"data\": {\"name\": \"p\"}},"
+                      "{\"id\": \"l\", \"name\": \"LinkedHeightField3D\", \"data\": {}},"
+                      "{\"id\": \"pl\", \"name\": \"Plane3D\", \"data\": {\"origin\": [0, 0, 0], \"normal\": [0, 0, 1]}},"
+                      "{\"id\": \"ah\", \"name\": \"ApplyHeight\", \"data\": {\"height\": [1]}},"
+                      "{\"id\": \"c\", \"name\": \"Circle2D\", \"data\": {\"radius\": [1]}}");
+    const int n = 5000;
+    for (int k = 0; k < n; k++)
+        mg_buf_printf(&b, ",{\"id\": \"t%d\", \"name\": \"Translate2D\", \"data\": {\"param\": [0, 0]}}", k);
+    mg_buf_printf(&b, "], \"connections\": ["
+                      "{\"source\": \"l\", \"sourceOutput\": \"expr\", \"target\": \"g\", \"targetInput\": \"expr\"},"
+                      "{\"source\": \"pl\", \"sourceOutput\": \"expr\", \"target\": \"l\", \"targetInput\": \"plane\"},"
+                      "{\"source\": \"ah\", \"sourceOutput\": \"expr\", \"target\": \"l\", \"targetInput\": \"apply_height\"},"
+                      "{\"source\": \"t0\", \"sourceOutput\": \"expr\", \"target\": \"ah\", \"targetInput\": \"expr\"},"
+                      "{\"source\": \"c\", \"sourceOutput\": \"expr\", \"target\": \"t%d\", \"targetInput\": \"expr\"}",
+                  n - 1);
+    for (int k = 0; k + 1 < n; k++)
+        mg_buf_printf(&b, ",{\"source\": \"t%d\", \"sourceOutput\": \"expr\", \"target\": \"t%d\", \"targetInput\": \"expr\"}",
+                      k + 1, k);
+    mg_buf_printf(&b, "]}}}");
+    mg_joint *j = NULL;
+    mg_error e;
+    mg_error_clear(&e);
+    assert_int_equal(mg_json_import(b.data, b.len, "deep.json", NULL, &j, NULL, &e), MG_ERR_INPUT);
+    assert_non_null(strstr(e.msg, "nested more than"));
+    mg_buf_free(&b);
+}
+
+static void test_duplicates_and_state_keys(void **state)
+{
+    (void)state;
+    const char *q = "{'moduleList': {'m': {'nodes': ["
+                    "{'id': 'g1', 'name': 'RegisterGeometry', 'data': {'name': 'a'}},"
+                    "{'id': 'b1', 'name': 'Box3D', 'data': {'size': [1, 1, 1]}},"
+                    "{'id': 'g2', 'name': 'RegisterGeometry', 'data': {'name': 'a'}},"
+                    "{'id': 'b2', 'name': 'Box3D', 'data': {'size': [2, 2, 2]}},"
+                    "{'id': 's5', 'name': 'RegisterState', 'data': {'state': [5]}},"
+                    "{'id': 'n5', 'name': 'NamedGeometry', 'data': {'name': 'a'}},"
+                    "{'id': 's7', 'name': 'RegisterState', 'data': {'state': [7]}},"
+                    "{'id': 't7', 'name': 'Translate3D', 'data': {'param': [0, 1, 0]}},"
+                    "{'id': 'n7', 'name': 'NamedGeometry', 'data': {'name': 'a'}},"
+                    "{'id': 's7b', 'name': 'RegisterState', 'data': {'state': [7]}},"
+                    "{'id': 't7b', 'name': 'Translate3D', 'data': {'param': [0, 0, 2]}},"
+                    "{'id': 'n7b', 'name': 'NamedGeometry', 'data': {'name': 'a'}}"
+                    "], 'connections': ["
+                    "{'source': 'b1', 'sourceOutput': 'expr', 'target': 'g1', 'targetInput': 'expr'},"
+                    "{'source': 'b2', 'sourceOutput': 'expr', 'target': 'g2', 'targetInput': 'expr'},"
+                    "{'source': 'n5', 'sourceOutput': 'expr', 'target': 's5', 'targetInput': 'expr'},"
+                    "{'source': 't7', 'sourceOutput': 'expr', 'target': 's7', 'targetInput': 'expr'},"
+                    "{'source': 'n7', 'sourceOutput': 'expr', 'target': 't7', 'targetInput': 'expr'},"
+                    "{'source': 't7b', 'sourceOutput': 'expr', 'target': 's7b', 'targetInput': 'expr'},"
+                    "{'source': 'n7b', 'sourceOutput': 'expr', 'target': 't7b', 'targetInput': 'expr'}"
+                    "]}}}";
+    mg_joint *j = NULL;
+    mg_warnings w = {0};
+    mg_error e;
+    mg_error_clear(&e);
+    assert_int_equal(import_q(q, &j, &w, &e), MG_OK);
+    assert_int_equal(j->nparts, 1);
+    assert_vec(j->parts[0].stock.max, 60, 60, 60); /* the later RegisterGeometry */
+    assert_true(has_warning(&w, "registered twice"));
+    assert_true(has_warning(&w, "no state 0"));
+    assert_true(has_warning(&w, "state 7 registered twice"));
+    assert_int_equal(j->nstates, 1); /* 5 is the assembled state */
+    assert_near(j->states[0].key, 7, 0);
+    mg_xform x = mg_joint_placement(j, 0, 7);
+    assert_vec(x.t, 0, 0, -60); /* the later state 7 wins */
+    mg_joint_free(j);
+    mg_warnings_free(&w);
+}
+
+static void test_extras(void **state)
+{
+    (void)state;
+    const char *q = "{'x-migumi': {'version': 1, 'unit_mm': 25.4, 'joint': {'name': 'J', 'family': 'bogus'},"
+                    " 'tool_radius_mm': 2, 'cuts': {'l': {'name': 'ignored-not-a-cut'}}},"
+                    " 'moduleList': {'m': {'nodes': ["
+                    "{'id': 'g', 'name': 'RegisterGeometry', 'data': {'name': 'p'}},"
+                    "{'id': 'l', 'name': 'LinkedHeightField3D', 'data': {}},"
+                    "{'id': 'pl', 'name': 'Plane3D', 'data': {'origin': [0, 0, 0], 'normal': [0, 0, 1]}},"
+                    "{'id': 'ah', 'name': 'ApplyHeight', 'data': {'height': [1]}},"
+                    "{'id': 's', 'name': 'Rectangle2D', 'data': {'size': [1, 2]}}" PART_CONN PART_TAIL;
+    mg_joint *j = NULL;
+    mg_warnings w = {0};
+    mg_error e;
+    mg_error_clear(&e);
+    assert_int_equal(import_q(q, &j, &w, &e), MG_OK);
+    assert_string_equal(j->meta.name, "J");
+    assert_null(j->meta.family);
+    assert_near(j->tool_radius, 2, 0);
+    assert_true(has_warning(&w, "family"));
+    assert_true(has_warning(&w, "25.4"));
+    /* Rectangle [1, 2] on +Z (u = -Y, v = +X): X in [-30, 30], Y in [-15, 15]. */
+    assert_vec(j->parts[0].stock.min, -30, -15, 0);
+    assert_vec(j->parts[0].stock.max, 30, 15, 30);
+    mg_joint_free(j);
+    mg_warnings_free(&w);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -643,6 +890,12 @@ int main(void)
         cmocka_unit_test(test_cut_cases),
         cmocka_unit_test(test_states),
         cmocka_unit_test(test_state_errors),
+        cmocka_unit_test(test_geometry_transforms),
+        cmocka_unit_test(test_xor_export),
+        cmocka_unit_test(test_degenerate_shapes),
+        cmocka_unit_test(test_deep_chain),
+        cmocka_unit_test(test_duplicates_and_state_keys),
+        cmocka_unit_test(test_extras),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

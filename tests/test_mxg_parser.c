@@ -491,6 +491,20 @@ static void test_error_positions(void **state)
     parse_bad("part 3 { }", "expected a part name after 'part', found number 3", 1, 6);
     parse_bad("let = 3", "expected a name after 'let', found '='", 1, 5);
     parse_bad("state 1 { }", "'state' is only valid inside assembly", 1, 1);
+    parse_bad("units in\npart p { stock box(min = [0, 0, 0], max = [1e307, 1, 1]) }",
+              "a length overflows on conversion to mm", 2, 16);
+    parse_bad("units in\ntool radius 1e307", "a length overflows on conversion to mm", 2, 13);
+    parse_bad("units in\npart p { stock box(min = [0, 0, 0], max = [1, 1, 1]) }\n"
+              "assembly { state 1 { move p by [1e307, 0, 0] } }",
+              "a length overflows on conversion to mm", 3, 22);
+    /* Errors come out in text order even with a bad token right after. */
+    parse_bad("let x = foo $", "unknown name 'foo'", 1, 9);
+    parse_bad("let x = 1 $", "unexpected character '$'", 1, 11);
+    parse_bad("tool radius -1 \xff", "tool radius is negative", 1, 13);
+    parse_bad("let x = rect(sise \x01= 1)", "unknown name 'sise'", 1, 14);
+    parse_bad("let x = rect(\x01)", "control character 0x01", 1, 14);
+    parse_bad("let x = [1, 2] * [1, 2]\x01", "operator '*' cannot combine", 1, 16);
+    parse_bad("param w = 1\nlet w = 2 $", "duplicate name 'w'", 2, 5);
 #undef CUT
 }
 
@@ -511,6 +525,72 @@ static void test_misc_api(void **state)
     /* A NULL file name is reported as <input>. */
     assert_int_equal(mg_mxg_parse("x", 1, NULL, NULL, 0, &j, &err), MG_ERR_INPUT);
     assert_string_equal(err.file, "<input>");
+}
+
+static void test_limits(void **state)
+{
+    (void)state;
+    /* A CSG tree deeper than MX_MAX_SHAPE_DEPTH built one let at a time. */
+    mg_buf b = {0};
+    mg_buf_printf(&b, "let a0 = rect([1, 1])\n");
+    for (int i = 1; i <= 1001; i++)
+        mg_buf_printf(&b, "let a%d = complement(a%d)\n", i, i - 1);
+    mg_buf_append(&b, "", 1);
+    mg_error err;
+    assert_null(parse(b.data, &err));
+    assert_non_null(strstr(err.msg, "nested too deeply"));
+    assert_int_equal(err.line, 1001);
+    assert_int_equal(err.col, 13);
+    mg_buf_free(&b);
+    /* Lets doubling a shape stop at the work limit. */
+    mg_buf c = {0};
+    mg_buf_printf(&c, "let a0 = rect([1, 1])\n");
+    for (int i = 1; i <= 40; i++)
+        mg_buf_printf(&c, "let a%d = union(a%d, a%d)\n", i, i - 1, i - 1);
+    mg_buf_append(&c, "", 1);
+    assert_null(parse(c.data, &err));
+    assert_non_null(strstr(err.msg, "too large"));
+    mg_buf_free(&c);
+    /* Many parts, cuts and states are fine. */
+    mg_buf d = {0};
+    mg_buf_printf(&d, "part p { stock box(min = [0, 0, 0], max = [1, 1, 1])\n");
+    for (int i = 0; i < 2000; i++)
+        mg_buf_printf(&d, "cut c%d { plane origin [0, 0, 1] normal [0, 0, 1] depth 1 profile rect([1, 1]) }\n", i);
+    mg_buf_printf(&d, "}\nassembly {\n");
+    for (int i = 2000; i >= 1; i--)
+        mg_buf_printf(&d, "state %d { move p by [0, 0, %d] }\n", i, i);
+    mg_buf_printf(&d, "}\n");
+    mg_buf_append(&d, "", 1);
+    mg_joint *j = parse_ok(d.data);
+    assert_int_equal(j->parts[0].ncuts, 2000);
+    assert_string_equal(j->parts[0].cuts[1999].name, "c1999");
+    assert_int_equal(j->nstates, 2000);
+    for (size_t i = 0; i < 2000; i++)
+        assert_near(j->states[i].key, (double)(i + 1), 0);
+    assert_near(j->states[1999].moves[0].x.t.z, 2000, 0);
+    mg_joint_free(j);
+    mg_buf_free(&d);
+}
+
+static void test_doc_example(void **state)
+{
+    (void)state;
+    mg_joint *j = load_example("half_lap.mxg");
+    assert_int_equal(j->nparts, 2);
+    /* left's lap removes its top half over x in [-60, 0]: the profile's y runs along +X */
+    const mg_cut *c = &j->parts[0].cuts[0];
+    mg_vec3 w = mg_frame_to_world(&c->frame, 0, 30, 0);
+    assert_near(w.x, -30, 1e-12);
+    assert_near(w.z, 15, 1e-12);
+    mg_joint_free(j);
+    const mg_override ov[] = {{"w", "45"}};
+    char path[1024];
+    snprintf(path, sizeof path, "%s/tests/examples/half_lap.mxg", MG_SOURCE_DIR);
+    mg_error err;
+    assert_int_equal(mg_mxg_load(path, ov, 1, &j, &err), MG_OK);
+    assert_near(j->parts[0].stock.max.y, 22.5, 0);
+    assert_true(j->params[0].overridden);
+    mg_joint_free(j);
 }
 
 /* ---- mutation fuzz over the examples ---- */
@@ -588,9 +668,10 @@ static void fuzz_one(const char *text, size_t len, mg_rng *rng, char *buf, size_
 static void test_fuzz(void **state)
 {
     (void)state;
-    static const char *const names[] = {"all_features.mxg", "inches.mxg", "frames.mxg"};
+    static const char *const names[] = {"all_features.mxg", "inches.mxg", "frames.mxg",
+                                        "half_lap.mxg"};
     mg_rng rng = {0x6d677a66ULL};
-    for (size_t e = 0; e < 3; e++) {
+    for (size_t e = 0; e < 4; e++) {
         size_t len = 0;
         char *text = read_example(names[e], &len);
         size_t cap = len + 256;
@@ -611,6 +692,7 @@ int main(void)
         cmocka_unit_test(test_all_features_example), cmocka_unit_test(test_units_in),
         cmocka_unit_test(test_states),            cmocka_unit_test(test_statement_details),
         cmocka_unit_test(test_error_positions),   cmocka_unit_test(test_misc_api),
+        cmocka_unit_test(test_limits),            cmocka_unit_test(test_doc_example),
         cmocka_unit_test(test_fuzz),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

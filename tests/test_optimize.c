@@ -80,7 +80,7 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static void run_case(const char *name, void (*build)(mg_slice_problem *))
+static void run_case(const char *name, void (*build)(mg_slice_problem *), bool odf)
 {
     mg_opt_options o;
     mg_opt_options_default(&o);
@@ -100,7 +100,7 @@ static void run_case(const char *name, void (*build)(mg_slice_problem *))
     /* MiGumi: MO init at r/2, radius ramp to r, AdamW. */
     mg_slice_problem p;
     build(&p);
-    assert_int_equal(mg_slice_init_mo(&p, &o, NULL), MG_OK);
+    assert_int_equal(odf ? mg_slice_init_odf(&p, &o, NULL) : mg_slice_init_mo(&p, &o, NULL), MG_OK);
     mg_opt_report rep;
     double t_start = now_s();
     mg_error err;
@@ -109,7 +109,8 @@ static void run_case(const char *name, void (*build)(mg_slice_problem *))
     assert_int_equal(st, MG_OK);
     double ov1, gap1;
     assert_int_equal(mg_slice_violation(&p, cell, &ov1, &gap1, NULL), MG_OK);
-    printf("%s (r = %.3f mm, %d iterations, %zu variables):\n", name, R_TOOL, rep.iterations, mg_slice_nvars(&p));
+    printf("%s (r = %.3f mm, %s init, %d iterations, %zu variables):\n", name, R_TOOL, odf ? "ODF" : "MO",
+           rep.iterations, mg_slice_nvars(&p));
     printf("  MO      : overlap %.4f mm^2, gap %.4f mm^2, V = %.4f mm^2, loss %.4f (S %.4f P %.4f occ %.4f B %.4f)\n",
            ov0, gap0, ov0 + gap0, t0.total, t0.surface, t0.path, t0.occ, t0.boundary);
     printf("  MiGumi  : overlap %.4f mm^2, gap %.4f mm^2, V = %.4f mm^2, loss %.4f (S %.4f P %.4f occ %.4f B %.4f)\n",
@@ -128,13 +129,19 @@ static void run_case(const char *name, void (*build)(mg_slice_problem *))
 static void test_square_peg(void **state)
 {
     (void)state;
-    run_case("square peg in square pocket", square_peg);
+    run_case("square peg in square pocket", square_peg, false);
 }
 
 static void test_dovetail(void **state)
 {
     (void)state;
-    run_case("dovetail", dovetail);
+    run_case("dovetail", dovetail, false);
+}
+
+static void test_dovetail_odf(void **state)
+{
+    (void)state;
+    run_case("dovetail", dovetail, true);
 }
 
 /* Same input and options -> same output bytes. */
@@ -184,6 +191,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_square_peg),
         cmocka_unit_test(test_dovetail),
+        cmocka_unit_test(test_dovetail_odf),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_bad_input),
     };

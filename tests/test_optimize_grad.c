@@ -127,8 +127,8 @@ static double check_grad(mg_slice_problem *p, const mg_opt_options *o, unsigned 
             wk = k;
         }
     }
-    printf("  %-9s value %.6e  samples S %zu P %zu occ %zu B %zu  |g|max %.3e  worst rel err %.2e (var %zu: %.9e vs fd %.9e)\n",
-           name, t.total, t.n_surface, t.n_path, t.n_occ, t.n_boundary, gmax, worst, wk, g[wk], fd[wk]);
+    printf("  %-9s value %.6e  samples S %zu P %zu occ %zu B %zu F %zu  |g|max %.3e  worst rel err %.2e (var %zu: %.9e vs fd %.9e)\n",
+           name, t.total, t.n_surface, t.n_path, t.n_occ, t.n_boundary, t.n_free, gmax, worst, wk, g[wk], fd[wk]);
     assert_true(worst <= tol);
     free(x);
     free(g);
@@ -201,6 +201,7 @@ static void test_grad_random(void **state)
         check_grad(&p, &o, MG_TERM_P, "path", tol);
         check_grad(&p, &o, MG_TERM_OCC, "occupancy", tol);
         check_grad(&p, &o, MG_TERM_B, "boundary", tol);
+        check_grad(&p, &o, MG_TERM_FREE, "free wall", tol);
         if (seed == 2)
             check_grad(&p, &o, MG_TERM_ALL, "total", tol);
         mg_slice_problem_free(&p);
@@ -238,6 +239,7 @@ static void test_grad_mo_init(void **state)
     check_grad(&p, &o, MG_TERM_S, "surface", 1e-5);
     check_grad(&p, &o, MG_TERM_P, "path", 1e-5);
     check_grad(&p, &o, MG_TERM_OCC, "occupancy", 1e-5);
+    check_grad(&p, &o, MG_TERM_FREE, "free wall", 1e-5);
     mg_slice_problem_free(&p);
 }
 

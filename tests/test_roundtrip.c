@@ -127,7 +127,7 @@ static mg_joint *sample_joint(void)
     set_str(&j->meta.japanese, "腰掛蟻継ぎ");
     set_str(&j->meta.family, "splice");
     set_str(&j->meta.source, "test_roundtrip.c");
-    set_str(&j->meta.description, "line one\nline two");
+    set_str(&j->meta.description, "line one\nline two\r\x01 end");
     j->tool_radius = 3.0;
 
     size_t a = add_part(j, "male", box(-15, -15, 0, 15, 15, 100.5));
@@ -171,6 +171,10 @@ static mg_joint *sample_joint(void)
     add_move(j, 2.5, a, axis_angle((mg_vec3){0, 1, 0}, 90, (mg_vec3){10, -20, 30.125}));
     add_move(j, 2.5, 2, axis_angle((mg_vec3){1, 1, 0}, 1e-7, (mg_vec3){0, 0, -1}));
     add_move(j, 7, b, axis_angle((mg_vec3){-1, 0.5, 0.25}, -135, (mg_vec3){3, 2, 1}));
+    /* A state that displaces nothing. */
+    j->states = realloc(j->states, (j->nstates + 1) * sizeof *j->states);
+    memset(&j->states[j->nstates], 0, sizeof j->states[j->nstates]);
+    j->states[j->nstates++].key = 9;
     return j;
 }
 
@@ -440,6 +444,51 @@ static mg_csg *canon(mg_csg *c)
     return flatten_diff(c);
 }
 
+/* The importer's stock recognition: a root complement is dropped; an axis-aligned
+ * rectangle on an axis-aligned normal is a box, a two-arc circle a cylinder. */
+static void canon_stock(mg_stock *s)
+{
+    mg_csg *c = s->profile;
+    if (c->kind == MG_CSG_COMPLEMENT) {
+        s->profile = c->kids[0];
+        c->nkids = 0;
+        mg_csg_free(c);
+        c = s->profile;
+    }
+    mg_vec3 n = s->frame.n;
+    int zeros = (fabs(n.x) <= 1e-12) + (fabs(n.y) <= 1e-12) + (fabs(n.z) <= 1e-12);
+    if (c->kind == MG_CSG_LOOP && c->loop.n == 2 && fabs(c->loop.v[0].bulge) == 1 &&
+        c->loop.v[1].bulge == c->loop.v[0].bulge) {
+        const mg_vertex *v = c->loop.v;
+        s->kind = MG_STOCK_CYLINDER;
+        s->base = mg_frame_to_world(&s->frame, 0.5 * (v[0].x + v[1].x), 0.5 * (v[0].y + v[1].y), 0);
+        s->axis = n;
+        s->radius = 0.5 * hypot(v[1].x - v[0].x, v[1].y - v[0].y);
+        s->length = s->height;
+    } else if (c->kind == MG_CSG_LOOP && c->loop.n == 4 && zeros == 2) {
+        const mg_vertex *v = c->loop.v;
+        bool rectish = true;
+        for (int k = 0; k < 4; k++) {
+            const mg_vertex *a = &v[k], *b = &v[(k + 1) % 4];
+            rectish &= a->bulge == 0 && ((a->x == b->x) != (a->y == b->y));
+        }
+        if (!rectish)
+            return;
+        s->kind = MG_STOCK_BOX;
+        s->min = (mg_vec3){INFINITY, INFINITY, INFINITY};
+        s->max = (mg_vec3){-INFINITY, -INFINITY, -INFINITY};
+        for (int k = 0; k < 8; k++) {
+            mg_vec3 q = mg_frame_to_world(&s->frame, v[k & 3].x, v[k & 3].y, (k & 4) ? s->height : 0);
+            s->min = (mg_vec3){fmin(s->min.x, q.x), fmin(s->min.y, q.y), fmin(s->min.z, q.z)};
+            s->max = (mg_vec3){fmax(s->max.x, q.x), fmax(s->max.y, q.y), fmax(s->max.z, q.z)};
+        }
+    } else {
+        return;
+    }
+    mg_csg_free(s->profile);
+    s->profile = NULL;
+}
+
 /* Make j what a JSON round trip should give back exactly; false to skip JSON. */
 static bool canon_for_json(mg_joint *j)
 {
@@ -449,6 +498,7 @@ static bool canon_for_json(mg_joint *j)
             if (has_morph(p->stock.profile))
                 return false;
             p->stock.profile = canon(p->stock.profile);
+            canon_stock(&p->stock);
         }
         size_t w = 0;
         for (size_t k = 0; k < p->ncuts; k++) {
@@ -520,6 +570,38 @@ static int check_mxg_dir(const char *dir, int *json_done)
     return n;
 }
 
+/* Extrusions that are boxes or cylinders read back as such (same solid). */
+static void test_stock_recognition(void **state)
+{
+    (void)state;
+    mg_joint *j = mg_joint_new();
+    mg_stock ex;
+    memset(&ex, 0, sizeof ex);
+    ex.kind = MG_STOCK_EXTRUDE;
+    assert_int_equal(mg_frame_from_normal((mg_vec3){5, 0, 0}, (mg_vec3){-1, 0, 0}, &ex.frame, NULL), MG_OK);
+    ex.height = 40;
+    ex.profile = op(MG_CSG_COMPLEMENT, 1, rect(-3, 1, 7, 2.5));
+    add_part(j, "a", ex);
+    memset(&ex, 0, sizeof ex);
+    ex.kind = MG_STOCK_EXTRUDE;
+    assert_int_equal(mg_frame_from_normal((mg_vec3){1, 2, 3}, (mg_vec3){1, 1, 1}, &ex.frame, NULL), MG_OK);
+    ex.height = 4;
+    ex.profile = circle(0.5, -0.25, 9);
+    add_part(j, "b", ex);
+    mg_joint *back = via_json(j, NULL);
+    assert_int_equal(back->parts[0].stock.kind, MG_STOCK_BOX);
+    assert_int_equal(back->parts[1].stock.kind, MG_STOCK_CYLINDER);
+    /* -X: u = -Y, v = +Z; x in [-3, 7] -> Y in [-7, 3]; z in [0, 40] -> X in [-35, 5]. */
+    assert_near(back->parts[0].stock.min.x, -35, TOL);
+    assert_near(back->parts[0].stock.min.y, -7, TOL);
+    assert_near(back->parts[0].stock.max.z, 2.5, TOL);
+    canon_stock(&j->parts[0].stock);
+    canon_stock(&j->parts[1].stock);
+    assert_equal_joints(j, back, "recognised stocks");
+    mg_joint_free(back);
+    mg_joint_free(j);
+}
+
 static void test_example_files(void **state)
 {
     (void)state;
@@ -539,6 +621,7 @@ int main(void)
         cmocka_unit_test(test_morphology),
         cmocka_unit_test(test_random_rotations),
         cmocka_unit_test(test_reference_projects),
+        cmocka_unit_test(test_stock_recognition),
         cmocka_unit_test(test_example_files),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

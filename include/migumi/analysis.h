@@ -87,7 +87,7 @@ mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, 
  * section. A cut parallel to the plane contributes its (opened) profile, a cut whose
  * normal lies in the plane rectangles from the profile's intersection with a line, an
  * oblique one the affine pre-image of its profile with arcs flattened to chord error
- * `flatten_tol` (<= 0: 1e-4 mm). */
+ * about `flatten_tol` (<= 0: 1e-3 mm; interior vertices on the area-preserving radius). */
 mg_status mg_an_part_section(const mg_an_joint *a, size_t part, const mg_frame *plane,
                              double flatten_tol, mg_shape *out, mg_error *err);
 /* The same from a joint: part at `radius` (flags as mg_an_build) in state `key`. */
@@ -134,6 +134,7 @@ typedef struct mg_coupling_opts {
     int axis;          /* slice axis 1/2/3 = x/y/z; 0: chosen from the cut normals */
     int gauss;         /* Gauss-Legendre points per interval; <= 0: 5 */
     double max_step;   /* mm, longest integration interval; <= 0: extent / 32 */
+    double flatten_tol;/* mm, chord error of arcs flattened in oblique sections; <= 0: 1e-3 */
     bool skip_exact;   /* voxel metrics only */
 } mg_coupling_opts;
 

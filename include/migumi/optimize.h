@@ -46,6 +46,7 @@ typedef struct mg_opt_options {
     double ramp;          /* 0.6 */
     /* loss weights: L = lambda_s L_S + lambda_p L_P + lambda_occ L_occ + lambda_b L_B */
     double lambda_s, lambda_p, lambda_occ, lambda_b; /* 1, 1, 0.1, 50 */
+    double lambda_free;   /* 1: walls outside the coupling region stay on the design wall */
     double clearance;     /* extra mill-path spacing in L_P (mm); 0 */
     double spacing;       /* contour sample spacing (mm); 0 = r / 8 */
     double grid;          /* occupancy grid cell (mm); 0 = r / 4 */
@@ -84,11 +85,12 @@ typedef struct mg_slice_problem {
 void mg_slice_problem_free(mg_slice_problem *p);
 
 /* Loss terms (unweighted values, and how many samples / grid points each used). */
-enum { MG_TERM_S = 1, MG_TERM_P = 2, MG_TERM_OCC = 4, MG_TERM_B = 8, MG_TERM_ALL = 15 };
+enum { MG_TERM_S = 1, MG_TERM_P = 2, MG_TERM_OCC = 4, MG_TERM_B = 8, MG_TERM_FREE = 16, MG_TERM_ALL = 31 };
 typedef struct mg_slice_terms {
     double surface, path, occ, boundary; /* L_S, L_P, L_occ, L_B */
+    double free_wall;                    /* L_F: uncoupled walls vs the design wall */
     double total;                        /* weighted sum over the requested terms */
-    size_t n_surface, n_path, n_occ, n_boundary;
+    size_t n_surface, n_path, n_occ, n_boundary, n_free;
 } mg_slice_terms;
 
 /* Variables: for every non-frozen cut, loop, vertex: x, y, bulge (in that order). */
@@ -105,6 +107,9 @@ mg_status mg_slice_loss(const mg_slice_problem *p, const mg_opt_options *o, cons
 /* Initialise every non-frozen cut's path as erode(design, r_start * r_i) (MO mill path
  * at the schedule's first radius). */
 mg_status mg_slice_init_mo(mg_slice_problem *p, const mg_opt_options *o, mg_error *err);
+/* ODF initialisation at r_start * r_i: Delta_i = f_i - open(f_i, r0) inside another part's
+ * design slice is flipped into that part's nearest cut, then paths = erode(f', r0). */
+mg_status mg_slice_init_odf(mg_slice_problem *p, const mg_opt_options *o, mg_error *err);
 
 /* Topology safeguard: every path loop is finite, has >= 2 vertices, no segment shorter
  * than min_len, |bulge| <= 4, keeps a non-degenerate area, and no two segments of one
@@ -140,8 +145,8 @@ typedef struct mg_joint_opt_report {
 } mg_joint_opt_report;
 
 /* Optimise a joint at tool radius r (> 0). Returns a new joint (*out) whose cuts with a
- * profile in some slice problem hold dilate(polyarc(g), r) profiles. init: "mo" (the
- * only one implemented; "odf" fails with MG_ERR_UNSUPPORTED). */
+ * profile in some slice problem hold dilate(polyarc(g), r) profiles. init: "mo"
+ * (default, NULL) or "odf" (see mg_slice_init_odf). */
 mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
 

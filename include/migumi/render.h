@@ -53,6 +53,7 @@ typedef struct mg_slice_opts {
     int samples;             /* marching-squares samples along the longer side; 0 = 480 */
     double width_px;         /* SVG width in px (0 = 900) */
     const char *title;       /* optional caption */
+    bool focus;              /* with a named cut: frame the drawing around its profile */
 } mg_slice_opts;
 
 /* SVG of the section of `now` (parts at the current radius) in the plane: parts filled

@@ -66,6 +66,11 @@ mg_status an_bool(const mg_shape *a, const mg_shape *b, mg_boolop op, mg_shape *
 /* in-place: *acc = *acc op b */
 mg_status an_bool_acc(mg_shape *acc, const mg_shape *b, mg_boolop op, mg_error *err);
 
+/* millability helpers (millable.c) */
+mg_status an_cover_cuts(const mg_an_part *p, size_t ci, double ztop, mg_shape *out, mg_error *err);
+mg_status an_stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
+                              double *zbot, mg_error *err);
+
 /* Gauss-Legendre nodes/weights on [-1, 1], n in 1..8 */
 void an_gauss(int n, double *x, double *w);
 

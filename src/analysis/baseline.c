@@ -288,20 +288,28 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
             double rc = mg_cut_radius(j, &j->parts[a].cuts[c], radius);
             if (!(rc > 0))
                 continue;
-            mg_shape R = {0};
-            st = an_bool(&pd->shape, &po->shape, MG_BOOL_DIFFERENCE, &R, err);
+            /* the residual: what the opened cut leaves of the profile, limited to where
+             * part a has material in every slice (inside its stock's projection, outside
+             * the other cuts that remove whole columns there) */
+            mg_shape R = {0}, R0 = {0}, sp = {0}, cover = {0};
+            double ztop, zbot;
+            st = an_stock_projection(pa, &po->frame, &sp, &ztop, &zbot, err);
+            if (!st)
+                st = an_bool(&pd->shape, &po->shape, MG_BOOL_DIFFERENCE, &R0, err);
+            if (!st)
+                st = an_bool(&R0, &sp, MG_BOOL_INTERSECTION, &R, err);
+            if (!st)
+                st = an_cover_cuts(pa, c, ztop, &cover, err);
+            if (!st && cover.n)
+                st = an_bool_acc(&R, &cover, MG_BOOL_DIFFERENCE, err);
+            mg_shape_free(&R0);
+            mg_shape_free(&sp);
+            mg_shape_free(&cover);
             mg_shape *comp = NULL;
             size_t ncomp = 0;
             if (!st)
                 st = components(&R, &comp, &ncomp, err);
             mg_shape_free(&R);
-            /* the cut's extent inside part a's stock along its normal */
-            double ztop = -INFINITY;
-            for (int k = 0; k < 8; k++) {
-                mg_vec3 q = {(k & 1) ? pa->hi.x : pa->lo.x, (k & 2) ? pa->hi.y : pa->lo.y,
-                             (k & 4) ? pa->hi.z : pa->lo.z};
-                ztop = fmax(ztop, mg_frame_to_local(&po->frame, q).z);
-            }
             for (size_t k = 0; k < ncomp && !st; k++) {
                 const mg_shape *K = &comp[k];
                 if (mg_shape_area(K) <= 1e-12)

@@ -363,7 +363,7 @@ static mg_status omega_rect(const box3 *b, int A, double w, mg_shape *out, mg_er
 }
 
 static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, double w,
-                             const box3 *omega_pairs, size_t npairs, slice_res *r)
+                             const box3 *omega_pairs, size_t npairs, double ftol, slice_res *r)
 {
     const size_t np = a->nparts;
     mg_frame P;
@@ -373,9 +373,9 @@ static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, 
     mg_shape US = {0}, UT = {0}, OV = {0}, OM = {0}, tmp = {0}, tmp2 = {0};
     mg_status st = (S && T) ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     for (size_t i = 0; i < np && !st; i++) {
-        st = mg_an_part_section(a, i, &P, 0, &S[i], err);
+        st = mg_an_part_section(a, i, &P, ftol, &S[i], err);
         if (!st)
-            st = mg_an_part_section(d, i, &P, 0, &T[i], err);
+            st = mg_an_part_section(d, i, &P, ftol, &T[i], err);
         if (!st) {
             /* deviation: |S| + |T| - 2 |S n T| */
             st = an_bool(&S[i], &T[i], MG_BOOL_INTERSECTION, &tmp, err);
@@ -535,6 +535,94 @@ static void prism_breakpoints(const mg_an_part *p, const mg_prism *pr, int A, bp
     }
 }
 
+/* Topology events of a perpendicular prism P (normal in the slice plane): its sections
+ * are rectangles whose edges s = s_k(w) move with w. The area is not smooth where such an
+ * edge passes a fixed vertex, an extreme point of a fixed arc, or the crossing of P's
+ * floor with a fixed boundary (fixed = the sections of prisms parallel to the slices).
+ * For each such value c of the coordinate along the edges' normal dh, the w at which
+ * P's profile boundary reaches c is an event. */
+typedef struct wprism { const mg_an_part *p; const mg_prism *pr; int kind; } wprism;
+
+static void world_frame(const wprism *q, mg_vec3 *o, mg_vec3 *u, mg_vec3 *v, mg_vec3 *n)
+{
+    *o = mg_xform_apply(&q->p->place, q->pr->frame.origin);
+    *u = an_rot(&q->p->place, q->pr->frame.u);
+    *v = an_rot(&q->p->place, q->pr->frame.v);
+    *n = an_rot(&q->p->place, q->pr->frame.n);
+}
+
+static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, bpts *b)
+{
+    mg_vec3 o, u, v, n;
+    world_frame(P, &o, &u, &v, &n);
+    double gx = an_get3(u, A), gy = an_get3(v, A);
+    double gl = hypot(gx, gy);
+    if (!(gl > 0.5))
+        return;
+    gx /= gl;
+    gy /= gl;
+    mg_vec3 dh = an_add3(an_scale3(u, -gy), an_scale3(v, gx));
+    double odh = an_dot3(o, dh), oA = an_get3(o, A);
+    mg_ivals iv = {0};
+    bpts cs = {0};
+    for (size_t k = 0; k < nall; k++) {
+        const wprism *Q = &all[k];
+        if (Q->kind != 0)
+            continue;
+        mg_vec3 qo, qu, qv, qn;
+        world_frame(Q, &qo, &qu, &qv, &qn);
+        double hu = an_dot3(qu, dh), hv = an_dot3(qv, dh), h0 = an_dot3(qo, dh);
+        for (size_t l = 0; l < Q->pr->shape.n; l++) {
+            const mg_loop *lp = &Q->pr->shape.loops[l];
+            for (size_t i = 0; i < lp->n; i++) {
+                mg_vertex a = lp->v[i];
+                bp_add(&cs, h0 + a.x * hu + a.y * hv);
+                mg_arc arc;
+                if (a.bulge != 0 && mg_seg_arc(a, lp->v[(i + 1) % lp->n], &arc)) {
+                    double phi = atan2(hv, hu);
+                    for (int e = 0; e < 2; e++) {
+                        double ang = phi + e * MG_PI;
+                        double rel = arc.sweep >= 0 ? ang - arc.a0 : arc.a0 - ang;
+                        rel = fmod(rel, 2 * MG_PI);
+                        if (rel < 0)
+                            rel += 2 * MG_PI;
+                        if (rel <= fabs(arc.sweep))
+                            bp_add(&cs, h0 + (arc.c.x + arc.r * cos(ang)) * hu + (arc.c.y + arc.r * sin(ang)) * hv);
+                    }
+                }
+            }
+        }
+        /* P's floor plane (o + zlo n) crossing Q's profile boundary: the line
+         * (qo + X qu + Y qv - o) . n = zlo in Q's profile plane */
+        double nu = an_dot3(qu, n), nv = an_dot3(qv, n), n0 = an_dot3(an_sub3(qo, o), n);
+        double nl = hypot(nu, nv);
+        double zl[2] = {P->pr->zlo, P->pr->zhi};
+        for (int z = 0; z < 2 && nl > 1e-12; z++) {
+            if (!isfinite(zl[z]))
+                continue;
+            double off = (zl[z] - n0) / nl;
+            mg_vec2 p0 = {nu / nl * off, nv / nl * off}, d = {-nv / nl, nu / nl};
+            if (mg_shape_line(&Q->pr->shape, p0, d, &iv, NULL) != MG_OK)
+                continue;
+            for (size_t m = 0; m < 2 * iv.n; m++) {
+                double X = p0.x + iv.t[m] * d.x, Y = p0.y + iv.t[m] * d.y;
+                bp_add(&cs, h0 + X * hu + Y * hv);
+            }
+        }
+    }
+    /* every c: where does P's profile boundary reach the line (X, Y) . h = c - odh? */
+    for (size_t k = 0; k < cs.n; k++) {
+        double sc = cs.v[k] - odh;
+        mg_vec2 p0 = {-gy * sc, gx * sc}, d = {gx, gy};
+        if (mg_shape_line(&P->pr->shape, p0, d, &iv, NULL) != MG_OK)
+            continue;
+        for (size_t m = 0; m < 2 * iv.n; m++)
+            bp_add(b, oA + iv.t[m]);
+    }
+    free(cs.v);
+    mg_ivals_free(&iv);
+}
+
 static int choose_axis(const mg_an_joint *a)
 {
     int count[3] = {0, 0, 0};
@@ -555,6 +643,23 @@ static int choose_axis(const mg_an_joint *a)
     return best;
 }
 
+/* Position and weight of Gauss node x (weight gw on [-1, 1]) in [a, b]. For curved
+ * sections (mode 2) the areas have square-root end point singularities (a line leaving
+ * an arc tangentially): the smoothstep substitution w = a + (b - a)(3u^2 - 2u^3) makes
+ * the integrand smooth at both ends. */
+static double slice_pos(double a, double b, double x, double gw, int mode, double *wt)
+{
+    double u = 0.5 * (1 + x);
+    if (mode == 2) {
+        if (wt)
+            *wt = 0.5 * gw * (b - a) * 6 * u * (1 - u);
+        return a + (b - a) * u * u * (3 - 2 * u);
+    }
+    if (wt)
+        *wt = 0.5 * gw * (b - a);
+    return a + (b - a) * u;
+}
+
 static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const mg_coupling_opts *o,
                                int A, const box3 *omega_pairs, size_t npairs, double wlo, double whi,
                                mg_coupling *out, mg_error *err)
@@ -563,6 +668,7 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
     bp_add(&b, wlo);
     bp_add(&b, whi);
     int mode = 0; /* 0: all sections constant between breakpoints, 1: polynomial, 2: curved */
+    bool oblique = false;
     const mg_an_joint *js[2] = {a, d};
     for (int q = 0; q < 2; q++)
         for (size_t i = 0; i < js[q]->nparts; i++) {
@@ -576,10 +682,34 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
                 prism_breakpoints(p, pr, A, &b);
                 int k = prism_kind(p, pr, A);
                 int m = k == 0 ? 0 : ((k == 1 && !shape_has_arc(&pr->shape)) ? 1 : 2);
+                if (k == 2)
+                    oblique = true;
                 if (m > mode)
                     mode = m;
             }
         }
+    {
+        size_t nall = 0;
+        for (int q = 0; q < 2; q++)
+            for (size_t i = 0; i < js[q]->nparts; i++)
+                nall += js[q]->parts[i].ncuts + 1;
+        wprism *all = calloc(nall ? nall : 1, sizeof *all);
+        if (all) {
+            size_t m = 0;
+            for (int q = 0; q < 2; q++)
+                for (size_t i = 0; i < js[q]->nparts; i++) {
+                    const mg_an_part *p = &js[q]->parts[i];
+                    for (size_t c = 0; c <= p->ncuts; c++) {
+                        const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
+                        all[m++] = (wprism){p, pr, prism_kind(p, pr, A)};
+                    }
+                }
+            for (size_t k = 0; k < nall; k++)
+                if (all[k].kind == 1)
+                    perp_events(&all[k], all, nall, A, &b);
+            free(all);
+        }
+    }
     for (size_t k = 0; k < npairs; k++)
         if (!box_is_empty(&omega_pairs[k])) {
             bp_add(&b, an_get3(omega_pairs[k].lo, A));
@@ -590,7 +720,7 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
     double ext = whi - wlo;
     double tol = 1e-9 * (1 + fabs(wlo) + fabs(whi));
     double maxstep = o->max_step > 0 ? o->max_step : ext / 32;
-    int ng = o->gauss > 0 ? o->gauss : (mode == 0 ? 1 : (mode == 1 ? 3 : 5));
+    int ng = o->gauss > 0 ? o->gauss : (mode == 0 ? 1 : (mode == 1 || oblique ? 3 : 5));
     if (ng > 12)
         ng = 12;
     double gx[12], gw[12];
@@ -643,9 +773,8 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
 #pragma omp parallel for schedule(dynamic, 1)
     for (long s = 0; s < (long)ns; s++) {
         size_t k = (size_t)s / (size_t)ng, g = (size_t)s % (size_t)ng;
-        double a0 = iv[2 * k], a1 = iv[2 * k + 1];
-        double w = 0.5 * (a0 + a1) + 0.5 * (a1 - a0) * gx[g];
-        exact_slice(a, d, A, w, omega_pairs, npairs, &res[s]);
+        double w = slice_pos(iv[2 * k], iv[2 * k + 1], gx[g], gw[g], mode, NULL);
+        exact_slice(a, d, A, w, omega_pairs, npairs, o->flatten_tol > 0 ? o->flatten_tol : 1e-3, &res[s]);
     }
     mg_status st = MG_OK;
     for (size_t s = 0; s < ns; s++) {
@@ -656,7 +785,8 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
             break;
         }
         size_t k = s / (size_t)ng, g = s % (size_t)ng;
-        double wt = 0.5 * (iv[2 * k + 1] - iv[2 * k]) * gw[g];
+        double wt;
+        (void)slice_pos(iv[2 * k], iv[2 * k + 1], gx[g], gw[g], mode, &wt);
         out->overlap += wt * res[s].overlap;
         out->gap += wt * res[s].gap;
         out->deviation += wt * res[s].dev;

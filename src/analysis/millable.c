@@ -65,6 +65,56 @@ static mg_status stock_projection(const mg_an_part *p, const mg_frame *f, mg_sha
     return an_polygon_shape(h, n, out, err);
 }
 
+/* The union, in cut ci's 2D frame, of the profiles of the part's other cuts that remove
+ * everything in every slice of ci between its floor and ztop: cuts from the same
+ * direction reaching at least as deep, and cuts from the opposite direction reaching
+ * up to ztop. */
+mg_status an_cover_cuts(const mg_an_part *p, size_t ci, double ztop, mg_shape *out, mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const mg_prism *c = &p->cuts[ci];
+    mg_shape tmp = {0};
+    mg_status st = MG_OK;
+    for (size_t k = 0; k < p->ncuts && !st; k++) {
+        if (k == ci)
+            continue;
+        const mg_prism *o = &p->cuts[k];
+        double nn = an_dot3(o->frame.n, c->frame.n);
+        if (o->shape.n == 0 || fabs(nn) < 1 - 1e-9)
+            continue;
+        mg_vec3 d = an_sub3(o->frame.origin, c->frame.origin);
+        double ztol = 1e-9 * (1 + fabs(c->zlo) + fabs(ztop));
+        if (nn > 0) {
+            /* same direction: free in every slice of c when it reaches as deep */
+            double floor2 = an_dot3(d, c->frame.n) + o->zlo;
+            if (floor2 > c->zlo + ztol)
+                continue;
+        } else {
+            /* opposite direction: free when it removes everything from c's floor up to
+             * the stock top (z_c <= (o2 - o1).n + depth2) */
+            double reach = an_dot3(d, c->frame.n) - o->zlo;
+            if (reach < ztop - ztol)
+                continue;
+        }
+        double A[2][2] = {{an_dot3(o->frame.u, c->frame.u), an_dot3(o->frame.v, c->frame.u)},
+                          {an_dot3(o->frame.u, c->frame.v), an_dot3(o->frame.v, c->frame.v)}};
+        mg_vec2 t = {an_dot3(d, c->frame.u), an_dot3(d, c->frame.v)};
+        st = an_shape_affine(&o->shape, A, t, 0, &tmp, err);
+        if (!st)
+            st = an_bool_acc(out, &tmp, MG_BOOL_UNION, err);
+        mg_shape_free(&tmp);
+    }
+    if (st)
+        mg_shape_free(out);
+    return st;
+}
+
+mg_status an_stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
+                              double *zbot, mg_error *err)
+{
+    return stock_projection(p, f, out, ztop, zbot, err);
+}
+
 /* The test of one cut. */
 static mg_status test_cut(const mg_an_joint *a, size_t pi, size_t ci, double radius, double eps,
                           mg_cut_mill *res, mg_error *err)
@@ -98,24 +148,11 @@ static mg_status test_cut(const mg_an_joint *a, size_t pi, size_t ci, double rad
         st = an_bool(&big, &sp, MG_BOOL_DIFFERENCE, &freeset, err);
     if (!st)
         st = an_bool_acc(&freeset, &c->shape, MG_BOOL_UNION, err);
-    for (size_t k = 0; k < p->ncuts && !st; k++) {
-        if (k == ci)
-            continue;
-        const mg_prism *o = &p->cuts[k];
-        if (an_dot3(o->frame.n, c->frame.n) < 1 - 1e-9 || o->shape.n == 0)
-            continue;
-        mg_vec3 d = an_sub3(o->frame.origin, c->frame.origin);
-        double floor2 = an_dot3(d, c->frame.n) + o->zlo;
-        if (floor2 > c->zlo + 1e-9 * (1 + fabs(c->zlo)))
-            continue;
-        double A[2][2] = {{an_dot3(o->frame.u, c->frame.u), an_dot3(o->frame.v, c->frame.u)},
-                          {an_dot3(o->frame.u, c->frame.v), an_dot3(o->frame.v, c->frame.v)}};
-        mg_vec2 t = {an_dot3(d, c->frame.u), an_dot3(d, c->frame.v)};
-        st = an_shape_affine(&o->shape, A, t, 0, &tmp, err);
-        if (!st)
-            st = an_bool_acc(&freeset, &tmp, MG_BOOL_UNION, err);
-        mg_shape_free(&tmp);
-    }
+    if (!st)
+        st = an_cover_cuts(p, ci, ztop, &tmp, err);
+    if (!st)
+        st = an_bool_acc(&freeset, &tmp, MG_BOOL_UNION, err);
+    mg_shape_free(&tmp);
     if (!st)
         st = mg_shape_open(&freeset, rt, &open, err);
     if (!st)

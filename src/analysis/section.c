@@ -74,7 +74,7 @@ mg_status an_shape_affine(const mg_shape *s, const double A[2][2], mg_vec2 t, do
 {
     memset(out, 0, sizeof *out);
     if (!(tol > 0))
-        tol = 1e-4;
+        tol = 1e-3;
     double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
     /* similarity: columns orthogonal and of equal length */
     double c0 = A[0][0] * A[0][0] + A[1][0] * A[1][0], c1 = A[0][1] * A[0][1] + A[1][1] * A[1][1];
@@ -102,9 +102,13 @@ mg_status an_shape_affine(const mg_shape *s, const double A[2][2], mg_vec2 t, do
                     m = 2;
                 if (m > 4096)
                     m = 4096;
+                /* interior vertices on the radius that makes every chord triangle's area
+                 * equal its sector's, so the flattened area is nearly unbiased */
+                double phi = sw / (double)m;
+                double rho = arc.r * sqrt(phi / sin(phi));
                 for (size_t k = 0; k < m && !st; k++) {
                     double ang = arc.a0 + arc.sweep * (double)k / (double)m;
-                    double px = arc.c.x + arc.r * cos(ang), py = arc.c.y + arc.r * sin(ang);
+                    double px = arc.c.x + rho * cos(ang), py = arc.c.y + rho * sin(ang);
                     if (k == 0) {
                         px = a.x;
                         py = a.y;

@@ -102,81 +102,77 @@ static uint64_t cell_hash(int64_t ix, int64_t iy)
     return h;
 }
 
-/* Weld points within tol: vid[i] in [0, *nv), rep coordinates in *vpos. */
+/* Weld points within tol: vid[i] in [0, *nv), rep coordinates in *vpos. A hash grid
+ * of cells 64 tol wide: a point probes its own cell and, only when it lies within tol
+ * of a cell border, the neighbouring ones. */
 static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_vec2 **vpos,
                       size_t *nv, mg_error *err)
 {
-    double h = 2.0 * tol;
+    double h = 64.0 * tol;
     size_t hcap = 16;
     while (hcap < 2 * n + 16)
         hcap <<= 1;
-    int64_t *kx = malloc(hcap * sizeof *kx), *ky = malloc(hcap * sizeof *ky);
-    size_t *head = malloc(hcap * sizeof *head);
-    size_t *next = malloc((n + 1) * sizeof *next);
+    uint32_t *head = malloc(hcap * sizeof *head);
+    uint32_t *next = malloc((n + 1) * sizeof *next);
     size_t *par = malloc((n + 1) * sizeof *par);
-    size_t *cid = malloc((n + 1) * sizeof *cid);
     mg_status st = MG_OK;
-    if (!kx || !ky || !head || !next || !par || !cid) {
+    *vpos = NULL;
+    if (!head || !next || !par || n >= UINT32_MAX) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    const size_t NONE = (size_t)-1;
-    for (size_t i = 0; i < hcap; i++)
-        head[i] = NONE;
+    const uint32_t NONE = UINT32_MAX;
+    memset(head, 0xff, hcap * sizeof *head);
     for (size_t i = 0; i < n; i++) {
         par[i] = i;
         int64_t ix = (int64_t)floor(pts[i].x / h), iy = (int64_t)floor(pts[i].y / h);
-        for (int64_t dx = -1; dx <= 1; dx++)
-            for (int64_t dy = -1; dy <= 1; dy++) {
+        double fx = pts[i].x - (double)ix * h, fy = pts[i].y - (double)iy * h;
+        int64_t dx0 = fx < tol ? -1 : 0, dx1 = h - fx < tol ? 1 : 0;
+        int64_t dy0 = fy < tol ? -1 : 0, dy1 = h - fy < tol ? 1 : 0;
+        size_t own = (size_t)-1;
+        for (int64_t dx = dx0; dx <= dx1; dx++)
+            for (int64_t dy = dy0; dy <= dy1; dy++) {
                 int64_t cx = ix + dx, cy = iy + dy;
                 size_t slot = (size_t)(cell_hash(cx, cy) & (hcap - 1));
-                while (head[slot] != NONE && (kx[slot] != cx || ky[slot] != cy))
+                while (head[slot] != NONE) {
+                    mg_vec2 q = pts[head[slot]];
+                    if ((int64_t)floor(q.x / h) == cx && (int64_t)floor(q.y / h) == cy)
+                        break;
                     slot = (slot + 1) & (hcap - 1);
+                }
+                if (dx == 0 && dy == 0)
+                    own = slot;
                 if (head[slot] == NONE)
                     continue;
-                for (size_t j = head[slot]; j != NONE; j = next[j])
+                for (uint32_t j = head[slot]; j != NONE; j = next[j])
                     if (dist2(pts[i], pts[j]) <= tol * tol)
                         uf_union(par, i, j);
             }
-        size_t slot = (size_t)(cell_hash(ix, iy) & (hcap - 1));
-        while (head[slot] != NONE && (kx[slot] != ix || ky[slot] != iy))
-            slot = (slot + 1) & (hcap - 1);
-        if (head[slot] == NONE) {
-            kx[slot] = ix;
-            ky[slot] = iy;
-            next[i] = NONE;
-        } else {
-            next[i] = head[slot];
-        }
-        head[slot] = i;
+        next[i] = head[own];
+        head[own] = (uint32_t)i;
     }
+    /* compact ids: roots are the smallest index of their cluster */
     size_t cnt = 0;
-    for (size_t i = 0; i < n; i++)
-        cid[i] = NONE;
     for (size_t i = 0; i < n; i++) {
         size_t r = uf_find(par, i);
-        if (cid[r] == NONE)
-            cid[r] = cnt++;
-        vid[i] = cid[r];
+        if (r == i)
+            vid[i] = cnt++;
+        else
+            vid[i] = vid[r];
     }
     *vpos = malloc((cnt + 1) * sizeof **vpos);
     if (!*vpos) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    for (size_t i = 0; i < n; i++) {
-        size_t r = uf_find(par, i);
-        if (r == i)
+    for (size_t i = 0; i < n; i++)
+        if (par[i] == i)
             (*vpos)[vid[i]] = pts[i];
-    }
     *nv = cnt;
 done:
-    free(kx);
-    free(ky);
     free(head);
     free(next);
     free(par);
-    free(cid);
     return st;
 }
 
@@ -296,7 +292,8 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
     }
     l.n = simplify_loop(l.v, l.n, tol);
     double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
-    if (l.n >= 2 && fabs(area) > 0.5 * tol * per && fabs(area) > 0)
+    /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
+    if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
         st = mg_shape_add_loop(out, &l, err);
     mg_loop_free(&l);
     return st;
@@ -464,13 +461,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
                 if (dist2(sp.d[k].p, prev) <= tol * tol)
                     continue;
                 gseg *pc = &A.pieces[A.npieces++];
-                gseg_make(pc, prev, sp.d[k].p, s->arc ? tan((sp.d[k].t - tprev) * s->sw / 4.0) : 0.0);
+                gseg_make_sub(pc, s, prev, sp.d[k].p, tprev, sp.d[k].t);
                 pc->tag = s->tag;
                 prev = sp.d[k].p;
                 tprev = sp.d[k].t;
             }
             gseg *pc = &A.pieces[A.npieces++];
-            gseg_make(pc, prev, s->b, s->arc ? tan((1.0 - tprev) * s->sw / 4.0) : 0.0);
+            gseg_make_sub(pc, s, prev, s->b, tprev, 1.0);
             pc->tag = s->tag;
         }
     }

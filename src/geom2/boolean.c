@@ -233,18 +233,6 @@ bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap)
         }
         total += l->n;
     }
-    /* orientation against nesting depth */
-    for (size_t i = 0; i < s->n; i++) {
-        const mg_loop *l = &s->loops[i];
-        double area = mg_loop_signed_area(l);
-        if (fabs(area) <= tol * mg_loop_perimeter(l) * 0.5)
-            return why_set(why, whycap, "loop %zu has no area", i);
-        int depth = loop_depth(s, i, tol);
-        if ((depth % 2 == 0) != (area > 0))
-            return why_set(why, whycap, "loop %zu (nesting depth %d) is %s", i, depth,
-                           area > 0 ? "counter-clockwise, should be clockwise"
-                                    : "clockwise, should be counter-clockwise");
-    }
     /* crossings: any intersection point interior to both segments that is not a
      * tangency, and overlapping spans */
     gseg *g = NULL;
@@ -273,14 +261,11 @@ bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap)
                 continue;
             mg_vec2 pt[8];
             int np = gseg_intersect(a, b, tol, pt);
-            int interior_hits = 0;
             for (int k = 0; k < np; k++) {
                 double ta = gseg_param(a, pt[k], 2 * tol), tb = gseg_param(b, pt[k], 2 * tol);
                 double la = gseg_length(a), lb = gseg_length(b);
                 bool ia = ta * la > tol && (1 - ta) * la > tol;
                 bool ib = tb * lb > tol && (1 - tb) * lb > tol;
-                if (ia || ib)
-                    interior_hits++;
                 if (!(ia && ib))
                     continue;
                 /* transversal? compare tangents */
@@ -298,15 +283,33 @@ bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap)
                     break;
                 }
             }
-            if (ok && interior_hits >= 2 && np >= 2) {
-                /* two contact points with interior hits: overlap of a span? */
-                mg_vec2 mid = {0.5 * (pt[0].x + pt[1].x), 0.5 * (pt[0].y + pt[1].y)};
-                if (!a->arc && !b->arc && gseg_dist(a, mid, NULL) <= tol && gseg_dist(b, mid, NULL) <= tol)
-                    ok = why_set(why, whycap, "overlapping segments near (%.9g, %.9g)", mid.x, mid.y);
-            }
+            /* overlapping spans: between two contact points, a runs along b */
+            for (int i1 = 0; ok && i1 < np; i1++)
+                for (int i2 = i1 + 1; ok && i2 < np; i2++) {
+                    double t1 = gseg_param(a, pt[i1], 2 * tol), t2 = gseg_param(a, pt[i2], 2 * tol);
+                    if (t1 < 0 || t2 < 0 || fabs(t1 - t2) * gseg_length(a) <= 4 * tol)
+                        continue;
+                    mg_vec2 mid = gseg_point(a, 0.5 * (t1 + t2));
+                    if (gseg_dist(b, mid, NULL) <= 2 * tol)
+                        ok = why_set(why, whycap, "overlapping segments near (%.9g, %.9g)", mid.x, mid.y);
+                }
         }
     }
     free(sw);
     free(g);
-    return ok;
+    if (!ok)
+        return false;
+    /* orientation against nesting depth */
+    for (size_t i = 0; i < s->n; i++) {
+        const mg_loop *l = &s->loops[i];
+        double area = mg_loop_signed_area(l);
+        if (fabs(area) <= tol * mg_loop_perimeter(l) * 0.5)
+            return why_set(why, whycap, "loop %zu has no area", i);
+        int depth = loop_depth(s, i, tol);
+        if ((depth % 2 == 0) != (area > 0))
+            return why_set(why, whycap, "loop %zu (nesting depth %d) is %s", i, depth,
+                           area > 0 ? "counter-clockwise, should be clockwise"
+                                    : "clockwise, should be counter-clockwise");
+    }
+    return true;
 }

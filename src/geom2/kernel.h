@@ -34,6 +34,9 @@ typedef struct gseg {
 } gseg;
 
 void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge);
+/* The piece of parent between parameters t0 < t1 with end points a, b (known to lie
+ * on the parent within tolerance): inherits the centre and radius. */
+void gseg_make_sub(gseg *s, const gseg *parent, mg_vec2 a, mg_vec2 b, double t0, double t1);
 double gseg_length(const gseg *s);
 /* Point at parameter t in [0, 1] (arcs: fraction of the sweep). */
 mg_vec2 gseg_point(const gseg *s, double t);

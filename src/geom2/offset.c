@@ -129,6 +129,12 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
     st = bvh_build(&orig, g, ng, err);
     if (st != MG_OK)
         goto done;
+    rcap = 2 * ng + 16;
+    raw = malloc(rcap * sizeof *raw);
+    if (!raw) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
     for (size_t i = 0; i < ng;) {
         size_t j = i;
         while (j < ng && g[j].loop == g[i].loop)

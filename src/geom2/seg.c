@@ -16,7 +16,7 @@ static inline mg_vec2 vadd(mg_vec2 a, mg_vec2 b) { return v2(a.x + b.x, a.y + b.
 static inline mg_vec2 vmul(mg_vec2 a, double k) { return v2(a.x * k, a.y * k); }
 static inline double vdot(mg_vec2 a, mg_vec2 b) { return a.x * b.x + a.y * b.y; }
 static inline double vcross(mg_vec2 a, mg_vec2 b) { return a.x * b.y - a.y * b.x; }
-static inline double vlen(mg_vec2 a) { return hypot(a.x, a.y); }
+static inline double vlen(mg_vec2 a) { return sqrt(a.x * a.x + a.y * a.y); }
 
 bool mg_angle_on_arc(double ang, double a0, double sweep)
 {
@@ -46,9 +46,37 @@ static void bb_add(mg_bbox2 *bb, double x, double y)
     if (y > bb->maxy) bb->maxy = y;
 }
 
+/* Add the axis-extreme points that lie on the arc's sweep to its box. */
+static void arc_bbox(gseg *s)
+{
+    static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+    static const double angs[4] = {0.0, 0.5 * MG_PI, MG_PI, -0.5 * MG_PI};
+    if (fabs(s->sw) <= MG_PI) {
+        mg_vec2 u0 = vsub(s->a, s->c), u1 = vsub(s->b, s->c);
+        for (int q = 0; q < 4; q++) {
+            mg_vec2 d = v2(dirs[q][0], dirs[q][1]);
+            bool on = s->sw > 0 ? (vcross(u0, d) >= 0 && vcross(d, u1) >= 0)
+                                : (vcross(u0, d) <= 0 && vcross(d, u1) <= 0);
+            /* for a half circle both tests admit the opposite direction too */
+            if (on && vdot(d, vadd(u0, u1)) < 0 && fabs(s->sw) < 0.5 * MG_PI)
+                on = false;
+            if (on)
+                bb_add(&s->bb, s->c.x + s->r * d.x, s->c.y + s->r * d.y);
+        }
+        return;
+    }
+    for (int q = 0; q < 4; q++)
+        if (mg_angle_on_arc(angs[q], s->a0, s->sw))
+            bb_add(&s->bb, s->c.x + s->r * dirs[q][0], s->c.y + s->r * dirs[q][1]);
+}
+
 void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge)
 {
-    memset(s, 0, sizeof *s);
+    s->c.x = s->c.y = 0.0;
+    s->r = s->a0 = s->sw = 0.0;
+    s->arc = 0;
+    s->tag = 0;
+    s->loop = 0;
     s->a = a;
     s->b = b;
     s->bulge = bulge;
@@ -63,15 +91,33 @@ void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge)
         s->r = arc.r;
         s->a0 = arc.a0;
         s->sw = arc.sweep;
-        /* exact: the chord midpoint for half circles (mg_seg_arc is exact there too) */
-        static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
-        static const double angs[4] = {0.0, 0.5 * MG_PI, MG_PI, -0.5 * MG_PI};
-        for (int q = 0; q < 4; q++)
-            if (mg_angle_on_arc(angs[q], s->a0, s->sw))
-                bb_add(&s->bb, s->c.x + s->r * dirs[q][0], s->c.y + s->r * dirs[q][1]);
+        arc_bbox(s);
     } else {
         s->bulge = 0.0;
     }
+}
+
+void gseg_make_sub(gseg *s, const gseg *parent, mg_vec2 a, mg_vec2 b, double t0, double t1)
+{
+    if (!parent->arc) {
+        gseg_make(s, a, b, 0.0);
+        return;
+    }
+    double sw = (t1 - t0) * parent->sw;
+    s->a = a;
+    s->b = b;
+    s->bulge = tan(sw / 4.0);
+    s->arc = 1;
+    s->c = parent->c;
+    s->r = parent->r;
+    s->a0 = parent->a0 + t0 * parent->sw;
+    s->sw = sw;
+    s->tag = parent->tag;
+    s->loop = parent->loop;
+    s->bb.minx = s->bb.maxx = a.x;
+    s->bb.miny = s->bb.maxy = a.y;
+    bb_add(&s->bb, b.x, b.y);
+    arc_bbox(s);
 }
 
 double gseg_length(const gseg *s)
@@ -120,7 +166,18 @@ double gseg_dist(const gseg *s, mg_vec2 p, mg_vec2 *q)
     if (s->arc) {
         mg_vec2 pc = vsub(p, s->c);
         double L = vlen(pc);
-        if (L > 0 && mg_angle_on_arc(atan2(pc.y, pc.x), s->a0, s->sw)) {
+        bool on;
+        if (fabs(s->sw) <= MG_PI) {
+            /* within the sweep: between the start and end radii (no trigonometry) */
+            mg_vec2 u0 = vsub(s->a, s->c), u1 = vsub(s->b, s->c);
+            if (s->sw > 0)
+                on = vcross(u0, pc) >= 0 && vcross(pc, u1) >= 0;
+            else
+                on = vcross(u0, pc) <= 0 && vcross(pc, u1) <= 0;
+        } else {
+            on = mg_angle_on_arc(atan2(pc.y, pc.x), s->a0, s->sw);
+        }
+        if (L > 0 && on) {
             best = vadd(s->c, vmul(pc, s->r / L));
             d = fabs(L - s->r);
         } else {

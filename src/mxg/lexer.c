@@ -416,6 +416,7 @@ const char *mg_tok_kind_text(mg_tok_kind k)
     case MG_TK_SLASH: return "'/'";
     case MG_TK_CARET: return "'^'";
     case MG_TK_SEMI: return "';'";
+    case MG_TK_ERROR: return "an invalid token";
     }
     return "?";
 }

@@ -25,7 +25,8 @@ typedef enum mg_tok_kind {
     MG_TK_STAR,     /* * */
     MG_TK_SLASH,    /* / */
     MG_TK_CARET,    /* ^ */
-    MG_TK_SEMI      /* ; */
+    MG_TK_SEMI,     /* ; */
+    MG_TK_ERROR     /* never returned by the lexer: the parser's stand-in for a lexical error */
 } mg_tok_kind;
 
 typedef struct mg_token {

@@ -65,6 +65,10 @@ typedef struct mx_parser {
     bool has_nxt;
     const char *file; /* current error file name (the .mxg file, or "--set NAME") */
     mg_error *err;    /* never NULL inside the parser */
+    /* A lexical error becomes an MG_TK_ERROR token; it is reported when the parser
+     * fails at or after its position, so errors always come out in text order. */
+    bool has_lexerr;
+    mg_error lexerr;
     int depth;
     size_t work; /* against MX_MAX_WORK: keeps lets that double a shape from exploding */
     mx_sym *syms;
@@ -130,6 +134,8 @@ mg_status mx_want_shape(mx_parser *p, const mx_args *args, const char *what, mx_
 bool mx_is_shape_fn(const char *name, size_t len);
 mg_status mx_call_shape(mx_parser *p, mx_args *args, mx_value *out);
 extern const char *const mx_shape_fn_names[];
+/* Every vertex and amount of the tree is finite. */
+bool mx_csg_finite(const mg_csg *c);
 /* True for pi and every built-in function name (they cannot be redeclared). */
 bool mx_is_builtin(const char *s, size_t len);
 /* Degree trigonometry, exact at multiples of 30 and 45 degrees. */

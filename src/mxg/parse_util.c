@@ -149,13 +149,21 @@ void mx_map_free(mx_map *m)
 
 mg_status mx_fail(mx_parser *p, int line, int col, const char *fmt, ...)
 {
+    if (line <= 0)
+        line = 1;
+    if (col <= 0)
+        col = 1;
+    if (p->has_lexerr &&
+        (line > p->lexerr.line || (line == p->lexerr.line && col >= p->lexerr.col))) {
+        *p->err = p->lexerr; /* the lexical error comes first in the text */
+        return MG_ERR_INPUT;
+    }
     char msg[900];
     va_list ap;
     va_start(ap, fmt);
     vsnprintf(msg, sizeof msg, fmt, ap);
     va_end(ap);
-    return mg_fail(p->err, MG_ERR_INPUT, p->file, line > 0 ? line : 1, col > 0 ? col : 1, "%s",
-                   msg);
+    return mg_fail(p->err, MG_ERR_INPUT, p->file, line, col, "%s", msg);
 }
 
 mg_status mx_charge(mx_parser *p, size_t n, int line, int col)
@@ -169,20 +177,50 @@ mg_status mx_charge(mx_parser *p, size_t n, int line, int col)
     return MG_OK;
 }
 
+/* Lex one token into *t; a lexical error turns into an MG_TK_ERROR token. */
+static mg_status lex_into(mx_parser *p, mg_token *t)
+{
+    mg_error e;
+    mg_error_clear(&e);
+    mg_status s = mg_lex_next(&p->lx, t, &e);
+    if (s == MG_OK)
+        return MG_OK;
+    if (s != MG_ERR_INPUT) {
+        *p->err = e;
+        return s;
+    }
+    p->lexerr = e;
+    p->has_lexerr = true;
+    memset(t, 0, sizeof *t);
+    t->kind = MG_TK_ERROR;
+    t->line = e.line;
+    t->col = e.col;
+    t->start = p->lx.src + p->lx.pos;
+    return MG_OK;
+}
+
 mg_status mx_advance(mx_parser *p)
 {
+    if (p->cur.kind == MG_TK_ERROR && p->has_lexerr) {
+        *p->err = p->lexerr; /* never step over a lexical error */
+        return MG_ERR_INPUT;
+    }
     if (p->has_nxt) {
         p->cur = p->nxt;
         p->has_nxt = false;
         return MG_OK;
     }
-    return mg_lex_next(&p->lx, &p->cur, p->err);
+    return lex_into(p, &p->cur);
 }
 
 mg_status mx_peek(mx_parser *p, const mg_token **out)
 {
+    if (p->cur.kind == MG_TK_ERROR) {
+        *out = &p->cur;
+        return MG_OK;
+    }
     if (!p->has_nxt) {
-        mg_status s = mg_lex_next(&p->lx, &p->nxt, p->err);
+        mg_status s = lex_into(p, &p->nxt);
         if (s != MG_OK)
             return s;
         p->has_nxt = true;

@@ -175,6 +175,16 @@ static mg_status frame_at(stp *s, mg_vec3 origin, mg_vec3 normal, st_pos at, mg_
     return MG_OK;
 }
 
+/* Lengths converted to mm must stay finite (only `units in` with huge values can fail). */
+static mg_status chk_finite(stp *s, st_pos at, const double *v, size_t n)
+{
+    for (size_t i = 0; i < n; i++)
+        if (!isfinite(v[i]))
+            return mx_fail(&s->p, at.line, at.col,
+                           "a length overflows on conversion to mm (it is not finite)");
+    return MG_OK;
+}
+
 /* Scale a profile from file units to mm. */
 static mg_status to_mm(stp *s, mg_csg *c, st_pos at)
 {
@@ -186,6 +196,9 @@ static mg_status to_mm(stp *s, mg_csg *c, st_pos at)
     mg_error_clear(&e);
     if (mg_csg_transform(c, A, t, &e) != MG_OK)
         return mx_fail(&s->p, at.line, at.col, "%s", e.msg);
+    if (!mx_csg_finite(c))
+        return mx_fail(&s->p, at.line, at.col,
+                       "a length overflows on conversion to mm (it is not finite)");
     return MG_OK;
 }
 
@@ -256,7 +269,10 @@ static mg_status eval_override(stp *s, const mg_override *o, mx_value *out)
     mg_lexer saved_lx = p->lx;
     mg_token saved_cur = p->cur, saved_nxt = p->nxt;
     bool saved_has = p->has_nxt;
+    bool saved_has_lexerr = p->has_lexerr;
+    mg_error saved_lexerr = p->lexerr;
     const char *saved_file = p->file;
+    p->has_lexerr = false;
     char fname[96];
     snprintf(fname, sizeof fname, "--set %.80s", o->name);
     p->file = fname;
@@ -277,6 +293,8 @@ static mg_status eval_override(stp *s, const mg_override *o, mx_value *out)
     p->cur = saved_cur;
     p->nxt = saved_nxt;
     p->has_nxt = saved_has;
+    p->has_lexerr = saved_has_lexerr;
+    p->lexerr = saved_lexerr;
     p->file = saved_file;
     return st;
 }
@@ -418,7 +436,7 @@ static mg_status st_tool(stp *s)
     if (r < 0)
         return mx_fail(p, at.line, at.col, "tool radius is negative (%g); it must be >= 0", r);
     s->j->tool_radius = r * s->unit;
-    return MG_OK;
+    return chk_finite(s, at, &s->j->tool_radius, 1);
 }
 
 static mg_status read_string(stp *s, char **out)
@@ -614,10 +632,15 @@ static mg_status eval_stock(stp *s, mg_part *part)
         }
     }
     mx_args_free(&a);
+    if (st == MG_OK) {
+        double v[] = {sk->min.x, sk->min.y, sk->min.z, sk->max.x, sk->max.y, sk->max.z,
+                      sk->base.x, sk->base.y, sk->base.z, sk->radius, sk->length, sk->height};
+        st = chk_finite(s, (st_pos){a.line, a.col}, v, sizeof v / sizeof v[0]);
+    }
     return st;
 }
 
-static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames)
+static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capcuts)
 {
     mx_parser *p = &s->p;
     mg_status st = mx_advance(p); /* 'cut' */
@@ -633,10 +656,14 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames)
         return mx_fail(p, name.line, name.col, "duplicate cut name %s (first declared at %d:%d)", q,
                        part->cuts[idx].line, part->cuts[idx].col);
     }
-    mg_cut *nc = realloc(part->cuts, (part->ncuts + 1) * sizeof *nc);
-    if (!nc)
-        return nomem(s);
-    part->cuts = nc;
+    if (part->ncuts == *capcuts) {
+        size_t cap = *capcuts ? *capcuts * 2 : 4;
+        mg_cut *nc = realloc(part->cuts, cap * sizeof *nc);
+        if (!nc)
+            return nomem(s);
+        part->cuts = nc;
+        *capcuts = cap;
+    }
     mg_cut *c = &part->cuts[part->ncuts];
     memset(c, 0, sizeof *c);
     c->name = dup_tok(&name);
@@ -705,6 +732,8 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames)
             if (d < 0)
                 return mx_fail(p, at.line, at.col, "depth is negative (%g); it must be >= 0", d);
             c->depth = d * s->unit;
+            if ((st = chk_finite(s, at, &c->depth, 1)) != MG_OK)
+                return st;
         } else if (f == 2) {
             double r;
             if ((st = eval_num(s, "radius", &r, &at)) != MG_OK)
@@ -712,6 +741,8 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames)
             if (r < 0)
                 return mx_fail(p, at.line, at.col, "radius is negative (%g); it must be >= 0", r);
             c->radius = r * s->unit;
+            if ((st = chk_finite(s, at, &c->radius, 1)) != MG_OK)
+                return st;
         } else {
             mg_csg *prof = NULL;
             if ((st = eval_shape(s, "profile", &prof, &at)) != MG_OK)
@@ -769,6 +800,7 @@ static mg_status st_part(stp *s)
     mx_map cutnames;
     memset(&cutnames, 0, sizeof cutnames);
     st_pos stock_at = {0, 0};
+    size_t capcuts = 0;
     while (st == MG_OK) {
         if ((st = skip_semis(s)) != MG_OK)
             break;
@@ -791,7 +823,7 @@ static mg_status st_part(stp *s)
             if ((st = mx_advance(p)) == MG_OK)
                 st = eval_stock(s, part);
         } else if (mx_is_ident(&p->cur, "cut")) {
-            st = parse_cut(s, part, &cutnames);
+            st = parse_cut(s, part, &cutnames, &capcuts);
         } else if (p->cur.kind == MG_TK_EOF) {
             st = mx_fail(p, p->cur.line, p->cur.col,
                          "unexpected end of file: part %s (at %d:%d) is not closed with '}'", q,
@@ -930,6 +962,7 @@ static mg_status parse_state(stp *s, mx_map *keys)
             break;
         }
         size_t part;
+        st_pos opat = {p->cur.line, p->cur.col};
         if ((st = mx_advance(p)) != MG_OK || (st = find_part(s, &part)) != MG_OK)
             break;
         mg_xform op = mg_xform_identity();
@@ -961,9 +994,14 @@ static mg_status parse_state(stp *s, mx_map *keys)
             op.t = (mg_vec3){pivot.x - rp.x, pivot.y - rp.y, pivot.z - rp.z};
         }
         size_t mi;
-        if (mx_map_get(&moved, (const char *)&part, sizeof part, &mi)) {
-            S->moves[mi].x = mg_xform_compose(&op, &S->moves[mi].x);
-            clean_xform(&S->moves[mi].x);
+        bool seen = mx_map_get(&moved, (const char *)&part, sizeof part, &mi);
+        mg_xform x = seen ? mg_xform_compose(&op, &S->moves[mi].x) : op;
+        clean_xform(&x);
+        double tv[] = {x.t.x, x.t.y, x.t.z};
+        if ((st = chk_finite(s, opat, tv, 3)) != MG_OK)
+            break;
+        if (seen) {
+            S->moves[mi].x = x;
         } else {
             if (S->nmoves == capmoves) {
                 size_t nc = capmoves ? capmoves * 2 : 4;
@@ -976,8 +1014,7 @@ static mg_status parse_state(stp *s, mx_map *keys)
                 capmoves = nc;
             }
             S->moves[S->nmoves].part = part;
-            clean_xform(&op);
-            S->moves[S->nmoves].x = op;
+            S->moves[S->nmoves].x = x;
             if (mx_map_put(&moved, (const char *)&part, sizeof part, S->nmoves) != MG_OK) {
                 st = nomem(s);
                 break;

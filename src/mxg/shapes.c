@@ -348,7 +348,7 @@ static mg_status do_boolean(mx_parser *p, mx_args *a, shape_id id, mx_value *out
     return MG_OK;
 }
 
-static bool csg_finite(const mg_csg *c)
+bool mx_csg_finite(const mg_csg *c)
 {
     if (!isfinite(c->amount))
         return false;
@@ -356,7 +356,7 @@ static bool csg_finite(const mg_csg *c)
         if (!isfinite(c->loop.v[i].x) || !isfinite(c->loop.v[i].y))
             return false;
     for (size_t i = 0; i < c->nkids; i++)
-        if (!csg_finite(c->kids[i]))
+        if (!mx_csg_finite(c->kids[i]))
             return false;
     return true;
 }
@@ -370,7 +370,7 @@ static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, int sdepth,
         mg_csg_free(c);
         return mx_fail(p, a->line, a->col, "%s(): %s", a->fname, e.msg);
     }
-    if (!csg_finite(c)) {
+    if (!mx_csg_finite(c)) {
         mg_csg_free(c);
         return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
     }
@@ -378,9 +378,9 @@ static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, int sdepth,
     memset(out, 0, sizeof *out);
     out->k = MX_SHAPE;
     out->shape = c;
+    out->sdepth = sdepth;
     return MG_OK;
 }
-
 
 static mg_status do_transform(mx_parser *p, mx_args *a, shape_id id, mx_value *out)
 {

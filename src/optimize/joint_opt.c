@@ -180,7 +180,7 @@ static void drop_group_cuts(mg_joint *w, const gcut *gc, size_t ng, long gi)
 }
 
 static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, size_t ng, long gi, size_t ngroups,
-                                double r, const mg_opt_options *o, mg_joint_opt_report *R, mg_error *err)
+                                double r, bool odf, const mg_opt_options *o, mg_joint_opt_report *R, mg_error *err)
 {
     mg_status st = MG_OK;
     mg_vec3 nh = {0, 0, 0};
@@ -375,7 +375,7 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, siz
             gid[P.ncuts++] = g;
         }
         if (st == MG_OK && anyvar && nonempty >= 2) {
-            st = mg_slice_init_mo(&P, o, err);
+            st = odf ? mg_slice_init_odf(&P, o, err) : mg_slice_init_mo(&P, o, err);
             for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
                 if (!P.cuts[i].frozen && P.cuts[i].path.n == 0)
                     P.cuts[i].frozen = true; /* thinner than the bit: nothing to optimise */
@@ -491,12 +491,9 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     }
     if (!(r > 0.0) || !isfinite(r))
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "tool radius must be a positive number (got %g)", r);
-    if (init && strcmp(init, "mo") != 0) {
-        if (strcmp(init, "odf") == 0)
-            return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0,
-                           "--init odf is not implemented yet; use --init mo");
+    if (init && strcmp(init, "mo") != 0 && strcmp(init, "odf") != 0)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected mo or odf)", init);
-    }
+    bool odf = init && strcmp(init, "odf") == 0;
     mg_joint_opt_report R;
     memset(&R, 0, sizeof R);
     size_t ng = 0;
@@ -533,7 +530,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     if (st == MG_OK && !work)
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     for (long gi = 0; gi < ngroups && st == MG_OK; gi++)
-        st = optimise_group(work, j, gc, ng, gi, (size_t)ngroups, r, o, &R, err);
+        st = optimise_group(work, j, gc, ng, gi, (size_t)ngroups, r, odf, o, &R, err);
     for (size_t a = 0; a < ng; a++) {
         mg_shape_free(&gc[a].design);
         mg_shape_free(&gc[a].opt);

@@ -36,6 +36,7 @@ void mg_opt_options_default(mg_opt_options *o)
     o->lambda_p = 1.0;
     o->lambda_occ = 0.1;
     o->lambda_b = 50.0;
+    o->lambda_free = 1.0;
     o->clearance = 0.0;
     o->contact = 0.3;
     o->max_halvings = 8;
@@ -379,20 +380,57 @@ static bool coupled(const sctx *c, size_t a, mg_vec2 x)
     return false;
 }
 
-/* Is x (on the dilated contour of cut i) a surface point of part a? */
-static bool wall_point(const sctx *c, size_t i, mg_vec2 x)
+/* Is x (on the dilated contour of cut i) a surface point of part a? 0: no, 1: a coupled
+ * wall point, 2: a free wall point (no other part's design nearby). */
+static int wall_point(const sctx *c, size_t i, mg_vec2 x)
 {
     const mg_slice_problem *p = c->p;
     size_t a = p->cuts[i].part;
     if (oshape_dist(&p->cuts[i].path, x) < c->rad[i] - c->tol)
-        return false; /* inside its own dilation: not on the offset contour */
+        return 0; /* inside its own dilation: not on the offset contour */
     if (oshape_sdf(&p->parts[a].fixed, x, NULL) > c->tol)
-        return false;
+        return 0;
     for (size_t j = 0; j < p->ncuts; j++)
         if (j != i && p->cuts[j].part == a && p->cuts[j].path.n &&
             oshape_sdf(&p->cuts[j].path, x, NULL) < c->rad[j] - c->tol)
-            return false;
-    return coupled(c, a, x);
+            return 0;
+    return coupled(c, a, x) ? 1 : 2;
+}
+
+/* Design slice SDF of part a as a dual number (fixed shapes: derivative through x only). */
+static dn design_sdf_dual(const sctx *c, size_t a, dn x, dn y)
+{
+    const mg_slice_problem *p = c->p;
+    mg_vec2 xp = {x.v, y.v};
+    owit w, bw;
+    const mg_shape *bs = &p->parts[a].fixed;
+    double v = oshape_sdf(bs, xp, &bw), sg = 1.0;
+    for (size_t j = 0; j < p->ncuts; j++) {
+        if (p->cuts[j].part != a || p->cuts[j].design.n == 0)
+            continue;
+        double e = -oshape_sdf(&p->cuts[j].design, xp, &w);
+        if (e > v) {
+            v = e;
+            bw = w;
+            bs = &p->cuts[j].design;
+            sg = -1.0;
+        }
+    }
+    if (!isfinite(v))
+        return dn_c(0.0);
+    long sv[MG_DN];
+    dseg S;
+    sctx_dseg(c, bs, -1, bw.loop, bw.seg, 8, &S, sv);
+    return dn_scale(owit_sdf_dual(&bw, &S, x, y), sg);
+}
+
+static void free_term(sctx *c, size_t a, dn x, dn y, dn ds, long slotvar[MG_DN])
+{
+    for (int k = 8; k < 13; k++)
+        slotvar[k] = -1;
+    dn d = design_sdf_dual(c, a, x, y);
+    acc(c, &c->t.free_wall, c->o.lambda_free, dn_mul(ds, dn_mul(d, d)), slotvar);
+    c->t.n_free++;
 }
 
 static void surface_term(sctx *c, size_t a, dn x, dn y, dn ds, long slotvar[MG_DN])
@@ -485,20 +523,25 @@ static void cut_terms(sctx *c, size_t i, unsigned terms)
                 double t = ((double)k + 0.5) / (double)m;
                 mg_vec2 pp = pseg_point(va, vb, t), nn = pseg_normal(va, vb, t);
                 mg_vec2 xw = {pp.x + r * nn.x, pp.y + r * nn.y};
-                if (!wall_point(c, i, xw))
+                int kind = wall_point(c, i, xw);
+                if (kind == 0 || (kind == 2 && !(terms & MG_TERM_FREE)) ||
+                    (kind == 1 && !(terms & (MG_TERM_S | MG_TERM_P))))
                     continue;
                 dn px, py, nx, ny;
                 dseg_point(&S, t, &px, &py);
-                if (terms & MG_TERM_S) {
+                if ((terms & (MG_TERM_S | MG_TERM_FREE))) {
                     dseg_normal(&S, t, &nx, &ny);
                     dn wx = dn_add(px, dn_scale(nx, r)), wy = dn_add(py, dn_scale(ny, r));
-                    surface_term(c, a, wx, wy, ds, slotvar);
+                    if (kind == 1 && (terms & MG_TERM_S))
+                        surface_term(c, a, wx, wy, ds, slotvar);
+                    else if (kind == 2)
+                        free_term(c, a, wx, wy, ds, slotvar);
                 }
-                if (terms & MG_TERM_P)
+                if (kind == 1 && (terms & MG_TERM_P))
                     path_term(c, i, px, py, ds, slotvar);
             }
         }
-        if (!(terms & MG_TERM_S) || r <= 0.0)
+        if (!(terms & (MG_TERM_S | MG_TERM_FREE)) || r <= 0.0)
             continue;
         /* Corner arcs of radius r around convex vertices. Slots: prev (x, y, bulge) 0-2,
          * this vertex 3-5, next (x, y) 6-7. */
@@ -539,12 +582,16 @@ static void cut_terms(sctx *c, size_t i, unsigned terms)
                 double f = ((double)k + 0.5) / (double)m;
                 double ph = phi0.v + f * turn;
                 mg_vec2 xw = {v.x + r * cos(ph), v.y + r * sin(ph)};
-                if (!wall_point(c, i, xw))
+                int kind = wall_point(c, i, xw);
+                if (kind == 0 || (kind == 1 && !(terms & MG_TERM_S)) || (kind == 2 && !(terms & MG_TERM_FREE)))
                     continue;
                 dn phk = dn_add(phi0, dn_scale(dturn, f));
                 dn wx = dn_add(q[3], dn_scale(dn_cos(phk), r));
                 dn wy = dn_add(q[4], dn_scale(dn_sin(phk), r));
-                surface_term(c, a, wx, wy, ds, slotvar);
+                if (kind == 1)
+                    surface_term(c, a, wx, wy, ds, slotvar);
+                else
+                    free_term(c, a, wx, wy, ds, slotvar);
             }
         }
     }
@@ -557,7 +604,14 @@ static void occ_terms(sctx *c)
     for (size_t k = 0; k < c->nocc; k++) {
         const occ_pt *q = &c->occ[k];
         pwit w;
-        sctx_part_sdf(c, q->part, q->x, &w);
+        double dv = sctx_part_sdf(c, q->part, q->x, &w);
+        if (fabs(c->alpha * dv) > 60.0) {
+            /* saturated sigmoid: derivative below 1e-26 */
+            double e = (dv < 0.0 ? 1.0 : 0.0) - q->target;
+            c->t.occ += h2 * e * e;
+            c->t.n_occ++;
+            continue;
+        }
         for (int s = 0; s < MG_DN; s++)
             slotvar[s] = -1;
         dn d = sctx_part_sdf_dual(c, &w, dn_c(q->x.x), dn_c(q->x.y), slotvar);
@@ -600,7 +654,7 @@ void sctx_eval(sctx *c, unsigned terms, double *grad)
     c->grad = grad;
     if (grad)
         memset(grad, 0, c->nvars * sizeof *grad);
-    if (terms & (MG_TERM_S | MG_TERM_P))
+    if (terms & (MG_TERM_S | MG_TERM_P | MG_TERM_FREE))
         for (size_t i = 0; i < c->p->ncuts; i++)
             cut_terms(c, i, terms);
     if (terms & MG_TERM_OCC)
@@ -610,7 +664,8 @@ void sctx_eval(sctx *c, unsigned terms, double *grad)
     c->t.total = c->weight * ((terms & MG_TERM_S ? c->o.lambda_s * c->t.surface : 0.0) +
                               (terms & MG_TERM_P ? c->o.lambda_p * c->t.path : 0.0) +
                               (terms & MG_TERM_OCC ? c->o.lambda_occ * c->t.occ : 0.0) +
-                              (terms & MG_TERM_B ? c->o.lambda_b * c->t.boundary : 0.0));
+                              (terms & MG_TERM_B ? c->o.lambda_b * c->t.boundary : 0.0) +
+                              (terms & MG_TERM_FREE ? c->o.lambda_free * c->t.free_wall : 0.0));
     c->grad = NULL;
 }
 

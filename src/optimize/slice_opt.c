@@ -28,6 +28,105 @@ mg_status mg_slice_init_mo(mg_slice_problem *p, const mg_opt_options *o, mg_erro
     return MG_OK;
 }
 
+/* ODF (opening + diff-flip, paper-notes §6 reading): Delta_i = f_i - open(f_i, r0) is the
+ * material opening leaves in part a inside its cut; the part of it inside another part
+ * b's design slice is added to the removal of b's cut nearest to it; then every path is
+ * erode(f', r0). The targets f_i (designs) are not changed. */
+mg_status mg_slice_init_odf(mg_slice_problem *p, const mg_opt_options *o, mg_error *err)
+{
+    mg_opt_options def;
+    if (!o) {
+        mg_opt_options_default(&def);
+        o = &def;
+    }
+    double f0 = o->r_start > 0.0 && o->r_start <= 1.0 ? o->r_start : 1.0;
+    size_t nc = p->ncuts, np = p->nparts;
+    mg_shape *fx = calloc(nc + 1, sizeof *fx), *delta = calloc(nc + 1, sizeof *delta);
+    mg_shape *dsl = calloc(np + 1, sizeof *dsl);
+    mg_status st = MG_OK;
+    if (!fx || !delta || !dsl) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto out;
+    }
+    for (size_t i = 0; i < nc && st == MG_OK; i++) {
+        st = mg_shape_copy(&fx[i], &p->cuts[i].design, err);
+        mg_shape op = {0};
+        if (st == MG_OK)
+            st = mg_shape_open(&p->cuts[i].design, f0 * p->cuts[i].radius, &op, err);
+        if (st == MG_OK)
+            st = mg_shape_boolean(&p->cuts[i].design, &op, MG_BOOL_DIFFERENCE, &delta[i], err);
+        mg_shape_free(&op);
+    }
+    for (size_t b = 0; b < np && st == MG_OK; b++) {
+        st = mg_shape_copy(&dsl[b], &p->parts[b].fixed, err);
+        for (size_t j = 0; j < nc && st == MG_OK; j++) {
+            if (p->cuts[j].part != b)
+                continue;
+            mg_shape t = {0};
+            st = mg_shape_boolean(&dsl[b], &p->cuts[j].design, MG_BOOL_DIFFERENCE, &t, err);
+            mg_shape_free(&dsl[b]);
+            dsl[b] = t;
+        }
+    }
+    for (size_t i = 0; i < nc && st == MG_OK; i++) {
+        if (delta[i].n == 0)
+            continue;
+        for (size_t b = 0; b < np && st == MG_OK; b++) {
+            if (b == p->cuts[i].part)
+                continue;
+            mg_shape e = {0};
+            st = mg_shape_boolean(&delta[i], &dsl[b], MG_BOOL_INTERSECTION, &e, err);
+            if (st != MG_OK || e.n == 0 || !(mg_shape_area(&e) > 1e-9)) {
+                mg_shape_free(&e);
+                continue;
+            }
+            /* the cut of b whose design is nearest to the flipped region */
+            mg_vec2 q = {e.loops[0].v[0].x, e.loops[0].v[0].y};
+            size_t bj = nc;
+            double bd = HUGE_VAL;
+            for (size_t j = 0; j < nc; j++) {
+                if (p->cuts[j].part != b || p->cuts[j].frozen)
+                    continue;
+                double d = fabs(oshape_sdf(&p->cuts[j].design, q, NULL));
+                if (d < bd) {
+                    bd = d;
+                    bj = j;
+                }
+            }
+            if (bj < nc) {
+                mg_shape u = {0};
+                st = mg_shape_boolean(&fx[bj], &e, MG_BOOL_UNION, &u, err);
+                if (st == MG_OK) {
+                    mg_shape_free(&fx[bj]);
+                    fx[bj] = u;
+                }
+            }
+            mg_shape_free(&e);
+        }
+    }
+    for (size_t i = 0; i < nc && st == MG_OK; i++) {
+        if (p->cuts[i].frozen)
+            continue;
+        mg_shape g = {0};
+        st = mg_shape_erode(&fx[i], f0 * p->cuts[i].radius, &g, err);
+        if (st == MG_OK) {
+            mg_shape_free(&p->cuts[i].path);
+            p->cuts[i].path = g;
+        }
+    }
+out:
+    for (size_t i = 0; fx && i < nc; i++)
+        mg_shape_free(&fx[i]);
+    for (size_t i = 0; delta && i < nc; i++)
+        mg_shape_free(&delta[i]);
+    for (size_t b = 0; dsl && b < np; b++)
+        mg_shape_free(&dsl[b]);
+    free(fx);
+    free(delta);
+    free(dsl);
+    return st;
+}
+
 /* ------------------------------------------------------------ safeguards ---- */
 
 typedef struct piece {

@@ -210,6 +210,36 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         free(hit);
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the slice plane meets no part");
     }
+    if (o->focus && o->cut_part >= 0 && (size_t)o->cut_part < np && o->cut >= 0 &&
+        (size_t)o->cut < now->parts[o->cut_part].ncuts) {
+        const mg_solid_part *sp = &now->parts[o->cut_part];
+        const mg_solid_cut *sc = &sp->cuts[o->cut];
+        const mg_shape *sh = design ? &design->parts[o->cut_part].cuts[o->cut].shape : &sc->shape;
+        double fx0 = INFINITY, fx1 = -INFINITY, fy0 = INFINITY, fy1 = -INFINITY;
+        for (size_t l = 0; l < sh->n; l++)
+            for (size_t k = 0; k < sh->loops[l].n; k++) {
+                const mg_vertex *w = &sh->loops[l].v[k];
+                mg_vec3 q = mg_xform_apply(&sp->place, v3(sc->frame.origin.x + w->x * sc->frame.u.x + w->y * sc->frame.v.x,
+                                                          sc->frame.origin.y + w->x * sc->frame.u.y + w->y * sc->frame.v.y,
+                                                          sc->frame.origin.z + w->x * sc->frame.u.z + w->y * sc->frame.v.z));
+                double x = vdot(vsub(q, pl->origin), pl->u), y = vdot(vsub(q, pl->origin), pl->v);
+                fx0 = fmin(fx0, x);
+                fx1 = fmax(fx1, x);
+                fy0 = fmin(fy0, y);
+                fy1 = fmax(fy1, y);
+            }
+        fx0 = fmax(fx0, x0);
+        fx1 = fmin(fx1, x1);
+        fy0 = fmax(fy0, y0);
+        fy1 = fmin(fy1, y1);
+        if (fx1 > fx0 && fy1 > fy0) {
+            double m = fmax(0.3 * fmax(fx1 - fx0, fy1 - fy0), 3.0);
+            x0 = fmax(x0, fx0 - m);
+            x1 = fmin(x1, fx1 + m);
+            y0 = fmax(y0, fy0 - m);
+            y1 = fmin(y1, fy1 + m);
+        }
+    }
     double ext = fmax(x1 - x0, y1 - y0);
     x0 -= 0.06 * ext;
     x1 += 0.06 * ext;
@@ -247,6 +277,9 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         }
         vals[np * ns + (size_t)s] = (float)fmin(m2, 1e30);                 /* overlap: in two parts */
         vals[(np + 1) * ns + (size_t)s] = (float)fmin(fmax(gd, -m1), 1e30); /* gap */
+        if (i == 0 || j == 0 || i + 1 == fl.nx || j + 1 == fl.ny) /* close contours at the frame */
+            for (size_t q = 0; q < nf; q++)
+                vals[q * ns + (size_t)s] = 1e30f;
     }
     /* SVG layout */
     double W = o->width_px > 0 ? o->width_px : 900;
@@ -303,7 +336,10 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         mg_buf_printf(b, "\"/>\n");
     }
     free(vals);
-    /* exact profiles of the cuts parallel to the plane that reach it */
+    /* exact profiles of the cuts parallel to the plane that reach it, clipped to the frame */
+    mg_buf_printf(b, "<clipPath id=\"frame\"><rect x=\"%.2f\" y=\"%.2f\" width=\"%.2f\" height=\"%.2f\"/></clipPath>\n"
+                     "<g class=\"profiles\" clip-path=\"url(#frame)\">\n",
+                  SX(&sm, x0), SY(&sm, y1), (x1 - x0) * sm.s, (y1 - y0) * sm.s);
     double rshow = -1;
     mg_error e2;
     mg_status st = MG_OK;
@@ -350,6 +386,7 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                 rshow = sc->radius;
         }
     }
+    mg_buf_printf(b, "</g>\n");
     /* scale bar */
     double bar = nice_len((x1 - x0) * 0.2);
     double bx = pad, by = Hd - 8;

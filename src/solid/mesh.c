@@ -288,6 +288,46 @@ static long find_edge(const ctx *c, uint64_t id)
     return lo < c->ncross && c->eid[lo] == id ? (long)lo : -1;
 }
 
+/* Solve a small k x k system (k <= 3) by Gaussian elimination with pivoting. */
+static bool solve_small(double M[3][3], double r[3], int k, double x[3])
+{
+    for (int c = 0; c < k; c++) {
+        int piv = c;
+        for (int i = c + 1; i < k; i++)
+            if (fabs(M[i][c]) > fabs(M[piv][c]))
+                piv = i;
+        if (fabs(M[piv][c]) < 1e-14)
+            return false;
+        if (piv != c) {
+            for (int q = 0; q < k; q++) {
+                double t = M[c][q];
+                M[c][q] = M[piv][q];
+                M[piv][q] = t;
+            }
+            double t = r[c];
+            r[c] = r[piv];
+            r[piv] = t;
+        }
+        for (int i = c + 1; i < k; i++) {
+            double f = M[i][c] / M[c][c];
+            for (int q = c; q < k; q++)
+                M[i][q] -= f * M[c][q];
+            r[i] -= f * r[c];
+        }
+    }
+    for (int c = k - 1; c >= 0; c--) {
+        double v = r[c];
+        for (int q = c + 1; q < k; q++)
+            v -= M[c][q] * x[q];
+        x[c] = v / M[c][c];
+    }
+    return true;
+}
+
+/* Patch vertex: planes seen by two or more crossings (same normal, same offset) are hard
+ * constraints, so vertices on planar faces stay exactly on them; the remaining degrees of
+ * freedom minimise the QEF of all crossings (eigen-truncated, relative to the point
+ * nearest the mass point). */
 static mg_vec3 qef_vertex(const ctx *c, const long *idx, int m, mg_vec3 cell_c, bool *feature)
 {
     const grid *g = &c->g;
@@ -295,57 +335,151 @@ static mg_vec3 qef_vertex(const ctx *c, const long *idx, int m, mg_vec3 cell_c, 
     for (int i = 0; i < m; i++)
         mp = vadd(mp, c->cp[idx[i]]);
     mp = vscale(mp, 1.0 / m);
+    /* planes */
+    mg_vec3 pn[3];
+    double pd[3];
+    int k = 0;
+    for (int i = 0; i < m && k < 3; i++) {
+        mg_vec3 ni = c->cn[idx[i]];
+        double di = vdot(ni, c->cp[idx[i]]);
+        int same = 0;
+        for (int q = 0; q < m; q++)
+            if (q != i && vdot(c->cn[idx[q]], ni) > 1 - 1e-12 && fabs(vdot(ni, c->cp[idx[q]]) - di) < 1e-9 * g->h)
+                same++;
+        if (!same)
+            continue;
+        bool dup = false;
+        for (int e = 0; e < k; e++)
+            if (fabs(vdot(pn[e], ni)) > 1 - 1e-6)
+                dup = true; /* the same plane, or a parallel one: keep the first */
+        if (dup)
+            continue;
+        /* independent of the planes so far */
+        mg_vec3 r = ni;
+        for (int e = 0; e < k; e++)
+            r = vsub(r, vscale(pn[e], vdot(r, pn[e])));
+        if (k == 2 && vlen(r) < 1e-3)
+            continue;
+        pn[k] = ni;
+        pd[k] = di;
+        k++;
+    }
+    mg_vec3 xp = mp;
+    double P[3][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    if (k > 0) {
+        double M[3][3], r[3], al[3] = {0, 0, 0};
+        for (int a = 0; a < k; a++) {
+            for (int b = 0; b < k; b++)
+                M[a][b] = vdot(pn[a], pn[b]);
+            r[a] = pd[a] - vdot(pn[a], mp);
+        }
+        double M2[3][3];
+        memcpy(M2, M, sizeof M);
+        if (!solve_small(M2, r, k, al)) {
+            k = 0;
+        } else {
+            for (int a = 0; a < k; a++)
+                xp = vadd(xp, vscale(pn[a], al[a]));
+            /* projector onto the null space: I - N (N^T N)^-1 N^T, column by column */
+            for (int col = 0; col < 3; col++) {
+                double e[3] = {col == 0, col == 1, col == 2};
+                double rr[3], be[3] = {0, 0, 0};
+                for (int a = 0; a < k; a++)
+                    rr[a] = pn[a].x * e[0] + pn[a].y * e[1] + pn[a].z * e[2];
+                memcpy(M2, M, sizeof M);
+                solve_small(M2, rr, k, be);
+                mg_vec3 v = v3(e[0], e[1], e[2]);
+                for (int a = 0; a < k; a++)
+                    v = vsub(v, vscale(pn[a], be[a]));
+                P[0][col] = v.x;
+                P[1][col] = v.y;
+                P[2][col] = v.z;
+            }
+        }
+    }
+    /* QEF in the free directions */
     double A[3][3] = {{0}}, b[3] = {0, 0, 0};
     for (int i = 0; i < m; i++) {
         mg_vec3 n = c->cn[idx[i]];
-        double nn[3] = {n.x, n.y, n.z};
-        double d = vdot(n, vsub(c->cp[idx[i]], mp));
+        mg_vec3 pn3 = v3(P[0][0] * n.x + P[0][1] * n.y + P[0][2] * n.z, P[1][0] * n.x + P[1][1] * n.y + P[1][2] * n.z,
+                         P[2][0] * n.x + P[2][1] * n.y + P[2][2] * n.z);
+        double nn[3] = {pn3.x, pn3.y, pn3.z};
+        double d = vdot(n, vsub(c->cp[idx[i]], xp));
         for (int r = 0; r < 3; r++) {
             b[r] += nn[r] * d;
-            for (int k = 0; k < 3; k++)
-                A[r][k] += nn[r] * nn[k];
+            for (int q = 0; q < 3; q++)
+                A[r][q] += nn[r] * nn[q];
         }
     }
     double w[3], V[3][3];
     sym3_eigen(A, w, V);
     int ord[3] = {0, 1, 2};
     for (int i = 0; i < 3; i++)
-        for (int k = i + 1; k < 3; k++)
-            if (w[ord[k]] > w[ord[i]]) {
+        for (int q = i + 1; q < 3; q++)
+            if (w[ord[q]] > w[ord[i]]) {
                 int t = ord[i];
-                ord[i] = ord[k];
-                ord[k] = t;
+                ord[i] = ord[q];
+                ord[q] = t;
             }
-    double wmax = w[ord[0]];
+    double scale = 0;
+    for (int i = 0; i < m; i++)
+        scale += 1;
     int rank = 0;
     for (int i = 0; i < 3; i++)
-        if (w[ord[i]] > 0.02 * wmax && wmax > 0)
+        if (w[ord[i]] > 0.02 * scale / m * (m > 0) && w[ord[i]] > 0.02 * w[ord[0]])
             rank++;
-    for (; rank >= 2; rank--) {
-        mg_vec3 x = mp;
+    double lim = 1.0 * g->h;
+    for (; rank >= 0; rank--) {
+        if (k + rank < 2 && rank > 0)
+            break; /* smooth: handled below */
+        mg_vec3 x = xp;
         for (int i = 0; i < rank; i++) {
             int e = ord[i];
             mg_vec3 ve = v3(V[0][e], V[1][e], V[2][e]);
-            double coef = (ve.x * b[0] + ve.y * b[1] + ve.z * b[2]) / w[e];
-            x = vadd(x, vscale(ve, coef));
+            x = vadd(x, vscale(ve, (ve.x * b[0] + ve.y * b[1] + ve.z * b[2]) / w[e]));
         }
+        if (k + rank < 2)
+            break;
         mg_vec3 dc = vsub(x, cell_c);
-        double lim = 1.0 * g->h;
         if (fabs(dc.x) > lim || fabs(dc.y) > lim || fabs(dc.z) > lim)
             continue;
         double fx = fsdf(g, x, NULL);
-        if (fabs(fx) > 1e-3 * g->h)
+        if (fabs(fx) > 0.05 * g->h)
             continue;
         *feature = true;
         return x;
     }
     *feature = false;
-    /* smooth: project the mass point onto the tangent plane, then onto the surface */
+    if (k >= 1) {
+        /* on a plane: stay on it, at the point nearest the mass point */
+        mg_vec3 dc = vsub(xp, cell_c);
+        if (fabs(dc.x) <= lim && fabs(dc.y) <= lim && fabs(dc.z) <= lim)
+            return xp;
+    }
+    /* smooth: the mass point moved along the dominant normal, then onto the surface */
     mg_vec3 x = mp;
-    if (wmax > 0) {
-        int e = ord[0];
-        mg_vec3 ve = v3(V[0][e], V[1][e], V[2][e]);
-        x = vadd(x, vscale(ve, (ve.x * b[0] + ve.y * b[1] + ve.z * b[2]) / w[e]));
+    {
+        double A0[3][3] = {{0}}, b0[3] = {0, 0, 0};
+        for (int i = 0; i < m; i++) {
+            mg_vec3 n = c->cn[idx[i]];
+            double nn[3] = {n.x, n.y, n.z};
+            double d = vdot(n, vsub(c->cp[idx[i]], mp));
+            for (int r = 0; r < 3; r++) {
+                b0[r] += nn[r] * d;
+                for (int q = 0; q < 3; q++)
+                    A0[r][q] += nn[r] * nn[q];
+            }
+        }
+        double w0[3], V0[3][3];
+        sym3_eigen(A0, w0, V0);
+        int e = 0;
+        for (int i = 1; i < 3; i++)
+            if (w0[i] > w0[e])
+                e = i;
+        if (w0[e] > 0) {
+            mg_vec3 ve = v3(V0[0][e], V0[1][e], V0[2][e]);
+            x = vadd(x, vscale(ve, (ve.x * b0[0] + ve.y * b0[1] + ve.z * b0[2]) / w0[e]));
+        }
     }
     for (int it = 0; it < 4; it++) {
         mg_vec3 n;
@@ -435,6 +569,19 @@ static void do_cell(const ctx *c, size_t i, size_t j, size_t k, slab_out *out)
         if (!ok || e != e0 || m < 3) {
             out->bad = true;
             return;
+        }
+        /* a planar patch (one plane, one normal) is a convex polygon: triangulate it
+         * without an extra vertex */
+        bool planar = true;
+        mg_vec3 n0 = c->cn[idx[0]], p0 = c->cp[idx[0]];
+        for (int q = 1; q < m && planar; q++) {
+            planar = vdot(c->cn[idx[q]], n0) > 1 - 1e-12 &&
+                     fabs(vdot(vsub(c->cp[idx[q]], p0), n0)) < 1e-10 * g->h;
+        }
+        if (planar) {
+            for (int q = 1; q + 1 < m; q++)
+                slab_tri(out, idx[0], idx[q], idx[q + 1]);
+            continue;
         }
         mg_vec3 cc = v3(g->o.x + ((double)i + 0.5) * g->h, g->o.y + ((double)j + 0.5) * g->h,
                         g->o.z + ((double)k + 0.5) * g->h);

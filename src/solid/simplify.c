@@ -185,7 +185,8 @@ mg_status mg_mesh_simplify(mg_mesh *m, mg_error *err)
     /* passes with a growing cap on the target's degree keep the work linear */
     static const uint32_t caps[] = {12, 12, 48, 48, 1u << 30, 1u << 30};
     bool *dirty = malloc(nv ? nv : 1);
-    if (!dirty)
+    uint32_t *mark = calloc(nv ? nv : 1, sizeof *mark), mk = 0;
+    if (!dirty || !mark)
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (simplify)");
     for (size_t pass = 0; st == MG_OK && pass < sizeof caps / sizeof caps[0]; pass++) {
         uint32_t cap = caps[pass];
@@ -196,6 +197,10 @@ mg_status mg_mesh_simplify(mg_mesh *m, mg_error *err)
             if (s.vdead[v] || !dirty[v])
                 continue;
             dirty[v] = false;
+            if (++mk == 0) {
+                memset(mark, 0, nv * sizeof *mark);
+                mk = 1;
+            }
             /* candidate targets: the neighbours, lowest degree first */
             uint32_t cand[64], deg[64];
             uint32_t nc = 0;
@@ -205,9 +210,8 @@ mg_status mg_mesh_simplify(mg_mesh *m, mg_error *err)
                     uint32_t w = T[k];
                     if (w == v)
                         continue;
-                    bool dup = false;
-                    for (uint32_t q = 0; q < nc; q++)
-                        dup |= cand[q] == w;
+                    bool dup = mark[w] == mk;
+                    mark[w] = mk;
                     if (!dup && s.inc[w].n <= cap) {
                         uint32_t q = nc++;
                         while (q > 0 && deg[q - 1] > s.inc[w].n) {
@@ -231,6 +235,7 @@ mg_status mg_mesh_simplify(mg_mesh *m, mg_error *err)
         (void)done;
     }
     free(dirty);
+    free(mark);
     if (st == MG_OK) {
         /* compact */
         uint32_t *remap = malloc((nv ? nv : 1) * sizeof *remap);

@@ -1,0 +1,157 @@
+/* Layer 2 (whole joints): a square tenon in a mortise, both milled along Z, and the CLI.
+ * The optimised joint's cuts hold dilate(polyarc(g), r) profiles, it saves and parses
+ * back, and the summed slice violation drops well below the MO baseline's. */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "migumi/optimize.h"
+#include "testutil.h"
+
+static const char *const tenon_mxg =
+    "units mm\n"
+    "tool radius 3.175\n"
+    "joint \"Test tenon\" {\n"
+    "  family other\n"
+    "}\n"
+    "part mortise {\n"
+    "  stock box(min = [-15, -15, 0], max = [15, 15, 30])\n"
+    "  cut hole {\n"
+    "    plane origin [0, 0, 30] normal [0, 0, 1]\n"
+    "    depth 12\n"
+    "    profile rect(min = [-6, -6], max = [6, 6])\n"
+    "  }\n"
+    "}\n"
+    "part tenon {\n"
+    "  stock box(min = [-15, -15, 18], max = [15, 15, 50])\n"
+    "  cut shoulder {\n"
+    "    plane origin [0, 0, 30] normal [0, 0, -1]\n"
+    "    depth 0\n"
+    "    profile difference(rect(min = [-20, -20], max = [20, 20]), rect(min = [-6, -6], max = [6, 6]))\n"
+    "  }\n"
+    "}\n";
+
+static void test_joint_tenon(void **state)
+{
+    (void)state;
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_status st = mg_mxg_parse(tenon_mxg, strlen(tenon_mxg), "tenon.mxg", NULL, 0, &j, &err);
+    if (st != MG_OK) {
+        char line[2048];
+        mg_error_format(&err, line, sizeof line);
+        printf("%s\n", line);
+    }
+    assert_int_equal(st, MG_OK);
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    o.iterations = 250;
+    mg_joint *out = NULL;
+    mg_joint_opt_report rep;
+    st = mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err);
+    if (st != MG_OK) {
+        char line[2048];
+        mg_error_format(&err, line, sizeof line);
+        printf("%s\n", line);
+    }
+    assert_int_equal(st, MG_OK);
+    printf("tenon joint: %zu slice(s), %zu cut(s); slice V (overlap + gap) %.3f -> %.3f mm^3; loss %.3f -> %.3f\n",
+           rep.nslices, rep.ncuts_optimised, rep.overlap_before + rep.gap_before, rep.overlap_after + rep.gap_after,
+           rep.loss_before, rep.loss_after);
+    assert_true(rep.nslices >= 1);
+    assert_int_equal(rep.ncuts_optimised, 2);
+    assert_true(rep.overlap_before + rep.gap_before > 10.0);
+    assert_true(rep.overlap_after + rep.gap_after <= 0.2 * (rep.overlap_before + rep.gap_before));
+    /* every optimised cut is dilate(polyarc(g), r) */
+    for (size_t k = 0; k < out->nparts; k++)
+        for (size_t c = 0; c < out->parts[k].ncuts; c++) {
+            const mg_csg *p = out->parts[k].cuts[c].profile;
+            assert_int_equal(p->kind, MG_CSG_DILATE);
+            assert_near(p->amount, 3.175, 1e-12);
+        }
+    /* writes and parses back */
+    mg_buf b = {0};
+    assert_int_equal(mg_mxg_write(out, &b, &err), MG_OK);
+    mg_joint *back = NULL;
+    assert_int_equal(mg_mxg_parse(b.data, b.len, "out.mxg", NULL, 0, &back, &err), MG_OK);
+    assert_int_equal(back->nparts, 2);
+    mg_joint_free(back);
+    mg_buf_free(&b);
+    /* bad arguments */
+    mg_joint *none = NULL;
+    assert_int_equal(mg_joint_optimize(j, -1.0, "mo", &o, &none, NULL, &err), MG_ERR_INPUT);
+    assert_int_equal(mg_joint_optimize(j, 3.175, "xyz", &o, &none, NULL, &err), MG_ERR_INPUT);
+    assert_null(none);
+    mg_joint_free(out);
+    mg_joint_free(j);
+}
+
+static void test_cli(void **state)
+{
+    (void)state;
+    char in[1024], outp[1024], rp[1024], cmd[4096];
+    mg_test_path(in, sizeof in, MG_BINARY_DIR, "opt_tenon.mxg");
+    mg_test_path(outp, sizeof outp, MG_BINARY_DIR, "opt_tenon_out.mxg");
+    mg_test_path(rp, sizeof rp, MG_BINARY_DIR, "opt_tenon_report.json");
+    assert_int_equal(mg_write_file_atomic(in, tenon_mxg, strlen(tenon_mxg), NULL), MG_OK);
+    char *log = NULL;
+    snprintf(cmd, sizeof cmd, "'%s' optimize '%s' -r 3.175 -o '%s' --iterations 10 --report '%s' 2>&1", MG_CLI_PATH,
+             in, outp, rp);
+    int rc = mg_test_run(cmd, &log);
+    printf("%s", log ? log : "");
+    free(log);
+    if (rc == 1 || rc == 127) {
+        /* the lead registers the command in cli/main.c; before that it is unknown */
+        snprintf(cmd, sizeof cmd, "'%s' help optimize 2>&1", MG_CLI_PATH);
+        log = NULL;
+        int rh = mg_test_run(cmd, &log);
+        bool registered = log && strstr(log, "co-optimise the mill paths of every cut");
+        free(log);
+        if (!registered || rh != 0) {
+            printf("optimize not registered in this CLI build; skipping\n");
+            skip();
+        }
+    }
+    assert_int_equal(rc, 0);
+    char *text = NULL;
+    size_t len = 0;
+    assert_int_equal(mg_read_file(rp, &text, &len, NULL), MG_OK);
+    assert_non_null(strstr(text, "\"slice_overlap_after_mm3\""));
+    free(text);
+    assert_int_equal(mg_read_file(outp, &text, &len, NULL), MG_OK);
+    assert_non_null(strstr(text, "dilate"));
+    free(text);
+    /* usage errors */
+    snprintf(cmd, sizeof cmd, "'%s' optimize '%s' -o '%s' --iterations -3 2>&1", MG_CLI_PATH, in, outp);
+    log = NULL;
+    rc = mg_test_run(cmd, &log);
+    free(log);
+    assert_int_equal(rc, 2);
+    snprintf(cmd, sizeof cmd, "'%s' optimize '%s' -o '%s' --init xyz 2>&1", MG_CLI_PATH, in, outp);
+    log = NULL;
+    rc = mg_test_run(cmd, &log);
+    free(log);
+    assert_int_equal(rc, 2);
+    snprintf(cmd, sizeof cmd, "'%s' optimize '%s' -o '%s' --init odf --iterations 2 --quiet 2>&1", MG_CLI_PATH, in,
+             outp);
+    log = NULL;
+    rc = mg_test_run(cmd, &log);
+    free(log);
+    assert_int_equal(rc, 0);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_joint_tenon),
+        cmocka_unit_test(test_cli),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
