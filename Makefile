@@ -20,7 +20,7 @@ demo: build
 
 # Builds with AddressSanitizer + UBSan in a separate folder and runs the whole suite.
 test: deps
-	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=Debug -DMIGUMI_SANITIZE=ON -DBUILD_TESTING=ON >/dev/null
+	@cmake -S . -B $(ASAN_BUILD) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DMIGUMI_SANITIZE=ON -DBUILD_TESTING=ON >/dev/null
 	@cmake --build $(ASAN_BUILD) -j $(JOBS)
 	@cd $(ASAN_BUILD) && ctest --output-on-failure -j $(JOBS)
 

@@ -386,6 +386,7 @@ int main(int argc, char **argv)
         GEOSGeom_destroy_r(ctx, g);
 #else
         size_t gp = 0;
+        (void)ref;
 #endif
         printf("%-8s %6zu %5zu | %10s %12s | %10s %7s %9s | %10s %7s %9s | %.10g", profiles[p].name, segs, arcs, tm, em,
                t8, r8, e8, t32, r32, e32, m.area);

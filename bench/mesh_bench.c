@@ -19,9 +19,17 @@ static double now_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static double mesh_error(const mg_solid_part *p, const mg_mesh *m)
+static double cpu_s(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static double mesh_error(const mg_solid_part *p, const mg_mesh *m, double *p999)
 {
     double worst = 0;
+    size_t n7 = 7 * m->nt, over = 0;
     long nt = (long)m->nt;
 #pragma omp parallel for reduction(max : worst) schedule(static)
     for (long t = 0; t < nt; t++) {
@@ -36,6 +44,23 @@ static double mesh_error(const mg_solid_part *p, const mg_mesh *m)
                 worst = d;
         }
     }
+    /* the 99.9th percentile by bisection on a count */
+    double lo = 0, hi = worst;
+    for (int it = 0; it < 30 && n7 > 0; it++) {
+        double mid = 0.5 * (lo + hi);
+        over = 0;
+        for (size_t t = 0; t < m->nt; t++) {
+            const double *A = m->v + 3 * m->t[3 * t], *B = m->v + 3 * m->t[3 * t + 1], *C = m->v + 3 * m->t[3 * t + 2];
+            mg_vec3 q = {(A[0] + B[0] + C[0]) / 3, (A[1] + B[1] + C[1]) / 3, (A[2] + B[2] + C[2]) / 3};
+            if (fabs(mg_solid_part_sdf(p, q, NULL)) > mid)
+                over++;
+        }
+        if ((double)over > 0.001 * (double)m->nt)
+            lo = mid;
+        else
+            hi = mid;
+    }
+    *p999 = hi;
     return worst;
 }
 
@@ -64,17 +89,17 @@ int main(int argc, char **argv)
     const struct { const char *name; mg_mesh_opts o; } settings[] = {
         {"default (tolerance 0.01 mm)", {0}},
         {"coarse (tolerance 0.05 mm)", {.tolerance = 0.05}},
-        {"fine (tolerance 0.002 mm, capped at 400 cells)", {.tolerance = 0.002}},
+        {"fine (tol 0.002, max 400 cells)", {.tolerance = 0.002}},
     };
     printf("joint %s, r = %g mm, %zu parts\n", path, r, s->nparts);
     for (size_t k = 0; k < sizeof settings / sizeof settings[0]; k++) {
         /* warm-up run, then the best of 3 */
-        double best = INFINITY;
+        double best = INFINITY, bestcpu = INFINITY, p999 = 0;
         size_t tris = 0;
         double err_max = 0, cell = 0, vol = 0;
         bool ok = true;
         for (int rep = 0; rep < 4; rep++) {
-            double t0 = now_s();
+            double t0 = now_s(), c0 = cpu_s();
             mg_mesh m[16];
             size_t np = s->nparts < 16 ? s->nparts : 16;
             for (size_t p = 0; p < np; p++) {
@@ -83,11 +108,13 @@ int main(int argc, char **argv)
                     fprintf(stderr, "mesh_bench: %s\n", err.msg);
                     return 1;
                 }
-                cell = st.cell;
+                cell = p == 0 ? st.cell : fmin(cell, st.cell);
             }
-            double t1 = now_s();
+            double t1 = now_s(), c1 = cpu_s();
             if (rep > 0 && t1 - t0 < best)
                 best = t1 - t0;
+            if (rep > 0 && c1 - c0 < bestcpu)
+                bestcpu = c1 - c0;
             tris = 0;
             vol = 0;
             for (size_t p = 0; p < np; p++) {
@@ -97,15 +124,18 @@ int main(int argc, char **argv)
                     mg_mesh_validate(&m[p], &ck);
                     ok &= ck.ok;
                     vol += ck.volume;
-                    double e = mesh_error(&s->parts[p], &m[p]);
+                    double q999 = 0;
+                    double e = mesh_error(&s->parts[p], &m[p], &q999);
                     if (e > err_max)
                         err_max = e;
+                    if (q999 > p999)
+                        p999 = q999;
                 }
                 mg_mesh_free(&m[p]);
             }
         }
-        printf("%-48s cell %.3f mm  %8zu triangles  %7.3f s  max facet error %.4f mm  volume %.1f mm^3  %s\n",
-               settings[k].name, cell, tris, best, err_max, vol, ok ? "closed" : "NOT CLOSED");
+        printf("%-34s min cell %.3f mm %7zu triangles  wall %6.3f s  cpu %6.3f s  facet error max %.4f / p99.9 %.4f mm  volume %.1f mm^3  %s\n",
+               settings[k].name, cell, tris, best, bestcpu, err_max, p999, vol, ok ? "closed" : "NOT CLOSED");
     }
     mg_solid_free(s);
     mg_joint_free(j);

@@ -12,13 +12,14 @@
 #include <unistd.h>
 
 const char *const help_demo =
-    "usage: migumi demo [-o DIR] [--joint FILE]\n"
+    "usage: migumi demo [-o DIR] [--joint FILE] [--quick]\n"
     "\n"
     "Run the main job on the bundled joint (joints/koshikake-ari-tsugi.mxg; a small\n"
     "built-in peg-in-pocket joint if that file cannot be found) and write to DIR\n"
     "(default: out): meshes of the design (r = 0) and of the naively milled joint at\n"
     "r = 3.175 mm (an STL per part and one 3MF each), iso renders of both, an exploded\n"
-    "render and SVG slices in the plane of every cut. Prints the paths.\n";
+    "render and SVG slices in the plane of every cut. Prints the paths.\n"
+    "--quick uses coarser meshes (tolerance 0.05 mm) and smaller pictures (for tests).\n";
 
 static const char DEMO_JOINT[] =
     "# built-in demo joint: a square peg in a square pocket\n"
@@ -77,8 +78,11 @@ static int report_fail(mg_error *err)
 int cmd_demo(int argc, char **argv)
 {
     const char *dir = "out", *jfile = NULL;
+    bool quick = false;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) {
+        if (!strcmp(argv[i], "--quick")) {
+            quick = true;
+        } else if (!strcmp(argv[i], "-o") || !strcmp(argv[i], "--output")) {
             if (i + 1 >= argc)
                 return cli_usage_error("demo", "-o needs a directory");
             dir = argv[++i];
@@ -133,7 +137,7 @@ int cmd_demo(int argc, char **argv)
         for (int f = 0; f < 2 && st == MG_OK; f++) {
             mg_mesh_file *files = NULL;
             size_t nf = 0;
-            mg_mesh_opts mo = {0};
+            mg_mesh_opts mo = {.tolerance = quick ? 0.05 : 0};
             st = mg_solid_write_meshes(sets[k].s, &mo, fmts[f], sub, stembuf, &files, &nf, &err);
             for (size_t i = 0; st == MG_OK && i < nf; i++) {
                 printf("%s  %zu triangles  %.1f mm^3%s\n", files[i].path, files[i].triangles, files[i].volume,
@@ -152,6 +156,11 @@ int cmd_demo(int argc, char **argv)
     for (int k = 0; k < 3 && st == MG_OK; k++) {
         mg_render_opts ro = {0};
         ro.exploded = renders[k].exploded;
+        if (quick) {
+            ro.width = 480;
+            ro.height = 360;
+            ro.mesh.tolerance = 0.05;
+        }
         mg_image im = {0};
         st = mg_render_solid(renders[k].s, &ro, &im, &err);
         snprintf(path, sizeof path, "%s/%s", dir, renders[k].name);
@@ -167,7 +176,7 @@ int cmd_demo(int argc, char **argv)
         for (size_t c = 0; st == MG_OK && c < sp->ncuts; c++) {
             const mg_solid_cut *sc = &sp->cuts[c];
             double z = -0.5 * sc->depth;
-            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .focus = true};
+            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .focus = true, .samples = quick ? 200 : 0};
             so.plane = sc->frame;
             so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x,
                                         sc->frame.origin.y + z * sc->frame.n.y,

@@ -1,6 +1,6 @@
 /* Slice-wise exact and voxel coupling metrics agree on every joints/ file that exists
- * at run time (issue #5 acceptance): |V - V_voxel| <= max(5 %, 2 voxel volumes per mm of
- * coupling-box diagonal). Also ODF is coupled wherever it builds, and MO is millable. */
+ * at run time (issue #5 acceptance): |V - V_voxel| <= max(5 %, cell / 2 x the violation
+ * region's boundary area, the voxel discretisation bound). Also ODF is coupled wherever it builds, and MO is millable. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -71,18 +71,13 @@ static void test_joints_agree(void **state)
             fprintf(stderr, "%s: analysis failed: %s\n", names[k], err.msg);
             failures++;
         } else {
-            double h3 = c.voxel_cell * c.voxel_cell * c.voxel_cell;
-            double diag = 0;
-            for (size_t p = 0; p < c.npairs; p++)
-                if (c.pairs[p].mating)
-                    diag += sqrt(pow(c.pairs[p].omega_hi.x - c.pairs[p].omega_lo.x, 2) +
-                                 pow(c.pairs[p].omega_hi.y - c.pairs[p].omega_lo.y, 2) +
-                                 pow(c.pairs[p].omega_hi.z - c.pairs[p].omega_lo.z, 2));
-            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 2 * h3 * diag);
+            /* the voxel counts can be off by up to half a cell times the violation
+             * region's boundary area (grid phase on walls parallel to the grid) */
+            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 0.5 * c.voxel_cell * c.violation_area);
             bool ok = fabs(c.violation - c.voxel_violation) <= allow;
-            fprintf(stderr, "%-32s V %10.3f voxel %10.3f (ov %.3f/%.3f gap %.3f/%.3f) D %.3f/%.3f %s (%.2fs cpu, %zu slices)\n",
+            fprintf(stderr, "%-32s V %10.3f voxel %10.3f (ov %.3f/%.3f gap %.3f/%.3f) D %.3f/%.3f allow %.2f %s (%.2fs cpu, %zu slices)\n",
                     names[k], c.violation, c.voxel_violation, c.overlap, c.voxel_overlap, c.gap, c.voxel_gap,
-                    c.deviation, c.voxel_deviation, ok ? "ok" : "DISAGREE", secs, c.slices);
+                    c.deviation, c.voxel_deviation, allow, ok ? "ok" : "DISAGREE", secs, c.slices);
             if (!ok)
                 failures++;
             mg_coupling_free(&c);

@@ -803,6 +803,38 @@ static void test_validity_checker(void **st)
     mg_shape_free(&s);
 }
 
+
+/* regression: a concave corner with a tiny turn (micro-loop at the join) used to
+ * unbalance the stitch and lose a hole (found by test_geom2_props) */
+static void test_offset_tiny_turn_regression(void **st)
+{
+    (void)st;
+    mg_vertex l0[3] = {{826.88597917541347, 586.72223591510999, 0},
+                       {-3243.5964043289214, 1704.9924467758738, 0},
+                       {-4035.0159681548785, 106.72336787830079, 0.13991895895845938}};
+    mg_vertex l1[5] = {{-1124.5679856613467, 971.44937568495175, 0},
+                       {-836.80197752291406, 918.78852487204404, 0.14420781265005084},
+                       {-824.04960048150895, 652.71582426248881, 0},
+                       {-728.53646889186211, 376.91837133531953, 0},
+                       {-1309.1272505125969, 325.24552998444437, -0.14835805878119987}};
+    mg_vertex l2[2] = {{-1016.6558512194462, 626.23977195876716, 0},
+                       {-1236.1798867392895, 626.23977195876716, 1}};
+    mg_loop L[3] = {{l0, 3}, {l1, 5}, {l2, 2}};
+    mg_shape s = {L, 3};
+    assert_valid(&s);
+    const double ds[3] = {0.033142413660841738, 0.1, -0.1};
+    for (int k = 0; k < 3; k++) {
+        mg_shape o;
+        assert_int_equal(mg_shape_offset(&s, ds[k], &o, NULL), MG_OK);
+        assert_int_equal(o.n, 3);
+        assert_valid(&o);
+        /* area change ~ perimeter x d (corners add O(d^2)) */
+        double want = mg_shape_area(&s) + mg_shape_perimeter(&s) * ds[k];
+        assert_near(mg_shape_area(&o), want, 1e-3 * fabs(mg_shape_perimeter(&s) * ds[k]) + 1.0);
+        mg_shape_free(&o);
+    }
+}
+
 /* ---- CSG ---- */
 static void test_csg_eval(void **st)
 {
@@ -880,6 +912,7 @@ int main(void)
         cmocka_unit_test(test_offset_arcs_scale),
         cmocka_unit_test(test_offset_nested),
         cmocka_unit_test(test_validity_checker),
+        cmocka_unit_test(test_offset_tiny_turn_regression),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

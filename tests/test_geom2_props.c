@@ -37,7 +37,7 @@ typedef struct prop {
 } prop;
 
 enum {
-    P_VALID, P_VALID_INDEP, P_AREA_EXACT, P_OFFSET_DIST, P_OFFSET_SIDE, P_OFFSET_MEMBER, P_SAMPLE_NORMAL, P_OPEN_IDEM, P_OPEN_SUBSET, P_INCL_EXCL,
+    P_VALID, P_VALID_INDEP, P_AREA_EXACT, P_OFFSET_DIST, P_OFFSET_SIDE, P_OFFSET_MEMBER, P_SAMPLE_NORMAL, P_OPEN_IDEM, P_OPEN_SUBSET, P_CLOSE, P_MILL, P_INCL_EXCL,
     P_BOOL_CONSIST, P_GEOS_AREA, P_CSG_INSIDE, P_SDF, P_STATUS, P_COUNT
 };
 static prop props[P_COUNT] = {
@@ -50,6 +50,8 @@ static prop props[P_COUNT] = {
     {"mg_shape_sample normals of offset results point out of the result", 0, 0},
     {"open(open(S,r),r) = open(S,r) (area 1e-9 rel, XOR area ~ 0)", 0, 0},
     {"open(S,r) within S (area(open - S) ~ 0, area(open) <= area(S))", 0, 0},
+    {"close(S,r) contains S and close(close(S,r),r) = close(S,r)", 0, 0},
+    {"mill_path(S,r) has the loops of erode(S,r) (same area)", 0, 0},
     {"area(A u B) = area(A) + area(B) - area(A n B)", 0, 0},
     {"xor = union - intersection, difference = A - (A n B)", 0, 0},
     {"area agrees with GEOS (256 quadrant segments) within 1e-4 relative", 0, 0},
@@ -1117,6 +1119,36 @@ static void test_offset_open(void **state)
                 check(P_OPEN_SUBSET, ad <= 1e-9 * fmax(aS, 1e-300), &S, NULL, "r=%.17g: area(open - S) = %.3g", r, ad);
             }
         }
+        if (it % 3 == 0) {
+            /* closing: extensive and idempotent; mill path = boundary of the erosion */
+            mg_shape cl = {NULL, 0}, cl2 = {NULL, 0}, cd = {NULL, 0}, er = {NULL, 0}, mp = {NULL, 0};
+            char what_c[96];
+            snprintf(what_c, sizeof what_c, "close r=%.17g", r);
+            if (run_ok(mg_shape_close(&S, r, &cl, &err), &err, "close", &S, NULL, r)) {
+                check_valid(what_c, &cl, &S, NULL);
+                double ac = shape_area_indep(&cl);
+                if (run_ok(mg_shape_boolean(&S, &cl, MG_BOOL_DIFFERENCE, &cd, &err), &err, "difference", &S, NULL,
+                           r) &&
+                    run_ok(mg_shape_close(&cl, r, &cl2, &err), &err, "close(close)", &S, NULL, r)) {
+                    double ad = fabs(shape_area_indep(&cd)), ac2 = shape_area_indep(&cl2);
+                    check(P_CLOSE, ad <= 1e-9 * aS && ac >= aS * (1 - 1e-12) && fabs(ac2 - ac) <= 1e-9 * ac, &S, NULL,
+                          "r=%.17g: area(S - close) = %.3g, area(close) = %.17g, area(S) = %.17g, "
+                          "area(close(close)) = %.17g",
+                          r, ad, ac, aS, ac2);
+                }
+            }
+            if (run_ok(mg_shape_erode(&S, r, &er, &err), &err, "erode", &S, NULL, r) &&
+                run_ok(mg_shape_mill_path(&S, r, &mp, &err), &err, "mill_path", &S, NULL, r)) {
+                double ae = shape_area_indep(&er), am = shape_area_indep(&mp);
+                check(P_MILL, fabs(ae - am) <= 1e-12 * fmax(aS, 1e-300) && er.n == mp.n, &S, NULL,
+                      "r=%.17g: erode %zu loops area %.17g, mill_path %zu loops area %.17g", r, er.n, ae, mp.n, am);
+            }
+            mg_shape_free(&cl);
+            mg_shape_free(&cl2);
+            mg_shape_free(&cd);
+            mg_shape_free(&er);
+            mg_shape_free(&mp);
+        }
         mg_shape_free(&S);
         mg_shape_free(&off);
         mg_shape_free(&op);
@@ -1360,8 +1392,8 @@ static void test_csg_eval(void **state)
     }
 }
 
-/* ---- minimal reproducers of kernel bugs found by the random properties (kept as
- * regression tests; they fail until the kernel is fixed) ---- */
+/* ---- minimal reproducers of kernel bugs found by the random properties (delta-debugged
+ * from the failing random inputs; kept as regression tests) ---- */
 
 static void regression_offset(const char *name, const mg_vertex *const *loops, const size_t *ns, size_t nl, double d)
 {
@@ -1381,10 +1413,13 @@ static void regression_offset(const char *name, const mg_vertex *const *loops, c
     mg_shape_free(&R);
 }
 
-/* Bug A (found at seed 202): dilating a shape with a hole and an island in the hole by a
- * small distance (0.033; also 0.1, not 0.01 or 1) drops the hole: the result has the
- * outer loop and the island only (the island then sits at depth 1 with CCW orientation).
- * Scaled down by 10 it works: a scale-relative tolerance problem. */
+/* Bug A (found at seed 202, fixed in the kernel's arrangement at ~00:13 UTC on
+ * 2026-12-14; kept as a regression test): dilating a shape with a hole (with arcs) and
+ * any island inside the hole by d in [0.02, 0.2] (at this ~5 000 mm scale; not 0.01 or
+ * 0.5) dropped the hole: the result had the outer loop and the island only (the island
+ * then at depth 1 with CCW orientation). Without the island it worked; scaled down by 10
+ * it worked. */
+/* (The minimal reproducer below is a D-shaped island: bulge 0 then 1.) */
 static void test_regression_offset_drops_hole(void **state)
 {
     (void)state;
@@ -1404,10 +1439,11 @@ static void test_regression_offset_drops_hole(void **state)
     regression_offset("bug A", loops, ns, 3, 0.1);
 }
 
-/* Bug B (found at seed 202): eroding a very thin triangle (one vertex angle near 180
- * degrees) by 0.406 leaves a spurious 3-vertex clockwise sliver loop (area -9.6e-8 mm^2)
- * at (-2440.634, 1016.479), next to the offset of the middle vertex. The second,
- * unrelated triangle is needed to reproduce (it sets the shape's scale). */
+/* Bug B (found at seed 202, fixed in the kernel at ~00:05 UTC on 2026-12-14; kept as a
+ * regression test): eroding a very thin triangle (one vertex angle near 180 degrees) by
+ * 0.406 left a spurious 3-vertex clockwise sliver loop (area -9.6e-8 mm^2) at
+ * (-2440.634, 1016.479), next to the offset of the middle vertex. The second, unrelated
+ * triangle was needed to reproduce (it sets the shape's scale). */
 static void test_regression_offset_sliver(void **state)
 {
     (void)state;

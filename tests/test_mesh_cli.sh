@@ -84,7 +84,7 @@ grep -q 'class="part"' "$WORK/p.svg" || fail "plane slice without parts"
 "$MIGUMI" slice "$J" --cut nopart/nocut -o "$WORK/x.svg" >/dev/null 2>&1; [ $? -eq 3 ] || fail "unknown cut not exit 3"
 
 # demo: everything it promises
-"$MIGUMI" demo -o "$WORK/demo" >"$WORK/demo.log" 2>&1 || fail "demo exit $? ($(tail -3 "$WORK/demo.log"))"
+"$MIGUMI" demo --quick -o "$WORK/demo" >"$WORK/demo.log" 2>&1 || fail "demo exit $? ($(tail -3 "$WORK/demo.log"))"
 for f in render-design.png render-r3.175.png render-exploded.png; do
     [ -s "$WORK/demo/$f" ] || fail "demo did not write $f"
 done

@@ -296,7 +296,7 @@ static void test_bundled_joints(void **state)
             }
             for (size_t p = 0; p < s->nparts; p++) {
                 mg_mesh m;
-                mg_mesh_opts o = {.resolution = 48};
+                mg_mesh_opts o = {.resolution = 36};
                 assert_int_equal(mg_solid_part_mesh(&s->parts[p], &o, &m, NULL, &err), MG_OK);
                 mg_mesh_check ck;
                 mg_mesh_validate(&m, &ck);

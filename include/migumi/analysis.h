@@ -143,6 +143,9 @@ typedef struct mg_coupling {
     size_t npairs;
     double overlap, gap, violation, deviation;             /* slice-wise exact */
     double voxel_overlap, voxel_gap, voxel_violation, voxel_deviation;
+    double violation_area;    /* mm^2: lateral boundary area of the overlap and gap
+                               * regions (slice perimeters integrated); the voxel counts can
+                               * differ from the exact volumes by up to cell / 2 times it */
     double tau;
     bool coupled;             /* violation < tau (slice-wise; voxel when skip_exact) */
     double voxel_cell;        /* mm */

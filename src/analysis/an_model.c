@@ -161,9 +161,15 @@ double iv_length(const mg_ivals *s)
 
 long iv_count_centres(const mg_ivals *s, double lo, double h, long n)
 {
+    /* Centres within 1e-6 cells of an end point are left out: boundary points are
+     * ambiguous, and the same face computed from two shapes (a profile and its opening,
+     * or two mating parts) must not be decided two ways when the lattice hits it. */
+    const double eps = 1e-6;
     long c = 0;
     for (size_t i = 0; i < s->n; i++) {
-        double a = (s->t[2 * i] - lo) / h - 0.5, b = (s->t[2 * i + 1] - lo) / h - 0.5;
+        double a = (s->t[2 * i] - lo) / h - 0.5 + eps, b = (s->t[2 * i + 1] - lo) / h - 0.5 - eps;
+        if (!(b >= a))
+            continue;
         if (b < 0 || a > (double)(n - 1))
             continue;
         long k0 = a <= 0 ? 0 : (long)ceil(a);

@@ -338,7 +338,7 @@ static mg_status voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
 /* ------------------------------------------------------------------ exact pass */
 
 typedef struct slice_res {
-    double overlap, gap, dev;
+    double overlap, gap, dev, bnd;
     double *pov, *pgap; /* per pair */
     mg_status st;
     mg_error err;
@@ -396,8 +396,10 @@ static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, 
                 r->pov[k] = mg_shape_area(&tmp);
                 if (np > 2)
                     st = an_bool_acc(&OV, &tmp, MG_BOOL_UNION, err);
-                else
+                else {
                     r->overlap = r->pov[k];
+                    r->bnd += mg_shape_perimeter(&tmp);
+                }
             }
             mg_shape_free(&tmp);
             if (st)
@@ -421,14 +423,18 @@ static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, 
             }
             mg_shape_free(&om);
         }
-    if (!st && np > 2)
+    if (!st && np > 2) {
         r->overlap = mg_shape_area(&OV);
+        r->bnd += mg_shape_perimeter(&OV);
+    }
     if (!st && OM.n > 0) {
         st = an_bool(&UT, &OM, MG_BOOL_INTERSECTION, &tmp, err);
         if (!st)
             st = an_bool(&tmp, &US, MG_BOOL_DIFFERENCE, &tmp2, err);
-        if (!st)
+        if (!st) {
             r->gap = mg_shape_area(&tmp2);
+            r->bnd += mg_shape_perimeter(&tmp2);
+        }
         mg_shape_free(&tmp);
         mg_shape_free(&tmp2);
     }
@@ -790,6 +796,7 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
         out->overlap += wt * res[s].overlap;
         out->gap += wt * res[s].gap;
         out->deviation += wt * res[s].dev;
+        out->violation_area += wt * res[s].bnd;
         for (size_t p = 0; p < npairs; p++) {
             out->pairs[p].overlap += wt * res[s].pov[p];
             out->pairs[p].gap += wt * res[s].pgap[p];
@@ -874,7 +881,35 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
         st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the joint has no volume");
         goto done;
     }
-    v.h = emin / o.voxels;
+    /* cell: the thinnest stock extent over the parts / N (30 / 256 for the paper's 30 mm
+     * stock), coarsened if needed so that the grid has at most 4 N^2 lines */
+    double smin = INFINITY;
+    for (size_t i = 0; i < np; i++) {
+        const mg_an_part *p = &a->parts[i];
+        for (int k = 0; k < 3; k++) {
+            double e = an_get3(p->hi, k) - an_get3(p->lo, k);
+            if (e > 0)
+                smin = fmin(smin, e);
+        }
+    }
+    if (!isfinite(smin))
+        smin = emin;
+    v.h = smin / o.voxels;
+    {
+        double e1 = 0, e2 = 0; /* the two extents across the lines */
+        for (int k = 0; k < 3; k++) {
+            if (k == v.L)
+                continue;
+            double e = an_get3(all.hi, k) - an_get3(all.lo, k);
+            if (e1 == 0)
+                e1 = e;
+            else
+                e2 = e;
+        }
+        double maxlines = 4.0 * o.voxels * o.voxels;
+        if ((e1 / v.h) * (e2 / v.h) > maxlines)
+            v.h = sqrt(e1 * e2 / maxlines);
+    }
     v.lo = all.lo;
     for (int k = 0; k < 3; k++) {
         double e = an_get3(all.hi, k) - an_get3(all.lo, k);

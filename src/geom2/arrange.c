@@ -290,8 +290,16 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
         l.v[k].y = s.y;
         l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
     }
+#ifdef G1DEBUG
+    fprintf(stderr, "emit loop of %zu pieces:", np);
+    for (size_t k = 0; k < l.n; k++) fprintf(stderr, " (%.6f,%.6f,%.4g)", l.v[k].x, l.v[k].y, l.v[k].bulge);
+    fprintf(stderr, "\n");
+#endif
     l.n = simplify_loop(l.v, l.n, tol);
     double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
+#ifdef G1DEBUG
+    fprintf(stderr, "  -> %zu verts area %g per %g\n", l.n, area, per);
+#endif
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
     if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
         st = mg_shape_add_loop(out, &l, err);
@@ -322,6 +330,15 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
         adj[start[E[i].from] + fill[E[i].from]++] = i;
     for (size_t v = 0; v < nv; v++)
         onpath[v] = NONE;
+#ifdef G1DEBUG
+    {
+        int *bal = calloc(nv + 1, sizeof *bal);
+        for (size_t i = 0; i < m; i++) { bal[E[i].from]++; bal[E[i].to]--; }
+        for (size_t v = 0; v < nv; v++) if (bal[v]) fprintf(stderr, "imbalance at vertex %zu: %d\n", v, bal[v]);
+        for (size_t i = 0; i < m; i++) { const gseg *p = &A->pieces[E[i].piece]; fprintf(stderr, "  edge %zu: %zu->%zu (%.9f,%.9f)->(%.9f,%.9f) b=%.4g rev %d len %.3g\n", i, E[i].from, E[i].to, p->a.x, p->a.y, p->b.x, p->b.y, p->bulge, E[i].rev, gseg_length(p)); }
+        free(bal);
+    }
+#endif
     for (size_t e0 = 0; e0 < m && st == MG_OK; e0++) {
         if (used[e0])
             continue;
@@ -594,7 +611,74 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
 #ifdef G1DEBUG
     fprintf(stderr, "arr_run: %zu segs, %zu splits?, %zu pieces, %zu vertices, %zu kept\n", n, (size_t)0, A.npieces, nv, ne);
 #endif
-    /* 5. stitch */
+    /* 5. repair: a piece whose classification sits within tolerance of the threshold
+     * (micro-loops at nearly tangent joins) can leave vertices with more in- than
+     * out-edges. Connect each such vertex to the nearest vertex with the opposite
+     * surplus by a straight piece, if it is within MG_REPAIR_FACTOR tol. */
+    {
+        int *bal = calloc(nv + 1, sizeof *bal);
+        if (!bal)
+            goto nomem;
+        for (size_t i = 0; i < ne; i++) {
+            bal[E[i].from]++;
+            bal[E[i].to]--;
+        }
+        size_t nneg = 0, npos = 0;
+        for (size_t v = 0; v < nv; v++) {
+            if (bal[v] < 0)
+                nneg += (size_t)(-bal[v]);
+            else if (bal[v] > 0)
+                npos += (size_t)bal[v];
+        }
+        if (nneg && npos && nneg + npos <= 4096) {
+            double rr = MG_REPAIR_FACTOR * tol;
+            gseg *np2 = realloc(A.pieces, (A.npieces + nneg + 1) * sizeof *np2);
+            dedge *E2 = np2 ? realloc(E, (ne + nneg + 1) * sizeof *E2) : NULL;
+            if (np2)
+                A.pieces = np2;
+            if (!np2 || !E2) {
+                free(bal);
+                goto nomem;
+            }
+            E = E2;
+            size_t *posv = malloc((npos + 1) * sizeof *posv), kp = 0;
+            if (!posv) {
+                free(bal);
+                goto nomem;
+            }
+            for (size_t v = 0; v < nv; v++)
+                if (bal[v] > 0)
+                    posv[kp++] = v;
+            for (size_t u = 0; u < nv; u++) {
+                while (bal[u] < 0) {
+                    size_t best = NONE;
+                    double bd = rr * rr;
+                    for (size_t q = 0; q < kp; q++) {
+                        size_t w = posv[q];
+                        if (bal[w] > 0 && dist2(vpos[u], vpos[w]) <= bd) {
+                            bd = dist2(vpos[u], vpos[w]);
+                            best = w;
+                        }
+                    }
+                    if (best == NONE)
+                        break;
+                    gseg *pc = &A.pieces[A.npieces];
+                    gseg_make(pc, vpos[u], vpos[best], 0.0);
+                    E[ne].piece = A.npieces++;
+                    E[ne].rev = 0;
+                    E[ne].from = u;
+                    E[ne].to = best;
+                    ne++;
+                    bal[u]++;
+                    bal[best]--;
+                }
+            }
+            free(posv);
+        }
+        free(bal);
+    }
+
+    /* 6. stitch */
     st = stitch(&A, E, ne, nv, tol, out, err);
     goto out;
 

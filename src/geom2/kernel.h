@@ -18,6 +18,7 @@
 #define MG_TOL_MIN_SCALE 1e-6
 #define MG_PROBE_FACTOR 8.0
 #define MG_COINCIDE_FACTOR 4.0
+#define MG_REPAIR_FACTOR 1e4 /* stitching repairs gaps up to this many tol (1e-5 S) */
 
 /* A segment with its derived geometry. Arcs have |sweep| <= 2*pi here; the
  * arrangement only ever holds arcs with |sweep| <= pi. */

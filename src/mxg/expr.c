@@ -54,13 +54,13 @@ static void sincos_deg(double d, double *s, double *c)
 
 double mx_sin_deg(double d)
 {
-    double s, c;
+    double s = 0, c = 0;
     sincos_deg(d, &s, &c);
     return s;
 }
 double mx_cos_deg(double d)
 {
-    double s, c;
+    double s = 0, c = 0;
     sincos_deg(d, &s, &c);
     return c;
 }
@@ -290,7 +290,7 @@ static mg_status call_math(mx_parser *p, size_t fi, mx_args *args, mx_value *out
     case F_SIN: r = mx_sin_deg(a[0]); break;
     case F_COS: r = mx_cos_deg(a[0]); break;
     case F_TAN: {
-        double sn, cs;
+        double sn = 0, cs = 0;
         sincos_deg(a[0], &sn, &cs);
         if (cs == 0.0)
             return mx_fail(p, L, C, "tan(%g) is undefined", a[0]);
@@ -478,7 +478,7 @@ static mg_status parse_primary(mx_parser *p, mx_value *out)
             return s;
         if (nx->kind == MG_TK_LPAREN)
             return parse_call(p, out);
-        size_t idx;
+        size_t idx = 0;
         if (mx_map_get(&p->symmap, t.start, t.len, &idx)) {
             const mx_value *sv = &p->syms[idx].val;
             size_t cost = sv->k == MX_SHAPE  ? mg_csg_vertex_count(sv->shape) + 1

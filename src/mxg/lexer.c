@@ -26,7 +26,7 @@ size_t mg_utf8_seq(const unsigned char *s, size_t avail, unsigned *cp)
     if (avail == 0)
         return 0;
     unsigned c = s[0];
-    size_t n;
+    size_t n = 0;
     unsigned v, min;
     if (c < 0x80) {
         if (cp)

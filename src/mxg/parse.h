@@ -11,7 +11,7 @@
 
 #define MX_MAX_DEPTH 256            /* expression nesting limit */
 #define MX_MAX_SHAPE_DEPTH 1000     /* depth of a profile's CSG tree */
-#define MX_MAX_WORK 8000000u        /* vertices and list items created or copied, in all */
+#define MX_MAX_WORK 2000000u        /* vertices and list items created or copied, in all */
 
 /* ---- values ---- */
 typedef enum mx_kind { MX_NUM = 0, MX_VEC, MX_LIST, MX_SHAPE } mx_kind;

@@ -155,7 +155,7 @@ static mg_status unit_dir(stp *s, mg_vec3 d, const char *what, st_pos at, mg_vec
 
 static mg_status frame_at(stp *s, mg_vec3 origin, mg_vec3 normal, st_pos at, mg_frame *f)
 {
-    mg_vec3 n;
+    mg_vec3 n = {0, 0, 0};
     mg_status st = unit_dir(s, normal, "normal", at, &n);
     if (st != MG_OK)
         return st;
@@ -229,7 +229,7 @@ static mg_status check_new_name(stp *s, const mg_token *t, const char *kind)
     if (t->len == 2 && memcmp(t->start, "pi", 2) == 0)
         return mx_fail(&s->p, t->line, t->col, "cannot declare %s %s: it is a built-in constant",
                        kind, q);
-    size_t idx;
+    size_t idx = 0;
     if (mx_map_get(&s->p.symmap, t->start, t->len, &idx))
         return mx_fail(&s->p, t->line, t->col, "duplicate name %s (first declared at %d:%d)", q,
                        s->p.syms[idx].line, s->p.syms[idx].col);
@@ -333,7 +333,7 @@ static mg_status st_param_let(stp *s, bool is_param)
                        "values)",
                        (int)(name.len > 40 ? 40 : name.len), name.start, t);
     }
-    size_t idx;
+    size_t idx = 0;
     if ((st = add_sym(s, &name, is_param, &v, &idx)) != MG_OK) {
         mx_value_free(&v);
         return st;
@@ -427,8 +427,8 @@ static mg_status st_tool(stp *s)
     mg_status st = mx_advance(p);
     if (st == MG_OK)
         st = expect_word(s, "radius");
-    double r;
-    st_pos at;
+    double r = 0;
+    st_pos at = {0, 0};
     if (st == MG_OK)
         st = eval_num(s, "tool radius", &r, &at);
     if (st != MG_OK)
@@ -649,7 +649,7 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
     if (p->cur.kind != MG_TK_IDENT)
         return found_err(s, "a cut name after 'cut'");
     mg_token name = p->cur;
-    size_t idx;
+    size_t idx = 0;
     if (mx_map_get(cutnames, name.start, name.len, &idx)) {
         char q[64];
         mx_quote(q, sizeof q, name.start, name.len);
@@ -715,18 +715,18 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
         seen[f].col = p->cur.col;
         if ((st = mx_advance(p)) != MG_OK)
             break;
-        st_pos at;
+        st_pos at = {0, 0};
         if (f == 0) {
             if ((st = expect_word(s, "origin")) != MG_OK ||
                 (st = eval_vec3(s, "plane origin", &origin, &at)) != MG_OK ||
                 (st = expect_word(s, "normal")) != MG_OK ||
                 (st = eval_vec3(s, "plane normal", &normal, &npos)) != MG_OK)
                 return st;
-            mg_vec3 dummy;
+            mg_vec3 dummy = {0, 0, 0};
             if ((st = unit_dir(s, normal, "normal", npos, &dummy)) != MG_OK)
                 return st;
         } else if (f == 1) {
-            double d;
+            double d = 0;
             if ((st = eval_num(s, "depth", &d, &at)) != MG_OK)
                 return st;
             if (d < 0)
@@ -735,7 +735,7 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
             if ((st = chk_finite(s, at, &c->depth, 1)) != MG_OK)
                 return st;
         } else if (f == 2) {
-            double r;
+            double r = 0;
             if ((st = eval_num(s, "radius", &r, &at)) != MG_OK)
                 return st;
             if (r < 0)
@@ -767,7 +767,7 @@ static mg_status st_part(stp *s)
     mg_token name = p->cur;
     char q[64];
     mx_quote(q, sizeof q, name.start, name.len);
-    size_t idx;
+    size_t idx = 0;
     if (mx_map_get(&s->parts, name.start, name.len, &idx))
         return mx_fail(p, name.line, name.col, "duplicate part name %s (first declared at %d:%d)",
                        q, s->part_at[idx].line, s->part_at[idx].col);
@@ -902,8 +902,8 @@ static mg_status parse_state(stp *s, mx_map *keys)
 {
     mx_parser *p = &s->p;
     mg_status st = mx_advance(p); /* 'state' */
-    double key;
-    st_pos at;
+    double key = 0;
+    st_pos at = {0, 0};
     if (st == MG_OK)
         st = eval_num(s, "state", &key, &at);
     if (st != MG_OK)
@@ -912,7 +912,7 @@ static mg_status parse_state(stp *s, mx_map *keys)
         return mx_fail(p, at.line, at.col,
                        "state key must be > 0, got %g (state 0 is the assembled configuration)",
                        key);
-    size_t idx;
+    size_t idx = 0;
     if (mx_map_get(keys, (const char *)&key, sizeof key, &idx))
         return mx_fail(p, at.line, at.col, "duplicate state %g (first declared at %d:%d)", key,
                        s->state_at[idx].line, s->state_at[idx].col);
@@ -961,20 +961,20 @@ static mg_status parse_state(stp *s, mx_map *keys)
                 st = found_err(s, "'move', 'rotate' or '}'");
             break;
         }
-        size_t part;
+        size_t part = 0;
         st_pos opat = {p->cur.line, p->cur.col};
         if ((st = mx_advance(p)) != MG_OK || (st = find_part(s, &part)) != MG_OK)
             break;
         mg_xform op = mg_xform_identity();
         if (is_move) {
-            mg_vec3 d;
+            mg_vec3 d = {0, 0, 0};
             if ((st = expect_word(s, "by")) != MG_OK || (st = eval_vec3(s, "move ... by", &d, NULL)) != MG_OK)
                 break;
             op.t = v3scale(d, s->unit);
         } else {
             mg_vec3 ax, pivot = {0, 0, 0};
-            st_pos ap;
-            double deg;
+            st_pos ap = {0, 0};
+            double deg = 0;
             if ((st = expect_word(s, "about")) != MG_OK ||
                 (st = eval_vec3(s, "rotate ... about", &ax, &ap)) != MG_OK ||
                 (st = unit_dir(s, ax, "rotation axis", ap, &ax)) != MG_OK ||
@@ -993,7 +993,7 @@ static mg_status parse_state(stp *s, mx_map *keys)
                           op.rot[2][0] * pivot.x + op.rot[2][1] * pivot.y + op.rot[2][2] * pivot.z};
             op.t = (mg_vec3){pivot.x - rp.x, pivot.y - rp.y, pivot.z - rp.z};
         }
-        size_t mi;
+        size_t mi = 0;
         bool seen = mx_map_get(&moved, (const char *)&part, sizeof part, &mi);
         mg_xform x = seen ? mg_xform_compose(&op, &S->moves[mi].x) : op;
         clean_xform(&x);
@@ -1115,7 +1115,7 @@ static mg_status parse_file(stp *s)
         if (s->ov_used[i])
             continue;
         const char *nm = s->ov[i].name;
-        size_t idx;
+        size_t idx = 0;
         if (mx_map_get(&p->symmap, nm, strlen(nm), &idx))
             return mg_fail(p->err, MG_ERR_INPUT, "--set", 0, 0,
                            "'%.80s' is a let, not a param (only params can be overridden)", nm);

@@ -200,12 +200,17 @@ static mg_status do_trapezoid(mx_parser *p, mx_args *a, mx_value *out)
     return leaf(p, a, v, 4, out);
 }
 
-/* Signed area of a vertex-bulge loop, arcs included. */
-static double loop_area(const mg_vertex *v, size_t n)
+/* Signed area of a vertex-bulge loop, arcs included, of the loop moved by -o and scaled
+ * by 1/k (so that huge coordinates cannot overflow). */
+static double loop_area(const mg_vertex *v, size_t n, mg_vec2 o, double k)
 {
     double A = 0;
     for (size_t i = 0; i < n; i++) {
         mg_vertex p0 = v[i], p1 = v[(i + 1) % n];
+        p0.x = p0.x / k - o.x / k;
+        p0.y = p0.y / k - o.y / k;
+        p1.x = p1.x / k - o.x / k;
+        p1.y = p1.y / k - o.y / k;
         A += 0.5 * (p0.x * p1.y - p1.x * p0.y);
         if (p0.bulge != 0.0) {
             double c = hypot(p1.x - p0.x, p1.y - p0.y);
@@ -270,9 +275,9 @@ static mg_status do_points(mx_parser *p, mx_args *a, bool arcs, mx_value *out)
     if (s == MG_OK) {
         double ext = 0;
         for (size_t i = 0; i < n; i++)
-            ext = fmax(ext, fmax(fabs(v[i].x - v[0].x), fabs(v[i].y - v[0].y)));
-        double A = loop_area(v, n);
-        if (!(fabs(A) > 1e-12 * ext * ext))
+            ext = fmax(ext, fmax(fabs(v[i].x / 2 - v[0].x / 2), fabs(v[i].y / 2 - v[0].y / 2)));
+        double A = ext > 0 ? loop_area(v, n, (mg_vec2){v[0].x, v[0].y}, ext) : 0;
+        if (!(fabs(A) > 1e-12))
             s = mx_fail(p, L->line, L->col, "%s() encloses no area%s", a->fname,
                         arcs ? "" : " (its points are collinear)");
     }
@@ -325,7 +330,7 @@ static mg_status do_boolean(mx_parser *p, mx_args *a, shape_id id, mx_value *out
         a->a[0].v.k = MX_NUM;
         return MG_OK;
     }
-    int nd;
+    int nd = 0;
     mg_status st = node_depth(p, a, kd, &nd);
     if (st != MG_OK)
         return st;
@@ -414,7 +419,7 @@ static mg_status do_transform(mx_parser *p, mx_args *a, shape_id id, mx_value *o
         t.x = d[0];
         t.y = d[1];
     } else if (id == S_ROTATE) {
-        double ang;
+        double ang = 0;
         if ((s = mx_want_num(p, a, "angle", sl[1], &ang)) != MG_OK)
             return s;
         if (sl[2] && (s = mx_want_vec(p, a, "about", sl[2], 2, pt)) != MG_OK)
@@ -479,7 +484,7 @@ static mg_status do_morph(mx_parser *p, mx_args *a, shape_id id, mx_value *out)
     for (size_t i = 0; i < 2; i++)
         if (!sl[i])
             return missing(p, a, names[i]);
-    double d;
+    double d = 0;
     if (sl[0]->k != MX_SHAPE) {
         char t[48];
         mx_value_type(sl[0], t, sizeof t);
@@ -493,7 +498,7 @@ static mg_status do_morph(mx_parser *p, mx_args *a, shape_id id, mx_value *out)
     mg_csg_kind kind = id == S_OFFSET ? MG_CSG_OFFSET : id == S_ERODE ? MG_CSG_ERODE
                        : id == S_DILATE ? MG_CSG_DILATE : id == S_OPEN ? MG_CSG_OPEN
                                                                        : MG_CSG_CLOSE;
-    int nd;
+    int nd = 0;
     if ((s = node_depth(p, a, sl[0]->sdepth, &nd)) != MG_OK)
         return s;
     mg_csg *c = mg_csg_new(kind);

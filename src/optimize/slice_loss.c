@@ -518,7 +518,8 @@ static void cut_terms(sctx *c, size_t i, unsigned terms)
                 slotvar[k] = -1;
             dseg S;
             sctx_dseg(c, g, (long)i, l, s, 0, &S, slotvar);
-            dn ds = dn_scale(dseg_length(&S), 1.0 / (double)m);
+            /* constant weight: see docs/optimize.md (no length-shrinking bias) */
+            dn ds = dn_c(c->spacing);
             for (size_t k = 0; k < m; k++) {
                 double t = ((double)k + 0.5) / (double)m;
                 mg_vec2 pp = pseg_point(va, vb, t), nn = pseg_normal(va, vb, t);
@@ -577,7 +578,7 @@ static void cut_terms(sctx *c, size_t i, unsigned terms)
             dn phi0 = dn_atan2(n0y, n0x);
             dn dturn = dn_atan2(dn_sub(dn_mul(n0x, n1y), dn_mul(n0y, n1x)),
                                 dn_add(dn_mul(n0x, n1x), dn_mul(n0y, n1y)));
-            dn ds = dn_scale(dturn, r / (double)m);
+            dn ds = dn_c(c->spacing);
             for (size_t k = 0; k < m; k++) {
                 double f = ((double)k + 0.5) / (double)m;
                 double ph = phi0.v + f * turn;

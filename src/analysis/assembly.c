@@ -1,0 +1,423 @@
+/* Assemblability of a joint design: every part follows its path through the assembly
+ * states in small steps and no two parts may overlap on the way; at the last state the
+ * parts are apart. Definitions: include/migumi/dataset.h. */
+#include "an_internal.h"
+#include "migumi/dataset.h"
+
+#include <float.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ROW_PHASE 0.5173 /* row position inside its cell: off the round coordinates of faces */
+
+typedef struct row_scratch {
+    mg_ivals a, b, w1, w2, w3;
+} row_scratch;
+
+static void scratch_free(row_scratch *s)
+{
+    mg_ivals_free(&s->a);
+    mg_ivals_free(&s->b);
+    mg_ivals_free(&s->w1);
+    mg_ivals_free(&s->w2);
+    mg_ivals_free(&s->w3);
+}
+
+/* intervals of the world line p0 + t d (t in [0, len]) inside part p at its placement */
+static mg_status part_row(const mg_an_part *p, mg_vec3 p0, mg_vec3 d, double len, mg_ivals *out,
+                          row_scratch *s, mg_error *err)
+{
+    mg_vec3 q = mg_xform_apply(&p->inv, p0);
+    mg_vec3 dl = an_rot(&p->inv, d);
+    return an_part_line_local(p, q, dl, 0, len, out, &s->w1, &s->w2, &s->w3, err);
+}
+
+static double ivals_overlap(const mg_ivals *a, const mg_ivals *b)
+{
+    double L = 0;
+    size_t i = 0, k = 0;
+    while (i < a->n && k < b->n) {
+        double lo = fmax(a->t[2 * i], b->t[2 * k]), hi = fmin(a->t[2 * i + 1], b->t[2 * k + 1]);
+        if (hi > lo)
+            L += hi - lo;
+        if (a->t[2 * i + 1] < b->t[2 * k + 1])
+            i++;
+        else
+            k++;
+    }
+    return L;
+}
+
+/* smallest distance between an interval of a and one of b (0 when they touch/overlap) */
+static double ivals_distance(const mg_ivals *a, const mg_ivals *b)
+{
+    double best = INFINITY;
+    for (size_t i = 0; i < a->n; i++)
+        for (size_t k = 0; k < b->n; k++) {
+            double g = fmax(a->t[2 * i], b->t[2 * k]) - fmin(a->t[2 * i + 1], b->t[2 * k + 1]);
+            if (g < best)
+                best = g;
+        }
+    return best < 0 ? 0 : best;
+}
+
+/* world bounding box of a placed part's stock box */
+static void placed_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
+{
+    *lo = (mg_vec3){INFINITY, INFINITY, INFINITY};
+    *hi = (mg_vec3){-INFINITY, -INFINITY, -INFINITY};
+    for (int c = 0; c < 8; c++) {
+        mg_vec3 q = {(c & 1) ? p->hi.x : p->lo.x, (c & 2) ? p->hi.y : p->lo.y,
+                     (c & 4) ? p->hi.z : p->lo.z};
+        mg_vec3 w = mg_xform_apply(&p->place, q);
+        for (int k = 0; k < 3; k++) {
+            an_set3(lo, k, fmin(an_get3(*lo, k), an_get3(w, k)));
+            an_set3(hi, k, fmax(an_get3(*hi, k), an_get3(w, k)));
+        }
+    }
+}
+
+/* Overlap volume of parts a and b at their current placements, by rows of spacing cell
+ * along the longest side of their boxes' intersection. */
+static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double cell, double *vol,
+                              row_scratch *s, mg_error *err)
+{
+    *vol = 0;
+    mg_vec3 alo, ahi, blo, bhi;
+    placed_bbox(pa, &alo, &ahi);
+    placed_bbox(pb, &blo, &bhi);
+    mg_vec3 lo, hi;
+    int ax = 0;
+    double best = -1;
+    for (int k = 0; k < 3; k++) {
+        double l = fmax(an_get3(alo, k), an_get3(blo, k)), h = fmin(an_get3(ahi, k), an_get3(bhi, k));
+        if (!(h - l > 1e-9))
+            return MG_OK;
+        an_set3(&lo, k, l);
+        an_set3(&hi, k, h);
+        if (h - l > best) {
+            best = h - l;
+            ax = k;
+        }
+    }
+    int u = (ax + 1) % 3, v = (ax + 2) % 3;
+    double eu = an_get3(hi, u) - an_get3(lo, u), ev = an_get3(hi, v) - an_get3(lo, v);
+    long nu = (long)ceil(eu / cell), nv = (long)ceil(ev / cell);
+    if (nu < 1)
+        nu = 1;
+    if (nv < 1)
+        nv = 1;
+    double hu = eu / (double)nu, hv = ev / (double)nv, len = an_get3(hi, ax) - an_get3(lo, ax);
+    mg_vec3 d = {0, 0, 0};
+    an_set3(&d, ax, 1);
+    double sum = 0;
+    for (long i = 0; i < nu; i++)
+        for (long k = 0; k < nv; k++) {
+            mg_vec3 p0 = lo;
+            an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE) * hu);
+            an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE) * hv);
+            mg_status st = part_row(pa, p0, d, len, &s->a, s, err);
+            if (st)
+                return st;
+            if (s->a.n == 0)
+                continue;
+            st = part_row(pb, p0, d, len, &s->b, s, err);
+            if (st)
+                return st;
+            sum += ivals_overlap(&s->a, &s->b);
+        }
+    *vol = sum * hu * hv;
+    return MG_OK;
+}
+
+/* Smallest distance along grid rows (three directions, spacing cell) between parts a and
+ * b inside their boxes' intersection grown by `grow`; INFINITY when no row sees both. */
+static mg_status pair_row_distance(const mg_an_part *pa, const mg_an_part *pb, double cell,
+                                   double grow, double *dist, row_scratch *s, mg_error *err)
+{
+    *dist = INFINITY;
+    mg_vec3 alo, ahi, blo, bhi, lo, hi;
+    placed_bbox(pa, &alo, &ahi);
+    placed_bbox(pb, &blo, &bhi);
+    for (int k = 0; k < 3; k++) {
+        double l = fmax(an_get3(alo, k), an_get3(blo, k)) - grow;
+        double h = fmin(an_get3(ahi, k), an_get3(bhi, k)) + grow;
+        if (!(h > l))
+            return MG_OK;
+        an_set3(&lo, k, l);
+        an_set3(&hi, k, h);
+    }
+    for (int ax = 0; ax < 3; ax++) {
+        int u = (ax + 1) % 3, v = (ax + 2) % 3;
+        double eu = an_get3(hi, u) - an_get3(lo, u), ev = an_get3(hi, v) - an_get3(lo, v);
+        long nu = (long)ceil(eu / cell), nv = (long)ceil(ev / cell);
+        if (nu < 1)
+            nu = 1;
+        if (nv < 1)
+            nv = 1;
+        double hu = eu / (double)nu, hv = ev / (double)nv;
+        double len = an_get3(hi, ax) - an_get3(lo, ax);
+        mg_vec3 d = {0, 0, 0};
+        an_set3(&d, ax, 1);
+        for (long i = 0; i < nu; i++)
+            for (long k = 0; k < nv; k++) {
+                mg_vec3 p0 = lo;
+                an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE) * hu);
+                an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE) * hv);
+                mg_status st = part_row(pa, p0, d, len, &s->a, s, err);
+                if (st)
+                    return st;
+                if (s->a.n == 0)
+                    continue;
+                st = part_row(pb, p0, d, len, &s->b, s, err);
+                if (st)
+                    return st;
+                if (s->b.n == 0)
+                    continue;
+                double g = ivals_distance(&s->a, &s->b);
+                if (g < *dist)
+                    *dist = g;
+            }
+    }
+    return MG_OK;
+}
+
+/* ---- rotation interpolation (geodesic) ---- */
+
+static void mat_mul(const double a[3][3], const double b[3][3], double out[3][3])
+{
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            out[i][k] = a[i][0] * b[0][k] + a[i][1] * b[1][k] + a[i][2] * b[2][k];
+}
+
+/* axis-angle of a rotation matrix: angle in [0, pi], unit axis */
+static double rot_log(const double R[3][3], mg_vec3 *axis)
+{
+    double c = 0.5 * (R[0][0] + R[1][1] + R[2][2] - 1);
+    c = fmax(-1, fmin(1, c));
+    double ang = acos(c);
+    mg_vec3 w = {R[2][1] - R[1][2], R[0][2] - R[2][0], R[1][0] - R[0][1]};
+    double wl = sqrt(an_dot3(w, w));
+    if (ang < 1e-12) {
+        *axis = (mg_vec3){1, 0, 0};
+        return 0;
+    }
+    if (wl > 1e-9) {
+        *axis = an_scale3(w, 1 / wl);
+        return ang;
+    }
+    /* angle near pi: axis from the diagonal of (R + I) / 2 = a a^T */
+    double xx = fmax(0, 0.5 * (R[0][0] + 1)), yy = fmax(0, 0.5 * (R[1][1] + 1)),
+           zz = fmax(0, 0.5 * (R[2][2] + 1));
+    mg_vec3 a;
+    if (xx >= yy && xx >= zz) {
+        double x = sqrt(xx);
+        a = (mg_vec3){x, 0.5 * (R[0][1] + R[1][0]) / (2 * x), 0.5 * (R[0][2] + R[2][0]) / (2 * x)};
+    } else if (yy >= zz) {
+        double y = sqrt(yy);
+        a = (mg_vec3){0.5 * (R[0][1] + R[1][0]) / (2 * y), y, 0.5 * (R[1][2] + R[2][1]) / (2 * y)};
+    } else {
+        double z = sqrt(zz);
+        a = (mg_vec3){0.5 * (R[0][2] + R[2][0]) / (2 * z), 0.5 * (R[1][2] + R[2][1]) / (2 * z), z};
+    }
+    double al = sqrt(an_dot3(a, a));
+    *axis = al > 0 ? an_scale3(a, 1 / al) : (mg_vec3){1, 0, 0};
+    return ang;
+}
+
+static void rot_exp(mg_vec3 a, double ang, double R[3][3])
+{
+    double c = cos(ang), s = sin(ang), C = 1 - c;
+    R[0][0] = c + a.x * a.x * C;
+    R[0][1] = a.x * a.y * C - a.z * s;
+    R[0][2] = a.x * a.z * C + a.y * s;
+    R[1][0] = a.y * a.x * C + a.z * s;
+    R[1][1] = c + a.y * a.y * C;
+    R[1][2] = a.y * a.z * C - a.x * s;
+    R[2][0] = a.z * a.x * C - a.y * s;
+    R[2][1] = a.z * a.y * C + a.x * s;
+    R[2][2] = c + a.z * a.z * C;
+}
+
+typedef struct seg_interp {
+    mg_xform xa, xb;
+    mg_vec3 axis;
+    double angle;
+} seg_interp;
+
+static void interp_init(seg_interp *si, const mg_xform *xa, const mg_xform *xb)
+{
+    si->xa = *xa;
+    si->xb = *xb;
+    double at[3][3], rel[3][3];
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            at[i][k] = xa->rot[k][i];
+    mat_mul(at, xb->rot, rel); /* Ra^T Rb */
+    si->angle = rot_log(rel, &si->axis);
+}
+
+static mg_xform interp_at(const seg_interp *si, double t)
+{
+    mg_xform x;
+    if (si->angle == 0) {
+        memcpy(x.rot, si->xa.rot, sizeof x.rot);
+    } else {
+        double e[3][3];
+        rot_exp(si->axis, t * si->angle, e);
+        mat_mul(si->xa.rot, e, x.rot);
+    }
+    x.t = an_add3(an_scale3(si->xa.t, 1 - t), an_scale3(si->xb.t, t));
+    return x;
+}
+
+static void set_place(mg_an_part *p, const mg_xform *x)
+{
+    p->place = *x;
+    p->inv = an_xform_inverse(x);
+}
+
+/* corner displacement bound over a segment */
+static double seg_travel(const mg_an_part *p, const seg_interp *si)
+{
+    double best = 0;
+    for (int c = 0; c < 8; c++) {
+        mg_vec3 q = {(c & 1) ? p->hi.x : p->lo.x, (c & 2) ? p->hi.y : p->lo.y,
+                     (c & 4) ? p->hi.z : p->lo.z};
+        mg_vec3 wa = mg_xform_apply(&si->xa, q), wb = mg_xform_apply(&si->xb, q);
+        mg_vec3 dd = an_sub3(wb, wa);
+        double chord = sqrt(an_dot3(dd, dd));
+        double arc = si->angle * sqrt(an_dot3(q, q));
+        double m = chord + arc;
+        if (m > best)
+            best = m;
+    }
+    return best;
+}
+
+/* Overlap of every pair at the current placements; the first pair over tol (or the
+ * largest) is reported. */
+static mg_status config_overlap(const mg_an_joint *a, double cell, double tol, double *maxov,
+                                size_t *ia, size_t *ib, bool *hit, row_scratch *s, mg_error *err)
+{
+    *maxov = 0;
+    *hit = false;
+    for (size_t i = 0; i < a->nparts; i++)
+        for (size_t k = i + 1; k < a->nparts; k++) {
+            double v;
+            mg_status st = pair_overlap(&a->parts[i], &a->parts[k], cell, &v, s, err);
+            if (st)
+                return st;
+            if (v > *maxov && !*hit) {
+                *maxov = v;
+                *ia = i;
+                *ib = k;
+            }
+            if (v > tol && !*hit) {
+                *hit = true;
+                *maxov = v;
+                *ia = i;
+                *ib = k;
+            }
+        }
+    return MG_OK;
+}
+
+mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
+                            mg_assembly_report *out, mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!j || j->nparts == 0)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "joint has no parts");
+    double step = opt && opt->step > 0 ? opt->step : 0.5;
+    double cell = opt && opt->cell > 0 ? opt->cell : 1.0;
+    double tol = opt && opt->tol > 0 ? opt->tol : 0.5;
+    double clear = opt && opt->clearance > 0 ? opt->clearance : 1.0;
+    out->has_states = j->nstates > 0;
+    mg_an_joint *a = NULL;
+    mg_status st = mg_an_build(j, 0, MG_AN_EXACT, 0, &a, err);
+    if (st)
+        return st;
+    size_t np = a->nparts;
+    seg_interp *si = calloc(np, sizeof *si);
+    row_scratch s = {0};
+    if (!si) {
+        mg_an_free(a);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    double prev_key = 0;
+    for (size_t seg = 0; seg < j->nstates && !st && !out->collision; seg++) {
+        double key = j->states[seg].key;
+        double travel = 0;
+        for (size_t i = 0; i < np; i++) {
+            mg_xform xa = mg_joint_placement(j, i, prev_key), xb = mg_joint_placement(j, i, key);
+            interp_init(&si[i], &xa, &xb);
+            double t = seg_travel(&a->parts[i], &si[i]);
+            if (t > travel)
+                travel = t;
+        }
+        long n = (long)ceil(travel / step);
+        if (n < 1)
+            n = 1;
+        for (long m = 1; m <= n && !st; m++) {
+            double t = (double)m / (double)n;
+            for (size_t i = 0; i < np; i++) {
+                mg_xform x = interp_at(&si[i], t);
+                set_place(&a->parts[i], &x);
+            }
+            double ov = 0;
+            size_t ia = 0, ib = 0;
+            bool hit = false;
+            st = config_overlap(a, cell, tol, &ov, &ia, &ib, &hit, &s, err);
+            if (st)
+                break;
+            out->steps++;
+            if (ov > out->max_overlap)
+                out->max_overlap = ov;
+            if (hit) {
+                out->collision = true;
+                out->from_key = prev_key;
+                out->to_key = key;
+                out->fraction = t;
+                out->a = ia;
+                out->b = ib;
+                out->overlap = ov;
+                break;
+            }
+        }
+        prev_key = key;
+    }
+    /* separation at the last state */
+    if (!st && !out->collision) {
+        double last = j->nstates ? j->states[j->nstates - 1].key : 0;
+        for (size_t i = 0; i < np; i++) {
+            mg_xform x = mg_joint_placement(j, i, last);
+            set_place(&a->parts[i], &x);
+        }
+        out->separated = true;
+        out->sep_distance = INFINITY;
+        for (size_t i = 0; i < np && !st && out->separated; i++)
+            for (size_t k = i + 1; k < np && !st; k++) {
+                double dist;
+                st = pair_row_distance(&a->parts[i], &a->parts[k], cell, clear, &dist, &s, err);
+                if (st)
+                    break;
+                if (dist < clear) {
+                    out->separated = false;
+                    out->sep_a = i;
+                    out->sep_b = k;
+                    out->sep_distance = dist;
+                    break;
+                }
+            }
+        if (out->separated)
+            out->sep_distance = 0;
+    }
+    out->ok = !st && out->has_states && !out->collision && out->separated;
+    scratch_free(&s);
+    free(si);
+    mg_an_free(a);
+    return st;
+}

@@ -1,0 +1,104 @@
+#!/usr/bin/env bash
+# migumi check / baseline (issue #5): usage errors, text and JSON reports, baselines
+# written as .mxg that check reads back, and the time of a 2-part joint.
+# Run by CTest as: bash test_check_cli.sh MIGUMI_EXE SOURCE_DIR BINARY_DIR
+set -u
+MIGUMI=$1
+SRC=$2
+BIN=$3
+fails=0
+pass=0
+check() { # check DESCRIPTION EXPECTED_RC ACTUAL_RC
+    if [ "$2" -eq "$3" ]; then pass=$((pass + 1)); else echo "FAIL: $1 (exit $3, expected $2)"; fails=$((fails + 1)); fi
+}
+contains() { # contains DESCRIPTION HAYSTACK NEEDLE
+    case "$2" in *"$3"*) pass=$((pass + 1)) ;; *) echo "FAIL: $1: output lacks '$3'"; echo "$2" | head -20; fails=$((fails + 1)) ;; esac
+}
+TMP=$(mktemp -d "$BIN/check_cli.XXXXXX")
+trap 'rm -rf "$TMP"' EXIT
+
+cat >"$TMP/peg.mxg" <<'MXG'
+units mm
+tool radius 3.175
+part block {
+  stock box(min = [0, 0, 0], max = [30, 30, 30])
+  cut pocket {
+    plane origin [15, 15, 30] normal [0, 0, 1]
+    depth 20
+    profile rect([10, 10])
+  }
+}
+part peg {
+  stock box(min = [10, 10, 10], max = [20, 20, 30])
+}
+MXG
+
+# usage errors
+out=$("$MIGUMI" check 2>&1); check "check without file" 2 $?
+contains "check usage names the command" "$out" "migumi check: missing FILE"
+out=$("$MIGUMI" check "$TMP/peg.mxg" --method bogus 2>&1); check "check bad method" 2 $?
+contains "bad method message" "$out" "unknown method 'bogus'"
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r -1 2>&1); check "check negative radius" 2 $?
+out=$("$MIGUMI" check "$TMP/peg.mxg" --state 7 2>&1); check "check unknown state" 2 $?
+out=$("$MIGUMI" check "$TMP/nonexistent.mxg" 2>&1); check "check missing file" 1 $?
+out=$("$MIGUMI" baseline "$TMP/peg.mxg" -o "$TMP/x.mxg" 2>&1); check "baseline without method" 2 $?
+out=$("$MIGUMI" baseline "$TMP/peg.mxg" --method odf 2>&1); check "baseline without -o" 2 $?
+out=$("$MIGUMI" help check 2>&1); check "help check" 0 $?
+contains "help check usage" "$out" "usage: migumi check"
+
+# text report: MO overlap (4 - pi) r^2 L = 173.066 mm^3
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo 2>&1); check "check mo" 0 $?
+contains "mo overlap" "$out" "173.066"
+contains "mo millable" "$out" "millability (eps 0.01 mm): millable"
+contains "mo not coupled" "$out" "coupled   no"
+
+# JSON fields
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method odf --json 2>&1); check "check odf --json" 0 $?
+for f in '"radius_mm": 3.175' '"method": "odf"' '"millable": true' '"cuts": [' '"max_deviation_mm"' \
+         '"pairs": [' '"overlap_mm3"' '"gap_mm3"' '"violation_mm3"' '"deviation_mm3"' '"tau_mm3": 135' \
+         '"coupled": true' '"voxel": {'; do
+    contains "odf json has $f" "$out" "$f"
+done
+if command -v python3 >/dev/null 2>&1; then
+    echo "$out" | python3 -c '
+import json, sys
+d = json.load(sys.stdin)
+assert abs(d["violation_mm3"]) < 1e-6, d["violation_mm3"]
+assert d["pairs"][0]["a"] == "block" and d["pairs"][0]["b"] == "peg"
+assert len(d["cuts"]) == 2 and all(c["millable"] for c in d["cuts"])
+assert abs(d["voxel"]["cell_mm"] - 10 / 256) < 1e-12 or d["voxel"]["cell_mm"] > 0
+'
+    check "odf json parses and is coupled" 0 $?
+fi
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 0 --json 2>&1); check "check design r=0" 0 $?
+contains "design r=0 V = 0" "$out" '"violation_mm3": 0.0'
+contains "design r=0 D = 0" "$out" '"deviation_mm3": 0.0'
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --tau 200 --json 2>&1); check "check --tau" 0 $?
+contains "tau 200 makes MO coupled" "$out" '"coupled": true'
+
+# baselines round trip through .mxg
+for m in mo odf dogbone tbone; do
+    out=$("$MIGUMI" baseline "$TMP/peg.mxg" -r 3.175 --method $m -o "$TMP/$m.mxg" 2>&1); check "baseline $m" 0 $?
+    [ -s "$TMP/$m.mxg" ]; check "baseline $m wrote a file" 0 $?
+    out=$("$MIGUMI" check "$TMP/$m.mxg" -r 3.175 --exact 2>&1); check "check the $m output" 0 $?
+done
+out=$("$MIGUMI" check "$TMP/odf.mxg" -r 3.175 --exact --json 2>&1)
+contains "odf file is coupled" "$out" '"coupled": true'
+out=$("$MIGUMI" check "$TMP/dogbone.mxg" -r 3.175 --exact --json 2>&1)
+contains "dogbone file has no overlap" "$out" '"overlap_mm3": 0.0'
+
+# a 2-part dataset joint at the default resolution: well under 2 s unloaded; checked
+# loosely here because the sanitizer build and a shared machine are slower
+J="$SRC/joints/koshikake-ari-tsugi.mxg"
+if [ -f "$J" ]; then
+    t0=$(date +%s.%N)
+    out=$("$MIGUMI" check "$J" --json 2>&1); check "check koshikake --json" 0 $?
+    t1=$(date +%s.%N)
+    contains "koshikake report" "$out" '"violation_mm3"'
+    el=$(echo "$t1 - $t0" | bc)
+    echo "check --json koshikake-ari-tsugi: ${el}s"
+    [ "$(echo "$el < 60" | bc)" -eq 1 ]; check "check koshikake finishes" 0 $?
+fi
+
+echo "$pass passed, $fails failed"
+[ "$fails" -eq 0 ]
