@@ -387,7 +387,7 @@ int cmd_gallery(int argc, char **argv)
         return cli_report(&err);
     }
     /* Markdown path and the picture folder relative to it */
-    char mdbuf[1024], od[1024];
+    char mdbuf[1100], od[1024];
     snprintf(od, sizeof od, "%s", outdir);
     size_t ol = strlen(od);
     while (ol > 1 && od[ol - 1] == '/')

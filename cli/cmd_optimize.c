@@ -178,16 +178,17 @@ int cmd_optimize(int argc, char **argv)
     }
     if (!quiet)
         fprintf(stderr,
-                "migumi optimize: %zu slice(s), %zu cut(s) optimised in %.1f s; slice violation "
-                "(overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
-                rep.nslices, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
+                "migumi optimize: %zu slice(s) (%zu kept at MO), %zu cut(s) optimised in %.1f s; slice "
+                "violation (overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
+                rep.nslices, rep.nslices_kept_mo, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
     if (report) {
         json_t *root = json_pack(
-            "{s:s, s:s, s:f, s:f, s:i, s:f, s:s, s:I, s:I, s:f, s:f, s:f, s:f, s:f, s:f, s:f,"
+            "{s:s, s:s, s:f, s:f, s:i, s:f, s:s, s:I, s:I, s:I, s:f, s:f, s:f, s:f, s:f, s:f, s:f,"
             " s:{s:f, s:f, s:f, s:f}}",
             "input", in, "output", outp, "radius_mm", r, "clearance_mm", o.clearance, "iterations", o.iterations,
-            "lr_mm", o.lr, "init", init, "slices", (json_int_t)rep.nslices, "cuts_optimised",
+            "lr_mm", o.lr, "init", init, "slices", (json_int_t)rep.nslices, "slices_kept_mo", (json_int_t)rep.nslices_kept_mo,
+            "cuts_optimised",
             (json_int_t)rep.ncuts_optimised, "seconds", secs, "loss_before", rep.loss_before, "loss_after",
             rep.loss_after, "slice_overlap_before_mm3", rep.overlap_before, "slice_gap_before_mm3", rep.gap_before,
             "slice_overlap_after_mm3", rep.overlap_after, "slice_gap_after_mm3", rep.gap_after, "weights",

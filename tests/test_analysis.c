@@ -20,7 +20,7 @@ static const double L = 20;    /* pocket depth */
 
 /* Block S^3 with a 10 x 10 pocket of depth L from the top; a 10 x 10 x L peg in it.
  * S = 30: the paper's stock; S = 25.6: the same with every wall on a voxel boundary
- * (cell 0.1 mm), so that the voxel numbers are free of grid-phase bias. */
+ * (cell 0.05 mm), so that the voxel numbers are free of grid-phase bias. */
 static char *peg_text(double S)
 {
     char *t = malloc(2048);
@@ -249,7 +249,7 @@ static void test_peg_voxels_aligned(void **state)
     analyse(mo, j, R, true, &r);
     print_result("mo 25.6", &r);
     double expect = (4 - MG_PI) * R * R * L;
-    assert_near(r.c.voxel_cell, 0.1, 1e-12);
+    assert_near(r.c.voxel_cell, 0.05, 1e-12); /* 10 mm peg / 256, coarsened to 512 lines across */
     assert_near(r.c.overlap, expect, 1e-6 * expect);
     assert_near(r.c.voxel_overlap, expect, 0.02 * expect);
     result_free(&r);

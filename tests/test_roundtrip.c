@@ -281,7 +281,8 @@ static void test_deterministic(void **state)
 }
 
 /* A cut whose plane lies inside the stock: exported with its height extended to the
- * stock's extent, so the round trip is geometric (same bottom, open top). */
+ * stock's extent (the MiGumi solid is the same inside the stock) and the plane restored
+ * exactly on import from the x-migumi block. */
 static void test_cut_inside_stock(void **state)
 {
     (void)state;
@@ -289,17 +290,21 @@ static void test_cut_inside_stock(void **state)
     size_t a = add_part(j, "p", box(0, 0, 0, 10, 10, 100));
     add_cut(j, a, "c", (mg_vec3){5, 5, 80}, (mg_vec3){0, 0, 1}, 20, NAN, rect(-1, -1, 1, 1));
     add_cut(j, a, "d", (mg_vec3){5, 5, 50}, (mg_vec3){0, -1, 0}, 3, NAN, rect(-1, -1, 1, 1));
+    mg_buf b0 = {0};
+    assert_int_equal(mg_json_export(j, NULL, &b0, NULL), MG_OK);
+    assert_non_null(strstr(b0.data, "\"depth_mm\": 20"));
+    mg_buf_free(&b0);
     mg_joint *back = via_json(j, NULL);
     const mg_cut *c = &back->parts[0].cuts[0];
-    assert_near(c->frame.origin.z, 100, TOL);
-    assert_near(c->depth, 40, TOL);
-    assert_near(c->frame.origin.z - c->depth, 80 - 20, TOL);
+    assert_near(c->frame.origin.z, 80, TOL);
+    assert_near(c->depth, 20, TOL);
     assert_true(mg_csg_equal(c->profile, j->parts[0].cuts[0].profile, TOL));
-    /* -Y from y = 5 (inside), depth 3: bottom at y = 8, open toward -Y past y = 0. */
     c = &back->parts[0].cuts[1];
     assert_near(c->frame.n.y, -1, TOL);
-    assert_near(c->frame.origin.y, 0, TOL);
-    assert_near(c->depth, 8, TOL);
+    assert_near(c->frame.origin.y, 5, TOL);
+    assert_near(c->depth, 3, TOL);
+    char why[256];
+    assert_true(mg_joint_equal(j, back, 1e-9, why, sizeof why));
     mg_joint_free(back);
     /* A zero-depth cut that does not reach the stock cannot be exported. */
     j->parts[0].cuts[0].frame.origin.z = 120;
@@ -512,13 +517,8 @@ static bool canon_for_json(mg_joint *j)
             double smin, smax;
             mg_jx_stock_extent(&p->stock, c->frame.n, &smin, &smax);
             double top = dot3(c->frame.origin, c->frame.n);
-            if (top < smax - 1e-7 - 1e-12 * fabs(smax)) { /* plane inside: extended */
-                double g = smax - top;
-                c->frame.origin.x += g * c->frame.n.x;
-                c->frame.origin.y += g * c->frame.n.y;
-                c->frame.origin.z += g * c->frame.n.z;
-                c->depth += g;
-            }
+            /* A plane inside the stock round-trips exactly through the x-migumi block. */
+            (void)top;
             if (!(c->depth > 0)) {
                 free(c->name);
                 mg_csg_free(c->profile);

@@ -66,6 +66,8 @@ typedef struct mg_slice_cut {
     mg_shape design;  /* design profile f_i (region removed by the MXG_0 cut in this slice) */
     mg_shape path;    /* mill path g_i: the variables, updated in place by the optimiser */
     double radius;    /* target bit radius r_i (mm) */
+    double start_radius; /* radius the path was initialised at: the schedule ramps from it to
+                          * radius (0 or >= radius: no ramp); set by mg_slice_init_* */
     bool frozen;      /* held fixed (not a variable) */
 } mg_slice_cut;
 
@@ -105,7 +107,9 @@ mg_status mg_slice_loss(const mg_slice_problem *p, const mg_opt_options *o, cons
                         unsigned terms, mg_slice_terms *out, double *grad, mg_error *err);
 
 /* Initialise every non-frozen cut's path as erode(design, r_start * r_i) (MO mill path
- * at the schedule's first radius). */
+ * at the schedule's first radius). A cut whose erosion at r_start * r_i has another
+ * topology (loop or vertex count) than at r_i starts at r_i instead (no ramp: a path
+ * cannot change topology during the optimisation). */
 mg_status mg_slice_init_mo(mg_slice_problem *p, const mg_opt_options *o, mg_error *err);
 /* ODF initialisation at r_start * r_i: Delta_i = f_i - open(f_i, r0) inside another part's
  * design slice is flipped into that part's nearest cut, then paths = erode(f', r0). */
@@ -140,6 +144,7 @@ mg_status mg_slice_violation(const mg_slice_problem *p, double cell, double *ove
 typedef struct mg_joint_opt_report {
     size_t nslices;            /* slice problems optimised */
     size_t ncuts_optimised;
+    size_t nslices_kept_mo;    /* slices whose optimum was worse than MO: MO kept there */
     double overlap_before, gap_before, overlap_after, gap_after; /* summed slice areas x weight (mm^3) */
     double loss_before, loss_after;
 } mg_joint_opt_report;

@@ -9,7 +9,10 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define ROW_PHASE 0.5173 /* row position inside its cell: off the round coordinates of faces */
+/* row positions inside their cells, different for the two row axes: off the round
+ * coordinates of faces and off diagonal planes such as a mitre z = y */
+#define ROW_PHASE_U 0.5173
+#define ROW_PHASE_V 0.6389
 
 typedef struct row_scratch {
     mg_ivals a, b, w1, w2, w3;
@@ -115,8 +118,8 @@ static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double
     for (long i = 0; i < nu; i++)
         for (long k = 0; k < nv; k++) {
             mg_vec3 p0 = lo;
-            an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE) * hu);
-            an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE) * hv);
+            an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE_U) * hu);
+            an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE_V) * hv);
             mg_status st = part_row(pa, p0, d, len, &s->a, s, err);
             if (st)
                 return st;
@@ -163,8 +166,8 @@ static mg_status pair_row_distance(const mg_an_part *pa, const mg_an_part *pb, d
         for (long i = 0; i < nu; i++)
             for (long k = 0; k < nv; k++) {
                 mg_vec3 p0 = lo;
-                an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE) * hu);
-                an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE) * hv);
+                an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE_U) * hu);
+                an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE_V) * hv);
                 mg_status st = part_row(pa, p0, d, len, &s->a, s, err);
                 if (st)
                     return st;

@@ -10,7 +10,9 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define GRID_PHASE 0.0137 /* grid origin offset in cells: centres off round coordinates */
+/* grid origin offsets in cells, different per axis: cell centres and rows stay off round
+ * coordinates and off diagonal planes such as a mitre z = y */
+static const double GRID_PHASE[3] = {0.0137, 0.0291, 0.0419};
 
 void mg_validate_opts_default(mg_validate_opts *o)
 {
@@ -154,8 +156,8 @@ static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, doubl
         for (long i = 0; i < nu; i++)
             for (long k = 0; k < nv; k++) {
                 mg_vec3 p0 = lo;
-                an_set3(&p0, u, an_get3(lo, u) + ((double)i + 0.5 + GRID_PHASE) * hu);
-                an_set3(&p0, v, an_get3(lo, v) + ((double)k + 0.5 + GRID_PHASE) * hv);
+                an_set3(&p0, u, an_get3(lo, u) + ((double)i + 0.5 + GRID_PHASE[u]) * hu);
+                an_set3(&p0, v, an_get3(lo, v) + ((double)k + 0.5 + 2 * GRID_PHASE[v] + 0.1) * hv);
                 mg_status st = an_part_line_local(pa, p0, d, 0, len, &s->out, &s->w1, &s->w2, &s->w3, err);
                 if (st)
                     return st;
@@ -284,7 +286,7 @@ mg_status mg_validate_joint(const mg_joint *j, const mg_validate_opts *opt, mg_v
     vgrid g = {0};
     g.h = h;
     for (int k = 0; k < 3; k++) {
-        double l = an_get3(blo, k) - (1 + GRID_PHASE) * h;
+        double l = an_get3(blo, k) - (1 + GRID_PHASE[k]) * h;
         an_set3(&g.lo, k, l);
         g.n[k] = (long)ceil((an_get3(bhi, k) - l) / h) + 1;
         out->grid[k] = (int)g.n[k];

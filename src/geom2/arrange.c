@@ -10,9 +10,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef G1DEBUG
-#include <stdio.h>
-#endif
 
 typedef struct split_rec {
     size_t seg;
@@ -290,16 +287,8 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
         l.v[k].y = s.y;
         l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
     }
-#ifdef G1DEBUG
-    fprintf(stderr, "emit loop of %zu pieces:", np);
-    for (size_t k = 0; k < l.n; k++) fprintf(stderr, " (%.6f,%.6f,%.4g)", l.v[k].x, l.v[k].y, l.v[k].bulge);
-    fprintf(stderr, "\n");
-#endif
     l.n = simplify_loop(l.v, l.n, tol);
     double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
-#ifdef G1DEBUG
-    fprintf(stderr, "  -> %zu verts area %g per %g\n", l.n, area, per);
-#endif
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
     if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
         st = mg_shape_add_loop(out, &l, err);
@@ -330,15 +319,6 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
         adj[start[E[i].from] + fill[E[i].from]++] = i;
     for (size_t v = 0; v < nv; v++)
         onpath[v] = NONE;
-#ifdef G1DEBUG
-    {
-        int *bal = calloc(nv + 1, sizeof *bal);
-        for (size_t i = 0; i < m; i++) { bal[E[i].from]++; bal[E[i].to]--; }
-        for (size_t v = 0; v < nv; v++) if (bal[v]) fprintf(stderr, "imbalance at vertex %zu: %d\n", v, bal[v]);
-        for (size_t i = 0; i < m; i++) { const gseg *p = &A->pieces[E[i].piece]; fprintf(stderr, "  edge %zu: %zu->%zu (%.9f,%.9f)->(%.9f,%.9f) b=%.4g rev %d len %.3g\n", i, E[i].from, E[i].to, p->a.x, p->a.y, p->b.x, p->b.y, p->bulge, E[i].rev, gseg_length(p)); }
-        free(bal);
-    }
-#endif
     for (size_t e0 = 0; e0 < m && st == MG_OK; e0++) {
         if (used[e0])
             continue;
@@ -446,18 +426,41 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
                         continue;
                     if (push_split(&sp, gi[q], tp, pt[k]))
                         goto nomem;
-#ifdef G1DEBUG
-                    fprintf(stderr, "split seg %zu (other %zu) t=%.12g at %.12g %.12g  d0 %.3g d1 %.3g\n", gi[q], gi[1 - q], tp, pt[k].x, pt[k].y, gseg_dist(g[0], pt[k], NULL), gseg_dist(g[1], pt[k], NULL));
-                    if (gseg_dist(g[0], pt[k], NULL) > 1e-9 || gseg_dist(g[1], pt[k], NULL) > 1e-9) fprintf(stderr, "  s: %.17g %.17g %.17g %.17g %.17g  t: %.17g %.17g %.17g %.17g %.17g\n", s->a.x, s->a.y, s->b.x, s->b.y, s->bulge, t->a.x, t->a.y, t->b.x, t->b.y, t->bulge);
-#endif
                 }
             }
         }
     }
     free(sw);
     sw = NULL;
-    if (sp.n)
-        qsort(sp.d, sp.n, sizeof *sp.d, cmp_split);
+    if (sp.n) {
+        /* counting sort by segment, then insertion sort by parameter (few per segment) */
+        size_t *cnt = calloc(n + 1, sizeof *cnt);
+        split_rec *tmp = malloc(sp.n * sizeof *tmp);
+        if (!cnt || !tmp) {
+            free(cnt);
+            free(tmp);
+            goto nomem;
+        }
+        for (size_t k = 0; k < sp.n; k++)
+            cnt[sp.d[k].seg + 1]++;
+        for (size_t i = 0; i < n; i++)
+            cnt[i + 1] += cnt[i];
+        for (size_t k = 0; k < sp.n; k++)
+            tmp[cnt[sp.d[k].seg]++] = sp.d[k];
+        free(cnt);
+        free(sp.d);
+        sp.d = tmp;
+        sp.cap = sp.n;
+        for (size_t k = 1; k < sp.n; k++) {
+            split_rec x = sp.d[k];
+            size_t j = k;
+            while (j > 0 && cmp_split(&sp.d[j - 1], &x) > 0) {
+                sp.d[j] = sp.d[j - 1];
+                j--;
+            }
+            sp.d[j] = x;
+        }
+    }
 
     /* 2. pieces */
     size_t cap = n + sp.n + 1;
@@ -608,9 +611,6 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         a = b;
     }
 
-#ifdef G1DEBUG
-    fprintf(stderr, "arr_run: %zu segs, %zu splits?, %zu pieces, %zu vertices, %zu kept\n", n, (size_t)0, A.npieces, nv, ne);
-#endif
     /* 5. repair: a piece whose classification sits within tolerance of the threshold
      * (micro-loops at nearly tangent joins) can leave vertices with more in- than
      * out-edges. Connect each such vertex to the nearest vertex with the opposite

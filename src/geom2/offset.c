@@ -14,9 +14,6 @@
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
-#ifdef G1DEBUG
-#include <stdio.h>
-#endif
 
 typedef struct off_user {
     const bvh *orig;
@@ -35,9 +32,6 @@ static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members
     if (bvh_any_within(u->orig, m, fabs(u->d) - u->eps))
         return 0;
     bool inside = bvh_parity(u->orig, m, -1, -1) != 0;
-#ifdef G1DEBUG
-    fprintf(stderr, "piece mid (%.6f, %.6f) inside %d (axes: %d %d %d %d)\n", m.x, m.y, inside, bvh_parity(u->orig, m, 0, -1), bvh_parity(u->orig, m, 1, -1), bvh_parity(u->orig, m, 2, -1), bvh_parity(u->orig, m, 3, -1));
-#endif
     if (inside != (u->d < 0))
         return 0;
     int net = 0;

@@ -339,6 +339,10 @@ static size_t cut(ectx *x, const mg_part *p, const mg_cut *c, int depth)
             mg_buf_printf(b, ", \"radius_mm\": ");
             put_num(x, b, c->radius);
         }
+        if (h != D) { /* the plane lies inside the stock: keep it for an exact round trip */
+            mg_buf_printf(b, ", \"depth_mm\": ");
+            put_num(x, b, D);
+        }
         mg_buf_printf(b, "}");
     }
     return l;

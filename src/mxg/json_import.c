@@ -1042,18 +1042,22 @@ static mg_status make_stock(jctx *c, const char *part, rawlhf *r, mg_stock *s)
     return MG_OK;
 }
 
-static void cut_extras(jctx *c, size_t node, const char **name, double *radius)
+static void cut_extras(jctx *c, size_t node, const char **name, double *radius, double *depth)
 {
     *name = NULL;
     *radius = NAN;
+    *depth = NAN;
     json_t *e = json_object_get(c->extra_cuts, c->nodes[node].id);
     if (!json_is_object(e))
         return;
     json_t *n = json_object_get(e, "name"), *r = json_object_get(e, "radius_mm");
+    json_t *d = json_object_get(e, "depth_mm");
     if (json_is_string(n))
         *name = json_string_value(n);
     if (json_is_number(r) && isfinite(json_number_value(r)) && json_number_value(r) >= 0)
         *radius = json_number_value(r);
+    if (json_is_number(d) && isfinite(json_number_value(d)) && json_number_value(d) >= 0)
+        *depth = json_number_value(d);
 }
 
 static bool ident_ok(const char *s)
@@ -1095,7 +1099,15 @@ static mg_status make_cut(jctx *c, const char *part, mg_part *P, rawlhf *r, size
                     c->nodes[r->node].id, part);
     }
     const char *xname;
-    cut_extras(c, r->node, &xname, &cut->radius);
+    double xdepth;
+    cut_extras(c, r->node, &xname, &cut->radius, &xdepth);
+    if (cut->frame.n.x == n.x && cut->frame.n.y == n.y && cut->frame.n.z == n.z && xdepth <= r->h) {
+        /* Exported from a cut whose plane lies inside the stock: restore that plane (the
+         * semi-infinite cut above it is the same solid inside the stock). */
+        cut->depth = xdepth;
+        cut->frame.origin = (mg_vec3){r->f.origin.x + xdepth * n.x, r->f.origin.y + xdepth * n.y,
+                                      r->f.origin.z + xdepth * n.z};
+    }
     char buf[64];
     const char *name = xname;
     bool dup = false;

@@ -130,7 +130,7 @@ mg_status mx_want_vec(mx_parser *p, const mx_args *args, const char *what, const
 mg_status mx_want_shape(mx_parser *p, const mx_args *args, const char *what, mx_value *v,
                         mg_csg **out); /* takes the shape out of v */
 
-/* Shape built-ins (shapes.c). Returns true if `name` is one; *st is the call's status. */
+/* Shape built-ins (shapes.c): whether `name` is one, and calling one (args parsed). */
 bool mx_is_shape_fn(const char *name, size_t len);
 mg_status mx_call_shape(mx_parser *p, mx_args *args, mx_value *out);
 extern const char *const mx_shape_fn_names[];

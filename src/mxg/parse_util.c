@@ -394,9 +394,12 @@ mg_status mx_bind(mx_parser *p, mx_args *args, const char *const *names, size_t 
                 if (npos == 0)
                     return mx_fail(p, a->line, a->col, "%s() takes only named arguments",
                                    args->fname);
+                size_t total = 0;
+                for (size_t k = 0; k < args->n; k++)
+                    total += args->a[k].name == NULL;
                 return mx_fail(p, a->line, a->col,
                                "%s() takes at most %zu positional argument%s, got %zu",
-                               args->fname, npos, npos == 1 ? "" : "s", pos + 1);
+                               args->fname, npos, npos == 1 ? "" : "s", total);
             }
             idx = pos++;
         } else {

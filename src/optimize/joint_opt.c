@@ -379,7 +379,7 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, siz
             for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
                 if (!P.cuts[i].frozen && P.cuts[i].path.n == 0)
                     P.cuts[i].frozen = true; /* thinner than the bit: nothing to optimise */
-            double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0;
+            double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0, mo_loss = 0;
             if (st == MG_OK) {
                 /* MO baseline of this slice: paths at the full radius */
                 mg_slice_problem M;
@@ -410,8 +410,10 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, siz
                 mg_slice_terms t0;
                 if (st == MG_OK)
                     st = mg_slice_loss(&M, o, NULL, MG_TERM_ALL, &t0, NULL, err);
-                if (st == MG_OK)
+                if (st == MG_OK) {
                     R->loss_before += t0.total;
+                    mo_loss = t0.total;
+                }
                 mg_slice_problem_free(&M);
             }
             prog_wrap pw;
@@ -430,23 +432,31 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, siz
             if (st == MG_OK)
                 st = mg_slice_violation(&P, 0.1, &ov1, &gp1, err);
             if (st == MG_OK) {
-                R->loss_after += orep.final.total;
+                /* never worse than MO on this slice: otherwise keep the MO mill paths */
+                bool keep_mo = ov1 + gp1 > ov0 + gp0;
+                R->loss_after += keep_mo ? mo_loss : orep.final.total;
                 R->overlap_before += ov0 * P.weight;
                 R->gap_before += gp0 * P.weight;
-                R->overlap_after += ov1 * P.weight;
-                R->gap_after += gp1 * P.weight;
+                R->overlap_after += (keep_mo ? ov0 : ov1) * P.weight;
+                R->gap_after += (keep_mo ? gp0 : gp1) * P.weight;
                 R->nslices++;
+                if (keep_mo)
+                    R->nslices_kept_mo++;
                 for (size_t i = 0; i < P.ncuts && st == MG_OK; i++) {
                     if (P.cuts[i].frozen)
                         continue;
                     gcut *G = &gc[gid[i]];
-                    double A[2][2];
-                    mg_vec2 t;
-                    slice_to_cut(&plane, &G->frame, A, &t);
                     mg_shape_free(&G->opt);
-                    st = shape_xform(&P.cuts[i].path, A, t, &G->opt, err);
+                    if (keep_mo) {
+                        st = mg_shape_erode(&G->design, G->radius, &G->opt, err);
+                    } else {
+                        double A[2][2];
+                        mg_vec2 t;
+                        slice_to_cut(&plane, &G->frame, A, &t);
+                        st = shape_xform(&P.cuts[i].path, A, t, &G->opt, err);
+                    }
                     G->done = st == MG_OK;
-                    if (G->done)
+                    if (G->done && !keep_mo)
                         R->ncuts_optimised++;
                 }
             }

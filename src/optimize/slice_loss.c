@@ -456,29 +456,33 @@ static void surface_term(sctx *c, size_t a, dn x, dn y, dn ds, long slotvar[MG_D
     c->t.n_surface++;
 }
 
-static void path_term(sctx *c, size_t i, dn x, dn y, dn ds, long slotvar[MG_DN])
+/* L_P at mill-path point x of cut i, whose wall point is xw: the mating mill path is the
+ * cut that forms the nearest other part's surface at xw; none when that surface is a
+ * fixed face (stock or another direction), which has no mill path to keep 2r away. */
+static void path_term(sctx *c, size_t i, mg_vec2 xw, dn x, dn y, dn ds, long slotvar[MG_DN])
 {
     const mg_slice_problem *p = c->p;
     size_t a = p->cuts[i].part;
-    mg_vec2 xp = {x.v, y.v};
     double best = HUGE_VAL;
-    owit bw = {0};
-    size_t bj = 0;
-    for (size_t j = 0; j < p->ncuts; j++) {
-        if (p->cuts[j].part == a || p->cuts[j].path.n == 0)
+    pwit bpw = {0};
+    for (size_t b = 0; b < p->nparts; b++) {
+        if (b == a)
             continue;
-        owit w;
-        double v = oshape_sdf(&p->cuts[j].path, xp, &w);
+        pwit w;
+        double v = sctx_part_sdf(c, b, xw, &w);
         if (v < best) {
             best = v;
-            bw = w;
-            bj = j;
+            bpw = w;
         }
     }
-    if (best == HUGE_VAL)
+    if (best == HUGE_VAL || bpw.comp < 0)
         return;
+    size_t bj = (size_t)bpw.comp;
+    mg_vec2 xp = {x.v, y.v};
+    owit bw;
+    double v = oshape_sdf(&p->cuts[bj].path, xp, &bw);
     double tau = c->rad[i] + c->rad[bj] + c->o.clearance;
-    if (best - tau > c->rad[i] + c->rad[bj] + c->tol)
+    if (!isfinite(v) || v - tau > c->rad[i] + c->rad[bj] + c->tol)
         return; /* no mating mill path across this wall */
     dseg S;
     sctx_dseg(c, &p->cuts[bj].path, (long)bj, bw.loop, bw.seg, 8, &S, slotvar);
@@ -539,7 +543,7 @@ static void cut_terms(sctx *c, size_t i, unsigned terms)
                         free_term(c, a, wx, wy, ds, slotvar);
                 }
                 if (kind == 1 && (terms & MG_TERM_P))
-                    path_term(c, i, px, py, ds, slotvar);
+                    path_term(c, i, xw, px, py, ds, slotvar);
             }
         }
         if (!(terms & (MG_TERM_S | MG_TERM_FREE)) || r <= 0.0)

@@ -6,6 +6,18 @@
 #include <stdlib.h>
 #include <string.h>
 
+static bool same_topology(const mg_shape *a, const mg_shape *b)
+{
+    if (a->n != b->n)
+        return false;
+    size_t na = 0, nb = 0;
+    for (size_t l = 0; l < a->n; l++) {
+        na += a->loops[l].n;
+        nb += b->loops[l].n;
+    }
+    return na == nb;
+}
+
 mg_status mg_slice_init_mo(mg_slice_problem *p, const mg_opt_options *o, mg_error *err)
 {
     mg_opt_options def;
@@ -22,6 +34,22 @@ mg_status mg_slice_init_mo(mg_slice_problem *p, const mg_opt_options *o, mg_erro
         mg_status st = mg_shape_erode(&c->design, f0 * c->radius, &g, err);
         if (st != MG_OK)
             return st;
+        c->start_radius = f0 * c->radius;
+        if (f0 < 1.0) {
+            mg_shape gf = {0};
+            st = mg_shape_erode(&c->design, c->radius, &gf, err);
+            if (st != MG_OK) {
+                mg_shape_free(&g);
+                return st;
+            }
+            if (!same_topology(&g, &gf)) {
+                mg_shape_free(&g);
+                g = gf;
+                c->start_radius = c->radius;
+            } else {
+                mg_shape_free(&gf);
+            }
+        }
         mg_shape_free(&c->path);
         c->path = g;
     }
@@ -109,9 +137,26 @@ mg_status mg_slice_init_odf(mg_slice_problem *p, const mg_opt_options *o, mg_err
             continue;
         mg_shape g = {0};
         st = mg_shape_erode(&fx[i], f0 * p->cuts[i].radius, &g, err);
+        if (st == MG_OK && f0 < 1.0) {
+            mg_shape gf = {0};
+            st = mg_shape_erode(&fx[i], p->cuts[i].radius, &gf, err);
+            if (st == MG_OK && !same_topology(&g, &gf)) {
+                mg_shape_free(&g);
+                g = gf;
+                gf = (mg_shape){0};
+                p->cuts[i].start_radius = p->cuts[i].radius;
+            } else {
+                p->cuts[i].start_radius = f0 * p->cuts[i].radius;
+            }
+            mg_shape_free(&gf);
+        } else {
+            p->cuts[i].start_radius = p->cuts[i].radius;
+        }
         if (st == MG_OK) {
             mg_shape_free(&p->cuts[i].path);
             p->cuts[i].path = g;
+        } else {
+            mg_shape_free(&g);
         }
     }
 out:
@@ -335,8 +380,17 @@ mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt
     int T = o->iterations;
     for (int it = 0; it <= T; it++) {
         double fr = sched_frac(o, it);
-        for (size_t i = 0; i < p->ncuts; i++)
-            c.rad[i] = p->cuts[i].radius * fr;
+        for (size_t i = 0; i < p->ncuts; i++) {
+            double r1 = p->cuts[i].radius, r0 = p->cuts[i].start_radius;
+            double f0 = o->r_start > 0.0 && o->r_start <= 1.0 ? o->r_start : 1.0;
+            if (r0 > 0.0 && r0 < r1 && f0 < 1.0) {
+                /* ramp from r0 to r1 on the schedule's clock */
+                double u = (fr - f0) / (1.0 - f0);
+                c.rad[i] = r0 + (r1 - r0) * u;
+            } else {
+                c.rad[i] = r1;
+            }
+        }
         sctx_eval(&c, MG_TERM_ALL, it < T ? g : NULL);
         if (!isfinite(c.t.total)) {
             /* numerical trouble: stop here with the best iterate so far */

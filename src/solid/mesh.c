@@ -246,7 +246,7 @@ static mg_vec3 find_crossing(const grid *g, mg_vec3 p0, mg_vec3 p1, double f0, d
     }
     mg_vec3 p = vadd(p0, vscale(d, t));
     /* the normal just off the surface on the outside, where the closest point is unique */
-    double tout = in0 ? t + 1e-6 : t - 1e-6;
+    double tout = in0 ? t + 1e-4 : t - 1e-4;
     mg_vec3 nn = {0, 0, 1};
     fsdf(g, vadd(p0, vscale(d, tout)), &nn);
     double l = vlen(nn);
