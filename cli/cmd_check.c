@@ -190,6 +190,7 @@ static void print_json(const check_args *a, const mg_joint *model, double radius
     json_object_set_new(root, "gap_mm3", json_real(clean(c->gap)));
     json_object_set_new(root, "violation_mm3", json_real(clean(c->violation)));
     json_object_set_new(root, "deviation_mm3", json_real(clean(c->deviation)));
+    json_object_set_new(root, "violation_boundary_mm2", json_real(clean(c->violation_area)));
     json_object_set_new(root, "tau_mm3", json_real(c->tau));
     json_object_set_new(root, "coupled", json_boolean(c->coupled));
     json_t *vox = json_object();

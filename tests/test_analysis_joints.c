@@ -1,6 +1,6 @@
 /* Slice-wise exact and voxel coupling metrics agree on every joints/ file that exists
- * at run time (issue #5 acceptance): |V - V_voxel| <= max(5 %, cell / 2 x the violation
- * region's boundary area, the voxel discretisation bound). Also ODF is coupled wherever it builds, and MO is millable. */
+ * at run time (issue #5 acceptance): |V - V_voxel| <= max(5 %, 2 voxel volumes per mm of the
+ * violation region's boundary curves in the voxel slices). Also ODF is coupled wherever it builds, and MO is millable. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -71,9 +71,11 @@ static void test_joints_agree(void **state)
             fprintf(stderr, "%s: analysis failed: %s\n", names[k], err.msg);
             failures++;
         } else {
-            /* the voxel counts can be off by up to half a cell times the violation
-             * region's boundary area (grid phase on walls parallel to the grid) */
-            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 0.5 * c.voxel_cell * c.violation_area);
+            /* 5 %, or 2 voxel volumes per mm of violation boundary in the voxel slices
+             * (boundary area / cell mm of boundary curves): the grid phase on walls
+             * parallel to the grid biases the counts by up to half a cell there */
+            double h = c.voxel_cell;
+            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 2 * h * h * c.violation_area);
             bool ok = fabs(c.violation - c.voxel_violation) <= allow;
             fprintf(stderr, "%-32s V %10.3f voxel %10.3f (ov %.3f/%.3f gap %.3f/%.3f) D %.3f/%.3f allow %.2f %s (%.2fs cpu, %zu slices)\n",
                     names[k], c.violation, c.voxel_violation, c.overlap, c.voxel_overlap, c.gap, c.voxel_gap,

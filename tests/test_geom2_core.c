@@ -460,6 +460,13 @@ static void test_opening_rect(void **st)
     assert_int_equal(mg_shape_open(&s, 0, &o, NULL), MG_OK);
     assert_near(mg_shape_area(&o), 40, 1e-12);
     mg_shape_free(&o);
+    /* out may alias the input (the old loops stay the caller's to free) */
+    mg_shape keep = s, al = s;
+    assert_int_equal(mg_shape_open(&al, 1, &al, NULL), MG_OK);
+    assert_near(mg_shape_area(&al), 40 - (4 - PI), 1e-9);
+    mg_shape_free(&al);
+    assert_int_equal(mg_shape_copy(&al, &keep, NULL), MG_OK);
+    mg_shape_free(&al);
     mg_error err;
     assert_int_equal(mg_shape_open(&s, -1, &o, &err), MG_ERR_INPUT);
     assert_int_equal(mg_shape_erode(&s, NAN, &o, &err), MG_ERR_INPUT);

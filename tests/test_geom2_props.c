@@ -1260,9 +1260,11 @@ static void test_geos_agreement(void **state)
             /* GEOS's buffer simplifies its input with tolerance 0.01 |d| before offsetting
              * (BufferInputLineSimplifier, DEFAULT_SIMPLIFY_FACTOR), so its own area error
              * is up to ~0.01 |d| x perimeter per buffer step: that is allowed on top of the
-             * 1e-4 relative agreement (booleans get no such allowance). Where GEOS and the
-             * kernel differed by more than 1e-4, dense point sampling by the definition
-             * agreed with the kernel (see docs/benchmarks.md, geom2). */
+             * 1e-4 relative agreement (booleans get no such allowance). Beyond that, a
+             * disagreement is ruled in the kernel's favour only if sampling the
+             * definition at 20 000 points confirms the kernel's result pointwise and
+             * bounds its area error below the gap to GEOS (mc_bound); with seed 404 this
+             * happens 5 times, e.g. open r=18.37 mm: kernel 2395.9, GEOS 1883.2 mm^2. */
             double ref = fmax(fabs(ours), fabs(theirs));
             double per = 0.0;
             for (size_t li = 0; li < S.n; li++)

@@ -112,6 +112,10 @@ bool mg_shape_contains(const mg_shape *s, mg_vec2 p);
  * near the boundary). Morphology nodes are evaluated exactly via the kernel. */
 double mg_csg_pseudo_sdf(const mg_csg *c, mg_vec2 p);
 
+/* Every operation below writes *out (an empty shape on failure) only after it has
+ * read its inputs, so out may be the same object as an input; the input's old loops
+ * are then not freed (keep a copy of the struct to free them). */
+
 /* Normalise arbitrary input loops (either orientation, even-odd rule) into a shape. */
 mg_status mg_shape_from_loops(const mg_loop *loops, size_t n, mg_shape *out, mg_error *err);
 /* Convert a whole CSG tree (booleans and morphology) into one clean shape. */

@@ -44,7 +44,7 @@ typedef struct mg_opt_options {
     /* radius schedule: r(t) = r * (f0 + (1 - f0) * min(1, t / (ramp * T))) */
     double r_start;       /* f0 = 0.5 */
     double ramp;          /* 0.6 */
-    /* loss weights: L = lambda_s L_S + lambda_p L_P + lambda_occ L_occ + lambda_b L_B */
+    /* loss weights: L = lambda_s L_S + lambda_p L_P + lambda_occ L_occ + lambda_b L_B + lambda_free L_F */
     double lambda_s, lambda_p, lambda_occ, lambda_b; /* 1, 1, 0.1, 50 */
     double lambda_free;   /* 1: walls outside the coupling region stay on the design wall */
     double clearance;     /* extra mill-path spacing in L_P (mm); 0 */

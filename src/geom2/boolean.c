@@ -65,29 +65,31 @@ static double scale_of_segs(const gseg *g, size_t n)
 
 mg_status mg_shape_from_loops(const mg_loop *loops, size_t n, mg_shape *out, mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
+    mg_shape r = {0};
     gseg *g = NULL;
     size_t ng = 0, cap = 0;
     mg_status st = gsegs_from_loops(loops, n, 0, &g, &ng, &cap, err);
     if (st == MG_OK) {
         double tol = MG_TOL_REL * scale_of_segs(g, ng);
         bool_user u = {1, MG_BOOL_UNION, MG_PROBE_FACTOR * tol};
-        st = arr_run(g, ng, tol, bool_classify, &u, true, out, err);
+        st = arr_run(g, ng, tol, bool_classify, &u, true, &r, err);
     }
     free(g);
     if (st != MG_OK)
-        mg_shape_free(out);
+        mg_shape_free(&r);
+    *out = r; /* written last: out may alias the input's storage */
     return st;
 }
 
 mg_status mg_shape_boolean(const mg_shape *a, const mg_shape *b, mg_boolop op, mg_shape *out,
                            mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
-    if ((unsigned)op > MG_BOOL_XOR)
+    if ((unsigned)op > MG_BOOL_XOR) {
+        out->loops = NULL;
+        out->n = 0;
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown boolean operation");
+    }
+    mg_shape r = {0};
     gseg *g = NULL;
     size_t ng = 0, cap = 0;
     mg_status st = gsegs_from_loops(a->loops, a->n, 0, &g, &ng, &cap, err);
@@ -96,11 +98,12 @@ mg_status mg_shape_boolean(const mg_shape *a, const mg_shape *b, mg_boolop op, m
     if (st == MG_OK) {
         double tol = MG_TOL_REL * scale_of_segs(g, ng);
         bool_user u = {2, op, MG_PROBE_FACTOR * tol};
-        st = arr_run(g, ng, tol, bool_classify, &u, true, out, err);
+        st = arr_run(g, ng, tol, bool_classify, &u, true, &r, err);
     }
     free(g);
     if (st != MG_OK)
-        mg_shape_free(out);
+        mg_shape_free(&r);
+    *out = r; /* written last: out may alias an operand (the caller then owns both) */
     return st;
 }
 

@@ -112,12 +112,17 @@ static mg_status raw_offset_loop(const gseg *g, size_t m, double d, double tol, 
 
 mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
-    if (!isfinite(d))
+    if (!isfinite(d)) {
+        out->loops = NULL;
+        out->n = 0;
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "offset distance is not finite");
-    if (d == 0.0)
-        return mg_shape_copy(out, s, err);
+    }
+    mg_shape res = {0};
+    if (d == 0.0) {
+        mg_status st0 = mg_shape_copy(&res, s, err);
+        *out = res;
+        return st0;
+    }
     gseg *g = NULL, *raw = NULL;
     size_t ng = 0, cap = 0, nr = 0, rcap = 0;
     bvh orig = {0};
@@ -145,13 +150,14 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
         i = j;
     }
     off_user u = {&orig, d, MG_PROBE_FACTOR * tol};
-    st = arr_run(raw, nr, tol, off_classify, &u, false, out, err);
+    st = arr_run(raw, nr, tol, off_classify, &u, false, &res, err);
 done:
     bvh_free(&orig);
     free(g);
     free(raw);
     if (st != MG_OK)
-        mg_shape_free(out);
+        mg_shape_free(&res);
+    *out = res; /* written last: out may alias s */
     return st;
 }
 
@@ -164,55 +170,60 @@ static mg_status check_r(double r, mg_error *err)
 
 mg_status mg_shape_erode(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
     mg_status st = check_r(r, err);
-    if (st != MG_OK)
+    if (st != MG_OK) {
+        out->loops = NULL; /* out is always written: empty on failure */
+        out->n = 0;
         return st;
+    }
     return mg_shape_offset(s, -r, out, err);
 }
 
 mg_status mg_shape_dilate(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
     mg_status st = check_r(r, err);
-    if (st != MG_OK)
+    if (st != MG_OK) {
+        out->loops = NULL; /* out is always written: empty on failure */
+        out->n = 0;
         return st;
+    }
     return mg_shape_offset(s, r, out, err);
 }
 
 static mg_status two_step(const mg_shape *s, double d1, double d2, mg_shape *out, mg_error *err)
 {
-    mg_shape tmp = {0};
+    mg_shape tmp = {0}, res = {0};
     mg_status st = mg_shape_offset(s, d1, &tmp, err);
     if (st == MG_OK)
-        st = mg_shape_offset(&tmp, d2, out, err);
+        st = mg_shape_offset(&tmp, d2, &res, err);
     mg_shape_free(&tmp);
+    *out = res;
     return st;
 }
 
 mg_status mg_shape_open(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
     mg_status st = check_r(r, err);
-    if (st != MG_OK)
+    if (st != MG_OK) {
+        out->loops = NULL; /* out is always written: empty on failure */
+        out->n = 0;
         return st;
+    }
     if (r == 0)
-        return mg_shape_copy(out, s, err);
+        return mg_shape_offset(s, 0.0, out, err);
     return two_step(s, -r, r, out, err);
 }
 
 mg_status mg_shape_close(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    out->loops = NULL;
-    out->n = 0;
     mg_status st = check_r(r, err);
-    if (st != MG_OK)
+    if (st != MG_OK) {
+        out->loops = NULL; /* out is always written: empty on failure */
+        out->n = 0;
         return st;
+    }
     if (r == 0)
-        return mg_shape_copy(out, s, err);
+        return mg_shape_offset(s, 0.0, out, err);
     return two_step(s, r, -r, out, err);
 }
 

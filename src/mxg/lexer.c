@@ -107,7 +107,8 @@ static mg_status bad_char(const mg_lexer *lx, mg_error *err, const char *where)
     if (n == 0)
         return lfail(lx, err, lx->line, lx->col, "invalid UTF-8 byte 0x%02x%s", s[0], where);
     if (cp < 0x20 || cp == 0x7f)
-        return lfail(lx, err, lx->line, lx->col, "control character 0x%02x%s", cp, where);
+        return lfail(lx, err, lx->line, lx->col, "control character 0x%02x%s%s", cp, where,
+                     where[0] ? "" : " (is this a binary file?)");
     if (cp < 0x80)
         return lfail(lx, err, lx->line, lx->col, "unexpected character '%c'", (char)cp);
     return lfail(lx, err, lx->line, lx->col,

@@ -5,6 +5,7 @@
  *   L_P  = sum_i sum_{x in dg_i, wall coupled}     ds * (sdf_gj(x) - (r_i + r_j + c))^2
  *   L_occ= sum_a sum_{x in grid G_a}  h^2 * (sigmoid(-alpha SDF_Pa(x)) - O_a(x))^2
  *   L_B  = sum_a sum_{y in frozen interfaces of a} ds * sum_{i in a} max(0, r_i - sdf_gi(y))^2
+ *   L_F  = sum_a sum_{x on walls of a, not coupled} h * sdf_Da(x)^2   (free walls stay on the design)
  *
  * Derivatives: every contribution is evaluated once more in forward-mode dual numbers
  * (optimize/dual.h) over the <= 13 scalars it depends on: the sample's own segment
