@@ -52,7 +52,7 @@ const char *const help_gallery =
 
 const char *const help_bench =
     "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours] [--jobs N]\n"
-    "                    [--tau T] [--voxels N] [--iterations N] [--json]\n"
+    "                    [--tau T] [--voxels N] [--iterations N] [--json] [--quiet]\n"
     "\n"
     "Run every method on every DIR/*.mxg joint at bit radius R (default 3.175 mm) and\n"
     "evaluate it against the design: millable (every cut, Proposition 1.1) and the\n"
@@ -68,7 +68,9 @@ const char *const help_bench =
     "  --methods LIST  comma-separated (default all: design,mo,odf,dogbone,tbone,ours)\n"
     "  --jobs N        joints evaluated in parallel (default 1); output order is fixed\n"
     "  --tau T         coupling threshold (default 135 mm^3)\n"
-    "  --voxels N      voxel cells across the smallest extent for the voxel metrics\n"
+    "  --voxels N      voxel cells across the smallest extent for the coupling's voxel\n"
+    "                  metrics (default 32; they are not reported, V and D are exact)\n"
+    "  --quiet         no progress lines on stderr\n"
     "  --iterations N  optimiser iterations for 'ours' (default: the optimiser's)\n"
     "  --json          machine-readable output\n"
     "\n"
@@ -813,15 +815,20 @@ int cmd_bench(int argc, char **argv)
     bench_args ba;
     memset(&ba, 0, sizeof ba);
     ba.radius = MG_DEFAULT_TOOL_RADIUS;
+    ba.voxels = 32; /* the voxel metrics are not reported: keep their grid coarse */
     for (int m = 0; m < M_COUNT; m++)
         ba.want[m] = true;
     const char *dir = NULL;
     int jobs = 1;
-    bool json = false;
+    bool json = false, quiet = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
         double v;
+        if (!strcmp(a, "--quiet")) {
+            quiet = true;
+            continue;
+        }
         if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
             if (!has || !cli_parse_double(argv[++i], &ba.radius) || !(ba.radius > 0))
                 return cli_usage_error("bench", "%s needs a radius > 0 in mm", a);
@@ -874,8 +881,16 @@ int cmd_bench(int argc, char **argv)
     double t0 = omp_get_wtime();
     long nl = (long)n;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
-    for (long i = 0; i < nl; i++)
+    for (long i = 0; i < nl; i++) {
         bench_joint(files[i], &ba, &rows[i]);
+        if (!quiet) {
+            double secs = 0;
+            for (int m = 0; m < M_COUNT; m++)
+                secs += rows[i].m[m].secs;
+#pragma omp critical(bench_progress)
+            fprintf(stderr, "migumi bench: %s done (%.1f s)\n", rows[i].name, secs);
+        }
+    }
     double wall = omp_get_wtime() - t0;
     if (json)
         print_bench_json(rows, n, &ba);

@@ -164,7 +164,9 @@ static void test_operators(void **state)
     static const struct { const char *src; mg_csg_kind k; size_t nk; } ops[] = {
         {"union(rect([1, 1]), rect([2, 2]), rect([3, 3]))", MG_CSG_UNION, 3},
         {"intersection(rect([1, 1]), rect([2, 2]))", MG_CSG_INTERSECTION, 2},
-        {"xor(rect([1, 1]), rect([2, 2]))", MG_CSG_XOR, 2},
+        /* xor is stored in its canonical form union(a - b, b - a) (mg_csg_normalize) */
+        {"xor(rect([1, 1]), rect([2, 2]))", MG_CSG_UNION, 2},
+        {"difference(rect([3, 3]), union(rect([1, 1]), circle(0.2)), rect([2, 2]))", MG_CSG_DIFFERENCE, 4},
         {"complement(rect([1, 1]))", MG_CSG_COMPLEMENT, 1},
         {"dilate(rect([1, 1]), 2)", MG_CSG_DILATE, 1},
         {"open(rect([1, 1]), 0.25)", MG_CSG_OPEN, 1},

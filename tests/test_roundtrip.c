@@ -239,6 +239,10 @@ static void test_code_mxg(void **state)
 {
     (void)state;
     mg_joint *j = sample_joint();
+    /* Readers store profiles in canonical form; compare against that. */
+    for (size_t i = 0; i < j->nparts; i++)
+        for (size_t k = 0; k < j->parts[i].ncuts; k++)
+            j->parts[i].cuts[k].profile = mg_csg_normalize(j->parts[i].cuts[k].profile);
     mg_joint *back = via_mxg(j);
     assert_equal_joints(j, back, "code joint via .mxg");
     /* Twice through both. */
@@ -306,13 +310,12 @@ static void test_cut_inside_stock(void **state)
     char why[256];
     assert_true(mg_joint_equal(j, back, 1e-9, why, sizeof why));
     mg_joint_free(back);
-    /* A zero-depth cut that does not reach the stock cannot be exported. */
+    /* A zero-depth cut above the stock (it removes nothing) still round-trips. */
     j->parts[0].cuts[0].frame.origin.z = 120;
     j->parts[0].cuts[0].depth = 0;
-    mg_buf b = {0};
-    mg_error e;
-    assert_int_equal(mg_json_export(j, NULL, &b, &e), MG_ERR_UNSUPPORTED);
-    mg_buf_free(&b);
+    back = via_json(j, NULL);
+    assert_true(mg_joint_equal(j, back, 1e-9, why, sizeof why));
+    mg_joint_free(back);
     mg_joint_free(j);
 }
 
@@ -326,12 +329,31 @@ static void test_morphology(void **state)
     mg_csg *ero = op(MG_CSG_ERODE, 1, rect(-2, -2, 2, 2));
     ero->amount = 0.5;
     add_cut(j, a, "m", (mg_vec3){5, 5, 10}, (mg_vec3){0, 0, 1}, 2, NAN, op(MG_CSG_UNION, 2, off, ero));
+    /* MiGumi has no morphology node: the editor gets the evaluated loops (area of the
+     * union: offset square 1.5^2 = 2.25 inside the eroded 3x3 square = 9), and the
+     * expression travels in x-migumi.morph, so our importer gives back the same tree. */
     mg_buf b = {0};
     mg_error e;
     mg_error_clear(&e);
-    assert_int_equal(mg_json_export(j, NULL, &b, &e), MG_ERR_UNSUPPORTED);
-    assert_non_null(strstr(e.msg, "offset()"));
-    assert_int_equal(b.len, 0);
+    assert_int_equal(mg_json_export(j, NULL, &b, &e), MG_OK);
+    assert_non_null(strstr(b.data, "\"morph\""));
+    assert_non_null(strstr(b.data, "erode("));
+    mg_buf_free(&b);
+    mg_joint *viajson = via_json(j, NULL);
+    assert_equal_joints(j, viajson, "morphology via JSON");
+    mg_joint_free(viajson);
+    /* Without the x-migumi block (what the editor would save) the loops come back. */
+    assert_int_equal(mg_json_export(j, NULL, &b, &e), MG_OK);
+    char *x = strstr(b.data, ",\n  \"x-migumi\"");
+    assert_non_null(x);
+    strcpy(x, "\n}\n");
+    mg_joint *plain = NULL;
+    assert_int_equal(mg_json_import(b.data, strlen(b.data), "plain.json", NULL, &plain, NULL, &e), MG_OK);
+    mg_shape sh = {0};
+    assert_int_equal(mg_csg_eval(plain->parts[0].cuts[0].profile, &sh, &e), MG_OK);
+    assert_near(mg_shape_area(&sh), 9.0, 1e-9);
+    mg_shape_free(&sh);
+    mg_joint_free(plain);
     mg_buf_free(&b);
     /* .mxg keeps morphology in the tree. */
     mg_joint *back = via_mxg(j);
@@ -399,11 +421,6 @@ static void test_reference_projects(void **state)
 
 /* ---- every .mxg example ---- */
 
-static double dot3(mg_vec3 a, mg_vec3 b)
-{
-    return a.x * b.x + a.y * b.y + a.z * b.z;
-}
-
 static bool has_morph(const mg_csg *c)
 {
     if (c->kind >= MG_CSG_OFFSET)
@@ -415,40 +432,6 @@ static bool has_morph(const mg_csg *c)
 }
 
 /* Difference(a, Union(b, c)) reads back as difference(a, b, c). */
-static mg_csg *flatten_diff(mg_csg *d)
-{
-    if (d->kind == MG_CSG_DIFFERENCE && d->nkids == 2 && d->kids[1]->kind == MG_CSG_UNION) {
-        mg_csg *u = d->kids[1];
-        d->nkids = 1;
-        for (size_t k = 0; k < u->nkids; k++)
-            assert_int_equal(mg_csg_add_kid(d, u->kids[k], NULL), MG_OK);
-        u->nkids = 0;
-        mg_csg_free(u);
-    }
-    return d;
-}
-
-/* The profile as MiGumi JSON gives it back: xor(a, b) = union(a - b, b - a),
- * difference(a, union(...)) flattened. */
-static mg_csg *canon(mg_csg *c)
-{
-    for (size_t k = 0; k < c->nkids; k++)
-        c->kids[k] = canon(c->kids[k]);
-    if (c->kind == MG_CSG_XOR) {
-        mg_csg *acc = mg_csg_clone(c->kids[0]);
-        for (size_t k = 1; k < c->nkids; k++) {
-            mg_csg *b = c->kids[k];
-            mg_csg *u = op(MG_CSG_UNION, 2, flatten_diff(op(MG_CSG_DIFFERENCE, 2, mg_csg_clone(acc), mg_csg_clone(b))),
-                           flatten_diff(op(MG_CSG_DIFFERENCE, 2, mg_csg_clone(b), mg_csg_clone(acc))));
-            mg_csg_free(acc);
-            acc = u;
-        }
-        mg_csg_free(c);
-        return acc;
-    }
-    return flatten_diff(c);
-}
-
 /* The importer's stock recognition: a root complement is dropped; an axis-aligned
  * rectangle on an axis-aligned normal is a box, a two-arc circle a cylinder. */
 static void canon_stock(mg_stock *s)
@@ -494,41 +477,16 @@ static void canon_stock(mg_stock *s)
     s->profile = NULL;
 }
 
-/* Make j what a JSON round trip should give back exactly; false to skip JSON. */
+/* Make j what a JSON round trip should give back exactly: parsed models are already in
+ * canonical form (mg_csg_normalize), morphology and planes inside the stock travel in the
+ * x-migumi block; only an extrusion stock that is really a box or a cylinder reads back
+ * as that (the same solid). Returns false when nothing was left to compare. */
 static bool canon_for_json(mg_joint *j)
 {
-    for (size_t i = 0; i < j->nparts; i++) {
-        mg_part *p = &j->parts[i];
-        if (p->stock.kind == MG_STOCK_EXTRUDE) {
-            if (has_morph(p->stock.profile))
-                return false;
-            p->stock.profile = canon(p->stock.profile);
-            canon_stock(&p->stock);
-        }
-        size_t w = 0;
-        for (size_t k = 0; k < p->ncuts; k++) {
-            mg_cut *c = &p->cuts[k];
-            if (has_morph(c->profile)) { /* no MiGumi node: leave the cut out */
-                free(c->name);
-                mg_csg_free(c->profile);
-                continue;
-            }
-            c->profile = canon(c->profile);
-            double smin, smax;
-            mg_jx_stock_extent(&p->stock, c->frame.n, &smin, &smax);
-            double top = dot3(c->frame.origin, c->frame.n);
-            /* A plane inside the stock round-trips exactly through the x-migumi block. */
-            (void)top;
-            if (!(c->depth > 0)) {
-                free(c->name);
-                mg_csg_free(c->profile);
-                continue;
-            }
-            p->cuts[w++] = *c;
-        }
-        p->ncuts = w;
-    }
-    return true;
+    for (size_t i = 0; i < j->nparts; i++)
+        if (j->parts[i].stock.kind == MG_STOCK_EXTRUDE && !has_morph(j->parts[i].stock.profile))
+            canon_stock(&j->parts[i].stock);
+    return j->nparts > 0;
 }
 
 static int check_mxg_dir(const char *dir, int *json_done)

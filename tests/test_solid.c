@@ -108,6 +108,21 @@ static void test_membership(void **state)
     assert_near(g.z, 1, 1e-12); /* the slot floor: outward normal +z */
     mg_solid_free(s);
     mg_joint_free(j);
+    /* the distance sign agrees with exact membership (peg joint, arcs included, r > 0) */
+    j = peg_joint();
+    assert_int_equal(mg_solid_build(j, 3.175, 0, 0, &s, NULL), MG_OK);
+    mg_rng rng = {12345};
+    for (int k = 0; k < 20000; k++) {
+        mg_vec3 q = {mg_rng_uniform(&rng, -2, 32), mg_rng_uniform(&rng, -2, 32), mg_rng_uniform(&rng, -2, 27)};
+        for (size_t i = 0; i < s->nparts; i++) {
+            double d = mg_solid_part_sdf(&s->parts[i], q, NULL);
+            if (fabs(d) < 1e-9)
+                continue;
+            assert_int_equal(d < 0, mg_solid_part_contains(&s->parts[i], q));
+        }
+    }
+    mg_solid_free(s);
+    mg_joint_free(j);
 }
 
 static void test_slot_volume(void **state)

@@ -30,9 +30,11 @@
  * overlap volume of each pair whose placed stock boxes intersect is integrated exactly
  * along rows of spacing `cell` (default 1 mm) parallel to the longest side of the
  * boxes' intersection; a step collides when some pair's overlap exceeds `tol` (default
- * 0.5 mm^3). At the last state the parts must be apart: every pair's placed stock boxes
- * are disjoint, or else the two parts are at least `clearance` (default 1 mm) apart
- * along every grid row of their boxes' intersection grown by the clearance. */
+ * 0.5 mm^3). At the last state every pair of parts must be apart by `clearance`
+ * (default 1 mm): their placed stock boxes are further apart than that, or else no grid
+ * row (three axis directions, spacing `cell`) through the boxes' intersection grown by
+ * the clearance finds the two parts closer than that along the row. A joint without
+ * assembly states fails the check. */
 #ifndef MIGUMI_DATASET_H
 #define MIGUMI_DATASET_H
 

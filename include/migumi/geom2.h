@@ -79,6 +79,12 @@ void mg_csg_free(mg_csg *c);
 const char *mg_csg_kind_name(mg_csg_kind k); /* "loop", "union", ..., "close" */
 /* Structural equality with every number within tol. */
 bool mg_csg_equal(const mg_csg *a, const mg_csg *b, double tol);
+/* Rewrite a tree into the canonical form every reader produces (so that writing and
+ * reading back, in .mxg or MiGumi JSON, gives an equal tree): a union operand of a
+ * difference's subtrahends is spliced in (a - union(b, c) = a - b - c) and xor(a, b)
+ * becomes union(a - b, b - a). Geometry is unchanged. Returns the new root (c is
+ * consumed); NULL on allocation failure (c is freed). */
+mg_csg *mg_csg_normalize(mg_csg *c);
 /* Total number of leaf vertices. */
 size_t mg_csg_vertex_count(const mg_csg *c);
 /* Bounding box of a loop, arcs included (exact). */

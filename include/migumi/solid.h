@@ -28,6 +28,8 @@
 extern "C" {
 #endif
 
+struct mg_seg_cache; /* private: the shape's segments with their arc geometry */
+
 typedef struct mg_solid_cut {
     const mg_cut *src;
     mg_frame frame;
@@ -35,6 +37,7 @@ typedef struct mg_solid_cut {
     double radius;      /* effective bit radius used for this cut */
     mg_shape shape;     /* the removed profile: open(eval(profile), radius) */
     mg_bbox2 bbox;      /* of shape (empty: minx > maxx) */
+    struct mg_seg_cache *segs; /* for fast exact distance queries */
 } mg_solid_cut;
 
 typedef struct mg_solid_part {
@@ -45,6 +48,7 @@ typedef struct mg_solid_part {
     mg_solid_cut *cuts;
     size_t ncuts;
     mg_shape stock_shape; /* MG_STOCK_EXTRUDE: the evaluated profile */
+    struct mg_seg_cache *stock_segs;
     mg_vec3 lo, hi;       /* stock bounding box, assembled frame */
 } mg_solid_part;
 

@@ -380,7 +380,7 @@ static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, 
             /* deviation: |S| + |T| - 2 |S n T| */
             st = an_bool(&S[i], &T[i], MG_BOOL_INTERSECTION, &tmp, err);
             if (!st)
-                r->dev += mg_shape_area(&S[i]) + mg_shape_area(&T[i]) - 2 * mg_shape_area(&tmp);
+                r->dev += fmax(0, mg_shape_area(&S[i]) + mg_shape_area(&T[i]) - 2 * mg_shape_area(&tmp));
             mg_shape_free(&tmp);
         }
         if (!st)

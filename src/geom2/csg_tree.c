@@ -344,3 +344,84 @@ mg_status mg_csg_transform(mg_csg *c, const double A[2][2], mg_vec2 t, mg_error 
     }
     return MG_OK;
 }
+
+static mg_csg *binary(mg_csg_kind kind, mg_csg *a, mg_csg *b)
+{
+    mg_csg *c = mg_csg_new(kind);
+    if (!c || !a || !b || mg_csg_add_kid(c, a, NULL) != MG_OK) {
+        mg_csg_free(c);
+        mg_csg_free(a);
+        mg_csg_free(b);
+        return NULL;
+    }
+    if (mg_csg_add_kid(c, b, NULL) != MG_OK) {
+        mg_csg_free(c);
+        return NULL;
+    }
+    return c;
+}
+
+/* a - b1 - ... with every union among the b's spliced into the list. */
+static mg_csg *splice_difference(mg_csg *c)
+{
+    size_t n = 1;
+    for (size_t i = 1; i < c->nkids; i++)
+        n += c->kids[i]->kind == MG_CSG_UNION ? c->kids[i]->nkids : 1;
+    if (n == c->nkids)
+        return c;
+    mg_csg **k = malloc(n * sizeof *k);
+    if (!k) {
+        mg_csg_free(c);
+        return NULL;
+    }
+    size_t w = 0;
+    k[w++] = c->kids[0];
+    for (size_t i = 1; i < c->nkids; i++) {
+        mg_csg *b = c->kids[i];
+        if (b->kind != MG_CSG_UNION) {
+            k[w++] = b;
+            continue;
+        }
+        for (size_t m = 0; m < b->nkids; m++)
+            k[w++] = b->kids[m];
+        b->nkids = 0;
+        mg_csg_free(b);
+    }
+    free(c->kids);
+    c->kids = k;
+    c->nkids = w;
+    return c;
+}
+
+mg_csg *mg_csg_normalize(mg_csg *c)
+{
+    if (!c)
+        return NULL;
+    for (size_t i = 0; i < c->nkids; i++) {
+        c->kids[i] = mg_csg_normalize(c->kids[i]);
+        if (!c->kids[i]) {
+            for (size_t m = i + 1; m < c->nkids; m++)
+                mg_csg_free(c->kids[m]);
+            c->nkids = i;
+            mg_csg_free(c);
+            return NULL;
+        }
+    }
+    if (c->kind == MG_CSG_DIFFERENCE)
+        return splice_difference(c);
+    if (c->kind == MG_CSG_XOR && c->nkids == 2) {
+        mg_csg *a = c->kids[0], *b = c->kids[1];
+        int line = c->line, col = c->col;
+        c->nkids = 0;
+        mg_csg_free(c);
+        mg_csg *ab = binary(MG_CSG_DIFFERENCE, mg_csg_clone(a), mg_csg_clone(b));
+        mg_csg *ba = binary(MG_CSG_DIFFERENCE, b, a);
+        mg_csg *u = binary(MG_CSG_UNION, ab ? splice_difference(ab) : NULL, ba ? splice_difference(ba) : NULL);
+        if (u) {
+            u->line = line;
+            u->col = col;
+        }
+        return u;
+    }
+    return c;
+}

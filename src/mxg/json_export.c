@@ -33,6 +33,7 @@ typedef struct ectx {
     mg_error *err;
     mg_status st;
     mg_buf cuts; /* members of x-migumi.cuts */
+    mg_buf morph; /* members of x-migumi.morph */
 } ectx;
 
 static void efail(ectx *x, mg_status code, const char *msg)
@@ -141,6 +142,7 @@ static void d_str(ectx *x, size_t i, const char *k, const char *s)
 /* ---- profiles ---- */
 
 static size_t profile(ectx *x, const mg_csg *c, int depth);
+static size_t morph_profile(ectx *x, const mg_csg *c, int depth);
 
 static size_t binary(ectx *x, const char *type, size_t a, size_t b, int depth)
 {
@@ -243,15 +245,112 @@ static size_t profile(ectx *x, const mg_csg *c, int depth)
     case MG_CSG_DILATE:
     case MG_CSG_OPEN:
     case MG_CSG_CLOSE:
-        if (x->st == MG_OK)
-            x->st = mg_fail(x->err, MG_ERR_UNSUPPORTED, NULL, c->line, c->col,
-                            "cannot export MiGumi JSON: %s() has no MiGumi node (MiGumi sketches "
-                            "have no offset/erode/dilate/open/close); evaluate it first",
-                            mg_csg_kind_name(c->kind));
-        return NONE;
+        return morph_profile(x, c, depth);
     }
     efail(x, MG_ERR_INTERNAL, "unknown CSG node kind");
     return NONE;
+}
+
+/* Loops of a clean shape as a CSG tree MiGumi can hold: the union over even nesting
+ * levels L of (union of level-L loops) minus (union of level-(L+1) loops). */
+static mg_csg *shape_tree(const mg_shape *sh)
+{
+    int *level = calloc(sh->n ? sh->n : 1, sizeof *level);
+    if (!level)
+        return NULL;
+    int maxl = 0;
+    for (size_t i = 0; i < sh->n; i++) {
+        mg_vec2 p = {sh->loops[i].v[0].x, sh->loops[i].v[0].y};
+        for (size_t k = 0; k < sh->n; k++) {
+            mg_shape one = {&sh->loops[k], 1};
+            if (k != i && mg_shape_contains(&one, p))
+                level[i]++;
+        }
+        maxl = level[i] > maxl ? level[i] : maxl;
+    }
+    mg_csg *root = mg_csg_new(MG_CSG_UNION);
+    for (int l = 0; root && l <= maxl; l += 2) {
+        mg_csg *pos = mg_csg_new(MG_CSG_UNION), *neg = mg_csg_new(MG_CSG_UNION);
+        for (size_t i = 0; pos && neg && i < sh->n; i++) {
+            if (level[i] != l && level[i] != l + 1)
+                continue;
+            mg_csg *leaf = mg_csg_new_loop(sh->loops[i].v, sh->loops[i].n);
+            if (!leaf || mg_csg_add_kid(level[i] == l ? pos : neg, leaf, NULL) != MG_OK) {
+                mg_csg_free(pos);
+                pos = NULL;
+            }
+        }
+        if (!pos || !neg) {
+            mg_csg_free(pos);
+            mg_csg_free(neg);
+            mg_csg_free(root);
+            root = NULL;
+            break;
+        }
+        mg_csg *term = pos;
+        if (neg->nkids) {
+            term = mg_csg_new(MG_CSG_DIFFERENCE);
+            if (!term || mg_csg_add_kid(term, pos, NULL) != MG_OK || mg_csg_add_kid(term, neg, NULL) != MG_OK) {
+                mg_csg_free(term);
+                mg_csg_free(root);
+                root = NULL;
+                break;
+            }
+        } else {
+            mg_csg_free(neg);
+        }
+        if (mg_csg_add_kid(root, term, NULL) != MG_OK)
+            root = NULL;
+    }
+    free(level);
+    return root;
+}
+
+/* MiGumi has no offset/erode/dilate/open/close: the subtree is evaluated with the exact
+ * kernel and written as its loops; its .mxg text goes to x-migumi.morph so that our
+ * importer restores the expression itself. */
+static size_t morph_profile(ectx *x, const mg_csg *c, int depth)
+{
+    mg_shape sh = {0};
+    mg_error e;
+    mg_error_clear(&e);
+    if (mg_csg_eval(c, &sh, &e) != MG_OK) {
+        if (x->st == MG_OK)
+            x->st = mg_fail(x->err, e.code, NULL, c->line, c->col,
+                            "cannot export MiGumi JSON: evaluating %s(): %s", mg_csg_kind_name(c->kind), e.msg);
+        return NONE;
+    }
+    if (sh.n == 0) {
+        mg_shape_free(&sh);
+        if (x->st == MG_OK)
+            x->st = mg_fail(x->err, MG_ERR_UNSUPPORTED, NULL, c->line, c->col,
+                            "cannot export MiGumi JSON: %s() gives an empty shape", mg_csg_kind_name(c->kind));
+        return NONE;
+    }
+    mg_csg *t = shape_tree(&sh);
+    mg_shape_free(&sh);
+    if (!t) {
+        efail(x, MG_ERR_NOMEM, "out of memory");
+        return NONE;
+    }
+    size_t n = profile(x, t->nkids == 1 ? t->kids[0] : t, depth);
+    mg_csg_free(t);
+    if (n == NONE)
+        return NONE;
+    mg_buf text = {0};
+    if (mg_mxg_profile_text(c, &text, x->err) != MG_OK) {
+        mg_buf_free(&text);
+        if (x->st == MG_OK)
+            x->st = x->err ? x->err->code : MG_ERR_INPUT;
+        return NONE;
+    }
+    mg_buf *b = &x->morph;
+    if (b->len)
+        mg_buf_append(b, ",\n", 2);
+    mg_buf_printf(b, "      \"n%04zu\": ", n + 1);
+    mg_buf_quoted(b, text.data ? text.data : "");
+    mg_buf_free(&text);
+    return n;
 }
 
 /* LinkedHeightField3D(Plane3D(origin, normal), ApplyHeight(sketch, height)). The sketch
@@ -319,13 +418,8 @@ static size_t cut(ectx *x, const mg_part *p, const mg_cut *c, int depth)
     double eps = 1e-7 + 1e-12 * fabs(smax);
     if (isfinite(smax) && top < smax - eps)
         h = smax - dot3(base, n);
-    if (!(h > 0)) {
-        if (x->st == MG_OK)
-            x->st = mg_fail(x->err, MG_ERR_UNSUPPORTED, NULL, c->line, c->col,
-                            "cannot export MiGumi JSON: cut %s/%s has depth 0 and does not reach the "
-                            "stock (MiGumi has no empty extrusion)", p->name, c->name);
-        return NONE;
-    }
+    if (!(h > 0)) /* depth 0 above the stock removes nothing; MiGumi needs a height > 0 */
+        h = 1e-6;
     size_t l = lhf(x, base, n, h, NONE, c->profile, depth);
     if (l != NONE) {
         mg_buf *b = &x->cuts;
@@ -435,7 +529,13 @@ static void emit(ectx *x, const mg_joint *j, mg_buf *out)
     mg_buf_printf(out, "],\n    \"%s\": {%s", MG_JX_CUTS, x->cuts.len ? "\n" : "");
     if (x->cuts.len)
         mg_buf_append(out, x->cuts.data, x->cuts.len);
-    mg_buf_printf(out, "%s}\n  }\n}\n", x->cuts.len ? "\n    " : "");
+    mg_buf_printf(out, "%s}", x->cuts.len ? "\n    " : "");
+    if (x->morph.len) {
+        mg_buf_printf(out, ",\n    \"%s\": {\n", MG_JX_MORPH);
+        mg_buf_append(out, x->morph.data, x->morph.len);
+        mg_buf_printf(out, "\n    }");
+    }
+    mg_buf_printf(out, "\n  }\n}\n");
 }
 
 mg_status mg_json_export(const mg_joint *j, const mg_json_options *opt, mg_buf *out, mg_error *err)
@@ -539,11 +639,12 @@ mg_status mg_json_export(const mg_joint *j, const mg_json_options *opt, mg_buf *
             x.st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         mg_buf_free(&x.n[i].data);
     }
-    if (x.cuts.failed && x.st == MG_OK)
+    if ((x.cuts.failed || x.morph.failed) && x.st == MG_OK)
         x.st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     free(x.n);
     free(x.e);
     mg_buf_free(&x.cuts);
+    mg_buf_free(&x.morph);
     if (x.st != MG_OK) {
         out->len = start;
         if (out->data && out->cap > start)

@@ -16,6 +16,7 @@
 #define MG_JX_TOOL "tool_radius_mm"     /* number */
 #define MG_JX_INCH "source_units_inch"  /* true when the model came from `units in` */
 #define MG_JX_PARAMS "params"           /* [{name, value, overridden}] (informative) */
+#define MG_JX_MORPH "morph"           /* {sketch node id: .mxg text of the profile with morphology} */
 #define MG_JX_CUTS "cuts"               /* {cut LHF node id: {part, name, radius_mm?}} */
 
 /* The extent [*lo, *hi] of a stock along the unit direction n (exact for boxes and

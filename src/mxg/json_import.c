@@ -43,6 +43,7 @@ typedef struct jctx {
     mg_error *err;
     int depth;
     json_t *extra_cuts; /* x-migumi.cuts: { lhf node id: {name, radius_mm} } or NULL */
+    json_t *extra_morph; /* x-migumi.morph: { sketch node id: .mxg profile text } or NULL */
 } jctx;
 
 typedef struct jval {
@@ -672,12 +673,48 @@ static mg_status eval2d_inner(jctx *c, size_t i, mg_csg **out)
     return MG_OK;
 }
 
+/* A profile our exporter evaluated (it had offset/erode/dilate/open/close, which MiGumi
+ * lacks) carries its .mxg text in x-migumi.morph: restore that expression when it still
+ * describes the geometry in the file (same area to 1e-6), so edits made in the editor win. */
+static void restore_morph(jctx *c, size_t i, mg_csg **out)
+{
+    json_t *t = c->extra_morph ? json_object_get(c->extra_morph, c->nodes[i].id) : NULL;
+    if (!json_is_string(t))
+        return;
+    mg_buf prog = {0};
+    mg_buf_printf(&prog, "part p {\n  stock box(min = [0, 0, 0], max = [1, 1, 1])\n  cut c {\n"
+                         "    plane origin [0, 0, 1] normal [0, 0, 1]\n    depth 1\n    profile %s\n  }\n}\n",
+                  json_string_value(t));
+    mg_joint *j = NULL;
+    mg_shape a = {0}, b = {0};
+    bool ok = !prog.failed && mg_mxg_parse(prog.data, prog.len, "x-migumi.morph", NULL, 0, &j, NULL) == MG_OK &&
+              mg_csg_eval(*out, &a, NULL) == MG_OK && mg_csg_eval(j->parts[0].cuts[0].profile, &b, NULL) == MG_OK;
+    if (ok) {
+        double aa = mg_shape_area(&a), ab = mg_shape_area(&b);
+        ok = fabs(aa - ab) <= 1e-6 * fmax(1.0, fabs(aa));
+    }
+    if (ok) {
+        mg_csg_free(*out);
+        *out = j->parts[0].cuts[0].profile;
+        j->parts[0].cuts[0].profile = NULL;
+    } else {
+        mg_warn(c->warn, "node %s: the x-migumi morphology expression no longer matches the sketch; "
+                "kept the sketch's loops", c->nodes[i].id);
+    }
+    mg_shape_free(&a);
+    mg_shape_free(&b);
+    mg_joint_free(j);
+    mg_buf_free(&prog);
+}
+
 static mg_status eval2d(jctx *c, size_t i, mg_csg **out)
 {
     mg_status s = enter(c, i);
     if (s != MG_OK)
         return s;
     s = eval2d_inner(c, i, out);
+    if (s == MG_OK)
+        restore_morph(c, i, out);
     leave(c, i);
     if (s != MG_OK) {
         mg_csg_free(*out);
@@ -1480,6 +1517,8 @@ static void apply_extras(jctx *c, json_t *x, mg_joint *j)
     }
     json_t *cuts = json_object_get(x, MG_JX_CUTS);
     c->extra_cuts = json_is_object(cuts) ? cuts : NULL;
+    json_t *morph = json_object_get(x, MG_JX_MORPH);
+    c->extra_morph = json_is_object(morph) ? morph : NULL;
 }
 
 static int state_cmp(const void *a, const void *b)

@@ -620,6 +620,8 @@ static mg_status eval_stock(stp *s, mg_part *part)
         mg_csg *prof = NULL;
         if (st == MG_OK)
             st = mx_want_shape(p, &a, "profile", sl[3], &prof);
+        if (st == MG_OK && !(prof = mg_csg_normalize(prof)))
+            st = nomem(s);
         if (st == MG_OK) {
             st_pos np = {sl[1]->line, sl[1]->col};
             mg_vec3 org = {o[0] * u, o[1] * u, o[2] * u};
@@ -747,6 +749,9 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
             mg_csg *prof = NULL;
             if ((st = eval_shape(s, "profile", &prof, &at)) != MG_OK)
                 return st;
+            prof = mg_csg_normalize(prof);
+            if (!prof)
+                return mg_fail(s->p.err, MG_ERR_NOMEM, s->p.file, at.line, at.col, "out of memory");
             c->profile = prof;
             if ((st = to_mm(s, prof, at)) != MG_OK)
                 return st;

@@ -66,7 +66,7 @@ void mg_buf_quoted(mg_buf *b, const char *s)
         case '\n': mg_buf_append(b, "\\n", 2); break;
         case '\t': mg_buf_append(b, "\\t", 2); break;
         default:
-            if (*p < 0x20)
+            if (*p < 0x20 || *p == 0x7f)
                 mg_buf_printf(b, "\\u%04X", (unsigned)*p);
             else
                 mg_buf_append(b, p, 1);
@@ -253,6 +253,15 @@ static void wprofile(wctx *w, const mg_csg *c, int ind)
         return;
     }
     w->st = mg_fail(w->err, MG_ERR_INTERNAL, NULL, 0, 0, "cannot write .mxg: unknown CSG node kind");
+}
+
+mg_status mg_mxg_profile_text(const mg_csg *c, mg_buf *out, mg_error *err)
+{
+    wctx w = {out, err, MG_OK};
+    wprofile(&w, c, 0);
+    if (w.st == MG_OK && out->failed)
+        w.st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    return w.st;
 }
 
 static void wstock(wctx *w, const mg_stock *s)

@@ -14,4 +14,8 @@ void mg_fmt_double(char *buf, size_t cap, double v);
  * .mxg language and JSON read this form. */
 void mg_buf_quoted(mg_buf *b, const char *s);
 
+/* The .mxg text of one profile tree (what `profile` takes), numbers in round-trip form. */
+#include "migumi/geom2.h"
+mg_status mg_mxg_profile_text(const mg_csg *c, mg_buf *out, mg_error *err);
+
 #endif

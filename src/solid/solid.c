@@ -1,9 +1,94 @@
 /* Parts of a joint in 3D: build the evaluated cut shapes, distance and membership. */
 #include "migumi/solid.h"
 
+#include "geom2/kernel.h"
+
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* The segments of a shape with their arc geometry computed once: the same distance and
+ * crossing parity as mg_shape_sdf, without rebuilding every segment at every query. */
+typedef struct mg_seg_cache {
+    gseg *g;
+    double *orient; /* +1 / -1: orientation of the segment's loop */
+    size_t n;
+} mg_seg_cache;
+
+static void seg_cache_free(mg_seg_cache *c)
+{
+    if (!c)
+        return;
+    free(c->g);
+    free(c->orient);
+    free(c);
+}
+
+static mg_seg_cache *seg_cache_build(const mg_shape *s)
+{
+    mg_seg_cache *c = calloc(1, sizeof *c);
+    if (!c)
+        return NULL;
+    size_t n = 0;
+    for (size_t l = 0; l < s->n; l++)
+        n += s->loops[l].n;
+    c->g = malloc((n ? n : 1) * sizeof *c->g);
+    c->orient = malloc((n ? n : 1) * sizeof *c->orient);
+    if (!c->g || !c->orient) {
+        seg_cache_free(c);
+        return NULL;
+    }
+    for (size_t li = 0; li < s->n; li++) {
+        const mg_loop *l = &s->loops[li];
+        double orient = mg_loop_signed_area(l) >= 0 ? 1.0 : -1.0;
+        for (size_t i = 0; i < l->n; i++) {
+            mg_vertex a = l->v[i], b = l->v[(i + 1) % l->n];
+            if (a.x == b.x && a.y == b.y)
+                continue;
+            gseg_make(&c->g[c->n], (mg_vec2){a.x, a.y}, (mg_vec2){b.x, b.y}, a.bulge);
+            c->orient[c->n] = orient;
+            c->n++;
+        }
+    }
+    return c;
+}
+
+static double seg_cache_sdf(const mg_seg_cache *c, mg_vec2 p, mg_vec2 *grad)
+{
+    double best = INFINITY;
+    int cross = 0;
+    mg_vec2 q = p, nrm = {0, 0};
+    for (size_t i = 0; i < c->n; i++) {
+        const gseg *g = &c->g[i];
+        cross += gseg_ray_cross(g, p, 0);
+        double dx = fmax(fmax(g->bb.minx - p.x, p.x - g->bb.maxx), 0.0);
+        double dy = fmax(fmax(g->bb.miny - p.y, p.y - g->bb.maxy), 0.0);
+        if (dx * dx + dy * dy > best * best)
+            continue;
+        mg_vec2 qq;
+        double d = gseg_dist(g, p, &qq);
+        if (d < best) {
+            best = d;
+            q = qq;
+            if (grad) {
+                mg_vec2 t = gseg_tangent(g, 0.5);
+                nrm.x = t.y * c->orient[i];
+                nrm.y = -t.x * c->orient[i];
+            }
+        }
+    }
+    double sg = (cross & 1) ? -1.0 : 1.0;
+    if (grad) {
+        double dx = p.x - q.x, dy = p.y - q.y, L = hypot(dx, dy);
+        if (L > 0 && isfinite(L)) {
+            grad->x = sg * dx / L;
+            grad->y = sg * dy / L;
+        } else {
+            *grad = nrm;
+        }
+    }
+    return sg * best;
+}
 
 static inline double dot3(mg_vec3 a, mg_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 static inline mg_vec3 sub3(mg_vec3 a, mg_vec3 b) { return (mg_vec3){a.x - b.x, a.y - b.y, a.z - b.z}; }
@@ -46,8 +131,11 @@ void mg_solid_set_state(mg_solid *s, double key)
 
 static void solid_part_free(mg_solid_part *p)
 {
-    for (size_t c = 0; c < p->ncuts; c++)
+    for (size_t c = 0; c < p->ncuts; c++) {
         mg_shape_free(&p->cuts[c].shape);
+        seg_cache_free(p->cuts[c].segs);
+    }
+    seg_cache_free(p->stock_segs);
     free(p->cuts);
     mg_shape_free(&p->stock_shape);
 }
@@ -112,6 +200,11 @@ mg_status mg_solid_build(const mg_joint *j, double radius, double key, unsigned 
                 mg_solid_free(s);
                 return st;
             }
+            p->stock_segs = seg_cache_build(&p->stock_shape);
+            if (!p->stock_segs) {
+                mg_solid_free(s);
+                return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            }
         }
         p->cuts = calloc(src->ncuts ? src->ncuts : 1, sizeof *p->cuts);
         if (!p->cuts) {
@@ -143,6 +236,11 @@ mg_status mg_solid_build(const mg_joint *j, double radius, double key, unsigned 
             sc->bbox = mg_shape_bbox(&sc->shape);
             if (sc->shape.n == 0)
                 sc->bbox = (mg_bbox2){1, 1, 0, 0};
+            sc->segs = seg_cache_build(&sc->shape);
+            if (!sc->segs) {
+                mg_solid_free(s);
+                return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            }
         }
     }
     mg_solid_set_state(s, key);
@@ -249,7 +347,7 @@ static double stock_sdf(const mg_solid_part *p, mg_vec3 q, mg_vec3 *g)
         mg_vec3 d = sub3(q, f->origin);
         double x = dot3(d, f->u), y = dot3(d, f->v), z = dot3(d, f->n);
         mg_vec2 g2 = {0, 0};
-        double d2 = p->stock_shape.n ? mg_shape_sdf(&p->stock_shape, (mg_vec2){x, y}, &g2) : INFINITY;
+        double d2 = p->stock_shape.n && p->stock_segs ? seg_cache_sdf(p->stock_segs, (mg_vec2){x, y}, &g2) : INFINITY;
         double dz;
         mg_vec3 gz;
         if (-z > z - st->height) {
@@ -294,7 +392,7 @@ double mg_solid_part_sdf_local(const mg_solid_part *p, mg_vec3 q, mg_vec3 *grad)
                 continue;
         }
         mg_vec2 g2 = {0, 0};
-        double d2 = mg_shape_sdf(&sc->shape, (mg_vec2){x, y}, grad ? &g2 : NULL);
+        double d2 = seg_cache_sdf(sc->segs, (mg_vec2){x, y}, grad ? &g2 : NULL);
         mg_vec3 gc = {0, 0, 0};
         double v = combine_max(d2, frame_vec(f, g2.x, g2.y, 0), dzv,
                                (mg_vec3){-f->n.x, -f->n.y, -f->n.z}, grad ? &gc : NULL);
