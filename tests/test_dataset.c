@@ -371,6 +371,19 @@ static void test_assembly_dovetail(void **state)
     assert_false(r.ok);
     mg_joint_free(j);
 
+    /* stacked boxes, the upper one pushed down: caught at the first 0.5 mm step, with the
+     * overlap measured along the motion (0.5 x 20 x 20 mm) */
+    j = parse("units mm\n"
+              "joint \"t\" { }\n"
+              "part a { stock box(min = [-10, -10, -10], max = [10, 10, 0]) }\n"
+              "part b { stock box(min = [-10, -10, 0], max = [10, 10, 10]) }\n"
+              "assembly { state 1 { move b by [0, 0, -20] } }\n");
+    assert_int_equal(mg_assembly_check(j, &o, &r, &err), MG_OK);
+    assert_true(r.collision);
+    assert_near(r.fraction, 1.0 / 40, 1e-12);
+    assert_near(r.overlap, 200, 1e-6);
+    mg_joint_free(j);
+
     /* no assembly states at all */
     j = dovetail_with("");
     assert_int_equal(mg_assembly_check(j, &o, &r, &err), MG_OK);
@@ -416,6 +429,74 @@ static void test_dataset_helpers(void **state)
     assert_int_equal(mg_list_joint_files("/nonexistent-dir-migumi", &files, &n, &err), MG_ERR_IO);
 }
 
+/* ---- the CLI commands on a tiny joint (validate, gallery, bench) ---- */
+
+static void write_text(const char *path, const char *text)
+{
+    FILE *f = fopen(path, "w");
+    assert_non_null(f);
+    fputs(text, f);
+    fclose(f);
+}
+
+static void test_cli(void **state)
+{
+    (void)state;
+    char dir[1024], good[1200], bad[1200], cmd[4096], png[1200], md[1200];
+    snprintf(dir, sizeof dir, "%s/test_dataset_cli", MG_BINARY_DIR);
+    snprintf(cmd, sizeof cmd, "rm -rf '%s' && mkdir -p '%s/in'", dir, dir);
+    assert_int_equal(mg_test_run(cmd, NULL), 0);
+    snprintf(good, sizeof good, "%s/in/good.mxg", dir);
+    snprintf(bad, sizeof bad, "%s/bad.mxg", dir);
+    write_text(good, good_joint);
+    write_text(bad, "units mm\n"
+                    "joint \"t\" { }\n"
+                    "part a { stock box(min = [-10, -10, -10], max = [10, 10, 0.5]) }\n"
+                    "part b { stock box(min = [-10, -10, -0.5], max = [10, 10, 10]) }\n"
+                    "assembly { state 1 { move b by [0, 0, 20] } }\n");
+    char *out = NULL;
+    snprintf(cmd, sizeof cmd, "'%s' validate '%s' --cell 1", MG_CLI_PATH, good);
+    assert_int_equal(mg_test_run(cmd, &out), 0);
+    assert_non_null(strstr(out, "good"));
+    assert_non_null(strstr(out, "0 failing"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' validate '%s/in' '%s' --cell 1", MG_CLI_PATH, dir, bad);
+    assert_int_equal(mg_test_run(cmd, &out), 3);
+    assert_non_null(strstr(out, "FAIL: parts a and b overlap"));
+    assert_non_null(strstr(out, "1 failing"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' validate --json '%s' --cell 1", MG_CLI_PATH, good);
+    assert_int_equal(mg_test_run(cmd, &out), 0);
+    assert_non_null(strstr(out, "\"connected\": true"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' validate", MG_CLI_PATH);
+    assert_int_equal(mg_test_run(cmd, NULL), 2);
+
+    snprintf(cmd, sizeof cmd, "'%s' gallery '%s/in' -o '%s/pics' --size 64x32", MG_CLI_PATH, dir, dir);
+    assert_int_equal(mg_test_run(cmd, &out), 0);
+    free(out);
+    snprintf(png, sizeof png, "%s/pics/good.png", dir);
+    snprintf(md, sizeof md, "%s/pics.md", dir);
+    FILE *f = fopen(png, "rb");
+    assert_non_null(f);
+    fclose(f);
+    char *text = NULL;
+    size_t len = 0;
+    mg_error err;
+    assert_int_equal(mg_read_file(md, &text, &len, &err), MG_OK);
+    assert_non_null(strstr(text, "| t |  |  | 2 | 0 | 0 | yes | ![good](pics/good.png) |"));
+    free(text);
+
+    snprintf(cmd, sizeof cmd, "'%s' bench '%s/in' --methods design,mo --quiet", MG_CLI_PATH, dir);
+    assert_int_equal(mg_test_run(cmd, &out), 0);
+    assert_non_null(strstr(out, "good"));
+    assert_non_null(strstr(out, "summary"));
+    assert_non_null(strstr(out, "100.00"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' bench '%s/in' --methods nope", MG_CLI_PATH, dir);
+    assert_int_equal(mg_test_run(cmd, NULL), 2);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -427,6 +508,7 @@ int main(void)
         cmocka_unit_test(test_assembly_dovetail),
         cmocka_unit_test(test_assembly_rotation),
         cmocka_unit_test(test_dataset_helpers),
+        cmocka_unit_test(test_cli),
         cmocka_unit_test(test_dataset_joints),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -28,8 +28,10 @@
  * linearly, rotation along the geodesic) in steps such that no corner of any stock box
  * moves more than `step` (default 0.5 mm); all parts move together. At every step the
  * overlap volume of each pair whose placed stock boxes intersect is integrated exactly
- * along rows of spacing `cell` (default 1 mm) parallel to the longest side of the
- * boxes' intersection; a step collides when some pair's overlap exceeds `tol` (default
+ * along rows of spacing `cell` (default 1 mm) parallel to the dominant axis of the pair's
+ * relative translation in that segment (the longest side of the boxes' intersection when
+ * they do not move apart), so that an interference the motion creates is measured along
+ * its depth from the first step; a step collides when some pair's overlap exceeds `tol` (default
  * 0.5 mm^3). At the last state every pair of parts must be apart by `clearance`
  * (default 1 mm): their placed stock boxes are further apart than that, or else no grid
  * row (three axis directions, spacing `cell`) through the boxes' intersection grown by
@@ -75,7 +77,7 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
 /* ---- validation ---- */
 typedef struct mg_validate_opts {
     double cell;          /* mm; <= 0: 0.5 */
-    int max_cells;        /* cap on cells along the longest side; <= 0: 480 */
+    int max_cells;        /* cap on cells along the longest side; <= 0: 480 (and at most 2^25 cells) */
     double overlap_tol;   /* mm^3; <= 0: 0.01 */
     double void_tol;      /* mm^3; <= 0: 1 */
     double open_gap_tol;  /* mm^3; <= 0: open gaps are reported, never fail */

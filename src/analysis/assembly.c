@@ -82,9 +82,12 @@ static void placed_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
 }
 
 /* Overlap volume of parts a and b at their current placements, by rows of spacing cell
- * along the longest side of their boxes' intersection. */
-static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double cell, double *vol,
-                              row_scratch *s, mg_error *err)
+ * along axis `axis` (0..2; -1: the longest side of their boxes' intersection). The
+ * caller passes the axis of the pair's relative motion: an overlap that motion creates
+ * grows along it, and rows along it measure its depth exactly even while it is thinner
+ * than the row spacing. */
+static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double cell, int axis,
+                              double *vol, row_scratch *s, mg_error *err)
 {
     *vol = 0;
     mg_vec3 alo, ahi, blo, bhi;
@@ -104,6 +107,8 @@ static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double
             ax = k;
         }
     }
+    if (axis >= 0 && axis < 3)
+        ax = axis;
     int u = (ax + 1) % 3, v = (ax + 2) % 3;
     double eu = an_get3(hi, u) - an_get3(lo, u), ev = an_get3(hi, v) - an_get3(lo, v);
     long nu = (long)ceil(eu / cell), nv = (long)ceil(ev / cell);
@@ -302,15 +307,25 @@ static double seg_travel(const mg_an_part *p, const seg_interp *si)
 
 /* Overlap of every pair at the current placements; the first pair over tol (or the
  * largest) is reported. */
-static mg_status config_overlap(const mg_an_joint *a, double cell, double tol, double *maxov,
-                                size_t *ia, size_t *ib, bool *hit, row_scratch *s, mg_error *err)
+static mg_status config_overlap(const mg_an_joint *a, const seg_interp *si, double cell, double tol,
+                                double *maxov, size_t *ia, size_t *ib, bool *hit, row_scratch *s,
+                                mg_error *err)
 {
     *maxov = 0;
     *hit = false;
     for (size_t i = 0; i < a->nparts; i++)
         for (size_t k = i + 1; k < a->nparts; k++) {
+            /* rows along the dominant axis of the pair's relative translation */
+            mg_vec3 rel = an_sub3(an_sub3(si[i].xb.t, si[i].xa.t), an_sub3(si[k].xb.t, si[k].xa.t));
+            int axis = -1;
+            double best = 1e-12;
+            for (int q = 0; q < 3; q++)
+                if (fabs(an_get3(rel, q)) > best) {
+                    best = fabs(an_get3(rel, q));
+                    axis = q;
+                }
             double v;
-            mg_status st = pair_overlap(&a->parts[i], &a->parts[k], cell, &v, s, err);
+            mg_status st = pair_overlap(&a->parts[i], &a->parts[k], cell, axis, &v, s, err);
             if (st)
                 return st;
             if (v > *maxov && !*hit) {
@@ -373,7 +388,7 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
             double ov = 0;
             size_t ia = 0, ib = 0;
             bool hit = false;
-            st = config_overlap(a, cell, tol, &ov, &ia, &ib, &hit, &s, err);
+            st = config_overlap(a, si, cell, tol, &ov, &ia, &ib, &hit, &s, err);
             if (st)
                 break;
             out->steps++;

@@ -284,15 +284,20 @@ mg_status mg_validate_joint(const mg_joint *j, const mg_validate_opts *opt, mg_v
     }
     double h = fmax(o.cell, longest / (double)o.max_cells);
     vgrid g = {0};
-    g.h = h;
-    for (int k = 0; k < 3; k++) {
-        double l = an_get3(blo, k) - (1 + GRID_PHASE[k]) * h;
-        an_set3(&g.lo, k, l);
-        g.n[k] = (long)ceil((an_get3(bhi, k) - l) / h) + 1;
-        out->grid[k] = (int)g.n[k];
+    for (;;) { /* at most 2^25 cells (~500 MB of work arrays) */
+        g.h = h;
+        for (int k = 0; k < 3; k++) {
+            double l = an_get3(blo, k) - (1 + GRID_PHASE[k]) * h;
+            an_set3(&g.lo, k, l);
+            g.n[k] = (long)ceil((an_get3(bhi, k) - l) / h) + 1;
+            out->grid[k] = (int)g.n[k];
+        }
+        g.ncells = (size_t)g.n[0] * (size_t)g.n[1] * (size_t)g.n[2];
+        if (g.ncells <= ((size_t)1 << 25))
+            break;
+        h *= 1.25;
     }
     out->cell = h;
-    g.ncells = (size_t)g.n[0] * (size_t)g.n[1] * (size_t)g.n[2];
     g.mask = calloc(g.ncells, sizeof *g.mask);
     g.stock = calloc(g.ncells, 1);
     int32_t *label = calloc(g.ncells, sizeof *label);
