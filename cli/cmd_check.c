@@ -3,6 +3,7 @@
 #include "cli.h"
 
 #include "migumi/analysis.h"
+#include "migumi/dataset.h"
 
 #include <jansson.h>
 #include <math.h>
@@ -36,8 +37,11 @@ const char *const help_check =
     "  --exact         (design) evaluate the cuts as written, without opening\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  --json          machine-readable output (docs/analysis.md)\n"
+    "  --assembly      instead: check that the assembly states take the design (r = 0)\n"
+    "                  apart without any part passing through another (exit 1 if not)\n"
     "\n"
-    "example: migumi check joints/koshikake-ari-tsugi.mxg -r 3.175 --method odf --json\n";
+    "example: migumi check joints/koshikake-ari-tsugi.mxg -r 3.175 --method odf --json\n"
+    "         migumi check --assembly joints/kanawa-tsugi.mxg\n";
 
 const char *const help_baseline =
     "usage: migumi baseline FILE -r R --method mo|odf|dogbone|tbone -o OUT.mxg [--set NAME=VALUE]...\n"
@@ -59,7 +63,7 @@ typedef struct check_args {
     double radius, key, tau, eps;
     int voxels;
     mg_method method;
-    bool json, exact, have_method;
+    bool json, exact, have_method, assembly;
     cli_sets sets;
 } check_args;
 
@@ -112,6 +116,8 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             a->json = true;
         } else if (!strcmp(s, "--exact") && !baseline) {
             a->exact = true;
+        } else if (!strcmp(s, "--assembly") && !baseline) {
+            a->assembly = true;
         } else if (s[0] == '-' && s[1]) {
             return cli_usage_error(cmd, "unknown option '%s'", s);
         } else if (a->file) {
@@ -259,6 +265,49 @@ static bool valid_state(const mg_joint *j, double key)
     return false;
 }
 
+/* migumi check --assembly: the assemblability check of the design (dataset.h). */
+static int check_assembly(const check_args *a, const mg_joint *j)
+{
+    mg_assembly_report r;
+    mg_error err;
+    mg_error_clear(&err);
+    double t0 = omp_get_wtime();
+    if (mg_assembly_check(j, NULL, &r, &err) != MG_OK)
+        return cli_report(&err);
+    double secs = omp_get_wtime() - t0;
+    const char *pa = r.collision ? part_name(j, r.a) : NULL, *pb = r.collision ? part_name(j, r.b) : NULL;
+    if (a->json) {
+        json_t *o = json_object();
+        json_object_set_new(o, "file", json_string(a->file));
+        json_object_set_new(o, "assemblable", json_boolean(r.ok));
+        json_object_set_new(o, "has_states", json_boolean(r.has_states));
+        json_object_set_new(o, "steps", json_integer((json_int_t)r.steps));
+        json_object_set_new(o, "collision", r.collision ? json_pack("{s:f,s:f,s:f,s:s,s:s,s:f}", "from_state", r.from_key,
+                                                                    "to_state", r.to_key, "fraction", r.fraction, "a", pa,
+                                                                    "b", pb, "overlap_mm3", r.overlap)
+                                                        : json_null());
+        json_object_set_new(o, "max_overlap_mm3", json_real(clean(r.max_overlap)));
+        json_object_set_new(o, "separated", json_boolean(r.separated));
+        json_object_set_new(o, "seconds", json_real(secs));
+        char *txt = json_dumps(o, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
+        if (txt)
+            printf("%s\n", txt);
+        free(txt);
+        json_decref(o);
+    } else {
+        printf("%s: assembly %s (%zu steps, %.2f s)\n", a->file, r.ok ? "ok" : "FAILS", r.steps, secs);
+        if (!r.has_states)
+            printf("  the joint has no assembly states\n");
+        if (r.collision)
+            printf("  first collision: %s and %s overlap %.3g mm^3 at %.0f%% of the way from state %g to %g\n", pa, pb,
+                   r.overlap, 100.0 * r.fraction, r.from_key, r.to_key);
+        if (r.has_states && !r.separated)
+            printf("  at the last state %s and %s are still within %.3g mm\n", part_name(j, r.sep_a),
+                   part_name(j, r.sep_b), r.sep_distance);
+    }
+    return r.ok ? EXIT_OK_ : EXIT_FAIL;
+}
+
 int cmd_check(int argc, char **argv)
 {
     check_args a;
@@ -274,6 +323,10 @@ int cmd_check(int argc, char **argv)
     rc = cli_load_joint(a.file, &a.sets, &j);
     if (rc != EXIT_OK_)
         goto done;
+    if (a.assembly) {
+        rc = check_assembly(&a, j);
+        goto done;
+    }
     if (!valid_state(j, a.key)) {
         rc = cli_usage_error("check", "the joint has no state %g", a.key);
         goto done;

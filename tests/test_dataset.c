@@ -27,22 +27,6 @@ static const char *const joint_names[30] = {
     "ken-tome-hozo-tsugi", "tasuki-gake-watari-ago", "uwaba-tome-toshi-hozo-tsugi",
     "sashi-awase-komisen-uchi", "shingiri-daimochi-tsugi", "suberi-hozo-sashi"};
 
-/* Joints known to fail validation, with the reason, until their author fixes them (the
- * failure is printed, not asserted; a joint on this list that validates is reported so
- * that it can be taken off). Keep this list empty when the dataset is clean. */
-static const char *const known_invalid[] = {
-    "kanawa-tsugi",            /* last state leaves the sen 6 mm deep in the right member's slot */
-    "shingiri-daimochi-tsugi", /* last state lifts left and right together: still interlocked */
-};
-
-static bool is_known_invalid(const char *name)
-{
-    for (size_t i = 0; i < sizeof known_invalid / sizeof known_invalid[0]; i++)
-        if (strcmp(known_invalid[i], name) == 0)
-            return true;
-    return false;
-}
-
 /* coarse settings: the whole file must stay cheap under ASan */
 static void coarse_opts(mg_validate_opts *o)
 {
@@ -173,12 +157,8 @@ static void test_dataset_joints(void **state)
             fprintf(stderr, "%s: validation error: %s\n", joint_names[i], err.msg);
             nfail++;
         } else if (!v.ok) {
-            bool known = is_known_invalid(joint_names[i]);
-            fprintf(stderr, "%s: INVALID%s: %s\n", joint_names[i], known ? " (known, not counted)" : "", v.reason);
-            if (!known)
-                nfail++;
-        } else if (is_known_invalid(joint_names[i])) {
-            fprintf(stderr, "%s: now valid: take it off known_invalid[]\n", joint_names[i]);
+            fprintf(stderr, "%s: INVALID: %s\n", joint_names[i], v.reason);
+            nfail++;
         }
 
         mg_solid *s = NULL;
