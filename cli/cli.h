@@ -32,6 +32,26 @@ int cli_load_joint(const char *path, const cli_sets *sets, mg_joint **out);
 /* Parse a number argument strictly (whole string, finite). */
 bool cli_parse_double(const char *s, double *out);
 
+/* Parse an integer argument in [lo, hi] strictly (see cli_parse_double). */
+bool cli_parse_int(const char *s, int lo, int hi, int *out);
+
+/* Options shared by the commands that build a solid from one FILE (mesh, render, slice). */
+typedef struct cli_solid_opts {
+    const char *file, *out;
+    double radius, key; /* radius NAN: the joint's tool radius */
+    bool have_state;
+    cli_sets sets;
+} cli_solid_opts;
+/* Take argv[*i] as -r, --state, -o, --set, FILE, or reject it as unknown; call it after
+ * the command's own options. Advances *i past a value. Returns EXIT_OK_ or EXIT_USAGE
+ * after printing; out_what names -o's value in the message ("a file name"). */
+int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts *o,
+                  const char *out_what);
+/* After parsing: FILE and -o OUT_NAME given? EXIT_OK_ or EXIT_USAGE after printing. */
+int cli_solid_opts_check(const char *cmd, const cli_solid_opts *o, const char *out_name);
+/* Whether state key is 0 (assembled) or one of j's assembly states. */
+bool cli_has_state(const mg_joint *j, double key);
+
 /* Sub-commands: each gets argv starting at the sub-command name. */
 int cmd_info(int argc, char **argv);
 int cmd_import(int argc, char **argv);

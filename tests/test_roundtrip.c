@@ -564,9 +564,13 @@ static void test_example_files(void **state)
 {
     (void)state;
     int json_done = 0;
+    /* Every valid .mxg of the project (tests/bad holds the malformed corpus). */
     int n = check_mxg_dir(MG_SOURCE_DIR "/tests/examples", &json_done);
+    n += check_mxg_dir(MG_SOURCE_DIR "/tests/assembly", &json_done);
     n += check_mxg_dir(MG_SOURCE_DIR "/joints", &json_done);
     print_message("round-tripped %d .mxg files (%d through JSON)\n", n, json_done);
+    assert_true(n >= 36);
+    assert_int_equal(json_done, n);
 }
 
 int main(void)

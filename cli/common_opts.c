@@ -1,0 +1,65 @@
+/* Options shared by the commands that build a solid from one FILE (mesh, render, slice). */
+#include "cli.h"
+
+#include <math.h>
+#include <string.h>
+
+bool cli_parse_int(const char *s, int lo, int hi, int *out)
+{
+    double v;
+    if (!cli_parse_double(s, &v) || v < lo || v > hi || v != floor(v))
+        return false;
+    *out = (int)v;
+    return true;
+}
+
+int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts *o,
+                  const char *out_what)
+{
+    const char *a = argv[*i];
+    bool has = *i + 1 < argc;
+    if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
+        if (!has || !cli_parse_double(argv[++*i], &o->radius) || o->radius < 0)
+            return cli_usage_error(cmd, "%s needs a radius >= 0 in mm", a);
+    } else if (!strcmp(a, "--state")) {
+        if (!has || !cli_parse_double(argv[++*i], &o->key) || o->key < 0)
+            return cli_usage_error(cmd, "--state needs a state key >= 0");
+        o->have_state = true;
+    } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
+        if (!has)
+            return cli_usage_error(cmd, "-o needs %s", out_what);
+        o->out = argv[++*i];
+    } else if (!strcmp(a, "--set")) {
+        if (!has)
+            return cli_usage_error(cmd, "--set needs NAME=VALUE");
+        if (!cli_add_set(&o->sets, cmd, argv[++*i]))
+            return EXIT_USAGE;
+    } else if (!strncmp(a, "--set=", 6)) {
+        if (!cli_add_set(&o->sets, cmd, a + 6))
+            return EXIT_USAGE;
+    } else if (a[0] == '-' && a[1]) {
+        return cli_usage_error(cmd, "unknown option '%s'", a);
+    } else if (o->file) {
+        return cli_usage_error(cmd, "more than one FILE given");
+    } else {
+        o->file = a;
+    }
+    return EXIT_OK_;
+}
+
+int cli_solid_opts_check(const char *cmd, const cli_solid_opts *o, const char *out_name)
+{
+    if (!o->file)
+        return cli_usage_error(cmd, "missing FILE");
+    if (!o->out)
+        return cli_usage_error(cmd, "missing -o %s", out_name);
+    return EXIT_OK_;
+}
+
+bool cli_has_state(const mg_joint *j, double key)
+{
+    bool found = key == 0;
+    for (size_t k = 0; k < j->nstates; k++)
+        found |= j->states[k].key == key;
+    return found;
+}
