@@ -35,6 +35,16 @@ bool cli_parse_double(const char *s, double *out);
 /* Parse an integer argument in [lo, hi] strictly (see cli_parse_double). */
 bool cli_parse_int(const char *s, int lo, int hi, int *out);
 
+/* Take a as the one positional argument *slot (what: "FILE", "DIR"); reject an unknown
+ * option or a second one. Returns EXIT_OK_ or EXIT_USAGE after printing. */
+int cli_take_arg(const char *cmd, const char *a, const char **slot, const char *what);
+
+/* Whether a is --set or --set=NAME=VALUE. */
+bool cli_is_set_opt(const char *a);
+/* Take argv[*i] (--set NAME=VALUE or --set=NAME=VALUE) into sets, advancing *i past a
+ * separate value. Returns EXIT_OK_ or EXIT_USAGE after printing. */
+int cli_set_opt(const char *cmd, int argc, char **argv, int *i, cli_sets *sets);
+
 /* Options shared by the commands that build a solid from one FILE (mesh, render, slice). */
 typedef struct cli_solid_opts {
     const char *file, *out;

@@ -366,12 +366,10 @@ int cmd_gallery(int argc, char **argv)
                 return cli_usage_error("gallery", "--size needs WxH (W in [32, 8192], H in [16, 8192])");
         } else if (!strcmp(a, "--no-validate")) {
             validate = false;
-        } else if (a[0] == '-' && a[1]) {
-            return cli_usage_error("gallery", "unknown option '%s'", a);
-        } else if (dir) {
-            return cli_usage_error("gallery", "more than one DIR given");
         } else {
-            dir = a;
+            int rc = cli_take_arg("gallery", a, &dir, "DIR");
+            if (rc != EXIT_OK_)
+                return rc;
         }
     }
     if (!dir)
@@ -824,7 +822,6 @@ int cmd_bench(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
-        double v;
         if (!strcmp(a, "--quiet")) {
             quiet = true;
             continue;
@@ -836,28 +833,23 @@ int cmd_bench(int argc, char **argv)
             if (!has || !parse_methods(argv[++i], ba.want))
                 return cli_usage_error("bench", "--methods needs a list of design,mo,odf,dogbone,tbone,ours");
         } else if (!strcmp(a, "--jobs") || !strcmp(a, "-j")) {
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 1 || v > 256 || v != floor(v))
+            if (!has || !cli_parse_int(argv[++i], 1, 256, &jobs))
                 return cli_usage_error("bench", "--jobs needs an integer in [1, 256]");
-            jobs = (int)v;
         } else if (!strcmp(a, "--tau")) {
             if (!has || !cli_parse_double(argv[++i], &ba.tau) || !(ba.tau > 0))
                 return cli_usage_error("bench", "--tau needs a volume > 0 in mm^3");
         } else if (!strcmp(a, "--voxels")) {
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 4 || v > 4096 || v != floor(v))
+            if (!has || !cli_parse_int(argv[++i], 4, 4096, &ba.voxels))
                 return cli_usage_error("bench", "--voxels needs an integer in [4, 4096]");
-            ba.voxels = (int)v;
         } else if (!strcmp(a, "--iterations")) {
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 1 || v > 100000 || v != floor(v))
+            if (!has || !cli_parse_int(argv[++i], 1, 100000, &ba.iterations))
                 return cli_usage_error("bench", "--iterations needs an integer in [1, 100000]");
-            ba.iterations = (int)v;
         } else if (!strcmp(a, "--json")) {
             json = true;
-        } else if (a[0] == '-' && a[1]) {
-            return cli_usage_error("bench", "unknown option '%s'", a);
-        } else if (dir) {
-            return cli_usage_error("bench", "more than one DIR given");
         } else {
-            dir = a;
+            int rc = cli_take_arg("bench", a, &dir, "DIR");
+            if (rc != EXIT_OK_)
+                return rc;
         }
     }
     if (!dir)

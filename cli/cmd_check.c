@@ -100,10 +100,8 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             if (!cli_parse_double(val, &a->eps) || !(a->eps > 0))
                 return cli_usage_error(cmd, "bad --eps '%s'", val);
         } else if (!strcmp(s, "--voxels") && !baseline) {
-            double v;
-            if (!cli_parse_double(val, &v) || v < 4 || v > 4096 || v != floor(v))
+            if (!cli_parse_int(val, 4, 4096, &a->voxels))
                 return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..4096)", val);
-            a->voxels = (int)v;
         } else if (!strcmp(s, "--set")) {
             if (!cli_add_set(&a->sets, cmd, val))
                 return EXIT_USAGE;
@@ -118,12 +116,10 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             a->exact = true;
         } else if (!strcmp(s, "--assembly") && !baseline) {
             a->assembly = true;
-        } else if (s[0] == '-' && s[1]) {
-            return cli_usage_error(cmd, "unknown option '%s'", s);
-        } else if (a->file) {
-            return cli_usage_error(cmd, "more than one FILE given");
         } else {
-            a->file = s;
+            int rc = cli_take_arg(cmd, s, &a->file, "FILE");
+            if (rc != EXIT_OK_)
+                return rc;
         }
     }
     if (!a->file)
@@ -255,15 +251,6 @@ static void print_text(const check_args *a, const mg_joint *model, double radius
     printf("\n%zu slices, voxel grid %d x %d x %d, %.2f s\n", c->slices, c->grid[0], c->grid[1], c->grid[2], secs);
 }
 
-static bool valid_state(const mg_joint *j, double key)
-{
-    if (key == 0)
-        return true;
-    for (size_t s = 0; s < j->nstates; s++)
-        if (j->states[s].key == key)
-            return true;
-    return false;
-}
 
 /* migumi check --assembly: the assemblability check of the design (dataset.h). */
 static int check_assembly(const check_args *a, const mg_joint *j)
@@ -308,26 +295,33 @@ static int check_assembly(const check_args *a, const mg_joint *j)
     return r.ok ? EXIT_OK_ : EXIT_FAIL;
 }
 
+/* Parse the arguments and load the joint: EXIT_OK_ or the exit code after printing. */
+static int parse_and_load(const char *cmd, int argc, char **argv, check_args *a, bool baseline,
+                          mg_joint **j)
+{
+    int rc = parse_args(cmd, argc, argv, a, baseline);
+    if (rc == EXIT_OK_)
+        rc = cli_load_joint(a->file, &a->sets, j);
+    return rc;
+}
+
 int cmd_check(int argc, char **argv)
 {
     check_args a;
-    int rc = parse_args("check", argc, argv, &a, false);
     mg_joint *j = NULL, *model = NULL;
     mg_an_joint *an = NULL, *des = NULL;
     mg_mill_report m = {0};
     mg_coupling c = {0};
     mg_error err;
     memset(&err, 0, sizeof err);
-    if (rc != EXIT_OK_)
-        goto done;
-    rc = cli_load_joint(a.file, &a.sets, &j);
+    int rc = parse_and_load("check", argc, argv, &a, false, &j);
     if (rc != EXIT_OK_)
         goto done;
     if (a.assembly) {
         rc = check_assembly(&a, j);
         goto done;
     }
-    if (!valid_state(j, a.key)) {
+    if (!cli_has_state(j, a.key)) {
         rc = cli_usage_error("check", "the joint has no state %g", a.key);
         goto done;
     }
@@ -379,13 +373,10 @@ done:
 int cmd_baseline(int argc, char **argv)
 {
     check_args a;
-    int rc = parse_args("baseline", argc, argv, &a, true);
     mg_joint *j = NULL, *model = NULL;
     mg_error err;
     memset(&err, 0, sizeof err);
-    if (rc != EXIT_OK_)
-        goto done;
-    rc = cli_load_joint(a.file, &a.sets, &j);
+    int rc = parse_and_load("baseline", argc, argv, &a, true, &j);
     if (rc != EXIT_OK_)
         goto done;
     mg_status st = mg_baseline(j, a.method, isnan(a.radius) ? j->tool_radius : a.radius, &model, &err);

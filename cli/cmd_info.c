@@ -220,28 +220,11 @@ int cmd_info(int argc, char **argv)
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--json")) {
             as_json = true;
-        } else if (!strcmp(argv[i], "--set")) {
-            if (i + 1 >= argc) {
-                rc = cli_usage_error("info", "--set needs NAME=VALUE");
+        } else if (cli_is_set_opt(argv[i])) {
+            if ((rc = cli_set_opt("info", argc, argv, &i, &sets)) != EXIT_OK_)
                 goto done;
-            }
-            if (!cli_add_set(&sets, "info", argv[++i])) {
-                rc = EXIT_USAGE;
-                goto done;
-            }
-        } else if (!strncmp(argv[i], "--set=", 6)) {
-            if (!cli_add_set(&sets, "info", argv[i] + 6)) {
-                rc = EXIT_USAGE;
-                goto done;
-            }
-        } else if (argv[i][0] == '-' && argv[i][1]) {
-            rc = cli_usage_error("info", "unknown option '%s'", argv[i]);
+        } else if ((rc = cli_take_arg("info", argv[i], &file, "FILE")) != EXIT_OK_) {
             goto done;
-        } else if (file) {
-            rc = cli_usage_error("info", "more than one FILE given");
-            goto done;
-        } else {
-            file = argv[i];
         }
     }
     if (!file) {

@@ -44,22 +44,16 @@ static const char *file_stem(const char *path, char *buf, size_t cap)
 
 int cmd_mesh(int argc, char **argv)
 {
-    const char *file = NULL, *outdir = NULL, *format = "stl";
-    double radius = NAN, key = 0, tol = 0;
+    const char *format = "stl";
+    double tol = 0;
     int resolution = 0;
     bool design = false;
-    cli_sets sets = {0};
+    cli_solid_opts co = {.radius = NAN};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
-        if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-            if (!has || !cli_parse_double(argv[++i], &radius) || radius < 0)
-                return cli_usage_error("mesh", "%s needs a radius >= 0 in mm", a);
-        } else if (!strcmp(a, "--design")) {
+        if (!strcmp(a, "--design")) {
             design = true;
-        } else if (!strcmp(a, "--state")) {
-            if (!has || !cli_parse_double(argv[++i], &key) || key < 0)
-                return cli_usage_error("mesh", "--state needs a state key >= 0");
         } else if (!strcmp(a, "--format")) {
             if (!has)
                 return cli_usage_error("mesh", "--format needs stl, obj or 3mf");
@@ -67,55 +61,35 @@ int cmd_mesh(int argc, char **argv)
             if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "3mf"))
                 return cli_usage_error("mesh", "unknown format '%s' (stl, obj or 3mf)", format);
         } else if (!strcmp(a, "--resolution")) {
-            double v;
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 4 || v > 2000 || v != floor(v))
+            if (!has || !cli_parse_int(argv[++i], 4, 2000, &resolution))
                 return cli_usage_error("mesh", "--resolution needs an integer in [4, 2000]");
-            resolution = (int)v;
         } else if (!strcmp(a, "--tolerance")) {
             if (!has || !cli_parse_double(argv[++i], &tol) || !(tol > 0))
                 return cli_usage_error("mesh", "--tolerance needs a length > 0 in mm");
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            if (!has)
-                return cli_usage_error("mesh", "-o needs a directory");
-            outdir = argv[++i];
-        } else if (!strcmp(a, "--set")) {
-            if (!has)
-                return cli_usage_error("mesh", "--set needs NAME=VALUE");
-            if (!cli_add_set(&sets, "mesh", argv[++i]))
-                return EXIT_USAGE;
-        } else if (!strncmp(a, "--set=", 6)) {
-            if (!cli_add_set(&sets, "mesh", a + 6))
-                return EXIT_USAGE;
-        } else if (a[0] == '-' && a[1]) {
-            return cli_usage_error("mesh", "unknown option '%s'", a);
-        } else if (file) {
-            return cli_usage_error("mesh", "more than one FILE given");
         } else {
-            file = a;
+            int orc = cli_solid_opt("mesh", argc, argv, &i, &co, "a directory");
+            if (orc != EXIT_OK_)
+                return orc;
         }
     }
-    if (!file)
-        return cli_usage_error("mesh", "missing FILE");
-    if (!outdir)
-        return cli_usage_error("mesh", "missing -o DIR");
+    int rc = cli_solid_opts_check("mesh", &co, "DIR");
+    if (rc != EXIT_OK_)
+        return rc;
+    const char *file = co.file, *outdir = co.out;
+    double radius = co.radius, key = co.key;
     mg_joint *j = NULL;
-    int rc = cli_load_joint(file, &sets, &j);
+    rc = cli_load_joint(file, &co.sets, &j);
     if (rc != EXIT_OK_)
         return rc;
     mg_error err;
     mg_error_clear(&err);
     mg_solid *s = NULL;
     mg_status st = mg_solid_build(j, radius, key, design ? MG_SOLID_DESIGN : 0, &s, &err);
-    if (st == MG_OK && key != 0) {
-        bool found = false;
-        for (size_t k = 0; k < j->nstates; k++)
-            found |= j->states[k].key == key;
-        if (!found) {
-            fprintf(stderr, "migumi mesh: %s has no assembly state %g\n", file, key);
-            mg_solid_free(s);
-            mg_joint_free(j);
-            return EXIT_BADINPUT;
-        }
+    if (st == MG_OK && !cli_has_state(j, key)) {
+        fprintf(stderr, "migumi mesh: %s has no assembly state %g\n", file, key);
+        mg_solid_free(s);
+        mg_joint_free(j);
+        return EXIT_BADINPUT;
     }
     mg_mesh_file *files = NULL;
     size_t nfiles = 0;

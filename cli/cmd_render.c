@@ -31,23 +31,14 @@ const char *const help_render =
 
 int cmd_render(int argc, char **argv)
 {
-    const char *file = NULL, *outp = NULL;
-    double radius = NAN, key = 0;
-    bool design = false, exploded = false, have_state = false;
+    bool design = false, exploded = false;
     mg_render_opts ro = {0};
-    cli_sets sets = {0};
+    cli_solid_opts co = {.radius = NAN};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
-        if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-            if (!has || !cli_parse_double(argv[++i], &radius) || radius < 0)
-                return cli_usage_error("render", "%s needs a radius >= 0 in mm", a);
-        } else if (!strcmp(a, "--design")) {
+        if (!strcmp(a, "--design")) {
             design = true;
-        } else if (!strcmp(a, "--state")) {
-            if (!has || !cli_parse_double(argv[++i], &key) || key < 0)
-                return cli_usage_error("render", "--state needs a state key >= 0");
-            have_state = true;
         } else if (!strcmp(a, "--exploded")) {
             exploded = true;
         } else if (!strcmp(a, "--view")) {
@@ -61,49 +52,29 @@ int cmd_render(int argc, char **argv)
             ro.width = w;
             ro.height = h;
         } else if (!strcmp(a, "--resolution")) {
-            double v;
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 4 || v > 2000 || v != floor(v))
+            if (!has || !cli_parse_int(argv[++i], 4, 2000, &ro.mesh.resolution))
                 return cli_usage_error("render", "--resolution needs an integer in [4, 2000]");
-            ro.mesh.resolution = (int)v;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            if (!has)
-                return cli_usage_error("render", "-o needs a file name");
-            outp = argv[++i];
-        } else if (!strcmp(a, "--set")) {
-            if (!has)
-                return cli_usage_error("render", "--set needs NAME=VALUE");
-            if (!cli_add_set(&sets, "render", argv[++i]))
-                return EXIT_USAGE;
-        } else if (!strncmp(a, "--set=", 6)) {
-            if (!cli_add_set(&sets, "render", a + 6))
-                return EXIT_USAGE;
-        } else if (a[0] == '-' && a[1]) {
-            return cli_usage_error("render", "unknown option '%s'", a);
-        } else if (file) {
-            return cli_usage_error("render", "more than one FILE given");
         } else {
-            file = a;
+            int orc = cli_solid_opt("render", argc, argv, &i, &co, "a file name");
+            if (orc != EXIT_OK_)
+                return orc;
         }
     }
-    if (!file)
-        return cli_usage_error("render", "missing FILE");
-    if (!outp)
-        return cli_usage_error("render", "missing -o OUT.png");
-    if (exploded && have_state)
-        return cli_usage_error("render", "--state and --exploded exclude each other");
-    mg_joint *j = NULL;
-    int rc = cli_load_joint(file, &sets, &j);
+    int rc = cli_solid_opts_check("render", &co, "OUT.png");
     if (rc != EXIT_OK_)
         return rc;
-    if (key != 0) {
-        bool found = false;
-        for (size_t k = 0; k < j->nstates; k++)
-            found |= j->states[k].key == key;
-        if (!found) {
-            fprintf(stderr, "migumi render: %s has no assembly state %g\n", file, key);
-            mg_joint_free(j);
-            return EXIT_BADINPUT;
-        }
+    if (exploded && co.have_state)
+        return cli_usage_error("render", "--state and --exploded exclude each other");
+    const char *file = co.file, *outp = co.out;
+    double radius = co.radius, key = co.key;
+    mg_joint *j = NULL;
+    rc = cli_load_joint(file, &co.sets, &j);
+    if (rc != EXIT_OK_)
+        return rc;
+    if (!cli_has_state(j, key)) {
+        fprintf(stderr, "migumi render: %s has no assembly state %g\n", file, key);
+        mg_joint_free(j);
+        return EXIT_BADINPUT;
     }
     ro.exploded = exploded;
     mg_error err;

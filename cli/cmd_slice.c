@@ -52,22 +52,16 @@ static bool parse_vec3(const char *s, mg_vec3 *v)
 
 int cmd_slice(int argc, char **argv)
 {
-    const char *file = NULL, *outp = NULL, *cutname = NULL;
-    double radius = NAN, key = 0, at = NAN;
+    const char *cutname = NULL;
+    double at = NAN;
     bool have_plane = false, focus = false;
     mg_vec3 po = {0, 0, 0}, pn = {0, 0, 1};
     int samples = 0;
-    cli_sets sets = {0};
+    cli_solid_opts co = {.radius = NAN};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
-        if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-            if (!has || !cli_parse_double(argv[++i], &radius) || radius < 0)
-                return cli_usage_error("slice", "%s needs a radius >= 0 in mm", a);
-        } else if (!strcmp(a, "--state")) {
-            if (!has || !cli_parse_double(argv[++i], &key) || key < 0)
-                return cli_usage_error("slice", "--state needs a state key >= 0");
-        } else if (!strcmp(a, "--cut")) {
+        if (!strcmp(a, "--cut")) {
             if (!has || !strchr(argv[i + 1], '/'))
                 return cli_usage_error("slice", "--cut needs PART/CUT");
             cutname = argv[++i];
@@ -82,40 +76,25 @@ int cmd_slice(int argc, char **argv)
         } else if (!strcmp(a, "--focus")) {
             focus = true;
         } else if (!strcmp(a, "--samples")) {
-            double v;
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 16 || v > 4000 || v != floor(v))
+            if (!has || !cli_parse_int(argv[++i], 16, 4000, &samples))
                 return cli_usage_error("slice", "--samples needs an integer in [16, 4000]");
-            samples = (int)v;
-        } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
-            if (!has)
-                return cli_usage_error("slice", "-o needs a file name");
-            outp = argv[++i];
-        } else if (!strcmp(a, "--set")) {
-            if (!has)
-                return cli_usage_error("slice", "--set needs NAME=VALUE");
-            if (!cli_add_set(&sets, "slice", argv[++i]))
-                return EXIT_USAGE;
-        } else if (!strncmp(a, "--set=", 6)) {
-            if (!cli_add_set(&sets, "slice", a + 6))
-                return EXIT_USAGE;
-        } else if (a[0] == '-' && a[1]) {
-            return cli_usage_error("slice", "unknown option '%s'", a);
-        } else if (file) {
-            return cli_usage_error("slice", "more than one FILE given");
         } else {
-            file = a;
+            int orc = cli_solid_opt("slice", argc, argv, &i, &co, "a file name");
+            if (orc != EXIT_OK_)
+                return orc;
         }
     }
-    if (!file)
-        return cli_usage_error("slice", "missing FILE");
-    if (!outp)
-        return cli_usage_error("slice", "missing -o OUT.svg");
+    int rc = cli_solid_opts_check("slice", &co, "OUT.svg");
+    if (rc != EXIT_OK_)
+        return rc;
     if (!!cutname == have_plane)
         return cli_usage_error("slice", "give exactly one of --cut PART/CUT and --plane ORIGIN NORMAL");
     if (have_plane && !isnan(at))
         return cli_usage_error("slice", "--at goes with --cut");
+    const char *file = co.file, *outp = co.out;
+    double radius = co.radius, key = co.key;
     mg_joint *j = NULL;
-    int rc = cli_load_joint(file, &sets, &j);
+    rc = cli_load_joint(file, &co.sets, &j);
     if (rc != EXIT_OK_)
         return rc;
     mg_error err;

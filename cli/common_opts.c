@@ -13,6 +13,31 @@ bool cli_parse_int(const char *s, int lo, int hi, int *out)
     return true;
 }
 
+int cli_take_arg(const char *cmd, const char *a, const char **slot, const char *what)
+{
+    if (a[0] == '-' && a[1])
+        return cli_usage_error(cmd, "unknown option '%s'", a);
+    if (*slot)
+        return cli_usage_error(cmd, "more than one %s given", what);
+    *slot = a;
+    return EXIT_OK_;
+}
+
+bool cli_is_set_opt(const char *a)
+{
+    return !strcmp(a, "--set") || !strncmp(a, "--set=", 6);
+}
+
+int cli_set_opt(const char *cmd, int argc, char **argv, int *i, cli_sets *sets)
+{
+    const char *a = argv[*i];
+    if (a[5] == '=')
+        return cli_add_set(sets, cmd, a + 6) ? EXIT_OK_ : EXIT_USAGE;
+    if (*i + 1 >= argc)
+        return cli_usage_error(cmd, "--set needs NAME=VALUE");
+    return cli_add_set(sets, cmd, argv[++*i]) ? EXIT_OK_ : EXIT_USAGE;
+}
+
 int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts *o,
                   const char *out_what)
 {
@@ -29,20 +54,10 @@ int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts
         if (!has)
             return cli_usage_error(cmd, "-o needs %s", out_what);
         o->out = argv[++*i];
-    } else if (!strcmp(a, "--set")) {
-        if (!has)
-            return cli_usage_error(cmd, "--set needs NAME=VALUE");
-        if (!cli_add_set(&o->sets, cmd, argv[++*i]))
-            return EXIT_USAGE;
-    } else if (!strncmp(a, "--set=", 6)) {
-        if (!cli_add_set(&o->sets, cmd, a + 6))
-            return EXIT_USAGE;
-    } else if (a[0] == '-' && a[1]) {
-        return cli_usage_error(cmd, "unknown option '%s'", a);
-    } else if (o->file) {
-        return cli_usage_error(cmd, "more than one FILE given");
+    } else if (cli_is_set_opt(a)) {
+        return cli_set_opt(cmd, argc, argv, i, &o->sets);
     } else {
-        o->file = a;
+        return cli_take_arg(cmd, a, &o->file, "FILE");
     }
     return EXIT_OK_;
 }

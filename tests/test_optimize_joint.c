@@ -1,6 +1,8 @@
 /* Layer 2 (whole joints): a square tenon in a mortise, both milled along Z, and the CLI.
  * The optimised joint's cuts hold dilate(polyarc(g), r) profiles, it saves and parses
- * back, and the summed slice violation drops well below the MO baseline's. */
+ * back, and the summed slice violation drops well below the MO baseline's. A dataset
+ * joint (kine-kata-tsugi) whose key outline is thinner than the bit, so that it is never
+ * optimised, comes out millable as written (MG_AN_EXACT). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -12,6 +14,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "migumi/analysis.h"
 #include "migumi/optimize.h"
 #include "testutil.h"
 
@@ -93,6 +96,59 @@ static void test_joint_tenon(void **state)
     mg_joint_free(j);
 }
 
+/* Regression: the key of kine-kata-tsugi is cut from a 2 mm rim (thinner than 2r), so its
+ * cut is frozen and was written as its raw design profile, whose concave waist corners a
+ * bit of radius r cannot mill. Every output cut must be millable as written. */
+static void test_joint_millable(void **state)
+{
+    (void)state;
+    char path[1024];
+    mg_test_path(path, sizeof path, MG_SOURCE_DIR, "joints/kine-kata-tsugi.mxg");
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
+    if (st != MG_OK) {
+        char line[2048];
+        mg_error_format(&err, line, sizeof line);
+        printf("%s\n", line);
+    }
+    assert_int_equal(st, MG_OK);
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    o.iterations = 4; /* the schedule still ends at the full radius */
+    mg_joint *out = NULL;
+    mg_joint_opt_report rep;
+    st = mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err);
+    assert_int_equal(st, MG_OK);
+    mg_an_joint *an = NULL;
+    assert_int_equal(mg_an_build(out, 3.175, MG_AN_EXACT, 0, &an, &err), MG_OK);
+    mg_mill_report mr = {0};
+    assert_int_equal(mg_millability(an, 3.175, 0, &mr, &err), MG_OK);
+    for (size_t i = 0; i < mr.ncuts; i++) {
+        const mg_cut_mill *c = &mr.cuts[i];
+        printf("kine-kata-tsugi: part %zu cut %zu millable %d, max deviation %.4f mm\n", c->part, c->cut,
+               (int)c->millable, c->max_deviation);
+    }
+    assert_true(mr.millable);
+    /* the key's rim is thinner than the bit: it is milled from the air around the key's
+     * blank (its air path), not left uncut */
+    assert_int_equal(out->nparts, 3);
+    assert_int_equal(out->parts[2].ncuts, 1);
+    assert_int_equal(out->parts[2].cuts[0].profile->kind, MG_CSG_DILATE);
+    /* the design itself is not millable as written (the test would be moot otherwise) */
+    mg_an_joint *ad = NULL;
+    mg_mill_report md = {0};
+    assert_int_equal(mg_an_build(j, 3.175, MG_AN_EXACT, 0, &ad, &err), MG_OK);
+    assert_int_equal(mg_millability(ad, 3.175, 0, &md, &err), MG_OK);
+    assert_false(md.millable);
+    mg_mill_report_free(&md);
+    mg_an_free(ad);
+    mg_mill_report_free(&mr);
+    mg_an_free(an);
+    mg_joint_free(out);
+    mg_joint_free(j);
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -151,6 +207,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_joint_tenon),
+        cmocka_unit_test(test_joint_millable),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

@@ -3,6 +3,7 @@
  * parts are apart. Definitions: include/migumi/dataset.h. */
 #include "an_internal.h"
 #include "migumi/dataset.h"
+#include "rows.h"
 
 #include <float.h>
 #include <math.h>
@@ -36,20 +37,16 @@ static mg_status part_row(const mg_an_part *p, mg_vec3 p0, mg_vec3 d, double len
     return an_part_line_local(p, q, dl, 0, len, out, &s->w1, &s->w2, &s->w3, err);
 }
 
-static double ivals_overlap(const mg_ivals *a, const mg_ivals *b)
+/* Row (i, k) of r through parts a and b, into s->a and s->b; s->b is not computed
+ * (and stale) when a's row is empty. */
+static mg_status pair_row(const mg_an_part *pa, const mg_an_part *pb, const an_rows *r, long i,
+                          long k, row_scratch *s, mg_error *err)
 {
-    double L = 0;
-    size_t i = 0, k = 0;
-    while (i < a->n && k < b->n) {
-        double lo = fmax(a->t[2 * i], b->t[2 * k]), hi = fmin(a->t[2 * i + 1], b->t[2 * k + 1]);
-        if (hi > lo)
-            L += hi - lo;
-        if (a->t[2 * i + 1] < b->t[2 * k + 1])
-            i++;
-        else
-            k++;
-    }
-    return L;
+    mg_vec3 p0 = an_rows_start(r, (double)i + ROW_PHASE_U, (double)k + ROW_PHASE_V);
+    mg_status st = part_row(pa, p0, r->d, r->len, &s->a, s, err);
+    if (st || s->a.n == 0)
+        return st;
+    return part_row(pb, p0, r->d, r->len, &s->b, s, err);
 }
 
 /* smallest distance between an interval of a and one of b (0 when they touch/overlap) */
@@ -109,33 +106,19 @@ static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double
     }
     if (axis >= 0 && axis < 3)
         ax = axis;
-    int u = (ax + 1) % 3, v = (ax + 2) % 3;
-    double eu = an_get3(hi, u) - an_get3(lo, u), ev = an_get3(hi, v) - an_get3(lo, v);
-    long nu = (long)ceil(eu / cell), nv = (long)ceil(ev / cell);
-    if (nu < 1)
-        nu = 1;
-    if (nv < 1)
-        nv = 1;
-    double hu = eu / (double)nu, hv = ev / (double)nv, len = an_get3(hi, ax) - an_get3(lo, ax);
-    mg_vec3 d = {0, 0, 0};
-    an_set3(&d, ax, 1);
+    an_rows r;
+    an_rows_init(&r, lo, hi, ax, cell);
     double sum = 0;
-    for (long i = 0; i < nu; i++)
-        for (long k = 0; k < nv; k++) {
-            mg_vec3 p0 = lo;
-            an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE_U) * hu);
-            an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE_V) * hv);
-            mg_status st = part_row(pa, p0, d, len, &s->a, s, err);
+    for (long i = 0; i < r.nu; i++)
+        for (long k = 0; k < r.nv; k++) {
+            mg_status st = pair_row(pa, pb, &r, i, k, s, err);
             if (st)
                 return st;
             if (s->a.n == 0)
                 continue;
-            st = part_row(pb, p0, d, len, &s->b, s, err);
-            if (st)
-                return st;
-            sum += ivals_overlap(&s->a, &s->b);
+            sum += an_ivals_overlap(&s->a, &s->b);
         }
-    *vol = sum * hu * hv;
+    *vol = sum * r.hu * r.hv;
     return MG_OK;
 }
 
@@ -157,31 +140,14 @@ static mg_status pair_row_distance(const mg_an_part *pa, const mg_an_part *pb, d
         an_set3(&hi, k, h);
     }
     for (int ax = 0; ax < 3; ax++) {
-        int u = (ax + 1) % 3, v = (ax + 2) % 3;
-        double eu = an_get3(hi, u) - an_get3(lo, u), ev = an_get3(hi, v) - an_get3(lo, v);
-        long nu = (long)ceil(eu / cell), nv = (long)ceil(ev / cell);
-        if (nu < 1)
-            nu = 1;
-        if (nv < 1)
-            nv = 1;
-        double hu = eu / (double)nu, hv = ev / (double)nv;
-        double len = an_get3(hi, ax) - an_get3(lo, ax);
-        mg_vec3 d = {0, 0, 0};
-        an_set3(&d, ax, 1);
-        for (long i = 0; i < nu; i++)
-            for (long k = 0; k < nv; k++) {
-                mg_vec3 p0 = lo;
-                an_set3(&p0, u, an_get3(lo, u) + ((double)i + ROW_PHASE_U) * hu);
-                an_set3(&p0, v, an_get3(lo, v) + ((double)k + ROW_PHASE_V) * hv);
-                mg_status st = part_row(pa, p0, d, len, &s->a, s, err);
+        an_rows r;
+        an_rows_init(&r, lo, hi, ax, cell);
+        for (long i = 0; i < r.nu; i++)
+            for (long k = 0; k < r.nv; k++) {
+                mg_status st = pair_row(pa, pb, &r, i, k, s, err);
                 if (st)
                     return st;
-                if (s->a.n == 0)
-                    continue;
-                st = part_row(pb, p0, d, len, &s->b, s, err);
-                if (st)
-                    return st;
-                if (s->b.n == 0)
+                if (s->a.n == 0 || s->b.n == 0)
                     continue;
                 double g = ivals_distance(&s->a, &s->b);
                 if (g < *dist)

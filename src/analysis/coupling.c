@@ -502,6 +502,16 @@ static bool shape_has_arc(const mg_shape *s)
     return false;
 }
 
+/* whether the arc passes the direction ang (radians) from its centre */
+static bool arc_has_angle(const mg_arc *arc, double ang)
+{
+    double rel = arc->sweep >= 0 ? ang - arc->a0 : arc->a0 - ang;
+    rel = fmod(rel, 2 * MG_PI);
+    if (rel < 0)
+        rel += 2 * MG_PI;
+    return rel <= fabs(arc->sweep);
+}
+
 static void prism_breakpoints(const mg_an_part *p, const mg_prism *pr, int A, bpts *b)
 {
     mg_vec3 o = mg_xform_apply(&p->place, pr->frame.origin);
@@ -526,11 +536,7 @@ static void prism_breakpoints(const mg_an_part *p, const mg_prism *pr, int A, bp
                 double phi = atan2(vA, uA);
                 for (int k = 0; k < 2; k++) {
                     double ang = phi + k * MG_PI;
-                    double rel = arc.sweep >= 0 ? ang - arc.a0 : arc.a0 - ang;
-                    rel = fmod(rel, 2 * MG_PI);
-                    if (rel < 0)
-                        rel += 2 * MG_PI;
-                    if (rel <= fabs(arc.sweep)) {
+                    if (arc_has_angle(&arc, ang)) {
                         double x = arc.c.x + arc.r * cos(ang), y = arc.c.y + arc.r * sin(ang);
                         for (int z = 0; z < (kind == 2 ? 2 : 1); z++)
                             bp_add(b, oA + x * uA + y * vA + zs[z] * nA);
@@ -588,11 +594,7 @@ static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, 
                     double phi = atan2(hv, hu);
                     for (int e = 0; e < 2; e++) {
                         double ang = phi + e * MG_PI;
-                        double rel = arc.sweep >= 0 ? ang - arc.a0 : arc.a0 - ang;
-                        rel = fmod(rel, 2 * MG_PI);
-                        if (rel < 0)
-                            rel += 2 * MG_PI;
-                        if (rel <= fabs(arc.sweep))
+                        if (arc_has_angle(&arc, ang))
                             bp_add(&cs, h0 + (arc.c.x + arc.r * cos(ang)) * hu + (arc.c.y + arc.r * sin(ang)) * hv);
                     }
                 }

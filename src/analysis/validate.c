@@ -2,6 +2,7 @@
  * enclosed voids, assemblable. Definitions: include/migumi/dataset.h. */
 #include "an_internal.h"
 #include "migumi/dataset.h"
+#include "rows.h"
 
 #include <dirent.h>
 #include <math.h>
@@ -109,22 +110,6 @@ static mg_status fill_grid(const mg_an_joint *a, vgrid *g, scratch *s, mg_error 
     return MG_OK;
 }
 
-static double ivals_overlap(const mg_ivals *x, const mg_ivals *y)
-{
-    double L = 0;
-    size_t i = 0, k = 0;
-    while (i < x->n && k < y->n) {
-        double lo = fmax(x->t[2 * i], y->t[2 * k]), hi = fmin(x->t[2 * i + 1], y->t[2 * k + 1]);
-        if (hi > lo)
-            L += hi - lo;
-        if (x->t[2 * i + 1] < y->t[2 * k + 1])
-            i++;
-        else
-            k++;
-    }
-    return L;
-}
-
 /* Overlap volume of parts a and b: rows of spacing ~h in each axis direction over the
  * intersection of their stock boxes; the largest of the three integrals. */
 static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, double h, double *vol,
@@ -141,24 +126,14 @@ static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, doubl
         an_set3(&hi, k, u);
     }
     for (int ax = 0; ax < 3; ax++) {
-        int u = (ax + 1) % 3, v = (ax + 2) % 3;
-        double eu = an_get3(hi, u) - an_get3(lo, u), ev = an_get3(hi, v) - an_get3(lo, v);
-        long nu = (long)ceil(eu / h), nv = (long)ceil(ev / h);
-        if (nu < 1)
-            nu = 1;
-        if (nv < 1)
-            nv = 1;
-        double hu = eu / (double)nu, hv = ev / (double)nv;
-        double len = an_get3(hi, ax) - an_get3(lo, ax);
-        mg_vec3 d = {0, 0, 0};
-        an_set3(&d, ax, 1);
+        an_rows r;
+        an_rows_init(&r, lo, hi, ax, h);
         double sum = 0;
-        for (long i = 0; i < nu; i++)
-            for (long k = 0; k < nv; k++) {
-                mg_vec3 p0 = lo;
-                an_set3(&p0, u, an_get3(lo, u) + ((double)i + 0.5 + GRID_PHASE[u]) * hu);
-                an_set3(&p0, v, an_get3(lo, v) + ((double)k + 0.5 + 2 * GRID_PHASE[v] + 0.1) * hv);
-                mg_status st = an_part_line_local(pa, p0, d, 0, len, &s->out, &s->w1, &s->w2, &s->w3, err);
+        for (long i = 0; i < r.nu; i++)
+            for (long k = 0; k < r.nv; k++) {
+                mg_vec3 p0 = an_rows_start(&r, (double)i + 0.5 + GRID_PHASE[r.u],
+                                           (double)k + 0.5 + 2 * GRID_PHASE[r.v] + 0.1);
+                mg_status st = an_part_line_local(pa, p0, r.d, 0, r.len, &s->out, &s->w1, &s->w2, &s->w3, err);
                 if (st)
                     return st;
                 if (s->out.n == 0)
@@ -166,12 +141,12 @@ static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, doubl
                 mg_ivals keep = s->out;
                 s->out = s->b;
                 s->b = keep;
-                st = an_part_line_local(pb, p0, d, 0, len, &s->out, &s->w1, &s->w2, &s->w3, err);
+                st = an_part_line_local(pb, p0, r.d, 0, r.len, &s->out, &s->w1, &s->w2, &s->w3, err);
                 if (st)
                     return st;
-                sum += ivals_overlap(&s->b, &s->out);
+                sum += an_ivals_overlap(&s->b, &s->out);
             }
-        double vv = sum * hu * hv;
+        double vv = sum * r.hu * r.hv;
         if (vv > *vol)
             *vol = vv;
     }

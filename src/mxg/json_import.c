@@ -907,6 +907,12 @@ static mg_status unwrap3(jctx *c, size_t i, mg_xform *T, size_t *kid, bool *wrap
     return MG_OK;
 }
 
+/* a node eval_lhf reads: an extrusion or a box */
+static bool is_extrusion(const jctx *c, size_t i)
+{
+    return is(c, i, "LinkedHeightField3D") || is(c, i, "Box3D") || is(c, i, "Cuboid3D");
+}
+
 static mg_status walk_cuts(jctx *c, size_t i, mg_xform T, pbuild *b)
 {
     mg_status s = enter(c, i);
@@ -917,7 +923,7 @@ static mg_status walk_cuts(jctx *c, size_t i, mg_xform T, pbuild *b)
     s = unwrap3(c, i, &T, &kid, &wrapped);
     if (s == MG_OK && wrapped) {
         s = walk_cuts(c, kid, T, b);
-    } else if (s == MG_OK && (is(c, i, "LinkedHeightField3D") || is(c, i, "Box3D") || is(c, i, "Cuboid3D"))) {
+    } else if (s == MG_OK && is_extrusion(c, i)) {
         if (b->ncuts == b->cap) {
             size_t nc = b->cap ? 2 * b->cap : 4;
             rawlhf *nn = realloc(b->cuts, nc * sizeof *nn);
@@ -959,7 +965,7 @@ static mg_status walk_solid(jctx *c, size_t i, mg_xform T, pbuild *b)
     s = unwrap3(c, i, &T, &kid, &wrapped);
     if (s == MG_OK && wrapped) {
         s = walk_solid(c, kid, T, b);
-    } else if (s == MG_OK && (is(c, i, "LinkedHeightField3D") || is(c, i, "Box3D") || is(c, i, "Cuboid3D"))) {
+    } else if (s == MG_OK && is_extrusion(c, i)) {
         s = eval_lhf(c, i, &T, &b->stock);
         if (s == MG_OK)
             b->has_stock = true;

@@ -85,22 +85,34 @@ static mg_status unknown_word(stp *s, const char *what, const char *where,
 
 /* ---- typed expression helpers ---- */
 
+/* Evaluate the next expression into v, noting its position in *at when at is given. */
+static mg_status eval_at(stp *s, mx_value *v, st_pos *at)
+{
+    mg_status st = mx_expr(&s->p, v);
+    if (st == MG_OK && at) {
+        at->line = v->line;
+        at->col = v->col;
+    }
+    return st;
+}
+
+/* Free v and fail with "WHAT expects KIND, got <v's type>". */
+static mg_status type_fail(stp *s, mx_value *v, const char *what, const char *kind)
+{
+    char t[48];
+    mx_value_type(v, t, sizeof t);
+    mx_value_free(v);
+    return mx_fail(&s->p, v->line, v->col, "%s expects %s, got %s", what, kind, t);
+}
+
 static mg_status eval_num(stp *s, const char *what, double *out, st_pos *at)
 {
     mx_value v;
-    mg_status st = mx_expr(&s->p, &v);
+    mg_status st = eval_at(s, &v, at);
     if (st != MG_OK)
         return st;
-    if (at) {
-        at->line = v.line;
-        at->col = v.col;
-    }
-    if (v.k != MX_NUM) {
-        char t[48];
-        mx_value_type(&v, t, sizeof t);
-        mx_value_free(&v);
-        return mx_fail(&s->p, v.line, v.col, "%s expects a number, got %s", what, t);
-    }
+    if (v.k != MX_NUM)
+        return type_fail(s, &v, what, "a number");
     *out = v.v[0];
     return MG_OK;
 }
@@ -108,19 +120,11 @@ static mg_status eval_num(stp *s, const char *what, double *out, st_pos *at)
 static mg_status eval_vec3(stp *s, const char *what, mg_vec3 *out, st_pos *at)
 {
     mx_value v;
-    mg_status st = mx_expr(&s->p, &v);
+    mg_status st = eval_at(s, &v, at);
     if (st != MG_OK)
         return st;
-    if (at) {
-        at->line = v.line;
-        at->col = v.col;
-    }
-    if (v.k != MX_VEC || v.n != 3) {
-        char t[48];
-        mx_value_type(&v, t, sizeof t);
-        mx_value_free(&v);
-        return mx_fail(&s->p, v.line, v.col, "%s expects a 3-vector [x, y, z], got %s", what, t);
-    }
+    if (v.k != MX_VEC || v.n != 3)
+        return type_fail(s, &v, what, "a 3-vector [x, y, z]");
     out->x = v.v[0];
     out->y = v.v[1];
     out->z = v.v[2];
@@ -205,17 +209,11 @@ static mg_status to_mm(stp *s, mg_csg *c, st_pos at)
 static mg_status eval_shape(stp *s, const char *what, mg_csg **out, st_pos *at)
 {
     mx_value v;
-    mg_status st = mx_expr(&s->p, &v);
+    mg_status st = eval_at(s, &v, at);
     if (st != MG_OK)
         return st;
-    at->line = v.line;
-    at->col = v.col;
-    if (v.k != MX_SHAPE) {
-        char t[48];
-        mx_value_type(&v, t, sizeof t);
-        mx_value_free(&v);
-        return mx_fail(&s->p, v.line, v.col, "%s expects a shape, got %s", what, t);
-    }
+    if (v.k != MX_SHAPE)
+        return type_fail(s, &v, what, "a shape");
     *out = v.shape;
     return MG_OK;
 }
@@ -760,6 +758,23 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
     return st;
 }
 
+/* Double (from 4) the capacity *cap of an array of items of `size` bytes and of its
+ * source positions; false when out of memory (what was reallocated stays valid). */
+static bool grow_with_pos(void **items, size_t size, st_pos **at, size_t *cap)
+{
+    size_t nc = *cap ? *cap * 2 : 4;
+    void *ni = realloc(*items, nc * size);
+    if (!ni)
+        return false;
+    *items = ni;
+    st_pos *na = realloc(*at, nc * sizeof *na);
+    if (!na)
+        return false;
+    *at = na;
+    *cap = nc;
+    return true;
+}
+
 static mg_status st_part(stp *s)
 {
     mx_parser *p = &s->p;
@@ -778,16 +793,11 @@ static mg_status st_part(stp *s)
                        q, s->part_at[idx].line, s->part_at[idx].col);
     mg_joint *j = s->j;
     if (j->nparts == s->capparts) {
-        size_t nc = s->capparts ? s->capparts * 2 : 4;
-        mg_part *np = realloc(j->parts, nc * sizeof *np);
-        if (!np)
+        void *items = j->parts;
+        bool ok = grow_with_pos(&items, sizeof *j->parts, &s->part_at, &s->capparts);
+        j->parts = items;
+        if (!ok)
             return nomem(s);
-        j->parts = np;
-        st_pos *na = realloc(s->part_at, nc * sizeof *na);
-        if (!na)
-            return nomem(s);
-        s->part_at = na;
-        s->capparts = nc;
     }
     mg_part *part = &j->parts[j->nparts];
     memset(part, 0, sizeof *part);
@@ -923,16 +933,11 @@ static mg_status parse_state(stp *s, mx_map *keys)
                        s->state_at[idx].line, s->state_at[idx].col);
     mg_joint *j = s->j;
     if (j->nstates == s->capstates) {
-        size_t nc = s->capstates ? s->capstates * 2 : 4;
-        mg_state *ns = realloc(j->states, nc * sizeof *ns);
-        if (!ns)
+        void *items = j->states;
+        bool ok = grow_with_pos(&items, sizeof *j->states, &s->state_at, &s->capstates);
+        j->states = items;
+        if (!ok)
             return nomem(s);
-        j->states = ns;
-        st_pos *na = realloc(s->state_at, nc * sizeof *na);
-        if (!na)
-            return nomem(s);
-        s->state_at = na;
-        s->capstates = nc;
     }
     mg_state *S = &j->states[j->nstates];
     memset(S, 0, sizeof *S);

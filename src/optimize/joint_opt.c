@@ -13,6 +13,10 @@
  *     r_start * r; a cut already optimised in a heavier set is frozen there (a cut is one
  *     extrusion, so it has one mill path);
  *  4. the optimised cuts get the profile dilate(polyarc(g), r) in their own frame.
+ * A cut thinner than the bit (empty erosion) is frozen at its "air path", the millable
+ * part of its design when the bit also moves in the air around the stock (air_path);
+ * a cut in no slice is written as its air opening or open(profile, r) (air_open), so
+ * every output cut is millable as written (MG_AN_EXACT).
  * Directions are processed in order of first appearance; each sees the previous ones'
  * results as fixed. */
 #include "migumi/analysis.h"
@@ -128,6 +132,27 @@ static mg_csg *dilated_profile(const mg_shape *g, double r)
     return d;
 }
 
+/* open(profile, r): the MXG_r semantics made explicit, so that a cut the optimiser did
+ * not touch is still milled as written (millable under MG_AN_EXACT). The old profile
+ * becomes the only kid; on failure it is left in place. */
+static mg_status wrap_open(mg_cut *c, double r, mg_error *err)
+{
+    mg_csg *o = mg_csg_new(MG_CSG_OPEN);
+    if (!o)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    o->amount = r;
+    o->line = c->profile->line;
+    o->col = c->profile->col;
+    mg_status st = mg_csg_add_kid(o, c->profile, err);
+    if (st != MG_OK) {
+        o->nkids = 0;
+        mg_csg_free(o);
+        return st;
+    }
+    c->profile = o;
+    return MG_OK;
+}
+
 typedef struct gcut {
     size_t part, cut;
     mg_vec3 n;
@@ -139,10 +164,109 @@ typedef struct gcut {
     bool done;
 } gcut;
 
+static mg_status rect_shape(mg_bbox2 b, mg_shape *out, mg_error *err)
+{
+    mg_loop l;
+    mg_status st = mg_loop_init(&l, 4, err);
+    if (st != MG_OK)
+        return st;
+    l.v[0] = (mg_vertex){b.minx, b.miny, 0.0};
+    l.v[1] = (mg_vertex){b.maxx, b.miny, 0.0};
+    l.v[2] = (mg_vertex){b.maxx, b.maxy, 0.0};
+    l.v[3] = (mg_vertex){b.minx, b.maxy, 0.0};
+    st = mg_shape_from_loops(&l, 1, out, err);
+    mg_loop_free(&l);
+    return st;
+}
+
+static mg_bbox2 grow_box(mg_bbox2 b, double m) { return (mg_bbox2){b.minx - m, b.miny - m, b.maxx + m, b.maxy + m}; }
+
+/* The millable part of a frozen cut's design f when the bit may also move in the air
+ * around the stock: P = open((R - S) ∪ f, r) ∩ R0, with S the union of the stock's
+ * sections across the cut's depth (cut frame), R a box well around both and R0 the box
+ * of f grown by 2r + 0.5 (every disk of the opening that meets f lies in R0, so P is
+ * open wherever it meets the stock). P ∩ S ⊆ f: it never removes material the design
+ * keeps. `bare` is the joint with no cuts. out->n == 0: no usable result. */
+static mg_status air_open(const mg_an_joint *bare, const gcut *G, mg_shape *out, mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    double r = G->radius;
+    if (!(G->depth > 0.01) || G->design.n == 0)
+        return MG_OK;
+    mg_shape S = {0}, R = {0}, fr = {0}, O = {0}, R0 = {0};
+    mg_status st = MG_OK;
+    for (int k = 0; k < 5 && st == MG_OK; k++) {
+        mg_frame pl = G->frame;
+        double z = -G->depth * (1.0 - ((double)k + 0.5) / 5.0);
+        pl.origin = axpy3(G->frame.origin, z, G->n);
+        mg_shape sec = {0};
+        st = mg_an_part_section(bare, G->part, &pl, 1e-3, &sec, err);
+        if (st == MG_OK && sec.n) {
+            if (S.n == 0) {
+                S = sec;
+                sec = (mg_shape){0};
+            } else {
+                mg_shape u = {0};
+                st = mg_shape_boolean(&S, &sec, MG_BOOL_UNION, &u, err);
+                mg_shape_free(&S);
+                S = u;
+            }
+        }
+        mg_shape_free(&sec);
+    }
+    if (st != MG_OK || S.n == 0)
+        goto done;
+    mg_bbox2 bs = mg_shape_bbox(&S), bf = mg_shape_bbox(&G->design);
+    mg_bbox2 big = {fmin(bs.minx, bf.minx), fmin(bs.miny, bf.miny), fmax(bs.maxx, bf.maxx), fmax(bs.maxy, bf.maxy)};
+    st = rect_shape(grow_box(big, 4.0 * r + 1.0), &R, err);
+    if (st == MG_OK)
+        st = mg_shape_boolean(&R, &S, MG_BOOL_DIFFERENCE, &fr, err);
+    if (st == MG_OK) {
+        mg_shape u = {0};
+        st = mg_shape_boolean(&fr, &G->design, MG_BOOL_UNION, &u, err);
+        mg_shape_free(&fr);
+        fr = u;
+    }
+    if (st == MG_OK)
+        st = mg_shape_open(&fr, r, &O, err);
+    if (st == MG_OK)
+        st = rect_shape(grow_box(bf, 2.0 * r + 0.5), &R0, err);
+    if (st == MG_OK && O.n)
+        st = mg_shape_boolean(&O, &R0, MG_BOOL_INTERSECTION, out, err);
+done:
+    mg_shape_free(&S);
+    mg_shape_free(&R);
+    mg_shape_free(&fr);
+    mg_shape_free(&O);
+    mg_shape_free(&R0);
+    if (st != MG_OK)
+        mg_shape_free(out);
+    return st;
+}
+
+/* A shape as a CSG tree: one loop leaf, or the XOR (even-odd region) of its loops. */
+static mg_csg *shape_csg(const mg_shape *g)
+{
+    if (g->n == 1)
+        return mg_csg_new_loop(g->loops[0].v, g->loops[0].n);
+    mg_csg *body = mg_csg_new(MG_CSG_XOR);
+    if (!body)
+        return NULL;
+    for (size_t l = 0; l < g->n; l++) {
+        mg_csg *leaf = mg_csg_new_loop(g->loops[l].v, g->loops[l].n);
+        if (!leaf || mg_csg_add_kid(body, leaf, NULL) != MG_OK) {
+            mg_csg_free(leaf);
+            mg_csg_free(body);
+            return NULL;
+        }
+    }
+    return body;
+}
+
 typedef struct prog_wrap {
     mg_opt_progress_fn fn;
     void *user;
-    char label[96];
+    char label[128];
 } prog_wrap;
 
 static void prog_cb(void *user, const char *stage, int iter, int total, double loss)
@@ -179,8 +303,52 @@ static void drop_group_cuts(mg_joint *w, const gcut *gc, size_t ng, long gi)
     }
 }
 
-static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, size_t ng, long gi, size_t ngroups,
-                                double r, bool odf, const mg_opt_options *o, mg_joint_opt_report *R, mg_error *err)
+/* In a slice plane: the mill path of the millable part of a cut f thinner than the bit
+ * when the bit may also move in the air around the stock: g = erode((R - S) ∪ f, r) ∩ R0,
+ * with S the part's stock section, R a box well around both, R0 the box of f grown by
+ * 2r + 0.5. dilate(g, r) ∩ S ⊆ f (it never removes material the design keeps) and
+ * dilate(g, r) ⊇ open((R - S) ∪ f, r) ∩ f. out->n == 0: none. */
+static mg_status air_path(const mg_an_joint *abare, size_t part, const mg_frame *plane, const mg_shape *f, double r,
+                          mg_shape *out, mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (!abare || f->n == 0 || !(r > 0.0))
+        return MG_OK;
+    mg_shape S = {0}, R = {0}, fr = {0}, E = {0}, R0 = {0};
+    mg_status st = mg_an_part_section(abare, part, plane, 1e-3, &S, err);
+    if (st != MG_OK || S.n == 0)
+        goto done;
+    mg_bbox2 bs = mg_shape_bbox(&S), bf = mg_shape_bbox(f);
+    mg_bbox2 big = {fmin(bs.minx, bf.minx), fmin(bs.miny, bf.miny), fmax(bs.maxx, bf.maxx), fmax(bs.maxy, bf.maxy)};
+    st = rect_shape(grow_box(big, 4.0 * r + 1.0), &R, err);
+    if (st == MG_OK)
+        st = mg_shape_boolean(&R, &S, MG_BOOL_DIFFERENCE, &fr, err);
+    if (st == MG_OK) {
+        mg_shape u = {0};
+        st = mg_shape_boolean(&fr, f, MG_BOOL_UNION, &u, err);
+        mg_shape_free(&fr);
+        fr = u;
+    }
+    if (st == MG_OK)
+        st = mg_shape_erode(&fr, r, &E, err);
+    if (st == MG_OK)
+        st = rect_shape(grow_box(bf, 2.0 * r + 0.5), &R0, err);
+    if (st == MG_OK && E.n)
+        st = mg_shape_boolean(&E, &R0, MG_BOOL_INTERSECTION, out, err);
+done:
+    mg_shape_free(&S);
+    mg_shape_free(&R);
+    mg_shape_free(&fr);
+    mg_shape_free(&E);
+    mg_shape_free(&R0);
+    if (st != MG_OK)
+        mg_shape_free(out);
+    return st;
+}
+
+static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_joint *abare, gcut *gc, size_t ng,
+                                long gi, size_t ngroups, double r, bool odf, const mg_opt_options *o,
+                                mg_joint_opt_report *R, mg_error *err)
 {
     mg_status st = MG_OK;
     mg_vec3 nh = {0, 0, 0};
@@ -232,8 +400,10 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, siz
             const mg_prism *pr = &aw->parts[k].cuts[gc[g].cut];
             double zhi = isfinite(pr->zhi) ? pr->zhi : pr->zlo + 1e4;
             double lo2 = HUGE_VAL, hi2 = -HUGE_VAL;
+            /* a cut whose opening is empty (thinner than the bit) spans its design */
+            mg_bbox2 pb = pr->shape.n ? pr->bbox : mg_shape_bbox(&gc[g].design);
             for (int c = 0; c < 8; c++) {
-                double x = c & 1 ? pr->bbox.maxx : pr->bbox.minx, y = c & 2 ? pr->bbox.maxy : pr->bbox.miny;
+                double x = c & 1 ? pb.maxx : pb.minx, y = c & 2 ? pb.maxy : pb.miny;
                 double z = c & 4 ? zhi : pr->zlo;
                 mg_vec3 q = mg_frame_to_world(&pr->frame, x, y, z);
                 double s = dot3(q, nh);
@@ -377,8 +547,27 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, gcut *gc, siz
         if (st == MG_OK && anyvar && nonempty >= 2) {
             st = odf ? mg_slice_init_odf(&P, o, err) : mg_slice_init_mo(&P, o, err);
             for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
-                if (!P.cuts[i].frozen && P.cuts[i].path.n == 0)
-                    P.cuts[i].frozen = true; /* thinner than the bit: nothing to optimise */
+                if (!P.cuts[i].frozen && P.cuts[i].path.n == 0) {
+                    /* thinner than the bit: nothing to optimise. Frozen at the path of
+                     * its millable part with the bit also moving in the air around the
+                     * stock (air_path), or at nothing */
+                    P.cuts[i].frozen = true;
+                    gcut *G = &gc[gid[i]];
+                    mg_shape ap = {0};
+                    st = air_path(abare, G->part, &plane, &P.cuts[i].design, P.cuts[i].radius, &ap, err);
+                    if (st == MG_OK && ap.n) {
+                        double A[2][2];
+                        mg_vec2 t;
+                        slice_to_cut(&plane, &G->frame, A, &t);
+                        mg_shape_free(&G->opt);
+                        st = shape_xform(&ap, A, t, &G->opt, err);
+                        G->done = st == MG_OK;
+                        mg_shape_free(&P.cuts[i].path);
+                        P.cuts[i].path = ap;
+                        ap = (mg_shape){0};
+                    }
+                    mg_shape_free(&ap);
+                }
             double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0, mo_loss = 0;
             if (st == MG_OK) {
                 /* MO baseline of this slice: paths at the full radius */
@@ -539,8 +728,45 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     mg_joint *work = st == MG_OK ? mg_joint_clone(j) : NULL;
     if (st == MG_OK && !work)
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    mg_joint *bare = NULL;
+    mg_an_joint *abare = NULL;
+    if (st == MG_OK) {
+        /* the joint with no cuts: stock sections for cuts thinner than the bit */
+        bare = mg_joint_clone(j);
+        if (!bare)
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        for (size_t k = 0; bare && k < bare->nparts; k++) {
+            for (size_t q = 0; q < bare->parts[k].ncuts; q++) {
+                free(bare->parts[k].cuts[q].name);
+                mg_csg_free(bare->parts[k].cuts[q].profile);
+            }
+            bare->parts[k].ncuts = 0;
+        }
+        if (st == MG_OK)
+            st = mg_an_build(bare, r, 0, 0.0, &abare, err);
+    }
     for (long gi = 0; gi < ngroups && st == MG_OK; gi++)
-        st = optimise_group(work, j, gc, ng, gi, (size_t)ngroups, r, odf, o, &R, err);
+        st = optimise_group(work, j, abare, gc, ng, gi, (size_t)ngroups, r, odf, o, &R, err);
+    /* every cut the optimiser did not write (in no slice with two parts) would keep its
+     * design profile, which need not be millable as written: write its air opening
+     * (air_open), or else open(profile, r_i), what MO mills */
+    for (size_t a = 0; a < ng && st == MG_OK; a++) {
+        mg_cut *c = &work->parts[gc[a].part].cuts[gc[a].cut];
+        if (gc[a].done || !(gc[a].radius > 0.0) || !c->profile)
+            continue;
+        mg_shape P = {0};
+        st = air_open(abare, &gc[a], &P, err);
+        mg_csg *np = st == MG_OK && P.n ? shape_csg(&P) : NULL;
+        mg_shape_free(&P);
+        if (np) {
+            mg_csg_free(c->profile);
+            c->profile = np;
+        } else if (st == MG_OK) {
+            st = wrap_open(c, gc[a].radius, err);
+        }
+    }
+    mg_an_free(abare);
+    mg_joint_free(bare);
     for (size_t a = 0; a < ng; a++) {
         mg_shape_free(&gc[a].design);
         mg_shape_free(&gc[a].opt);

@@ -168,13 +168,71 @@ static mg_status eval_opened(const mg_csg *profile, double r, mg_shape *out, mg_
     return st;
 }
 
+static mg_status nomem(mg_error *err)
+{
+    return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+}
+
+/* one cut of a part: its profile opened at its bit radius */
+static mg_status build_cut(const mg_solid *s, const mg_cut *cut, mg_solid_cut *sc, mg_error *err)
+{
+    sc->src = cut;
+    sc->frame = cut->frame;
+    sc->depth = cut->depth;
+    sc->radius = s->design ? 0.0 : mg_cut_radius(s->joint, cut, s->radius);
+    if (!(sc->radius >= 0) || !isfinite(sc->radius))
+        return mg_fail(err, MG_ERR_INPUT, NULL, cut->line, cut->col,
+                       "cut %s: bit radius must be finite and >= 0", cut->name);
+    mg_status st = eval_opened(cut->profile, sc->radius, &sc->shape, err);
+    if (st != MG_OK) {
+        if (err && err->line == 0) {
+            err->line = cut->line;
+            err->col = cut->col;
+        }
+        return st;
+    }
+    sc->bbox = mg_shape_bbox(&sc->shape);
+    if (sc->shape.n == 0)
+        sc->bbox = (mg_bbox2){1, 1, 0, 0};
+    sc->segs = seg_cache_build(&sc->shape);
+    return sc->segs ? MG_OK : nomem(err);
+}
+
+/* part i of the solid: its stock and its cuts */
+static mg_status build_part(mg_solid *s, size_t i, mg_error *err)
+{
+    const mg_part *src = &s->joint->parts[i];
+    mg_solid_part *p = &s->parts[i];
+    p->src = src;
+    p->index = i;
+    mg_stock_bbox(&src->stock, &p->lo, &p->hi);
+    if (src->stock.kind == MG_STOCK_EXTRUDE) {
+        mg_status st = mg_csg_eval(src->stock.profile, &p->stock_shape, err);
+        if (st != MG_OK)
+            return st;
+        p->stock_segs = seg_cache_build(&p->stock_shape);
+        if (!p->stock_segs)
+            return nomem(err);
+    }
+    p->cuts = calloc(src->ncuts ? src->ncuts : 1, sizeof *p->cuts);
+    if (!p->cuts)
+        return nomem(err);
+    p->ncuts = src->ncuts;
+    for (size_t c = 0; c < src->ncuts; c++) {
+        mg_status st = build_cut(s, &src->cuts[c], &p->cuts[c], err);
+        if (st != MG_OK)
+            return st;
+    }
+    return MG_OK;
+}
+
 mg_status mg_solid_build(const mg_joint *j, double radius, double key, unsigned flags,
                          mg_solid **out, mg_error *err)
 {
     *out = NULL;
     mg_solid *s = calloc(1, sizeof *s);
     if (!s)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        return nomem(err);
     s->joint = j;
     s->design = (flags & MG_SOLID_DESIGN) != 0;
     s->radius = s->design ? 0.0 : (isnan(radius) ? j->tool_radius : radius);
@@ -185,62 +243,14 @@ mg_status mg_solid_build(const mg_joint *j, double radius, double key, unsigned 
     s->parts = calloc(j->nparts ? j->nparts : 1, sizeof *s->parts);
     if (!s->parts) {
         free(s);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        return nomem(err);
     }
     s->nparts = j->nparts;
     for (size_t i = 0; i < j->nparts; i++) {
-        const mg_part *src = &j->parts[i];
-        mg_solid_part *p = &s->parts[i];
-        p->src = src;
-        p->index = i;
-        mg_stock_bbox(&src->stock, &p->lo, &p->hi);
-        if (src->stock.kind == MG_STOCK_EXTRUDE) {
-            mg_status st = mg_csg_eval(src->stock.profile, &p->stock_shape, err);
-            if (st != MG_OK) {
-                mg_solid_free(s);
-                return st;
-            }
-            p->stock_segs = seg_cache_build(&p->stock_shape);
-            if (!p->stock_segs) {
-                mg_solid_free(s);
-                return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-            }
-        }
-        p->cuts = calloc(src->ncuts ? src->ncuts : 1, sizeof *p->cuts);
-        if (!p->cuts) {
+        mg_status st = build_part(s, i, err);
+        if (st != MG_OK) {
             mg_solid_free(s);
-            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-        }
-        p->ncuts = src->ncuts;
-        for (size_t c = 0; c < src->ncuts; c++) {
-            const mg_cut *cut = &src->cuts[c];
-            mg_solid_cut *sc = &p->cuts[c];
-            sc->src = cut;
-            sc->frame = cut->frame;
-            sc->depth = cut->depth;
-            sc->radius = s->design ? 0.0 : mg_cut_radius(j, cut, s->radius);
-            if (!(sc->radius >= 0) || !isfinite(sc->radius)) {
-                mg_solid_free(s);
-                return mg_fail(err, MG_ERR_INPUT, NULL, cut->line, cut->col,
-                               "cut %s: bit radius must be finite and >= 0", cut->name);
-            }
-            mg_status st = eval_opened(cut->profile, sc->radius, &sc->shape, err);
-            if (st != MG_OK) {
-                if (err && err->line == 0) {
-                    err->line = cut->line;
-                    err->col = cut->col;
-                }
-                mg_solid_free(s);
-                return st;
-            }
-            sc->bbox = mg_shape_bbox(&sc->shape);
-            if (sc->shape.n == 0)
-                sc->bbox = (mg_bbox2){1, 1, 0, 0};
-            sc->segs = seg_cache_build(&sc->shape);
-            if (!sc->segs) {
-                mg_solid_free(s);
-                return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-            }
+            return st;
         }
     }
     mg_solid_set_state(s, key);
