@@ -99,8 +99,10 @@ int cmd_demo(int argc, char **argv)
     mg_error err;
     mg_error_clear(&err);
     const char *stem = "koshikake-ari-tsugi";
+    char jsrc[PATH_MAX + 64] = "";
     if (jfile || find_default_joint(path, sizeof path)) {
         const char *src = jfile ? jfile : path;
+        snprintf(jsrc, sizeof jsrc, "%s", src);
         int rc = cli_load_joint(src, NULL, &j);
         if (rc != EXIT_OK_)
             return rc;
@@ -198,6 +200,11 @@ int cmd_demo(int argc, char **argv)
     }
     if (st != MG_OK)
         rc = report_fail(&err);
+    else {
+        printf("\ndone: the design and r = %g mm meshes, renders and slices are in %s/\n", r, dir);
+        if (jsrc[0])
+            printf("next: migumi check %s -r %g   (millability, gap and overlap volumes)\n", jsrc, r);
+    }
     mg_solid_free(design);
     mg_solid_free(milled);
     mg_joint_free(j);
