@@ -10,6 +10,7 @@ if(NOT CMAKE_BUILD_TYPE)
 endif()
 
 option(MIGUMI_SANITIZE "Build with AddressSanitizer and UBSan" OFF)
+option(MIGUMI_FUZZ "Build the libFuzzer harnesses in fuzz/ (needs clang)" OFF)
 include(CTest)
 
 find_package(PkgConfig REQUIRED)
@@ -24,6 +25,11 @@ set(MG_WARN -Wall -Wextra -Werror -Wshadow -Wconversion -Wno-sign-conversion
 add_compile_definitions(_DEFAULT_SOURCE MIGUMI_VERSION="${PROJECT_VERSION}")
 if(MIGUMI_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(MIGUMI_FUZZ)
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -52,6 +58,16 @@ target_include_directories(migumi PRIVATE ${CMAKE_SOURCE_DIR}/cli)
 target_link_libraries(migumi PRIVATE migumi_static)
 
 find_package(GEOS 3.10 CONFIG QUIET)
+
+if(MIGUMI_FUZZ)
+  file(GLOB MG_FUZZ_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/fuzz/fuzz_*.c)
+  foreach(src ${MG_FUZZ_SRC})
+    get_filename_component(name ${src} NAME_WE)
+    add_executable(${name} ${src})
+    target_link_libraries(${name} PRIVATE migumi_static)
+    target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
 
 # Benchmarks: every bench/*.c is one program. Those whose name contains "geos" need GEOS.
 file(GLOB MG_BENCH_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.c)

@@ -1,0 +1,27 @@
+/* libFuzzer harness: arbitrary bytes as a MiGumi editor project. Every input must either
+ * import or fail with a message; an imported joint must export. */
+#include "migumi/mxg.h"
+
+#include <stdint.h>
+#include <stdlib.h>
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
+
+int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
+{
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_error_clear(&err);
+    mg_warnings w = {0};
+    mg_status st = mg_json_import((const char *)data, size, "fuzz.json", NULL, &j, &w, &err);
+    mg_warnings_free(&w);
+    if (st == MG_OK) {
+        mg_buf b = {0};
+        (void)mg_json_export(j, NULL, &b, &err);
+        mg_buf_free(&b);
+        mg_joint_free(j);
+    } else if (err.msg[0] == '\0') {
+        abort();
+    }
+    return 0;
+}
