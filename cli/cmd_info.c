@@ -201,10 +201,9 @@ static void print_text(const char *path, const mg_joint *j)
         for (size_t m = 0; m < j->states[s].nmoves; m++) {
             const mg_placement *pl = &j->states[s].moves[m];
             mg_vec3 t = cleanv(pl->x.t);
-            bool rotated = !mg_xform_is_identity(&(mg_xform){.rot = {{pl->x.rot[0][0], pl->x.rot[0][1], pl->x.rot[0][2]},
-                                                                      {pl->x.rot[1][0], pl->x.rot[1][1], pl->x.rot[1][2]},
-                                                                      {pl->x.rot[2][0], pl->x.rot[2][1], pl->x.rot[2][2]}}},
-                                                 1e-12);
+            mg_xform rot_only = pl->x;
+            rot_only.t = (mg_vec3){0, 0, 0};
+            bool rotated = !mg_xform_is_identity(&rot_only, 1e-12);
             printf(" %s by [%g, %g, %g]%s", j->parts[pl->part].name, t.x, t.y, t.z, rotated ? " (rotated)" : "");
         }
         printf("\n");
@@ -272,17 +271,14 @@ static int parse_conv(const char *cmd, int argc, char **argv, conv_args *a, bool
             if (i + 1 >= argc || !cli_parse_double(argv[i + 1], &a->unit_mm) || !(a->unit_mm > 0))
                 return cli_usage_error(cmd, "--unit-mm needs a positive number");
             i++;
-        } else if (allow_set && !strcmp(argv[i], "--set")) {
-            if (i + 1 >= argc)
-                return cli_usage_error(cmd, "--set needs NAME=VALUE");
-            if (!cli_add_set(&a->sets, cmd, argv[++i]))
-                return EXIT_USAGE;
-        } else if (argv[i][0] == '-' && argv[i][1]) {
-            return cli_usage_error(cmd, "unknown option '%s'", argv[i]);
-        } else if (a->in) {
-            return cli_usage_error(cmd, "more than one input file given");
+        } else if (allow_set && cli_is_set_opt(argv[i])) {
+            int rc = cli_set_opt(cmd, argc, argv, &i, &a->sets);
+            if (rc != EXIT_OK_)
+                return rc;
         } else {
-            a->in = argv[i];
+            int rc = cli_take_arg(cmd, argv[i], &a->in, "input file");
+            if (rc != EXIT_OK_)
+                return rc;
         }
     }
     if (!a->in)
