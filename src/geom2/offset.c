@@ -161,32 +161,29 @@ done:
     return st;
 }
 
-static mg_status check_r(double r, mg_error *err)
+/* Validate a morphology radius; on failure `out` is written empty (it always is written). */
+static mg_status check_r(double r, mg_shape *out, mg_error *err)
 {
-    if (!isfinite(r) || r < 0)
-        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "radius must be finite and >= 0 (got %g)", r);
-    return MG_OK;
+    if (isfinite(r) && r >= 0)
+        return MG_OK;
+    out->loops = NULL;
+    out->n = 0;
+    return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "radius must be finite and >= 0 (got %g)", r);
 }
 
 mg_status mg_shape_erode(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    mg_status st = check_r(r, err);
-    if (st != MG_OK) {
-        out->loops = NULL; /* out is always written: empty on failure */
-        out->n = 0;
+    mg_status st = check_r(r, out, err);
+    if (st != MG_OK)
         return st;
-    }
     return mg_shape_offset(s, -r, out, err);
 }
 
 mg_status mg_shape_dilate(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    mg_status st = check_r(r, err);
-    if (st != MG_OK) {
-        out->loops = NULL; /* out is always written: empty on failure */
-        out->n = 0;
+    mg_status st = check_r(r, out, err);
+    if (st != MG_OK)
         return st;
-    }
     return mg_shape_offset(s, r, out, err);
 }
 
@@ -203,12 +200,9 @@ static mg_status two_step(const mg_shape *s, double d1, double d2, mg_shape *out
 
 mg_status mg_shape_open(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    mg_status st = check_r(r, err);
-    if (st != MG_OK) {
-        out->loops = NULL; /* out is always written: empty on failure */
-        out->n = 0;
+    mg_status st = check_r(r, out, err);
+    if (st != MG_OK)
         return st;
-    }
     if (r == 0)
         return mg_shape_offset(s, 0.0, out, err);
     return two_step(s, -r, r, out, err);
@@ -216,12 +210,9 @@ mg_status mg_shape_open(const mg_shape *s, double r, mg_shape *out, mg_error *er
 
 mg_status mg_shape_close(const mg_shape *s, double r, mg_shape *out, mg_error *err)
 {
-    mg_status st = check_r(r, err);
-    if (st != MG_OK) {
-        out->loops = NULL; /* out is always written: empty on failure */
-        out->n = 0;
+    mg_status st = check_r(r, out, err);
+    if (st != MG_OK)
         return st;
-    }
     if (r == 0)
         return mg_shape_offset(s, 0.0, out, err);
     return two_step(s, r, -r, out, err);
