@@ -52,7 +52,7 @@ const char *const help_gallery =
 
 const char *const help_bench =
     "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours] [--jobs N]\n"
-    "                    [--tau T] [--voxels N] [--iterations N] [--json] [--quiet]\n"
+    "                    [--tau T] [--voxels N] [--iterations N] [--init flip|mo|odf] [--json] [--quiet]\n"
     "\n"
     "Run every method on every DIR/*.mxg joint at bit radius R (default 3.175 mm) and\n"
     "evaluate it against the design: millable (every cut, Proposition 1.1) and the\n"
@@ -72,6 +72,7 @@ const char *const help_bench =
     "                  metrics (default 32; they are not reported, V and D are exact)\n"
     "  --quiet         no progress lines on stderr\n"
     "  --iterations N  optimiser iterations for 'ours' (default: the optimiser's)\n"
+    "  --init I        optimiser initialisation for 'ours' (default: the optimiser's)\n"
     "  --json          machine-readable output\n"
     "\n"
     "example: migumi bench joints/ -r 3.175 --jobs 2\n";
@@ -494,6 +495,7 @@ typedef struct bench_row {
 typedef struct bench_args {
     double radius, tau;
     int voxels, iterations;
+    const char *init; /* optimiser initialisation; NULL = its default */
     bool want[M_COUNT];
 } bench_args;
 
@@ -517,7 +519,7 @@ static void bench_method(const mg_joint *j, const mg_an_joint *design, int m, co
             o.iterations = ba->iterations;
         mg_joint_opt_report rep;
         memset(&rep, 0, sizeof rep);
-        st = mg_joint_optimize(j, ba->radius, "mo", &o, &model, &rep, &err);
+        st = mg_joint_optimize(j, ba->radius, ba->init, &o, &model, &rep, &err);
     } else {
         static const mg_method map[] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF, MG_METHOD_DOGBONE,
                                         MG_METHOD_TBONE};
@@ -844,6 +846,10 @@ int cmd_bench(int argc, char **argv)
         } else if (!strcmp(a, "--iterations")) {
             if (!has || !cli_parse_int(argv[++i], 1, 100000, &ba.iterations))
                 return cli_usage_error("bench", "--iterations needs an integer in [1, 100000]");
+        } else if (!strcmp(a, "--init")) {
+            if (!has || (strcmp(argv[i + 1], "flip") && strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf")))
+                return cli_usage_error("bench", "--init expects flip, mo or odf");
+            ba.init = argv[++i];
         } else if (!strcmp(a, "--json")) {
             json = true;
         } else {

@@ -1,5 +1,6 @@
 /* migumi optimize — the MiGumi co-optimisation of mill paths (docs/optimize.md). */
 #include "cli.h"
+#include "migumi/analysis.h"
 #include "migumi/optimize.h"
 
 #include <jansson.h>
@@ -70,11 +71,84 @@ static void on_progress(void *user, const char *stage, int iter, int total, doub
     fflush(stderr);
 }
 
+/* One row of the summary: the model evaluated with its cuts milled as written. */
+typedef struct sum_row {
+    bool ok, millable, coupled;
+    double overlap, gap, V, D;
+} sum_row;
+
+static void eval_row(const mg_joint *model, const mg_an_joint *design, double r, sum_row *row, mg_error *err)
+{
+    memset(row, 0, sizeof *row);
+    mg_an_joint *an = NULL;
+    mg_mill_report mr = {0};
+    mg_coupling cp = {0};
+    mg_coupling_opts co = {0};
+    co.voxels = 32; /* the voxel figures are not printed; the exact ones are */
+    mg_status st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
+    if (!st)
+        st = mg_millability(an, r, 0, &mr, err);
+    if (!st)
+        st = mg_coupling_compute(an, design, &co, &cp, err);
+    if (!st) {
+        row->ok = true;
+        row->millable = mr.millable;
+        row->coupled = cp.coupled;
+        row->overlap = cp.overlap;
+        row->gap = cp.gap;
+        row->V = cp.violation;
+        row->D = cp.deviation;
+    }
+    mg_coupling_free(&cp);
+    mg_mill_report_free(&mr);
+    mg_an_free(an);
+}
+
+/* design / MO / ODF / optimised, side by side (stdout). */
+static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
+{
+    mg_error err;
+    mg_error_clear(&err);
+    mg_an_joint *design = NULL;
+    if (mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err) != MG_OK)
+        return cli_report(&err);
+    static const char *const names[4] = {"design", "mo", "odf", "optimised"};
+    static const mg_method meth[3] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF};
+    printf("%-10s %12s %12s %12s %12s  %-8s %-7s\n", "method", "overlap", "gap", "V", "D", "millable", "coupled");
+    int rc = EXIT_OK_;
+    for (int m = 0; m < 4; m++) {
+        mg_joint *model = NULL;
+        mg_status st = MG_OK;
+        if (m < 3)
+            st = mg_baseline(j, meth[m], r, &model, &err);
+        sum_row row;
+        memset(&row, 0, sizeof row);
+        if (!st)
+            eval_row(m < 3 ? model : opt, design, r, &row, &err);
+        if (!row.ok) {
+            char msg[512];
+            mg_error_format(&err, msg, sizeof msg);
+            printf("%-10s (not evaluated: %s)\n", names[m], msg);
+            rc = EXIT_FAIL;
+        } else {
+            printf("%-10s %12.2f %12.2f %12.2f %12.2f  %-8s %-7s\n", names[m], row.overlap, row.gap, row.V, row.D,
+                   row.millable ? "yes" : "no", row.coupled ? "yes" : "no");
+        }
+        mg_joint_free(model);
+        mg_error_clear(&err);
+    }
+    printf("(r = %.4g mm; volumes in mm^3, exact slice-wise; coupled = V < %g mm^3; every method milled as "
+           "written)\n",
+           r, MG_TAU_DEFAULT);
+    mg_an_free(design);
+    return rc;
+}
+
 int cmd_optimize(int argc, char **argv)
 {
     const char *in = NULL, *outp = NULL, *report = NULL, *init = "mo";
     double r = NAN;
-    bool quiet = false;
+    bool quiet = false, summary = true;
     cli_sets sets = {0};
     mg_opt_options o;
     mg_opt_options_default(&o);
@@ -115,9 +189,9 @@ int cmd_optimize(int argc, char **argv)
                 return cli_usage_error("optimize", "--lr expects a positive number (mm)");
             }
         } else if (!strcmp(a, "--init")) {
-            if (!has || (strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf"))) {
+            if (!has || (strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf") && strcmp(argv[i + 1], "flip"))) {
                 cli_sets_free(&sets);
-                return cli_usage_error("optimize", "--init expects mo or odf");
+                return cli_usage_error("optimize", "--init expects flip, mo or odf");
             }
             init = argv[++i];
         } else if (!strcmp(a, "--report")) {
@@ -133,6 +207,8 @@ int cmd_optimize(int argc, char **argv)
             }
         } else if (!strcmp(a, "--quiet") || !strcmp(a, "-q")) {
             quiet = true;
+        } else if (!strcmp(a, "--no-summary")) {
+            summary = false;
         } else if (a[0] == '-' && a[1]) {
             cli_sets_free(&sets);
             return cli_usage_error("optimize", "unknown option '%s'", a);
@@ -182,6 +258,12 @@ int cmd_optimize(int argc, char **argv)
                 "violation (overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
                 rep.nslices, rep.nslices_kept_mo, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
+    if (summary) {
+        fflush(stderr);
+        int src = print_summary(j, out, r);
+        if (src != EXIT_OK_)
+            rc = src;
+    }
     if (report) {
         json_t *root = json_pack(
             "{s:s, s:s, s:f, s:f, s:i, s:f, s:s, s:I, s:I, s:I, s:f, s:f, s:f, s:f, s:f, s:f, s:f,"

@@ -20,6 +20,7 @@
  * Directions are processed in order of first appearance; each sees the previous ones'
  * results as fixed. */
 #include "migumi/analysis.h"
+#include "optimize/flip.h"
 #include "optimize/slice_ctx.h"
 
 #include <math.h>
@@ -104,7 +105,7 @@ static void cut_to_slice(const mg_frame *S, const mg_frame *C, double B[2][2], m
 }
 
 /* dilate(polyarc(g), r) as a CSG tree (XOR of the loops = the even-odd region). */
-static mg_csg *dilated_profile(const mg_shape *g, double r)
+mg_csg *opt_dilated_profile(const mg_shape *g, double r)
 {
     mg_csg *d = mg_csg_new(MG_CSG_DILATE);
     if (!d)
@@ -135,7 +136,7 @@ static mg_csg *dilated_profile(const mg_shape *g, double r)
 /* open(profile, r): the MXG_r semantics made explicit, so that a cut the optimiser did
  * not touch is still milled as written (millable under MG_AN_EXACT). The old profile
  * becomes the only kid; on failure it is left in place. */
-static mg_status wrap_open(mg_cut *c, double r, mg_error *err)
+mg_status opt_wrap_open(mg_cut *c, double r, mg_error *err)
 {
     mg_csg *o = mg_csg_new(MG_CSG_OPEN);
     if (!o)
@@ -659,7 +660,7 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_j
     for (size_t g = 0; g < ng; g++) {
         if (gc[g].group != gi || !gc[g].done)
             continue;
-        mg_csg *prof = dilated_profile(&gc[g].opt, gc[g].radius);
+        mg_csg *prof = opt_dilated_profile(&gc[g].opt, gc[g].radius);
         if (!prof) {
             st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
             goto out;
@@ -690,8 +691,24 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     }
     if (!(r > 0.0) || !isfinite(r))
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "tool radius must be a positive number (got %g)", r);
-    if (init && strcmp(init, "mo") != 0 && strcmp(init, "odf") != 0)
-        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected mo or odf)", init);
+    if (init && strcmp(init, "mo") != 0 && strcmp(init, "odf") != 0 && strcmp(init, "flip") != 0)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected flip, mo or odf)",
+                       init);
+    if (init && strcmp(init, "flip") == 0) {
+        mg_joint *w = mg_joint_clone(j);
+        if (!w)
+            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        opt_flip_report fr;
+        mg_status fs = opt_flip(j, r, w, &fr, err);
+        if (fs != MG_OK) {
+            mg_joint_free(w);
+            return fs;
+        }
+        if (rep)
+            memset(rep, 0, sizeof *rep);
+        *out = w;
+        return MG_OK;
+    }
     bool odf = init && strcmp(init, "odf") == 0;
     mg_joint_opt_report R;
     memset(&R, 0, sizeof R);
@@ -762,7 +779,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
             mg_csg_free(c->profile);
             c->profile = np;
         } else if (st == MG_OK) {
-            st = wrap_open(c, gc[a].radius, err);
+            st = opt_wrap_open(c, gc[a].radius, err);
         }
     }
     mg_an_free(abare);
