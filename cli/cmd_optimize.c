@@ -12,25 +12,35 @@
 #include <unistd.h>
 
 const char *const help_optimize =
-    "usage: migumi optimize FILE -r R -o OUT.mxg [--clearance C] [--iterations N] [--lr X]\n"
-    "                       [--init odf|mo] [--report REPORT.json] [--set NAME=VALUE]... [--quiet]\n"
+    "usage: migumi optimize FILE -r R -o OUT.mxg [--init flip|mo|odf] [--no-new-cuts]\n"
+    "                       [--clearance C] [--iterations N] [--lr X] [--report REPORT.json]\n"
+    "                       [--set NAME=VALUE]... [--no-summary] [--quiet]\n"
     "\n"
-    "Co-optimise the mill paths of every cut so that the joint is millable with a bit of\n"
-    "radius R and its parts stay tightly coupled (MiGumi, SIGGRAPH Asia 2025). For every\n"
-    "tool direction the joint is cut into equivalence sets of slices; each representative\n"
-    "slice is optimised (surface gap + mill-path distance + occupancy + boundary losses,\n"
-    "AdamW, radius ramp) and the optimised cuts are written as dilate(polyarc(g), R)\n"
-    "profiles, millable by construction.\n"
+    "Change the mill paths of every cut so that the joint is millable with a bit of radius\n"
+    "R and its parts stay tightly coupled (MiGumi, SIGGRAPH Asia 2025). Every output cut is\n"
+    "written as dilate(polyarc(g), R): the bit's centre follows g, so it is millable as\n"
+    "written. Two methods:\n"
+    "  flip (default)  start from MO (every profile opened) and grow each cut, pass after\n"
+    "                  pass, to the largest millable region that removes no material only its\n"
+    "                  own part holds: no gap ever opens and the overlap only shrinks; where a\n"
+    "                  residual remains, try new cuts on the mating part along the same\n"
+    "                  direction (from either side). Exact 2D geometry, seconds per joint.\n"
+    "  mo | odf        the paper's gradient method: equivalence sets of slices, surface gap +\n"
+    "                  mill-path distance + occupancy + boundary losses, AdamW, radius ramp\n"
+    "                  from R/2, initialised from MO or ODF.\n"
+    "A summary table then compares design / MO / ODF / the result on V (overlap + gap), D\n"
+    "(deviation from the design), millable and coupled.\n"
     "\n"
     "  -r, --radius R      bit radius in mm (default: the file's tool radius)\n"
     "  -o OUT.mxg          output joint (written atomically)\n"
-    "  --clearance C       extra spacing between mating mill paths, mm (default 0)\n"
-    "  --iterations N      AdamW iterations per slice (default 250)\n"
-    "  --lr X              coordinate learning rate in mm (default 0.09 = 0.003 x 30 mm)\n"
-    "  --init mo|odf       initial mill paths at R/2: mo = erode(profile) (default),\n"
-    "                      odf = opening + diff-flip, then erode\n"
+    "  --init flip|mo|odf  method (default flip, see above)\n"
+    "  --no-new-cuts       flip: never add a cut to a part\n"
+    "  --clearance C       mo/odf: extra spacing between mating mill paths, mm (default 0)\n"
+    "  --iterations N      mo/odf: AdamW iterations per slice (default 250)\n"
+    "  --lr X              mo/odf: coordinate learning rate in mm (default 0.09 = 0.003 x 30 mm)\n"
     "  --report FILE.json  write the losses and slice violation areas as JSON\n"
     "  --set NAME=VALUE    override a `param` of the file\n"
+    "  --no-summary        skip the comparison table (it evaluates MO and ODF too)\n"
     "  --quiet             no progress on stderr\n"
     "\n"
     "example: migumi optimize joints/koshikake-ari-tsugi.mxg -r 3.175 -o out.mxg\n";
@@ -146,7 +156,7 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
 
 int cmd_optimize(int argc, char **argv)
 {
-    const char *in = NULL, *outp = NULL, *report = NULL, *init = "mo";
+    const char *in = NULL, *outp = NULL, *report = NULL, *init = "flip";
     double r = NAN;
     bool quiet = false, summary = true;
     cli_sets sets = {0};
@@ -209,6 +219,8 @@ int cmd_optimize(int argc, char **argv)
             quiet = true;
         } else if (!strcmp(a, "--no-summary")) {
             summary = false;
+        } else if (!strcmp(a, "--no-new-cuts")) {
+            o.no_new_cuts = true;
         } else if (a[0] == '-' && a[1]) {
             cli_sets_free(&sets);
             return cli_usage_error("optimize", "unknown option '%s'", a);
@@ -222,6 +234,10 @@ int cmd_optimize(int argc, char **argv)
     if (!in || !outp) {
         cli_sets_free(&sets);
         return cli_usage_error("optimize", "needs FILE and -o OUT.mxg");
+    }
+    if (!strcmp(init, "flip") && o.clearance != 0.0) {
+        cli_sets_free(&sets);
+        return cli_usage_error("optimize", "--clearance works with --init mo or odf (flip fits the parts exactly)");
     }
     mg_joint *j = NULL;
     rc = cli_load_joint(in, &sets, &j);
@@ -252,7 +268,10 @@ int cmd_optimize(int argc, char **argv)
         rc = cli_report(&err);
         goto done;
     }
-    if (!quiet)
+    if (!quiet && !strcmp(init, "flip"))
+        fprintf(stderr, "migumi optimize: flip: %d pass(es), %zu cut update(s), %zu new cut(s) in %.1f s; wrote %s\n",
+                rep.flip_passes, rep.flip_grown, rep.flip_new_cuts, secs, outp);
+    else if (!quiet)
         fprintf(stderr,
                 "migumi optimize: %zu slice(s) (%zu kept at MO), %zu cut(s) optimised in %.1f s; slice "
                 "violation (overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
@@ -275,6 +294,11 @@ int cmd_optimize(int argc, char **argv)
             rep.loss_after, "slice_overlap_before_mm3", rep.overlap_before, "slice_gap_before_mm3", rep.gap_before,
             "slice_overlap_after_mm3", rep.overlap_after, "slice_gap_after_mm3", rep.gap_after, "weights",
             "lambda_s", o.lambda_s, "lambda_p", o.lambda_p, "lambda_occ", o.lambda_occ, "lambda_b", o.lambda_b);
+        if (root) {
+            json_object_set_new(root, "flip_passes", json_integer(rep.flip_passes));
+            json_object_set_new(root, "flip_cut_updates", json_integer((json_int_t)rep.flip_grown));
+            json_object_set_new(root, "flip_new_cuts", json_integer((json_int_t)rep.flip_new_cuts));
+        }
         char *text = root ? json_dumps(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17)) : NULL;
         json_decref(root);
         if (!text) {

@@ -2,7 +2,13 @@
  * The optimised joint's cuts hold dilate(polyarc(g), r) profiles, it saves and parses
  * back, and the summed slice violation drops well below the MO baseline's. A dataset
  * joint (kine-kata-tsugi) whose key outline is thinner than the bit, so that it is never
- * optimised, comes out millable as written (MG_AN_EXACT). */
+ * optimised, comes out millable as written (MG_AN_EXACT).
+ *
+ * The flip stage (the default method): the square peg of tests/examples and the dovetail
+ * of joints/ari-tsugi come out millable with V <= 10% of MO's and <= ODF's, the peg's
+ * deviation is the analytic 2 (4 - pi) r^2 L (both parts lose the corner slivers), no
+ * gap opens, the output is deterministic, and on ken-tome-hozo-tsugi a new cut from the
+ * far side is what resolves the mortise's corners. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -149,6 +155,158 @@ static void test_joint_millable(void **state)
     mg_joint_free(j);
 }
 
+typedef struct eval {
+    bool millable;
+    double overlap, gap, V, D;
+} eval;
+
+/* The model evaluated with its cuts milled as written, against the design j. */
+static eval evaluate(const mg_joint *model, const mg_joint *j, double r)
+{
+    eval e;
+    memset(&e, 0, sizeof e);
+    mg_error err;
+    mg_an_joint *an = NULL, *design = NULL;
+    assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err), MG_OK);
+    assert_int_equal(mg_an_build(model, r, MG_AN_EXACT, 0, &an, &err), MG_OK);
+    mg_mill_report mr = {0};
+    assert_int_equal(mg_millability(an, r, 0, &mr, &err), MG_OK);
+    mg_coupling_opts co = {0};
+    co.voxels = 24;
+    mg_coupling cp = {0};
+    assert_int_equal(mg_coupling_compute(an, design, &co, &cp, &err), MG_OK);
+    e.millable = mr.millable;
+    e.overlap = cp.overlap;
+    e.gap = cp.gap;
+    e.V = cp.violation;
+    e.D = cp.deviation;
+    mg_coupling_free(&cp);
+    mg_mill_report_free(&mr);
+    mg_an_free(an);
+    mg_an_free(design);
+    return e;
+}
+
+static mg_joint *load(const char *rel)
+{
+    char path[1024];
+    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
+    if (st != MG_OK) {
+        char line[2048];
+        mg_error_format(&err, line, sizeof line);
+        printf("%s\n", line);
+    }
+    assert_int_equal(st, MG_OK);
+    return j;
+}
+
+static eval baseline_eval(const mg_joint *j, mg_method m, double r)
+{
+    mg_joint *b = NULL;
+    mg_error err;
+    assert_int_equal(mg_baseline(j, m, r, &b, &err), MG_OK);
+    eval e = evaluate(b, j, r);
+    mg_joint_free(b);
+    return e;
+}
+
+static void flip_case(const char *rel, double *D_out)
+{
+    const double r = 3.175;
+    mg_joint *j = load(rel);
+    mg_joint *out = NULL;
+    mg_joint_opt_report rep;
+    mg_error err;
+    assert_int_equal(mg_joint_optimize(j, r, NULL, NULL, &out, &rep, &err), MG_OK);
+    eval mo = baseline_eval(j, MG_METHOD_MO, r), odf = baseline_eval(j, MG_METHOD_ODF, r);
+    eval us = evaluate(out, j, r);
+    printf("%s: MO V %.6f, ODF V %.6f, flip V %.6f (overlap %.6f gap %.6f) D %.4f, %d passes, %zu new cuts\n", rel,
+           mo.V, odf.V, us.V, us.overlap, us.gap, us.D, rep.flip_passes, rep.flip_new_cuts);
+    assert_true(us.millable);
+    assert_true(mo.V > 100.0); /* the case is not moot */
+    assert_true(us.V <= 0.1 * mo.V);
+    assert_true(us.V <= odf.V + 1e-6);
+    assert_true(us.gap <= 1e-6); /* the stage never opens a gap */
+    /* deterministic: the same input gives the same program text */
+    mg_joint *again = NULL;
+    assert_int_equal(mg_joint_optimize(j, r, "flip", NULL, &again, NULL, &err), MG_OK);
+    mg_buf b1 = {0}, b2 = {0};
+    assert_int_equal(mg_mxg_write(out, &b1, &err), MG_OK);
+    assert_int_equal(mg_mxg_write(again, &b2, &err), MG_OK);
+    assert_int_equal(b1.len, b2.len);
+    assert_memory_equal(b1.data, b2.data, b1.len);
+    mg_buf_free(&b1);
+    mg_buf_free(&b2);
+    *D_out = us.D;
+    mg_joint_free(again);
+    mg_joint_free(out);
+    mg_joint_free(j);
+}
+
+static void test_flip_peg(void **state)
+{
+    (void)state;
+    double D = 0.0;
+    flip_case("tests/examples/square_peg.mxg", &D);
+    const double r = 3.175, L = 15.0;
+    assert_near(D, 2.0 * (4.0 - M_PI) * r * r * L, 1e-6 * D);
+}
+
+static void test_flip_dovetail(void **state)
+{
+    (void)state;
+    double D = 0.0;
+    flip_case("joints/ari-tsugi.mxg", &D);
+    assert_true(D > 0.0);
+}
+
+/* The beam's mortise corners sit against the post's tenon edges, which no cut of the
+ * post can round from its own directions: the stage adds a cut from below (the far side of
+ * the mortise) to the post; without new cuts the overlap stays. */
+static void test_flip_new_cut(void **state)
+{
+    (void)state;
+    const double r = 3.175;
+    mg_joint *j = load("joints/ken-tome-hozo-tsugi.mxg");
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    mg_error err;
+    mg_joint *with = NULL, *without = NULL;
+    mg_joint_opt_report rw, ro;
+    assert_int_equal(mg_joint_optimize(j, r, "flip", &o, &with, &rw, &err), MG_OK);
+    o.no_new_cuts = true;
+    assert_int_equal(mg_joint_optimize(j, r, "flip", &o, &without, &ro, &err), MG_OK);
+    eval ew = evaluate(with, j, r), eo = evaluate(without, j, r);
+    printf("ken-tome: with new cuts V %.3f (%zu new), without V %.3f\n", ew.V, rw.flip_new_cuts, eo.V);
+    assert_true(ew.millable);
+    assert_true(eo.millable);
+    assert_int_equal(ro.flip_new_cuts, 0);
+    assert_true(rw.flip_new_cuts >= 1);
+    size_t nw = 0, n0 = 0;
+    for (size_t k = 0; k < j->nparts; k++) {
+        nw += with->parts[k].ncuts;
+        n0 += without->parts[k].ncuts;
+    }
+    assert_int_equal(nw, n0 + rw.flip_new_cuts);
+    assert_true(eo.V > MG_TAU_DEFAULT);
+    assert_true(ew.V < MG_TAU_DEFAULT);
+    /* the new cut saves and parses back like any other */
+    mg_buf b = {0};
+    assert_int_equal(mg_mxg_write(with, &b, &err), MG_OK);
+    mg_joint *back = NULL;
+    assert_int_equal(mg_mxg_parse(b.data, b.len, "out.mxg", NULL, 0, &back, &err), MG_OK);
+    eval eb = evaluate(back, j, r);
+    assert_near(eb.V, ew.V, 1e-6 * (1.0 + ew.V));
+    mg_joint_free(back);
+    mg_buf_free(&b);
+    mg_joint_free(with);
+    mg_joint_free(without);
+    mg_joint_free(j);
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -208,6 +366,9 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_joint_tenon),
         cmocka_unit_test(test_joint_millable),
+        cmocka_unit_test(test_flip_peg),
+        cmocka_unit_test(test_flip_dovetail),
+        cmocka_unit_test(test_flip_new_cut),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

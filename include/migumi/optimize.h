@@ -54,6 +54,7 @@ typedef struct mg_opt_options {
     double omega;         /* coupling-region half width (mm); 0 = 1.5 r */
     double contact;       /* design contact threshold for frozen interfaces (mm); 0.3 */
     int max_halvings;     /* topology safeguard: step halvings before a step is dropped; 8 */
+    bool no_new_cuts;     /* flip stage: never add a cut to a part (default false) */
     mg_opt_progress_fn progress; /* may be NULL */
     void *progress_user;
 } mg_opt_options;
@@ -147,11 +148,22 @@ typedef struct mg_joint_opt_report {
     size_t nslices_kept_mo;    /* slices whose optimum was worse than MO: MO kept there */
     double overlap_before, gap_before, overlap_after, gap_after; /* summed slice areas x weight (mm^3) */
     double loss_before, loss_after;
+    /* flip stage (init "flip") */
+    int flip_passes;           /* Gauss-Seidel passes over the cuts */
+    size_t flip_grown;         /* cut updates that grew a cut */
+    size_t flip_new_cuts;      /* cuts added to mating parts */
 } mg_joint_opt_report;
 
-/* Optimise a joint at tool radius r (> 0). Returns a new joint (*out) whose cuts with a
- * profile in some slice problem hold dilate(polyarc(g), r) profiles. init: "mo"
- * (default, NULL) or "odf" (see mg_slice_init_odf). */
+/* Optimise a joint at tool radius r (> 0). Returns a new joint (*out), millable as
+ * written (MG_AN_EXACT). init:
+ *   "flip" (default, NULL): the flip-open stage (docs/optimize.md): starting from MO, every
+ *       cut grows, by Gauss-Seidel passes, to the largest r-open region that removes no
+ *       material only its own part holds (so no gap opens and the overlap only shrinks);
+ *       then, where a residual remains, new cuts along the same direction are tried on the
+ *       mating parts (not with o->no_new_cuts). Cuts are written as dilate(polyarc(g), r).
+ *   "mo" / "odf": the paper's gradient method on equivalence-set slices, initialised from
+ *       MO or ODF (see mg_slice_init_odf); cuts in some slice problem hold
+ *       dilate(polyarc(g), r) profiles. */
 mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
 

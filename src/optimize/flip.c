@@ -23,12 +23,14 @@
 #include "optimize/flip.h"
 
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 #define FLIP_STEP 0.5     /* mm between sampled heights */
 #define FLIP_EVENT 2e-4   /* mm: samples this far either side of an event height */
 #define FLIP_PASSES 4     /* pass 1 (no own design) + up to 3 flip passes */
+#define FLIP_FLAT 1e-2    /* mm: chord error of arcs flattened in oblique sections */
 
 static mg_frame world_frame(const mg_an_part *p, const mg_frame *f)
 {
@@ -148,9 +150,11 @@ static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
 static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t k, size_t ci, const mg_shape *clip,
-                               mg_shape *out, mg_error *err)
+                               mg_shape *out, mg_shape *foot, mg_error *err)
 {
     memset(out, 0, sizeof *out);
+    if (foot)
+        memset(foot, 0, sizeof *foot);
     mg_an_part *p = &a->parts[k];
     mg_prism *pr = &p->cuts[ci];
     hlist hl = {0};
@@ -162,14 +166,16 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
         mg_frame pl = w;
         pl.origin = an_add3(w.origin, an_scale3(w.n, hl.h[s]));
         mg_shape K = {0}, O = {0}, U = {0};
-        st = mg_an_part_section(a, k, &pl, 1e-3, &K, err);
+        st = mg_an_part_section(a, k, &pl, FLIP_FLAT, &K, err);
         if (!st && K.n)
             st = an_bool_acc(&K, clip, MG_BOOL_INTERSECTION, err);
+        if (!st && K.n && foot)
+            st = an_bool_acc(foot, &K, MG_BOOL_UNION, err);
         for (size_t m = 0; m < a->nparts && !st && K.n; m++) {
             if (m == k)
                 continue;
             mg_shape S = {0};
-            st = mg_an_part_section(a, m, &pl, 1e-3, &S, err);
+            st = mg_an_part_section(a, m, &pl, FLIP_FLAT, &S, err);
             if (!st && S.n)
                 st = an_bool_acc(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
@@ -177,7 +183,7 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
         if (!st && K.n && design) {
             /* others' material that k's design does not hold is all k may remove */
             mg_shape D = {0};
-            st = mg_an_part_section(design, k, &pl, 1e-3, &D, err);
+            st = mg_an_part_section(design, k, &pl, FLIP_FLAT, &D, err);
             if (!st && D.n && O.n)
                 st = an_bool_acc(&O, &D, MG_BOOL_DIFFERENCE, err);
             mg_shape_free(&D);
@@ -192,31 +198,41 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
     }
     pr->shape = hidden;
     free(hl.h);
-    if (st)
+    if (st) {
         mg_shape_free(out);
+        if (foot)
+            mg_shape_free(foot);
+    }
     return st;
 }
 
-/* One update of cut ci of part k; *grew: its area grew by more than 1e-6 mm^2. */
-static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_shape *f, double r, size_t k, size_t ci,
-                          bool own, bool *grew, mg_error *err)
+/* One update of cut ci of part k inside the window W; *grew: its area grew by more than
+ * 1e-6 mm^2. */
+static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_shape *W, double r, size_t k, size_t ci,
+                          bool own, bool *grew, double *gain, mg_error *err)
 {
     *grew = false;
+    if (gain)
+        *gain = 0.0;
+    if (W->n == 0)
+        return MG_OK;
     mg_prism *pr = &a->parts[k].cuts[ci];
-    mg_shape W = {0}, box = {0}, U = {0}, A = {0}, C = {0}, N = {0};
-    mg_status st = mg_shape_dilate(f, 2.0 * r, &W, err);
-    if (!st && W.n == 0)
-        goto done;
-    if (!st) {
-        mg_bbox2 b = mg_shape_bbox(&W);
-        st = an_rect_shape(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
-    }
+    mg_shape box = {0}, U = {0}, A = {0}, C = {0}, N = {0}, F = {0};
+    mg_bbox2 b = mg_shape_bbox(W);
+    mg_status st = an_rect_shape(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
     if (!st)
-        st = unsafe_region(a, own ? NULL : design, k, ci, &box, &U, err);
+        st = unsafe_region(a, own ? NULL : design, k, ci, &box, &U, gain ? &F : NULL, err);
     if (!st)
-        st = an_bool(&W, &U, MG_BOOL_DIFFERENCE, &A, err);
+        st = an_bool(W, &U, MG_BOOL_DIFFERENCE, &A, err);
     if (!st && A.n)
         st = mg_shape_open(&A, r, &C, err);
+    if (!st && C.n && gain) {
+        /* the area of the part's footprint (over the heights) the new region covers */
+        mg_shape G = {0};
+        st = an_bool(&C, &F, MG_BOOL_INTERSECTION, &G, err);
+        *gain = G.n ? mg_shape_area(&G) : 0.0;
+        mg_shape_free(&G);
+    }
     if (!st && C.n)
         st = an_bool(&pr->shape, &C, MG_BOOL_UNION, &N, err);
     if (!st && C.n) {
@@ -229,75 +245,308 @@ static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_sh
             *grew = true;
         }
     }
-done:
-    mg_shape_free(&W);
     mg_shape_free(&box);
     mg_shape_free(&U);
     mg_shape_free(&A);
     mg_shape_free(&C);
     mg_shape_free(&N);
+    mg_shape_free(&F);
     return st;
 }
 
-mg_status opt_flip(const mg_joint *j, double r, mg_joint *out, opt_flip_report *rep, mg_error *err)
+/* A cut the stage works on: an original cut, or a new one on a mating part. */
+typedef struct fcut {
+    size_t part, idx;   /* a->parts[part].cuts[idx] */
+    double r;
+    mg_shape W;         /* window, cut frame */
+    bool isnew;
+    size_t from;        /* new cuts: the fcut whose residual it takes */
+    mg_frame frame;     /* new cuts: part-local frame (from the normal) and depth */
+    double depth;
+} fcut;
+
+typedef struct flist {
+    fcut *c;
+    size_t n, cap;
+} flist;
+
+static mg_status fpush(flist *l, mg_error *err)
 {
+    if (l->n == l->cap) {
+        size_t nc = l->cap ? 2 * l->cap : 16;
+        fcut *nf = realloc(l->c, nc * sizeof *nf);
+        if (!nf)
+            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        l->c = nf;
+        l->cap = nc;
+    }
+    memset(&l->c[l->n++], 0, sizeof *l->c);
+    return MG_OK;
+}
+
+/* Gauss-Seidel passes over every cut; pass 0 of a run without own design allowed. */
+static mg_status run_passes(mg_an_joint *a, const mg_an_joint *design, flist *L, int npass, bool first_restricted,
+                            const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
+{
+    mg_status st = MG_OK;
+    for (int pass = 0; pass < npass && !st; pass++) {
+        bool any = false, own = !(first_restricted && pass == 0);
+        char stage[64];
+        snprintf(stage, sizeof stage, "flip pass %d", rep->passes + 1);
+        for (size_t i = 0; i < L->n && !st; i++) {
+            if (o->progress)
+                o->progress(o->progress_user, stage, (int)i, (int)L->n, 0.0);
+            bool grew = false;
+            st = grow_cut(a, design, &L->c[i].W, L->c[i].r, L->c[i].part, L->c[i].idx, own, &grew, NULL, err);
+            if (grew) {
+                any = true;
+                rep->grown++;
+            }
+        }
+        rep->passes++;
+        if (o->progress)
+            o->progress(o->progress_user, stage, (int)L->n, (int)L->n, 0.0);
+        if (!any && own)
+            break;
+    }
+    return st;
+}
+
+/* Append an empty prism to part m of the evaluated joint. */
+static mg_status add_prism(mg_an_part *p, const mg_frame *frame, double depth, mg_error *err)
+{
+    mg_prism *np = realloc(p->cuts, (p->ncuts + 1) * sizeof *np);
+    if (!np)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    p->cuts = np;
+    mg_prism *pr = &p->cuts[p->ncuts++];
+    memset(pr, 0, sizeof *pr);
+    pr->frame = *frame;
+    pr->zlo = -depth;
+    pr->zhi = INFINITY;
+    return MG_OK;
+}
+
+/* New cuts: where the residual f_i - C_i of cut i still lies in another part m, try a
+ * cut on m along the same direction, from the tool's side (same depth range) and from
+ * the opposite side (plane at the floor, same depth), windowed to dilate(residual, 2r).
+ * Kept only when it removes something (every rule of grow_cut holds for it). */
+static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, size_t norig, const mg_opt_options *o,
+                          opt_flip_report *rep, mg_error *err)
+{
+    mg_status st = MG_OK;
+    for (size_t i = 0; i < norig && !st; i++) {
+        if (o->progress)
+            o->progress(o->progress_user, "flip new cuts", (int)i, (int)norig, 0.0);
+        fcut src = L->c[i];
+        mg_an_part *pk = &a->parts[src.part];
+        const mg_prism *pi = &pk->cuts[src.idx];
+        mg_shape R = {0}, Wr = {0};
+        st = an_bool(&design->parts[src.part].cuts[src.idx].shape, &pi->shape, MG_BOOL_DIFFERENCE, &R, err);
+        if (!st && R.n && mg_shape_area(&R) > 1e-4)
+            st = mg_shape_dilate(&R, 2.0 * src.r, &Wr, err);
+        mg_frame wi = world_frame(pk, &pi->frame);
+        double depth = -pi->zlo, rarea = R.n ? mg_shape_area(&R) : 0.0;
+        for (size_t m = 0; m < a->nparts && !st && Wr.n; m++) {
+            if (m == src.part)
+                continue;
+            mg_an_part *pm = &a->parts[m];
+            for (int side = 0; side < 2 && !st; side++) {
+                /* the full depth range first, then shallower ones (the plane stays, so
+                 * from the tool's side the floor rises and from the other side the top
+                 * drops: a layer next to the far end may block every disk); the trial
+                 * that removes the most of the part's footprint x depth wins */
+                static const double frac[] = {1.0, 0.9, 0.75, 0.5, 0.25};
+                double best = 1e-4;
+                int bestk = -1;
+                mg_shape bestW = {0}, bestC = {0};
+                mg_frame bestf;
+                memset(&bestf, 0, sizeof bestf);
+                for (int q = 0; q < 5 && !st; q++) {
+                    double d = depth * frac[q];
+                    mg_vec3 org = side ? an_add3(wi.origin, an_scale3(wi.n, -depth)) : wi.origin;
+                    mg_vec3 nw = side ? an_scale3(wi.n, -1.0) : wi.n;
+                    mg_frame fl, fw;
+                    st = mg_frame_from_normal(mg_xform_apply(&pm->inv, org), an_rot(&pm->inv, nw), &fl, err);
+                    if (st)
+                        break;
+                    fw = world_frame(pm, &fl);
+                    double A[2][2];
+                    mg_vec2 t;
+                    opt_frame_map(&wi, &fw, A, &t);
+                    mg_shape W = {0};
+                    st = opt_shape_xform(&Wr, A, t, &W, err);
+                    if (!st)
+                        st = add_prism(pm, &fl, d, err);
+                    bool grew = false;
+                    double gain = 0.0;
+                    if (!st)
+                        st = grow_cut(a, design, &W, src.r, m, pm->ncuts - 1, true, &grew, &gain, err);
+                    pm->ncuts--; /* the trial prism comes off again */
+                    mg_prism *tp = &pm->cuts[pm->ncuts];
+                    if (!st && grew && gain * d > best) {
+                        best = gain * d;
+                        bestk = q;
+                        mg_shape_free(&bestW);
+                        mg_shape_free(&bestC);
+                        bestW = W;
+                        W = (mg_shape){0};
+                        bestC = tp->shape;
+                        tp->shape = (mg_shape){0};
+                        bestf = fl;
+                    }
+                    mg_shape_free(&tp->shape);
+                    mg_shape_free(&W);
+                    if (bestk == 0 && gain >= 0.5 * rarea)
+                        break; /* the full range takes most of the residual */
+                }
+                if (!st && bestk >= 0) {
+                    double d = depth * frac[bestk];
+                    st = add_prism(pm, &bestf, d, err);
+                    if (!st) {
+                        mg_prism *pr = &pm->cuts[pm->ncuts - 1];
+                        pr->shape = bestC;
+                        bestC = (mg_shape){0};
+                        pr->bbox = mg_shape_bbox(&pr->shape);
+                        st = fpush(L, err);
+                    }
+                    if (!st) {
+                        fcut *c = &L->c[L->n - 1];
+                        c->part = m;
+                        c->idx = pm->ncuts - 1;
+                        c->r = src.r;
+                        c->W = bestW;
+                        bestW = (mg_shape){0};
+                        c->isnew = true;
+                        c->from = i;
+                        c->frame = bestf;
+                        c->depth = d;
+                        rep->new_cuts++;
+                    }
+                }
+                mg_shape_free(&bestW);
+                mg_shape_free(&bestC);
+            }
+        }
+        mg_shape_free(&R);
+        mg_shape_free(&Wr);
+    }
+    return st;
+}
+
+static void unique_cut_name(const mg_part *p, const char *base, char *out, size_t cap)
+{
+    snprintf(out, cap, "%s", base);
+    for (int k = 2; k < 10000; k++) {
+        bool clash = false;
+        for (size_t c = 0; c < p->ncuts; c++)
+            if (p->cuts[c].name && strcmp(p->cuts[c].name, out) == 0)
+                clash = true;
+        if (!clash)
+            return;
+        snprintf(out, cap, "%s_%d", base, k);
+    }
+}
+
+/* The profile a cut is written with: dilate(polyarc(erode(C)), r) = C (C is r-open). */
+static mg_status final_profile(const mg_shape *C, double r, mg_csg **out, mg_error *err)
+{
+    *out = NULL;
+    mg_shape path = {0};
+    mg_status st = mg_shape_erode(C, r, &path, err);
+    if (!st && path.n) {
+        *out = opt_dilated_profile(&path, r);
+        if (!*out)
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    mg_shape_free(&path);
+    return st;
+}
+
+static mg_status append_new_cut(const mg_joint *j, mg_joint *out, const fcut *c, const fcut *from, mg_csg *prof,
+                                mg_error *err)
+{
+    mg_part *p = &out->parts[c->part];
+    mg_cut *nc = realloc(p->cuts, (p->ncuts + 1) * sizeof *nc);
+    if (!nc) {
+        mg_csg_free(prof);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    p->cuts = nc;
+    const mg_part *sp = &j->parts[from->part];
+    const char *sname = sp->cuts[from->idx].name ? sp->cuts[from->idx].name : "cut";
+    char base[160], name[192];
+    snprintf(base, sizeof base, "%s_%s_fit", sp->name ? sp->name : "part", sname);
+    unique_cut_name(p, base, name, sizeof name);
+    mg_cut *cut = &p->cuts[p->ncuts];
+    memset(cut, 0, sizeof *cut);
+    cut->frame = c->frame;
+    cut->depth = c->depth;
+    cut->radius = fabs(c->r - j->tool_radius) <= 1e-12 ? NAN : c->r;
+    cut->profile = prof;
+    cut->name = mg_strdup(name);
+    if (!cut->name)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    p->ncuts++;
+    return MG_OK;
+}
+
+mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_joint *out, opt_flip_report *rep, mg_error *err)
+{
+    bool allow_new = !o->no_new_cuts;
     memset(rep, 0, sizeof *rep);
     mg_an_joint *a = NULL, *design = NULL;
+    flist L = {0};
     mg_status st = mg_an_build(j, r, 0, 0.0, &a, err); /* cuts = open(f_i, r_i): MO */
     if (!st)
         st = mg_an_build(j, 0.0, MG_AN_EXACT, 0.0, &design, err);
-    mg_shape *f = NULL;
-    size_t ncut = 0;
-    for (size_t k = 0; k < j->nparts; k++)
-        ncut += j->parts[k].ncuts;
-    if (!st && !(f = calloc(ncut + 1, sizeof *f)))
-        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    for (size_t k = 0, g = 0; k < j->nparts && !st; k++)
-        for (size_t c = 0; c < j->parts[k].ncuts && !st; c++, g++)
-            st = mg_shape_copy(&f[g], &design->parts[k].cuts[c].shape, err);
-    for (int pass = 0; pass < FLIP_PASSES && !st; pass++) {
-        bool any = false;
-        for (size_t k = 0, g = 0; k < j->nparts && !st; k++)
-            for (size_t c = 0; c < j->parts[k].ncuts && !st; c++, g++) {
-                double rc = mg_cut_radius(j, &j->parts[k].cuts[c], r);
-                if (!(rc > 0.0) || f[g].n == 0)
-                    continue;
-                bool grew = false;
-                st = grow_cut(a, design, &f[g], rc, k, c, pass > 0, &grew, err);
-                if (grew) {
-                    any = true;
-                    rep->grown++;
-                }
-            }
-        rep->passes = pass + 1;
-        if (!any && pass > 0)
-            break;
-    }
-    /* write every grown or opened cut back as dilate(erode(C), r) = C (C is r-open) */
-    for (size_t k = 0, g = 0; k < j->nparts && !st; k++)
-        for (size_t c = 0; c < j->parts[k].ncuts && !st; c++, g++) {
+    for (size_t k = 0; k < j->nparts && !st; k++)
+        for (size_t c = 0; c < j->parts[k].ncuts && !st; c++) {
             double rc = mg_cut_radius(j, &j->parts[k].cuts[c], r);
-            mg_cut *cut = &out->parts[k].cuts[c];
-            if (!(rc > 0.0))
+            const mg_shape *f = &design->parts[k].cuts[c].shape;
+            if (!(rc > 0.0) || f->n == 0)
                 continue;
-            mg_shape path = {0};
-            st = mg_shape_erode(&a->parts[k].cuts[c].shape, rc, &path, err);
-            if (!st && path.n == 0) {
-                st = opt_wrap_open(cut, rc, err); /* nothing millable: it removes nothing */
-            } else if (!st) {
-                mg_csg *prof = opt_dilated_profile(&path, rc);
-                if (!prof)
-                    st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-                else {
-                    mg_csg_free(cut->profile);
-                    cut->profile = prof;
-                }
-            }
-            mg_shape_free(&path);
+            st = fpush(&L, err);
+            if (st)
+                break;
+            fcut *fc = &L.c[L.n - 1];
+            fc->part = k;
+            fc->idx = c;
+            fc->r = rc;
+            st = mg_shape_dilate(f, 2.0 * rc, &fc->W, err);
         }
-    for (size_t g = 0; f && g < ncut; g++)
-        mg_shape_free(&f[g]);
-    free(f);
+    size_t norig = L.n;
+    if (!st)
+        st = run_passes(a, design, &L, FLIP_PASSES, true, o, rep, err);
+    if (!st && allow_new) {
+        st = new_cuts(a, design, &L, norig, o, rep, err);
+        if (!st && L.n > norig)
+            st = run_passes(a, design, &L, 2, false, o, rep, err);
+    }
+    /* write every cut back as dilate(erode(C), r) (or open(profile, r) when nothing is
+     * millable: it removes nothing), then the new cuts */
+    for (size_t i = 0; i < L.n && !st; i++) {
+        const fcut *c = &L.c[i];
+        mg_csg *prof = NULL;
+        st = final_profile(&a->parts[c->part].cuts[c->idx].shape, c->r, &prof, err);
+        if (st)
+            break;
+        if (c->isnew) {
+            if (prof)
+                st = append_new_cut(j, out, c, &L.c[c->from], prof, err);
+            continue;
+        }
+        mg_cut *cut = &out->parts[c->part].cuts[c->idx];
+        if (prof) {
+            mg_csg_free(cut->profile);
+            cut->profile = prof;
+        } else {
+            st = opt_wrap_open(cut, c->r, err);
+        }
+    }
+    for (size_t i = 0; i < L.n; i++)
+        mg_shape_free(&L.c[i].W);
+    free(L.c);
     mg_an_free(a);
     mg_an_free(design);
     return st;

@@ -8,16 +8,23 @@
 typedef struct opt_flip_report {
     int passes;    /* Gauss-Seidel passes run */
     size_t grown;  /* cut updates that grew a cut */
+    size_t new_cuts; /* cuts added to mating parts */
 } opt_flip_report;
 
 /* The flip-open result of the design j at radius r (per-cut radii apply): `out` must be a
- * clone of j; every cut with a radius > 0 gets the profile dilate(polyarc(g), r_c), or
+ * clone of j; cuts are added to mating parts unless o->no_new_cuts; progress via
+ * o->progress (stage "flip pass N" / "flip new cuts"); every cut with a radius > 0 gets the profile dilate(polyarc(g), r_c), or
  * open(profile, r_c) when its mill path g is empty. Millable as written. */
-mg_status opt_flip(const mg_joint *j, double r, mg_joint *out, opt_flip_report *rep, mg_error *err);
+mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_joint *out, opt_flip_report *rep, mg_error *err);
 
 /* dilate(polyarc(g), r) as a CSG tree (the XOR of the loops = the even-odd region);
  * NULL when out of memory. g must have at least one loop. */
 mg_csg *opt_dilated_profile(const mg_shape *g, double r);
+/* out = A p + t on every vertex (A orthogonal; a reflection reverses the loops so the
+ * orientation stays outer = counter-clockwise). */
+mg_status opt_shape_xform(const mg_shape *in, const double A[2][2], mg_vec2 t, mg_shape *out, mg_error *err);
+/* p_C = A p_S + t between the 2D coordinates of two frames with (anti)parallel normals. */
+void opt_frame_map(const mg_frame *S, const mg_frame *C, double A[2][2], mg_vec2 *t);
 /* open(profile, r) around a cut's profile (in place). */
 mg_status opt_wrap_open(mg_cut *c, double r, mg_error *err);
 

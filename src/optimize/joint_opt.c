@@ -41,7 +41,7 @@ static mg_vec3 unit3(mg_vec3 a)
 }
 
 /* out = A p + t on every vertex (A orthogonal; bulges negate when det A < 0). */
-static mg_status shape_xform(const mg_shape *in, const double A[2][2], mg_vec2 t, mg_shape *out, mg_error *err)
+mg_status opt_shape_xform(const mg_shape *in, const double A[2][2], mg_vec2 t, mg_shape *out, mg_error *err)
 {
     mg_status st = mg_shape_copy(out, in, err);
     if (st != MG_OK)
@@ -80,7 +80,7 @@ static mg_status shape_xform(const mg_shape *in, const double A[2][2], mg_vec2 t
 }
 
 /* p_cut = A p_slice + t for a slice frame S and a cut frame C with parallel normals. */
-static void slice_to_cut(const mg_frame *S, const mg_frame *C, double A[2][2], mg_vec2 *t)
+void opt_frame_map(const mg_frame *S, const mg_frame *C, double A[2][2], mg_vec2 *t)
 {
     A[0][0] = dot3(S->u, C->u);
     A[0][1] = dot3(S->v, C->u);
@@ -95,7 +95,7 @@ static void cut_to_slice(const mg_frame *S, const mg_frame *C, double B[2][2], m
 {
     double A[2][2];
     mg_vec2 t;
-    slice_to_cut(S, C, A, &t);
+    opt_frame_map(S, C, A, &t);
     B[0][0] = A[0][0];
     B[0][1] = A[1][0];
     B[1][0] = A[0][1];
@@ -536,9 +536,9 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_j
             mg_slice_cut *c = &P.cuts[P.ncuts];
             c->part = gc[g].part;
             c->radius = gc[g].radius;
-            st = shape_xform(&gc[g].design, B, tb, &c->design, err);
+            st = opt_shape_xform(&gc[g].design, B, tb, &c->design, err);
             if (st == MG_OK && gc[g].done) {
-                st = shape_xform(&gc[g].opt, B, tb, &c->path, err);
+                st = opt_shape_xform(&gc[g].opt, B, tb, &c->path, err);
                 c->frozen = true;
             }
             if (!gc[g].done)
@@ -559,9 +559,9 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_j
                     if (st == MG_OK && ap.n) {
                         double A[2][2];
                         mg_vec2 t;
-                        slice_to_cut(&plane, &G->frame, A, &t);
+                        opt_frame_map(&plane, &G->frame, A, &t);
                         mg_shape_free(&G->opt);
-                        st = shape_xform(&ap, A, t, &G->opt, err);
+                        st = opt_shape_xform(&ap, A, t, &G->opt, err);
                         G->done = st == MG_OK;
                         mg_shape_free(&P.cuts[i].path);
                         P.cuts[i].path = ap;
@@ -642,8 +642,8 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_j
                     } else {
                         double A[2][2];
                         mg_vec2 t;
-                        slice_to_cut(&plane, &G->frame, A, &t);
-                        st = shape_xform(&P.cuts[i].path, A, t, &G->opt, err);
+                        opt_frame_map(&plane, &G->frame, A, &t);
+                        st = opt_shape_xform(&P.cuts[i].path, A, t, &G->opt, err);
                     }
                     G->done = st == MG_OK;
                     if (G->done && !keep_mo)
@@ -694,18 +694,22 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     if (init && strcmp(init, "mo") != 0 && strcmp(init, "odf") != 0 && strcmp(init, "flip") != 0)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected flip, mo or odf)",
                        init);
-    if (init && strcmp(init, "flip") == 0) {
+    if (!init || strcmp(init, "flip") == 0) {
         mg_joint *w = mg_joint_clone(j);
         if (!w)
             return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         opt_flip_report fr;
-        mg_status fs = opt_flip(j, r, w, &fr, err);
+        mg_status fs = opt_flip(j, r, o, w, &fr, err);
         if (fs != MG_OK) {
             mg_joint_free(w);
             return fs;
         }
-        if (rep)
+        if (rep) {
             memset(rep, 0, sizeof *rep);
+            rep->flip_passes = fr.passes;
+            rep->flip_grown = fr.grown;
+            rep->flip_new_cuts = fr.new_cuts;
+        }
         *out = w;
         return MG_OK;
     }
