@@ -1,6 +1,8 @@
 /* Benchmark of the slice optimiser: the 2D square-peg and dovetail cases at r = 3.175 mm
  * (time per loss+gradient evaluation, time of a full 250-iteration run, violation areas
- * before/after), and optionally a whole joint: opt_bench [FILE.mxg [ITERATIONS]]. */
+ * before/after), then whole joints: opt_bench [--gradient N] FILE.mxg... (wall time of
+ * mg_joint_optimize per joint: the default flip method, or with --gradient the paper's
+ * gradient method from MO with N iterations). */
 #include "migumi/optimize.h"
 
 #include <math.h>
@@ -96,34 +98,57 @@ int main(int argc, char **argv)
         mg_slice_problem_free(&mo);
         mg_slice_problem_free(&p);
     }
-    if (argc > 1) {
+    /* whole joints: opt_bench [--gradient N] FILE.mxg... -- wall time of mg_joint_optimize
+     * per joint with the default method (flip), or the gradient method (init "mo", N
+     * iterations) with --gradient */
+    int gradient = 0;
+    double total = 0.0, worst = 0.0;
+    int nj = 0;
+    for (int a = 1; a < argc; a++) {
+        if (!strcmp(argv[a], "--gradient") && a + 1 < argc) {
+            gradient = atoi(argv[++a]);
+            continue;
+        }
         mg_joint *j = NULL;
         mg_error err;
-        if (mg_mxg_load(argv[1], NULL, 0, &j, &err) != MG_OK) {
+        if (mg_mxg_load(argv[a], NULL, 0, &j, &err) != MG_OK) {
             char line[2048];
             mg_error_format(&err, line, sizeof line);
             fprintf(stderr, "%s\n", line);
             return 1;
         }
-        if (argc > 2)
-            o.iterations = atoi(argv[2]);
+        mg_opt_options oj;
+        mg_opt_options_default(&oj);
+        if (gradient > 0)
+            oj.iterations = gradient;
         mg_joint *out = NULL;
         mg_joint_opt_report rep;
         double t0 = now_s();
-        if (mg_joint_optimize(j, j->tool_radius, "mo", &o, &out, &rep, &err) != MG_OK) {
+        if (mg_joint_optimize(j, j->tool_radius, gradient > 0 ? "mo" : "flip", &oj, &out, &rep, &err) != MG_OK) {
             char line[2048];
             mg_error_format(&err, line, sizeof line);
             fprintf(stderr, "%s\n", line);
             mg_joint_free(j);
             return 1;
         }
-        printf("%s: %zu slices, %zu cuts, %d iterations, %.2f s; slice V %.3f -> %.3f mm^3 (overlap %.3f -> %.3f, gap "
-               "%.3f -> %.3f); loss %.4f -> %.4f\n",
-               argv[1], rep.nslices, rep.ncuts_optimised, o.iterations, now_s() - t0,
-               rep.overlap_before + rep.gap_before, rep.overlap_after + rep.gap_after, rep.overlap_before,
-               rep.overlap_after, rep.gap_before, rep.gap_after, rep.loss_before, rep.loss_after);
+        double dt = now_s() - t0;
+        total += dt;
+        worst = dt > worst ? dt : worst;
+        nj++;
+        size_t ncut = 0;
+        for (size_t k = 0; k < j->nparts; k++)
+            ncut += j->parts[k].ncuts;
+        if (gradient > 0)
+            printf("%-48s %zu parts %2zu cuts  gradient %d it  %7.2f s  slice V %.3f -> %.3f mm^3\n", argv[a],
+                   j->nparts, ncut, gradient, dt, rep.overlap_before + rep.gap_before,
+                   rep.overlap_after + rep.gap_after);
+        else
+            printf("%-48s %zu parts %2zu cuts  flip %d passes %2zu new cuts  %7.2f s\n", argv[a], j->nparts, ncut,
+                   rep.flip_passes, rep.flip_new_cuts, dt);
         mg_joint_free(out);
         mg_joint_free(j);
     }
+    if (nj)
+        printf("%d joints: total %.2f s, mean %.2f s, worst %.2f s\n", nj, total, total / nj, worst);
     return 0;
 }

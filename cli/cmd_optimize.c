@@ -35,7 +35,9 @@ const char *const help_optimize =
     "  -o OUT.mxg          output joint (written atomically)\n"
     "  --init flip|mo|odf  method (default flip, see above)\n"
     "  --no-new-cuts       flip: never add a cut to a part\n"
-    "  --clearance C       mo/odf: extra spacing between mating mill paths, mm (default 0)\n"
+    "  --clearance C       fit allowance in mm (default 0 = press fit): flip opens a gap of\n"
+    "                      about C at every interface a cut can reach; mo/odf add C to the\n"
+    "                      target mill-path distance\n"
     "  --iterations N      mo/odf: AdamW iterations per slice (default 250)\n"
     "  --lr X              mo/odf: coordinate learning rate in mm (default 0.09 = 0.003 x 30 mm)\n"
     "  --report FILE.json  write the losses and slice violation areas as JSON\n"
@@ -234,10 +236,6 @@ int cmd_optimize(int argc, char **argv)
     if (!in || !outp) {
         cli_sets_free(&sets);
         return cli_usage_error("optimize", "needs FILE and -o OUT.mxg");
-    }
-    if (!strcmp(init, "flip") && o.clearance != 0.0) {
-        cli_sets_free(&sets);
-        return cli_usage_error("optimize", "--clearance works with --init mo or odf (flip fits the parts exactly)");
     }
     mg_joint *j = NULL;
     rc = cli_load_joint(in, &sets, &j);

@@ -307,6 +307,30 @@ static void test_flip_new_cut(void **state)
     mg_joint_free(j);
 }
 
+/* A fit allowance c: the first part in file order whose cut reaches an interface moves
+ * its wall back by c. The pocket grows from the rounded 12 mm square by c: gap =
+ * (P c + pi c^2) L with P the rounded square's perimeter; no overlap; still millable. */
+static void test_flip_clearance(void **state)
+{
+    (void)state;
+    const double r = 3.175, c = 0.2, a = 12.0, L = 15.0;
+    mg_joint *j = load("tests/examples/square_peg.mxg");
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    o.clearance = c;
+    mg_joint *out = NULL;
+    mg_error err;
+    assert_int_equal(mg_joint_optimize(j, r, NULL, &o, &out, NULL, &err), MG_OK);
+    eval e = evaluate(out, j, r);
+    double P = 4.0 * (a - 2.0 * r) + 2.0 * M_PI * r, expect = (P * c + M_PI * c * c) * L;
+    printf("clearance %.2f: gap %.4f (expected %.4f), overlap %.6f\n", c, e.gap, expect, e.overlap);
+    assert_true(e.millable);
+    assert_true(e.overlap <= 1e-6);
+    assert_near(e.gap, expect, 0.02 * expect);
+    mg_joint_free(out);
+    mg_joint_free(j);
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -369,6 +393,7 @@ int main(void)
         cmocka_unit_test(test_flip_peg),
         cmocka_unit_test(test_flip_dovetail),
         cmocka_unit_test(test_flip_new_cut),
+        cmocka_unit_test(test_flip_clearance),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

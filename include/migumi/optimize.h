@@ -47,7 +47,10 @@ typedef struct mg_opt_options {
     /* loss weights: L = lambda_s L_S + lambda_p L_P + lambda_occ L_occ + lambda_b L_B + lambda_free L_F */
     double lambda_s, lambda_p, lambda_occ, lambda_b; /* 1, 1, 0.1, 50 */
     double lambda_free;   /* 1: walls outside the coupling region stay on the design wall */
-    double clearance;     /* extra mill-path spacing in L_P (mm); 0 */
+    double clearance;     /* fit allowance (mm); 0. mo/odf: extra mill-path spacing in L_P;
+                           * flip: a cut may also remove what lies within it of another
+                           * part, so a gap of about this width opens at every interface a
+                           * cut can reach (the first cut in file order gives way) */
     double spacing;       /* contour sample spacing (mm); 0 = r / 8 */
     double grid;          /* occupancy grid cell (mm); 0 = r / 4 */
     double alpha;         /* occupancy sigmoid sharpness (1/mm); 0 = 4 / grid */

@@ -150,7 +150,7 @@ static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
 static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t k, size_t ci, const mg_shape *clip,
-                               mg_shape *out, mg_shape *foot, mg_error *err)
+                               double clear, mg_shape *out, mg_shape *foot, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     if (foot)
@@ -179,6 +179,14 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
             if (!st && S.n)
                 st = an_bool_acc(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
+        }
+        if (!st && K.n && O.n && clear > 0.0 && !design) {
+            /* a fit allowance: part k may also remove what lies within `clear` of the
+             * others' material */
+            mg_shape Od = {0};
+            st = mg_shape_dilate(&O, clear, &Od, err);
+            mg_shape_free(&O);
+            O = Od;
         }
         if (!st && K.n && design) {
             /* others' material that k's design does not hold is all k may remove */
@@ -209,7 +217,7 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
 /* One update of cut ci of part k inside the window W; *grew: its area grew by more than
  * 1e-6 mm^2. */
 static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_shape *W, double r, size_t k, size_t ci,
-                          bool own, bool *grew, double *gain, mg_error *err)
+                          bool own, double clear, bool *grew, double *gain, mg_error *err)
 {
     *grew = false;
     if (gain)
@@ -221,7 +229,7 @@ static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_sh
     mg_bbox2 b = mg_shape_bbox(W);
     mg_status st = an_rect_shape(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
     if (!st)
-        st = unsafe_region(a, own ? NULL : design, k, ci, &box, &U, gain ? &F : NULL, err);
+        st = unsafe_region(a, own ? NULL : design, k, ci, &box, clear, &U, gain ? &F : NULL, err);
     if (!st)
         st = an_bool(W, &U, MG_BOOL_DIFFERENCE, &A, err);
     if (!st && A.n)
@@ -297,7 +305,8 @@ static mg_status run_passes(mg_an_joint *a, const mg_an_joint *design, flist *L,
             if (o->progress)
                 o->progress(o->progress_user, stage, (int)i, (int)L->n, 0.0);
             bool grew = false;
-            st = grow_cut(a, design, &L->c[i].W, L->c[i].r, L->c[i].part, L->c[i].idx, own, &grew, NULL, err);
+            st = grow_cut(a, design, &L->c[i].W, L->c[i].r, L->c[i].part, L->c[i].idx, own, o->clearance, &grew, NULL,
+                          err);
             if (grew) {
                 any = true;
                 rep->grown++;
@@ -381,7 +390,7 @@ static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, s
                     bool grew = false;
                     double gain = 0.0;
                     if (!st)
-                        st = grow_cut(a, design, &W, src.r, m, pm->ncuts - 1, true, &grew, &gain, err);
+                        st = grow_cut(a, design, &W, src.r, m, pm->ncuts - 1, true, o->clearance, &grew, &gain, err);
                     pm->ncuts--; /* the trial prism comes off again */
                     mg_prism *tp = &pm->cuts[pm->ncuts];
                     if (!st && grew && gain * d > best) {
