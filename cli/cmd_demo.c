@@ -1,6 +1,8 @@
 /* migumi demo: the main job on the bundled joint, results written to a directory. */
 #include "cli.h"
 
+#include "migumi/analysis.h"
+#include "migumi/optimize.h"
 #include "migumi/render.h"
 #include "migumi/solid.h"
 
@@ -16,9 +18,11 @@ const char *const help_demo =
     "\n"
     "Run the main job on the bundled joint (joints/koshikake-ari-tsugi.mxg; a small\n"
     "built-in peg-in-pocket joint if that file cannot be found) and write to DIR\n"
-    "(default: out): meshes of the design (r = 0) and of the naively milled joint at\n"
-    "r = 3.175 mm (an STL per part and one 3MF each), iso renders of both, an exploded\n"
-    "render and SVG slices in the plane of every cut. Prints the paths.\n"
+    "(default: out): meshes of the design (r = 0), of the naively milled joint at\n"
+    "r = 3.175 mm and of the optimised joint (`migumi optimize`: millable and tightly\n"
+    "coupled; an STL per part and one 3MF each), iso renders, exploded renders and SVG\n"
+    "slices in the plane of every cut, the optimised program (.mxg), and the overlap and\n"
+    "gap volumes of both. Prints the paths.\n"
     "--quick uses coarser meshes (tolerance 0.05 mm) and smaller pictures (for tests).\n";
 
 static const char DEMO_JOINT[] =
@@ -68,6 +72,63 @@ static bool find_default_joint(char *buf, size_t cap)
             return true;
     }
     return false;
+}
+
+/* SVG slices of `solid` against `design` in the plane of every cut, half way down. */
+static mg_status write_slices(const mg_joint *j, const mg_solid *solid, const mg_solid *design, const char *dir,
+                              const char *prefix, const char *stem, double r, bool quick, mg_error *err)
+{
+    mg_status st = MG_OK;
+    for (size_t p = 0; st == MG_OK && p < solid->nparts; p++) {
+        const mg_solid_part *sp = &solid->parts[p];
+        for (size_t c = 0; st == MG_OK && c < sp->ncuts; c++) {
+            const mg_solid_cut *sc = &sp->cuts[c];
+            double z = -0.5 * sc->depth;
+            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .focus = true, .samples = quick ? 200 : 0};
+            so.plane = sc->frame;
+            so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x,
+                                        sc->frame.origin.y + z * sc->frame.n.y,
+                                        sc->frame.origin.z + z * sc->frame.n.z};
+            char title[512], path[PATH_MAX + 600];
+            snprintf(title, sizeof title, "%s%s: plane of %s/%s at z = %g mm, r = %g mm",
+                     j->meta.name ? j->meta.name : stem, prefix[0] ? " (optimised)" : "", sp->src->name,
+                     sc->src->name, z, r);
+            so.title = title;
+            mg_buf svg = {0};
+            mg_slice_stats ss;
+            st = mg_slice_svg_stats(solid, design, &so, &svg, &ss, err);
+            snprintf(path, sizeof path, "%s/slice-%s%s-%s.svg", dir, prefix, sp->src->name, sc->src->name);
+            if (st == MG_OK)
+                st = mg_write_file_atomic(path, svg.data, svg.len, err);
+            if (st == MG_OK)
+                printf("%s  overlap %.2f mm^2  gap %.2f mm^2\n", path, ss.overlap_area, ss.gap_area);
+            mg_buf_free(&svg);
+        }
+    }
+    return st;
+}
+
+/* V = overlap + gap of `model` (cuts milled as written) against the design j. */
+static mg_status violation(const mg_joint *model, const mg_joint *j, double r, double *ov, double *gap,
+                           mg_error *err)
+{
+    mg_an_joint *an = NULL, *design = NULL;
+    mg_coupling cp = {0};
+    mg_coupling_opts co = {0};
+    co.voxels = 32;
+    mg_status st = mg_an_build(j, 0, MG_AN_EXACT, 0, &design, err);
+    if (st == MG_OK)
+        st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
+    if (st == MG_OK)
+        st = mg_coupling_compute(an, design, &co, &cp, err);
+    if (st == MG_OK) {
+        *ov = cp.overlap;
+        *gap = cp.gap;
+    }
+    mg_coupling_free(&cp);
+    mg_an_free(an);
+    mg_an_free(design);
+    return st;
 }
 
 static int report_fail(mg_error *err)
@@ -125,14 +186,34 @@ int cmd_demo(int argc, char **argv)
     int rc = EXIT_OK_;
     mg_status st = mg_make_dirs(dir, &err);
     const double r = MG_DEFAULT_TOOL_RADIUS;
-    mg_solid *design = NULL, *milled = NULL;
+    mg_solid *design = NULL, *milled = NULL, *optimised = NULL;
+    mg_joint *opt = NULL, *mo_joint = NULL;
     if (st == MG_OK)
         st = mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &design, &err);
     if (st == MG_OK)
         st = mg_solid_build(j, r, 0, 0, &milled, &err);
+    /* the main job: make it millable and tightly coupled */
+    if (st == MG_OK)
+        st = mg_joint_optimize(j, r, NULL, NULL, &opt, NULL, &err);
+    if (st == MG_OK) {
+        snprintf(path, sizeof path, "%s/%s-optimised.mxg", dir, stembuf);
+        st = mg_mxg_save(opt, path, &err);
+        if (st == MG_OK)
+            printf("%s  (the optimised program)\n", path);
+    }
+    if (st == MG_OK)
+        st = mg_solid_build(opt, r, 0, 0, &optimised, &err);
+    double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0;
+    if (st == MG_OK)
+        st = mg_baseline(j, MG_METHOD_MO, r, &mo_joint, &err);
+    if (st == MG_OK)
+        st = violation(mo_joint, j, r, &ov0, &gp0, &err);
+    if (st == MG_OK)
+        st = violation(opt, j, r, &ov1, &gp1, &err);
     /* meshes */
-    const struct { const char *sub; mg_solid *s; } sets[2] = {{"design", design}, {"r3.175", milled}};
-    for (int k = 0; k < 2 && st == MG_OK; k++) {
+    const struct { const char *sub; mg_solid *s; } sets[3] = {
+        {"design", design}, {"r3.175", milled}, {"optimised", optimised}};
+    for (int k = 0; k < 3 && st == MG_OK; k++) {
         char sub[PATH_MAX + 64];
         snprintf(sub, sizeof sub, "%s/%s", dir, sets[k].sub);
         const char *fmts[2] = {"stl", "3mf"};
@@ -151,11 +232,12 @@ int cmd_demo(int argc, char **argv)
         }
     }
     /* renders */
-    struct { const char *name; mg_solid *s; bool exploded; } renders[3] = {
+    struct { const char *name; mg_solid *s; bool exploded; } renders[4] = {
         {"render-design.png", design, false},
         {"render-r3.175.png", milled, false},
-        {"render-exploded.png", milled, true}};
-    for (int k = 0; k < 3 && st == MG_OK; k++) {
+        {"render-exploded.png", milled, true},
+        {"render-optimised-exploded.png", optimised, true}};
+    for (int k = 0; k < 4 && st == MG_OK; k++) {
         mg_render_opts ro = {0};
         ro.exploded = renders[k].exploded;
         if (quick) {
@@ -173,40 +255,25 @@ int cmd_demo(int argc, char **argv)
         mg_image_free(&im);
     }
     /* slices in the plane of every cut, half way down the cut */
-    for (size_t p = 0; st == MG_OK && milled && p < milled->nparts; p++) {
-        const mg_solid_part *sp = &milled->parts[p];
-        for (size_t c = 0; st == MG_OK && c < sp->ncuts; c++) {
-            const mg_solid_cut *sc = &sp->cuts[c];
-            double z = -0.5 * sc->depth;
-            mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .focus = true, .samples = quick ? 200 : 0};
-            so.plane = sc->frame;
-            so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x,
-                                        sc->frame.origin.y + z * sc->frame.n.y,
-                                        sc->frame.origin.z + z * sc->frame.n.z};
-            char title[512];
-            snprintf(title, sizeof title, "%s: plane of %s/%s at z = %g mm, r = %g mm",
-                     j->meta.name ? j->meta.name : stembuf, sp->src->name, sc->src->name, z, r);
-            so.title = title;
-            mg_buf svg = {0};
-            mg_slice_stats ss;
-            st = mg_slice_svg_stats(milled, design, &so, &svg, &ss, &err);
-            snprintf(path, sizeof path, "%s/slice-%s-%s.svg", dir, sp->src->name, sc->src->name);
-            if (st == MG_OK)
-                st = mg_write_file_atomic(path, svg.data, svg.len, &err);
-            if (st == MG_OK)
-                printf("%s  overlap %.2f mm^2  gap %.2f mm^2\n", path, ss.overlap_area, ss.gap_area);
-            mg_buf_free(&svg);
-        }
-    }
+    if (st == MG_OK)
+        st = write_slices(j, milled, design, dir, "", stembuf, r, quick, &err);
+    if (st == MG_OK)
+        st = write_slices(j, optimised, design, dir, "optimised-", stembuf, r, quick, &err);
     if (st != MG_OK)
         rc = report_fail(&err);
     else {
-        printf("\ndone: the design and r = %g mm meshes, renders and slices are in %s/\n", r, dir);
+        printf("\nat r = %g mm: naive milling (MO) overlap %.2f mm^3, gap %.2f mm^3; optimised overlap %.2f mm^3, "
+               "gap %.2f mm^3 (every cut millable as written)\n",
+               r, ov0, gp0, ov1, gp1);
+        printf("done: the design, r = %g mm and optimised meshes, renders and slices are in %s/\n", r, dir);
         if (jsrc[0])
             printf("next: migumi check %s -r %g   (millability, gap and overlap volumes)\n", jsrc, r);
     }
     mg_solid_free(design);
     mg_solid_free(milled);
+    mg_solid_free(optimised);
+    mg_joint_free(opt);
+    mg_joint_free(mo_joint);
     mg_joint_free(j);
     return rc;
 }
