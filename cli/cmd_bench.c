@@ -51,7 +51,7 @@ const char *const help_gallery =
     "example: migumi gallery joints -o docs/joints\n";
 
 const char *const help_bench =
-    "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours] [--jobs N]\n"
+    "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours,gradient] [--jobs N]\n"
     "                    [--tau T] [--voxels N] [--iterations N] [--init flip|mo|odf] [--json] [--quiet]\n"
     "\n"
     "Run every method on every DIR/*.mxg joint at bit radius R (default 3.175 mm) and\n"
@@ -59,20 +59,20 @@ const char *const help_bench =
     "coupling volumes V = overlap + gap and D = deviation from the design (mm^3, exact\n"
     "slice-wise), coupled = V < T (default 135 mm^3). Baselines come from\n"
     "`migumi baseline` (design = the file as written) and are evaluated with their cuts\n"
-    "milled as written; 'ours' is `migumi optimize` (mg_joint_optimize, default: the\n"
-    "flip stage; --init mo|odf: the paper's gradient method). Prints one row per joint\n"
-    "and the summary in the form of the\n"
-    "paper's Table 1 (%M, %C) and Table 2 (median V, D), with the published numbers\n"
-    "beside ours.\n"
+    "milled as written; 'ours' is `migumi optimize` (default: the flip method) and\n"
+    "'gradient' the paper's gradient method (`migumi optimize --init mo`). Prints one\n"
+    "row per joint and the summary in the form of the paper's Table 1 (%M, %C) and\n"
+    "Table 2 (median V, D), with the published numbers beside ours.\n"
     "\n"
     "  -r R            bit radius in mm (default 3.175)\n"
-    "  --methods LIST  comma-separated (default all: design,mo,odf,dogbone,tbone,ours)\n"
+    "  --methods LIST  comma-separated (default: design,mo,odf,dogbone,tbone,ours; 'gradient'\n"
+    "                  adds the paper's gradient method, initialised from MO: minutes)\n"
     "  --jobs N        joints evaluated in parallel (default 1); output order is fixed\n"
     "  --tau T         coupling threshold (default 135 mm^3)\n"
     "  --voxels N      voxel cells across the smallest extent for the coupling's voxel\n"
     "                  metrics (default 32; they are not reported, V and D are exact)\n"
     "  --quiet         no progress lines on stderr\n"
-    "  --iterations N  optimiser iterations for 'ours' (default: the optimiser's)\n"
+    "  --iterations N  AdamW iterations of 'gradient' (and of 'ours' with --init mo|odf)\n"
     "  --init I        method of 'ours': flip (default), mo or odf (see migumi optimize)\n"
     "  --json          machine-readable output\n"
     "\n"
@@ -476,8 +476,8 @@ int cmd_gallery(int argc, char **argv)
 
 /* ------------------------------------------------------------------ bench */
 
-enum { M_DESIGN, M_MO, M_ODF, M_DOGBONE, M_TBONE, M_OURS, M_COUNT };
-static const char *const method_names[M_COUNT] = {"design", "mo", "odf", "dogbone", "tbone", "ours"};
+enum { M_DESIGN, M_MO, M_ODF, M_DOGBONE, M_TBONE, M_OURS, M_GRAD, M_COUNT };
+static const char *const method_names[M_COUNT] = {"design", "mo", "odf", "dogbone", "tbone", "ours", "gradient"};
 
 typedef struct bench_cell {
     bool run;          /* the method was asked for */
@@ -513,14 +513,14 @@ static void bench_method(const mg_joint *j, const mg_an_joint *design, int m, co
     mg_error_clear(&err);
     mg_joint *model = NULL;
     mg_status st;
-    if (m == M_OURS) {
+    if (m == M_OURS || m == M_GRAD) {
         mg_opt_options o;
         mg_opt_options_default(&o);
         if (ba->iterations > 0)
             o.iterations = ba->iterations;
         mg_joint_opt_report rep;
         memset(&rep, 0, sizeof rep);
-        st = mg_joint_optimize(j, ba->radius, ba->init, &o, &model, &rep, &err);
+        st = mg_joint_optimize(j, ba->radius, m == M_GRAD ? "mo" : ba->init, &o, &model, &rep, &err);
     } else {
         static const mg_method map[] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF, MG_METHOD_DOGBONE,
                                         MG_METHOD_TBONE};
@@ -644,7 +644,7 @@ static void paper_values(int m, double *pm, double *pc, double *pv, double *pd)
     } else if (m == M_ODF) {
         *pm = 25;
         *pc = 96.87;
-    } else if (m == M_OURS) {
+    } else if (m == M_OURS || m == M_GRAD) {
         *pm = 100;
         *pc = 90.62;
         *pv = 74.82;
@@ -818,7 +818,7 @@ int cmd_bench(int argc, char **argv)
     ba.radius = MG_DEFAULT_TOOL_RADIUS;
     ba.voxels = 32; /* the voxel metrics are not reported: keep their grid coarse */
     for (int m = 0; m < M_COUNT; m++)
-        ba.want[m] = true;
+        ba.want[m] = m != M_GRAD; /* the gradient method takes minutes: asked for by name */
     const char *dir = NULL;
     int jobs = 1;
     bool json = false, quiet = false;
