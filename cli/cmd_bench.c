@@ -532,29 +532,17 @@ static void bench_method(const mg_joint *j, const mg_an_joint *design, int m, co
         c->secs = omp_get_wtime() - t0;
         return;
     }
-    mg_an_joint *an = NULL;
-    mg_mill_report mr = {0};
-    mg_coupling cp = {0};
-    st = mg_an_build(model, ba->radius, MG_AN_EXACT, 0, &an, &err);
-    if (!st)
-        st = mg_millability(an, ba->radius, 0, &mr, &err);
-    mg_coupling_opts co = {0};
-    co.tau = ba->tau;
-    co.voxels = ba->voxels;
-    if (!st)
-        st = mg_coupling_compute(an, design, &co, &cp, &err);
+    cli_eval ev;
+    st = cli_eval_model(model, design, ba->radius, ba->tau, ba->voxels, true, &ev, &err);
     if (st) {
         cell_error(c, &err);
     } else {
         c->ok = true;
-        c->millable = mr.millable;
-        c->coupled = cp.coupled;
-        c->V = cp.violation;
-        c->D = cp.deviation;
+        c->millable = ev.millable;
+        c->coupled = ev.coupled;
+        c->V = ev.V;
+        c->D = ev.D;
     }
-    mg_coupling_free(&cp);
-    mg_mill_report_free(&mr);
-    mg_an_free(an);
     mg_joint_free(model);
     c->secs = omp_get_wtime() - t0;
 }

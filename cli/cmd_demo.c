@@ -108,29 +108,6 @@ static mg_status write_slices(const mg_joint *j, const mg_solid *solid, const mg
     return st;
 }
 
-/* V = overlap + gap of `model` (cuts milled as written) against the design j. */
-static mg_status violation(const mg_joint *model, const mg_joint *j, double r, double *ov, double *gap,
-                           mg_error *err)
-{
-    mg_an_joint *an = NULL, *design = NULL;
-    mg_coupling cp = {0};
-    mg_coupling_opts co = {0};
-    co.voxels = 32;
-    mg_status st = mg_an_build(j, 0, MG_AN_EXACT, 0, &design, err);
-    if (st == MG_OK)
-        st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
-    if (st == MG_OK)
-        st = mg_coupling_compute(an, design, &co, &cp, err);
-    if (st == MG_OK) {
-        *ov = cp.overlap;
-        *gap = cp.gap;
-    }
-    mg_coupling_free(&cp);
-    mg_an_free(an);
-    mg_an_free(design);
-    return st;
-}
-
 static int report_fail(mg_error *err)
 {
     return cli_report(err);
@@ -203,13 +180,17 @@ int cmd_demo(int argc, char **argv)
     }
     if (st == MG_OK)
         st = mg_solid_build(opt, r, 0, 0, &optimised, &err);
-    double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0;
+    cli_eval e_mo = {0}, e_opt = {0};
+    mg_an_joint *an_design = NULL;
     if (st == MG_OK)
         st = mg_baseline(j, MG_METHOD_MO, r, &mo_joint, &err);
     if (st == MG_OK)
-        st = violation(mo_joint, j, r, &ov0, &gp0, &err);
+        st = mg_an_build(j, 0, MG_AN_EXACT, 0, &an_design, &err);
     if (st == MG_OK)
-        st = violation(opt, j, r, &ov1, &gp1, &err);
+        st = cli_eval_model(mo_joint, an_design, r, 0.0, 32, false, &e_mo, &err);
+    if (st == MG_OK)
+        st = cli_eval_model(opt, an_design, r, 0.0, 32, false, &e_opt, &err);
+    mg_an_free(an_design);
     /* meshes */
     const struct { const char *sub; mg_solid *s; } sets[3] = {
         {"design", design}, {"r3.175", milled}, {"optimised", optimised}};
@@ -264,7 +245,7 @@ int cmd_demo(int argc, char **argv)
     else {
         printf("\nat r = %g mm: naive milling (MO) overlap %.2f mm^3, gap %.2f mm^3; optimised overlap %.2f mm^3, "
                "gap %.2f mm^3 (every cut millable as written)\n",
-               r, ov0, gp0, ov1, gp1);
+               r, e_mo.overlap, e_mo.gap, e_opt.overlap, e_opt.gap);
         printf("done: the design, r = %g mm and optimised meshes, renders and slices are in %s/\n", r, dir);
         if (jsrc[0])
             printf("next: migumi check %s -r %g   (millability, gap and overlap volumes)\n", jsrc, r);

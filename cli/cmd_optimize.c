@@ -83,39 +83,6 @@ static void on_progress(void *user, const char *stage, int iter, int total, doub
     fflush(stderr);
 }
 
-/* One row of the summary: the model evaluated with its cuts milled as written. */
-typedef struct sum_row {
-    bool ok, millable, coupled;
-    double overlap, gap, V, D;
-} sum_row;
-
-static void eval_row(const mg_joint *model, const mg_an_joint *design, double r, sum_row *row, mg_error *err)
-{
-    memset(row, 0, sizeof *row);
-    mg_an_joint *an = NULL;
-    mg_mill_report mr = {0};
-    mg_coupling cp = {0};
-    mg_coupling_opts co = {0};
-    co.voxels = 32; /* the voxel figures are not printed; the exact ones are */
-    mg_status st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
-    if (!st)
-        st = mg_millability(an, r, 0, &mr, err);
-    if (!st)
-        st = mg_coupling_compute(an, design, &co, &cp, err);
-    if (!st) {
-        row->ok = true;
-        row->millable = mr.millable;
-        row->coupled = cp.coupled;
-        row->overlap = cp.overlap;
-        row->gap = cp.gap;
-        row->V = cp.violation;
-        row->D = cp.deviation;
-    }
-    mg_coupling_free(&cp);
-    mg_mill_report_free(&mr);
-    mg_an_free(an);
-}
-
 /* design / MO / ODF / optimised, side by side (stdout). */
 static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
 {
@@ -133,11 +100,12 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
         mg_status st = MG_OK;
         if (m < 3)
             st = mg_baseline(j, meth[m], r, &model, &err);
-        sum_row row;
+        cli_eval row;
         memset(&row, 0, sizeof row);
+        /* the voxel figures are not printed; the exact ones are */
         if (!st)
-            eval_row(m < 3 ? model : opt, design, r, &row, &err);
-        if (!row.ok) {
+            st = cli_eval_model(m < 3 ? model : opt, design, r, 0.0, 32, true, &row, &err);
+        if (st) {
             char msg[512];
             mg_error_format(&err, msg, sizeof msg);
             printf("%-10s (not evaluated: %s)\n", names[m], msg);

@@ -144,6 +144,65 @@ static void test_dovetail_odf(void **state)
     run_case("dovetail", dovetail, true);
 }
 
+/* Three parts: A keeps a 12 x 12 peg, B the ring around it left of x = s, C the ring
+ * right of it; B and C meet A's peg at T-junctions (x = s, y = +-6). */
+static void tee3(mg_slice_problem *p, double s)
+{
+    memset(p, 0, sizeof *p);
+    p->nparts = 3;
+    p->parts = calloc(3, sizeof *p->parts);
+    p->ncuts = 3;
+    p->cuts = calloc(3, sizeof *p->cuts);
+    p->weight = 1.0;
+    for (size_t k = 0; k < 3; k++) {
+        add_rect(&p->parts[k].fixed, -15, -15, 15, 15, true);
+        p->cuts[k].part = k;
+        p->cuts[k].radius = R_TOOL;
+    }
+    add_rect(&p->cuts[0].design, -20, -20, 20, 20, true);
+    add_rect(&p->cuts[0].design, -6, -6, 6, 6, false);
+    double b[] = {-6, -6, s, -6, s, -20, 20, -20, 20, 20, s, 20, s, 6, -6, 6};
+    double c[] = {6, 6, s, 6, s, 20, -20, 20, -20, -20, s, -20, s, -6, 6, -6};
+    add_loop(&p->cuts[1].design, b, 8);
+    add_loop(&p->cuts[2].design, c, 8);
+}
+
+/* A 3-part slice with T-junctions, where A's mill-path points near a junction lie near
+ * both B's and C's paths: with the entropy down-weighting of those L_P samples the
+ * optimiser converges (no dropped steps) and beats MO. Without it (threshold 1) the same
+ * runs end at 2.7x and 3.3x the MO violation after 100+ dropped steps. */
+static void test_tee_three_parts(void **state)
+{
+    (void)state;
+    const double shift[2] = {0.0, 2.0};
+    for (int k = 0; k < 2; k++) {
+        mg_opt_options o;
+        mg_opt_options_default(&o);
+        mg_slice_problem mo, p;
+        tee3(&mo, shift[k]);
+        tee3(&p, shift[k]);
+        mg_opt_options full = o;
+        full.r_start = 1.0;
+        assert_int_equal(mg_slice_init_mo(&mo, &full, NULL), MG_OK);
+        assert_int_equal(mg_slice_init_mo(&p, &o, NULL), MG_OK);
+        double ov0, gap0, ov1, gap1;
+        assert_int_equal(mg_slice_violation(&mo, 0.05, &ov0, &gap0, NULL), MG_OK);
+        mg_opt_report rep;
+        assert_int_equal(mg_slice_optimize(&p, &o, &rep, NULL), MG_OK);
+        assert_int_equal(mg_slice_violation(&p, 0.05, &ov1, &gap1, NULL), MG_OK);
+        printf("tee, junction at x = %g: V MO %.4f mm^2, optimised %.4f mm^2 (overlap %.4f, gap %.4f), ratio %.4f; "
+               "%d steps dropped, %d halvings\n",
+               shift[k], ov0 + gap0, ov1 + gap1, ov1, gap1, (ov1 + gap1) / (ov0 + gap0), rep.rejected_steps,
+               rep.halvings);
+        assert_true(mg_slice_paths_valid(&p, 1e-6));
+        assert_true(ov0 + gap0 > 1.0);
+        assert_true(ov1 + gap1 <= 0.75 * (ov0 + gap0));
+        assert_int_equal(rep.rejected_steps, 0);
+        mg_slice_problem_free(&mo);
+        mg_slice_problem_free(&p);
+    }
+}
+
 /* Same input and options -> same output bytes. */
 static void test_deterministic(void **state)
 {
@@ -192,6 +251,7 @@ int main(void)
         cmocka_unit_test(test_square_peg),
         cmocka_unit_test(test_dovetail),
         cmocka_unit_test(test_dovetail_odf),
+        cmocka_unit_test(test_tee_three_parts),
         cmocka_unit_test(test_deterministic),
         cmocka_unit_test(test_bad_input),
     };

@@ -115,6 +115,8 @@ bool mg_xform_is_identity(const mg_xform *x, double tol);
 mg_xform mg_joint_placement(const mg_joint *j, size_t part, double key);
 /* Effective radius of a cut given the radius in force (NAN = the joint's tool radius). */
 double mg_cut_radius(const mg_joint *j, const mg_cut *c, double radius_in_force);
+/* A cut name for part p: base if no cut of p has it, else base_2, base_3, ... */
+void mg_part_unique_cut_name(const mg_part *p, const char *base, char *out, size_t cap);
 /* Part index by name, or -1. */
 long mg_joint_find_part(const mg_joint *j, const char *name);
 /* World-space bounding box of a part's stock. */

@@ -58,6 +58,10 @@ typedef struct mg_opt_options {
     double contact;       /* design contact threshold for frozen interfaces (mm); 0.3 */
     int max_halvings;     /* topology safeguard: step halvings before a step is dropped; 8 */
     bool no_new_cuts;     /* flip stage: never add a cut to a part (default false) */
+    double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2
+                               * entropy above which a mill-path sample's weight ramps to 0
+                               * (reached at +0.4); >= 1: off (docs/optimize.md §1.3) */
+    double entropy_temp;  /* 0 = r_max: softmax temperature (mm) of that weighting */
     mg_opt_progress_fn progress; /* may be NULL */
     void *progress_user;
 } mg_opt_options;

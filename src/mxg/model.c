@@ -321,3 +321,16 @@ bool mg_joint_equal(const mg_joint *a, const mg_joint *b, double tol, char *why,
     }
     return true;
 }
+
+void mg_part_unique_cut_name(const mg_part *p, const char *base, char *out, size_t cap)
+{
+    snprintf(out, cap, "%s", base);
+    for (int k = 2; k < 10000; k++) {
+        bool clash = false;
+        for (size_t c = 0; c < p->ncuts && !clash; c++)
+            clash = p->cuts[c].name && strcmp(p->cuts[c].name, out) == 0;
+        if (!clash)
+            return;
+        snprintf(out, cap, "%s_%d", base, k);
+    }
+}

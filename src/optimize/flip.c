@@ -67,8 +67,23 @@ static int cmp_dbl(const void *a, const void *b)
     return x < y ? -1 : x > y;
 }
 
+/* Samples just above and below the event height h (the height of point q along (o, n)),
+ * where they fall inside (lo, hi). */
+static mg_status push_event(hlist *l, mg_vec3 q, mg_vec3 o, mg_vec3 n, double lo, double hi, mg_error *err)
+{
+    double h = an_dot3(an_sub3(q, o), n);
+    for (int s = -1; s <= 1; s += 2)
+        if (h + s * FLIP_EVENT > lo && h + s * FLIP_EVENT < hi) {
+            mg_status st = hpush(l, h + s * FLIP_EVENT, err);
+            if (st)
+                return st;
+        }
+    return MG_OK;
+}
+
 /* Projections onto the line (o, n) of the corners of a prism's 3D box (z clipped to the
- * part's box): the heights where the prism can start or stop meeting a plane. */
+ * part's box): the heights where the prism can start or stop meeting a plane. A prism
+ * parallel to n has only its floor and top as events. */
 static mg_status prism_events(const mg_an_part *p, const mg_prism *pr, mg_vec3 o, mg_vec3 n, double lo, double hi,
                               hlist *l, mg_error *err)
 {
@@ -77,34 +92,16 @@ static mg_status prism_events(const mg_an_part *p, const mg_prism *pr, mg_vec3 o
     mg_frame w = world_frame(p, &pr->frame);
     double span = an_dot3(an_sub3(p->hi, p->lo), (mg_vec3){1, 1, 1}) + 1.0;
     double zhi = isfinite(pr->zhi) ? pr->zhi : pr->zlo + span;
-    if (fabs(an_dot3(w.n, n)) > 1.0 - 1e-9) {
-        /* parallel: only its floor and top are events */
-        double zs[2] = {pr->zlo, zhi};
-        for (int k = 0; k < 2; k++) {
-            mg_vec3 q = an_add3(w.origin, an_scale3(w.n, zs[k]));
-            double h = an_dot3(an_sub3(q, o), n);
-            for (int s = -1; s <= 1; s += 2)
-                if (h + s * FLIP_EVENT > lo && h + s * FLIP_EVENT < hi) {
-                    mg_status st = hpush(l, h + s * FLIP_EVENT, err);
-                    if (st)
-                        return st;
-                }
-        }
-        return MG_OK;
-    }
-    for (int c = 0; c < 8; c++) {
-        double x = c & 1 ? pr->bbox.maxx : pr->bbox.minx, y = c & 2 ? pr->bbox.maxy : pr->bbox.miny;
-        double z = c & 4 ? zhi : pr->zlo;
+    bool parallel = fabs(an_dot3(w.n, n)) > 1.0 - 1e-9;
+    mg_status st = MG_OK;
+    for (int c = 0; c < (parallel ? 2 : 8) && !st; c++) {
+        double x = parallel ? 0.0 : (c & 1 ? pr->bbox.maxx : pr->bbox.minx);
+        double y = parallel ? 0.0 : (c & 2 ? pr->bbox.maxy : pr->bbox.miny);
+        double z = (parallel ? c & 1 : c & 4) ? zhi : pr->zlo;
         mg_vec3 q = an_add3(an_add3(w.origin, an_scale3(w.u, x)), an_add3(an_scale3(w.v, y), an_scale3(w.n, z)));
-        double h = an_dot3(an_sub3(q, o), n);
-        for (int s = -1; s <= 1; s += 2)
-            if (h + s * FLIP_EVENT > lo && h + s * FLIP_EVENT < hi) {
-                mg_status st = hpush(l, h + s * FLIP_EVENT, err);
-                if (st)
-                    return st;
-            }
+        st = push_event(l, q, o, n, lo, hi, err);
     }
-    return MG_OK;
+    return st;
 }
 
 /* Heights (cut frame z) at which the unsafe region of cut ci of part k is sampled. */
@@ -443,20 +440,6 @@ static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, s
     return st;
 }
 
-static void unique_cut_name(const mg_part *p, const char *base, char *out, size_t cap)
-{
-    snprintf(out, cap, "%s", base);
-    for (int k = 2; k < 10000; k++) {
-        bool clash = false;
-        for (size_t c = 0; c < p->ncuts; c++)
-            if (p->cuts[c].name && strcmp(p->cuts[c].name, out) == 0)
-                clash = true;
-        if (!clash)
-            return;
-        snprintf(out, cap, "%s_%d", base, k);
-    }
-}
-
 /* The profile a cut is written with: dilate(polyarc(erode(C)), r) = C (C is r-open). */
 static mg_status final_profile(const mg_shape *C, double r, mg_csg **out, mg_error *err)
 {
@@ -486,7 +469,7 @@ static mg_status append_new_cut(const mg_joint *j, mg_joint *out, const fcut *c,
     const char *sname = sp->cuts[from->idx].name ? sp->cuts[from->idx].name : "cut";
     char base[160], name[192];
     snprintf(base, sizeof base, "%s_%s_fit", sp->name ? sp->name : "part", sname);
-    unique_cut_name(p, base, name, sizeof name);
+    mg_part_unique_cut_name(p, base, name, sizeof name);
     mg_cut *cut = &p->cuts[p->ncuts];
     memset(cut, 0, sizeof *cut);
     cut->frame = c->frame;

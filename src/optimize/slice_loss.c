@@ -2,7 +2,8 @@
  *
  *   P_k(x) SDF  = max( sdf_Fk(x), max_{i in k} (r_i - sdf_gi(x)) )    (min/max pseudo-SDF)
  *   L_S  = sum_a sum_{x in dC_i, i in a, coupled}  ds * (min_{b != a} SDF_Pb(x))^2
- *   L_P  = sum_i sum_{x in dg_i, wall coupled}     ds * (sdf_gj(x) - (r_i + r_j + c))^2
+ *   L_P  = sum_i sum_{x in dg_i, wall coupled}     w(x) ds * (sdf_gj(x) - (r_i + r_j + c))^2
+ *          w(x): entropy down-weighting of ambiguous samples, 3+ parts (slice_entropy.h)
  *   L_occ= sum_a sum_{x in grid G_a}  h^2 * (sigmoid(-alpha SDF_Pa(x)) - O_a(x))^2
  *   L_B  = sum_a sum_{y in frozen interfaces of a} ds * sum_{i in a} max(0, r_i - sdf_gi(y))^2
  *   L_F  = sum_a sum_{x on walls of a, not coupled} h * sdf_Da(x)^2   (free walls stay on the design)
@@ -12,9 +13,12 @@
  * (5) or vertex corner (8) and the witness segment (5) of the distance it is measured
  * against. The nearest-point parameter of a distance is held fixed (envelope theorem),
  * which makes the derivative of the exact distance exact; the discrete sample layout
- * (counts per segment, filters, nearest-feature choice) is piecewise constant. */
+ * (counts per segment, filters, nearest-feature choice) is piecewise constant. A weighted
+ * L_P sample (3+ parts) also depends on the witness segments of its k candidate
+ * distances; those parts of its derivative are scattered one candidate at a time. */
 #include "optimize/opt_internal.h"
 #include "optimize/slice_ctx.h"
+#include "optimize/slice_entropy.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -41,6 +45,7 @@ void mg_opt_options_default(mg_opt_options *o)
     o->clearance = 0.0;
     o->contact = 0.3;
     o->max_halvings = 8;
+    o->entropy_threshold = 0.5;
 }
 
 void mg_slice_problem_free(mg_slice_problem *p)
@@ -457,10 +462,157 @@ static void surface_term(sctx *c, size_t a, dn x, dn y, dn ds, long slotvar[MG_D
     c->t.n_surface++;
 }
 
+/* ------------------------------------------ entropy weighting of L_P (3+ parts) ----
+ * Options o->entropy_threshold and o->entropy_temp (docs/optimize.md §1.3).
+ * Fixed constants (not options): the number of candidates (opposing parts) k, and the
+ * width of the smooth ramp of w from 1 (H = threshold) to 0 (H = threshold + ramp). */
+#define OPT_ENTROPY_K 2
+#define OPT_ENTROPY_RAMP 0.4
+
+void sctx_entropy_params(const sctx *c, opt_entropy *e)
+{
+    double threshold = c->o.entropy_threshold, temp = c->o.entropy_temp;
+    e->k = OPT_ENTROPY_K;
+    e->temp = temp > 0.0 ? temp : c->rmax;
+    e->threshold = threshold;
+    e->ramp = OPT_ENTROPY_RAMP;
+}
+
+static bool entropy_on(const opt_entropy *e)
+{
+    return e && e->k >= 2 && e->temp > 0.0 && e->threshold < 1.0 && e->ramp > 0.0 &&
+           isfinite(e->temp) && isfinite(e->threshold) && isfinite(e->ramp);
+}
+
+/* Number of parts other than a with a non-empty mill path (cheap, no distances). */
+static size_t opposing_parts(const sctx *c, size_t a)
+{
+    const mg_slice_problem *p = c->p;
+    size_t n = 0;
+    for (size_t b = 0; b < p->nparts; b++) {
+        if (b == a)
+            continue;
+        for (size_t j = 0; j < p->ncuts; j++)
+            if (p->cuts[j].part == b && p->cuts[j].path.n) {
+                n++;
+                break;
+            }
+    }
+    return n;
+}
+
+typedef struct ent_cand {
+    double d;  /* unsigned distance to the nearest of the part's mill paths (their curves) */
+    double sg; /* sign of the signed distance there: d = sg * sdf */
+    size_t cut;
+    owit w;
+} ent_cand;
+
+/* Weight of mill-path point x of cut i. Fills the candidates (sorted by d, ties by part
+ * order) and dw/dd_m; returns w (1 where k_eff < 2). */
+static double path_weight_eval(const sctx *c, const opt_entropy *e, size_t i, mg_vec2 x,
+                               ent_cand cand[OPT_ENTROPY_KMAX], double dwdd[OPT_ENTROPY_KMAX], size_t *kused,
+                               double *hout)
+{
+    const mg_slice_problem *p = c->p;
+    size_t a = p->cuts[i].part;
+    size_t kmax = (size_t)(e->k > OPT_ENTROPY_KMAX ? OPT_ENTROPY_KMAX : e->k), nk = 0;
+    for (size_t b = 0; b < p->nparts; b++) {
+        if (b == a)
+            continue;
+        ent_cand best = {HUGE_VAL, 1.0, 0, {0}};
+        for (size_t j = 0; j < p->ncuts; j++) {
+            if (p->cuts[j].part != b || p->cuts[j].path.n == 0)
+                continue;
+            owit w;
+            double v = oshape_sdf(&p->cuts[j].path, x, &w);
+            if (fabs(v) < best.d) {
+                best.d = fabs(v);
+                best.sg = v < 0.0 ? -1.0 : 1.0;
+                best.cut = j;
+                best.w = w;
+            }
+        }
+        if (!isfinite(best.d))
+            continue;
+        /* insert into the sorted top-kmax list (after equal distances: part order) */
+        size_t pos = nk;
+        while (pos > 0 && cand[pos - 1].d > best.d)
+            pos--;
+        if (pos >= kmax)
+            continue;
+        size_t last = nk < kmax ? nk : kmax - 1;
+        for (size_t q = last; q > pos; q--)
+            cand[q] = cand[q - 1];
+        cand[pos] = best;
+        if (nk < kmax)
+            nk++;
+    }
+    *kused = nk;
+    *hout = 0.0;
+    for (size_t m = 0; m < nk; m++)
+        dwdd[m] = 0.0;
+    if (nk < 2)
+        return 1.0;
+    /* p_m = exp(-(d_m - d_0) / T) / Z, d_0 the smallest: no overflow */
+    double T = e->temp, pm[OPT_ENTROPY_KMAX], lp[OPT_ENTROPY_KMAX], z = 0.0;
+    for (size_t m = 0; m < nk; m++) {
+        pm[m] = exp(-(cand[m].d - cand[0].d) / T);
+        z += pm[m];
+    }
+    double lz = log(z), h = 0.0;
+    for (size_t m = 0; m < nk; m++) {
+        pm[m] /= z;
+        lp[m] = -(cand[m].d - cand[0].d) / T - lz; /* ln p_m, exact even where p_m underflows */
+        h -= pm[m] * lp[m];
+    }
+    double ln_k = log((double)nk);
+    double hn = h / ln_k;
+    *hout = hn;
+    double u = (hn - e->threshold) / e->ramp;
+    if (u <= 0.0)
+        return 1.0;
+    if (u >= 1.0)
+        return 0.0;
+    /* w = 1 - (3u^2 - 2u^3); dH/dd_m = p_m (ln p_m + H) / T */
+    double dwdu = -6.0 * u * (1.0 - u), scale = dwdu / (e->ramp * ln_k * T);
+    for (size_t m = 0; m < nk; m++)
+        dwdd[m] = scale * pm[m] * (lp[m] + h);
+    return 1.0 - u * u * (3.0 - 2.0 * u);
+}
+
+double sctx_path_weight(const sctx *c, const opt_entropy *e, size_t cut, mg_vec2 x, double *entropy,
+                        size_t *kused)
+{
+    ent_cand cand[OPT_ENTROPY_KMAX];
+    double dwdd[OPT_ENTROPY_KMAX], h = 0.0, w = 1.0;
+    size_t nk = 0;
+    if (entropy_on(e) && cut < c->p->ncuts)
+        w = path_weight_eval(c, e, cut, x, cand, dwdd, &nk, &h);
+    if (entropy)
+        *entropy = h;
+    if (kused)
+        *kused = nk;
+    return w;
+}
+
+/* Gradient only: grad += lambda * weight * coef * d f. */
+static void scatter(sctx *c, double lambda, double coef, dn f, const long slotvar[MG_DN])
+{
+    if (!c->grad)
+        return;
+    double w = lambda * c->weight * coef;
+    for (int k = 0; k < MG_DN; k++)
+        if (slotvar[k] >= 0)
+            c->grad[slotvar[k]] += w * f.d[k];
+}
+
 /* L_P at mill-path point x of cut i, whose wall point is xw: the mating mill path is the
  * cut that forms the nearest other part's surface at xw; none when that surface is a
- * fixed face (stock or another direction), which has no mill path to keep 2r away. */
-static void path_term(sctx *c, size_t i, mg_vec2 xw, dn x, dn y, dn ds, long slotvar[MG_DN])
+ * fixed face (stock or another direction), which has no mill path to keep 2r away.
+ * With 3+ parts the contribution is weighted by w(x) (entropy; slice_entropy.h). */
+static void path_term(sctx *c, const opt_entropy *ent, size_t i, mg_vec2 xw, dn x, dn y, dn ds,
+                      long slotvar[MG_DN])
 {
     const mg_slice_problem *p = c->p;
     size_t a = p->cuts[i].part;
@@ -488,8 +640,35 @@ static void path_term(sctx *c, size_t i, mg_vec2 xw, dn x, dn y, dn ds, long slo
     dseg S;
     sctx_dseg(c, &p->cuts[bj].path, (long)bj, bw.loop, bw.seg, 8, &S, slotvar);
     dn e = dn_addc(owit_sdf_dual(&bw, &S, x, y), -tau);
-    acc(c, &c->t.path, c->o.lambda_p, dn_mul(ds, dn_mul(e, e)), slotvar);
+    dn f = dn_mul(ds, dn_mul(e, e));
     c->t.n_path++;
+    if (!entropy_on(ent) || opposing_parts(c, a) < 2) {
+        acc(c, &c->t.path, c->o.lambda_p, f, slotvar); /* exactly the unweighted term */
+        return;
+    }
+    ent_cand cand[OPT_ENTROPY_KMAX];
+    double dwdd[OPT_ENTROPY_KMAX], h;
+    size_t nk;
+    double w = path_weight_eval(c, ent, i, xp, cand, dwdd, &nk, &h);
+    if (w == 1.0) {
+        acc(c, &c->t.path, c->o.lambda_p, f, slotvar);
+        return;
+    }
+    /* d(w f) = w df + f sum_m (dw/dd_m) dd_m; each d_m through its own witness segment */
+    acc(c, &c->t.path, c->o.lambda_p, dn_scale(f, w), slotvar);
+    if (!c->grad)
+        return;
+    for (size_t m = 0; m < nk; m++) {
+        if (dwdd[m] == 0.0)
+            continue;
+        long sv[MG_DN];
+        memcpy(sv, slotvar, sizeof sv);
+        dseg Sm;
+        size_t j = cand[m].cut;
+        sctx_dseg(c, &p->cuts[j].path, (long)j, cand[m].w.loop, cand[m].w.seg, 8, &Sm, sv);
+        dn dm = dn_scale(owit_sdf_dual(&cand[m].w, &Sm, x, y), cand[m].sg);
+        scatter(c, c->o.lambda_p, f.v * dwdd[m], dm, sv);
+    }
 }
 
 static size_t seg_count(double len, double spacing)
@@ -503,7 +682,7 @@ static size_t seg_count(double len, double spacing)
 }
 
 /* Samples of cut i: its mill path (L_P) and its dilated contour (L_S). */
-static void cut_terms(sctx *c, size_t i, unsigned terms)
+static void cut_terms(sctx *c, size_t i, unsigned terms, const opt_entropy *ent)
 {
     const mg_slice_problem *p = c->p;
     const mg_shape *g = &p->cuts[i].path;
@@ -544,7 +723,7 @@ static void cut_terms(sctx *c, size_t i, unsigned terms)
                         free_term(c, a, wx, wy, ds, slotvar);
                 }
                 if (kind == 1 && (terms & MG_TERM_P))
-                    path_term(c, i, xw, px, py, ds, slotvar);
+                    path_term(c, ent, i, xw, px, py, ds, slotvar);
             }
         }
         if (!(terms & (MG_TERM_S | MG_TERM_FREE)) || r <= 0.0)
@@ -656,13 +835,20 @@ static void boundary_terms(sctx *c)
 
 void sctx_eval(sctx *c, unsigned terms, double *grad)
 {
+    opt_entropy e;
+    sctx_entropy_params(c, &e);
+    sctx_eval_entropy(c, terms, grad, &e);
+}
+
+void sctx_eval_entropy(sctx *c, unsigned terms, double *grad, const opt_entropy *ent)
+{
     memset(&c->t, 0, sizeof c->t);
     c->grad = grad;
     if (grad)
         memset(grad, 0, c->nvars * sizeof *grad);
     if (terms & (MG_TERM_S | MG_TERM_P | MG_TERM_FREE))
         for (size_t i = 0; i < c->p->ncuts; i++)
-            cut_terms(c, i, terms);
+            cut_terms(c, i, terms, ent);
     if (terms & MG_TERM_OCC)
         occ_terms(c);
     if (terms & MG_TERM_B)
