@@ -102,14 +102,10 @@ static void test_joint_tenon(void **state)
     mg_joint_free(j);
 }
 
-/* Regression: the key of kine-kata-tsugi is cut from a 2 mm rim (thinner than 2r), so its
- * cut is frozen and was written as its raw design profile, whose concave waist corners a
- * bit of radius r cannot mill. Every output cut must be millable as written. */
-static void test_joint_millable(void **state)
+static mg_joint *load(const char *rel)
 {
-    (void)state;
     char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, "joints/kine-kata-tsugi.mxg");
+    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
     mg_joint *j = NULL;
     mg_error err;
     mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
@@ -119,13 +115,23 @@ static void test_joint_millable(void **state)
         printf("%s\n", line);
     }
     assert_int_equal(st, MG_OK);
+    return j;
+}
+
+/* Regression: the key of kine-kata-tsugi is cut from a 2 mm rim (thinner than 2r), so its
+ * cut is frozen and was written as its raw design profile, whose concave waist corners a
+ * bit of radius r cannot mill. Every output cut must be millable as written. */
+static void test_joint_millable(void **state)
+{
+    (void)state;
+    mg_joint *j = load("joints/kine-kata-tsugi.mxg");
+    mg_error err;
     mg_opt_options o;
     mg_opt_options_default(&o);
     o.iterations = 4; /* the schedule still ends at the full radius */
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
-    st = mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err);
-    assert_int_equal(st, MG_OK);
+    assert_int_equal(mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err), MG_OK);
     mg_an_joint *an = NULL;
     assert_int_equal(mg_an_build(out, 3.175, MG_AN_EXACT, 0, &an, &err), MG_OK);
     mg_mill_report mr = {0};
@@ -185,22 +191,6 @@ static eval evaluate(const mg_joint *model, const mg_joint *j, double r)
     mg_an_free(an);
     mg_an_free(design);
     return e;
-}
-
-static mg_joint *load(const char *rel)
-{
-    char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
-    mg_joint *j = NULL;
-    mg_error err;
-    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
-    if (st != MG_OK) {
-        char line[2048];
-        mg_error_format(&err, line, sizeof line);
-        printf("%s\n", line);
-    }
-    assert_int_equal(st, MG_OK);
-    return j;
 }
 
 static eval baseline_eval(const mg_joint *j, mg_method m, double r)
