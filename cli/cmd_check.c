@@ -14,7 +14,8 @@
 
 const char *const help_check =
     "usage: migumi check FILE [-r R] [--method design|mo|odf|dogbone|tbone] [--state K]\n"
-    "                    [--tau T] [--eps E] [--voxels N] [--exact] [--set NAME=VALUE]... [--json]\n"
+    "                    [--tau T] [--eps E] [--voxels N] [--voxel-samples K] [--exact]\n"
+    "                    [--set NAME=VALUE]... [--json]\n"
     "\n"
     "Millability and coupling of a joint at bit radius R (default: the file's tool radius).\n"
     "FILE is taken as the MXG_0 design. With --method design the file is evaluated as\n"
@@ -34,6 +35,9 @@ const char *const help_check =
     "  --tau T         coupling threshold in mm^3 (default 135)\n"
     "  --eps E         millability threshold in mm (default 0.01)\n"
     "  --voxels N      voxel cells across the smallest extent (default 256)\n"
+    "  --voxel-samples K  sample points per voxel and axis: K^3 stratified points give\n"
+    "                  each voxel its occupied fraction (default 2); 1 = the paper's\n"
+    "                  cell-centre protocol\n"
     "  --exact         (design) evaluate the cuts as written, without opening\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  --json          machine-readable output (docs/analysis.md)\n"
@@ -61,7 +65,7 @@ const char *const help_baseline =
 typedef struct check_args {
     const char *file, *out;
     double radius, key, tau, eps;
-    int voxels;
+    int voxels, voxel_samples;
     mg_method method;
     bool json, exact, have_method, assembly;
     cli_sets sets;
@@ -77,7 +81,7 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
         const char *val = NULL;
         bool takes = !strcmp(s, "-r") || !strcmp(s, "--radius") || !strcmp(s, "--method") ||
                      !strcmp(s, "--state") || !strcmp(s, "--tau") || !strcmp(s, "--eps") ||
-                     !strcmp(s, "--voxels") || !strcmp(s, "--set") || !strcmp(s, "-o");
+                     !strcmp(s, "--voxels") || !strcmp(s, "--voxel-samples") || !strcmp(s, "--set") || !strcmp(s, "-o");
         if (takes) {
             if (i + 1 >= argc)
                 return cli_usage_error(cmd, "%s needs a value", s);
@@ -102,6 +106,9 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
         } else if (!strcmp(s, "--voxels") && !baseline) {
             if (!cli_parse_int(val, 4, 4096, &a->voxels))
                 return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..4096)", val);
+        } else if (!strcmp(s, "--voxel-samples") && !baseline) {
+            if (!cli_parse_int(val, 1, 8, &a->voxel_samples))
+                return cli_usage_error(cmd, "bad --voxel-samples '%s' (an integer 1..8)", val);
         } else if (!strcmp(s, "--set")) {
             if (!cli_add_set(&a->sets, cmd, val))
                 return EXIT_USAGE;
@@ -197,6 +204,7 @@ static void print_json(const check_args *a, const mg_joint *model, double radius
     json_object_set_new(root, "coupled", json_boolean(c->coupled));
     json_t *vox = json_object();
     json_object_set_new(vox, "cell_mm", json_real(c->voxel_cell));
+    json_object_set_new(vox, "samples", json_integer(c->voxel_samples));
     json_object_set_new(vox, "grid", json_pack("[i,i,i]", c->grid[0], c->grid[1], c->grid[2]));
     json_object_set_new(vox, "overlap_mm3", json_real(clean(c->voxel_overlap)));
     json_object_set_new(vox, "gap_mm3", json_real(clean(c->voxel_gap)));
@@ -236,7 +244,8 @@ static void print_text(const check_args *a, const mg_joint *model, double radius
             printf("  (%.3f, %.3f, %.3f)", clean(cm->where.x), clean(cm->where.y), clean(cm->where.z));
         printf("\n");
     }
-    printf("\ncoupling (mm^3; exact slice-wise, voxel %.4g mm in brackets)\n", c->voxel_cell);
+    printf("\ncoupling (mm^3; exact slice-wise, voxel %.4g mm x %d^3 samples in brackets)\n", c->voxel_cell,
+           c->voxel_samples);
     printf("  %-16s %-16s %-6s %22s %22s\n", "part a", "part b", "mating", "overlap", "gap");
     for (size_t k = 0; k < c->npairs; k++) {
         const mg_pair_metrics *p = &c->pairs[k];
@@ -346,6 +355,7 @@ int cmd_check(int argc, char **argv)
     mg_coupling_opts o = {0};
     o.tau = a.tau;
     o.voxels = a.voxels;
+    o.voxel_samples = a.voxel_samples;
     if (!st)
         st = mg_coupling_compute(an, des, &o, &c, &err);
     double secs = omp_get_wtime() - t0;

@@ -166,9 +166,10 @@ static void test_peg_mo(void **state)
     assert_near(r.c.overlap, expect, 1e-6 * expect);
     assert_near(r.c.pairs[0].overlap, expect, 1e-6 * expect);
     assert_near(r.c.gap, 0, 1e-6 * expect);
-    /* off-grid walls (10 and 20 on a 30/256 grid): the voxel count is biased by the
-     * grid phase; reported, checked loosely */
-    assert_near(r.c.voxel_overlap, expect, 0.15 * expect);
+    /* off-grid walls (10 and 20 on a 30/256 grid): with the default 2^3 stratified
+     * samples per voxel the count is within 2 % (measured -0.38 %) */
+    assert_int_equal(r.c.voxel_samples, MG_VOXEL_SAMPLES_DEFAULT);
+    assert_near(r.c.voxel_overlap, expect, 0.02 * expect);
     /* D: the block gains the four corner fillets */
     assert_near(r.c.deviation, expect, 1e-6 * expect);
     assert_true(r.m.millable);
@@ -221,7 +222,7 @@ static void test_peg_bones(void **state)
     print_result("dogbone", &r);
     assert_near(r.c.overlap, 0, 1e-9);
     assert_near(r.c.gap, expect, 1e-6 * expect);
-    assert_near(r.c.voxel_gap, expect, 0.10 * expect);
+    assert_near(r.c.voxel_gap, expect, 0.02 * expect);
     assert_true(r.m.millable);
     result_free(&r);
     /* T-bone: the disk centred on an edge, half of it outside the pocket */
@@ -235,6 +236,90 @@ static void test_peg_bones(void **state)
     mg_joint_free(db);
     mg_joint_free(tb);
     mg_joint_free(j);
+}
+
+/* Peg of side a in a pocket centred at (cx, cy) of a 30 mm block, depth L. */
+static mg_joint *parse_peg_at(double a, double cx, double cy)
+{
+    char t[2048];
+    snprintf(t, sizeof t,
+             "units mm\n"
+             "tool radius 3.175\n"
+             "part block {\n"
+             "  stock box(min = [0, 0, 0], max = [30, 30, 30])\n"
+             "  cut pocket {\n"
+             "    plane origin [%.17g, %.17g, 30] normal [0, 0, 1]\n"
+             "    depth 20\n"
+             "    profile rect([%.17g, %.17g])\n"
+             "  }\n"
+             "}\n"
+             "part peg {\n"
+             "  stock box(min = [%.17g, %.17g, 10], max = [%.17g, %.17g, 30])\n"
+             "}\n",
+             cx, cy, a, a, cx - a / 2, cy - a / 2, cx + a / 2, cy + a / 2);
+    return parse(t);
+}
+
+/* Voxel MO overlap of a peg, k^3 samples per voxel (voxel metrics only). */
+static double peg_voxel_overlap(double a, double cx, double cy, int k, double *cell)
+{
+    mg_joint *j = parse_peg_at(a, cx, cy), *mo = NULL;
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), MG_OK);
+    mg_an_joint *m = NULL, *d = NULL;
+    assert_int_equal(mg_an_build(mo, R, MG_AN_EXACT, 0, &m, &err), MG_OK);
+    assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &d, &err), MG_OK);
+    mg_coupling_opts o = {0};
+    o.skip_exact = true;
+    o.voxel_samples = k;
+    mg_coupling c;
+    assert_int_equal(mg_coupling_compute(m, d, &o, &c, &err), MG_OK);
+    assert_int_equal(c.voxel_samples, k > 0 ? k : MG_VOXEL_SAMPLES_DEFAULT);
+    assert_int_equal(c.npairs, 1);
+    assert_true(c.pairs[0].mating);
+    double v = c.voxel_overlap;
+    if (cell)
+        *cell = c.voxel_cell;
+    mg_coupling_free(&c);
+    mg_an_free(m);
+    mg_an_free(d);
+    mg_joint_free(mo);
+    mg_joint_free(j);
+    return v;
+}
+
+/* Issue #5: the voxel MO overlap of natural (off-grid) pegs, side 10..20 mm, centred and
+ * off-centre, is within 2 % of (4 - pi) r^2 L with the default sampling; the strict
+ * cell-centre protocol (voxel_samples = 1) stays reachable and keeps its grid-phase bias
+ * (-5.19 % on the centred 10 mm peg). */
+static void test_peg_voxels_natural(void **state)
+{
+    (void)state;
+    const double expect = (4 - MG_PI) * R * R * L;
+    static const double sides[] = {10, 12.3, 15.7, 20};
+    static const double centres[][2] = {{15, 15}, {13.37, 16.11}, {11.9, 12.45}};
+    double worst = 0;
+    for (size_t i = 0; i < sizeof sides / sizeof *sides; i++)
+        for (size_t c = 0; c < sizeof centres / sizeof *centres; c++) {
+            if ((i + c) % 2) /* half of the combinations keeps the sanitizer run short */
+                continue;
+            double cell = 0;
+            double v = peg_voxel_overlap(sides[i], centres[c][0], centres[c][1], 0, &cell);
+            double rel = v / expect - 1;
+            fprintf(stderr, "peg a %-5g at (%g, %g): voxel overlap %.4f (%+.3f %%), cell %.6f\n", sides[i],
+                    centres[c][0], centres[c][1], v, 100 * rel, cell);
+            assert_true(fabs(rel) <= 0.02);
+            worst = fmax(worst, fabs(rel));
+        }
+    fprintf(stderr, "worst %.3f %%\n", 100 * worst);
+    /* the cell-centre protocol: 30 / 512 mm cells (10 mm / 256, coarsened), integer count */
+    double cell = 0;
+    double v1 = peg_voxel_overlap(10, 15, 15, 1, &cell);
+    assert_near(cell, 30.0 / 512, 1e-12);
+    fprintf(stderr, "cell-centre protocol: %.4f (%+.3f %%)\n", v1, 100 * (v1 / expect - 1));
+    assert_near(v1 / (cell * cell * cell), round(v1 / (cell * cell * cell)), 1e-6);
+    assert_true(v1 < 0.96 * expect && v1 > 0.93 * expect); /* -5.19 %: the phase bias */
 }
 
 /* The same on a grid-aligned stock: voxels within 2 % of the analytic values. */
@@ -261,6 +346,102 @@ static void test_peg_voxels_aligned(void **state)
     result_free(&r);
     mg_joint_free(mo);
     mg_joint_free(db);
+    mg_joint_free(j);
+}
+
+/* ODF's extra cut covers the original cut's range only: a 12 mm peg in a 15 mm deep pocket
+ * of a 30 mm block, standing 20 mm out of the block. The block's corner residuals are
+ * material of the block for 15 <= z <= 30; a cut from +z (the pocket's side, unbounded
+ * above) would also take the peg's corners for 30 < z <= 50 (counted up to the top of
+ * Omega, 2 r + one cell above the block: a gap of 55.46 mm^3 before this was fixed), so
+ * the peg's extra cut is milled from below: frame at the block top
+ * with normal -z and depth 0, removing z <= 30, where the peg ends at z = 15. */
+static const char *PEG_OUT =
+    "units mm\n"
+    "tool radius 3.175\n"
+    "part block {\n"
+    "  stock box(min = [-15, -15, 0], max = [15, 15, 30])\n"
+    "  cut pocket { plane origin [0, 0, 30] normal [0, 0, 1]; depth 15; profile rect(size = [12, 12]) }\n"
+    "}\n"
+    "part peg {\n"
+    "  stock box(min = [-6, -6, 15], max = [6, 6, 50])\n"
+    "}\n";
+
+static void test_odf_range(void **state)
+{
+    (void)state;
+    mg_joint *j = parse(PEG_OUT), *odf = NULL;
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(mg_baseline(j, MG_METHOD_ODF, R, &odf, &err), MG_OK);
+    assert_int_equal(odf->parts[1].ncuts, 1);
+    const mg_cut *x = &odf->parts[1].cuts[0];
+    assert_near(x->frame.n.z, -1, 1e-12);
+    assert_near(x->frame.origin.z, 30, 1e-12);
+    assert_near(x->depth, 0, 1e-12);
+    result r;
+    analyse(odf, j, R, true, &r);
+    print_result("odf range", &r);
+    double ref = (4 - MG_PI) * R * R * 15; /* the block's residual corners */
+    assert_near(r.c.overlap, 0, 1e-6 * ref);
+    assert_near(r.c.gap, 0, 1e-6 * ref);
+    assert_near(r.c.deviation, 2 * ref, 1e-6 * ref); /* block gains, peg loses the corners */
+    assert_true(r.m.millable);
+    assert_true(r.c.coupled);
+    result_free(&r);
+    /* the peg's flipped profile lies on the block's corners (the frame's mirror undone) */
+    mg_an_joint *a = NULL;
+    assert_int_equal(mg_an_build(odf, R, MG_AN_EXACT, 0, &a, &err), MG_OK);
+    assert_false(mg_an_part_contains(&a->parts[1], (mg_vec3){5.9, 5.9, 20}));
+    assert_false(mg_an_part_contains(&a->parts[1], (mg_vec3){-5.9, 5.9, 20}));
+    assert_true(mg_an_part_contains(&a->parts[1], (mg_vec3){5.9, 5.9, 40}));
+    assert_true(mg_an_part_contains(&a->parts[1], (mg_vec3){0, 5.9, 20}));
+    mg_an_free(a);
+    mg_joint_free(odf);
+    mg_joint_free(j);
+}
+
+/* ODF's extra cut starts where a's residual material starts: a through hole in block a
+ * whose lower half (z < 15) is emptied around it by a cut from below; the hole's corner
+ * residuals are material of a for 15 <= z <= 30 only, so the peg b loses its corners
+ * there (floor raised to the other cut's floor: frame at z = 15, depth 0) and keeps them
+ * below, where no part has them otherwise (before: a gap of 55.46 mm^3 inside Omega). */
+static const char *THRU_UNDER =
+    "units mm\n"
+    "tool radius 3.175\n"
+    "part a {\n"
+    "  stock box(min = [-15, -15, 0], max = [15, 15, 30])\n"
+    "  cut hole { plane origin [0, 0, 30] normal [0, 0, 1]; depth 31; profile rect(size = [10, 10]) }\n"
+    "  cut under { plane origin [0, 0, 0] normal [0, 0, -1]; depth 15; profile rect(size = [20, 20]) }\n"
+    "}\n"
+    "part b {\n"
+    "  stock box(min = [-5, -5, 0], max = [5, 5, 30])\n"
+    "}\n";
+
+static void test_odf_floor(void **state)
+{
+    (void)state;
+    mg_joint *j = parse(THRU_UNDER), *odf = NULL;
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    assert_int_equal(mg_baseline(j, MG_METHOD_ODF, R, &odf, &err), MG_OK);
+    assert_int_equal(odf->parts[1].ncuts, 1);
+    const mg_cut *x = &odf->parts[1].cuts[0];
+    assert_near(x->frame.n.z, 1, 1e-12);
+    assert_near(x->frame.origin.z, 15, 1e-9);
+    assert_near(x->depth, 0, 1e-12);
+    result r;
+    analyse(odf, j, R, true, &r);
+    print_result("odf floor", &r);
+    double ref = (4 - MG_PI) * R * R * 15;
+    assert_near(r.c.overlap, 0, 1e-6 * ref);
+    assert_near(r.c.gap, 0, 1e-6 * ref);
+    /* a gains the hole's corners (15 <= z <= 30) and the under cut's corners (z <= 15),
+     * b loses its corners for 15 <= z <= 30 */
+    assert_near(r.c.deviation, 3 * ref, 1e-6 * ref);
+    assert_true(r.m.millable);
+    result_free(&r);
+    mg_joint_free(odf);
     mg_joint_free(j);
 }
 
@@ -405,7 +586,10 @@ int main(void)
         cmocka_unit_test(test_peg_odf),
         cmocka_unit_test(test_peg_bones),
         cmocka_unit_test(test_peg_voxels_aligned),
+        cmocka_unit_test(test_peg_voxels_natural),
         cmocka_unit_test(test_odf_notch),
+        cmocka_unit_test(test_odf_range),
+        cmocka_unit_test(test_odf_floor),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

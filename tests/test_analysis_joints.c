@@ -1,6 +1,6 @@
 /* Slice-wise exact and voxel coupling metrics agree on every joints/ file that exists
- * at run time (issue #5 acceptance): |V - V_voxel| <= max(5 %, 2 voxel volumes per mm of the
- * violation region's boundary curves in the voxel slices). Also ODF is coupled wherever it builds, and MO is millable. */
+ * at run time (issue #5 acceptance, tightened): |V - V_voxel| <= max(4 %, 1 voxel volume per mm
+ * of the violation region's boundary curves in the voxel slices). Also ODF is coupled wherever it builds, and MO is millable. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -71,11 +71,14 @@ static void test_joints_agree(void **state)
             fprintf(stderr, "%s: analysis failed: %s\n", names[k], err.msg);
             failures++;
         } else {
-            /* 5 %, or 2 voxel volumes per mm of violation boundary in the voxel slices
+            /* 4 %, or 1 voxel volume per mm of violation boundary in the voxel slices
              * (boundary area / cell mm of boundary curves): the grid phase on walls
-             * parallel to the grid biases the counts by up to half a cell there */
+             * parallel to the grid biases the counts there (up to half a cell with the
+             * cell-centre protocol, a k^2-th of that with the default k^3 samples; the
+             * issue allows 5 % or 2 voxel volumes per mm) */
             double h = c.voxel_cell;
-            double allow = fmax(0.05 * fmax(c.violation, c.voxel_violation), 2 * h * h * c.violation_area);
+            assert_int_equal(c.voxel_samples, MG_VOXEL_SAMPLES_DEFAULT);
+            double allow = fmax(0.04 * fmax(c.violation, c.voxel_violation), h * h * c.violation_area);
             bool ok = fabs(c.violation - c.voxel_violation) <= allow;
             fprintf(stderr, "%-32s V %10.3f voxel %10.3f (ov %.3f/%.3f gap %.3f/%.3f) D %.3f/%.3f allow %.2f %s (%.2fs cpu, %zu slices)\n",
                     names[k], c.violation, c.voxel_violation, c.overlap, c.voxel_overlap, c.gap, c.voxel_gap,

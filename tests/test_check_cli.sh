@@ -76,6 +76,27 @@ contains "design r=0 D = 0" "$out" '"deviation_mm3": 0.0'
 out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --tau 200 --json 2>&1); check "check --tau" 0 $?
 contains "tau 200 makes MO coupled" "$out" '"coupled": true'
 
+# voxel sampling: default 2^3 points per voxel, --voxel-samples 1 = the cell-centre protocol
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --voxel-samples 0 2>&1); check "voxel-samples 0 rejected" 2 $?
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --voxel-samples 9 2>&1); check "voxel-samples 9 rejected" 2 $?
+out=$("$MIGUMI" help check 2>&1)
+contains "help names --voxel-samples" "$out" "--voxel-samples K"
+if command -v python3 >/dev/null 2>&1; then
+    d2=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo --json 2>&1)
+    d1=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo --voxel-samples 1 --json 2>&1)
+    python3 -c '
+import json, math, sys
+d2, d1 = json.loads(sys.argv[1]), json.loads(sys.argv[2])
+exact = (4 - math.pi) * 3.175 ** 2 * 20
+assert d2["voxel"]["samples"] == 2 and d1["voxel"]["samples"] == 1
+assert abs(d2["overlap_mm3"] - exact) < 1e-6 * exact
+# stratified samples: within 2 % (-0.38 %); cell centres: the grid-phase bias (-5.19 %)
+assert abs(d2["voxel"]["overlap_mm3"] / exact - 1) < 0.02, d2["voxel"]
+assert abs(d1["voxel"]["overlap_mm3"] - 164.085) < 0.01, d1["voxel"]
+' "$d2" "$d1"
+    check "voxel samples 2 vs cell centres on the 30 mm peg" 0 $?
+fi
+
 # baselines round trip through .mxg
 for m in mo odf dogbone tbone; do
     out=$("$MIGUMI" baseline "$TMP/peg.mxg" -r 3.175 --method $m -o "$TMP/$m.mxg" 2>&1); check "baseline $m" 0 $?

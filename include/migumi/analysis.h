@@ -27,6 +27,7 @@ extern "C" {
 #define MG_MILL_EPS_DEFAULT 0.01   /* mm: Hausdorff threshold of the Minkowski test */
 #define MG_TAU_DEFAULT 135.0       /* mm^3: coupled when violation < tau */
 #define MG_VOXELS_DEFAULT 256      /* cells across the smallest extent of the joint */
+#define MG_VOXEL_SAMPLES_DEFAULT 2 /* k: k^3 stratified sample points per voxel */
 
 enum {
     MG_AN_EXACT = 1u /* cuts remove their profile as written (no opening) */
@@ -136,6 +137,10 @@ typedef struct mg_coupling_opts {
     double max_step;   /* mm, longest integration interval; <= 0: extent / 32 */
     double flatten_tol;/* mm, chord error of arcs flattened in oblique sections; <= 0: 1e-3 */
     bool skip_exact;   /* voxel metrics only */
+    int voxel_samples; /* k: every voxel is sampled at k^3 points (k^2 grid lines across it
+                        * on a multi-jittered pattern, k points along each, staggered), so
+                        * that it counts with its occupied fraction; 1 = the paper's
+                        * cell-centre protocol; <= 0: MG_VOXEL_SAMPLES_DEFAULT; at most 8 */
 } mg_coupling_opts;
 
 typedef struct mg_coupling {
@@ -145,11 +150,14 @@ typedef struct mg_coupling {
     double voxel_overlap, voxel_gap, voxel_violation, voxel_deviation;
     double violation_area;    /* mm^2: lateral boundary area of the overlap and gap
                                * regions (slice perimeters integrated); the voxel counts can
-                               * differ from the exact volumes by up to cell / 2 times it */
+                               * differ from the exact volumes by up to cell / 2 times it
+                               * with cell centres (voxel_samples 1), about cell / (2 k^2)
+                               * times it with k^3 samples */
     double tau;
     bool coupled;             /* violation < tau (slice-wise; voxel when skip_exact) */
     double voxel_cell;        /* mm */
     int grid[3];
+    int voxel_samples;        /* k used: k^3 sample points per voxel (1: cell centres) */
     int axis;                 /* slice axis used (0/1/2 = x/y/z; -1: none) */
     size_t slices;            /* sections evaluated */
     mg_vec3 omega_lo, omega_hi; /* bounding box of Omega */

@@ -47,6 +47,12 @@ mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n
                            const mg_render_opts *o, mg_image *out, mg_error *err);
 
 /* ---- slices ---- */
+/* A place to flag in a slice drawing (e.g. where a cut is not millable). */
+typedef struct mg_slice_marker {
+    mg_vec3 world;           /* the point (world, state drawn); drawn at its projection */
+    const char *label;       /* short caption, or NULL */
+} mg_slice_marker;
+
 typedef struct mg_slice_opts {
     mg_frame plane;          /* the section plane; drawing x = plane.u, y = plane.v */
     long cut_part, cut;      /* >= 0: the plane is that cut's plane (its profile drawn) */
@@ -54,6 +60,13 @@ typedef struct mg_slice_opts {
     double width_px;         /* SVG width in px (0 = 900) */
     const char *title;       /* optional caption */
     bool focus;              /* with a named cut: frame the drawing around its profile */
+    /* A baseline drawn instead of the naive MXG_r (`now` built from the method's model
+     * with its cuts as written): its name for the legend, and the bit radius for the
+     * legend and the mill paths (of the method's profiles). NULL: MXG_r as before. */
+    const char *method;
+    double method_radius;
+    const mg_slice_marker *markers; /* drawn as red crosses with their labels */
+    size_t nmarkers;
 } mg_slice_opts;
 
 /* SVG of the section of `now` (parts at the current radius) in the plane: parts filled

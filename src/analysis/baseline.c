@@ -264,10 +264,80 @@ static mg_status mo_model(const mg_joint *j, double radius, mg_joint **out, mg_e
 
 /* ------------------------------------------------------------------ ODF */
 
+static int cmp_dbl(const void *x, const void *y)
+{
+    double a = *(const double *)x, b = *(const double *)y;
+    return (a > b) - (a < b);
+}
+
 typedef struct flip {
     size_t a, c, b;
     mg_csg *profile; /* union of the flipped components */
+    double zlo, ztop;/* where a's residual material is along the cut (a's cut frame): the
+                      * original cut's range in a's stock, shrunk to the residual */
+    long up, down;   /* samples of b's (MO) material beyond that range: above / below */
 } flip;
+
+/* Material of part b (MO) in the column of component K above ztop (up) and below zlo
+ * (down), counted at the interior samples q of K at 6 heights across b's extent on each
+ * side: what an extra cut from the original side (unbounded above) or from the opposite
+ * side (unbounded below) would remove of b beyond the range where a's residual is. */
+static void beyond_range(const mg_an_part *pb, const mg_frame *f, const mg_vec2 *q, size_t nq, double zlo,
+                         double ztop, double btop, double bbot, long *up, long *down)
+{
+    for (size_t s = 0; s < nq; s++)
+        for (int zk = 0; zk < 6; zk++) {
+            if (btop > ztop) {
+                double z = ztop + (btop - ztop) * (zk + 0.5) / 6;
+                if (an_part_contains_local(pb, mg_frame_to_world(f, q[s].x, q[s].y, z)))
+                    (*up)++;
+            }
+            if (bbot < zlo) {
+                double z = bbot + (zlo - bbot) * (zk + 0.5) / 6;
+                if (an_part_contains_local(pb, mg_frame_to_world(f, q[s].x, q[s].y, z)))
+                    (*down)++;
+            }
+        }
+}
+
+/* The extra cut of a flip: R over [zlo, ztop] of a's cut frame. A cut removes a prism
+ * unbounded toward its tool, so one of the two ends stays open: from the original side
+ * (same frame and depth, or the floor raised to zlo where a's residual starts above the
+ * original floor: unbounded above ztop) unless b (as MO mills it) has material above ztop
+ * in the column and less below zlo, then from the opposite side (frame at ztop with
+ * normal -n, depth 0: unbounded below zlo, the profile mirrored into that frame). */
+static mg_status flip_cut(mg_part *pb, const mg_cut *proto, const flip *fl, const char *name, mg_csg *prof,
+                          mg_error *err)
+{
+    const mg_frame *f = &proto->frame;
+    if (fl->up == 0 || fl->down >= fl->up) {
+        if (!(fl->zlo > -proto->depth + 1e-9))
+            return append_cut(pb, proto, name, prof, err);
+        /* a's residual starts above the original floor: floor raised to zlo */
+        mg_cut proto1 = *proto;
+        proto1.frame.origin = mg_frame_to_world(f, 0, 0, fl->zlo);
+        proto1.depth = 0;
+        return append_cut(pb, &proto1, name, prof, err);
+    }
+    mg_vec3 o2 = {f->origin.x + fl->ztop * f->n.x, f->origin.y + fl->ztop * f->n.y, f->origin.z + fl->ztop * f->n.z};
+    mg_frame f2;
+    mg_status st = mg_frame_from_normal(o2, (mg_vec3){-f->n.x, -f->n.y, -f->n.z}, &f2, err);
+    if (st) {
+        mg_csg_free(prof);
+        return st;
+    }
+    /* (x, y) in the original frame -> the same world column in f2: a reflection */
+    double A[2][2] = {{an_dot3(f->u, f2.u), an_dot3(f->v, f2.u)}, {an_dot3(f->u, f2.v), an_dot3(f->v, f2.v)}};
+    st = mg_csg_transform(prof, A, (mg_vec2){0, 0}, err);
+    if (st) {
+        mg_csg_free(prof);
+        return st;
+    }
+    mg_cut proto2 = *proto;
+    proto2.frame = f2;
+    proto2.depth = 0;
+    return append_cut(pb, &proto2, name, prof, err);
+}
 
 static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_error *err)
 {
@@ -292,8 +362,9 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
              * part a has material in every slice (inside its stock's projection, outside
              * the other cuts that remove whole columns there) */
             mg_shape R = {0}, R0 = {0}, sp = {0}, cover = {0};
-            double ztop, zbot;
+            double ztop = 0, zbot = 0;
             st = an_stock_projection(pa, &po->frame, &sp, &ztop, &zbot, err);
+            double zlo = fmax(po->zlo, zbot);
             if (!st)
                 st = an_bool(&pd->shape, &po->shape, MG_BOOL_DIFFERENCE, &R0, err);
             if (!st)
@@ -302,6 +373,64 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                 st = an_cover_cuts(pa, c, ztop, &cover, err);
             if (!st && cover.n)
                 st = an_bool_acc(&R, &cover, MG_BOOL_DIFFERENCE, err);
+            /* ... and to where MO part a has material: cuts of a from other directions
+             * (or opposite ones that stop inside the stock) may empty part of R at every
+             * height, or R at some heights, and flipping that would only cut b (a gap).
+             * The range [zlo, ztop] is split at the floors of a's cuts parallel to this
+             * one (between them a's section is constant when every cut is parallel) and
+             * into pieces of at most 1/8 of it; a's exact section at each piece's middle
+             * decides whether the piece holds residual material. R keeps the union of
+             * those sections, and [zlo, ztop] shrinks to the breakpoint intervals that
+             * hold some. */
+            if (!st && R.n && ztop > zlo) {
+                double hs[40];
+                size_t nh = 0;
+                hs[nh++] = zlo;
+                hs[nh++] = ztop;
+                for (size_t d = 0; d < pa->ncuts && nh < 40; d++) {
+                    const mg_prism *q = &pa->cuts[d];
+                    if (d == c || fabs(fabs(an_dot3(q->frame.n, po->frame.n)) - 1) > 1e-9)
+                        continue;
+                    mg_vec3 fw = mg_frame_to_world(&q->frame, 0, 0, q->zlo);
+                    double zf = an_dot3(an_sub3(fw, po->frame.origin), po->frame.n);
+                    if (zf > zlo + 1e-9 && zf < ztop - 1e-9)
+                        hs[nh++] = zf;
+                }
+                qsort(hs, nh, sizeof *hs, cmp_dbl);
+                double lo2 = INFINITY, hi2 = -INFINITY, piece = (ztop - zlo) / 8;
+                mg_shape U = {0};
+                for (size_t i = 0; i + 1 < nh && !st; i++) {
+                    if (!(hs[i + 1] - hs[i] > 1e-9))
+                        continue;
+                    int np = (int)ceil((hs[i + 1] - hs[i]) / piece - 1e-9);
+                    np = np < 1 ? 1 : np;
+                    for (int k = 0; k < np && !st; k++) {
+                        double zm = hs[i] + (hs[i + 1] - hs[i]) * (k + 0.5) / np;
+                        mg_frame pz = po->frame;
+                        pz.origin = mg_frame_to_world(&po->frame, 0, 0, zm);
+                        mg_shape sec = {0}, in = {0};
+                        st = mg_an_part_section(am, a, &pz, 0, &sec, err);
+                        if (!st)
+                            st = an_bool(&sec, &R, MG_BOOL_INTERSECTION, &in, err);
+                        if (!st && mg_shape_area(&in) > 1e-9) {
+                            /* the range ends only at breakpoints: exact where the cuts are
+                             * parallel, conservative (whole interval) otherwise */
+                            lo2 = fmin(lo2, hs[i]);
+                            hi2 = fmax(hi2, hs[i + 1]);
+                            st = an_bool_acc(&U, &sec, MG_BOOL_UNION, err);
+                        }
+                        mg_shape_free(&sec);
+                        mg_shape_free(&in);
+                    }
+                }
+                if (!st)
+                    st = an_bool_acc(&R, &U, MG_BOOL_INTERSECTION, err);
+                mg_shape_free(&U);
+                if (hi2 > lo2) {
+                    zlo = lo2;
+                    ztop = hi2;
+                }
+            }
             mg_shape_free(&R0);
             mg_shape_free(&sp);
             mg_shape_free(&cover);
@@ -319,14 +448,17 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                 double eta = fmin(0.05, fmax(1e-4, 0.01 * rc));
                 st = mg_shape_sample(K, fmin(0.25, rc / 8), &sm, &ns, err);
                 bool *hit = calloc(j->nparts, sizeof *hit);
-                if (!hit && !st)
+                mg_vec2 *qs = calloc(ns ? ns : 1, sizeof *qs);
+                size_t nq = 0;
+                if ((!hit || !qs) && !st)
                     st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
                 for (size_t s = 0; s < ns && !st; s++) {
                     mg_vec2 q = {sm[s].p.x - eta * sm[s].normal.x, sm[s].p.y - eta * sm[s].normal.y};
                     if (!mg_shape_contains(K, q))
                         continue;
+                    qs[nq++] = q;
                     for (int zk = 0; zk < 5; zk++) {
-                        double z = po->zlo + (ztop - po->zlo) * (zk + 0.5) / 5;
+                        double z = zlo + (ztop - zlo) * (zk + 0.5) / 5;
                         mg_vec3 w = mg_frame_to_world(&po->frame, q.x, q.y, z);
                         if (!an_part_contains_local(pa, w))
                             continue;
@@ -359,7 +491,7 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                             fl = nf;
                             capfl = nc;
                         }
-                        fl[nfl] = (flip){a, c, b, mg_csg_new(MG_CSG_UNION)};
+                        fl[nfl] = (flip){a, c, b, mg_csg_new(MG_CSG_UNION), zlo, ztop, 0, 0};
                         if (!fl[nfl].profile) {
                             mg_csg_free(leaf);
                             st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
@@ -368,10 +500,21 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                         nfl++;
                     }
                     st = mg_csg_add_kid(fl[f].profile, leaf, err);
-                    if (st)
+                    if (st) {
                         mg_csg_free(leaf);
+                        break;
+                    }
+                    /* b's material beyond the range, in this component's column: b as
+                     * milled by MO, whose own residuals stay (they are flipped into a) */
+                    mg_shape spb = {0};
+                    double btop = 0, bbot = 0;
+                    st = an_stock_projection(&am->parts[b], &po->frame, &spb, &btop, &bbot, err);
+                    mg_shape_free(&spb);
+                    if (!st)
+                        beyond_range(&am->parts[b], &po->frame, qs, nq, zlo, ztop, btop, bbot, &fl[f].up, &fl[f].down);
                 }
                 free(hit);
+                free(qs);
             }
             for (size_t k = 0; k < ncomp; k++)
                 mg_shape_free(&comp[k]);
@@ -396,7 +539,7 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
             const char *cn = j->parts[fl[f].a].cuts[fl[f].c].name ? j->parts[fl[f].a].cuts[fl[f].c].name : "cut";
             snprintf(base, sizeof base, "odf_%s_%s", an, cn);
             unique_name(&m->parts[fl[f].b], base, name, sizeof name);
-            st = append_cut(&m->parts[fl[f].b], &j->parts[fl[f].a].cuts[fl[f].c], name, prof, err);
+            st = flip_cut(&m->parts[fl[f].b], &j->parts[fl[f].a].cuts[fl[f].c], &fl[f], name, prof, err);
         }
         mg_csg_free(fl[f].profile);
     }

@@ -1,6 +1,7 @@
 /* Coupling metrics: overlap, gap (within Omega), violation and design deviation, both
  * slice-wise exact (2D booleans on sections, Gauss-Legendre between breakpoints) and on
- * a voxel grid (cell-centre membership, computed exactly per grid line). */
+ * a voxel grid (point membership at k^3 stratified points per cell, k = 1: the cell
+ * centre; computed exactly per grid line). */
 #include "an_internal.h"
 
 #include <stdint.h>
@@ -50,7 +51,8 @@ typedef struct vox_ctx {
     long n[3];
     double h;
     mg_vec3 lo;
-    mg_ivals *design;   /* nlines * np: design intervals */
+    mg_ivals *design;   /* nlines * np: design intervals on the cell-centre lines */
+    int k;              /* samples per cell and axis (k^2 sub-lines, k points along each) */
 } vox_ctx;
 
 static size_t pair_index(size_t a, size_t b, size_t np)
@@ -65,6 +67,51 @@ static mg_vec3 line_origin(const vox_ctx *v, long i, long j)
     an_set3(&p, v->I, an_get3(v->lo, v->I) + ((double)i + 0.5) * v->h);
     an_set3(&p, v->J, an_get3(v->lo, v->J) + ((double)j + 0.5) * v->h);
     return p;
+}
+
+/* Sample pattern of a cell: sub-line s = a k + b (a, b < k) crosses the cell at the
+ * multi-jittered offsets ((a k + b + 0.5) / k^2, (b k + a + 0.5) / k^2) of a cell (k x k
+ * strata, and k^2 distinct offsets along each transverse axis, so that a wall parallel to
+ * the grid meets k^2 phases); along the line it samples k points per cell at
+ * (m + (t + 0.5) / k^2) h / k, t = ((a + b) mod k) k + a, so that the k^3 points of a cell
+ * take k^3 distinct positions along every axis. k = 1: the cell centre. */
+static void sub_offsets(int k, int s, double *oi, double *oj, double *ol)
+{
+    int a = s / k, b = s % k, n = k * k;
+    *oi = ((double)(a * k + b) + 0.5) / n;
+    *oj = ((double)(b * k + a) + 0.5) / n;
+    *ol = ((double)(((a + b) % k) * k + a) + 0.5) / n;
+}
+
+static mg_vec3 sub_origin(const vox_ctx *v, long i, long j, double oi, double oj)
+{
+    mg_vec3 p = {0, 0, 0};
+    an_set3(&p, v->I, an_get3(v->lo, v->I) + ((double)i + oi) * v->h);
+    an_set3(&p, v->J, an_get3(v->lo, v->J) + ((double)j + oj) * v->h);
+    return p;
+}
+
+/* Number of the points lo + (m + phase) step, m = 0..n-1, inside the intervals. Points
+ * within 1e-6 steps of an end point are left out: boundary points are ambiguous, and the
+ * same face computed from two shapes (a profile and its opening, or two mating parts)
+ * must not be decided two ways when the lattice hits it. phase 0.5, step h: the cell
+ * centres (iv_count_centres). */
+static int64_t count_points(const mg_ivals *s, double lo, double step, double phase, long n)
+{
+    const double eps = 1e-6;
+    int64_t c = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        double a = (s->t[2 * i] - lo) / step - phase + eps, b = (s->t[2 * i + 1] - lo) / step - phase - eps;
+        if (!(b >= a))
+            continue;
+        if (b < 0 || a > (double)(n - 1))
+            continue;
+        long k0 = a <= 0 ? 0 : (long)ceil(a);
+        long k1 = b >= (double)(n - 1) ? n - 1 : (long)floor(b);
+        if (k1 >= k0)
+            c += k1 - k0 + 1;
+    }
+    return c;
 }
 
 typedef struct box3 { mg_vec3 lo, hi; } box3;
@@ -142,6 +189,9 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
     const long ni = v->n[v->I], nj = v->n[v->J];
     const long nl = ni * nj;
     const size_t np = v->np, npairs = v->npairs;
+    const int k = v->k, nsub = v->k * v->k;
+    const double step = v->h / k, llo = an_get3(v->lo, v->L);
+    const long npts = v->n[v->L] * k;
     mg_vec3 d = axis_vec(v->L);
     double tmin = an_get3(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
     mg_status gst = MG_OK;
@@ -152,84 +202,94 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
 #pragma omp parallel
     {
         mg_ivals *S = calloc(np, sizeof *S);
+        mg_ivals *Tsub = k > 1 ? calloc(np, sizeof *Tsub) : NULL; /* design on a sub-line */
         mg_ivals w[8];
         memset(w, 0, sizeof w);
         int64_t *lov = calloc(npairs + 1, sizeof *lov), *lgap = calloc(npairs + 1, sizeof *lgap);
         int64_t ltot[3] = {0, 0, 0}; /* overlap, gap, deviation */
         mg_error lerr;
         memset(&lerr, 0, sizeof lerr);
-        mg_status lst = (S && lov && lgap) ? MG_OK : MG_ERR_NOMEM;
+        mg_status lst = (S && lov && lgap && (k == 1 || Tsub)) ? MG_OK : MG_ERR_NOMEM;
         long lline = -1;
-#pragma omp for schedule(dynamic, 64)
+#pragma omp for schedule(dynamic, 16)
         for (long li = 0; li < nl; li++) {
             if (lst)
                 continue;
             long i = li / nj, j = li % nj;
-            mg_vec3 p = line_origin(v, i, j);
-            mg_status st = line_parts(v->a, p, d, tmin, tmax, S, w, &lerr);
-            const mg_ivals *T = &v->design[(size_t)li * np];
-            /* overlaps */
-            for (size_t x = 0; x < np && !st; x++)
-                for (size_t y = x + 1; y < np && !st; y++) {
-                    st = iv_combine(&S[x], &S[y], IV_INTER, &w[3], &lerr);
-                    lov[pair_index(x, y, np)] += iv_count_centres(&w[3], an_get3(v->lo, v->L), v->h, v->n[v->L]);
+            mg_status st = MG_OK;
+            for (int sub = 0; sub < nsub && !st; sub++) {
+                double oi, oj, ph;
+                sub_offsets(k, sub, &oi, &oj, &ph);
+                mg_vec3 p = sub_origin(v, i, j, oi, oj);
+                st = line_parts(v->a, p, d, tmin, tmax, S, w, &lerr);
+                const mg_ivals *T = &v->design[(size_t)li * np];
+                if (!st && k > 1) {
+                    st = line_parts(v->d, p, d, tmin, tmax, Tsub, w, &lerr);
+                    T = Tsub;
                 }
-            const mg_ivals *sp[64];
-            size_t nsp = np < 64 ? np : 64;
-            for (size_t x = 0; x < nsp; x++)
-                sp[x] = &S[x];
-            if (!st && np > 2)
-                st = iv_atleast2(sp, nsp, &w[3], &lerr);
-            if (!st && np > 2)
-                ltot[0] += iv_count_centres(&w[3], an_get3(v->lo, v->L), v->h, v->n[v->L]);
-            /* unions */
-            iv_clear(&w[4]); /* US */
-            iv_clear(&w[5]); /* UT */
-            for (size_t x = 0; x < np && !st; x++) {
-                st = iv_combine(&w[4], &S[x], IV_UNION, &w[3], &lerr);
-                if (!st)
-                    st = iv_copy(&w[3], &w[4], &lerr);
-                if (!st)
-                    st = iv_combine(&w[5], &T[x], IV_UNION, &w[3], &lerr);
-                if (!st)
-                    st = iv_copy(&w[3], &w[5], &lerr);
-                if (!st)
-                    st = iv_combine(&S[x], &T[x], IV_XOR, &w[3], &lerr);
-                if (!st)
-                    ltot[2] += iv_count_centres(&w[3], an_get3(v->lo, v->L), v->h, v->n[v->L]);
-            }
-            /* Omega on this line and gaps */
-            double ci = an_get3(p, v->I), cj = an_get3(p, v->J);
-            iv_clear(&w[6]);
-            for (size_t x = 0; x < np && !st; x++)
-                for (size_t y = x + 1; y < np && !st; y++) {
-                    const box3 *b = &omega_pairs[pair_index(x, y, np)];
-                    if (box_is_empty(b) || ci < an_get3(b->lo, v->I) || ci > an_get3(b->hi, v->I) ||
-                        cj < an_get3(b->lo, v->J) || cj > an_get3(b->hi, v->J))
-                        continue;
-                    mg_ivals om = {0};
-                    st = iv_push(&om, an_get3(b->lo, v->L), an_get3(b->hi, v->L), &lerr);
+                /* overlaps */
+                for (size_t x = 0; x < np && !st; x++)
+                    for (size_t y = x + 1; y < np && !st; y++) {
+                        st = iv_combine(&S[x], &S[y], IV_INTER, &w[3], &lerr);
+                        lov[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
+                    }
+                const mg_ivals *sp[64];
+                size_t nsp = np < 64 ? np : 64;
+                for (size_t x = 0; x < nsp; x++)
+                    sp[x] = &S[x];
+                if (!st && np > 2)
+                    st = iv_atleast2(sp, nsp, &w[3], &lerr);
+                if (!st && np > 2)
+                    ltot[0] += count_points(&w[3], llo, step, ph, npts);
+                /* unions */
+                iv_clear(&w[4]); /* US */
+                iv_clear(&w[5]); /* UT */
+                for (size_t x = 0; x < np && !st; x++) {
+                    st = iv_combine(&w[4], &S[x], IV_UNION, &w[3], &lerr);
                     if (!st)
-                        st = iv_combine(&w[6], &om, IV_UNION, &w[3], &lerr);
+                        st = iv_copy(&w[3], &w[4], &lerr);
                     if (!st)
-                        st = iv_copy(&w[3], &w[6], &lerr);
-                    /* pair gap: ((T_x u T_y) n Omega_xy) - US */
+                        st = iv_combine(&w[5], &T[x], IV_UNION, &w[3], &lerr);
                     if (!st)
-                        st = iv_combine(&T[x], &T[y], IV_UNION, &w[3], &lerr);
+                        st = iv_copy(&w[3], &w[5], &lerr);
                     if (!st)
-                        st = iv_combine(&w[3], &om, IV_INTER, &w[7], &lerr);
+                        st = iv_combine(&S[x], &T[x], IV_XOR, &w[3], &lerr);
+                    if (!st)
+                        ltot[2] += count_points(&w[3], llo, step, ph, npts);
+                }
+                /* Omega on this line and gaps */
+                double ci = an_get3(p, v->I), cj = an_get3(p, v->J);
+                iv_clear(&w[6]);
+                for (size_t x = 0; x < np && !st; x++)
+                    for (size_t y = x + 1; y < np && !st; y++) {
+                        const box3 *b = &omega_pairs[pair_index(x, y, np)];
+                        if (box_is_empty(b) || ci < an_get3(b->lo, v->I) || ci > an_get3(b->hi, v->I) ||
+                            cj < an_get3(b->lo, v->J) || cj > an_get3(b->hi, v->J))
+                            continue;
+                        mg_ivals om = {0};
+                        st = iv_push(&om, an_get3(b->lo, v->L), an_get3(b->hi, v->L), &lerr);
+                        if (!st)
+                            st = iv_combine(&w[6], &om, IV_UNION, &w[3], &lerr);
+                        if (!st)
+                            st = iv_copy(&w[3], &w[6], &lerr);
+                        /* pair gap: ((T_x u T_y) n Omega_xy) - US */
+                        if (!st)
+                            st = iv_combine(&T[x], &T[y], IV_UNION, &w[3], &lerr);
+                        if (!st)
+                            st = iv_combine(&w[3], &om, IV_INTER, &w[7], &lerr);
+                        if (!st)
+                            st = iv_combine(&w[7], &w[4], IV_DIFF, &w[3], &lerr);
+                        if (!st)
+                            lgap[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
+                        mg_ivals_free(&om);
+                    }
+                if (!st && w[6].n > 0) {
+                    st = iv_combine(&w[5], &w[6], IV_INTER, &w[7], &lerr);
                     if (!st)
                         st = iv_combine(&w[7], &w[4], IV_DIFF, &w[3], &lerr);
                     if (!st)
-                        lgap[pair_index(x, y, np)] += iv_count_centres(&w[3], an_get3(v->lo, v->L), v->h, v->n[v->L]);
-                    mg_ivals_free(&om);
+                        ltot[1] += count_points(&w[3], llo, step, ph, npts);
                 }
-            if (!st && w[6].n > 0) {
-                st = iv_combine(&w[5], &w[6], IV_INTER, &w[7], &lerr);
-                if (!st)
-                    st = iv_combine(&w[7], &w[4], IV_DIFF, &w[3], &lerr);
-                if (!st)
-                    ltot[1] += iv_count_centres(&w[3], an_get3(v->lo, v->L), v->h, v->n[v->L]);
             }
             if (st) {
                 lst = st;
@@ -244,19 +304,23 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
                 gerr = lerr;
             }
             if (lov && lgap)
-                for (size_t k = 0; k < npairs; k++) {
-                    pair_ov[k] += lov[k];
-                    pair_gap[k] += lgap[k];
+                for (size_t q = 0; q < npairs; q++) {
+                    pair_ov[q] += lov[q];
+                    pair_gap[q] += lgap[q];
                 }
-            for (int k = 0; k < 3; k++)
-                tot[k] += ltot[k];
+            for (int q = 0; q < 3; q++)
+                tot[q] += ltot[q];
         }
         if (S)
             for (size_t x = 0; x < np; x++)
                 mg_ivals_free(&S[x]);
         free(S);
-        for (int k = 0; k < 8; k++)
-            mg_ivals_free(&w[k]);
+        if (Tsub)
+            for (size_t x = 0; x < np; x++)
+                mg_ivals_free(&Tsub[x]);
+        free(Tsub);
+        for (int q = 0; q < 8; q++)
+            mg_ivals_free(&w[q]);
         free(lov);
         free(lgap);
     }
@@ -824,6 +888,10 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
         o.tau = MG_TAU_DEFAULT;
     if (o.voxels <= 0)
         o.voxels = MG_VOXELS_DEFAULT;
+    if (o.voxel_samples <= 0)
+        o.voxel_samples = MG_VOXEL_SAMPLES_DEFAULT;
+    if (o.voxel_samples > 8)
+        o.voxel_samples = 8;
     if (a->nparts != design->nparts)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the model and the design differ in parts (%zu vs %zu)",
                        a->nparts, design->nparts);
@@ -865,6 +933,8 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
     v.d = design;
     v.np = np;
     v.npairs = npairs;
+    v.k = o.voxel_samples;
+    out->voxel_samples = v.k;
     if (np == 0 || box_is_empty(&all)) {
         st = MG_OK;
         goto done;
@@ -953,7 +1023,7 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
     st = voxel_metrics(&v, omega, out, pov, pgap, tot, err);
     if (st)
         goto done;
-    double cell = v.h * v.h * v.h;
+    double cell = v.h * v.h * v.h / ((double)v.k * v.k * v.k); /* volume of one sample */
     int64_t ovsum = 0;
     for (size_t k = 0; k < npairs; k++) {
         out->pairs[k].voxel_overlap = (double)pov[k] * cell;

@@ -214,7 +214,10 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         (size_t)o->cut < now->parts[o->cut_part].ncuts) {
         const mg_solid_part *sp = &now->parts[o->cut_part];
         const mg_solid_cut *sc = &sp->cuts[o->cut];
-        const mg_shape *sh = design ? &design->parts[o->cut_part].cuts[o->cut].shape : &sc->shape;
+        /* the drawn model may have cuts the design lacks (ODF's flips, the optimiser's new cuts) */
+        const mg_shape *sh = design && (size_t)o->cut < design->parts[o->cut_part].ncuts
+                                 ? &design->parts[o->cut_part].cuts[o->cut].shape
+                                 : &sc->shape;
         double fx0 = INFINITY, fx1 = -INFINITY, fy0 = INFINITY, fy1 = -INFINITY;
         for (size_t l = 0; l < sh->n; l++)
             for (size_t k = 0; k < sh->loops[l].n; k++) {
@@ -287,7 +290,7 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
     svgmap sm = {x0, y1, (W - 2 * pad) / (x1 - x0), pad};
     double Hd = (y1 - y0) * sm.s + 2 * pad;
     /* legend rows */
-    size_t nrows = np + 6;
+    size_t nrows = np + 6 + (o->nmarkers > 0);
     double rowh = 20, Hl = 40 + rowh * (double)((nrows + 1) / 2);
     double Htot = Hd + Hl;
     mg_buf *b = out;
@@ -363,8 +366,25 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
             mg_part_color_hex(p, hex);
             const char *dark = "#1b1b1b";
             (void)hex;
-            if (design) {
-                const mg_solid_cut *dc = &design->parts[p].cuts[c];
+            /* a method's model may have cuts the design lacks (ODF's flipped residuals) */
+            const mg_solid_cut *dc = design && c < design->parts[p].ncuts ? &design->parts[p].cuts[c] : NULL;
+            if (o->method) {
+                if (dc) {
+                    mg_buf_printf(b, "<path class=\"design\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.3\" stroke-dasharray=\"7 4\" d=\"", dark);
+                    shape_path(&dc->shape, sp, &sc->frame, pl, &sm, b);
+                    mg_buf_printf(b, "\"/>\n");
+                }
+                if (o->method_radius > 0) {
+                    mg_shape mp = {0};
+                    mg_error_clear(&e2);
+                    if (mg_shape_mill_path(&sc->shape, o->method_radius, &mp, &e2) == MG_OK) {
+                        mg_buf_printf(b, "<path class=\"millpath\" fill=\"none\" stroke=\"#7a2fbf\" stroke-width=\"1.6\" stroke-dasharray=\"1.5 3.5\" stroke-linecap=\"round\" d=\"");
+                        shape_path(&mp, sp, &sc->frame, pl, &sm, b);
+                        mg_buf_printf(b, "\"/>\n");
+                    }
+                    mg_shape_free(&mp);
+                }
+            } else if (dc) {
                 mg_buf_printf(b, "<path class=\"design\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.3\" stroke-dasharray=\"7 4\" d=\"", dark);
                 shape_path(&dc->shape, sp, &sc->frame, pl, &sm, b);
                 mg_buf_printf(b, "\"/>\n");
@@ -379,7 +399,8 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                     mg_shape_free(&mp);
                 }
             }
-            mg_buf_printf(b, "<path class=\"opened\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.5\" d=\"", dark);
+            mg_buf_printf(b, "<path class=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.5\" d=\"",
+                          o->method ? (dc ? "method" : "method extra") : "opened", dark);
             shape_path(&sc->shape, sp, &sc->frame, pl, &sm, b);
             mg_buf_printf(b, "\"/>\n");
             if (sc->radius > rshow)
@@ -387,6 +408,25 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         }
     }
     mg_buf_printf(b, "</g>\n");
+    /* markers (non-millable places) at their projections, inside the frame */
+    for (size_t k = 0; k < o->nmarkers; k++) {
+        mg_vec3 w = vsub(o->markers[k].world, pl->origin);
+        double x = vdot(w, pl->u), y = vdot(w, pl->v);
+        if (!(x >= x0 && x <= x1 && y >= y0 && y <= y1))
+            continue;
+        double X = SX(&sm, x), Y = SY(&sm, y), q = 6;
+        mg_buf_printf(b, "<g class=\"nonmillable\" data-x=\"%.4f\" data-y=\"%.4f\">"
+                         "<circle cx=\"%.2f\" cy=\"%.2f\" r=\"%.1f\" fill=\"none\" stroke=\"#e8000b\" stroke-width=\"2\"/>"
+                         "<path d=\"M%.2f %.2fL%.2f %.2fM%.2f %.2fL%.2f %.2f\" stroke=\"#e8000b\" stroke-width=\"2\"/>",
+                      x, y, X, Y, q + 3, X - q, Y - q, X + q, Y + q, X - q, Y + q, X + q, Y - q);
+        if (o->markers[k].label) {
+            mg_buf_printf(b, "<text x=\"%.2f\" y=\"%.2f\" fill=\"#b00008\" font-size=\"12\" stroke=\"#f7f7f5\" stroke-width=\"3\" paint-order=\"stroke\">",
+                          X + q + 5, Y - q);
+            xml_text(b, o->markers[k].label);
+            mg_buf_printf(b, "</text>");
+        }
+        mg_buf_printf(b, "</g>\n");
+    }
     /* scale bar */
     double bar = nice_len((x1 - x0) * 0.2);
     double bx = pad, by = Hd - 8;
@@ -418,8 +458,14 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         LEG_POS(row);
         row++;
         mg_buf_printf(b, "<line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"#1b1b1b\" stroke-width=\"1.5\"/>"
-                         "<text x=\"%.1f\" y=\"%.1f\">opened profile (r = %g mm)</text>\n",
-                      lx, yy - 4, lx + 26, yy - 4, lx + 34, yy, rshow > 0 ? rshow : now->radius);
+                         "<text x=\"%.1f\" y=\"%.1f\">",
+                      lx, yy - 4, lx + 26, yy - 4, lx + 34, yy);
+        if (o->method) {
+            xml_text(b, o->method);
+            mg_buf_printf(b, " profile as milled (r = %g mm)</text>\n", o->method_radius);
+        } else {
+            mg_buf_printf(b, "opened profile (r = %g mm)</text>\n", rshow > 0 ? rshow : now->radius);
+        }
     }
     {
         LEG_POS(row);
@@ -441,6 +487,13 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
         mg_buf_printf(b, "<rect x=\"%.1f\" y=\"%.1f\" width=\"26\" height=\"12\" fill=\"url(#hatch-gap)\" stroke=\"#1f5fd6\"/>"
                          "<text x=\"%.1f\" y=\"%.1f\">gap (design material now missing): %.2f mm&#178;</text>\n",
                       lx, yy - 10, lx + 34, yy, stl.gap_area);
+    }
+    if (o->nmarkers > 0) {
+        LEG_POS(row);
+        row++;
+        mg_buf_printf(b, "<circle cx=\"%.1f\" cy=\"%.1f\" r=\"6\" fill=\"none\" stroke=\"#e8000b\" stroke-width=\"2\"/>"
+                         "<text x=\"%.1f\" y=\"%.1f\">not millable: worst deviation of a cut (%zu)</text>\n",
+                      lx + 13, yy - 4, lx + 34, yy, o->nmarkers);
     }
 #undef LEG_POS
     mg_buf_printf(b, "</svg>\n");
