@@ -171,21 +171,6 @@ static mg_status append_cut(mg_part *p, const mg_cut *proto, const char *name, m
     return MG_OK;
 }
 
-/* unique cut name within a part */
-static void unique_name(const mg_part *p, const char *base, char *out, size_t cap)
-{
-    snprintf(out, cap, "%s", base);
-    for (int k = 2; k < 10000; k++) {
-        bool clash = false;
-        for (size_t c = 0; c < p->ncuts; c++)
-            if (p->cuts[c].name && strcmp(p->cuts[c].name, out) == 0)
-                clash = true;
-        if (!clash)
-            return;
-        snprintf(out, cap, "%s_%d", base, k);
-    }
-}
-
 /* Split a shape into components: each outer loop with the holes it directly holds. */
 static mg_status components(const mg_shape *s, mg_shape **out, size_t *n, mg_error *err)
 {
@@ -538,7 +523,7 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
             const char *an = j->parts[fl[f].a].name ? j->parts[fl[f].a].name : "part";
             const char *cn = j->parts[fl[f].a].cuts[fl[f].c].name ? j->parts[fl[f].a].cuts[fl[f].c].name : "cut";
             snprintf(base, sizeof base, "odf_%s_%s", an, cn);
-            unique_name(&m->parts[fl[f].b], base, name, sizeof name);
+            mg_part_unique_cut_name(&m->parts[fl[f].b], base, name, sizeof name);
             st = flip_cut(&m->parts[fl[f].b], &j->parts[fl[f].a].cuts[fl[f].c], &fl[f], name, prof, err);
         }
         mg_csg_free(fl[f].profile);
