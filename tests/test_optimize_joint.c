@@ -8,7 +8,8 @@
  * of joints/ari-tsugi come out millable with V <= 10% of MO's and <= ODF's, the peg's
  * deviation is the analytic 2 (4 - pi) r^2 L (both parts lose the corner slivers), no
  * gap opens, the output is deterministic, and on ken-tome-hozo-tsugi a new cut from the
- * far side is what resolves the mortise's corners. */
+ * far side is what resolves the mortise's corners. Random star-shaped pegs with arcs come
+ * out millable, without gaps and never worse than MO. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -321,6 +322,62 @@ static void test_flip_clearance(void **state)
     mg_joint_free(j);
 }
 
+/* Property test: random pegs (star polygons with arcs, 5-9 vertices) in matching
+ * pockets. The flip method's result is millable as written, opens no gap beyond the
+ * height sampling's slivers, and never has more violation than MO. */
+static void test_flip_random_pegs(void **state)
+{
+    (void)state;
+    const double r = 3.175;
+    mg_rng rng = {20261214};
+    int ncase = 0, better = 0;
+    for (int trial = 0; trial < 8; trial++) {
+        int n = 5 + (int)(mg_rng_next(&rng) % 5);
+        char pts[2048] = "";
+        size_t used = 0;
+        for (int i = 0; i < n; i++) {
+            double a = 2.0 * M_PI * (i + mg_rng_uniform(&rng, 0.1, 0.9)) / n;
+            double rad = mg_rng_uniform(&rng, 5.0, 10.0), bu = mg_rng_uniform(&rng, -0.25, 0.25);
+            int k = snprintf(pts + used, sizeof pts - used, "%s[%.4f, %.4f, %.4f]", i ? ", " : "", rad * cos(a),
+                             rad * sin(a), bu);
+            assert_true(k > 0 && (size_t)k < sizeof pts - used);
+            used += (size_t)k;
+        }
+        char src[4096];
+        snprintf(src, sizeof src,
+                 "units mm\ntool radius 3.175\njoint \"random peg\" { family other }\n"
+                 "let f = polyarc([%s])\n"
+                 "part block {\n  stock box(min = [-15, -15, 0], max = [15, 15, 30])\n"
+                 "  cut pocket { plane origin [0, 0, 30] normal [0, 0, 1]; depth 12; profile f }\n}\n"
+                 "part peg {\n  stock box(min = [-15, -15, 18], max = [15, 15, 45])\n"
+                 "  cut shoulder { plane origin [0, 0, 18] normal [0, 0, -1]; depth 12; "
+                 "profile difference(rect([40, 40]), mirror(f, [1, 0])) }\n}\n",
+                 pts);
+        mg_joint *j = NULL;
+        mg_error err;
+        if (mg_mxg_parse(src, strlen(src), "random.mxg", NULL, 0, &j, &err) != MG_OK) {
+            char line[2048];
+            mg_error_format(&err, line, sizeof line);
+            printf("trial %d skipped (invalid random profile): %s\n", trial, line);
+            continue;
+        }
+        mg_joint *out = NULL;
+        assert_int_equal(mg_joint_optimize(j, r, NULL, NULL, &out, NULL, &err), MG_OK);
+        eval mo = baseline_eval(j, MG_METHOD_MO, r), us = evaluate(out, j, r);
+        printf("trial %d (%d vertices): MO V %.3f, flip V %.3f (overlap %.3f gap %.3f), millable %d\n", trial, n,
+               mo.V, us.V, us.overlap, us.gap, (int)us.millable);
+        assert_true(us.millable);
+        assert_true(us.gap < 0.5);
+        assert_true(us.V <= mo.V + 1e-6);
+        better += us.V < 0.1 * mo.V;
+        ncase++;
+        mg_joint_free(out);
+        mg_joint_free(j);
+    }
+    assert_true(ncase >= 6);
+    assert_true(better >= ncase / 2); /* most of them fit: the peg can follow the pocket */
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -384,6 +441,7 @@ int main(void)
         cmocka_unit_test(test_flip_dovetail),
         cmocka_unit_test(test_flip_new_cut),
         cmocka_unit_test(test_flip_clearance),
+        cmocka_unit_test(test_flip_random_pegs),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
