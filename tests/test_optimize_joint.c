@@ -378,6 +378,27 @@ static void test_flip_random_pegs(void **state)
     assert_true(better >= ncase / 2); /* most of them fit: the peg can follow the pocket */
 }
 
+/* The output is made for the bit it was optimised for: its tool radius is r, whatever
+ * the input said, so check/mesh/render of the output default to the right bit. */
+static void test_output_radius(void **state)
+{
+    (void)state;
+    mg_joint *j = load("tests/examples/square_peg.mxg");
+    j->tool_radius = 6.0;
+    mg_error err;
+    const char *inits[] = {"flip", "mo"};
+    for (int k = 0; k < 2; k++) {
+        mg_opt_options o;
+        mg_opt_options_default(&o);
+        o.iterations = 2;
+        mg_joint *out = NULL;
+        assert_int_equal(mg_joint_optimize(j, 3.175, inits[k], &o, &out, NULL, &err), MG_OK);
+        assert_near(out->tool_radius, 3.175, 0.0);
+        mg_joint_free(out);
+    }
+    mg_joint_free(j);
+}
+
 static void test_cli(void **state)
 {
     (void)state;
@@ -442,6 +463,7 @@ int main(void)
         cmocka_unit_test(test_flip_new_cut),
         cmocka_unit_test(test_flip_clearance),
         cmocka_unit_test(test_flip_random_pegs),
+        cmocka_unit_test(test_output_radius),
         cmocka_unit_test(test_cli),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);

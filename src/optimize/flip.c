@@ -474,7 +474,7 @@ static mg_status append_new_cut(const mg_joint *j, mg_joint *out, const fcut *c,
     memset(cut, 0, sizeof *cut);
     cut->frame = c->frame;
     cut->depth = c->depth;
-    cut->radius = fabs(c->r - j->tool_radius) <= 1e-12 ? NAN : c->r;
+    cut->radius = fabs(c->r - out->tool_radius) <= 1e-12 ? NAN : c->r;
     cut->profile = prof;
     cut->name = mg_strdup(name);
     if (!cut->name)

@@ -698,6 +698,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
         mg_joint *w = mg_joint_clone(j);
         if (!w)
             return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        w->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
         opt_flip_report fr;
         mg_status fs = opt_flip(j, r, o, w, &fr, err);
         if (fs != MG_OK) {
@@ -797,6 +798,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
         mg_joint_free(work);
         return st;
     }
+    work->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
     *out = work;
     if (rep)
         *rep = R;
