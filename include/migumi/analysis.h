@@ -183,7 +183,8 @@ bool mg_method_parse(const char *s, mg_method *out);
 
 /* Build the baseline joint model of `j` (taken as the MXG_0 design) at radius r (NAN:
  * the joint's tool radius; per-cut overrides apply). The result is a new joint whose
- * cuts are to be evaluated with MG_AN_EXACT; MG_METHOD_DESIGN returns a copy. */
+ * cuts are to be evaluated with MG_AN_EXACT and whose tool radius is r (when given);
+ * MG_METHOD_DESIGN returns a copy. */
 mg_status mg_baseline(const mg_joint *j, mg_method m, double radius, mg_joint **out,
                       mg_error *err);
 /* A deep copy of a joint. */

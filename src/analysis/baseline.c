@@ -2,6 +2,7 @@
  * relief. Each builds a new joint model whose cuts are evaluated with MG_AN_EXACT. */
 #include "an_internal.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -650,18 +651,28 @@ mg_status mg_baseline(const mg_joint *j, mg_method meth, double radius, mg_joint
                       mg_error *err)
 {
     *out = NULL;
+    mg_status st;
     switch (meth) {
     case MG_METHOD_DESIGN:
         *out = mg_joint_clone(j);
         return *out ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     case MG_METHOD_MO:
-        return mo_model(j, radius, out, err);
+        st = mo_model(j, radius, out, err);
+        break;
     case MG_METHOD_ODF:
-        return odf_model(j, radius, out, err);
+        st = odf_model(j, radius, out, err);
+        break;
     case MG_METHOD_DOGBONE:
-        return bone_model(j, radius, false, out, err);
+        st = bone_model(j, radius, false, out, err);
+        break;
     case MG_METHOD_TBONE:
-        return bone_model(j, radius, true, out, err);
+        st = bone_model(j, radius, true, out, err);
+        break;
+    default:
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown method");
     }
-    return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown method");
+    /* the baseline is made for this bit: a file written from it names that radius */
+    if (st == MG_OK && *out && isfinite(radius) && radius > 0.0)
+        (*out)->tool_radius = radius;
+    return st;
 }
