@@ -162,6 +162,35 @@ static void test_sdf_rect_circle(void **st)
     mg_shape_free(&s);
 }
 
+/* Exactly on the boundary the gradient is the outward normal at that point, also at an
+ * arc's end (where the nearest point is the vertex itself), for both the plain and the
+ * indexed SDF. Annulus: outer CCW circle of radius 3, hole of radius 1 (normal towards
+ * the centre); circles are made of two half arcs with vertices at (c.x +- r, c.y). */
+static void test_sdf_gradient_on_boundary(void **st)
+{
+    (void)st;
+    mg_shape s = {0};
+    add_circle(&s, 0, 0, 3, true);
+    add_circle(&s, 0, 0, 1, false);
+    mg_shape_index *ix = NULL;
+    assert_int_equal(mg_shape_index_new(&s, &ix, NULL), MG_OK);
+    const struct { mg_vec2 p, n; } cases[] = {
+        {{3, 0}, {1, 0}},  {{-3, 0}, {-1, 0}}, {{0, 3}, {0, 1}},  {{0, -3}, {0, -1}},
+        {{1, 0}, {-1, 0}}, {{-1, 0}, {1, 0}},  {{0, 1}, {0, -1}}, {{0, -1}, {0, 1}},
+    };
+    for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
+        mg_vec2 g1, g2;
+        assert_near(mg_shape_sdf(&s, cases[k].p, &g1), 0.0, 1e-12);
+        assert_near(mg_shape_index_sdf(ix, cases[k].p, &g2), 0.0, 1e-12);
+        assert_near(g1.x, cases[k].n.x, 1e-9);
+        assert_near(g1.y, cases[k].n.y, 1e-9);
+        assert_near(g2.x, cases[k].n.x, 1e-9);
+        assert_near(g2.y, cases[k].n.y, 1e-9);
+    }
+    mg_shape_index_free(ix);
+    mg_shape_free(&s);
+}
+
 static void test_pseudo_sdf(void **st)
 {
     (void)st;
@@ -903,6 +932,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_area_basic),
         cmocka_unit_test(test_sdf_rect_circle),
+        cmocka_unit_test(test_sdf_gradient_on_boundary),
         cmocka_unit_test(test_pseudo_sdf),
         cmocka_unit_test(test_from_loops),
         cmocka_unit_test(test_boolean_squares),

@@ -252,9 +252,16 @@ double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad)
             grad->x = sg * dx / L;
             grad->y = sg * dy / L;
         } else if (t->nsegs) {
-            mg_vec2 tg = gseg_tangent(&t->segs[si], 0.5);
-            grad->x = tg.y;
-            grad->y = -tg.x;
+            /* on the boundary: the normal at the nearest point itself (arcs turn) */
+            const gseg *g = &t->segs[si];
+            double tq = g->arc ? gseg_param(g, q, 1e-6 * (1.0 + g->r)) : 0.5;
+            mg_vec2 tg = gseg_tangent(g, tq >= 0.0 ? tq : 0.5);
+            /* turned to point out of the solid (checked just beside p) */
+            double h = 1e-7 * (1.0 + fabs(p.x) + fabs(p.y));
+            mg_vec2 probe = {p.x + h * tg.y, p.y - h * tg.x};
+            double f = bvh_parity(t, probe, -1, -1) ? -1.0 : 1.0;
+            grad->x = f * tg.y;
+            grad->y = -f * tg.x;
         } else {
             grad->x = grad->y = 0;
         }

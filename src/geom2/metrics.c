@@ -91,7 +91,11 @@ static double loops_dist_parity(const mg_loop *loops, size_t nl, mg_vec2 p, mg_v
             if (d < best) {
                 best = d;
                 q = qq;
-                mg_vec2 t = gseg_tangent(&g, 0.5);
+                /* the outward normal at the nearest point itself (for an arc the
+                 * tangent turns along the segment; a point on the boundary has no
+                 * other direction to go by) */
+                double tq = g.arc ? gseg_param(&g, qq, 1e-6 * (1.0 + g.r)) : 0.5;
+                mg_vec2 t = gseg_tangent(&g, tq >= 0.0 ? tq : 0.5);
                 nrm.x = t.y * orient;
                 nrm.y = -t.x * orient;
             }
@@ -118,8 +122,14 @@ double mg_shape_sdf(const mg_shape *s, mg_vec2 p, mg_vec2 *grad)
             grad->x = sg * dx / L;
             grad->y = sg * dy / L;
         } else {
-            grad->x = nrm.x;
-            grad->y = nrm.y;
+            /* on the boundary: the segment's normal at p, turned to point out of the
+             * solid (checked just beside p: loop orientation alone cannot tell a hole
+             * from a clockwise outer loop) */
+            double h = 1e-7 * (1.0 + fabs(p.x) + fabs(p.y));
+            mg_vec2 probe = {p.x + h * nrm.x, p.y + h * nrm.y};
+            double f = mg_shape_contains(s, probe) ? -1.0 : 1.0;
+            grad->x = f * nrm.x;
+            grad->y = f * nrm.y;
         }
     }
     return sg * d;
