@@ -333,9 +333,97 @@ static mg_status add_prism(mg_an_part *p, const mg_frame *frame, double depth, m
     return MG_OK;
 }
 
+/* The best trial of a new cut on part m from one side of cut `src` (world frame wi,
+ * depth range `depth`): the full depth first, then shallower ones (the plane stays, so
+ * from the tool's side the floor rises and from the other side the top drops: a layer
+ * next to the far end may block every disk). The trial that removes the most of the
+ * part's footprint x depth wins; best->k < 0: none removes anything. */
+typedef struct trial {
+    int k;          /* index into frac[], -1: none */
+    double score, depth;
+    mg_frame frame; /* part-local */
+    mg_shape W, C;  /* window and removed region, cut frame */
+} trial;
+
+static const double frac[] = {1.0, 0.9, 0.75, 0.5, 0.25};
+
+static mg_status best_trial(mg_an_joint *a, const mg_an_joint *design, const fcut *src, const mg_frame *wi,
+                            double depth, double rarea, const mg_shape *Wr, size_t m, int side, double clear,
+                            trial *best, mg_error *err)
+{
+    memset(best, 0, sizeof *best);
+    best->k = -1;
+    best->score = 1e-4;
+    mg_an_part *pm = &a->parts[m];
+    mg_vec3 org = side ? an_add3(wi->origin, an_scale3(wi->n, -depth)) : wi->origin;
+    mg_vec3 nw = side ? an_scale3(wi->n, -1.0) : wi->n;
+    mg_frame fl;
+    mg_status st = mg_frame_from_normal(mg_xform_apply(&pm->inv, org), an_rot(&pm->inv, nw), &fl, err);
+    if (st)
+        return st;
+    mg_frame fw = world_frame(pm, &fl);
+    double A[2][2];
+    mg_vec2 t;
+    opt_frame_map(wi, &fw, A, &t);
+    for (int q = 0; q < 5 && !st; q++) {
+        double d = depth * frac[q];
+        mg_shape W = {0};
+        st = opt_shape_xform(Wr, A, t, &W, err);
+        if (!st)
+            st = add_prism(pm, &fl, d, err);
+        if (st) {
+            mg_shape_free(&W);
+            break;
+        }
+        bool grew = false;
+        double gain = 0.0;
+        st = grow_cut(a, design, &W, src->r, m, pm->ncuts - 1, true, clear, &grew, &gain, err);
+        mg_prism *tp = &pm->cuts[--pm->ncuts]; /* the trial prism comes off again */
+        if (!st && grew && gain * d > best->score) {
+            mg_shape_free(&best->W);
+            mg_shape_free(&best->C);
+            *best = (trial){q, gain * d, d, fl, W, tp->shape};
+            W = (mg_shape){0};
+            tp->shape = (mg_shape){0};
+        }
+        mg_shape_free(&tp->shape);
+        mg_shape_free(&W);
+        if (best->k == 0 && gain >= 0.5 * rarea)
+            break; /* the full range takes most of the residual */
+    }
+    return st;
+}
+
+/* Make a winning trial a cut of part m (it takes the trial's shapes). */
+static mg_status keep_trial(mg_an_joint *a, flist *L, size_t from, size_t m, double r, trial *tr, mg_error *err)
+{
+    mg_an_part *pm = &a->parts[m];
+    mg_status st = add_prism(pm, &tr->frame, tr->depth, err);
+    if (!st) {
+        mg_prism *pr = &pm->cuts[pm->ncuts - 1];
+        pr->shape = tr->C;
+        tr->C = (mg_shape){0};
+        pr->bbox = mg_shape_bbox(&pr->shape);
+        st = fpush(L, err);
+    }
+    if (!st) {
+        fcut *c = &L->c[L->n - 1];
+        c->part = m;
+        c->idx = pm->ncuts - 1;
+        c->r = r;
+        c->W = tr->W;
+        tr->W = (mg_shape){0};
+        c->isnew = true;
+        c->from = from;
+        c->frame = tr->frame;
+        c->depth = tr->depth;
+    }
+    return st;
+}
+
 /* New cuts: where the residual f_i - C_i of cut i still lies in another part m, try a
- * cut on m along the same direction, from the tool's side (same depth range) and from
- * the opposite side (plane at the floor, same depth), windowed to dilate(residual, 2r).
+ * cut on m along the same direction, from the tool's side (same plane) and from the
+ * opposite side (plane at the floor), windowed to dilate(residual, 2r) (best_trial).
  * Kept only when it removes something (every rule of grow_cut holds for it). */
 static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, size_t norig, const mg_opt_options *o,
                           opt_flip_report *rep, mg_error *err)
@@ -349,91 +437,22 @@ static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, s
         const mg_prism *pi = &pk->cuts[src.idx];
         mg_shape R = {0}, Wr = {0};
         st = an_bool(&design->parts[src.part].cuts[src.idx].shape, &pi->shape, MG_BOOL_DIFFERENCE, &R, err);
-        if (!st && R.n && mg_shape_area(&R) > 1e-4)
+        double rarea = R.n ? mg_shape_area(&R) : 0.0;
+        if (!st && rarea > 1e-4)
             st = mg_shape_dilate(&R, 2.0 * src.r, &Wr, err);
         mg_frame wi = world_frame(pk, &pi->frame);
-        double depth = -pi->zlo, rarea = R.n ? mg_shape_area(&R) : 0.0;
-        for (size_t m = 0; m < a->nparts && !st && Wr.n; m++) {
-            if (m == src.part)
-                continue;
-            mg_an_part *pm = &a->parts[m];
-            for (int side = 0; side < 2 && !st; side++) {
-                /* the full depth range first, then shallower ones (the plane stays, so
-                 * from the tool's side the floor rises and from the other side the top
-                 * drops: a layer next to the far end may block every disk); the trial
-                 * that removes the most of the part's footprint x depth wins */
-                static const double frac[] = {1.0, 0.9, 0.75, 0.5, 0.25};
-                double best = 1e-4;
-                int bestk = -1;
-                mg_shape bestW = {0}, bestC = {0};
-                mg_frame bestf;
-                memset(&bestf, 0, sizeof bestf);
-                for (int q = 0; q < 5 && !st; q++) {
-                    double d = depth * frac[q];
-                    mg_vec3 org = side ? an_add3(wi.origin, an_scale3(wi.n, -depth)) : wi.origin;
-                    mg_vec3 nw = side ? an_scale3(wi.n, -1.0) : wi.n;
-                    mg_frame fl, fw;
-                    st = mg_frame_from_normal(mg_xform_apply(&pm->inv, org), an_rot(&pm->inv, nw), &fl, err);
-                    if (st)
-                        break;
-                    fw = world_frame(pm, &fl);
-                    double A[2][2];
-                    mg_vec2 t;
-                    opt_frame_map(&wi, &fw, A, &t);
-                    mg_shape W = {0};
-                    st = opt_shape_xform(&Wr, A, t, &W, err);
-                    if (!st)
-                        st = add_prism(pm, &fl, d, err);
-                    bool grew = false;
-                    double gain = 0.0;
-                    if (!st)
-                        st = grow_cut(a, design, &W, src.r, m, pm->ncuts - 1, true, o->clearance, &grew, &gain, err);
-                    pm->ncuts--; /* the trial prism comes off again */
-                    mg_prism *tp = &pm->cuts[pm->ncuts];
-                    if (!st && grew && gain * d > best) {
-                        best = gain * d;
-                        bestk = q;
-                        mg_shape_free(&bestW);
-                        mg_shape_free(&bestC);
-                        bestW = W;
-                        W = (mg_shape){0};
-                        bestC = tp->shape;
-                        tp->shape = (mg_shape){0};
-                        bestf = fl;
-                    }
-                    mg_shape_free(&tp->shape);
-                    mg_shape_free(&W);
-                    if (bestk == 0 && gain >= 0.5 * rarea)
-                        break; /* the full range takes most of the residual */
+        double depth = -pi->zlo;
+        for (size_t m = 0; m < a->nparts && !st && Wr.n; m++)
+            for (int side = 0; side < 2 && !st && m != src.part; side++) {
+                trial tr;
+                st = best_trial(a, design, &src, &wi, depth, rarea, &Wr, m, side, o->clearance, &tr, err);
+                if (!st && tr.k >= 0) {
+                    st = keep_trial(a, L, i, m, src.r, &tr, err);
+                    rep->new_cuts += st == MG_OK;
                 }
-                if (!st && bestk >= 0) {
-                    double d = depth * frac[bestk];
-                    st = add_prism(pm, &bestf, d, err);
-                    if (!st) {
-                        mg_prism *pr = &pm->cuts[pm->ncuts - 1];
-                        pr->shape = bestC;
-                        bestC = (mg_shape){0};
-                        pr->bbox = mg_shape_bbox(&pr->shape);
-                        st = fpush(L, err);
-                    }
-                    if (!st) {
-                        fcut *c = &L->c[L->n - 1];
-                        c->part = m;
-                        c->idx = pm->ncuts - 1;
-                        c->r = src.r;
-                        c->W = bestW;
-                        bestW = (mg_shape){0};
-                        c->isnew = true;
-                        c->from = i;
-                        c->frame = bestf;
-                        c->depth = d;
-                        rep->new_cuts++;
-                    }
-                }
-                mg_shape_free(&bestW);
-                mg_shape_free(&bestC);
+                mg_shape_free(&tr.W);
+                mg_shape_free(&tr.C);
             }
-        }
         mg_shape_free(&R);
         mg_shape_free(&Wr);
     }
