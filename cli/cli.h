@@ -62,17 +62,6 @@ int cli_solid_opts_check(const char *cmd, const cli_solid_opts *o, const char *o
 /* Whether state key is 0 (assembled) or one of j's assembly states. */
 bool cli_has_state(const mg_joint *j, double key);
 
-/* A model evaluated with its cuts milled as written (MG_AN_EXACT) at radius r against a
- * design (mg_an_build(j, 0, MG_AN_EXACT, 0)): millability (when mill) and the exact
- * coupling volumes. tau <= 0: the default; voxels: the coupling's voxel grid. */
-typedef struct cli_eval {
-    bool millable, coupled;
-    double overlap, gap, V, D;
-} cli_eval;
-struct mg_an_joint;
-mg_status cli_eval_model(const mg_joint *model, const struct mg_an_joint *design, double r, double tau, int voxels,
-                         bool mill, cli_eval *out, mg_error *err);
-
 /* Sub-commands: each gets argv starting at the sub-command name. */
 int cmd_info(int argc, char **argv);
 int cmd_import(int argc, char **argv);

@@ -532,16 +532,17 @@ static void bench_method(const mg_joint *j, const mg_an_joint *design, int m, co
         c->secs = omp_get_wtime() - t0;
         return;
     }
-    cli_eval ev;
-    st = cli_eval_model(model, design, ba->radius, ba->tau, ba->voxels, true, &ev, &err);
+    mg_model_eval ev;
+    mg_coupling_opts co = {.tau = ba->tau, .voxels = ba->voxels};
+    st = mg_evaluate_model(model, design, ba->radius, &co, true, &ev, &err);
     if (st) {
         cell_error(c, &err);
     } else {
         c->ok = true;
         c->millable = ev.millable;
         c->coupled = ev.coupled;
-        c->V = ev.V;
-        c->D = ev.D;
+        c->V = ev.violation;
+        c->D = ev.deviation;
     }
     mg_joint_free(model);
     c->secs = omp_get_wtime() - t0;

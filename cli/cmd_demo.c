@@ -180,16 +180,17 @@ int cmd_demo(int argc, char **argv)
     }
     if (st == MG_OK)
         st = mg_solid_build(opt, r, 0, 0, &optimised, &err);
-    cli_eval e_mo = {0}, e_opt = {0};
+    mg_model_eval e_mo = {0}, e_opt = {0};
+    mg_coupling_opts co = {.voxels = 32}; /* the voxel figures are not printed */
     mg_an_joint *an_design = NULL;
     if (st == MG_OK)
         st = mg_baseline(j, MG_METHOD_MO, r, &mo_joint, &err);
     if (st == MG_OK)
         st = mg_an_build(j, 0, MG_AN_EXACT, 0, &an_design, &err);
     if (st == MG_OK)
-        st = cli_eval_model(mo_joint, an_design, r, 0.0, 32, false, &e_mo, &err);
+        st = mg_evaluate_model(mo_joint, an_design, r, &co, false, &e_mo, &err);
     if (st == MG_OK)
-        st = cli_eval_model(opt, an_design, r, 0.0, 32, false, &e_opt, &err);
+        st = mg_evaluate_model(opt, an_design, r, &co, false, &e_opt, &err);
     mg_an_free(an_design);
     /* meshes */
     const struct { const char *sub; mg_solid *s; } sets[3] = {

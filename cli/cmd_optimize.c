@@ -100,18 +100,18 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
         mg_status st = MG_OK;
         if (m < 3)
             st = mg_baseline(j, meth[m], r, &model, &err);
-        cli_eval row;
-        memset(&row, 0, sizeof row);
-        /* the voxel figures are not printed; the exact ones are */
+        mg_model_eval row;
+        mg_coupling_opts co = {.voxels = 32}; /* the voxel figures are not printed; the exact ones are */
         if (!st)
-            st = cli_eval_model(m < 3 ? model : opt, design, r, 0.0, 32, true, &row, &err);
+            st = mg_evaluate_model(m < 3 ? model : opt, design, r, &co, true, &row, &err);
         if (st) {
             char msg[512];
             mg_error_format(&err, msg, sizeof msg);
             printf("%-10s (not evaluated: %s)\n", names[m], msg);
             rc = EXIT_FAIL;
         } else {
-            printf("%-10s %12.2f %12.2f %12.2f %12.2f  %-8s %-7s\n", names[m], row.overlap, row.gap, row.V, row.D,
+            printf("%-10s %12.2f %12.2f %12.2f %12.2f  %-8s %-7s\n", names[m], row.overlap, row.gap, row.violation,
+                   row.deviation,
                    row.millable ? "yes" : "no", row.coupled ? "yes" : "no");
         }
         mg_joint_free(model);

@@ -1,6 +1,5 @@
 /* Options shared by the commands that build a solid from one FILE (mesh, render, slice). */
 #include "cli.h"
-#include "migumi/analysis.h"
 
 #include <math.h>
 #include <string.h>
@@ -80,31 +79,3 @@ bool cli_has_state(const mg_joint *j, double key)
     return found;
 }
 
-mg_status cli_eval_model(const mg_joint *model, const mg_an_joint *design, double r, double tau, int voxels,
-                         bool mill, cli_eval *out, mg_error *err)
-{
-    memset(out, 0, sizeof *out);
-    mg_an_joint *an = NULL;
-    mg_mill_report mr = {0};
-    mg_coupling cp = {0};
-    mg_coupling_opts co = {0};
-    co.tau = tau;
-    co.voxels = voxels;
-    mg_status st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
-    if (!st && mill)
-        st = mg_millability(an, r, 0, &mr, err);
-    if (!st)
-        st = mg_coupling_compute(an, design, &co, &cp, err);
-    if (!st) {
-        out->millable = mr.millable;
-        out->coupled = cp.coupled;
-        out->overlap = cp.overlap;
-        out->gap = cp.gap;
-        out->V = cp.violation;
-        out->D = cp.deviation;
-    }
-    mg_coupling_free(&cp);
-    mg_mill_report_free(&mr);
-    mg_an_free(an);
-    return st;
-}

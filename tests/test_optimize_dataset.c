@@ -24,44 +24,25 @@ typedef struct result {
     double V, gap, odf_V;
 } result;
 
-static int evaluate(const mg_joint *model, const mg_an_joint *design, double r, bool *millable, bool *coupled,
-                    double *V, double *gap, mg_error *err)
-{
-    mg_an_joint *an = NULL;
-    mg_mill_report mr = {0};
-    mg_coupling cp = {0};
-    mg_coupling_opts co = {0};
-    co.voxels = 16; /* the voxel figures are not used here */
-    mg_status st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
-    if (!st && millable)
-        st = mg_millability(an, r, 0, &mr, err);
-    if (!st)
-        st = mg_coupling_compute(an, design, &co, &cp, err);
-    if (!st) {
-        if (millable)
-            *millable = mr.millable;
-        *coupled = cp.coupled;
-        *V = cp.violation;
-        *gap = cp.gap;
-    }
-    mg_coupling_free(&cp);
-    mg_mill_report_free(&mr);
-    mg_an_free(an);
-    return st == MG_OK;
-}
-
 static void run_joint(const char *path, double r, result *res)
 {
     mg_error err;
     mg_error_clear(&err);
     mg_joint *j = NULL, *out = NULL, *odf = NULL;
     mg_an_joint *design = NULL;
-    double g2 = 0.0;
+    mg_coupling_opts co = {.voxels = 16}; /* the voxel figures are not used here */
+    mg_model_eval us = {0}, them = {0};
     res->ok = mg_mxg_load(path, NULL, 0, &j, &err) == MG_OK && mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err) == MG_OK &&
               mg_joint_optimize(j, r, NULL, NULL, &out, NULL, &err) == MG_OK &&
-              evaluate(out, design, r, &res->millable, &res->coupled, &res->V, &res->gap, &err) &&
+              mg_evaluate_model(out, design, r, &co, true, &us, &err) == MG_OK &&
               mg_baseline(j, MG_METHOD_ODF, r, &odf, &err) == MG_OK &&
-              evaluate(odf, design, r, NULL, &res->odf_coupled, &res->odf_V, &g2, &err);
+              mg_evaluate_model(odf, design, r, &co, false, &them, &err) == MG_OK;
+    res->millable = us.millable;
+    res->coupled = us.coupled;
+    res->V = us.violation;
+    res->gap = us.gap;
+    res->odf_coupled = them.coupled;
+    res->odf_V = them.violation;
     if (!res->ok)
         mg_error_format(&err, res->msg, sizeof res->msg);
     mg_joint_free(odf);

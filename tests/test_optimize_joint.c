@@ -170,28 +170,14 @@ typedef struct eval {
 /* The model evaluated with its cuts milled as written, against the design j. */
 static eval evaluate(const mg_joint *model, const mg_joint *j, double r)
 {
-    eval e;
-    memset(&e, 0, sizeof e);
     mg_error err;
-    mg_an_joint *an = NULL, *design = NULL;
+    mg_an_joint *design = NULL;
     assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err), MG_OK);
-    assert_int_equal(mg_an_build(model, r, MG_AN_EXACT, 0, &an, &err), MG_OK);
-    mg_mill_report mr = {0};
-    assert_int_equal(mg_millability(an, r, 0, &mr, &err), MG_OK);
-    mg_coupling_opts co = {0};
-    co.voxels = 24;
-    mg_coupling cp = {0};
-    assert_int_equal(mg_coupling_compute(an, design, &co, &cp, &err), MG_OK);
-    e.millable = mr.millable;
-    e.overlap = cp.overlap;
-    e.gap = cp.gap;
-    e.V = cp.violation;
-    e.D = cp.deviation;
-    mg_coupling_free(&cp);
-    mg_mill_report_free(&mr);
-    mg_an_free(an);
+    mg_coupling_opts co = {.voxels = 24};
+    mg_model_eval m;
+    assert_int_equal(mg_evaluate_model(model, design, r, &co, true, &m, &err), MG_OK);
     mg_an_free(design);
-    return e;
+    return (eval){m.millable, m.overlap, m.gap, m.violation, m.deviation};
 }
 
 static eval baseline_eval(const mg_joint *j, mg_method m, double r)

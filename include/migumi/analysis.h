@@ -170,6 +170,17 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
                               const mg_coupling_opts *opt, mg_coupling *out, mg_error *err);
 void mg_coupling_free(mg_coupling *c);
 
+/* A method's model (a baseline, an optimised joint) evaluated with its cuts milled as
+ * written (MG_AN_EXACT) at radius r against the design (mg_an_build(j, 0, MG_AN_EXACT,
+ * 0)): millability (when mill) and the coupling metrics with the options co (NULL:
+ * defaults). */
+typedef struct mg_model_eval {
+    bool millable, coupled;
+    double overlap, gap, violation, deviation; /* slice-wise exact, mm^3 */
+} mg_model_eval;
+mg_status mg_evaluate_model(const mg_joint *model, const mg_an_joint *design, double r,
+                            const mg_coupling_opts *co, bool mill, mg_model_eval *out, mg_error *err);
+
 /* ---- baselines ---- */
 typedef enum mg_method {
     MG_METHOD_DESIGN = 0, /* the file as written (MXG_r semantics) */

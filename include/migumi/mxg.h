@@ -117,6 +117,12 @@ mg_xform mg_joint_placement(const mg_joint *j, size_t part, double key);
 double mg_cut_radius(const mg_joint *j, const mg_cut *c, double radius_in_force);
 /* A cut name for part p: base if no cut of p has it, else base_2, base_3, ... */
 void mg_part_unique_cut_name(const mg_part *p, const char *base, char *out, size_t cap);
+/* Replace a cut's profile P by open(P, r) (P becomes its only kid; on failure P stays). */
+mg_status mg_cut_wrap_open(mg_cut *c, double r, mg_error *err);
+/* Append a cut to part p: frame, depth, radius (NAN = the joint's), a copy of name, and
+ * profile, which it takes (freed on failure). */
+mg_status mg_part_add_cut(mg_part *p, const mg_frame *frame, double depth, double radius, const char *name,
+                          mg_csg *profile, mg_error *err);
 /* Part index by name, or -1. */
 long mg_joint_find_part(const mg_joint *j, const char *name);
 /* World-space bounding box of a part's stock. */

@@ -28,6 +28,10 @@ static inline mg_vec3 an_cross3(mg_vec3 a, mg_vec3 b)
 /* rotation part only */
 mg_vec3 an_rot(const mg_xform *x, mg_vec3 p);
 mg_xform an_xform_inverse(const mg_xform *x);
+/* A frame carried by a rigid placement (origin moved, axes rotated). */
+mg_frame an_frame_xform(const mg_xform *x, const mg_frame *f);
+/* qsort comparator of doubles, ascending. */
+int an_cmp_double(const void *a, const void *b);
 
 /* interval sets */
 mg_status iv_push(mg_ivals *s, double a, double b, mg_error *err);

@@ -14,6 +14,16 @@ mg_vec3 an_rot(const mg_xform *x, mg_vec3 p)
                      x->rot[2][0] * p.x + x->rot[2][1] * p.y + x->rot[2][2] * p.z};
 }
 
+mg_frame an_frame_xform(const mg_xform *x, const mg_frame *f)
+{
+    mg_frame w;
+    w.origin = mg_xform_apply(x, f->origin);
+    w.u = an_rot(x, f->u);
+    w.v = an_rot(x, f->v);
+    w.n = an_rot(x, f->n);
+    return w;
+}
+
 mg_xform an_xform_inverse(const mg_xform *x)
 {
     mg_xform r;
@@ -192,7 +202,7 @@ static bool angle_on_arc(double ang, double a0, double sweep, double eps)
     return rel <= s + eps || rel >= 2 * MG_PI - eps;
 }
 
-static int cmp_double(const void *a, const void *b)
+int an_cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : (x > y ? 1 : 0);
@@ -259,7 +269,7 @@ mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, 
     }
     mg_status st = MG_OK;
     if (nt >= 2) {
-        qsort(ts, nt, sizeof *ts, cmp_double);
+        qsort(ts, nt, sizeof *ts, an_cmp_double);
         for (size_t i = 0; i + 1 < nt; i++) {
             double a = ts[i], b = ts[i + 1];
             if (b - a <= 1e-13 * (1 + fabs(a)))

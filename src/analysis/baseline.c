@@ -130,46 +130,10 @@ fail:
 
 /* ------------------------------------------------------------------ helpers */
 
-static mg_status wrap_open(mg_cut *c, double r, mg_error *err)
+/* An extra cut like proto (frame, depth; the joint's radius) with another profile. */
+static mg_status append_cut(mg_part *p, const mg_cut *proto, const char *name, mg_csg *profile, mg_error *err)
 {
-    mg_csg *o = mg_csg_new(MG_CSG_OPEN);
-    if (!o)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    o->amount = r;
-    o->line = c->profile ? c->profile->line : 0;
-    o->col = c->profile ? c->profile->col : 0;
-    mg_status st = mg_csg_add_kid(o, c->profile, err);
-    if (st) {
-        o->nkids = 0;
-        mg_csg_free(o);
-        return st;
-    }
-    c->profile = o;
-    return MG_OK;
-}
-
-static mg_status append_cut(mg_part *p, const mg_cut *proto, const char *name, mg_csg *profile,
-                            mg_error *err)
-{
-    mg_cut *nc = realloc(p->cuts, (p->ncuts + 1) * sizeof *nc);
-    if (!nc) {
-        mg_csg_free(profile);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    p->cuts = nc;
-    mg_cut *c = &p->cuts[p->ncuts];
-    memset(c, 0, sizeof *c);
-    c->frame = proto->frame;
-    c->depth = proto->depth;
-    c->radius = NAN;
-    c->profile = profile;
-    c->name = mg_strdup(name);
-    if (!c->name) {
-        mg_csg_free(profile);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    p->ncuts++;
-    return MG_OK;
+    return mg_part_add_cut(p, &proto->frame, proto->depth, NAN, name, profile, err);
 }
 
 /* Split a shape into components: each outer loop with the holes it directly holds. */
@@ -237,7 +201,7 @@ static mg_status mo_model(const mg_joint *j, double radius, mg_joint **out, mg_e
             mg_cut *cut = &m->parts[i].cuts[c];
             double rc = mg_cut_radius(j, &j->parts[i].cuts[c], radius);
             if (rc > 0 && cut->profile) {
-                mg_status st = wrap_open(cut, rc, err);
+                mg_status st = mg_cut_wrap_open(cut, rc, err);
                 if (st) {
                     mg_joint_free(m);
                     return st;
@@ -249,12 +213,6 @@ static mg_status mo_model(const mg_joint *j, double radius, mg_joint **out, mg_e
 }
 
 /* ------------------------------------------------------------------ ODF */
-
-static int cmp_dbl(const void *x, const void *y)
-{
-    double a = *(const double *)x, b = *(const double *)y;
-    return (a > b) - (a < b);
-}
 
 typedef struct flip {
     size_t a, c, b;
@@ -325,6 +283,72 @@ static mg_status flip_cut(mg_part *pb, const mg_cut *proto, const flip *fl, cons
     return append_cut(pb, &proto2, name, prof, err);
 }
 
+/* Limit the residual R of cut c of part a (MO, in am) to where MO part a has material:
+ * cuts of a from other directions (or opposite ones that stop inside the stock) may
+ * empty part of R at every
+ * height, or R at some heights, and flipping that would only cut b (a gap).
+ * The range [zlo, ztop] is split at the floors of a's cuts parallel to this
+ * one (between them a's section is constant when every cut is parallel) and
+ * into pieces of at most 1/8 of it; a's exact section at each piece's middle
+ * decides whether the piece holds residual material. R keeps the union of
+ * those sections, and [zlo, ztop] shrinks to the breakpoint intervals that
+ * hold some. */
+static mg_status residual_range(const mg_an_joint *am, size_t a, size_t c, mg_shape *R, double *zlo, double *ztop,
+                                mg_error *err)
+{
+    const mg_an_part *pa = &am->parts[a];
+    const mg_prism *po = &pa->cuts[c];
+    mg_status st = MG_OK;
+    double hs[40];
+    size_t nh = 0;
+    hs[nh++] = *zlo;
+    hs[nh++] = *ztop;
+    for (size_t d = 0; d < pa->ncuts && nh < 40; d++) {
+        const mg_prism *q = &pa->cuts[d];
+        if (d == c || fabs(fabs(an_dot3(q->frame.n, po->frame.n)) - 1) > 1e-9)
+            continue;
+        mg_vec3 fw = mg_frame_to_world(&q->frame, 0, 0, q->zlo);
+        double zf = an_dot3(an_sub3(fw, po->frame.origin), po->frame.n);
+        if (zf > *zlo + 1e-9 && zf < *ztop - 1e-9)
+            hs[nh++] = zf;
+    }
+    qsort(hs, nh, sizeof *hs, an_cmp_double);
+    double lo2 = INFINITY, hi2 = -INFINITY, piece = (*ztop - *zlo) / 8;
+    mg_shape U = {0};
+    for (size_t i = 0; i + 1 < nh && !st; i++) {
+        if (!(hs[i + 1] - hs[i] > 1e-9))
+            continue;
+        int np = (int)ceil((hs[i + 1] - hs[i]) / piece - 1e-9);
+        np = np < 1 ? 1 : np;
+        for (int k = 0; k < np && !st; k++) {
+            double zm = hs[i] + (hs[i + 1] - hs[i]) * (k + 0.5) / np;
+            mg_frame pz = po->frame;
+            pz.origin = mg_frame_to_world(&po->frame, 0, 0, zm);
+            mg_shape sec = {0}, in = {0};
+            st = mg_an_part_section(am, a, &pz, 0, &sec, err);
+            if (!st)
+                st = an_bool(&sec, R, MG_BOOL_INTERSECTION, &in, err);
+            if (!st && mg_shape_area(&in) > 1e-9) {
+                /* the range ends only at breakpoints: exact where the cuts are
+                 * parallel, conservative (whole interval) otherwise */
+                lo2 = fmin(lo2, hs[i]);
+                hi2 = fmax(hi2, hs[i + 1]);
+                st = an_bool_acc(&U, &sec, MG_BOOL_UNION, err);
+            }
+            mg_shape_free(&sec);
+            mg_shape_free(&in);
+        }
+    }
+    if (!st)
+        st = an_bool_acc(R, &U, MG_BOOL_INTERSECTION, err);
+    mg_shape_free(&U);
+    if (hi2 > lo2) {
+        *zlo = lo2;
+        *ztop = hi2;
+    }
+    return st;
+}
+
 static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_error *err)
 {
     mg_joint *m = NULL;
@@ -359,64 +383,9 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                 st = an_cover_cuts(pa, c, ztop, &cover, err);
             if (!st && cover.n)
                 st = an_bool_acc(&R, &cover, MG_BOOL_DIFFERENCE, err);
-            /* ... and to where MO part a has material: cuts of a from other directions
-             * (or opposite ones that stop inside the stock) may empty part of R at every
-             * height, or R at some heights, and flipping that would only cut b (a gap).
-             * The range [zlo, ztop] is split at the floors of a's cuts parallel to this
-             * one (between them a's section is constant when every cut is parallel) and
-             * into pieces of at most 1/8 of it; a's exact section at each piece's middle
-             * decides whether the piece holds residual material. R keeps the union of
-             * those sections, and [zlo, ztop] shrinks to the breakpoint intervals that
-             * hold some. */
-            if (!st && R.n && ztop > zlo) {
-                double hs[40];
-                size_t nh = 0;
-                hs[nh++] = zlo;
-                hs[nh++] = ztop;
-                for (size_t d = 0; d < pa->ncuts && nh < 40; d++) {
-                    const mg_prism *q = &pa->cuts[d];
-                    if (d == c || fabs(fabs(an_dot3(q->frame.n, po->frame.n)) - 1) > 1e-9)
-                        continue;
-                    mg_vec3 fw = mg_frame_to_world(&q->frame, 0, 0, q->zlo);
-                    double zf = an_dot3(an_sub3(fw, po->frame.origin), po->frame.n);
-                    if (zf > zlo + 1e-9 && zf < ztop - 1e-9)
-                        hs[nh++] = zf;
-                }
-                qsort(hs, nh, sizeof *hs, cmp_dbl);
-                double lo2 = INFINITY, hi2 = -INFINITY, piece = (ztop - zlo) / 8;
-                mg_shape U = {0};
-                for (size_t i = 0; i + 1 < nh && !st; i++) {
-                    if (!(hs[i + 1] - hs[i] > 1e-9))
-                        continue;
-                    int np = (int)ceil((hs[i + 1] - hs[i]) / piece - 1e-9);
-                    np = np < 1 ? 1 : np;
-                    for (int k = 0; k < np && !st; k++) {
-                        double zm = hs[i] + (hs[i + 1] - hs[i]) * (k + 0.5) / np;
-                        mg_frame pz = po->frame;
-                        pz.origin = mg_frame_to_world(&po->frame, 0, 0, zm);
-                        mg_shape sec = {0}, in = {0};
-                        st = mg_an_part_section(am, a, &pz, 0, &sec, err);
-                        if (!st)
-                            st = an_bool(&sec, &R, MG_BOOL_INTERSECTION, &in, err);
-                        if (!st && mg_shape_area(&in) > 1e-9) {
-                            /* the range ends only at breakpoints: exact where the cuts are
-                             * parallel, conservative (whole interval) otherwise */
-                            lo2 = fmin(lo2, hs[i]);
-                            hi2 = fmax(hi2, hs[i + 1]);
-                            st = an_bool_acc(&U, &sec, MG_BOOL_UNION, err);
-                        }
-                        mg_shape_free(&sec);
-                        mg_shape_free(&in);
-                    }
-                }
-                if (!st)
-                    st = an_bool_acc(&R, &U, MG_BOOL_INTERSECTION, err);
-                mg_shape_free(&U);
-                if (hi2 > lo2) {
-                    zlo = lo2;
-                    ztop = hi2;
-                }
-            }
+            /* ... and to where MO part a has material (residual_range) */
+            if (!st && R.n && ztop > zlo)
+                st = residual_range(am, a, c, &R, &zlo, &ztop, err);
             mg_shape_free(&R0);
             mg_shape_free(&sp);
             mg_shape_free(&cover);

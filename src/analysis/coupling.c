@@ -621,10 +621,11 @@ typedef struct wprism { const mg_an_part *p; const mg_prism *pr; int kind; } wpr
 
 static void world_frame(const wprism *q, mg_vec3 *o, mg_vec3 *u, mg_vec3 *v, mg_vec3 *n)
 {
-    *o = mg_xform_apply(&q->p->place, q->pr->frame.origin);
-    *u = an_rot(&q->p->place, q->pr->frame.u);
-    *v = an_rot(&q->p->place, q->pr->frame.v);
-    *n = an_rot(&q->p->place, q->pr->frame.n);
+    mg_frame w = an_frame_xform(&q->p->place, &q->pr->frame);
+    *o = w.origin;
+    *u = w.u;
+    *v = w.v;
+    *n = w.n;
 }
 
 static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, bpts *b)

@@ -337,16 +337,6 @@ static mg_status prism_section(const mg_prism *pr, const mg_frame *P, const boun
     return st;
 }
 
-static mg_frame frame_to_local(const mg_an_part *p, const mg_frame *w)
-{
-    mg_frame f;
-    f.origin = mg_xform_apply(&p->inv, w->origin);
-    f.u = an_rot(&p->inv, w->u);
-    f.v = an_rot(&p->inv, w->v);
-    f.n = an_rot(&p->inv, w->n);
-    return f;
-}
-
 static bound2 plane_bound(const mg_an_part *p, const mg_frame *P)
 {
     bound2 b = {INFINITY, INFINITY, -INFINITY, -INFINITY};
@@ -374,7 +364,7 @@ mg_status mg_an_part_section(const mg_an_joint *a, size_t part, const mg_frame *
     if (part >= a->nparts)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part index %zu out of range", part);
     const mg_an_part *p = &a->parts[part];
-    mg_frame P = frame_to_local(p, plane);
+    mg_frame P = an_frame_xform(&p->inv, plane); /* into the part's frame */
     bound2 bd = plane_bound(p, &P);
     mg_status st = prism_section(&p->stock, &P, &bd, flatten_tol, out, err);
     for (size_t c = 0; c < p->ncuts && !st && out->n > 0; c++) {

@@ -334,3 +334,42 @@ void mg_part_unique_cut_name(const mg_part *p, const char *base, char *out, size
         snprintf(out, cap, "%s_%d", base, k);
     }
 }
+
+mg_status mg_part_add_cut(mg_part *p, const mg_frame *frame, double depth, double radius, const char *name,
+                          mg_csg *profile, mg_error *err)
+{
+    char *nm = mg_strdup(name);
+    mg_cut *nc = nm ? realloc(p->cuts, (p->ncuts + 1) * sizeof *nc) : NULL;
+    if (!nc) {
+        free(nm);
+        mg_csg_free(profile);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    p->cuts = nc;
+    mg_cut *c = &p->cuts[p->ncuts++];
+    memset(c, 0, sizeof *c);
+    c->frame = *frame;
+    c->depth = depth;
+    c->radius = radius;
+    c->profile = profile;
+    c->name = nm;
+    return MG_OK;
+}
+
+mg_status mg_cut_wrap_open(mg_cut *c, double r, mg_error *err)
+{
+    mg_csg *o = mg_csg_new(MG_CSG_OPEN);
+    if (!o)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    o->amount = r;
+    o->line = c->profile ? c->profile->line : 0;
+    o->col = c->profile ? c->profile->col : 0;
+    mg_status st = mg_csg_add_kid(o, c->profile, err);
+    if (st) {
+        o->nkids = 0;
+        mg_csg_free(o);
+        return st;
+    }
+    c->profile = o;
+    return MG_OK;
+}

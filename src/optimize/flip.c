@@ -32,15 +32,7 @@
 #define FLIP_PASSES 4     /* pass 1 (no own design) + up to 3 flip passes */
 #define FLIP_FLAT 1e-2    /* mm: chord error of arcs flattened in oblique sections */
 
-static mg_frame world_frame(const mg_an_part *p, const mg_frame *f)
-{
-    mg_frame w;
-    w.origin = mg_xform_apply(&p->place, f->origin);
-    w.u = an_rot(&p->place, f->u);
-    w.v = an_rot(&p->place, f->v);
-    w.n = an_rot(&p->place, f->n);
-    return w;
-}
+static mg_frame world_frame(const mg_an_part *p, const mg_frame *f) { return an_frame_xform(&p->place, f); }
 
 typedef struct hlist {
     double *h;
@@ -59,12 +51,6 @@ static mg_status hpush(hlist *l, double h, mg_error *err)
     }
     l->h[l->n++] = h;
     return MG_OK;
-}
-
-static int cmp_dbl(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : x > y;
 }
 
 /* Samples just above and below the event height h (the height of point q along (o, n)),
@@ -135,7 +121,7 @@ static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l
     }
     if (st)
         return st;
-    qsort(l->h, l->n, sizeof *l->h, cmp_dbl);
+    qsort(l->h, l->n, sizeof *l->h, an_cmp_double);
     size_t o = 0;
     for (size_t i = 0; i < l->n; i++)
         if (o == 0 || l->h[i] - l->h[o - 1] > 1e-6)
@@ -266,8 +252,6 @@ typedef struct fcut {
     mg_shape W;         /* window, cut frame */
     bool isnew;
     size_t from;        /* new cuts: the fcut whose residual it takes */
-    mg_frame frame;     /* new cuts: part-local frame (from the normal) and depth */
-    double depth;
 } fcut;
 
 typedef struct flist {
@@ -415,8 +399,6 @@ static mg_status keep_trial(mg_an_joint *a, flist *L, size_t from, size_t m, dou
         tr->W = (mg_shape){0};
         c->isnew = true;
         c->from = from;
-        c->frame = tr->frame;
-        c->depth = tr->depth;
     }
     return st;
 }
@@ -474,32 +456,18 @@ static mg_status final_profile(const mg_shape *C, double r, mg_csg **out, mg_err
     return st;
 }
 
-static mg_status append_new_cut(const mg_joint *j, mg_joint *out, const fcut *c, const fcut *from, mg_csg *prof,
-                                mg_error *err)
+static mg_status append_new_cut(const mg_joint *j, const mg_an_joint *a, mg_joint *out, const fcut *c,
+                                const fcut *from, mg_csg *prof, mg_error *err)
 {
     mg_part *p = &out->parts[c->part];
-    mg_cut *nc = realloc(p->cuts, (p->ncuts + 1) * sizeof *nc);
-    if (!nc) {
-        mg_csg_free(prof);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    p->cuts = nc;
     const mg_part *sp = &j->parts[from->part];
     const char *sname = sp->cuts[from->idx].name ? sp->cuts[from->idx].name : "cut";
     char base[160], name[192];
     snprintf(base, sizeof base, "%s_%s_fit", sp->name ? sp->name : "part", sname);
     mg_part_unique_cut_name(p, base, name, sizeof name);
-    mg_cut *cut = &p->cuts[p->ncuts];
-    memset(cut, 0, sizeof *cut);
-    cut->frame = c->frame;
-    cut->depth = c->depth;
-    cut->radius = fabs(c->r - out->tool_radius) <= 1e-12 ? NAN : c->r;
-    cut->profile = prof;
-    cut->name = mg_strdup(name);
-    if (!cut->name)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    p->ncuts++;
-    return MG_OK;
+    const mg_prism *pr = &a->parts[c->part].cuts[c->idx];
+    double radius = fabs(c->r - out->tool_radius) <= 1e-12 ? NAN : c->r;
+    return mg_part_add_cut(p, &pr->frame, -pr->zlo, radius, name, prof, err);
 }
 
 mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_joint *out, opt_flip_report *rep, mg_error *err)
@@ -544,7 +512,7 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_join
             break;
         if (c->isnew) {
             if (prof)
-                st = append_new_cut(j, out, c, &L.c[c->from], prof, err);
+                st = append_new_cut(j, a, out, c, &L.c[c->from], prof, err);
             continue;
         }
         mg_cut *cut = &out->parts[c->part].cuts[c->idx];
@@ -552,7 +520,7 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_join
             mg_csg_free(cut->profile);
             cut->profile = prof;
         } else {
-            st = opt_wrap_open(cut, c->r, err);
+            st = mg_cut_wrap_open(cut, c->r, err);
         }
     }
     for (size_t i = 0; i < L.n; i++)

@@ -25,7 +25,5 @@ mg_csg *opt_dilated_profile(const mg_shape *g, double r);
 mg_status opt_shape_xform(const mg_shape *in, const double A[2][2], mg_vec2 t, mg_shape *out, mg_error *err);
 /* p_C = A p_S + t between the 2D coordinates of two frames with (anti)parallel normals. */
 void opt_frame_map(const mg_frame *S, const mg_frame *C, double A[2][2], mg_vec2 *t);
-/* open(profile, r) around a cut's profile (in place). */
-mg_status opt_wrap_open(mg_cut *c, double r, mg_error *err);
 
 #endif

@@ -133,27 +133,6 @@ mg_csg *opt_dilated_profile(const mg_shape *g, double r)
     return d;
 }
 
-/* open(profile, r): the MXG_r semantics made explicit, so that a cut the optimiser did
- * not touch is still milled as written (millable under MG_AN_EXACT). The old profile
- * becomes the only kid; on failure it is left in place. */
-mg_status opt_wrap_open(mg_cut *c, double r, mg_error *err)
-{
-    mg_csg *o = mg_csg_new(MG_CSG_OPEN);
-    if (!o)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    o->amount = r;
-    o->line = c->profile->line;
-    o->col = c->profile->col;
-    mg_status st = mg_csg_add_kid(o, c->profile, err);
-    if (st != MG_OK) {
-        o->nkids = 0;
-        mg_csg_free(o);
-        return st;
-    }
-    c->profile = o;
-    return MG_OK;
-}
-
 typedef struct gcut {
     size_t part, cut;
     mg_vec3 n;
@@ -784,7 +763,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
             mg_csg_free(c->profile);
             c->profile = np;
         } else if (st == MG_OK) {
-            st = opt_wrap_open(c, gc[a].radius, err);
+            st = mg_cut_wrap_open(c, gc[a].radius, err);
         }
     }
     mg_an_free(abare);

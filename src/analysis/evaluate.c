@@ -1,0 +1,30 @@
+/* mg_evaluate_model: one method's model milled as written, against the design. */
+#include "an_internal.h"
+
+#include <string.h>
+
+mg_status mg_evaluate_model(const mg_joint *model, const mg_an_joint *design, double r,
+                            const mg_coupling_opts *co, bool mill, mg_model_eval *out, mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    mg_an_joint *an = NULL;
+    mg_mill_report mr = {0};
+    mg_coupling cp = {0};
+    mg_status st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
+    if (!st && mill)
+        st = mg_millability(an, r, 0, &mr, err);
+    if (!st)
+        st = mg_coupling_compute(an, design, co, &cp, err);
+    if (!st) {
+        out->millable = mr.millable;
+        out->coupled = cp.coupled;
+        out->overlap = cp.overlap;
+        out->gap = cp.gap;
+        out->violation = cp.violation;
+        out->deviation = cp.deviation;
+    }
+    mg_coupling_free(&cp);
+    mg_mill_report_free(&mr);
+    mg_an_free(an);
+    return st;
+}
