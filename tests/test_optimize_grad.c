@@ -210,6 +210,28 @@ static void test_grad_random(void **state)
     }
 }
 
+/* The 2D square peg (12 mm) in a pocket of a 30 mm block, both at r = 3.175, at its
+ * MO initialisation. */
+static void square_peg(mg_slice_problem *p, const mg_opt_options *o)
+{
+    memset(p, 0, sizeof *p);
+    p->nparts = 2;
+    p->parts = calloc(2, sizeof *p->parts);
+    p->ncuts = 2;
+    p->cuts = calloc(2, sizeof *p->cuts);
+    p->weight = 1.0;
+    add_rect(&p->parts[0].fixed, -15, -15, 15, 15, true);
+    add_rect(&p->parts[1].fixed, -15, -15, 15, 15, true);
+    p->cuts[0].part = 0;
+    p->cuts[0].radius = 3.175;
+    add_rect(&p->cuts[0].design, -6, -6, 6, 6, true);
+    p->cuts[1].part = 1;
+    p->cuts[1].radius = 3.175;
+    add_rect(&p->cuts[1].design, -20, -20, 20, 20, true);
+    add_rect(&p->cuts[1].design, -6, -6, 6, 6, false);
+    assert_int_equal(mg_slice_init_mo(p, o, NULL), MG_OK);
+}
+
 /* The same on an MO initialisation (kernel erosion: arcs around reflex corners). */
 static void test_grad_mo_init(void **state)
 {
@@ -218,22 +240,7 @@ static void test_grad_mo_init(void **state)
     mg_opt_options_default(&o);
     o.grid = 1.0;
     mg_slice_problem p;
-    memset(&p, 0, sizeof p);
-    p.nparts = 2;
-    p.parts = calloc(2, sizeof *p.parts);
-    p.ncuts = 2;
-    p.cuts = calloc(2, sizeof *p.cuts);
-    p.weight = 1.0;
-    add_rect(&p.parts[0].fixed, -15, -15, 15, 15, true);
-    add_rect(&p.parts[1].fixed, -15, -15, 15, 15, true);
-    p.cuts[0].part = 0;
-    p.cuts[0].radius = 3.175;
-    add_rect(&p.cuts[0].design, -6, -6, 6, 6, true);
-    p.cuts[1].part = 1;
-    p.cuts[1].radius = 3.175;
-    add_rect(&p.cuts[1].design, -20, -20, 20, 20, true);
-    add_rect(&p.cuts[1].design, -6, -6, 6, 6, false);
-    assert_int_equal(mg_slice_init_mo(&p, &o, NULL), MG_OK);
+    square_peg(&p, &o);
     mg_rng rng = {4242};
     jiggle(&p.cuts[0].path, &rng, 0.2, 0.1);
     jiggle(&p.cuts[1].path, &rng, 0.2, 0.1);
@@ -368,23 +375,7 @@ static void test_entropy_two_parts_identical(void **state)
             mg_rng rng = {2 * 7919};
             build_problem(&p, &rng, 1.5);
         } else {
-            /* the MO square peg of test_grad_mo_init, at its MO init */
-            memset(&p, 0, sizeof p);
-            p.nparts = 2;
-            p.parts = calloc(2, sizeof *p.parts);
-            p.ncuts = 2;
-            p.cuts = calloc(2, sizeof *p.cuts);
-            p.weight = 1.0;
-            add_rect(&p.parts[0].fixed, -15, -15, 15, 15, true);
-            add_rect(&p.parts[1].fixed, -15, -15, 15, 15, true);
-            p.cuts[0].part = 0;
-            p.cuts[0].radius = 3.175;
-            add_rect(&p.cuts[0].design, -6, -6, 6, 6, true);
-            p.cuts[1].part = 1;
-            p.cuts[1].radius = 3.175;
-            add_rect(&p.cuts[1].design, -20, -20, 20, 20, true);
-            add_rect(&p.cuts[1].design, -6, -6, 6, 6, false);
-            assert_int_equal(mg_slice_init_mo(&p, &o, NULL), MG_OK);
+            square_peg(&p, &o); /* the MO square peg of test_grad_mo_init */
         }
         sctx c;
         assert_int_equal(sctx_init(&c, &p, &o, NULL), MG_OK);
