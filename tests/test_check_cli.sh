@@ -6,14 +6,7 @@ set -u
 MIGUMI=$1
 SRC=$2
 BIN=$3
-fails=0
-pass=0
-check() { # check DESCRIPTION EXPECTED_RC ACTUAL_RC
-    if [ "$2" -eq "$3" ]; then pass=$((pass + 1)); else echo "FAIL: $1 (exit $3, expected $2)"; fails=$((fails + 1)); fi
-}
-contains() { # contains DESCRIPTION HAYSTACK NEEDLE
-    case "$2" in *"$3"*) pass=$((pass + 1)) ;; *) echo "FAIL: $1: output lacks '$3'"; echo "$2" | head -20; fails=$((fails + 1)) ;; esac
-}
+. "$SRC/tests/support/shtest.sh"
 TMP=$(mktemp -d "$BIN/check_cli.XXXXXX")
 trap 'rm -rf "$TMP"' EXIT
 
@@ -121,5 +114,4 @@ if [ -f "$J" ]; then
     [ "$(echo "$el < 60" | bc)" -eq 1 ]; check "check koshikake finishes" 0 $?
 fi
 
-echo "$pass passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish

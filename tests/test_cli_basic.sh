@@ -4,14 +4,7 @@
 set -u
 MIGUMI=$1
 SRC=$2
-fails=0
-pass=0
-check() { # check DESCRIPTION EXPECTED_RC ACTUAL_RC
-    if [ "$2" -eq "$3" ]; then pass=$((pass + 1)); else echo "FAIL: $1 (exit $3, expected $2)"; fails=$((fails + 1)); fi
-}
-contains() { # contains DESCRIPTION HAYSTACK NEEDLE
-    case "$2" in *"$3"*) pass=$((pass + 1)) ;; *) echo "FAIL: $1: output lacks '$3'"; fails=$((fails + 1)) ;; esac
-}
+. "$SRC/tests/support/shtest.sh"
 
 out=$("$MIGUMI" --help 2>&1); check "--help" 0 $?
 contains "--help lists commands" "$out" "info FILE"
@@ -46,5 +39,4 @@ for f in "$SRC"/tests/examples/*.mxg; do
     [ "$out" = "$out2" ]; check "info --json deterministic $f" 0 $?
 done
 
-echo "$pass passed, $fails failed"
-[ "$fails" -eq 0 ]
+finish
