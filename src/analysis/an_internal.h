@@ -72,6 +72,8 @@ mg_status an_bool_acc(mg_shape *acc, const mg_shape *b, mg_boolop op, mg_error *
 
 /* millability helpers (millable.c) */
 mg_status an_cover_cuts(const mg_an_part *p, size_t ci, double ztop, mg_shape *out, mg_error *err);
+/* The extent of the part's stock box along f's normal (f's z). */
+void an_stock_extent(const mg_an_part *p, const mg_frame *f, double *ztop, double *zbot);
 mg_status an_stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
                               double *zbot, mg_error *err);
 

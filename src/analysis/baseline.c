@@ -461,12 +461,9 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                     }
                     /* b's material beyond the range, in this component's column: b as
                      * milled by MO, whose own residuals stay (they are flipped into a) */
-                    mg_shape spb = {0};
                     double btop = 0, bbot = 0;
-                    st = an_stock_projection(&am->parts[b], &po->frame, &spb, &btop, &bbot, err);
-                    mg_shape_free(&spb);
-                    if (!st)
-                        beyond_range(&am->parts[b], &po->frame, qs, nq, zlo, ztop, btop, bbot, &fl[f].up, &fl[f].down);
+                    an_stock_extent(&am->parts[b], &po->frame, &btop, &bbot);
+                    beyond_range(&am->parts[b], &po->frame, qs, nq, zlo, ztop, btop, bbot, &fl[f].up, &fl[f].down);
                 }
                 free(hit);
                 free(qs);

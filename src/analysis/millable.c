@@ -48,10 +48,9 @@ static size_t hull(mg_vec2 *p, size_t n, mg_vec2 *h)
 
 /* Projection of the part's stock box along the cut normal, in the cut's 2D frame, and
  * the stock's extent along the normal. */
-static mg_status stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
-                                  double *zbot, mg_error *err)
+/* The corners of the part's stock box in frame f (x, y, z); its extent along f's normal. */
+static void stock_corners(const mg_an_part *p, const mg_frame *f, mg_vec2 pts[8], double *ztop, double *zbot)
 {
-    mg_vec2 pts[8], h[18];
     *ztop = -INFINITY;
     *zbot = INFINITY;
     for (int k = 0; k < 8; k++) {
@@ -61,6 +60,19 @@ static mg_status stock_projection(const mg_an_part *p, const mg_frame *f, mg_sha
         *ztop = fmax(*ztop, l.z);
         *zbot = fmin(*zbot, l.z);
     }
+}
+
+void an_stock_extent(const mg_an_part *p, const mg_frame *f, double *ztop, double *zbot)
+{
+    mg_vec2 pts[8];
+    stock_corners(p, f, pts, ztop, zbot);
+}
+
+static mg_status stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
+                                  double *zbot, mg_error *err)
+{
+    mg_vec2 pts[8], h[18];
+    stock_corners(p, f, pts, ztop, zbot);
     size_t n = hull(pts, 8, h);
     return an_polygon_shape(h, n, out, err);
 }

@@ -96,13 +96,9 @@ static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l
     const mg_an_part *p = &a->parts[k];
     const mg_prism *pr = &p->cuts[ci];
     mg_frame w = world_frame(p, &pr->frame);
-    /* from the floor to the top of the part along n */
-    double top = -HUGE_VAL;
-    for (int c = 0; c < 8; c++) {
-        mg_vec3 q = {c & 1 ? p->hi.x : p->lo.x, c & 2 ? p->hi.y : p->lo.y, c & 4 ? p->hi.z : p->lo.z};
-        q = mg_xform_apply(&p->place, q);
-        top = fmax(top, an_dot3(an_sub3(q, w.origin), w.n));
-    }
+    /* from the floor to the top of the part along n (both in the part's frame) */
+    double top, bottom;
+    an_stock_extent(p, &pr->frame, &top, &bottom);
     double lo = pr->zlo, hi = isfinite(pr->zhi) ? fmin(pr->zhi, top) : top;
     l->n = 0;
     if (!(hi > lo))
