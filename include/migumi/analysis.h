@@ -69,18 +69,10 @@ void mg_an_free(mg_an_joint *a);
 /* Exact point membership (world point). */
 bool mg_an_part_contains(const mg_an_part *p, mg_vec3 world);
 
-/* ---- 1D interval sets (sorted, disjoint, closed) ---- */
-typedef struct mg_ivals {
-    double *t;   /* 2 * n values: [t[2i], t[2i+1]] */
-    size_t n, cap;
-} mg_ivals;
-void mg_ivals_free(mg_ivals *s);
 /* Intervals of the world line p + t d (|d| need not be 1) inside the part, clipped to
  * [tmin, tmax]. */
 mg_status mg_an_part_line(const mg_an_part *p, mg_vec3 p0, mg_vec3 d, double tmin, double tmax,
                           mg_ivals *out, mg_error *err);
-/* Intervals of the 2D line p + t d inside a shape (any t). */
-mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err);
 
 /* ---- sections ---- */
 /* Exact 2D cross-section of part `part` in the world plane z = 0 of `plane` (2D

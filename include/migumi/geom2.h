@@ -152,6 +152,25 @@ bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p);
 void mg_shape_index_free(mg_shape_index *ix);
 
 
+/* ---- 1D interval sets (src/geom2/ivals.c): sorted, disjoint, closed ---- */
+typedef struct mg_ivals {
+    double *t;   /* 2 * n values: [t[2i], t[2i+1]] */
+    size_t n, cap;
+} mg_ivals;
+typedef enum mg_ivop { MG_IV_UNION, MG_IV_INTER, MG_IV_DIFF, MG_IV_XOR } mg_ivop;
+void mg_ivals_free(mg_ivals *s);
+static inline void mg_ivals_clear(mg_ivals *s) { s->n = 0; }
+/* Append [a, b] (a <= b, not before the last interval; touching ones merge). */
+mg_status mg_ivals_push(mg_ivals *s, double a, double b, mg_error *err);
+mg_status mg_ivals_copy(const mg_ivals *a, mg_ivals *out, mg_error *err);
+/* out = a op b (out must differ from a and b). */
+mg_status mg_ivals_combine(const mg_ivals *a, const mg_ivals *b, mg_ivop op, mg_ivals *out, mg_error *err);
+/* out = points covered by at least two of the sets. */
+mg_status mg_ivals_atleast2(const mg_ivals *const *sets, size_t n, mg_ivals *out, mg_error *err);
+double mg_ivals_length(const mg_ivals *s);
+/* Intervals of the 2D line p + t d inside a shape (any t; closed shape). */
+mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err);
+
 /* Sampling by arc length (src/geom2/sample.c). Points spaced at most `spacing` apart
  * along every loop (each segment gets ceil(len/spacing) samples, at segment-parameter
  * midpoints t = (k + 0.5)/m), with the outward unit normal (pointing out of the

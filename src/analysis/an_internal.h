@@ -33,16 +33,6 @@ mg_frame an_frame_xform(const mg_xform *x, const mg_frame *f);
 /* qsort comparator of doubles, ascending. */
 int an_cmp_double(const void *a, const void *b);
 
-/* interval sets */
-mg_status iv_push(mg_ivals *s, double a, double b, mg_error *err);
-static inline void iv_clear(mg_ivals *s) { s->n = 0; }
-/* out = a op b (out must differ from a and b) */
-typedef enum { IV_UNION, IV_INTER, IV_DIFF, IV_XOR } iv_op;
-mg_status iv_combine(const mg_ivals *a, const mg_ivals *b, iv_op op, mg_ivals *out, mg_error *err);
-/* out = points covered by at least two of the sets */
-mg_status iv_atleast2(const mg_ivals *const *sets, size_t n, mg_ivals *out, mg_error *err);
-mg_status iv_copy(const mg_ivals *a, mg_ivals *out, mg_error *err);
-double iv_length(const mg_ivals *s);
 /* number of cell centres lo + (k + 0.5) h, 0 <= k < n, inside the set */
 long iv_count_centres(const mg_ivals *s, double lo, double h, long n);
 

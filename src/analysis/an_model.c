@@ -35,140 +35,6 @@ mg_xform an_xform_inverse(const mg_xform *x)
     return r;
 }
 
-/* ---------------------------------------------------------------- intervals */
-
-void mg_ivals_free(mg_ivals *s)
-{
-    if (!s)
-        return;
-    free(s->t);
-    s->t = NULL;
-    s->n = s->cap = 0;
-}
-
-mg_status iv_push(mg_ivals *s, double a, double b, mg_error *err)
-{
-    if (!(b >= a))
-        return MG_OK;
-    if (s->n > 0 && a <= s->t[2 * s->n - 1]) { /* touching or overlapping the last one */
-        if (b > s->t[2 * s->n - 1])
-            s->t[2 * s->n - 1] = b;
-        return MG_OK;
-    }
-    if (s->n == s->cap) {
-        size_t nc = s->cap ? 2 * s->cap : 8;
-        double *nt = realloc(s->t, 2 * nc * sizeof *nt);
-        if (!nt)
-            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (intervals)");
-        s->t = nt;
-        s->cap = nc;
-    }
-    s->t[2 * s->n] = a;
-    s->t[2 * s->n + 1] = b;
-    s->n++;
-    return MG_OK;
-}
-
-mg_status iv_copy(const mg_ivals *a, mg_ivals *out, mg_error *err)
-{
-    iv_clear(out);
-    for (size_t i = 0; i < a->n; i++) {
-        mg_status st = iv_push(out, a->t[2 * i], a->t[2 * i + 1], err);
-        if (st)
-            return st;
-    }
-    return MG_OK;
-}
-
-/* Sweep over the end points of both sets; membership as a predicate of (in a, in b). */
-mg_status iv_combine(const mg_ivals *a, const mg_ivals *b, iv_op op, mg_ivals *out, mg_error *err)
-{
-    iv_clear(out);
-    size_t i = 0, k = 0; /* indices into the 2n end point arrays */
-    size_t na = 2 * a->n, nb = 2 * b->n;
-    bool ina = false, inb = false, inside = false;
-    double start = 0;
-    while (i < na || k < nb) {
-        double ta = i < na ? a->t[i] : INFINITY;
-        double tb = k < nb ? b->t[k] : INFINITY;
-        double t = ta < tb ? ta : tb;
-        /* process every event at t: starts before ends so that touching closed intervals
-         * merge (points where both are on the boundary do not matter for measures) */
-        while (i < na && a->t[i] == t) {
-            ina = (i % 2) == 0;
-            i++;
-        }
-        while (k < nb && b->t[k] == t) {
-            inb = (k % 2) == 0;
-            k++;
-        }
-        bool now;
-        switch (op) {
-        case IV_UNION: now = ina || inb; break;
-        case IV_INTER: now = ina && inb; break;
-        case IV_DIFF: now = ina && !inb; break;
-        default: now = ina != inb; break;
-        }
-        if (now && !inside) {
-            start = t;
-            inside = true;
-        } else if (!now && inside) {
-            mg_status st = iv_push(out, start, t, err);
-            if (st)
-                return st;
-            inside = false;
-        }
-    }
-    return MG_OK;
-}
-
-mg_status iv_atleast2(const mg_ivals *const *sets, size_t n, mg_ivals *out, mg_error *err)
-{
-    iv_clear(out);
-    if (n < 2)
-        return MG_OK;
-    size_t *pos = calloc(n, sizeof *pos);
-    if (!pos)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    int depth = 0;
-    bool inside = false;
-    double start = 0;
-    mg_status st = MG_OK;
-    for (;;) {
-        double t = INFINITY;
-        for (size_t s = 0; s < n; s++)
-            if (pos[s] < 2 * sets[s]->n && sets[s]->t[pos[s]] < t)
-                t = sets[s]->t[pos[s]];
-        if (t == INFINITY)
-            break;
-        for (size_t s = 0; s < n; s++)
-            while (pos[s] < 2 * sets[s]->n && sets[s]->t[pos[s]] == t) {
-                depth += (pos[s] % 2) == 0 ? 1 : -1;
-                pos[s]++;
-            }
-        bool now = depth >= 2;
-        if (now && !inside) {
-            start = t;
-            inside = true;
-        } else if (!now && inside) {
-            st = iv_push(out, start, t, err);
-            if (st)
-                break;
-            inside = false;
-        }
-    }
-    free(pos);
-    return st;
-}
-
-double iv_length(const mg_ivals *s)
-{
-    double L = 0;
-    for (size_t i = 0; i < s->n; i++)
-        L += s->t[2 * i + 1] - s->t[2 * i];
-    return L;
-}
-
 long iv_count_centres(const mg_ivals *s, double lo, double h, long n)
 {
     /* Centres within 1e-6 cells of an end point are left out: boundary points are
@@ -190,102 +56,10 @@ long iv_count_centres(const mg_ivals *s, double lo, double h, long n)
     return c;
 }
 
-/* ---------------------------------------------------------------- 2D line vs shape */
-
-static bool angle_on_arc(double ang, double a0, double sweep, double eps)
-{
-    double rel = sweep >= 0 ? ang - a0 : a0 - ang;
-    rel = fmod(rel, 2 * MG_PI);
-    if (rel < 0)
-        rel += 2 * MG_PI;
-    double s = fabs(sweep);
-    return rel <= s + eps || rel >= 2 * MG_PI - eps;
-}
-
 int an_cmp_double(const void *a, const void *b)
 {
     double x = *(const double *)a, y = *(const double *)b;
     return x < y ? -1 : (x > y ? 1 : 0);
-}
-
-mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err)
-{
-    iv_clear(out);
-    double dd = d.x * d.x + d.y * d.y;
-    if (!(dd > 0))
-        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "zero line direction");
-    size_t nseg = 0;
-    for (size_t l = 0; l < s->n; l++)
-        nseg += s->loops[l].n;
-    if (nseg == 0)
-        return MG_OK;
-    size_t cap = 2 * nseg + 4, nt = 0;
-    double stackbuf[64];
-    double *ts = cap <= 64 ? stackbuf : malloc(cap * sizeof *ts);
-    if (!ts)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    double dlen = sqrt(dd);
-    for (size_t l = 0; l < s->n; l++) {
-        const mg_loop *lp = &s->loops[l];
-        for (size_t i = 0; i < lp->n; i++) {
-            mg_vertex a = lp->v[i], b = lp->v[(i + 1) % lp->n];
-            mg_arc arc;
-            if (a.bulge != 0 && mg_seg_arc(a, b, &arc)) {
-                double ox = p.x - arc.c.x, oy = p.y - arc.c.y;
-                double B = 2 * (d.x * ox + d.y * oy), C = ox * ox + oy * oy - arc.r * arc.r;
-                double disc = B * B - 4 * dd * C;
-                if (disc < -1e-12 * (B * B + fabs(4 * dd * C)))
-                    continue;
-                if (disc < 0)
-                    disc = 0;
-                double sq = sqrt(disc);
-                double roots[2] = {(-B - sq) / (2 * dd), (-B + sq) / (2 * dd)};
-                const double eps = 1e-9;
-                for (int k = 0; k < (sq > 0 ? 2 : 1); k++) {
-                    double qx = p.x + roots[k] * d.x - arc.c.x, qy = p.y + roots[k] * d.y - arc.c.y;
-                    if (angle_on_arc(atan2(qy, qx), arc.a0, arc.sweep, eps))
-                        ts[nt++] = roots[k];
-                }
-            } else {
-                double ex = b.x - a.x, ey = b.y - a.y;
-                double den = d.x * ey - d.y * ex;
-                double apx = a.x - p.x, apy = a.y - p.y;
-                double elen = sqrt(ex * ex + ey * ey);
-                if (fabs(den) <= 1e-14 * dlen * elen) {
-                    /* parallel: if collinear, its end points are breakpoints */
-                    double dist = fabs(apx * d.y - apy * d.x) / dlen;
-                    if (dist <= 1e-12 * (1 + fabs(a.x) + fabs(a.y))) {
-                        ts[nt++] = (apx * d.x + apy * d.y) / dd;
-                        ts[nt++] = ((b.x - p.x) * d.x + (b.y - p.y) * d.y) / dd;
-                    }
-                    continue;
-                }
-                double t = (apx * ey - apy * ex) / den;
-                double u = (apx * d.y - apy * d.x) / den;
-                if (u >= -1e-12 && u <= 1 + 1e-12)
-                    ts[nt++] = t;
-            }
-        }
-    }
-    mg_status st = MG_OK;
-    if (nt >= 2) {
-        qsort(ts, nt, sizeof *ts, an_cmp_double);
-        for (size_t i = 0; i + 1 < nt; i++) {
-            double a = ts[i], b = ts[i + 1];
-            if (b - a <= 1e-13 * (1 + fabs(a)))
-                continue;
-            double m = 0.5 * (a + b);
-            mg_vec2 q = {p.x + m * d.x, p.y + m * d.y};
-            if (mg_shape_contains(s, q)) {
-                st = iv_push(out, a, b, err);
-                if (st)
-                    break;
-            }
-        }
-    }
-    if (ts != stackbuf)
-        free(ts);
-    return st;
 }
 
 /* ---------------------------------------------------------------- prisms */
@@ -327,7 +101,7 @@ static bool line_misses_bbox(const mg_bbox2 *b, mg_vec2 p, mg_vec2 d)
 mg_status an_prism_line(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_ivals *out, mg_ivals *tmp,
                         mg_error *err)
 {
-    iv_clear(out);
+    mg_ivals_clear(out);
     const mg_frame *f = &pr->frame;
     mg_vec3 q = an_sub3(p, f->origin);
     double X0 = an_dot3(q, f->u), Y0 = an_dot3(q, f->v), Z0 = an_dot3(q, f->n);
@@ -354,7 +128,7 @@ mg_status an_prism_line(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_ivals *out,
     double d2 = sqrt(dX * dX + dY * dY);
     if (d2 <= 1e-13 * dl) {
         if (bbox2_contains(&pr->bbox, X0, Y0) && mg_shape_contains(&pr->shape, (mg_vec2){X0, Y0}))
-            return iv_push(out, t0, t1, err);
+            return mg_ivals_push(out, t0, t1, err);
         return MG_OK;
     }
     if (line_misses_bbox(&pr->bbox, (mg_vec2){X0, Y0}, (mg_vec2){dX, dY}))
@@ -365,7 +139,7 @@ mg_status an_prism_line(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_ivals *out,
     for (size_t i = 0; i < tmp->n; i++) {
         double a = fmax(tmp->t[2 * i], t0), b = fmin(tmp->t[2 * i + 1], t1);
         if (b > a) {
-            st = iv_push(out, a, b, err);
+            st = mg_ivals_push(out, a, b, err);
             if (st)
                 return st;
         }
@@ -377,15 +151,15 @@ mg_status an_part_line_local(const mg_an_part *p, mg_vec3 q, mg_vec3 d, double t
                              mg_ivals *out, mg_ivals *w1, mg_ivals *w2, mg_ivals *w3,
                              mg_error *err)
 {
-    iv_clear(out);
+    mg_ivals_clear(out);
     mg_status st = an_prism_line(&p->stock, q, d, w1, w2, err);
     if (st)
         return st;
     /* clip */
-    iv_clear(out);
+    mg_ivals_clear(out);
     for (size_t i = 0; i < w1->n; i++) {
         double a = fmax(w1->t[2 * i], tmin), b = fmin(w1->t[2 * i + 1], tmax);
-        if (b > a && (st = iv_push(out, a, b, err)))
+        if (b > a && (st = mg_ivals_push(out, a, b, err)))
             return st;
     }
     for (size_t c = 0; c < p->ncuts && out->n > 0; c++) {
@@ -394,7 +168,7 @@ mg_status an_part_line_local(const mg_an_part *p, mg_vec3 q, mg_vec3 d, double t
             return st;
         if (w1->n == 0)
             continue;
-        st = iv_combine(out, w1, IV_DIFF, w3, err);
+        st = mg_ivals_combine(out, w1, MG_IV_DIFF, w3, err);
         if (st)
             return st;
         mg_ivals t = *out;

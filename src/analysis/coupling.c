@@ -230,7 +230,7 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
                 /* overlaps */
                 for (size_t x = 0; x < np && !st; x++)
                     for (size_t y = x + 1; y < np && !st; y++) {
-                        st = iv_combine(&S[x], &S[y], IV_INTER, &w[3], &lerr);
+                        st = mg_ivals_combine(&S[x], &S[y], MG_IV_INTER, &w[3], &lerr);
                         lov[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
                     }
                 const mg_ivals *sp[64];
@@ -238,28 +238,28 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
                 for (size_t x = 0; x < nsp; x++)
                     sp[x] = &S[x];
                 if (!st && np > 2)
-                    st = iv_atleast2(sp, nsp, &w[3], &lerr);
+                    st = mg_ivals_atleast2(sp, nsp, &w[3], &lerr);
                 if (!st && np > 2)
                     ltot[0] += count_points(&w[3], llo, step, ph, npts);
                 /* unions */
-                iv_clear(&w[4]); /* US */
-                iv_clear(&w[5]); /* UT */
+                mg_ivals_clear(&w[4]); /* US */
+                mg_ivals_clear(&w[5]); /* UT */
                 for (size_t x = 0; x < np && !st; x++) {
-                    st = iv_combine(&w[4], &S[x], IV_UNION, &w[3], &lerr);
+                    st = mg_ivals_combine(&w[4], &S[x], MG_IV_UNION, &w[3], &lerr);
                     if (!st)
-                        st = iv_copy(&w[3], &w[4], &lerr);
+                        st = mg_ivals_copy(&w[3], &w[4], &lerr);
                     if (!st)
-                        st = iv_combine(&w[5], &T[x], IV_UNION, &w[3], &lerr);
+                        st = mg_ivals_combine(&w[5], &T[x], MG_IV_UNION, &w[3], &lerr);
                     if (!st)
-                        st = iv_copy(&w[3], &w[5], &lerr);
+                        st = mg_ivals_copy(&w[3], &w[5], &lerr);
                     if (!st)
-                        st = iv_combine(&S[x], &T[x], IV_XOR, &w[3], &lerr);
+                        st = mg_ivals_combine(&S[x], &T[x], MG_IV_XOR, &w[3], &lerr);
                     if (!st)
                         ltot[2] += count_points(&w[3], llo, step, ph, npts);
                 }
                 /* Omega on this line and gaps */
                 double ci = an_get3(p, v->I), cj = an_get3(p, v->J);
-                iv_clear(&w[6]);
+                mg_ivals_clear(&w[6]);
                 for (size_t x = 0; x < np && !st; x++)
                     for (size_t y = x + 1; y < np && !st; y++) {
                         const box3 *b = &omega_pairs[pair_index(x, y, np)];
@@ -267,26 +267,26 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
                             cj < an_get3(b->lo, v->J) || cj > an_get3(b->hi, v->J))
                             continue;
                         mg_ivals om = {0};
-                        st = iv_push(&om, an_get3(b->lo, v->L), an_get3(b->hi, v->L), &lerr);
+                        st = mg_ivals_push(&om, an_get3(b->lo, v->L), an_get3(b->hi, v->L), &lerr);
                         if (!st)
-                            st = iv_combine(&w[6], &om, IV_UNION, &w[3], &lerr);
+                            st = mg_ivals_combine(&w[6], &om, MG_IV_UNION, &w[3], &lerr);
                         if (!st)
-                            st = iv_copy(&w[3], &w[6], &lerr);
+                            st = mg_ivals_copy(&w[3], &w[6], &lerr);
                         /* pair gap: ((T_x u T_y) n Omega_xy) - US */
                         if (!st)
-                            st = iv_combine(&T[x], &T[y], IV_UNION, &w[3], &lerr);
+                            st = mg_ivals_combine(&T[x], &T[y], MG_IV_UNION, &w[3], &lerr);
                         if (!st)
-                            st = iv_combine(&w[3], &om, IV_INTER, &w[7], &lerr);
+                            st = mg_ivals_combine(&w[3], &om, MG_IV_INTER, &w[7], &lerr);
                         if (!st)
-                            st = iv_combine(&w[7], &w[4], IV_DIFF, &w[3], &lerr);
+                            st = mg_ivals_combine(&w[7], &w[4], MG_IV_DIFF, &w[3], &lerr);
                         if (!st)
                             lgap[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
                         mg_ivals_free(&om);
                     }
                 if (!st && w[6].n > 0) {
-                    st = iv_combine(&w[5], &w[6], IV_INTER, &w[7], &lerr);
+                    st = mg_ivals_combine(&w[5], &w[6], MG_IV_INTER, &w[7], &lerr);
                     if (!st)
-                        st = iv_combine(&w[7], &w[4], IV_DIFF, &w[3], &lerr);
+                        st = mg_ivals_combine(&w[7], &w[4], MG_IV_DIFF, &w[3], &lerr);
                     if (!st)
                         ltot[1] += count_points(&w[3], llo, step, ph, npts);
                 }

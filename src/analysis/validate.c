@@ -94,10 +94,10 @@ static mg_status fill_grid(const mg_an_joint *a, vgrid *g, scratch *s, mg_error 
                 if (s->w1.n == 0)
                     continue;
                 /* clip the stock to [0, len] in the same way as the part */
-                iv_clear(&s->b);
+                mg_ivals_clear(&s->b);
                 for (size_t q = 0; q < s->w1.n; q++) {
                     double lo = fmax(s->w1.t[2 * q], 0), hi = fmin(s->w1.t[2 * q + 1], len);
-                    if (hi > lo && (st = iv_push(&s->b, lo, hi, err)))
+                    if (hi > lo && (st = mg_ivals_push(&s->b, lo, hi, err)))
                         return st;
                 }
                 mark_row(&s->b, g->h, g->n[0], base, 1, NULL, 0, g->stock);
