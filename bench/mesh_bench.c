@@ -26,7 +26,7 @@ static double cpu_s(void)
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
-static double mesh_error(const mg_solid_part *p, const mg_mesh *m, double *p999)
+static double mesh_error(const mg_eval_part *p, const mg_mesh *m, double *p999)
 {
     double worst = 0;
     size_t n7 = 7 * m->nt, over = 0;
@@ -39,7 +39,7 @@ static double mesh_error(const mg_solid_part *p, const mg_mesh *m, double *p999)
         for (int k = 0; k < 7; k++) {
             mg_vec3 q = {w[k][0] * A[0] + w[k][1] * B[0] + w[k][2] * C[0], w[k][0] * A[1] + w[k][1] * B[1] + w[k][2] * C[1],
                          w[k][0] * A[2] + w[k][1] * B[2] + w[k][2] * C[2]};
-            double d = fabs(mg_solid_part_sdf(p, q, NULL));
+            double d = fabs(mg_eval_part_sdf(p, q, NULL));
             if (d > worst)
                 worst = d;
         }
@@ -52,7 +52,7 @@ static double mesh_error(const mg_solid_part *p, const mg_mesh *m, double *p999)
         for (size_t t = 0; t < m->nt; t++) {
             const double *A = m->v + 3 * m->t[3 * t], *B = m->v + 3 * m->t[3 * t + 1], *C = m->v + 3 * m->t[3 * t + 2];
             mg_vec3 q = {(A[0] + B[0] + C[0]) / 3, (A[1] + B[1] + C[1]) / 3, (A[2] + B[2] + C[2]) / 3};
-            if (fabs(mg_solid_part_sdf(p, q, NULL)) > mid)
+            if (fabs(mg_eval_part_sdf(p, q, NULL)) > mid)
                 over++;
         }
         if ((double)over > 0.001 * (double)m->nt)
@@ -81,8 +81,8 @@ int main(int argc, char **argv)
         if (mg_mxg_parse(PEG, sizeof PEG - 1, "peg", NULL, 0, &j, &err) != MG_OK)
             return 1;
     }
-    mg_solid *s = NULL;
-    if (mg_solid_build(j, r, 0, 0, &s, &err) != MG_OK) {
+    mg_eval *s = NULL;
+    if (mg_eval_new(j, r, MG_CUTS_OPENED, 0, &s, &err) != MG_OK) {
         fprintf(stderr, "mesh_bench: %s\n", err.msg);
         return 1;
     }
@@ -104,7 +104,7 @@ int main(int argc, char **argv)
             size_t np = s->nparts < 16 ? s->nparts : 16;
             for (size_t p = 0; p < np; p++) {
                 mg_mesh_stats st;
-                if (mg_solid_part_mesh(&s->parts[p], &settings[k].o, &m[p], &st, &err) != MG_OK) {
+                if (mg_eval_part_mesh(&s->parts[p], &settings[k].o, &m[p], &st, &err) != MG_OK) {
                     fprintf(stderr, "mesh_bench: %s\n", err.msg);
                     return 1;
                 }
@@ -137,7 +137,7 @@ int main(int argc, char **argv)
         printf("%-34s min cell %.3f mm %7zu triangles  wall %6.3f s  cpu %6.3f s  facet error max %.4f / p99.9 %.4f mm  volume %.1f mm^3  %s\n",
                settings[k].name, cell, tris, best, bestcpu, err_max, p999, vol, ok ? "closed" : "NOT CLOSED");
     }
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
     return 0;
 }

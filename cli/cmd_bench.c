@@ -299,8 +299,8 @@ int cmd_validate(int argc, char **argv)
 static mg_status render_pair(const mg_joint *j, int w, int h, mg_image *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
-    mg_solid *s = NULL;
-    mg_status st = mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &s, err);
+    mg_eval *s = NULL;
+    mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &s, err);
     if (st)
         return st;
     int half = w / 2;
@@ -330,7 +330,7 @@ static mg_status render_pair(const mg_joint *j, int w, int h, mg_image *out, mg_
     }
     mg_image_free(&a);
     mg_image_free(&b);
-    mg_solid_free(s);
+    mg_eval_free(s);
     return st;
 }
 
@@ -505,7 +505,7 @@ static void cell_error(bench_cell *c, const mg_error *e)
     mg_error_format(e, c->error, sizeof c->error);
 }
 
-static void bench_method(const mg_joint *j, const mg_an_joint *design, int m, const bench_args *ba,
+static void bench_method(const mg_joint *j, const mg_eval *design, int m, const bench_args *ba,
                          bench_cell *c)
 {
     double t0 = omp_get_wtime();
@@ -554,10 +554,10 @@ static void bench_joint(const char *path, const bench_args *ba, bench_row *row)
     mg_error err;
     mg_error_clear(&err);
     mg_joint *j = NULL;
-    mg_an_joint *design = NULL;
+    mg_eval *design = NULL;
     mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
     if (!st)
-        st = mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err);
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err);
     for (int m = 0; m < M_COUNT; m++) {
         bench_cell *c = &row->m[m];
         c->run = ba->want[m];
@@ -569,7 +569,7 @@ static void bench_joint(const char *path, const bench_args *ba, bench_row *row)
         }
         bench_method(j, design, m, ba, c);
     }
-    mg_an_free(design);
+    mg_eval_free(design);
     mg_joint_free(j);
 }
 

@@ -318,7 +318,7 @@ int cmd_check(int argc, char **argv)
 {
     check_args a;
     mg_joint *j = NULL, *model = NULL;
-    mg_an_joint *an = NULL, *des = NULL;
+    mg_eval *an = NULL, *des = NULL;
     mg_mill_report m = {0};
     mg_coupling c = {0};
     mg_error err;
@@ -336,20 +336,20 @@ int cmd_check(int argc, char **argv)
     }
     double t0 = omp_get_wtime();
     double radius = isnan(a.radius) ? j->tool_radius : a.radius;
-    unsigned flags = 0;
+    mg_cut_mode mode = MG_CUTS_OPENED;
     mg_status st;
     if (a.method == MG_METHOD_DESIGN) {
         model = j;
-        flags = a.exact ? MG_AN_EXACT : 0;
+        mode = a.exact ? MG_CUTS_AS_WRITTEN : MG_CUTS_OPENED;
         st = MG_OK;
     } else {
         st = mg_baseline(j, a.method, radius, &model, &err);
-        flags = MG_AN_EXACT;
+        mode = MG_CUTS_AS_WRITTEN;
     }
     if (!st)
-        st = mg_an_build(model, isnan(a.radius) ? NAN : radius, flags, a.key, &an, &err);
+        st = mg_eval_new(model, isnan(a.radius) ? NAN : radius, mode, a.key, &an, &err);
     if (!st)
-        st = mg_an_build(j, 0, MG_AN_EXACT, a.key, &des, &err);
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, a.key, &des, &err);
     if (!st)
         st = mg_millability(an, NAN, a.eps, &m, &err);
     mg_coupling_opts o = {0};
@@ -371,8 +371,8 @@ int cmd_check(int argc, char **argv)
 done:
     mg_mill_report_free(&m);
     mg_coupling_free(&c);
-    mg_an_free(an);
-    mg_an_free(des);
+    mg_eval_free(an);
+    mg_eval_free(des);
     if (model && model != j)
         mg_joint_free(model);
     mg_joint_free(j);

@@ -75,15 +75,15 @@ static bool find_default_joint(char *buf, size_t cap)
 }
 
 /* SVG slices of `solid` against `design` in the plane of every cut, half way down. */
-static mg_status write_slices(const mg_joint *j, const mg_solid *solid, const mg_solid *design, const char *dir,
+static mg_status write_slices(const mg_joint *j, const mg_eval *solid, const mg_eval *design, const char *dir,
                               const char *prefix, const char *stem, double r, bool quick, mg_error *err)
 {
     mg_status st = MG_OK;
     for (size_t p = 0; st == MG_OK && p < solid->nparts; p++) {
-        const mg_solid_part *sp = &solid->parts[p];
+        const mg_eval_part *sp = &solid->parts[p];
         for (size_t c = 0; st == MG_OK && c < sp->ncuts; c++) {
-            const mg_solid_cut *sc = &sp->cuts[c];
-            double z = -0.5 * sc->depth;
+            const mg_prism *sc = &sp->cuts[c];
+            double z = 0.5 * sc->zlo;
             mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .focus = true, .samples = quick ? 200 : 0};
             so.plane = sc->frame;
             so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x,
@@ -92,12 +92,12 @@ static mg_status write_slices(const mg_joint *j, const mg_solid *solid, const mg
             char title[512], path[PATH_MAX + 600];
             snprintf(title, sizeof title, "%s%s: plane of %s/%s at z = %g mm, r = %g mm",
                      j->meta.name ? j->meta.name : stem, prefix[0] ? " (optimised)" : "", sp->src->name,
-                     sc->src->name, z, r);
+                     sp->src->cuts[c].name, z, r);
             so.title = title;
             mg_buf svg = {0};
             mg_slice_stats ss;
             st = mg_slice_svg_stats(solid, design, &so, &svg, &ss, err);
-            snprintf(path, sizeof path, "%s/slice-%s%s-%s.svg", dir, prefix, sp->src->name, sc->src->name);
+            snprintf(path, sizeof path, "%s/slice-%s%s-%s.svg", dir, prefix, sp->src->name, sp->src->cuts[c].name);
             if (st == MG_OK)
                 st = mg_write_file_atomic(path, svg.data, svg.len, err);
             if (st == MG_OK)
@@ -163,12 +163,12 @@ int cmd_demo(int argc, char **argv)
     int rc = EXIT_OK_;
     mg_status st = mg_make_dirs(dir, &err);
     const double r = MG_DEFAULT_TOOL_RADIUS;
-    mg_solid *design = NULL, *milled = NULL, *optimised = NULL;
+    mg_eval *design = NULL, *milled = NULL, *optimised = NULL;
     mg_joint *opt = NULL, *mo_joint = NULL;
     if (st == MG_OK)
-        st = mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &design, &err);
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err);
     if (st == MG_OK)
-        st = mg_solid_build(j, r, 0, 0, &milled, &err);
+        st = mg_eval_new(j, r, MG_CUTS_OPENED, 0, &milled, &err);
     /* the main job: make it millable and tightly coupled */
     if (st == MG_OK)
         st = mg_joint_optimize(j, r, NULL, NULL, &opt, NULL, &err);
@@ -179,21 +179,21 @@ int cmd_demo(int argc, char **argv)
             printf("%s  (the optimised program)\n", path);
     }
     if (st == MG_OK)
-        st = mg_solid_build(opt, r, 0, 0, &optimised, &err);
+        st = mg_eval_new(opt, r, MG_CUTS_OPENED, 0, &optimised, &err);
     mg_model_eval e_mo = {0}, e_opt = {0};
     mg_coupling_opts co = {.voxels = 32}; /* the voxel figures are not printed */
-    mg_an_joint *an_design = NULL;
+    mg_eval *an_design = NULL;
     if (st == MG_OK)
         st = mg_baseline(j, MG_METHOD_MO, r, &mo_joint, &err);
     if (st == MG_OK)
-        st = mg_an_build(j, 0, MG_AN_EXACT, 0, &an_design, &err);
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &an_design, &err);
     if (st == MG_OK)
         st = mg_evaluate_model(mo_joint, an_design, r, &co, false, &e_mo, &err);
     if (st == MG_OK)
         st = mg_evaluate_model(opt, an_design, r, &co, false, &e_opt, &err);
-    mg_an_free(an_design);
+    mg_eval_free(an_design);
     /* meshes */
-    const struct { const char *sub; mg_solid *s; } sets[3] = {
+    const struct { const char *sub; mg_eval *s; } sets[3] = {
         {"design", design}, {"r3.175", milled}, {"optimised", optimised}};
     for (int k = 0; k < 3 && st == MG_OK; k++) {
         char sub[PATH_MAX + 64];
@@ -203,7 +203,7 @@ int cmd_demo(int argc, char **argv)
             mg_mesh_file *files = NULL;
             size_t nf = 0;
             mg_mesh_opts mo = {.tolerance = quick ? 0.05 : 0};
-            st = mg_solid_write_meshes(sets[k].s, &mo, fmts[f], sub, stembuf, &files, &nf, &err);
+            st = mg_mesh_write_parts(sets[k].s, &mo, fmts[f], sub, stembuf, &files, &nf, &err);
             for (size_t i = 0; st == MG_OK && i < nf; i++) {
                 printf("%s  %zu triangles  %.1f mm^3%s\n", files[i].path, files[i].triangles, files[i].volume,
                        files[i].closed ? "" : "  NOT CLOSED");
@@ -214,7 +214,7 @@ int cmd_demo(int argc, char **argv)
         }
     }
     /* renders */
-    struct { const char *name; mg_solid *s; bool exploded; } renders[4] = {
+    struct { const char *name; mg_eval *s; bool exploded; } renders[4] = {
         {"render-design.png", design, false},
         {"render-r3.175.png", milled, false},
         {"render-exploded.png", milled, true},
@@ -251,9 +251,9 @@ int cmd_demo(int argc, char **argv)
         if (jsrc[0])
             printf("next: migumi check %s -r %g   (millability, gap and overlap volumes)\n", jsrc, r);
     }
-    mg_solid_free(design);
-    mg_solid_free(milled);
-    mg_solid_free(optimised);
+    mg_eval_free(design);
+    mg_eval_free(milled);
+    mg_eval_free(optimised);
     mg_joint_free(opt);
     mg_joint_free(mo_joint);
     mg_joint_free(j);

@@ -83,11 +83,11 @@ int cmd_mesh(int argc, char **argv)
         return rc;
     mg_error err;
     mg_error_clear(&err);
-    mg_solid *s = NULL;
-    mg_status st = mg_solid_build(j, radius, key, design ? MG_SOLID_DESIGN : 0, &s, &err);
+    mg_eval *s = NULL;
+    mg_status st = mg_eval_new(j, radius, design ? MG_CUTS_DESIGN : MG_CUTS_OPENED, key, &s, &err);
     if (st == MG_OK && !cli_has_state(j, key)) {
         fprintf(stderr, "migumi mesh: %s has no assembly state %g\n", file, key);
-        mg_solid_free(s);
+        mg_eval_free(s);
         mg_joint_free(j);
         return EXIT_BADINPUT;
     }
@@ -96,7 +96,7 @@ int cmd_mesh(int argc, char **argv)
     if (st == MG_OK) {
         char stem[512];
         mg_mesh_opts o = {.resolution = resolution, .tolerance = tol};
-        st = mg_solid_write_meshes(s, &o, format, outdir, file_stem(file, stem, sizeof stem),
+        st = mg_mesh_write_parts(s, &o, format, outdir, file_stem(file, stem, sizeof stem),
                                    &files, &nfiles, &err);
     }
     if (st != MG_OK) {
@@ -112,7 +112,7 @@ int cmd_mesh(int argc, char **argv)
         }
     }
     mg_mesh_files_free(files, nfiles);
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
     return rc;
 }

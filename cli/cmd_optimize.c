@@ -88,8 +88,8 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
 {
     mg_error err;
     mg_error_clear(&err);
-    mg_an_joint *design = NULL;
-    if (mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err) != MG_OK)
+    mg_eval *design = NULL;
+    if (mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err) != MG_OK)
         return cli_report(&err);
     static const char *const names[4] = {"design", "mo", "odf", "optimised"};
     static const mg_method meth[3] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF};
@@ -120,7 +120,7 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
     printf("(r = %.4g mm; volumes in mm^3, exact slice-wise; coupled = V < %g mm^3; every method milled as "
            "written)\n",
            r, MG_TAU_DEFAULT);
-    mg_an_free(design);
+    mg_eval_free(design);
     return rc;
 }
 

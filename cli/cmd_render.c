@@ -79,9 +79,9 @@ int cmd_render(int argc, char **argv)
     ro.exploded = exploded;
     mg_error err;
     mg_error_clear(&err);
-    mg_solid *s = NULL;
+    mg_eval *s = NULL;
     mg_image im = {0};
-    mg_status st = mg_solid_build(j, radius, key, design ? MG_SOLID_DESIGN : 0, &s, &err);
+    mg_status st = mg_eval_new(j, radius, design ? MG_CUTS_DESIGN : MG_CUTS_OPENED, key, &s, &err);
     if (st == MG_OK)
         st = mg_render_solid(s, &ro, &im, &err);
     if (st == MG_OK)
@@ -92,7 +92,7 @@ int cmd_render(int argc, char **argv)
         printf("%s  %dx%d\n", outp, im.w, im.h);
     }
     mg_image_free(&im);
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
     return rc;
 }

@@ -124,9 +124,9 @@ int cmd_slice(int argc, char **argv)
         return rc;
     mg_error err;
     mg_error_clear(&err);
-    mg_solid *now = NULL, *design = NULL;
+    mg_eval *now = NULL, *design = NULL;
     mg_joint *model = NULL; /* the method's baseline (--method, not design) */
-    mg_an_joint *an = NULL;
+    mg_eval *an = NULL;
     mg_mill_report mill = {0};
     mg_slice_marker *marks = NULL;
     char **labels = NULL;
@@ -140,21 +140,21 @@ int cmd_slice(int argc, char **argv)
         return cli_usage_error("slice", "the joint has no state %g", key);
     }
     if (method == MG_METHOD_DESIGN) {
-        st = mg_solid_build(j, radius, key, 0, &now, &err);
+        st = mg_eval_new(j, radius, MG_CUTS_OPENED, key, &now, &err);
     } else {
         /* as `migumi check --method M`: the baseline at R, its cuts milled as written */
         double rb = isnan(radius) ? j->tool_radius : radius;
         st = mg_baseline(j, method, rb, &model, &err);
         if (st == MG_OK)
-            st = mg_solid_build(model, 0, key, MG_SOLID_DESIGN, &now, &err);
+            st = mg_eval_new(model, 0, MG_CUTS_DESIGN, key, &now, &err);
         if (st == MG_OK)
-            st = mg_an_build(model, isnan(radius) ? NAN : rb, MG_AN_EXACT, 0, &an, &err);
+            st = mg_eval_new(model, isnan(radius) ? NAN : rb, MG_CUTS_AS_WRITTEN, 0, &an, &err);
         if (st == MG_OK)
             st = mg_millability(an, NAN, eps, &mill, &err);
         mradius = rb;
     }
     if (st == MG_OK)
-        st = mg_solid_build(j, 0, key, MG_SOLID_DESIGN, &design, &err);
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, key, &design, &err);
     mg_slice_opts so = {.cut_part = -1, .cut = -1, .samples = samples, .title = title, .focus = focus};
     if (method != MG_METHOD_DESIGN) {
         so.method = mg_method_name(method);
@@ -178,9 +178,9 @@ int cmd_slice(int argc, char **argv)
             fprintf(stderr, "migumi slice: %s has no cut '%s'\n", file, cutname);
             rc = EXIT_BADINPUT;
         } else {
-            const mg_solid_part *sp = &now->parts[pi];
-            const mg_solid_cut *sc = &sp->cuts[ci];
-            double z = isnan(at) ? -0.5 * sc->depth : at;
+            const mg_eval_part *sp = &now->parts[pi];
+            const mg_prism *sc = &sp->cuts[ci];
+            double z = isnan(at) ? 0.5 * sc->zlo : at;
             mg_frame f = sc->frame;
             f.origin = (mg_vec3){f.origin.x + z * f.n.x, f.origin.y + z * f.n.y, f.origin.z + z * f.n.z};
             /* to world (part placement) */
@@ -217,8 +217,8 @@ int cmd_slice(int argc, char **argv)
             const mg_cut_mill *cm = &mill.cuts[k];
             if (cm->millable || cm->part >= now->nparts || cm->cut >= now->parts[cm->part].ncuts)
                 continue;
-            const mg_solid_part *sp = &now->parts[cm->part];
-            const mg_solid_cut *sc = &sp->cuts[cm->cut];
+            const mg_eval_part *sp = &now->parts[cm->part];
+            const mg_prism *sc = &sp->cuts[cm->cut];
             /* `where` is in the part's assembled frame: place it in the state drawn */
             mg_vec3 w = mg_xform_apply(&sp->place, cm->where);
             mg_vec3 o0 = mg_xform_apply(&sp->place, sc->frame.origin);
@@ -235,7 +235,7 @@ int cmd_slice(int argc, char **argv)
                  * its column: shown where the plane crosses that column */
                 mg_vec3 dp = {pl->origin.x - o0.x, pl->origin.y - o0.y, pl->origin.z - o0.z};
                 double zc = dp.x * nw.x + dp.y * nw.y + dp.z * nw.z;
-                near = zc >= -sc->depth - 1e-9;
+                near = zc >= sc->zlo - 1e-9;
             } else {
                 near = fabs(dist) <= fmax(2 * cm->radius, 1.0);
             }
@@ -243,7 +243,7 @@ int cmd_slice(int argc, char **argv)
                 continue;
             char lab[300];
             snprintf(lab, sizeof lab, "%s/%s: %.2f mm", sp->src->name ? sp->src->name : "?",
-                     sc->src->name ? sc->src->name : "?", cm->max_deviation);
+                     sp->src->cuts[cm->cut].name ? sp->src->cuts[cm->cut].name : "?", cm->max_deviation);
             labels[nmarks] = mg_strdup(lab);
             if (!labels[nmarks]) {
                 st = mg_fail(&err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
@@ -276,10 +276,10 @@ int cmd_slice(int argc, char **argv)
     free(labels);
     free(marks);
     mg_mill_report_free(&mill);
-    mg_an_free(an);
+    mg_eval_free(an);
     mg_joint_free(model);
-    mg_solid_free(now);
-    mg_solid_free(design);
+    mg_eval_free(now);
+    mg_eval_free(design);
     mg_joint_free(j);
     return rc;
 }

@@ -98,12 +98,12 @@ static void analyse(const mg_joint *j, const mg_joint *j0, double r, bool exact,
 {
     mg_error err;
     memset(&err, 0, sizeof err);
-    mg_an_joint *a = NULL, *d = NULL;
-    mg_status st = mg_an_build(j, r, exact ? MG_AN_EXACT : 0, 0, &a, &err);
+    mg_eval *a = NULL, *d = NULL;
+    mg_status st = mg_eval_new(j, r, exact ? MG_CUTS_AS_WRITTEN : MG_CUTS_OPENED, 0, &a, &err);
     if (st)
         fprintf(stderr, "build: %s\n", err.msg);
     assert_int_equal(st, MG_OK);
-    assert_int_equal(mg_an_build(j0, 0, MG_AN_EXACT, 0, &d, &err), MG_OK);
+    assert_int_equal(mg_eval_new(j0, 0, MG_CUTS_DESIGN, 0, &d, &err), MG_OK);
     mg_coupling_opts o = {0};
     st = mg_coupling_compute(a, d, &o, &res->c, &err);
     if (st)
@@ -113,8 +113,8 @@ static void analyse(const mg_joint *j, const mg_joint *j0, double r, bool exact,
     if (st)
         fprintf(stderr, "millability: %s\n", err.msg);
     assert_int_equal(st, MG_OK);
-    mg_an_free(a);
-    mg_an_free(d);
+    mg_eval_free(a);
+    mg_eval_free(d);
 }
 
 static void result_free(result *r)
@@ -267,9 +267,9 @@ static double peg_voxel_overlap(double a, double cx, double cy, int k, double *c
     mg_error err;
     memset(&err, 0, sizeof err);
     assert_int_equal(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), MG_OK);
-    mg_an_joint *m = NULL, *d = NULL;
-    assert_int_equal(mg_an_build(mo, R, MG_AN_EXACT, 0, &m, &err), MG_OK);
-    assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &d, &err), MG_OK);
+    mg_eval *m = NULL, *d = NULL;
+    assert_int_equal(mg_eval_new(mo, R, MG_CUTS_AS_WRITTEN, 0, &m, &err), MG_OK);
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &d, &err), MG_OK);
     mg_coupling_opts o = {0};
     o.skip_exact = true;
     o.voxel_samples = k;
@@ -282,8 +282,8 @@ static double peg_voxel_overlap(double a, double cx, double cy, int k, double *c
     if (cell)
         *cell = c.voxel_cell;
     mg_coupling_free(&c);
-    mg_an_free(m);
-    mg_an_free(d);
+    mg_eval_free(m);
+    mg_eval_free(d);
     mg_joint_free(mo);
     mg_joint_free(j);
     return v;
@@ -390,13 +390,13 @@ static void test_odf_range(void **state)
     assert_true(r.c.coupled);
     result_free(&r);
     /* the peg's flipped profile lies on the block's corners (the frame's mirror undone) */
-    mg_an_joint *a = NULL;
-    assert_int_equal(mg_an_build(odf, R, MG_AN_EXACT, 0, &a, &err), MG_OK);
-    assert_false(mg_an_part_contains(&a->parts[1], (mg_vec3){5.9, 5.9, 20}));
-    assert_false(mg_an_part_contains(&a->parts[1], (mg_vec3){-5.9, 5.9, 20}));
-    assert_true(mg_an_part_contains(&a->parts[1], (mg_vec3){5.9, 5.9, 40}));
-    assert_true(mg_an_part_contains(&a->parts[1], (mg_vec3){0, 5.9, 20}));
-    mg_an_free(a);
+    mg_eval *a = NULL;
+    assert_int_equal(mg_eval_new(odf, R, MG_CUTS_AS_WRITTEN, 0, &a, &err), MG_OK);
+    assert_false(mg_eval_part_contains(&a->parts[1], (mg_vec3){5.9, 5.9, 20}));
+    assert_false(mg_eval_part_contains(&a->parts[1], (mg_vec3){-5.9, 5.9, 20}));
+    assert_true(mg_eval_part_contains(&a->parts[1], (mg_vec3){5.9, 5.9, 40}));
+    assert_true(mg_eval_part_contains(&a->parts[1], (mg_vec3){0, 5.9, 20}));
+    mg_eval_free(a);
     mg_joint_free(odf);
     mg_joint_free(j);
 }
@@ -489,6 +489,21 @@ static void test_odf_notch(void **state)
     mg_joint_free(j);
 }
 
+/* The exact section of part `part` of j at radius r in the given mode (assembled state). */
+static mg_status part_section(const mg_joint *j, size_t part, double r, mg_cut_mode mode, const mg_frame *f,
+                              mg_shape *s)
+{
+    mg_eval *e = NULL;
+    mg_error err;
+    mg_status st = mg_eval_new(j, r, mode, 0, &e, &err);
+    if (st == MG_OK)
+        st = mg_eval_part_section(&e->parts[part], f, 0, s, &err);
+    if (st)
+        fprintf(stderr, "section: %s\n", err.msg);
+    mg_eval_free(e);
+    return st;
+}
+
 static void test_sections(void **state)
 {
     (void)state;
@@ -498,36 +513,36 @@ static void test_sections(void **state)
     mg_frame f;
     /* horizontal: through the pocket and below it */
     assert_int_equal(mg_frame_from_normal((mg_vec3){0, 0, 20}, (mg_vec3){0, 0, 1}, &f, &err), MG_OK);
-    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 0, 0, MG_CUTS_DESIGN, &f, &s), MG_OK);
     assert_near(mg_shape_area(&s), 800, 1e-9);
     mg_shape_free(&s);
-    assert_int_equal(mg_part_section(j, 0, R, 0, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 0, R, MG_CUTS_OPENED, &f, &s), MG_OK);
     assert_near(mg_shape_area(&s), 800 + (4 - MG_PI) * R * R, 1e-9);
     mg_shape_free(&s);
     f.origin.z = 5;
-    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 0, 0, MG_CUTS_DESIGN, &f, &s), MG_OK);
     assert_near(mg_shape_area(&s), 900, 1e-9);
     mg_shape_free(&s);
     /* vertical through the pocket centre: the pocket's normal lies in the plane */
     assert_int_equal(mg_frame_from_normal((mg_vec3){15, 0, 0}, (mg_vec3){1, 0, 0}, &f, &err), MG_OK);
-    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 0, 0, MG_CUTS_DESIGN, &f, &s), MG_OK);
     assert_near(mg_shape_area(&s), 900 - 200, 1e-9);
     mg_shape_free(&s);
     /* at r the pocket is still 10 wide at x = 15 */
-    assert_int_equal(mg_part_section(j, 0, R, 0, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 0, R, MG_CUTS_OPENED, &f, &s), MG_OK);
     assert_near(mg_shape_area(&s), 700, 1e-9);
     mg_shape_free(&s);
     /* oblique plane through the block's centre, normal (1, 0, 1): a 30 x 30 sqrt 2
      * rectangle minus the pocket's section (a 10 x (10 sqrt 2) strip, cut at the floor) */
     assert_int_equal(mg_frame_from_normal((mg_vec3){15, 15, 15}, (mg_vec3){1, 0, 1}, &f, &err), MG_OK);
-    assert_int_equal(mg_part_section(j, 0, 0, MG_AN_EXACT, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 0, 0, MG_CUTS_DESIGN, &f, &s), MG_OK);
     /* the plane x + z = 30 meets the pocket (10 <= x <= 20, z >= 10) over x in [10, 20]
      * (z = 30 - x in [10, 20]): a 10 (y) by 10 sqrt 2 parallelogram */
     assert_near(mg_shape_area(&s), 900 * sqrt(2) - 100 * sqrt(2), 1e-6);
     mg_shape_free(&s);
     /* the peg in the second state-less placement */
     assert_int_equal(mg_frame_from_normal((mg_vec3){0, 0, 25}, (mg_vec3){0, 0, 1}, &f, &err), MG_OK);
-    assert_int_equal(mg_part_section(j, 1, R, 0, 0, &f, 0, &s, &err), MG_OK);
+    assert_int_equal(part_section(j, 1, R, MG_CUTS_OPENED, &f, &s), MG_OK);
     assert_near(mg_shape_area(&s), 100, 1e-9);
     mg_shape_free(&s);
     mg_joint_free(j);
@@ -537,24 +552,24 @@ static void test_line_intervals(void **state)
 {
     (void)state;
     mg_joint *j = parse_peg(30);
-    mg_an_joint *a;
+    mg_eval *a;
     mg_error err;
-    assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &a, &err), MG_OK);
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &a, &err), MG_OK);
     mg_ivals iv = {0};
     /* vertical line through the pocket: block from 0 to 10 only */
-    assert_int_equal(mg_an_part_line(&a->parts[0], (mg_vec3){15, 15, 0}, (mg_vec3){0, 0, 1}, -100, 100, &iv, &err), MG_OK);
+    assert_int_equal(mg_eval_part_line(&a->parts[0], (mg_vec3){15, 15, 0}, (mg_vec3){0, 0, 1}, -100, 100, &iv, &err), MG_OK);
     assert_int_equal(iv.n, 1);
     assert_near(iv.t[0], 0, 1e-12);
     assert_near(iv.t[1], 10, 1e-12);
     /* horizontal line at z = 20: block [0, 10] and [20, 30] */
-    assert_int_equal(mg_an_part_line(&a->parts[0], (mg_vec3){0, 15, 20}, (mg_vec3){1, 0, 0}, -100, 100, &iv, &err), MG_OK);
+    assert_int_equal(mg_eval_part_line(&a->parts[0], (mg_vec3){0, 15, 20}, (mg_vec3){1, 0, 0}, -100, 100, &iv, &err), MG_OK);
     assert_int_equal(iv.n, 2);
     assert_near(iv.t[1], 10, 1e-12);
     assert_near(iv.t[2], 20, 1e-12);
-    assert_true(mg_an_part_contains(&a->parts[1], (mg_vec3){15, 15, 20}));
-    assert_false(mg_an_part_contains(&a->parts[0], (mg_vec3){15, 15, 20}));
+    assert_true(mg_eval_part_contains(&a->parts[1], (mg_vec3){15, 15, 20}));
+    assert_false(mg_eval_part_contains(&a->parts[0], (mg_vec3){15, 15, 20}));
     mg_ivals_free(&iv);
-    mg_an_free(a);
+    mg_eval_free(a);
     mg_joint_free(j);
 }
 

@@ -56,12 +56,12 @@ static void test_joints_agree(void **state)
             free(names[k]);
             continue;
         }
-        mg_an_joint *a = NULL, *dz = NULL;
+        mg_eval *a = NULL, *dz = NULL;
         mg_coupling c;
         clock_t t0 = clock();
-        mg_status st = mg_an_build(j, NAN, 0, 0, &a, &err);
+        mg_status st = mg_eval_new(j, NAN, MG_CUTS_OPENED, 0, &a, &err);
         if (!st)
-            st = mg_an_build(j, 0, MG_AN_EXACT, 0, &dz, &err);
+            st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &dz, &err);
         mg_coupling_opts o = {0};
         o.flatten_tol = 0.01; /* oblique sections: coarser arcs keep the sanitizer run short */
         if (!st)
@@ -94,8 +94,8 @@ static void test_joints_agree(void **state)
             }
             mg_mill_report_free(&m);
         }
-        mg_an_free(a);
-        mg_an_free(dz);
+        mg_eval_free(a);
+        mg_eval_free(dz);
         mg_joint_free(j);
         free(names[k]);
     }

@@ -161,8 +161,8 @@ static void test_dataset_joints(void **state)
             nfail++;
         }
 
-        mg_solid *s = NULL;
-        st = mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &s, &err);
+        mg_eval *s = NULL;
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &s, &err);
         assert_int_equal(st, MG_OK);
         mg_render_opts ro = {0};
         ro.width = 64;
@@ -183,7 +183,7 @@ static void test_dataset_joints(void **state)
             nfail++;
         }
         mg_image_free(&im);
-        mg_solid_free(s);
+        mg_eval_free(s);
         mg_joint_free(j);
     }
     if (nfail)

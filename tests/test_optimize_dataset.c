@@ -29,10 +29,10 @@ static void run_joint(const char *path, double r, result *res)
     mg_error err;
     mg_error_clear(&err);
     mg_joint *j = NULL, *out = NULL, *odf = NULL;
-    mg_an_joint *design = NULL;
+    mg_eval *design = NULL;
     mg_coupling_opts co = {.voxels = 16}; /* the voxel figures are not used here */
     mg_model_eval us = {0}, them = {0};
-    res->ok = mg_mxg_load(path, NULL, 0, &j, &err) == MG_OK && mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err) == MG_OK &&
+    res->ok = mg_mxg_load(path, NULL, 0, &j, &err) == MG_OK && mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err) == MG_OK &&
               mg_joint_optimize(j, r, NULL, NULL, &out, NULL, &err) == MG_OK &&
               mg_evaluate_model(out, design, r, &co, true, &us, &err) == MG_OK &&
               mg_baseline(j, MG_METHOD_ODF, r, &odf, &err) == MG_OK &&
@@ -47,7 +47,7 @@ static void run_joint(const char *path, double r, result *res)
         mg_error_format(&err, res->msg, sizeof res->msg);
     mg_joint_free(odf);
     mg_joint_free(out);
-    mg_an_free(design);
+    mg_eval_free(design);
     mg_joint_free(j);
 }
 

@@ -133,8 +133,8 @@ static void test_joint_millable(void **state)
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
     assert_int_equal(mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err), MG_OK);
-    mg_an_joint *an = NULL;
-    assert_int_equal(mg_an_build(out, 3.175, MG_AN_EXACT, 0, &an, &err), MG_OK);
+    mg_eval *an = NULL;
+    assert_int_equal(mg_eval_new(out, 3.175, MG_CUTS_AS_WRITTEN, 0, &an, &err), MG_OK);
     mg_mill_report mr = {0};
     assert_int_equal(mg_millability(an, 3.175, 0, &mr, &err), MG_OK);
     for (size_t i = 0; i < mr.ncuts; i++) {
@@ -149,15 +149,15 @@ static void test_joint_millable(void **state)
     assert_int_equal(out->parts[2].ncuts, 1);
     assert_int_equal(out->parts[2].cuts[0].profile->kind, MG_CSG_DILATE);
     /* the design itself is not millable as written (the test would be moot otherwise) */
-    mg_an_joint *ad = NULL;
+    mg_eval *ad = NULL;
     mg_mill_report md = {0};
-    assert_int_equal(mg_an_build(j, 3.175, MG_AN_EXACT, 0, &ad, &err), MG_OK);
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_AS_WRITTEN, 0, &ad, &err), MG_OK);
     assert_int_equal(mg_millability(ad, 3.175, 0, &md, &err), MG_OK);
     assert_false(md.millable);
     mg_mill_report_free(&md);
-    mg_an_free(ad);
+    mg_eval_free(ad);
     mg_mill_report_free(&mr);
-    mg_an_free(an);
+    mg_eval_free(an);
     mg_joint_free(out);
     mg_joint_free(j);
 }
@@ -171,12 +171,12 @@ typedef struct eval {
 static eval evaluate(const mg_joint *model, const mg_joint *j, double r)
 {
     mg_error err;
-    mg_an_joint *design = NULL;
-    assert_int_equal(mg_an_build(j, 0, MG_AN_EXACT, 0, &design, &err), MG_OK);
+    mg_eval *design = NULL;
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err), MG_OK);
     mg_coupling_opts co = {.voxels = 24};
     mg_model_eval m;
     assert_int_equal(mg_evaluate_model(model, design, r, &co, true, &m, &err), MG_OK);
-    mg_an_free(design);
+    mg_eval_free(design);
     return (eval){m.millable, m.overlap, m.gap, m.violation, m.deviation};
 }
 

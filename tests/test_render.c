@@ -95,8 +95,8 @@ static void test_renders(void **state)
         {"top.png", 3.175, false, MG_VIEW_TOP},
     };
     for (size_t k = 0; k < sizeof cases / sizeof cases[0]; k++) {
-        mg_solid *s = NULL;
-        assert_int_equal(mg_solid_build(j, cases[k].r, 0, cases[k].r == 0 ? MG_SOLID_DESIGN : 0, &s, NULL), MG_OK);
+        mg_eval *s = NULL;
+        assert_int_equal(mg_eval_new(j, cases[k].r, cases[k].r == 0 ? MG_CUTS_DESIGN : MG_CUTS_OPENED, 0, &s, NULL), MG_OK);
         mg_render_opts ro = {.view = cases[k].view, .width = 400, .height = 300, .exploded = cases[k].exploded};
         ro.mesh.resolution = 64;
         mg_image im;
@@ -119,11 +119,11 @@ static void test_renders(void **state)
         assert_int_equal(w, 400);
         assert_int_equal(h, 300);
         mg_image_free(&im);
-        mg_solid_free(s);
+        mg_eval_free(s);
     }
     /* deterministic: the same picture twice */
-    mg_solid *s = NULL;
-    assert_int_equal(mg_solid_build(j, 3.175, 0, 0, &s, NULL), MG_OK);
+    mg_eval *s = NULL;
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &s, NULL), MG_OK);
     mg_render_opts ro = {.width = 200, .height = 150};
     ro.mesh.resolution = 40;
     mg_image a, b;
@@ -132,7 +132,7 @@ static void test_renders(void **state)
     assert_memory_equal(a.rgb, b.rgb, 200 * 150 * 3);
     mg_image_free(&a);
     mg_image_free(&b);
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
 }
 
@@ -142,16 +142,16 @@ static void test_slices(void **state)
     mg_joint *j = load_bundled();
     char dir[1024], path[1200];
     outdir(dir, sizeof dir);
-    mg_solid *now = NULL, *design = NULL;
-    assert_int_equal(mg_solid_build(j, 3.175, 0, 0, &now, NULL), MG_OK);
-    assert_int_equal(mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &design, NULL), MG_OK);
+    mg_eval *now = NULL, *design = NULL;
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &now, NULL), MG_OK);
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, NULL), MG_OK);
     size_t nsvg = 0;
     for (size_t p = 0; p < now->nparts; p++)
         for (size_t c = 0; c < now->parts[p].ncuts; c++) {
-            const mg_solid_cut *sc = &now->parts[p].cuts[c];
+            const mg_prism *sc = &now->parts[p].cuts[c];
             mg_slice_opts so = {.cut_part = (long)p, .cut = (long)c, .samples = 160, .title = "test", .focus = c % 2 == 0};
             so.plane = sc->frame;
-            double z = -0.5 * sc->depth;
+            double z = 0.5 * sc->zlo;
             so.plane.origin = (mg_vec3){sc->frame.origin.x + z * sc->frame.n.x, sc->frame.origin.y + z * sc->frame.n.y,
                                         sc->frame.origin.z + z * sc->frame.n.z};
             mg_buf b = {0};
@@ -179,9 +179,9 @@ static void test_slices(void **state)
     /* an oblique plane through the joint centre: sampled sections of both parts */
     mg_slice_opts so = {.cut_part = -1, .cut = -1, .samples = 160};
     mg_vec3 lo, hi;
-    mg_solid_part_bbox(&now->parts[0], &lo, &hi);
-    mg_vec3 c0 = mg_solid_part_center(&now->parts[0]);
-    mg_vec3 c1 = mg_solid_part_center(&now->parts[now->nparts - 1]);
+    mg_eval_part_bbox(&now->parts[0], &lo, &hi);
+    mg_vec3 c0 = mg_eval_part_center(&now->parts[0]);
+    mg_vec3 c1 = mg_eval_part_center(&now->parts[now->nparts - 1]);
     mg_vec3 mid = {(c0.x + c1.x) / 2, (c0.y + c1.y) / 2, (c0.z + c1.z) / 2};
     assert_int_equal(mg_frame_from_normal(mid, (mg_vec3){1, 0, 0.2}, &so.plane, NULL), MG_OK);
     mg_buf b = {0};
@@ -199,16 +199,16 @@ static void test_slices(void **state)
     assert_int_equal(mg_write_file_atomic(path, b.data, b.len, NULL), MG_OK);
     mg_buf_free(&b);
     /* design against itself: no overlap, no gap */
-    mg_solid_free(now);
+    mg_eval_free(now);
     now = NULL;
-    assert_int_equal(mg_solid_build(j, 0, 0, MG_SOLID_DESIGN, &now, NULL), MG_OK);
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &now, NULL), MG_OK);
     so.plane.origin = mid;
     assert_int_equal(mg_slice_svg_stats(now, design, &so, &b, &st, NULL), MG_OK);
     assert_true(st.overlap_area < 1e-6);
     assert_true(st.gap_area < 1e-6);
     mg_buf_free(&b);
-    mg_solid_free(now);
-    mg_solid_free(design);
+    mg_eval_free(now);
+    mg_eval_free(design);
     mg_joint_free(j);
 }
 

@@ -96,32 +96,32 @@ static void test_membership(void **state)
 {
     (void)state;
     mg_joint *j = slot_joint();
-    mg_solid *s = NULL;
-    assert_int_equal(mg_solid_build(j, 0, 0, 0, &s, NULL), MG_OK);
-    const mg_solid_part *p = &s->parts[0];
-    assert_true(mg_solid_part_contains(p, (mg_vec3){5, 5, 5}));
-    assert_false(mg_solid_part_contains(p, (mg_vec3){20, 5, 15}));  /* in the slot */
-    assert_true(mg_solid_part_contains(p, (mg_vec3){20, 5, 11}));   /* below the slot */
-    assert_false(mg_solid_part_contains(p, (mg_vec3){50, 5, 5}));
+    mg_eval *s = NULL;
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_OPENED, 0, &s, NULL), MG_OK);
+    const mg_eval_part *p = &s->parts[0];
+    assert_true(mg_eval_part_contains(p, (mg_vec3){5, 5, 5}));
+    assert_false(mg_eval_part_contains(p, (mg_vec3){20, 5, 15}));  /* in the slot */
+    assert_true(mg_eval_part_contains(p, (mg_vec3){20, 5, 11}));   /* below the slot */
+    assert_false(mg_eval_part_contains(p, (mg_vec3){50, 5, 5}));
     mg_vec3 g;
-    assert_near(mg_solid_part_sdf(p, (mg_vec3){20, 5, 10}, &g), -2, 1e-12);
+    assert_near(mg_eval_part_sdf(p, (mg_vec3){20, 5, 10}, &g), -2, 1e-12);
     assert_near(g.z, 1, 1e-12); /* the slot floor: outward normal +z */
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
     /* the distance sign agrees with exact membership (peg joint, arcs included, r > 0) */
     j = peg_joint();
-    assert_int_equal(mg_solid_build(j, 3.175, 0, 0, &s, NULL), MG_OK);
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &s, NULL), MG_OK);
     mg_rng rng = {12345};
     for (int k = 0; k < 20000; k++) {
         mg_vec3 q = {mg_rng_uniform(&rng, -2, 32), mg_rng_uniform(&rng, -2, 32), mg_rng_uniform(&rng, -2, 27)};
         for (size_t i = 0; i < s->nparts; i++) {
-            double d = mg_solid_part_sdf(&s->parts[i], q, NULL);
+            double d = mg_eval_part_sdf(&s->parts[i], q, NULL);
             if (fabs(d) < 1e-9)
                 continue;
-            assert_int_equal(d < 0, mg_solid_part_contains(&s->parts[i], q));
+            assert_int_equal(d < 0, mg_eval_part_contains(&s->parts[i], q));
         }
     }
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
 }
 
@@ -129,12 +129,12 @@ static void test_slot_volume(void **state)
 {
     (void)state;
     mg_joint *j = slot_joint();
-    mg_solid *s = NULL;
-    assert_int_equal(mg_solid_build(j, 0, 0, 0, &s, NULL), MG_OK);
+    mg_eval *s = NULL;
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_OPENED, 0, &s, NULL), MG_OK);
     mg_mesh m;
     mg_mesh_opts o = {.resolution = 40};
     mg_mesh_stats st;
-    assert_int_equal(mg_solid_part_mesh(&s->parts[0], &o, &m, &st, NULL), MG_OK);
+    assert_int_equal(mg_eval_part_mesh(&s->parts[0], &o, &m, &st, NULL), MG_OK);
     check_mesh(&m);
     double vol = 40.0 * 30 * 20 - 10.0 * 30 * 8;
     assert_near(mg_mesh_volume(&m), vol, vol * 1e-3);
@@ -159,7 +159,7 @@ static void test_slot_volume(void **state)
         }
     }
     mg_mesh_free(&m);
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
 }
 
@@ -176,12 +176,12 @@ static void test_peg_states(void **state)
     j->states[0].moves[0].x = mg_xform_identity();
     j->states[0].moves[0].x.t = (mg_vec3){0, 0, 30};
     for (int pass = 0; pass < 2; pass++) {
-        mg_solid *s = NULL;
-        assert_int_equal(mg_solid_build(j, pass ? 3.175 : 0, pass ? 1 : 0, 0, &s, NULL), MG_OK);
+        mg_eval *s = NULL;
+        assert_int_equal(mg_eval_new(j, pass ? 3.175 : 0, MG_CUTS_OPENED, pass ? 1 : 0, &s, NULL), MG_OK);
         for (size_t i = 0; i < s->nparts; i++) {
             mg_mesh m;
             mg_mesh_opts o = {.resolution = 48};
-            assert_int_equal(mg_solid_part_mesh(&s->parts[i], &o, &m, NULL, NULL), MG_OK);
+            assert_int_equal(mg_eval_part_mesh(&s->parts[i], &o, &m, NULL, NULL), MG_OK);
             check_mesh(&m);
             if (i == 1) {
                 double lo = INFINITY;
@@ -192,9 +192,9 @@ static void test_peg_states(void **state)
             mg_mesh_free(&m);
         }
         mg_vec3 off[2];
-        mg_solid_explode_offsets(s, 1, off);
+        mg_eval_explode_offsets(s, 1, off);
         assert_near(off[1].z, 30, 1e-12);
-        mg_solid_free(s);
+        mg_eval_free(s);
     }
     mg_joint_free(j);
 }
@@ -203,8 +203,8 @@ static void test_writers(void **state)
 {
     (void)state;
     mg_joint *j = peg_joint();
-    mg_solid *s = NULL;
-    assert_int_equal(mg_solid_build(j, 0, 0, 0, &s, NULL), MG_OK);
+    mg_eval *s = NULL;
+    assert_int_equal(mg_eval_new(j, 0, MG_CUTS_OPENED, 0, &s, NULL), MG_OK);
     mg_mesh m[2];
     const mg_mesh *mp[2] = {&m[0], &m[1]};
     const char *names[2] = {"base", "peg & co"};
@@ -214,7 +214,7 @@ static void test_writers(void **state)
     bool have_admesh = system("command -v admesh > /dev/null 2>&1") == 0;
     for (int i = 0; i < 2; i++) {
         mg_mesh_opts o = {.resolution = 40};
-        assert_int_equal(mg_solid_part_mesh(&s->parts[i], &o, &m[i], NULL, NULL), MG_OK);
+        assert_int_equal(mg_eval_part_mesh(&s->parts[i], &o, &m[i], NULL, NULL), MG_OK);
         snprintf(path, sizeof path, "%s/%s.stl", dir, s->parts[i].src->name);
         assert_int_equal(mg_mesh_write_stl(&m[i], names[i], path, NULL), MG_OK);
         struct stat sb;
@@ -268,7 +268,7 @@ static void test_writers(void **state)
     zip_discard(za);
     for (int i = 0; i < 2; i++)
         mg_mesh_free(&m[i]);
-    mg_solid_free(s);
+    mg_eval_free(s);
     mg_joint_free(j);
 }
 
@@ -303,8 +303,8 @@ static void test_bundled_joints(void **state)
             continue;
         }
         for (int pass = 0; pass < 2; pass++) {
-            mg_solid *s = NULL;
-            mg_status st = mg_solid_build(j, pass ? 3.175 : 0, 0, 0, &s, &err);
+            mg_eval *s = NULL;
+            mg_status st = mg_eval_new(j, pass ? 3.175 : 0, MG_CUTS_OPENED, 0, &s, &err);
             if (st != MG_OK) {
                 print_message("%s r=%s: %s\n", names[i], pass ? "3.175" : "0", err.msg);
                 fail();
@@ -312,7 +312,7 @@ static void test_bundled_joints(void **state)
             for (size_t p = 0; p < s->nparts; p++) {
                 mg_mesh m;
                 mg_mesh_opts o = {.resolution = 36};
-                assert_int_equal(mg_solid_part_mesh(&s->parts[p], &o, &m, NULL, &err), MG_OK);
+                assert_int_equal(mg_eval_part_mesh(&s->parts[p], &o, &m, NULL, &err), MG_OK);
                 mg_mesh_check ck;
                 mg_mesh_validate(&m, &ck);
                 if (!ck.ok)
@@ -322,7 +322,7 @@ static void test_bundled_joints(void **state)
                 assert_true(ck.ok);
                 mg_mesh_free(&m);
             }
-            mg_solid_free(s);
+            mg_eval_free(s);
         }
         mg_joint_free(j);
         free(names[i]);

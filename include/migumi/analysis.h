@@ -6,7 +6,7 @@
  * "actually removes", is
  *   - open(eval(profile), r_c) by default (the MXG_r semantics, r_c = the cut's radius
  *     in force, mg_cut_radius), which is millable by construction;
- *   - eval(profile) itself with MG_AN_EXACT: the profile must be milled as written.
+ *   - eval(profile) itself with MG_CUTS_AS_WRITTEN: the profile must be milled as written.
  *     Baseline outputs (ODF's flipped cuts, dogbone unions) are evaluated this way and
  *     their millability is what the test decides.
  * With radius 0 both coincide: the design (MXG_0).
@@ -19,6 +19,7 @@
 #include "migumi/common.h"
 #include "migumi/geom2.h"
 #include "migumi/mxg.h"
+#include "migumi/eval.h"
 
 #ifdef __cplusplus
 extern "C" {
@@ -28,65 +29,6 @@ extern "C" {
 #define MG_TAU_DEFAULT 135.0       /* mm^3: coupled when violation < tau */
 #define MG_VOXELS_DEFAULT 256      /* cells across the smallest extent of the joint */
 #define MG_VOXEL_SAMPLES_DEFAULT 2 /* k: k^3 stratified sample points per voxel */
-
-enum {
-    MG_AN_EXACT = 1u /* cuts remove their profile as written (no opening) */
-};
-
-/* ---- evaluated joint: every part's stock and cuts as 2D shapes on frames ---- */
-
-/* A prism { frame(x, y, z) : (x, y) in shape, zlo <= z <= zhi } (zhi may be +inf). */
-typedef struct mg_prism {
-    mg_frame frame;     /* in the part's assembled frame */
-    double zlo, zhi;
-    mg_shape shape;
-    mg_bbox2 bbox;
-} mg_prism;
-
-typedef struct mg_an_part {
-    const mg_part *src;
-    mg_prism stock;
-    mg_prism *cuts;     /* one per src->cuts[k], same order */
-    size_t ncuts;
-    mg_xform place, inv;/* world = place(assembled) in the state analysed */
-    mg_vec3 lo, hi;     /* stock bounding box, assembled frame */
-} mg_an_part;
-
-typedef struct mg_an_joint {
-    const mg_joint *joint; /* referenced, not copied */
-    double radius;
-    unsigned flags;
-    double key;
-    mg_an_part *parts;
-    size_t nparts;
-} mg_an_joint;
-
-/* radius: the radius in force (NAN = the joint's tool radius; per-cut overrides apply
- * unless MG_AN_EXACT); key: assembly state (0 = assembled). */
-mg_status mg_an_build(const mg_joint *j, double radius, unsigned flags, double key,
-                      mg_an_joint **out, mg_error *err);
-void mg_an_free(mg_an_joint *a);
-/* Exact point membership (world point). */
-bool mg_an_part_contains(const mg_an_part *p, mg_vec3 world);
-
-/* Intervals of the world line p + t d (|d| need not be 1) inside the part, clipped to
- * [tmin, tmax]. */
-mg_status mg_an_part_line(const mg_an_part *p, mg_vec3 p0, mg_vec3 d, double tmin, double tmax,
-                          mg_ivals *out, mg_error *err);
-
-/* ---- sections ---- */
-/* Exact 2D cross-section of part `part` in the world plane z = 0 of `plane` (2D
- * coordinates = the plane's (u, v) components): stock section minus each cut's
- * section. A cut parallel to the plane contributes its (opened) profile, a cut whose
- * normal lies in the plane rectangles from the profile's intersection with a line, an
- * oblique one the affine pre-image of its profile with arcs flattened to chord error
- * about `flatten_tol` (<= 0: 1e-3 mm; interior vertices on the area-preserving radius). */
-mg_status mg_an_part_section(const mg_an_joint *a, size_t part, const mg_frame *plane,
-                             double flatten_tol, mg_shape *out, mg_error *err);
-/* The same from a joint: part at `radius` (flags as mg_an_build) in state `key`. */
-mg_status mg_part_section(const mg_joint *j, size_t part, double radius, unsigned flags,
-                          double key, const mg_frame *plane, double flatten_tol, mg_shape *out,
-                          mg_error *err);
 
 /* ---- millability (Proposition 1.1) ---- */
 typedef struct mg_cut_mill {
@@ -107,7 +49,7 @@ typedef struct mg_mill_report {
 
 /* Test every cut of the evaluated joint `a` against a bit of radius `radius` (NAN: the
  * radius of each cut in force). eps <= 0: MG_MILL_EPS_DEFAULT. */
-mg_status mg_millability(const mg_an_joint *a, double radius, double eps, mg_mill_report *out,
+mg_status mg_millability(const mg_eval *a, double radius, double eps, mg_mill_report *out,
                          mg_error *err);
 void mg_mill_report_free(mg_mill_report *r);
 
@@ -156,21 +98,21 @@ typedef struct mg_coupling {
 } mg_coupling;
 
 /* Coupling metrics of the evaluated joint `a` against the design `design` (the same
- * joint's parts at r = 0 in the same state: built with mg_an_build(j, 0, MG_AN_EXACT, key)).
+ * joint's parts at r = 0 in the same state: built with mg_eval_new(j, 0, MG_CUTS_DESIGN, key, ...)).
  * Both must have the same parts. */
-mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
+mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
                               const mg_coupling_opts *opt, mg_coupling *out, mg_error *err);
 void mg_coupling_free(mg_coupling *c);
 
 /* A method's model (a baseline, an optimised joint) evaluated with its cuts milled as
- * written (MG_AN_EXACT) at radius r against the design (mg_an_build(j, 0, MG_AN_EXACT,
- * 0)): millability (when mill) and the coupling metrics with the options co (NULL:
+ * written (MG_CUTS_AS_WRITTEN) at radius r against the design (mg_eval_new(j, 0, MG_CUTS_DESIGN,
+ * 0, ...)): millability (when mill) and the coupling metrics with the options co (NULL:
  * defaults). */
 typedef struct mg_model_eval {
     bool millable, coupled;
     double overlap, gap, violation, deviation; /* slice-wise exact, mm^3 */
 } mg_model_eval;
-mg_status mg_evaluate_model(const mg_joint *model, const mg_an_joint *design, double r,
+mg_status mg_evaluate_model(const mg_joint *model, const mg_eval *design, double r,
                             const mg_coupling_opts *co, bool mill, mg_model_eval *out, mg_error *err);
 
 /* ---- baselines ---- */
@@ -186,7 +128,7 @@ bool mg_method_parse(const char *s, mg_method *out);
 
 /* Build the baseline joint model of `j` (taken as the MXG_0 design) at radius r (NAN:
  * the joint's tool radius; per-cut overrides apply). The result is a new joint whose
- * cuts are to be evaluated with MG_AN_EXACT and whose tool radius is r (when given);
+ * cuts are to be evaluated with MG_CUTS_AS_WRITTEN and whose tool radius is r (when given);
  * MG_METHOD_DESIGN returns a copy. */
 mg_status mg_baseline(const mg_joint *j, mg_method m, double radius, mg_joint **out,
                       mg_error *err);

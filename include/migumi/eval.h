@@ -82,11 +82,14 @@ typedef struct mg_eval {
     size_t nparts;
 } mg_eval;
 
-/* Build; fails with MG_ERR_INPUT on a negative, NaN-free-but-infinite or absurd radius
+/* Build; fails with MG_ERR_INPUT on a negative, infinite or absurd radius
  * (> MG_EVAL_MAX_RADIUS) and names the part and cut of a profile that cannot be
  * evaluated. */
 #define MG_EVAL_MAX_RADIUS 1000.0 /* mm */
 mg_status mg_eval_build(const mg_joint *j, const mg_eval_opts *o, mg_eval **out, mg_error *err);
+/* The same with the common options spelt out (air_free false). */
+mg_status mg_eval_new(const mg_joint *j, double radius, mg_cut_mode mode, double key, mg_eval **out,
+                      mg_error *err);
 void mg_eval_free(mg_eval *e);
 /* Validate a bit radius (finite, >= 0, <= MG_EVAL_MAX_RADIUS); `what` names it in the
  * message ("-r", "tool radius"). */
@@ -138,9 +141,8 @@ double mg_eval_part_min_arc_radius(const mg_eval_part *p);
  * states, offsets along the line from the joint centre; out[i] per part, times scale. */
 void mg_eval_explode_offsets(const mg_eval *e, double scale, mg_vec3 *out);
 
-/* The extent [zbot, ztop] of a part's stock along a frame's normal (the frame's z). */
-void mg_eval_stock_extent(const mg_eval_part *p, const mg_frame *f, double *ztop, double *zbot);
-/* The convex projection of the stock box onto a frame's plane, with its extent. */
+/* The convex projection of the stock box onto a frame's plane, with its extent along the
+ * frame's normal (mg_stock_extent). */
 mg_status mg_eval_stock_projection(const mg_eval_part *p, const mg_frame *f, mg_shape *out,
                                    double *ztop, double *zbot, mg_error *err);
 

@@ -152,6 +152,21 @@ bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p);
 void mg_shape_index_free(mg_shape_index *ix);
 
 
+/* ---- constructors and maps (src/geom2/shape_util.c) ---- */
+/* The rectangle [x0, x1] x [y0, y1] (empty when degenerate). */
+mg_status mg_shape_rect(double x0, double y0, double x1, double y1, mg_shape *out, mg_error *err);
+/* A simple polygon of n points, either orientation (empty when its area is 0). */
+mg_status mg_shape_polygon(const mg_vec2 *pts, size_t n, mg_shape *out, mg_error *err);
+/* The circle of radius r about the origin (two half-circle arcs). */
+mg_status mg_shape_circle(double r, mg_shape *out, mg_error *err);
+/* p -> A p + t of every loop; arcs kept when A is a similarity, otherwise flattened to
+ * chord error tol (<= 0: 1e-3) with interior vertices on the area-preserving radius;
+ * orientation fixed when det A < 0. */
+mg_status mg_shape_affine(const mg_shape *s, const double A[2][2], mg_vec2 t, double tol,
+                          mg_shape *out, mg_error *err);
+/* A CSG tree of a normalised shape: outer loops unioned, holes subtracted (NULL: OOM). */
+mg_csg *mg_shape_to_csg(const mg_shape *s);
+
 /* ---- 1D interval sets (src/geom2/ivals.c): sorted, disjoint, closed ---- */
 typedef struct mg_ivals {
     double *t;   /* 2 * n values: [t[2i], t[2i+1]] */

@@ -111,6 +111,12 @@ mg_xform mg_xform_identity(void);
 mg_xform mg_xform_compose(const mg_xform *outer, const mg_xform *inner); /* outer after inner */
 mg_vec3 mg_xform_apply(const mg_xform *x, mg_vec3 p);
 bool mg_xform_is_identity(const mg_xform *x, double tol);
+/* The rotation part alone (for directions and normals). */
+mg_vec3 mg_xform_rotate(const mg_xform *x, mg_vec3 p);
+/* The inverse rigid placement. */
+mg_xform mg_xform_inverse(const mg_xform *x);
+/* A frame carried by a rigid placement (origin moved, axes rotated). */
+mg_frame mg_frame_xform(const mg_xform *x, const mg_frame *f);
 /* Placement of part `part` in state `key` (identity when not displaced or key == 0). */
 mg_xform mg_joint_placement(const mg_joint *j, size_t part, double key);
 /* Effective radius of a cut given the radius in force (NAN = the joint's tool radius). */
@@ -127,6 +133,8 @@ mg_status mg_part_add_cut(mg_part *p, const mg_frame *frame, double depth, doubl
 long mg_joint_find_part(const mg_joint *j, const char *name);
 /* World-space bounding box of a part's stock. */
 void mg_stock_bbox(const mg_stock *s, mg_vec3 *lo, mg_vec3 *hi);
+/* The extent [zbot, ztop] of a stock's bounding box along a frame's normal (its z). */
+void mg_stock_extent(const mg_stock *s, const mg_frame *f, double *ztop, double *zbot);
 /* Every number equal within tol (mm or unitless); on mismatch writes a reason. */
 bool mg_joint_equal(const mg_joint *a, const mg_joint *b, double tol, char *why, size_t whycap);
 

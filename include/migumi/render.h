@@ -29,7 +29,7 @@ mg_status mg_image_write_png(const mg_image *im, const char *path, mg_error *err
 typedef struct mg_render_opts {
     mg_view view;
     int width, height;       /* default 960 x 720 */
-    bool exploded;           /* separate the parts (mg_solid_explode_offsets) */
+    bool exploded;           /* separate the parts (mg_eval_explode_offsets) */
     double explode_scale;    /* default 1 */
     int supersample;         /* 1..4, default 2 */
     mg_mesh_opts mesh;       /* meshing of the parts (default: from the image size) */
@@ -41,7 +41,7 @@ void mg_part_color(size_t i, double rgb[3]);
 void mg_part_color_hex(size_t i, char buf[8]);
 
 /* Render the solid's parts at their current placement. */
-mg_status mg_render_solid(const mg_solid *s, const mg_render_opts *o, mg_image *out, mg_error *err);
+mg_status mg_render_solid(const mg_eval *s, const mg_render_opts *o, mg_image *out, mg_error *err);
 /* Render given world-space meshes; colors[i] is the palette index of mesh i. */
 mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n,
                            const mg_render_opts *o, mg_image *out, mg_error *err);
@@ -75,14 +75,14 @@ typedef struct mg_slice_opts {
  * the mill path (bit centre) dotted; overlaps of two parts hatched red; gaps (inside
  * the union of the `design` parts but in no part of `now`) hatched blue; a scale bar
  * and a legend. */
-mg_status mg_slice_svg(const mg_solid *now, const mg_solid *design, const mg_slice_opts *o,
+mg_status mg_slice_svg(const mg_eval *now, const mg_eval *design, const mg_slice_opts *o,
                        mg_buf *out, mg_error *err);
 /* Statistics of the last slice (areas in mm^2 from the sampling). */
 typedef struct mg_slice_stats {
     double part_area[16];
     double overlap_area, gap_area;
 } mg_slice_stats;
-mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const mg_slice_opts *o,
+mg_status mg_slice_svg_stats(const mg_eval *now, const mg_eval *design, const mg_slice_opts *o,
                              mg_buf *out, mg_slice_stats *stats, mg_error *err);
 
 #ifdef __cplusplus

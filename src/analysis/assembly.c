@@ -16,30 +16,29 @@
 #define ROW_PHASE_V 0.6389
 
 typedef struct row_scratch {
-    mg_ivals a, b, w1, w2, w3;
+    mg_ivals a, b;
+    mg_eval_scratch sc;
 } row_scratch;
 
 static void scratch_free(row_scratch *s)
 {
     mg_ivals_free(&s->a);
     mg_ivals_free(&s->b);
-    mg_ivals_free(&s->w1);
-    mg_ivals_free(&s->w2);
-    mg_ivals_free(&s->w3);
+    mg_eval_scratch_free(&s->sc);
 }
 
 /* intervals of the world line p0 + t d (t in [0, len]) inside part p at its placement */
-static mg_status part_row(const mg_an_part *p, mg_vec3 p0, mg_vec3 d, double len, mg_ivals *out,
+static mg_status part_row(const mg_eval_part *p, mg_vec3 p0, mg_vec3 d, double len, mg_ivals *out,
                           row_scratch *s, mg_error *err)
 {
     mg_vec3 q = mg_xform_apply(&p->inv, p0);
-    mg_vec3 dl = an_rot(&p->inv, d);
-    return an_part_line_local(p, q, dl, 0, len, out, &s->w1, &s->w2, &s->w3, err);
+    mg_vec3 dl = mg_xform_rotate(&p->inv, d);
+    return mg_eval_part_line_local(p, q, dl, 0, len, out, &s->sc, err);
 }
 
 /* Row (i, k) of r through parts a and b, into s->a and s->b; s->b is not computed
  * (and stale) when a's row is empty. */
-static mg_status pair_row(const mg_an_part *pa, const mg_an_part *pb, const an_rows *r, long i,
+static mg_status pair_row(const mg_eval_part *pa, const mg_eval_part *pb, const an_rows *r, long i,
                           long k, row_scratch *s, mg_error *err)
 {
     mg_vec3 p0 = an_rows_start(r, (double)i + ROW_PHASE_U, (double)k + ROW_PHASE_V);
@@ -63,7 +62,7 @@ static double ivals_distance(const mg_ivals *a, const mg_ivals *b)
 }
 
 /* world bounding box of a placed part's stock box */
-static void placed_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
+static void placed_bbox(const mg_eval_part *p, mg_vec3 *lo, mg_vec3 *hi)
 {
     *lo = (mg_vec3){INFINITY, INFINITY, INFINITY};
     *hi = (mg_vec3){-INFINITY, -INFINITY, -INFINITY};
@@ -72,8 +71,8 @@ static void placed_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
                      (c & 4) ? p->hi.z : p->lo.z};
         mg_vec3 w = mg_xform_apply(&p->place, q);
         for (int k = 0; k < 3; k++) {
-            an_set3(lo, k, fmin(an_get3(*lo, k), an_get3(w, k)));
-            an_set3(hi, k, fmax(an_get3(*hi, k), an_get3(w, k)));
+            mg_v3_set(lo, k, fmin(mg_v3_get(*lo, k), mg_v3_get(w, k)));
+            mg_v3_set(hi, k, fmax(mg_v3_get(*hi, k), mg_v3_get(w, k)));
         }
     }
 }
@@ -83,7 +82,7 @@ static void placed_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
  * caller passes the axis of the pair's relative motion: an overlap that motion creates
  * grows along it, and rows along it measure its depth exactly even while it is thinner
  * than the row spacing. */
-static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double cell, int axis,
+static mg_status pair_overlap(const mg_eval_part *pa, const mg_eval_part *pb, double cell, int axis,
                               double *vol, row_scratch *s, mg_error *err)
 {
     *vol = 0;
@@ -94,11 +93,11 @@ static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double
     int ax = 0;
     double best = -1;
     for (int k = 0; k < 3; k++) {
-        double l = fmax(an_get3(alo, k), an_get3(blo, k)), h = fmin(an_get3(ahi, k), an_get3(bhi, k));
+        double l = fmax(mg_v3_get(alo, k), mg_v3_get(blo, k)), h = fmin(mg_v3_get(ahi, k), mg_v3_get(bhi, k));
         if (!(h - l > 1e-9))
             return MG_OK;
-        an_set3(&lo, k, l);
-        an_set3(&hi, k, h);
+        mg_v3_set(&lo, k, l);
+        mg_v3_set(&hi, k, h);
         if (h - l > best) {
             best = h - l;
             ax = k;
@@ -124,7 +123,7 @@ static mg_status pair_overlap(const mg_an_part *pa, const mg_an_part *pb, double
 
 /* Smallest distance along grid rows (three directions, spacing cell) between parts a and
  * b inside their boxes' intersection grown by `grow`; INFINITY when no row sees both. */
-static mg_status pair_row_distance(const mg_an_part *pa, const mg_an_part *pb, double cell,
+static mg_status pair_row_distance(const mg_eval_part *pa, const mg_eval_part *pb, double cell,
                                    double grow, double *dist, row_scratch *s, mg_error *err)
 {
     *dist = INFINITY;
@@ -132,12 +131,12 @@ static mg_status pair_row_distance(const mg_an_part *pa, const mg_an_part *pb, d
     placed_bbox(pa, &alo, &ahi);
     placed_bbox(pb, &blo, &bhi);
     for (int k = 0; k < 3; k++) {
-        double l = fmax(an_get3(alo, k), an_get3(blo, k)) - grow;
-        double h = fmin(an_get3(ahi, k), an_get3(bhi, k)) + grow;
+        double l = fmax(mg_v3_get(alo, k), mg_v3_get(blo, k)) - grow;
+        double h = fmin(mg_v3_get(ahi, k), mg_v3_get(bhi, k)) + grow;
         if (!(h > l))
             return MG_OK;
-        an_set3(&lo, k, l);
-        an_set3(&hi, k, h);
+        mg_v3_set(&lo, k, l);
+        mg_v3_set(&hi, k, h);
     }
     for (int ax = 0; ax < 3; ax++) {
         an_rows r;
@@ -173,13 +172,13 @@ static double rot_log(const double R[3][3], mg_vec3 *axis)
     c = fmax(-1, fmin(1, c));
     double ang = acos(c);
     mg_vec3 w = {R[2][1] - R[1][2], R[0][2] - R[2][0], R[1][0] - R[0][1]};
-    double wl = sqrt(an_dot3(w, w));
+    double wl = sqrt(mg_v3_dot(w, w));
     if (ang < 1e-12) {
         *axis = (mg_vec3){1, 0, 0};
         return 0;
     }
     if (wl > 1e-9) {
-        *axis = an_scale3(w, 1 / wl);
+        *axis = mg_v3_scale(w, 1 / wl);
         return ang;
     }
     /* angle near pi: axis from the diagonal of (R + I) / 2 = a a^T */
@@ -196,8 +195,8 @@ static double rot_log(const double R[3][3], mg_vec3 *axis)
         double z = sqrt(zz);
         a = (mg_vec3){0.5 * (R[0][2] + R[2][0]) / (2 * z), 0.5 * (R[1][2] + R[2][1]) / (2 * z), z};
     }
-    double al = sqrt(an_dot3(a, a));
-    *axis = al > 0 ? an_scale3(a, 1 / al) : (mg_vec3){1, 0, 0};
+    double al = sqrt(mg_v3_dot(a, a));
+    *axis = al > 0 ? mg_v3_scale(a, 1 / al) : (mg_vec3){1, 0, 0};
     return ang;
 }
 
@@ -243,27 +242,27 @@ static mg_xform interp_at(const seg_interp *si, double t)
         rot_exp(si->axis, t * si->angle, e);
         mat_mul(si->xa.rot, e, x.rot);
     }
-    x.t = an_add3(an_scale3(si->xa.t, 1 - t), an_scale3(si->xb.t, t));
+    x.t = mg_v3_add(mg_v3_scale(si->xa.t, 1 - t), mg_v3_scale(si->xb.t, t));
     return x;
 }
 
-static void set_place(mg_an_part *p, const mg_xform *x)
+static void set_place(mg_eval_part *p, const mg_xform *x)
 {
     p->place = *x;
-    p->inv = an_xform_inverse(x);
+    p->inv = mg_xform_inverse(x);
 }
 
 /* corner displacement bound over a segment */
-static double seg_travel(const mg_an_part *p, const seg_interp *si)
+static double seg_travel(const mg_eval_part *p, const seg_interp *si)
 {
     double best = 0;
     for (int c = 0; c < 8; c++) {
         mg_vec3 q = {(c & 1) ? p->hi.x : p->lo.x, (c & 2) ? p->hi.y : p->lo.y,
                      (c & 4) ? p->hi.z : p->lo.z};
         mg_vec3 wa = mg_xform_apply(&si->xa, q), wb = mg_xform_apply(&si->xb, q);
-        mg_vec3 dd = an_sub3(wb, wa);
-        double chord = sqrt(an_dot3(dd, dd));
-        double arc = si->angle * sqrt(an_dot3(q, q));
+        mg_vec3 dd = mg_v3_sub(wb, wa);
+        double chord = sqrt(mg_v3_dot(dd, dd));
+        double arc = si->angle * sqrt(mg_v3_dot(q, q));
         double m = chord + arc;
         if (m > best)
             best = m;
@@ -273,7 +272,7 @@ static double seg_travel(const mg_an_part *p, const seg_interp *si)
 
 /* Overlap of every pair at the current placements; the first pair over tol (or the
  * largest) is reported. */
-static mg_status config_overlap(const mg_an_joint *a, const seg_interp *si, double cell, double tol,
+static mg_status config_overlap(const mg_eval *a, const seg_interp *si, double cell, double tol,
                                 double *maxov, size_t *ia, size_t *ib, bool *hit, row_scratch *s,
                                 mg_error *err)
 {
@@ -282,12 +281,12 @@ static mg_status config_overlap(const mg_an_joint *a, const seg_interp *si, doub
     for (size_t i = 0; i < a->nparts; i++)
         for (size_t k = i + 1; k < a->nparts; k++) {
             /* rows along the dominant axis of the pair's relative translation */
-            mg_vec3 rel = an_sub3(an_sub3(si[i].xb.t, si[i].xa.t), an_sub3(si[k].xb.t, si[k].xa.t));
+            mg_vec3 rel = mg_v3_sub(mg_v3_sub(si[i].xb.t, si[i].xa.t), mg_v3_sub(si[k].xb.t, si[k].xa.t));
             int axis = -1;
             double best = 1e-12;
             for (int q = 0; q < 3; q++)
-                if (fabs(an_get3(rel, q)) > best) {
-                    best = fabs(an_get3(rel, q));
+                if (fabs(mg_v3_get(rel, q)) > best) {
+                    best = fabs(mg_v3_get(rel, q));
                     axis = q;
                 }
             double v;
@@ -320,15 +319,15 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
     double tol = opt && opt->tol > 0 ? opt->tol : 0.5;
     double clear = opt && opt->clearance > 0 ? opt->clearance : 1.0;
     out->has_states = j->nstates > 0;
-    mg_an_joint *a = NULL;
-    mg_status st = mg_an_build(j, 0, MG_AN_EXACT, 0, &a, err);
+    mg_eval *a = NULL;
+    mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &a, err);
     if (st)
         return st;
     size_t np = a->nparts;
     seg_interp *si = calloc(np, sizeof *si);
     row_scratch s = {0};
     if (!si) {
-        mg_an_free(a);
+        mg_eval_free(a);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     double prev_key = 0;
@@ -402,6 +401,6 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
     out->ok = !st && out->has_states && !out->collision && out->separated;
     scratch_free(&s);
     free(si);
-    mg_an_free(a);
+    mg_eval_free(a);
     return st;
 }

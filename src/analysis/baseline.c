@@ -226,19 +226,19 @@ typedef struct flip {
  * (down), counted at the interior samples q of K at 6 heights across b's extent on each
  * side: what an extra cut from the original side (unbounded above) or from the opposite
  * side (unbounded below) would remove of b beyond the range where a's residual is. */
-static void beyond_range(const mg_an_part *pb, const mg_frame *f, const mg_vec2 *q, size_t nq, double zlo,
+static void beyond_range(const mg_eval_part *pb, const mg_frame *f, const mg_vec2 *q, size_t nq, double zlo,
                          double ztop, double btop, double bbot, long *up, long *down)
 {
     for (size_t s = 0; s < nq; s++)
         for (int zk = 0; zk < 6; zk++) {
             if (btop > ztop) {
                 double z = ztop + (btop - ztop) * (zk + 0.5) / 6;
-                if (an_part_contains_local(pb, mg_frame_to_world(f, q[s].x, q[s].y, z)))
+                if (mg_eval_part_contains_local(pb, mg_frame_to_world(f, q[s].x, q[s].y, z)))
                     (*up)++;
             }
             if (bbot < zlo) {
                 double z = bbot + (zlo - bbot) * (zk + 0.5) / 6;
-                if (an_part_contains_local(pb, mg_frame_to_world(f, q[s].x, q[s].y, z)))
+                if (mg_eval_part_contains_local(pb, mg_frame_to_world(f, q[s].x, q[s].y, z)))
                     (*down)++;
             }
         }
@@ -271,7 +271,7 @@ static mg_status flip_cut(mg_part *pb, const mg_cut *proto, const flip *fl, cons
         return st;
     }
     /* (x, y) in the original frame -> the same world column in f2: a reflection */
-    double A[2][2] = {{an_dot3(f->u, f2.u), an_dot3(f->v, f2.u)}, {an_dot3(f->u, f2.v), an_dot3(f->v, f2.v)}};
+    double A[2][2] = {{mg_v3_dot(f->u, f2.u), mg_v3_dot(f->v, f2.u)}, {mg_v3_dot(f->u, f2.v), mg_v3_dot(f->v, f2.v)}};
     st = mg_csg_transform(prof, A, (mg_vec2){0, 0}, err);
     if (st) {
         mg_csg_free(prof);
@@ -293,10 +293,10 @@ static mg_status flip_cut(mg_part *pb, const mg_cut *proto, const flip *fl, cons
  * decides whether the piece holds residual material. R keeps the union of
  * those sections, and [zlo, ztop] shrinks to the breakpoint intervals that
  * hold some. */
-static mg_status residual_range(const mg_an_joint *am, size_t a, size_t c, mg_shape *R, double *zlo, double *ztop,
+static mg_status residual_range(const mg_eval *am, size_t a, size_t c, mg_shape *R, double *zlo, double *ztop,
                                 mg_error *err)
 {
-    const mg_an_part *pa = &am->parts[a];
+    const mg_eval_part *pa = &am->parts[a];
     const mg_prism *po = &pa->cuts[c];
     mg_status st = MG_OK;
     double hs[40];
@@ -305,10 +305,10 @@ static mg_status residual_range(const mg_an_joint *am, size_t a, size_t c, mg_sh
     hs[nh++] = *ztop;
     for (size_t d = 0; d < pa->ncuts && nh < 40; d++) {
         const mg_prism *q = &pa->cuts[d];
-        if (d == c || fabs(fabs(an_dot3(q->frame.n, po->frame.n)) - 1) > 1e-9)
+        if (d == c || fabs(fabs(mg_v3_dot(q->frame.n, po->frame.n)) - 1) > 1e-9)
             continue;
         mg_vec3 fw = mg_frame_to_world(&q->frame, 0, 0, q->zlo);
-        double zf = an_dot3(an_sub3(fw, po->frame.origin), po->frame.n);
+        double zf = mg_v3_dot(mg_v3_sub(fw, po->frame.origin), po->frame.n);
         if (zf > *zlo + 1e-9 && zf < *ztop - 1e-9)
             hs[nh++] = zf;
     }
@@ -325,7 +325,7 @@ static mg_status residual_range(const mg_an_joint *am, size_t a, size_t c, mg_sh
             mg_frame pz = po->frame;
             pz.origin = mg_frame_to_world(&po->frame, 0, 0, zm);
             mg_shape sec = {0}, in = {0};
-            st = mg_an_part_section(am, a, &pz, 0, &sec, err);
+            st = mg_eval_part_section(&am->parts[a], &pz, 0, &sec, err);
             if (!st)
                 st = an_bool(&sec, R, MG_BOOL_INTERSECTION, &in, err);
             if (!st && mg_shape_area(&in) > 1e-9) {
@@ -355,14 +355,14 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
     mg_status st = mo_model(j, radius, &m, err);
     if (st)
         return st;
-    mg_an_joint *am = NULL, *ad = NULL;
+    mg_eval *am = NULL, *ad = NULL;
     flip *fl = NULL;
     size_t nfl = 0, capfl = 0;
-    st = mg_an_build(m, radius, MG_AN_EXACT, 0, &am, err);
+    st = mg_eval_new(m, radius, MG_CUTS_AS_WRITTEN, 0, &am, err);
     if (!st)
-        st = mg_an_build(j, 0, MG_AN_EXACT, 0, &ad, err);
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &ad, err);
     for (size_t a = 0; a < j->nparts && !st; a++) {
-        const mg_an_part *pa = &am->parts[a];
+        const mg_eval_part *pa = &am->parts[a];
         for (size_t c = 0; c < pa->ncuts && !st; c++) {
             const mg_prism *po = &pa->cuts[c], *pd = &ad->parts[a].cuts[c];
             double rc = mg_cut_radius(j, &j->parts[a].cuts[c], radius);
@@ -373,7 +373,7 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
              * the other cuts that remove whole columns there) */
             mg_shape R = {0}, R0 = {0}, sp = {0}, cover = {0};
             double ztop = 0, zbot = 0;
-            st = an_stock_projection(pa, &po->frame, &sp, &ztop, &zbot, err);
+            st = mg_eval_stock_projection(pa, &po->frame, &sp, &ztop, &zbot, err);
             double zlo = fmax(po->zlo, zbot);
             if (!st)
                 st = an_bool(&pd->shape, &po->shape, MG_BOOL_DIFFERENCE, &R0, err);
@@ -415,10 +415,10 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                     for (int zk = 0; zk < 5; zk++) {
                         double z = zlo + (ztop - zlo) * (zk + 0.5) / 5;
                         mg_vec3 w = mg_frame_to_world(&po->frame, q.x, q.y, z);
-                        if (!an_part_contains_local(pa, w))
+                        if (!mg_eval_part_contains_local(pa, w))
                             continue;
                         for (size_t b = 0; b < j->nparts; b++)
-                            if (b != a && !hit[b] && an_part_contains_local(&ad->parts[b], w))
+                            if (b != a && !hit[b] && mg_eval_part_contains_local(&ad->parts[b], w))
                                 hit[b] = true;
                     }
                 }
@@ -426,7 +426,7 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                 for (size_t b = 0; b < j->nparts && !st && hit; b++) {
                     if (!hit[b])
                         continue;
-                    mg_csg *leaf = an_shape_to_csg(K);
+                    mg_csg *leaf = mg_shape_to_csg(K);
                     if (!leaf) {
                         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
                         break;
@@ -462,7 +462,7 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
                     /* b's material beyond the range, in this component's column: b as
                      * milled by MO, whose own residuals stay (they are flipped into a) */
                     double btop = 0, bbot = 0;
-                    an_stock_extent(&am->parts[b], &po->frame, &btop, &bbot);
+                    mg_stock_extent(&(&am->parts[b])->src->stock, &po->frame, &btop, &bbot);
                     beyond_range(&am->parts[b], &po->frame, qs, nq, zlo, ztop, btop, bbot, &fl[f].up, &fl[f].down);
                 }
                 free(hit);
@@ -473,8 +473,8 @@ static mg_status odf_model(const mg_joint *j, double radius, mg_joint **out, mg_
             free(comp);
         }
     }
-    mg_an_free(am);
-    mg_an_free(ad);
+    mg_eval_free(am);
+    mg_eval_free(ad);
     /* append the flipped cuts (exact profiles) in a fixed order */
     for (size_t f = 0; f < nfl; f++) {
         if (!st) {

@@ -21,7 +21,7 @@ void mg_coupling_free(mg_coupling *c)
     c->npairs = 0;
 }
 
-static void part_world_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
+static void part_world_bbox(const mg_eval_part *p, mg_vec3 *lo, mg_vec3 *hi)
 {
     *lo = (mg_vec3){INFINITY, INFINITY, INFINITY};
     *hi = (mg_vec3){-INFINITY, -INFINITY, -INFINITY};
@@ -29,8 +29,8 @@ static void part_world_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
         mg_vec3 c = {(k & 1) ? p->hi.x : p->lo.x, (k & 2) ? p->hi.y : p->lo.y, (k & 4) ? p->hi.z : p->lo.z};
         mg_vec3 w = mg_xform_apply(&p->place, c);
         for (int a = 0; a < 3; a++) {
-            an_set3(lo, a, fmin(an_get3(*lo, a), an_get3(w, a)));
-            an_set3(hi, a, fmax(an_get3(*hi, a), an_get3(w, a)));
+            mg_v3_set(lo, a, fmin(mg_v3_get(*lo, a), mg_v3_get(w, a)));
+            mg_v3_set(hi, a, fmax(mg_v3_get(*hi, a), mg_v3_get(w, a)));
         }
     }
 }
@@ -38,14 +38,14 @@ static void part_world_bbox(const mg_an_part *p, mg_vec3 *lo, mg_vec3 *hi)
 static mg_vec3 axis_vec(int k)
 {
     mg_vec3 e = {0, 0, 0};
-    an_set3(&e, k, 1);
+    mg_v3_set(&e, k, 1);
     return e;
 }
 
 /* ------------------------------------------------------------------ voxel pass */
 
 typedef struct vox_ctx {
-    const mg_an_joint *a, *d;
+    const mg_eval *a, *d;
     size_t np, npairs;
     int L, I, J;        /* line axis and the two transverse axes */
     long n[3];
@@ -64,8 +64,8 @@ static size_t pair_index(size_t a, size_t b, size_t np)
 static mg_vec3 line_origin(const vox_ctx *v, long i, long j)
 {
     mg_vec3 p = {0, 0, 0};
-    an_set3(&p, v->I, an_get3(v->lo, v->I) + ((double)i + 0.5) * v->h);
-    an_set3(&p, v->J, an_get3(v->lo, v->J) + ((double)j + 0.5) * v->h);
+    mg_v3_set(&p, v->I, mg_v3_get(v->lo, v->I) + ((double)i + 0.5) * v->h);
+    mg_v3_set(&p, v->J, mg_v3_get(v->lo, v->J) + ((double)j + 0.5) * v->h);
     return p;
 }
 
@@ -86,8 +86,8 @@ static void sub_offsets(int k, int s, double *oi, double *oj, double *ol)
 static mg_vec3 sub_origin(const vox_ctx *v, long i, long j, double oi, double oj)
 {
     mg_vec3 p = {0, 0, 0};
-    an_set3(&p, v->I, an_get3(v->lo, v->I) + ((double)i + oi) * v->h);
-    an_set3(&p, v->J, an_get3(v->lo, v->J) + ((double)j + oj) * v->h);
+    mg_v3_set(&p, v->I, mg_v3_get(v->lo, v->I) + ((double)i + oi) * v->h);
+    mg_v3_set(&p, v->J, mg_v3_get(v->lo, v->J) + ((double)j + oj) * v->h);
     return p;
 }
 
@@ -118,15 +118,15 @@ typedef struct box3 { mg_vec3 lo, hi; } box3;
 
 static void box_add(box3 *b, int axis, double v)
 {
-    an_set3(&b->lo, axis, fmin(an_get3(b->lo, axis), v));
-    an_set3(&b->hi, axis, fmax(an_get3(b->hi, axis), v));
+    mg_v3_set(&b->lo, axis, fmin(mg_v3_get(b->lo, axis), v));
+    mg_v3_set(&b->hi, axis, fmax(mg_v3_get(b->hi, axis), v));
 }
 
 static void box_merge(box3 *b, const box3 *o)
 {
     for (int k = 0; k < 3; k++) {
-        box_add(b, k, an_get3(o->lo, k));
-        box_add(b, k, an_get3(o->hi, k));
+        box_add(b, k, mg_v3_get(o->lo, k));
+        box_add(b, k, mg_v3_get(o->hi, k));
     }
 }
 
@@ -170,13 +170,13 @@ static void contacts(const vox_ctx *v, const mg_ivals *A, const mg_ivals *B, boo
         }
 }
 
-static mg_status line_parts(const mg_an_joint *a, mg_vec3 p, mg_vec3 d, double tmin, double tmax,
-                            mg_ivals *out, mg_ivals *w, mg_error *err)
+static mg_status line_parts(const mg_eval *a, mg_vec3 p, mg_vec3 d, double tmin, double tmax,
+                            mg_ivals *out, mg_eval_scratch *sc, mg_error *err)
 {
     for (size_t i = 0; i < a->nparts; i++) {
-        const mg_an_part *pt = &a->parts[i];
-        mg_vec3 q = mg_xform_apply(&pt->inv, p), dl = an_rot(&pt->inv, d);
-        mg_status st = an_part_line_local(pt, q, dl, tmin, tmax, &out[i], &w[0], &w[1], &w[2], err);
+        const mg_eval_part *pt = &a->parts[i];
+        mg_vec3 q = mg_xform_apply(&pt->inv, p), dl = mg_xform_rotate(&pt->inv, d);
+        mg_status st = mg_eval_part_line_local(pt, q, dl, tmin, tmax, &out[i], sc, err);
         if (st)
             return st;
     }
@@ -190,10 +190,10 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
     const long nl = ni * nj;
     const size_t np = v->np, npairs = v->npairs;
     const int k = v->k, nsub = v->k * v->k;
-    const double step = v->h / k, llo = an_get3(v->lo, v->L);
+    const double step = v->h / k, llo = mg_v3_get(v->lo, v->L);
     const long npts = v->n[v->L] * k;
     mg_vec3 d = axis_vec(v->L);
-    double tmin = an_get3(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
+    double tmin = mg_v3_get(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
     mg_status gst = MG_OK;
     mg_error gerr;
     memset(&gerr, 0, sizeof gerr);
@@ -205,6 +205,7 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
         mg_ivals *Tsub = k > 1 ? calloc(np, sizeof *Tsub) : NULL; /* design on a sub-line */
         mg_ivals w[8];
         memset(w, 0, sizeof w);
+        mg_eval_scratch sc = {0};
         int64_t *lov = calloc(npairs + 1, sizeof *lov), *lgap = calloc(npairs + 1, sizeof *lgap);
         int64_t ltot[3] = {0, 0, 0}; /* overlap, gap, deviation */
         mg_error lerr;
@@ -221,10 +222,10 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
                 double oi, oj, ph;
                 sub_offsets(k, sub, &oi, &oj, &ph);
                 mg_vec3 p = sub_origin(v, i, j, oi, oj);
-                st = line_parts(v->a, p, d, tmin, tmax, S, w, &lerr);
+                st = line_parts(v->a, p, d, tmin, tmax, S, &sc, &lerr);
                 const mg_ivals *T = &v->design[(size_t)li * np];
                 if (!st && k > 1) {
-                    st = line_parts(v->d, p, d, tmin, tmax, Tsub, w, &lerr);
+                    st = line_parts(v->d, p, d, tmin, tmax, Tsub, &sc, &lerr);
                     T = Tsub;
                 }
                 /* overlaps */
@@ -258,16 +259,16 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
                         ltot[2] += count_points(&w[3], llo, step, ph, npts);
                 }
                 /* Omega on this line and gaps */
-                double ci = an_get3(p, v->I), cj = an_get3(p, v->J);
+                double ci = mg_v3_get(p, v->I), cj = mg_v3_get(p, v->J);
                 mg_ivals_clear(&w[6]);
                 for (size_t x = 0; x < np && !st; x++)
                     for (size_t y = x + 1; y < np && !st; y++) {
                         const box3 *b = &omega_pairs[pair_index(x, y, np)];
-                        if (box_is_empty(b) || ci < an_get3(b->lo, v->I) || ci > an_get3(b->hi, v->I) ||
-                            cj < an_get3(b->lo, v->J) || cj > an_get3(b->hi, v->J))
+                        if (box_is_empty(b) || ci < mg_v3_get(b->lo, v->I) || ci > mg_v3_get(b->hi, v->I) ||
+                            cj < mg_v3_get(b->lo, v->J) || cj > mg_v3_get(b->hi, v->J))
                             continue;
                         mg_ivals om = {0};
-                        st = mg_ivals_push(&om, an_get3(b->lo, v->L), an_get3(b->hi, v->L), &lerr);
+                        st = mg_ivals_push(&om, mg_v3_get(b->lo, v->L), mg_v3_get(b->hi, v->L), &lerr);
                         if (!st)
                             st = mg_ivals_combine(&w[6], &om, MG_IV_UNION, &w[3], &lerr);
                         if (!st)
@@ -321,6 +322,7 @@ static mg_status voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling 
         free(Tsub);
         for (int q = 0; q < 8; q++)
             mg_ivals_free(&w[q]);
+        mg_eval_scratch_free(&sc);
         free(lov);
         free(lgap);
     }
@@ -340,14 +342,13 @@ static mg_status voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
     const long nl = ni * nj;
     const size_t np = v->np;
     mg_vec3 d = axis_vec(v->L);
-    double tmin = an_get3(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
+    double tmin = mg_v3_get(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
     mg_status gst = MG_OK;
     mg_error gerr;
     memset(&gerr, 0, sizeof gerr);
 #pragma omp parallel
     {
-        mg_ivals w[3];
-        memset(w, 0, sizeof w);
+        mg_eval_scratch sc = {0};
         mg_error lerr;
         memset(&lerr, 0, sizeof lerr);
         mg_status lst = MG_OK;
@@ -357,7 +358,7 @@ static mg_status voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
                 continue;
             long i = li / nj, j = li % nj;
             mg_vec3 p = line_origin(v, i, j);
-            lst = line_parts(v->d, p, d, tmin, tmax, &v->design[(size_t)li * np], w, &lerr);
+            lst = line_parts(v->d, p, d, tmin, tmax, &v->design[(size_t)li * np], &sc, &lerr);
         }
 #pragma omp critical(mg_an_voxel_design)
         {
@@ -366,8 +367,7 @@ static mg_status voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
                 gerr = lerr;
             }
         }
-        for (int k = 0; k < 3; k++)
-            mg_ivals_free(&w[k]);
+        mg_eval_scratch_free(&sc);
     }
     if (gst) {
         if (err)
@@ -379,7 +379,7 @@ static mg_status voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
         for (long j = 0; j < nj; j++) {
             const mg_ivals *T = &v->design[(size_t)(i * nj + j) * np];
             mg_vec3 p = line_origin(v, i, j);
-            double ci = an_get3(p, v->I), cj = an_get3(p, v->J);
+            double ci = mg_v3_get(p, v->I), cj = mg_v3_get(p, v->J);
             for (size_t x = 0; x < np; x++)
                 for (size_t y = x + 1; y < np; y++) {
                     box3 *b = &iface[pair_index(x, y, np)];
@@ -411,7 +411,7 @@ typedef struct slice_res {
 static void plane_frame(int A, double w, mg_frame *f)
 {
     int U = (A + 1) % 3, V = (A + 2) % 3;
-    f->origin = an_scale3(axis_vec(A), w);
+    f->origin = mg_v3_scale(axis_vec(A), w);
     f->u = axis_vec(U);
     f->v = axis_vec(V);
     f->n = axis_vec(A);
@@ -420,13 +420,13 @@ static void plane_frame(int A, double w, mg_frame *f)
 static mg_status omega_rect(const box3 *b, int A, double w, mg_shape *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
-    if (box_is_empty(b) || w < an_get3(b->lo, A) || w > an_get3(b->hi, A))
+    if (box_is_empty(b) || w < mg_v3_get(b->lo, A) || w > mg_v3_get(b->hi, A))
         return MG_OK;
     int U = (A + 1) % 3, V = (A + 2) % 3;
-    return an_rect_shape(an_get3(b->lo, U), an_get3(b->lo, V), an_get3(b->hi, U), an_get3(b->hi, V), out, err);
+    return mg_shape_rect(mg_v3_get(b->lo, U), mg_v3_get(b->lo, V), mg_v3_get(b->hi, U), mg_v3_get(b->hi, V), out, err);
 }
 
-static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, double w,
+static mg_status exact_slice(const mg_eval *a, const mg_eval *d, int A, double w,
                              const box3 *omega_pairs, size_t npairs, double ftol, slice_res *r)
 {
     const size_t np = a->nparts;
@@ -437,9 +437,9 @@ static mg_status exact_slice(const mg_an_joint *a, const mg_an_joint *d, int A, 
     mg_shape US = {0}, UT = {0}, OV = {0}, OM = {0}, tmp = {0}, tmp2 = {0};
     mg_status st = (S && T) ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     for (size_t i = 0; i < np && !st; i++) {
-        st = mg_an_part_section(a, i, &P, ftol, &S[i], err);
+        st = mg_eval_part_section(&a->parts[i], &P, ftol, &S[i], err);
         if (!st)
-            st = mg_an_part_section(d, i, &P, ftol, &T[i], err);
+            st = mg_eval_part_section(&d->parts[i], &P, ftol, &T[i], err);
         if (!st) {
             /* deviation: |S| + |T| - 2 |S n T| */
             st = an_bool(&S[i], &T[i], MG_BOOL_INTERSECTION, &tmp, err);
@@ -546,10 +546,10 @@ static int cmpd(const void *a, const void *b)
 }
 
 /* classification of a prism relative to axis A: 0 parallel, 1 perpendicular, 2 oblique */
-static int prism_kind(const mg_an_part *p, const mg_prism *pr, int A)
+static int prism_kind(const mg_eval_part *p, const mg_prism *pr, int A)
 {
-    mg_vec3 n = an_rot(&p->place, pr->frame.n);
-    double c = fabs(an_get3(n, A));
+    mg_vec3 n = mg_xform_rotate(&p->place, pr->frame.n);
+    double c = fabs(mg_v3_get(n, A));
     if (c >= 1 - 1e-12)
         return 0;
     if (c <= 1e-12)
@@ -576,13 +576,13 @@ static bool arc_has_angle(const mg_arc *arc, double ang)
     return rel <= fabs(arc->sweep);
 }
 
-static void prism_breakpoints(const mg_an_part *p, const mg_prism *pr, int A, bpts *b)
+static void prism_breakpoints(const mg_eval_part *p, const mg_prism *pr, int A, bpts *b)
 {
     mg_vec3 o = mg_xform_apply(&p->place, pr->frame.origin);
-    mg_vec3 u = an_rot(&p->place, pr->frame.u), v = an_rot(&p->place, pr->frame.v);
-    mg_vec3 n = an_rot(&p->place, pr->frame.n);
+    mg_vec3 u = mg_xform_rotate(&p->place, pr->frame.u), v = mg_xform_rotate(&p->place, pr->frame.v);
+    mg_vec3 n = mg_xform_rotate(&p->place, pr->frame.n);
     int kind = prism_kind(p, pr, A);
-    double oA = an_get3(o, A), uA = an_get3(u, A), vA = an_get3(v, A), nA = an_get3(n, A);
+    double oA = mg_v3_get(o, A), uA = mg_v3_get(u, A), vA = mg_v3_get(v, A), nA = mg_v3_get(n, A);
     if (kind == 0) {
         bp_add(b, oA + pr->zlo * nA);
         bp_add(b, oA + pr->zhi * nA);
@@ -617,11 +617,11 @@ static void prism_breakpoints(const mg_an_part *p, const mg_prism *pr, int A, bp
  * floor with a fixed boundary (fixed = the sections of prisms parallel to the slices).
  * For each such value c of the coordinate along the edges' normal dh, the w at which
  * P's profile boundary reaches c is an event. */
-typedef struct wprism { const mg_an_part *p; const mg_prism *pr; int kind; } wprism;
+typedef struct wprism { const mg_eval_part *p; const mg_prism *pr; int kind; } wprism;
 
 static void world_frame(const wprism *q, mg_vec3 *o, mg_vec3 *u, mg_vec3 *v, mg_vec3 *n)
 {
-    mg_frame w = an_frame_xform(&q->p->place, &q->pr->frame);
+    mg_frame w = mg_frame_xform(&q->p->place, &q->pr->frame);
     *o = w.origin;
     *u = w.u;
     *v = w.v;
@@ -632,14 +632,14 @@ static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, 
 {
     mg_vec3 o, u, v, n;
     world_frame(P, &o, &u, &v, &n);
-    double gx = an_get3(u, A), gy = an_get3(v, A);
+    double gx = mg_v3_get(u, A), gy = mg_v3_get(v, A);
     double gl = hypot(gx, gy);
     if (!(gl > 0.5))
         return;
     gx /= gl;
     gy /= gl;
-    mg_vec3 dh = an_add3(an_scale3(u, -gy), an_scale3(v, gx));
-    double odh = an_dot3(o, dh), oA = an_get3(o, A);
+    mg_vec3 dh = mg_v3_add(mg_v3_scale(u, -gy), mg_v3_scale(v, gx));
+    double odh = mg_v3_dot(o, dh), oA = mg_v3_get(o, A);
     mg_ivals iv = {0};
     bpts cs = {0};
     for (size_t k = 0; k < nall; k++) {
@@ -648,7 +648,7 @@ static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, 
             continue;
         mg_vec3 qo, qu, qv, qn;
         world_frame(Q, &qo, &qu, &qv, &qn);
-        double hu = an_dot3(qu, dh), hv = an_dot3(qv, dh), h0 = an_dot3(qo, dh);
+        double hu = mg_v3_dot(qu, dh), hv = mg_v3_dot(qv, dh), h0 = mg_v3_dot(qo, dh);
         for (size_t l = 0; l < Q->pr->shape.n; l++) {
             const mg_loop *lp = &Q->pr->shape.loops[l];
             for (size_t i = 0; i < lp->n; i++) {
@@ -667,7 +667,7 @@ static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, 
         }
         /* P's floor plane (o + zlo n) crossing Q's profile boundary: the line
          * (qo + X qu + Y qv - o) . n = zlo in Q's profile plane */
-        double nu = an_dot3(qu, n), nv = an_dot3(qv, n), n0 = an_dot3(an_sub3(qo, o), n);
+        double nu = mg_v3_dot(qu, n), nv = mg_v3_dot(qv, n), n0 = mg_v3_dot(mg_v3_sub(qo, o), n);
         double nl = hypot(nu, nv);
         double zl[2] = {P->pr->zlo, P->pr->zhi};
         for (int z = 0; z < 2 && nl > 1e-12; z++) {
@@ -696,16 +696,16 @@ static void perp_events(const wprism *P, const wprism *all, size_t nall, int A, 
     mg_ivals_free(&iv);
 }
 
-static int choose_axis(const mg_an_joint *a)
+static int choose_axis(const mg_eval *a)
 {
     int count[3] = {0, 0, 0};
     for (size_t i = 0; i < a->nparts; i++) {
-        const mg_an_part *p = &a->parts[i];
+        const mg_eval_part *p = &a->parts[i];
         for (size_t c = 0; c <= p->ncuts; c++) {
             const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
-            mg_vec3 n = an_rot(&p->place, pr->frame.n);
+            mg_vec3 n = mg_xform_rotate(&p->place, pr->frame.n);
             for (int k = 0; k < 3; k++)
-                if (fabs(an_get3(n, k)) >= 1 - 1e-12)
+                if (fabs(mg_v3_get(n, k)) >= 1 - 1e-12)
                     count[k] += c < p->ncuts ? 2 : 1;
         }
     }
@@ -733,7 +733,7 @@ static double slice_pos(double a, double b, double x, double gw, int mode, doubl
     return a + (b - a) * u;
 }
 
-static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const mg_coupling_opts *o,
+static mg_status exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling_opts *o,
                                int A, const box3 *omega_pairs, size_t npairs, double wlo, double whi,
                                mg_coupling *out, mg_error *err)
 {
@@ -742,14 +742,14 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
     bp_add(&b, whi);
     int mode = 0; /* 0: all sections constant between breakpoints, 1: polynomial, 2: curved */
     bool oblique = false;
-    const mg_an_joint *js[2] = {a, d};
+    const mg_eval *js[2] = {a, d};
     for (int q = 0; q < 2; q++)
         for (size_t i = 0; i < js[q]->nparts; i++) {
-            const mg_an_part *p = &js[q]->parts[i];
+            const mg_eval_part *p = &js[q]->parts[i];
             mg_vec3 lo, hi;
             part_world_bbox(p, &lo, &hi);
-            bp_add(&b, an_get3(lo, A));
-            bp_add(&b, an_get3(hi, A));
+            bp_add(&b, mg_v3_get(lo, A));
+            bp_add(&b, mg_v3_get(hi, A));
             for (size_t c = 0; c <= p->ncuts; c++) {
                 const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
                 prism_breakpoints(p, pr, A, &b);
@@ -771,7 +771,7 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
             size_t m = 0;
             for (int q = 0; q < 2; q++)
                 for (size_t i = 0; i < js[q]->nparts; i++) {
-                    const mg_an_part *p = &js[q]->parts[i];
+                    const mg_eval_part *p = &js[q]->parts[i];
                     for (size_t c = 0; c <= p->ncuts; c++) {
                         const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
                         all[m++] = (wprism){p, pr, prism_kind(p, pr, A)};
@@ -785,8 +785,8 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
     }
     for (size_t k = 0; k < npairs; k++)
         if (!box_is_empty(&omega_pairs[k])) {
-            bp_add(&b, an_get3(omega_pairs[k].lo, A));
-            bp_add(&b, an_get3(omega_pairs[k].hi, A));
+            bp_add(&b, mg_v3_get(omega_pairs[k].lo, A));
+            bp_add(&b, mg_v3_get(omega_pairs[k].hi, A));
         }
     qsort(b.v, b.n, sizeof *b.v, cmpd);
     /* clip to [wlo, whi], dedupe */
@@ -878,7 +878,7 @@ static mg_status exact_metrics(const mg_an_joint *a, const mg_an_joint *d, const
 
 /* ------------------------------------------------------------------ driver */
 
-mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
+mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
                               const mg_coupling_opts *opt, mg_coupling *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
@@ -942,7 +942,7 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
     }
     double emin = INFINITY, emax = 0;
     for (int k = 0; k < 3; k++) {
-        double e = an_get3(all.hi, k) - an_get3(all.lo, k);
+        double e = mg_v3_get(all.hi, k) - mg_v3_get(all.lo, k);
         if (e > 0)
             emin = fmin(emin, e);
         if (e > emax) {
@@ -958,9 +958,9 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
      * stock), coarsened if needed so that the grid has at most 4 N^2 lines */
     double smin = INFINITY;
     for (size_t i = 0; i < np; i++) {
-        const mg_an_part *p = &a->parts[i];
+        const mg_eval_part *p = &a->parts[i];
         for (int k = 0; k < 3; k++) {
-            double e = an_get3(p->hi, k) - an_get3(p->lo, k);
+            double e = mg_v3_get(p->hi, k) - mg_v3_get(p->lo, k);
             if (e > 0)
                 smin = fmin(smin, e);
         }
@@ -973,7 +973,7 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
         for (int k = 0; k < 3; k++) {
             if (k == v.L)
                 continue;
-            double e = an_get3(all.hi, k) - an_get3(all.lo, k);
+            double e = mg_v3_get(all.hi, k) - mg_v3_get(all.lo, k);
             if (e1 == 0)
                 e1 = e;
             else
@@ -985,7 +985,7 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
     }
     v.lo = all.lo;
     for (int k = 0; k < 3; k++) {
-        double e = an_get3(all.hi, k) - an_get3(all.lo, k);
+        double e = mg_v3_get(all.hi, k) - mg_v3_get(all.lo, k);
         v.n[k] = (long)ceil(e / v.h - 1e-9);
         if (v.n[k] < 1)
             v.n[k] = 1;
@@ -1011,8 +1011,8 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
         omega[k] = iface[k];
         if (!box_is_empty(&iface[k])) {
             out->pairs[k].mating = true;
-            omega[k].lo = an_sub3(omega[k].lo, (mg_vec3){margin, margin, margin});
-            omega[k].hi = an_add3(omega[k].hi, (mg_vec3){margin, margin, margin});
+            omega[k].lo = mg_v3_sub(omega[k].lo, (mg_vec3){margin, margin, margin});
+            omega[k].hi = mg_v3_add(omega[k].hi, (mg_vec3){margin, margin, margin});
             box_merge(&om_all, &omega[k]);
         }
         out->pairs[k].omega_lo = omega[k].lo;
@@ -1038,7 +1038,7 @@ mg_status mg_coupling_compute(const mg_an_joint *a, const mg_an_joint *design,
     if (!o.skip_exact) {
         int A = o.axis >= 1 && o.axis <= 3 ? o.axis - 1 : choose_axis(a);
         out->axis = A;
-        st = exact_metrics(a, design, &o, A, omega, npairs, an_get3(all.lo, A), an_get3(all.hi, A), out, err);
+        st = exact_metrics(a, design, &o, A, omega, npairs, mg_v3_get(all.lo, A), mg_v3_get(all.hi, A), out, err);
         if (st)
             goto done;
         out->violation = out->overlap + out->gap;

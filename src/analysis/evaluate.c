@@ -3,14 +3,14 @@
 
 #include <string.h>
 
-mg_status mg_evaluate_model(const mg_joint *model, const mg_an_joint *design, double r,
+mg_status mg_evaluate_model(const mg_joint *model, const mg_eval *design, double r,
                             const mg_coupling_opts *co, bool mill, mg_model_eval *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
-    mg_an_joint *an = NULL;
+    mg_eval *an = NULL;
     mg_mill_report mr = {0};
     mg_coupling cp = {0};
-    mg_status st = mg_an_build(model, r, MG_AN_EXACT, 0, &an, err);
+    mg_status st = mg_eval_new(model, r, MG_CUTS_AS_WRITTEN, 0, &an, err);
     if (!st && mill)
         st = mg_millability(an, r, 0, &mr, err);
     if (!st)
@@ -25,6 +25,6 @@ mg_status mg_evaluate_model(const mg_joint *model, const mg_an_joint *design, do
     }
     mg_coupling_free(&cp);
     mg_mill_report_free(&mr);
-    mg_an_free(an);
+    mg_eval_free(an);
     return st;
 }

@@ -13,75 +13,17 @@ void mg_mill_report_free(mg_mill_report *r)
     r->ncuts = 0;
 }
 
-static int cmp_pt(const void *a, const void *b)
-{
-    const mg_vec2 *p = a, *q = b;
-    if (p->x != q->x)
-        return p->x < q->x ? -1 : 1;
-    if (p->y != q->y)
-        return p->y < q->y ? -1 : 1;
-    return 0;
-}
-
-static double cross2(mg_vec2 o, mg_vec2 a, mg_vec2 b)
-{
-    return (a.x - o.x) * (b.y - o.y) - (a.y - o.y) * (b.x - o.x);
-}
-
 /* convex hull (monotone chain), CCW; returns the count */
-static size_t hull(mg_vec2 *p, size_t n, mg_vec2 *h)
-{
-    qsort(p, n, sizeof *p, cmp_pt);
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
-        while (k >= 2 && cross2(h[k - 2], h[k - 1], p[i]) <= 0)
-            k--;
-        h[k++] = p[i];
-    }
-    for (size_t i = n - 1, t = k + 1; i-- > 0;) {
-        while (k >= t && cross2(h[k - 2], h[k - 1], p[i]) <= 0)
-            k--;
-        h[k++] = p[i];
-    }
-    return k > 1 ? k - 1 : k;
-}
 
 /* Projection of the part's stock box along the cut normal, in the cut's 2D frame, and
  * the stock's extent along the normal. */
 /* The corners of the part's stock box in frame f (x, y, z); its extent along f's normal. */
-static void stock_corners(const mg_an_part *p, const mg_frame *f, mg_vec2 pts[8], double *ztop, double *zbot)
-{
-    *ztop = -INFINITY;
-    *zbot = INFINITY;
-    for (int k = 0; k < 8; k++) {
-        mg_vec3 c = {(k & 1) ? p->hi.x : p->lo.x, (k & 2) ? p->hi.y : p->lo.y, (k & 4) ? p->hi.z : p->lo.z};
-        mg_vec3 l = mg_frame_to_local(f, c);
-        pts[k] = (mg_vec2){l.x, l.y};
-        *ztop = fmax(*ztop, l.z);
-        *zbot = fmin(*zbot, l.z);
-    }
-}
-
-void an_stock_extent(const mg_an_part *p, const mg_frame *f, double *ztop, double *zbot)
-{
-    mg_vec2 pts[8];
-    stock_corners(p, f, pts, ztop, zbot);
-}
-
-static mg_status stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
-                                  double *zbot, mg_error *err)
-{
-    mg_vec2 pts[8], h[18];
-    stock_corners(p, f, pts, ztop, zbot);
-    size_t n = hull(pts, 8, h);
-    return an_polygon_shape(h, n, out, err);
-}
 
 /* The union, in cut ci's 2D frame, of the profiles of the part's other cuts that remove
  * everything in every slice of ci between its floor and ztop: cuts from the same
  * direction reaching at least as deep, and cuts from the opposite direction reaching
  * up to ztop. */
-mg_status an_cover_cuts(const mg_an_part *p, size_t ci, double ztop, mg_shape *out, mg_error *err)
+mg_status an_cover_cuts(const mg_eval_part *p, size_t ci, double ztop, mg_shape *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     const mg_prism *c = &p->cuts[ci];
@@ -91,27 +33,27 @@ mg_status an_cover_cuts(const mg_an_part *p, size_t ci, double ztop, mg_shape *o
         if (k == ci)
             continue;
         const mg_prism *o = &p->cuts[k];
-        double nn = an_dot3(o->frame.n, c->frame.n);
+        double nn = mg_v3_dot(o->frame.n, c->frame.n);
         if (o->shape.n == 0 || fabs(nn) < 1 - 1e-9)
             continue;
-        mg_vec3 d = an_sub3(o->frame.origin, c->frame.origin);
+        mg_vec3 d = mg_v3_sub(o->frame.origin, c->frame.origin);
         double ztol = 1e-9 * (1 + fabs(c->zlo) + fabs(ztop));
         if (nn > 0) {
             /* same direction: free in every slice of c when it reaches as deep */
-            double floor2 = an_dot3(d, c->frame.n) + o->zlo;
+            double floor2 = mg_v3_dot(d, c->frame.n) + o->zlo;
             if (floor2 > c->zlo + ztol)
                 continue;
         } else {
             /* opposite direction: free when it removes everything from c's floor up to
              * the stock top (z_c <= (o2 - o1).n + depth2) */
-            double reach = an_dot3(d, c->frame.n) - o->zlo;
+            double reach = mg_v3_dot(d, c->frame.n) - o->zlo;
             if (reach < ztop - ztol)
                 continue;
         }
-        double A[2][2] = {{an_dot3(o->frame.u, c->frame.u), an_dot3(o->frame.v, c->frame.u)},
-                          {an_dot3(o->frame.u, c->frame.v), an_dot3(o->frame.v, c->frame.v)}};
-        mg_vec2 t = {an_dot3(d, c->frame.u), an_dot3(d, c->frame.v)};
-        st = an_shape_affine(&o->shape, A, t, 0, &tmp, err);
+        double A[2][2] = {{mg_v3_dot(o->frame.u, c->frame.u), mg_v3_dot(o->frame.v, c->frame.u)},
+                          {mg_v3_dot(o->frame.u, c->frame.v), mg_v3_dot(o->frame.v, c->frame.v)}};
+        mg_vec2 t = {mg_v3_dot(d, c->frame.u), mg_v3_dot(d, c->frame.v)};
+        st = mg_shape_affine(&o->shape, A, t, 0, &tmp, err);
         if (!st)
             st = an_bool_acc(out, &tmp, MG_BOOL_UNION, err);
         mg_shape_free(&tmp);
@@ -121,17 +63,11 @@ mg_status an_cover_cuts(const mg_an_part *p, size_t ci, double ztop, mg_shape *o
     return st;
 }
 
-mg_status an_stock_projection(const mg_an_part *p, const mg_frame *f, mg_shape *out, double *ztop,
-                              double *zbot, mg_error *err)
-{
-    return stock_projection(p, f, out, ztop, zbot, err);
-}
-
 /* The test of one cut. */
-static mg_status test_cut(const mg_an_joint *a, size_t pi, size_t ci, double radius, double eps,
+static mg_status test_cut(const mg_eval *a, size_t pi, size_t ci, double radius, double eps,
                           mg_cut_mill *res, mg_error *err)
 {
-    const mg_an_part *p = &a->parts[pi];
+    const mg_eval_part *p = &a->parts[pi];
     const mg_prism *c = &p->cuts[ci];
     memset(res, 0, sizeof *res);
     res->part = pi;
@@ -145,7 +81,7 @@ static mg_status test_cut(const mg_an_joint *a, size_t pi, size_t ci, double rad
         return MG_OK;
     mg_shape sp = {0}, freeset = {0}, big = {0}, tmp = {0}, open = {0}, resid = {0};
     double ztop, zbot;
-    mg_status st = stock_projection(p, &c->frame, &sp, &ztop, &zbot, err);
+    mg_status st = mg_eval_stock_projection(p, &c->frame, &sp, &ztop, &zbot, err);
     if (st)
         goto out;
     if (ztop < c->zlo) /* the cut removes nothing from the stock */
@@ -154,7 +90,7 @@ static mg_status test_cut(const mg_an_joint *a, size_t pi, size_t ci, double rad
      * of the same part's cuts from the same direction reaching at least as deep */
     mg_bbox2 b1 = mg_shape_bbox(&sp), b2 = c->bbox;
     double m = 4 * rt + 1;
-    st = an_rect_shape(fmin(b1.minx, b2.minx) - m, fmin(b1.miny, b2.miny) - m, fmax(b1.maxx, b2.maxx) + m,
+    st = mg_shape_rect(fmin(b1.minx, b2.minx) - m, fmin(b1.miny, b2.miny) - m, fmax(b1.maxx, b2.maxx) + m,
                        fmax(b1.maxy, b2.maxy) + m, &big, err);
     if (!st)
         st = an_bool(&big, &sp, MG_BOOL_DIFFERENCE, &freeset, err);
@@ -221,7 +157,7 @@ out:
     return st;
 }
 
-mg_status mg_millability(const mg_an_joint *a, double radius, double eps, mg_mill_report *out,
+mg_status mg_millability(const mg_eval *a, double radius, double eps, mg_mill_report *out,
                          mg_error *err)
 {
     memset(out, 0, sizeof *out);

@@ -8,7 +8,7 @@ void an_rows_init(an_rows *r, mg_vec3 lo, mg_vec3 hi, int ax, double cell)
     r->ax = ax;
     r->u = (ax + 1) % 3;
     r->v = (ax + 2) % 3;
-    double eu = an_get3(hi, r->u) - an_get3(lo, r->u), ev = an_get3(hi, r->v) - an_get3(lo, r->v);
+    double eu = mg_v3_get(hi, r->u) - mg_v3_get(lo, r->u), ev = mg_v3_get(hi, r->v) - mg_v3_get(lo, r->v);
     r->nu = (long)ceil(eu / cell);
     r->nv = (long)ceil(ev / cell);
     if (r->nu < 1)
@@ -17,17 +17,17 @@ void an_rows_init(an_rows *r, mg_vec3 lo, mg_vec3 hi, int ax, double cell)
         r->nv = 1;
     r->hu = eu / (double)r->nu;
     r->hv = ev / (double)r->nv;
-    r->len = an_get3(hi, ax) - an_get3(lo, ax);
+    r->len = mg_v3_get(hi, ax) - mg_v3_get(lo, ax);
     r->lo = lo;
     r->d = (mg_vec3){0, 0, 0};
-    an_set3(&r->d, ax, 1);
+    mg_v3_set(&r->d, ax, 1);
 }
 
 mg_vec3 an_rows_start(const an_rows *r, double fu, double fv)
 {
     mg_vec3 p0 = r->lo;
-    an_set3(&p0, r->u, an_get3(r->lo, r->u) + fu * r->hu);
-    an_set3(&p0, r->v, an_get3(r->lo, r->v) + fv * r->hv);
+    mg_v3_set(&p0, r->u, mg_v3_get(r->lo, r->u) + fu * r->hu);
+    mg_v3_set(&p0, r->v, mg_v3_get(r->lo, r->v) + fv * r->hv);
     return p0;
 }
 

@@ -44,7 +44,8 @@ static size_t cell_index(const vgrid *g, long i, long j, long k)
 }
 
 typedef struct scratch {
-    mg_ivals out, w1, w2, w3, b;
+    mg_ivals out, w1, w2, b;
+    mg_eval_scratch sc;
 } scratch;
 
 static void scratch_free(scratch *s)
@@ -52,7 +53,7 @@ static void scratch_free(scratch *s)
     mg_ivals_free(&s->out);
     mg_ivals_free(&s->w1);
     mg_ivals_free(&s->w2);
-    mg_ivals_free(&s->w3);
+    mg_eval_scratch_free(&s->sc);
     mg_ivals_free(&s->b);
 }
 
@@ -76,7 +77,7 @@ static void mark_row(const mg_ivals *iv, double h, long n, size_t base, size_t s
     }
 }
 
-static mg_status fill_grid(const mg_an_joint *a, vgrid *g, scratch *s, mg_error *err)
+static mg_status fill_grid(const mg_eval *a, vgrid *g, scratch *s, mg_error *err)
 {
     /* rows along x */
     mg_vec3 d = {1, 0, 0};
@@ -86,9 +87,9 @@ static mg_status fill_grid(const mg_an_joint *a, vgrid *g, scratch *s, mg_error 
             mg_vec3 p0 = {g->lo.x, g->lo.y + ((double)j + 0.5) * g->h, g->lo.z + ((double)k + 0.5) * g->h};
             size_t base = cell_index(g, 0, j, k);
             for (size_t p = 0; p < a->nparts; p++) {
-                const mg_an_part *pp = &a->parts[p];
+                const mg_eval_part *pp = &a->parts[p];
                 /* stock (assembled: world = part frame) */
-                mg_status st = an_prism_line(&pp->stock, p0, d, &s->w1, &s->w2, err);
+                mg_status st = mg_prism_line(&pp->stock, p0, d, &s->w1, &s->w2, err);
                 if (st)
                     return st;
                 if (s->w1.n == 0)
@@ -101,7 +102,7 @@ static mg_status fill_grid(const mg_an_joint *a, vgrid *g, scratch *s, mg_error 
                         return st;
                 }
                 mark_row(&s->b, g->h, g->n[0], base, 1, NULL, 0, g->stock);
-                st = an_part_line_local(pp, p0, d, 0, len, &s->out, &s->w1, &s->w2, &s->w3, err);
+                st = mg_eval_part_line_local(pp, p0, d, 0, len, &s->out, &s->sc, err);
                 if (st)
                     return st;
                 mark_row(&s->out, g->h, g->n[0], base, 1, g->mask, (uint16_t)(1u << p), NULL);
@@ -112,18 +113,18 @@ static mg_status fill_grid(const mg_an_joint *a, vgrid *g, scratch *s, mg_error 
 
 /* Overlap volume of parts a and b: rows of spacing ~h in each axis direction over the
  * intersection of their stock boxes; the largest of the three integrals. */
-static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, double h, double *vol,
+static mg_status pair_overlap3(const mg_eval_part *pa, const mg_eval_part *pb, double h, double *vol,
                                scratch *s, mg_error *err)
 {
     *vol = 0;
     mg_vec3 lo, hi;
     for (int k = 0; k < 3; k++) {
-        double l = fmax(an_get3(pa->lo, k), an_get3(pb->lo, k));
-        double u = fmin(an_get3(pa->hi, k), an_get3(pb->hi, k));
+        double l = fmax(mg_v3_get(pa->lo, k), mg_v3_get(pb->lo, k));
+        double u = fmin(mg_v3_get(pa->hi, k), mg_v3_get(pb->hi, k));
         if (!(u - l > 1e-9))
             return MG_OK;
-        an_set3(&lo, k, l);
-        an_set3(&hi, k, u);
+        mg_v3_set(&lo, k, l);
+        mg_v3_set(&hi, k, u);
     }
     for (int ax = 0; ax < 3; ax++) {
         an_rows r;
@@ -133,7 +134,7 @@ static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, doubl
             for (long k = 0; k < r.nv; k++) {
                 mg_vec3 p0 = an_rows_start(&r, (double)i + 0.5 + GRID_PHASE[r.u],
                                            (double)k + 0.5 + 2 * GRID_PHASE[r.v] + 0.1);
-                mg_status st = an_part_line_local(pa, p0, r.d, 0, r.len, &s->out, &s->w1, &s->w2, &s->w3, err);
+                mg_status st = mg_eval_part_line_local(pa, p0, r.d, 0, r.len, &s->out, &s->sc, err);
                 if (st)
                     return st;
                 if (s->out.n == 0)
@@ -141,7 +142,7 @@ static mg_status pair_overlap3(const mg_an_part *pa, const mg_an_part *pb, doubl
                 mg_ivals keep = s->out;
                 s->out = s->b;
                 s->b = keep;
-                st = an_part_line_local(pb, p0, r.d, 0, r.len, &s->out, &s->w1, &s->w2, &s->w3, err);
+                st = mg_eval_part_line_local(pb, p0, r.d, 0, r.len, &s->out, &s->sc, err);
                 if (st)
                     return st;
                 sum += an_ivals_overlap(&s->b, &s->out);
@@ -240,8 +241,8 @@ mg_status mg_validate_joint(const mg_joint *j, const mg_validate_opts *opt, mg_v
         return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "validation handles at most %d parts (joint has %zu)",
                        MG_VALIDATE_MAX_PARTS, j->nparts);
     out->nparts = j->nparts;
-    mg_an_joint *a = NULL;
-    mg_status st = mg_an_build(j, 0, MG_AN_EXACT, 0, &a, err);
+    mg_eval *a = NULL;
+    mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &a, err);
     if (st)
         return st;
 
@@ -249,12 +250,12 @@ mg_status mg_validate_joint(const mg_joint *j, const mg_validate_opts *opt, mg_v
     mg_vec3 blo = {INFINITY, INFINITY, INFINITY}, bhi = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t p = 0; p < a->nparts; p++)
         for (int k = 0; k < 3; k++) {
-            an_set3(&blo, k, fmin(an_get3(blo, k), an_get3(a->parts[p].lo, k)));
-            an_set3(&bhi, k, fmax(an_get3(bhi, k), an_get3(a->parts[p].hi, k)));
+            mg_v3_set(&blo, k, fmin(mg_v3_get(blo, k), mg_v3_get(a->parts[p].lo, k)));
+            mg_v3_set(&bhi, k, fmax(mg_v3_get(bhi, k), mg_v3_get(a->parts[p].hi, k)));
         }
     double longest = fmax(bhi.x - blo.x, fmax(bhi.y - blo.y, bhi.z - blo.z));
     if (!isfinite(longest) || !(longest > 0)) {
-        mg_an_free(a);
+        mg_eval_free(a);
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "joint has an empty or unbounded stock");
     }
     double h = fmax(o.cell, longest / (double)o.max_cells);
@@ -262,9 +263,9 @@ mg_status mg_validate_joint(const mg_joint *j, const mg_validate_opts *opt, mg_v
     for (;;) { /* at most 2^25 cells (~500 MB of work arrays) */
         g.h = h;
         for (int k = 0; k < 3; k++) {
-            double l = an_get3(blo, k) - (1 + GRID_PHASE[k]) * h;
-            an_set3(&g.lo, k, l);
-            g.n[k] = (long)ceil((an_get3(bhi, k) - l) / h) + 1;
+            double l = mg_v3_get(blo, k) - (1 + GRID_PHASE[k]) * h;
+            mg_v3_set(&g.lo, k, l);
+            g.n[k] = (long)ceil((mg_v3_get(bhi, k) - l) / h) + 1;
             out->grid[k] = (int)g.n[k];
         }
         g.ncells = (size_t)g.n[0] * (size_t)g.n[1] * (size_t)g.n[2];
@@ -419,7 +420,7 @@ done:
     free(label);
     free(g.mask);
     free(g.stock);
-    mg_an_free(a);
+    mg_eval_free(a);
     return st;
 }
 
@@ -442,14 +443,14 @@ size_t mg_joint_directions(const mg_joint *j)
     for (size_t p = 0; p < j->nparts; p++)
         for (size_t c = 0; c < j->parts[p].ncuts; c++) {
             mg_vec3 v = j->parts[p].cuts[c].frame.n;
-            double l = sqrt(an_dot3(v, v));
+            double l = sqrt(mg_v3_dot(v, v));
             if (!(l > 0))
                 continue;
-            v = an_scale3(v, 1 / l);
+            v = mg_v3_scale(v, 1 / l);
             bool seen = false;
             for (size_t q = 0; q < n && !seen; q++) {
-                mg_vec3 e = an_sub3(dirs[q], v);
-                seen = an_dot3(e, e) < 1e-12;
+                mg_vec3 e = mg_v3_sub(dirs[q], v);
+                seen = mg_v3_dot(e, e) < 1e-12;
             }
             if (!seen)
                 dirs[n++] = v;

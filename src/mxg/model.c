@@ -373,3 +373,45 @@ mg_status mg_cut_wrap_open(mg_cut *c, double r, mg_error *err)
     c->profile = o;
     return MG_OK;
 }
+
+mg_vec3 mg_xform_rotate(const mg_xform *x, mg_vec3 p)
+{
+    return (mg_vec3){x->rot[0][0] * p.x + x->rot[0][1] * p.y + x->rot[0][2] * p.z,
+                     x->rot[1][0] * p.x + x->rot[1][1] * p.y + x->rot[1][2] * p.z,
+                     x->rot[2][0] * p.x + x->rot[2][1] * p.y + x->rot[2][2] * p.z};
+}
+
+mg_xform mg_xform_inverse(const mg_xform *x)
+{
+    mg_xform r;
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            r.rot[i][k] = x->rot[k][i];
+    mg_vec3 t = mg_xform_rotate(&r, x->t);
+    r.t = (mg_vec3){-t.x, -t.y, -t.z};
+    return r;
+}
+
+mg_frame mg_frame_xform(const mg_xform *x, const mg_frame *f)
+{
+    mg_frame w;
+    w.origin = mg_xform_apply(x, f->origin);
+    w.u = mg_xform_rotate(x, f->u);
+    w.v = mg_xform_rotate(x, f->v);
+    w.n = mg_xform_rotate(x, f->n);
+    return w;
+}
+
+void mg_stock_extent(const mg_stock *s, const mg_frame *f, double *ztop, double *zbot)
+{
+    mg_vec3 lo, hi;
+    mg_stock_bbox(s, &lo, &hi);
+    *ztop = -INFINITY;
+    *zbot = INFINITY;
+    for (int k = 0; k < 8; k++) {
+        mg_vec3 c = {(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z};
+        double z = mg_frame_to_local(f, c).z;
+        *ztop = fmax(*ztop, z);
+        *zbot = fmin(*zbot, z);
+    }
+}

@@ -32,7 +32,7 @@
 #define FLIP_PASSES 4     /* pass 1 (no own design) + up to 3 flip passes */
 #define FLIP_FLAT 1e-2    /* mm: chord error of arcs flattened in oblique sections */
 
-static mg_frame world_frame(const mg_an_part *p, const mg_frame *f) { return an_frame_xform(&p->place, f); }
+static mg_frame world_frame(const mg_eval_part *p, const mg_frame *f) { return mg_frame_xform(&p->place, f); }
 
 typedef struct hlist {
     double *h;
@@ -57,7 +57,7 @@ static mg_status hpush(hlist *l, double h, mg_error *err)
  * where they fall inside (lo, hi). */
 static mg_status push_event(hlist *l, mg_vec3 q, mg_vec3 o, mg_vec3 n, double lo, double hi, mg_error *err)
 {
-    double h = an_dot3(an_sub3(q, o), n);
+    double h = mg_v3_dot(mg_v3_sub(q, o), n);
     for (int s = -1; s <= 1; s += 2)
         if (h + s * FLIP_EVENT > lo && h + s * FLIP_EVENT < hi) {
             mg_status st = hpush(l, h + s * FLIP_EVENT, err);
@@ -70,35 +70,35 @@ static mg_status push_event(hlist *l, mg_vec3 q, mg_vec3 o, mg_vec3 n, double lo
 /* Projections onto the line (o, n) of the corners of a prism's 3D box (z clipped to the
  * part's box): the heights where the prism can start or stop meeting a plane. A prism
  * parallel to n has only its floor and top as events. */
-static mg_status prism_events(const mg_an_part *p, const mg_prism *pr, mg_vec3 o, mg_vec3 n, double lo, double hi,
+static mg_status prism_events(const mg_eval_part *p, const mg_prism *pr, mg_vec3 o, mg_vec3 n, double lo, double hi,
                               hlist *l, mg_error *err)
 {
     if (pr->shape.n == 0)
         return MG_OK;
     mg_frame w = world_frame(p, &pr->frame);
-    double span = an_dot3(an_sub3(p->hi, p->lo), (mg_vec3){1, 1, 1}) + 1.0;
+    double span = mg_v3_dot(mg_v3_sub(p->hi, p->lo), (mg_vec3){1, 1, 1}) + 1.0;
     double zhi = isfinite(pr->zhi) ? pr->zhi : pr->zlo + span;
-    bool parallel = fabs(an_dot3(w.n, n)) > 1.0 - 1e-9;
+    bool parallel = fabs(mg_v3_dot(w.n, n)) > 1.0 - 1e-9;
     mg_status st = MG_OK;
     for (int c = 0; c < (parallel ? 2 : 8) && !st; c++) {
         double x = parallel ? 0.0 : (c & 1 ? pr->bbox.maxx : pr->bbox.minx);
         double y = parallel ? 0.0 : (c & 2 ? pr->bbox.maxy : pr->bbox.miny);
         double z = (parallel ? c & 1 : c & 4) ? zhi : pr->zlo;
-        mg_vec3 q = an_add3(an_add3(w.origin, an_scale3(w.u, x)), an_add3(an_scale3(w.v, y), an_scale3(w.n, z)));
+        mg_vec3 q = mg_v3_add(mg_v3_add(w.origin, mg_v3_scale(w.u, x)), mg_v3_add(mg_v3_scale(w.v, y), mg_v3_scale(w.n, z)));
         st = push_event(l, q, o, n, lo, hi, err);
     }
     return st;
 }
 
 /* Heights (cut frame z) at which the unsafe region of cut ci of part k is sampled. */
-static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l, mg_error *err)
+static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg_error *err)
 {
-    const mg_an_part *p = &a->parts[k];
+    const mg_eval_part *p = &a->parts[k];
     const mg_prism *pr = &p->cuts[ci];
     mg_frame w = world_frame(p, &pr->frame);
     /* from the floor to the top of the part along n (both in the part's frame) */
     double top, bottom;
-    an_stock_extent(p, &pr->frame, &top, &bottom);
+    mg_stock_extent(&(p)->src->stock, &pr->frame, &top, &bottom);
     double lo = pr->zlo, hi = isfinite(pr->zhi) ? fmin(pr->zhi, top) : top;
     l->n = 0;
     if (!(hi > lo))
@@ -110,7 +110,7 @@ static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l
     for (size_t s = 0; s < nstep && !st; s++)
         st = hpush(l, lo + ((double)s + 0.5) * (hi - lo) / (double)nstep, err);
     for (size_t m = 0; m < a->nparts && !st; m++) {
-        const mg_an_part *q = &a->parts[m];
+        const mg_eval_part *q = &a->parts[m];
         st = prism_events(q, &q->stock, w.origin, w.n, lo, hi, l, err);
         for (size_t c = 0; c < q->ncuts && !st; c++)
             st = prism_events(q, &q->cuts[c], w.origin, w.n, lo, hi, l, err);
@@ -128,13 +128,13 @@ static mg_status cut_heights(const mg_an_joint *a, size_t k, size_t ci, hlist *l
 
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
-static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t k, size_t ci, const mg_shape *clip,
+static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size_t ci, const mg_shape *clip,
                                double clear, mg_shape *out, mg_shape *foot, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     if (foot)
         memset(foot, 0, sizeof *foot);
-    mg_an_part *p = &a->parts[k];
+    mg_eval_part *p = &a->parts[k];
     mg_prism *pr = &p->cuts[ci];
     hlist hl = {0};
     mg_status st = cut_heights(a, k, ci, &hl, err);
@@ -143,9 +143,9 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
     mg_frame w = world_frame(p, &pr->frame);
     for (size_t s = 0; s < hl.n && !st; s++) {
         mg_frame pl = w;
-        pl.origin = an_add3(w.origin, an_scale3(w.n, hl.h[s]));
+        pl.origin = mg_v3_add(w.origin, mg_v3_scale(w.n, hl.h[s]));
         mg_shape K = {0}, O = {0}, U = {0};
-        st = mg_an_part_section(a, k, &pl, FLIP_FLAT, &K, err);
+        st = mg_eval_part_section(&a->parts[k], &pl, FLIP_FLAT, &K, err);
         if (!st && K.n)
             st = an_bool_acc(&K, clip, MG_BOOL_INTERSECTION, err);
         if (!st && K.n && foot)
@@ -154,7 +154,7 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
             if (m == k)
                 continue;
             mg_shape S = {0};
-            st = mg_an_part_section(a, m, &pl, FLIP_FLAT, &S, err);
+            st = mg_eval_part_section(&a->parts[m], &pl, FLIP_FLAT, &S, err);
             if (!st && S.n)
                 st = an_bool_acc(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
@@ -170,7 +170,7 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
         if (!st && K.n && design) {
             /* others' material that k's design does not hold is all k may remove */
             mg_shape D = {0};
-            st = mg_an_part_section(design, k, &pl, FLIP_FLAT, &D, err);
+            st = mg_eval_part_section(&design->parts[k], &pl, FLIP_FLAT, &D, err);
             if (!st && D.n && O.n)
                 st = an_bool_acc(&O, &D, MG_BOOL_DIFFERENCE, err);
             mg_shape_free(&D);
@@ -195,7 +195,7 @@ static mg_status unsafe_region(mg_an_joint *a, const mg_an_joint *design, size_t
 
 /* One update of cut ci of part k inside the window W; *grew: its area grew by more than
  * 1e-6 mm^2. */
-static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_shape *W, double r, size_t k, size_t ci,
+static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, double r, size_t k, size_t ci,
                           bool own, double clear, bool *grew, double *gain, mg_error *err)
 {
     *grew = false;
@@ -206,7 +206,7 @@ static mg_status grow_cut(mg_an_joint *a, const mg_an_joint *design, const mg_sh
     mg_prism *pr = &a->parts[k].cuts[ci];
     mg_shape box = {0}, U = {0}, A = {0}, C = {0}, N = {0}, F = {0};
     mg_bbox2 b = mg_shape_bbox(W);
-    mg_status st = an_rect_shape(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
+    mg_status st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
     if (!st)
         st = unsafe_region(a, own ? NULL : design, k, ci, &box, clear, &U, gain ? &F : NULL, err);
     if (!st)
@@ -270,7 +270,7 @@ static mg_status fpush(flist *l, mg_error *err)
 }
 
 /* Gauss-Seidel passes over every cut; pass 0 of a run without own design allowed. */
-static mg_status run_passes(mg_an_joint *a, const mg_an_joint *design, flist *L, int npass, bool first_restricted,
+static mg_status run_passes(mg_eval *a, const mg_eval *design, flist *L, int npass, bool first_restricted,
                             const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
 {
     mg_status st = MG_OK;
@@ -299,7 +299,7 @@ static mg_status run_passes(mg_an_joint *a, const mg_an_joint *design, flist *L,
 }
 
 /* Append an empty prism to part m of the evaluated joint. */
-static mg_status add_prism(mg_an_part *p, const mg_frame *frame, double depth, mg_error *err)
+static mg_status add_prism(mg_eval_part *p, const mg_frame *frame, double depth, mg_error *err)
 {
     mg_prism *np = realloc(p->cuts, (p->ncuts + 1) * sizeof *np);
     if (!np)
@@ -327,18 +327,18 @@ typedef struct trial {
 
 static const double frac[] = {1.0, 0.9, 0.75, 0.5, 0.25};
 
-static mg_status best_trial(mg_an_joint *a, const mg_an_joint *design, const fcut *src, const mg_frame *wi,
+static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, const mg_frame *wi,
                             double depth, double rarea, const mg_shape *Wr, size_t m, int side, double clear,
                             trial *best, mg_error *err)
 {
     memset(best, 0, sizeof *best);
     best->k = -1;
     best->score = 1e-4;
-    mg_an_part *pm = &a->parts[m];
-    mg_vec3 org = side ? an_add3(wi->origin, an_scale3(wi->n, -depth)) : wi->origin;
-    mg_vec3 nw = side ? an_scale3(wi->n, -1.0) : wi->n;
+    mg_eval_part *pm = &a->parts[m];
+    mg_vec3 org = side ? mg_v3_add(wi->origin, mg_v3_scale(wi->n, -depth)) : wi->origin;
+    mg_vec3 nw = side ? mg_v3_scale(wi->n, -1.0) : wi->n;
     mg_frame fl;
-    mg_status st = mg_frame_from_normal(mg_xform_apply(&pm->inv, org), an_rot(&pm->inv, nw), &fl, err);
+    mg_status st = mg_frame_from_normal(mg_xform_apply(&pm->inv, org), mg_xform_rotate(&pm->inv, nw), &fl, err);
     if (st)
         return st;
     mg_frame fw = world_frame(pm, &fl);
@@ -375,9 +375,9 @@ static mg_status best_trial(mg_an_joint *a, const mg_an_joint *design, const fcu
 }
 
 /* Make a winning trial a cut of part m (it takes the trial's shapes). */
-static mg_status keep_trial(mg_an_joint *a, flist *L, size_t from, size_t m, double r, trial *tr, mg_error *err)
+static mg_status keep_trial(mg_eval *a, flist *L, size_t from, size_t m, double r, trial *tr, mg_error *err)
 {
-    mg_an_part *pm = &a->parts[m];
+    mg_eval_part *pm = &a->parts[m];
     mg_status st = add_prism(pm, &tr->frame, tr->depth, err);
     if (!st) {
         mg_prism *pr = &pm->cuts[pm->ncuts - 1];
@@ -403,7 +403,7 @@ static mg_status keep_trial(mg_an_joint *a, flist *L, size_t from, size_t m, dou
  * cut on m along the same direction, from the tool's side (same plane) and from the
  * opposite side (plane at the floor), windowed to dilate(residual, 2r) (best_trial).
  * Kept only when it removes something (every rule of grow_cut holds for it). */
-static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, size_t norig, const mg_opt_options *o,
+static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t norig, const mg_opt_options *o,
                           opt_flip_report *rep, mg_error *err)
 {
     mg_status st = MG_OK;
@@ -411,7 +411,7 @@ static mg_status new_cuts(mg_an_joint *a, const mg_an_joint *design, flist *L, s
         if (o->progress)
             o->progress(o->progress_user, "flip new cuts", (int)i, (int)norig, 0.0);
         fcut src = L->c[i];
-        mg_an_part *pk = &a->parts[src.part];
+        mg_eval_part *pk = &a->parts[src.part];
         const mg_prism *pi = &pk->cuts[src.idx];
         mg_shape R = {0}, Wr = {0};
         st = an_bool(&design->parts[src.part].cuts[src.idx].shape, &pi->shape, MG_BOOL_DIFFERENCE, &R, err);
@@ -452,7 +452,7 @@ static mg_status final_profile(const mg_shape *C, double r, mg_csg **out, mg_err
     return st;
 }
 
-static mg_status append_new_cut(const mg_joint *j, const mg_an_joint *a, mg_joint *out, const fcut *c,
+static mg_status append_new_cut(const mg_joint *j, const mg_eval *a, mg_joint *out, const fcut *c,
                                 const fcut *from, mg_csg *prof, mg_error *err)
 {
     mg_part *p = &out->parts[c->part];
@@ -470,11 +470,11 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_join
 {
     bool allow_new = !o->no_new_cuts;
     memset(rep, 0, sizeof *rep);
-    mg_an_joint *a = NULL, *design = NULL;
+    mg_eval *a = NULL, *design = NULL;
     flist L = {0};
-    mg_status st = mg_an_build(j, r, 0, 0.0, &a, err); /* cuts = open(f_i, r_i): MO */
+    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &a, err); /* cuts = open(f_i, r_i): MO */
     if (!st)
-        st = mg_an_build(j, 0.0, MG_AN_EXACT, 0.0, &design, err);
+        st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
     for (size_t k = 0; k < j->nparts && !st; k++)
         for (size_t c = 0; c < j->parts[k].ncuts && !st; c++) {
             double rc = mg_cut_radius(j, &j->parts[k].cuts[c], r);
@@ -522,7 +522,7 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_join
     for (size_t i = 0; i < L.n; i++)
         mg_shape_free(&L.c[i].W);
     free(L.c);
-    mg_an_free(a);
-    mg_an_free(design);
+    mg_eval_free(a);
+    mg_eval_free(design);
     return st;
 }

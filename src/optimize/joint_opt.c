@@ -167,7 +167,7 @@ static mg_bbox2 grow_box(mg_bbox2 b, double m) { return (mg_bbox2){b.minx - m, b
  * of f grown by 2r + 0.5 (every disk of the opening that meets f lies in R0, so P is
  * open wherever it meets the stock). P ∩ S ⊆ f: it never removes material the design
  * keeps. `bare` is the joint with no cuts. out->n == 0: no usable result. */
-static mg_status air_open(const mg_an_joint *bare, const gcut *G, mg_shape *out, mg_error *err)
+static mg_status air_open(const mg_eval *bare, const gcut *G, mg_shape *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     double r = G->radius;
@@ -180,7 +180,7 @@ static mg_status air_open(const mg_an_joint *bare, const gcut *G, mg_shape *out,
         double z = -G->depth * (1.0 - ((double)k + 0.5) / 5.0);
         pl.origin = axpy3(G->frame.origin, z, G->n);
         mg_shape sec = {0};
-        st = mg_an_part_section(bare, G->part, &pl, 1e-3, &sec, err);
+        st = mg_eval_part_section(&bare->parts[G->part], &pl, 1e-3, &sec, err);
         if (st == MG_OK && sec.n) {
             if (S.n == 0) {
                 S = sec;
@@ -288,14 +288,14 @@ static void drop_group_cuts(mg_joint *w, const gcut *gc, size_t ng, long gi)
  * with S the part's stock section, R a box well around both, R0 the box of f grown by
  * 2r + 0.5. dilate(g, r) ∩ S ⊆ f (it never removes material the design keeps) and
  * dilate(g, r) ⊇ open((R - S) ∪ f, r) ∩ f. out->n == 0: none. */
-static mg_status air_path(const mg_an_joint *abare, size_t part, const mg_frame *plane, const mg_shape *f, double r,
+static mg_status air_path(const mg_eval *abare, size_t part, const mg_frame *plane, const mg_shape *f, double r,
                           mg_shape *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     if (!abare || f->n == 0 || !(r > 0.0))
         return MG_OK;
     mg_shape S = {0}, R = {0}, fr = {0}, E = {0}, R0 = {0};
-    mg_status st = mg_an_part_section(abare, part, plane, 1e-3, &S, err);
+    mg_status st = mg_eval_part_section(&abare->parts[part], plane, 1e-3, &S, err);
     if (st != MG_OK || S.n == 0)
         goto done;
     mg_bbox2 bs = mg_shape_bbox(&S), bf = mg_shape_bbox(f);
@@ -326,7 +326,7 @@ done:
     return st;
 }
 
-static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_joint *abare, gcut *gc, size_t ng,
+static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval *abare, gcut *gc, size_t ng,
                                 long gi, size_t ngroups, double r, bool odf, const mg_opt_options *o,
                                 mg_joint_opt_report *R, mg_error *err)
 {
@@ -342,14 +342,14 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_j
     mg_joint *wo = mg_joint_clone(work);
     if (!wo)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    mg_an_joint *aw = NULL, *af = NULL;
+    mg_eval *aw = NULL, *af = NULL;
     unsigned char *bits = NULL;
     size_t *order = NULL, *rep = NULL, *cnt = NULL;
-    st = mg_an_build(work, r, 0, 0.0, &aw, err);
+    st = mg_eval_new(work, r, MG_CUTS_OPENED, 0.0, &aw, err);
     if (st != MG_OK)
         goto out;
     drop_group_cuts(wo, gc, ng, gi);
-    st = mg_an_build(wo, r, 0, 0.0, &af, err);
+    st = mg_eval_new(wo, r, MG_CUTS_OPENED, 0.0, &af, err);
     if (st != MG_OK)
         goto out;
 
@@ -501,7 +501,7 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_an_j
         }
         size_t nonempty = 0;
         for (size_t p = 0; p < j->nparts && st == MG_OK; p++) {
-            st = mg_an_part_section(af, p, &plane, 1e-3, &P.parts[p].fixed, err);
+            st = mg_eval_part_section(&af->parts[p], &plane, 1e-3, &P.parts[p].fixed, err);
             if (st == MG_OK && P.parts[p].fixed.n)
                 nonempty++;
         }
@@ -653,8 +653,8 @@ out:
     free(order);
     free(rep);
     free(cnt);
-    mg_an_free(aw);
-    mg_an_free(af);
+    mg_eval_free(aw);
+    mg_eval_free(af);
     mg_joint_free(wo);
     return st;
 }
@@ -730,7 +730,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     if (st == MG_OK && !work)
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     mg_joint *bare = NULL;
-    mg_an_joint *abare = NULL;
+    mg_eval *abare = NULL;
     if (st == MG_OK) {
         /* the joint with no cuts: stock sections for cuts thinner than the bit */
         bare = mg_joint_clone(j);
@@ -744,7 +744,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
             bare->parts[k].ncuts = 0;
         }
         if (st == MG_OK)
-            st = mg_an_build(bare, r, 0, 0.0, &abare, err);
+            st = mg_eval_new(bare, r, MG_CUTS_OPENED, 0.0, &abare, err);
     }
     for (long gi = 0; gi < ngroups && st == MG_OK; gi++)
         st = optimise_group(work, j, abare, gc, ng, gi, (size_t)ngroups, r, odf, o, &R, err);
@@ -766,7 +766,7 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
             st = mg_cut_wrap_open(c, gc[a].radius, err);
         }
     }
-    mg_an_free(abare);
+    mg_eval_free(abare);
     mg_joint_free(bare);
     for (size_t a = 0; a < ng; a++) {
         mg_shape_free(&gc[a].design);

@@ -495,7 +495,7 @@ mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n
     return MG_OK;
 }
 
-mg_status mg_render_solid(const mg_solid *s, const mg_render_opts *o, mg_image *out, mg_error *err)
+mg_status mg_render_solid(const mg_eval *s, const mg_render_opts *o, mg_image *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     size_t n = s->nparts;
@@ -509,13 +509,13 @@ mg_status mg_render_solid(const mg_solid *s, const mg_render_opts *o, mg_image *
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     if (o && o->exploded)
-        mg_solid_explode_offsets(s, o->explode_scale > 0 ? o->explode_scale : 1.0, off);
+        mg_eval_explode_offsets(s, o->explode_scale > 0 ? o->explode_scale : 1.0, off);
     mg_mesh_opts mo = o ? o->mesh : (mg_mesh_opts){0};
     if (mo.resolution == 0 && mo.cell == 0 && mo.tolerance == 0)
         mo.tolerance = 0.03;
     mg_status st = MG_OK;
     for (size_t i = 0; i < n && st == MG_OK; i++) {
-        st = mg_solid_part_mesh(&s->parts[i], &mo, &meshes[i], NULL, err);
+        st = mg_eval_part_mesh(&s->parts[i], &mo, &meshes[i], NULL, err);
         colors[i] = i;
         for (size_t k = 0; st == MG_OK && k < meshes[i].nv; k++) {
             meshes[i].v[3 * k] += off[i].x;

@@ -108,7 +108,7 @@ static double contour_path(const field *f, const svgmap *sm, mg_buf *b)
 }
 
 /* a loop in cut-frame coordinates mapped to the section plane */
-static void loop_path(const mg_loop *l, const mg_solid_part *p, const mg_frame *cf, const mg_frame *pl,
+static void loop_path(const mg_loop *l, const mg_eval_part *p, const mg_frame *cf, const mg_frame *pl,
                       const svgmap *sm, mg_buf *b)
 {
     if (l->n == 0)
@@ -143,7 +143,7 @@ static void loop_path(const mg_loop *l, const mg_solid_part *p, const mg_frame *
     mg_buf_printf(b, "Z");
 }
 
-static void shape_path(const mg_shape *s, const mg_solid_part *p, const mg_frame *cf, const mg_frame *pl,
+static void shape_path(const mg_shape *s, const mg_eval_part *p, const mg_frame *cf, const mg_frame *pl,
                        const svgmap *sm, mg_buf *b)
 {
     for (size_t l = 0; l < s->n; l++)
@@ -171,7 +171,7 @@ static void xml_text(mg_buf *b, const char *s)
     }
 }
 
-mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const mg_slice_opts *o,
+mg_status mg_slice_svg_stats(const mg_eval *now, const mg_eval *design, const mg_slice_opts *o,
                              mg_buf *out, mg_slice_stats *stats, mg_error *err)
 {
     const mg_frame *pl = &o->plane;
@@ -184,7 +184,7 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
     if (!hit)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     for (size_t i = 0; i < np; i++) {
-        const mg_solid_part *p = &now->parts[i];
+        const mg_eval_part *p = &now->parts[i];
         double zmin = INFINITY, zmax = -INFINITY;
         double ax0 = INFINITY, ax1 = -INFINITY, ay0 = INFINITY, ay1 = -INFINITY;
         for (int k = 0; k < 8; k++) {
@@ -212,8 +212,8 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
     }
     if (o->focus && o->cut_part >= 0 && (size_t)o->cut_part < np && o->cut >= 0 &&
         (size_t)o->cut < now->parts[o->cut_part].ncuts) {
-        const mg_solid_part *sp = &now->parts[o->cut_part];
-        const mg_solid_cut *sc = &sp->cuts[o->cut];
+        const mg_eval_part *sp = &now->parts[o->cut_part];
+        const mg_prism *sc = &sp->cuts[o->cut];
         /* the drawn model may have cuts the design lacks (ODF's flips, the optimiser's new cuts) */
         const mg_shape *sh = design && (size_t)o->cut < design->parts[o->cut_part].ncuts
                                  ? &design->parts[o->cut_part].cuts[o->cut].shape
@@ -267,7 +267,7 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                        pl->origin.z + x * pl->u.z + y * pl->v.z);
         double m1 = INFINITY, m2 = INFINITY, gd = INFINITY;
         for (size_t p = 0; p < np; p++) {
-            double f = hit[p] ? mg_solid_part_sdf(&now->parts[p], w, NULL) : INFINITY;
+            double f = hit[p] ? mg_eval_part_sdf(&now->parts[p], w, NULL) : INFINITY;
             vals[p * ns + (size_t)s] = (float)fmin(f, 1e30);
             if (f < m1) {
                 m2 = m1;
@@ -276,7 +276,7 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                 m2 = f;
             }
             if (design && hit[p])
-                gd = fmin(gd, mg_solid_part_sdf(&design->parts[p], w, NULL));
+                gd = fmin(gd, mg_eval_part_sdf(&design->parts[p], w, NULL));
         }
         vals[np * ns + (size_t)s] = (float)fmin(m2, 1e30);                 /* overlap: in two parts */
         vals[(np + 1) * ns + (size_t)s] = (float)fmin(fmax(gd, -m1), 1e30); /* gap */
@@ -347,9 +347,9 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
     mg_error e2;
     mg_status st = MG_OK;
     for (size_t p = 0; p < np && st == MG_OK; p++) {
-        const mg_solid_part *sp = &now->parts[p];
+        const mg_eval_part *sp = &now->parts[p];
         for (size_t c = 0; c < sp->ncuts; c++) {
-            const mg_solid_cut *sc = &sp->cuts[c];
+            const mg_prism *sc = &sp->cuts[c];
             mg_vec3 o0 = mg_xform_apply(&sp->place, sc->frame.origin);
             mg_vec3 o1 = mg_xform_apply(&sp->place, v3(sc->frame.origin.x + sc->frame.n.x,
                                                        sc->frame.origin.y + sc->frame.n.y,
@@ -360,14 +360,14 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                 continue;
             double zc = vdot(vsub(pl->origin, o0), nw);
             bool named = o->cut_part == (long)p && o->cut == (long)c;
-            if (zc < -sc->depth - 1e-9 && !named)
+            if (zc < sc->zlo - 1e-9 && !named)
                 continue;
             char hex[8];
             mg_part_color_hex(p, hex);
             const char *dark = "#1b1b1b";
             (void)hex;
             /* a method's model may have cuts the design lacks (ODF's flipped residuals) */
-            const mg_solid_cut *dc = design && c < design->parts[p].ncuts ? &design->parts[p].cuts[c] : NULL;
+            const mg_prism *dc = design && c < design->parts[p].ncuts ? &design->parts[p].cuts[c] : NULL;
             if (o->method) {
                 if (dc) {
                     mg_buf_printf(b, "<path class=\"design\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.3\" stroke-dasharray=\"7 4\" d=\"", dark);
@@ -388,10 +388,10 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                 mg_buf_printf(b, "<path class=\"design\" fill=\"none\" stroke=\"%s\" stroke-width=\"1.3\" stroke-dasharray=\"7 4\" d=\"", dark);
                 shape_path(&dc->shape, sp, &sc->frame, pl, &sm, b);
                 mg_buf_printf(b, "\"/>\n");
-                if (sc->radius > 0) {
+                if (sp->radius[c] > 0) {
                     mg_shape mp = {0};
                     mg_error_clear(&e2);
-                    if (mg_shape_mill_path(&dc->shape, sc->radius, &mp, &e2) == MG_OK) {
+                    if (mg_shape_mill_path(&dc->shape, sp->radius[c], &mp, &e2) == MG_OK) {
                         mg_buf_printf(b, "<path class=\"millpath\" fill=\"none\" stroke=\"#7a2fbf\" stroke-width=\"1.6\" stroke-dasharray=\"1.5 3.5\" stroke-linecap=\"round\" d=\"");
                         shape_path(&mp, sp, &sc->frame, pl, &sm, b);
                         mg_buf_printf(b, "\"/>\n");
@@ -403,8 +403,8 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
                           o->method ? (dc ? "method" : "method extra") : "opened", dark);
             shape_path(&sc->shape, sp, &sc->frame, pl, &sm, b);
             mg_buf_printf(b, "\"/>\n");
-            if (sc->radius > rshow)
-                rshow = sc->radius;
+            if (sp->radius[c] > rshow)
+                rshow = sp->radius[c];
         }
     }
     mg_buf_printf(b, "</g>\n");
@@ -505,7 +505,7 @@ mg_status mg_slice_svg_stats(const mg_solid *now, const mg_solid *design, const 
     return st;
 }
 
-mg_status mg_slice_svg(const mg_solid *now, const mg_solid *design, const mg_slice_opts *o,
+mg_status mg_slice_svg(const mg_eval *now, const mg_eval *design, const mg_slice_opts *o,
                        mg_buf *out, mg_error *err)
 {
     return mg_slice_svg_stats(now, design, o, out, NULL, err);

@@ -73,7 +73,7 @@ void mg_mesh_files_free(mg_mesh_file *f, size_t n)
     free(f);
 }
 
-mg_status mg_solid_write_meshes(const mg_solid *s, const mg_mesh_opts *o, const char *format,
+mg_status mg_mesh_write_parts(const mg_eval *s, const mg_mesh_opts *o, const char *format,
                                 const char *dir, const char *stem, mg_mesh_file **files,
                                 size_t *nfiles, mg_error *err)
 {
@@ -98,10 +98,10 @@ mg_status mg_solid_write_meshes(const mg_solid *s, const mg_mesh_opts *o, const 
     }
     size_t nout = 0;
     for (size_t i = 0; i < np && st == MG_OK; i++) {
-        const mg_solid_part *p = &s->parts[i];
+        const mg_eval_part *p = &s->parts[i];
         names[i] = p->src->name ? p->src->name : "part";
         double t0 = now_s();
-        st = mg_solid_part_mesh(p, o, &meshes[i], NULL, err);
+        st = mg_eval_part_mesh(p, o, &meshes[i], NULL, err);
         if (st != MG_OK)
             break;
         double t1 = now_s();

@@ -146,7 +146,7 @@ static void sym3_eigen(const double Ain[3][3], double w[3], double V[3][3])
 
 /* ---- the grid ---- */
 typedef struct grid {
-    const mg_solid_part *part;
+    const mg_eval_part *part;
     mg_vec3 o;
     double h;
     size_t nx, ny, nz;
@@ -160,7 +160,7 @@ static inline mg_vec3 gpos(const grid *g, size_t i, size_t j, size_t k)
 }
 static inline double fsdf(const grid *g, mg_vec3 p, mg_vec3 *n)
 {
-    return mg_solid_part_sdf_local(g->part, p, n);
+    return mg_eval_part_sdf_local(g->part, p, n);
 }
 
 static float clampf(double d)
@@ -625,7 +625,7 @@ static double tri_quality(const double *V, uint32_t a, uint32_t b, uint32_t cc, 
     return vdot(x, n) / l;
 }
 
-static mg_status mesh_build(const mg_solid_part *part, const mg_mesh_opts *o, mg_mesh *out,
+static mg_status mesh_build(const mg_eval_part *part, const mg_mesh_opts *o, mg_mesh *out,
                             mg_mesh_stats *stats, mg_error *err)
 {
     mg_mesh_init(out);
@@ -647,7 +647,7 @@ static mg_status mesh_build(const mg_solid_part *part, const mg_mesh_opts *o, mg
         h = L / o->resolution;
     } else {
         double tol = o && o->tolerance > 0 ? o->tolerance : 0.01;
-        double R = mg_solid_part_min_arc_radius(part);
+        double R = mg_eval_part_min_arc_radius(part);
         if (isfinite(R) && R > 0)
             h = sqrt(8 * R * tol) / 1.5;
         else
@@ -892,7 +892,7 @@ static mg_status mesh_build(const mg_solid_part *part, const mg_mesh_opts *o, mg
     return MG_OK;
 }
 
-mg_status mg_solid_part_mesh(const mg_solid_part *p, const mg_mesh_opts *o, mg_mesh *out,
+mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mesh *out,
                              mg_mesh_stats *stats, mg_error *err)
 {
     mg_status st = mesh_build(p, o, out, stats, err);
