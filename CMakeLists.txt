@@ -33,23 +33,88 @@ if(MIGUMI_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
-# Every module's sources are picked up by glob so that new files need no edit here.
-file(GLOB_RECURSE MG_LIB_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/*.c)
-add_library(migumi_obj OBJECT ${MG_LIB_SRC})
-target_include_directories(migumi_obj PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
-target_compile_options(migumi_obj PRIVATE ${MG_WARN})
-set_target_properties(migumi_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
-target_link_libraries(migumi_obj PUBLIC PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::OpenMP_C ${M_LIB})
+# ---- modules ------------------------------------------------------------------------
+# One module = src/<name>/ + include/migumi/<name>.h = one CMake target (an OBJECT library
+# mg_<name>), linked one way: a module is compiled against a private copy of the public
+# headers of itself and of the modules it names as dependencies (transitively), and sees
+# only its own private headers, so an include of a later module's header, or of another
+# module's private header, fails the build.
+set(MG_MODINC ${CMAKE_BINARY_DIR}/modinc)
+set(MG_ALWAYS_HEADERS common.h vec.h)
+function(mg_module name)
+  cmake_parse_arguments(M "" "" "DEPS;HEADERS;LIBS" ${ARGN})
+  set(hdrs ${name}.h ${M_HEADERS})
+  foreach(d ${M_DEPS})
+    get_property(dh GLOBAL PROPERTY MG_HEADERS_${d})
+    list(APPEND hdrs ${dh})
+  endforeach()
+  list(REMOVE_DUPLICATES hdrs)
+  set_property(GLOBAL PROPERTY MG_HEADERS_${name} ${hdrs})
+  set(inc ${MG_MODINC}/${name})
+  foreach(h ${hdrs} ${MG_ALWAYS_HEADERS})
+    if(EXISTS ${CMAKE_SOURCE_DIR}/include/migumi/${h})
+      configure_file(${CMAKE_SOURCE_DIR}/include/migumi/${h} ${inc}/migumi/${h} COPYONLY)
+    endif()
+  endforeach()
+  # "<name>/private.h" resolves to this module's own folder only
+  file(MAKE_DIRECTORY ${MG_MODINC}/${name}-src)
+  file(CREATE_LINK ${CMAKE_SOURCE_DIR}/src/${name} ${MG_MODINC}/${name}-src/${name} SYMBOLIC)
+  file(GLOB src CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/src/${name}/*.c)
+  add_library(mg_${name} OBJECT ${src})
+  target_include_directories(mg_${name} PRIVATE ${inc} ${MG_MODINC}/${name}-src ${CMAKE_SOURCE_DIR}/src/${name})
+  target_compile_options(mg_${name} PRIVATE ${MG_WARN})
+  set_target_properties(mg_${name} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  foreach(d ${M_DEPS})
+    target_link_libraries(mg_${name} PUBLIC mg_${d})
+  endforeach()
+  if(M_LIBS)
+    target_link_libraries(mg_${name} PUBLIC ${M_LIBS})
+  endif()
+  set_property(GLOBAL APPEND PROPERTY MG_MODULES ${name})
+endfunction()
 
-add_library(migumi_static STATIC $<TARGET_OBJECTS:migumi_obj>)
+set(MG_EXT_LIBS_EARLY PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::OpenMP_C ${M_LIB})
+mg_module(common LIBS ${M_LIB})
+mg_module(geom2 DEPS common)
+mg_module(mxg DEPS geom2 LIBS PkgConfig::JANSSON)
+mg_module(eval DEPS mxg)
+mg_module(solid DEPS eval LIBS PkgConfig::LIBZIP OpenMP::OpenMP_C)
+mg_module(analysis DEPS eval HEADERS dataset.h LIBS OpenMP::OpenMP_C)
+mg_module(optimize DEPS analysis LIBS OpenMP::OpenMP_C)
+mg_module(render DEPS solid analysis LIBS PNG::PNG OpenMP::OpenMP_C)
+
+# Every folder under src/ is a module; one not declared above is built after all the
+# others (with a warning) until it is given its place.
+get_property(MG_MODULE_LIST GLOBAL PROPERTY MG_MODULES)
+file(GLOB MG_SRC_DIRS LIST_DIRECTORIES true RELATIVE ${CMAKE_SOURCE_DIR}/src ${CMAKE_SOURCE_DIR}/src/*)
+foreach(d ${MG_SRC_DIRS})
+  if(IS_DIRECTORY ${CMAKE_SOURCE_DIR}/src/${d} AND NOT d IN_LIST MG_MODULE_LIST)
+    message(WARNING "src/${d} is not declared as a module (mg_module) in CMakeLists.txt")
+    mg_module(${d} DEPS ${MG_MODULE_LIST} LIBS ${MG_EXT_LIBS_EARLY})
+  endif()
+endforeach()
+get_property(MG_MODULE_LIST GLOBAL PROPERTY MG_MODULES)
+set(MG_MODULE_OBJECTS "")
+set(MG_MODULE_TARGETS "")
+foreach(m ${MG_MODULE_LIST})
+  list(APPEND MG_MODULE_OBJECTS $<TARGET_OBJECTS:mg_${m}>)
+  list(APPEND MG_MODULE_TARGETS mg_${m})
+endforeach()
+set(MG_EXT_LIBS PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::OpenMP_C ${M_LIB})
+
+add_library(migumi_static STATIC ${MG_MODULE_OBJECTS})
 set_target_properties(migumi_static PROPERTIES OUTPUT_NAME migumi)
-target_include_directories(migumi_static PUBLIC ${CMAKE_SOURCE_DIR}/include)
-target_link_libraries(migumi_static PUBLIC PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::OpenMP_C ${M_LIB})
+target_include_directories(migumi_static PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(migumi_static PUBLIC ${MG_EXT_LIBS})
 
-add_library(migumi_shared SHARED $<TARGET_OBJECTS:migumi_obj>)
-set_target_properties(migumi_shared PROPERTIES OUTPUT_NAME migumi VERSION ${PROJECT_VERSION} SOVERSION 0)
-target_include_directories(migumi_shared PUBLIC ${CMAKE_SOURCE_DIR}/include)
-target_link_libraries(migumi_shared PUBLIC PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::OpenMP_C ${M_LIB})
+# The shared library exports exactly the mg_ functions (a version script); the test
+# tests/test_exports.sh checks that each one is declared in include/migumi/.
+add_library(migumi_shared SHARED ${MG_MODULE_OBJECTS})
+set_target_properties(migumi_shared PROPERTIES OUTPUT_NAME migumi VERSION ${PROJECT_VERSION} SOVERSION 0
+                      LINK_DEPENDS ${CMAKE_SOURCE_DIR}/src/libmigumi.map)
+target_include_directories(migumi_shared PUBLIC $<BUILD_INTERFACE:${CMAKE_SOURCE_DIR}/include> $<INSTALL_INTERFACE:include>)
+target_link_libraries(migumi_shared PRIVATE ${MG_EXT_LIBS})
+target_link_options(migumi_shared PRIVATE -Wl,--version-script=${CMAKE_SOURCE_DIR}/src/libmigumi.map)
 
 file(GLOB MG_CLI_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/cli/*.c)
 add_executable(migumi ${MG_CLI_SRC})
@@ -113,3 +178,13 @@ if(BUILD_TESTING)
     set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900)
   endforeach()
 endif()
+
+# ---- install: the library, its headers, the command and a pkg-config file -----------
+include(GNUInstallDirs)
+install(TARGETS migumi_shared migumi_static migumi
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR} ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${CMAKE_SOURCE_DIR}/include/migumi DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+file(RELATIVE_PATH MG_PC_UP "/${CMAKE_INSTALL_LIBDIR}/pkgconfig" "/")
+configure_file(${CMAKE_SOURCE_DIR}/scripts/migumi.pc.in ${CMAKE_BINARY_DIR}/migumi.pc @ONLY)
+install(FILES ${CMAKE_BINARY_DIR}/migumi.pc DESTINATION ${CMAKE_INSTALL_LIBDIR}/pkgconfig)

@@ -164,6 +164,8 @@ mg_status mg_shape_circle(double r, mg_shape *out, mg_error *err);
  * orientation fixed when det A < 0. */
 mg_status mg_shape_affine(const mg_shape *s, const double A[2][2], mg_vec2 t, double tol,
                           mg_shape *out, mg_error *err);
+/* In place: *acc = *acc op b (acc keeps its old value on failure). */
+mg_status mg_shape_boolean_into(mg_shape *acc, const mg_shape *b, mg_boolop op, mg_error *err);
 /* A CSG tree of a normalised shape: outer loops unioned, holes subtracted (NULL: OOM). */
 mg_csg *mg_shape_to_csg(const mg_shape *s);
 

@@ -39,4 +39,11 @@ static inline void mg_v3_set(mg_vec3 *a, int k, double v)
         a->z = v;
 }
 
+/* qsort comparator of doubles, ascending. */
+static inline int mg_cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return x < y ? -1 : (x > y ? 1 : 0);
+}
+
 #endif

@@ -8,11 +8,7 @@
 
 #include <math.h>
 
-/* qsort comparator of doubles, ascending. */
-int an_cmp_double(const void *a, const void *b);
 
-/* number of cell centres lo + (k + 0.5) h, 0 <= k < n, inside the set */
-long iv_count_centres(const mg_ivals *s, double lo, double h, long n);
 
 /* boolean helpers that tolerate empty operands */
 mg_status an_bool(const mg_shape *a, const mg_shape *b, mg_boolop op, mg_shape *out, mg_error *err);

@@ -312,7 +312,7 @@ static mg_status residual_range(const mg_eval *am, size_t a, size_t c, mg_shape 
         if (zf > *zlo + 1e-9 && zf < *ztop - 1e-9)
             hs[nh++] = zf;
     }
-    qsort(hs, nh, sizeof *hs, an_cmp_double);
+    qsort(hs, nh, sizeof *hs, mg_cmp_double);
     double lo2 = INFINITY, hi2 = -INFINITY, piece = (*ztop - *zlo) / 8;
     mg_shape U = {0};
     for (size_t i = 0; i + 1 < nh && !st; i++) {

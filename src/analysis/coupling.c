@@ -21,20 +21,6 @@ void mg_coupling_free(mg_coupling *c)
     c->npairs = 0;
 }
 
-static void part_world_bbox(const mg_eval_part *p, mg_vec3 *lo, mg_vec3 *hi)
-{
-    *lo = (mg_vec3){INFINITY, INFINITY, INFINITY};
-    *hi = (mg_vec3){-INFINITY, -INFINITY, -INFINITY};
-    for (int k = 0; k < 8; k++) {
-        mg_vec3 c = {(k & 1) ? p->hi.x : p->lo.x, (k & 2) ? p->hi.y : p->lo.y, (k & 4) ? p->hi.z : p->lo.z};
-        mg_vec3 w = mg_xform_apply(&p->place, c);
-        for (int a = 0; a < 3; a++) {
-            mg_v3_set(lo, a, fmin(mg_v3_get(*lo, a), mg_v3_get(w, a)));
-            mg_v3_set(hi, a, fmax(mg_v3_get(*hi, a), mg_v3_get(w, a)));
-        }
-    }
-}
-
 static mg_vec3 axis_vec(int k)
 {
     mg_vec3 e = {0, 0, 0};
@@ -95,7 +81,7 @@ static mg_vec3 sub_origin(const vox_ctx *v, long i, long j, double oi, double oj
  * within 1e-6 steps of an end point are left out: boundary points are ambiguous, and the
  * same face computed from two shapes (a profile and its opening, or two mating parts)
  * must not be decided two ways when the lattice hits it. phase 0.5, step h: the cell
- * centres (iv_count_centres). */
+ * centres. */
 static int64_t count_points(const mg_ivals *s, double lo, double step, double phase, long n)
 {
     const double eps = 1e-6;
@@ -747,7 +733,7 @@ static mg_status exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coup
         for (size_t i = 0; i < js[q]->nparts; i++) {
             const mg_eval_part *p = &js[q]->parts[i];
             mg_vec3 lo, hi;
-            part_world_bbox(p, &lo, &hi);
+            mg_eval_part_bbox(p, &lo, &hi);
             bp_add(&b, mg_v3_get(lo, A));
             bp_add(&b, mg_v3_get(hi, A));
             for (size_t c = 0; c <= p->ncuts; c++) {
@@ -922,9 +908,9 @@ mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
     box3 all = box_empty();
     for (size_t i = 0; i < np; i++) {
         box3 b;
-        part_world_bbox(&a->parts[i], &b.lo, &b.hi);
+        mg_eval_part_bbox(&a->parts[i], &b.lo, &b.hi);
         box_merge(&all, &b);
-        part_world_bbox(&design->parts[i], &b.lo, &b.hi);
+        mg_eval_part_bbox(&design->parts[i], &b.lo, &b.hi);
         box_merge(&all, &b);
     }
     mg_status st = MG_OK;

@@ -221,3 +221,16 @@ mg_csg *mg_shape_to_csg(const mg_shape *s)
     mg_csg_free(holes);
     return d;
 }
+
+mg_status mg_shape_boolean_into(mg_shape *acc, const mg_shape *b, mg_boolop op, mg_error *err)
+{
+    mg_shape r;
+    mg_status st = mg_shape_boolean(acc, b, op, &r, err);
+    if (st) {
+        mg_shape_free(&r);
+        return st;
+    }
+    mg_shape_free(acc);
+    *acc = r;
+    return MG_OK;
+}

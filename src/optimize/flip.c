@@ -19,7 +19,8 @@
  * but only where the result stays millable. Heights: every 0.5 mm, plus just above and
  * below every height where a section can change (floors of parallel cuts, extents of
  * the others), so thin layers are not missed. */
-#include "analysis/an_internal.h"
+#include "migumi/analysis.h"
+#include "migumi/vec.h"
 #include "optimize/flip.h"
 
 #include <math.h>
@@ -117,7 +118,7 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
     }
     if (st)
         return st;
-    qsort(l->h, l->n, sizeof *l->h, an_cmp_double);
+    qsort(l->h, l->n, sizeof *l->h, mg_cmp_double);
     size_t o = 0;
     for (size_t i = 0; i < l->n; i++)
         if (o == 0 || l->h[i] - l->h[o - 1] > 1e-6)
@@ -147,16 +148,16 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
         mg_shape K = {0}, O = {0}, U = {0};
         st = mg_eval_part_section(&a->parts[k], &pl, FLIP_FLAT, &K, err);
         if (!st && K.n)
-            st = an_bool_acc(&K, clip, MG_BOOL_INTERSECTION, err);
+            st = mg_shape_boolean_into(&K, clip, MG_BOOL_INTERSECTION, err);
         if (!st && K.n && foot)
-            st = an_bool_acc(foot, &K, MG_BOOL_UNION, err);
+            st = mg_shape_boolean_into(foot, &K, MG_BOOL_UNION, err);
         for (size_t m = 0; m < a->nparts && !st && K.n; m++) {
             if (m == k)
                 continue;
             mg_shape S = {0};
             st = mg_eval_part_section(&a->parts[m], &pl, FLIP_FLAT, &S, err);
             if (!st && S.n)
-                st = an_bool_acc(&O, &S, MG_BOOL_UNION, err);
+                st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
         }
         if (!st && K.n && O.n && clear > 0.0 && !design) {
@@ -172,13 +173,13 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
             mg_shape D = {0};
             st = mg_eval_part_section(&design->parts[k], &pl, FLIP_FLAT, &D, err);
             if (!st && D.n && O.n)
-                st = an_bool_acc(&O, &D, MG_BOOL_DIFFERENCE, err);
+                st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
             mg_shape_free(&D);
         }
         if (!st && K.n)
-            st = an_bool(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
+            st = mg_shape_boolean(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
         if (!st && U.n)
-            st = an_bool_acc(out, &U, MG_BOOL_UNION, err);
+            st = mg_shape_boolean_into(out, &U, MG_BOOL_UNION, err);
         mg_shape_free(&K);
         mg_shape_free(&O);
         mg_shape_free(&U);
@@ -210,18 +211,18 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, 
     if (!st)
         st = unsafe_region(a, own ? NULL : design, k, ci, &box, clear, &U, gain ? &F : NULL, err);
     if (!st)
-        st = an_bool(W, &U, MG_BOOL_DIFFERENCE, &A, err);
+        st = mg_shape_boolean(W, &U, MG_BOOL_DIFFERENCE, &A, err);
     if (!st && A.n)
         st = mg_shape_open(&A, r, &C, err);
     if (!st && C.n && gain) {
         /* the area of the part's footprint (over the heights) the new region covers */
         mg_shape G = {0};
-        st = an_bool(&C, &F, MG_BOOL_INTERSECTION, &G, err);
+        st = mg_shape_boolean(&C, &F, MG_BOOL_INTERSECTION, &G, err);
         *gain = G.n ? mg_shape_area(&G) : 0.0;
         mg_shape_free(&G);
     }
     if (!st && C.n)
-        st = an_bool(&pr->shape, &C, MG_BOOL_UNION, &N, err);
+        st = mg_shape_boolean(&pr->shape, &C, MG_BOOL_UNION, &N, err);
     if (!st && C.n) {
         double a0 = mg_shape_area(&pr->shape), a1 = mg_shape_area(&N);
         if (a1 > a0 + 1e-6) {
@@ -414,7 +415,7 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
         mg_eval_part *pk = &a->parts[src.part];
         const mg_prism *pi = &pk->cuts[src.idx];
         mg_shape R = {0}, Wr = {0};
-        st = an_bool(&design->parts[src.part].cuts[src.idx].shape, &pi->shape, MG_BOOL_DIFFERENCE, &R, err);
+        st = mg_shape_boolean(&design->parts[src.part].cuts[src.idx].shape, &pi->shape, MG_BOOL_DIFFERENCE, &R, err);
         double rarea = R.n ? mg_shape_area(&R) : 0.0;
         if (!st && rarea > 1e-4)
             st = mg_shape_dilate(&R, 2.0 * src.r, &Wr, err);

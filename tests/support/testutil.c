@@ -5,6 +5,7 @@
 #include <cmocka.h>
 
 #include "testutil.h"
+#include "migumi/common.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -20,6 +21,18 @@ void mg_assert_near_impl(double a, double b, double tol, const char *as, const c
                     fabs(a - b));
         _fail(file, line);
     }
+}
+
+void mg_assert_ok_impl(int status, const struct mg_error *err, const char *call, const char *file, int line)
+{
+    if (status == MG_OK)
+        return;
+    static const char *names[] = {"ok", "input error", "I/O error", "out of memory", "unsupported", "internal error"};
+    char msg[2048] = "(no message)";
+    if (err && err->msg[0])
+        mg_error_format(err, msg, sizeof msg);
+    print_error("%s failed: %s: %s\n", call, status >= 0 && status <= 5 ? names[status] : "unknown status", msg);
+    _fail(file, line);
 }
 
 uint64_t mg_rng_next(mg_rng *r)

@@ -11,6 +11,12 @@
 void mg_assert_near_impl(double a, double b, double tol, const char *as, const char *bs,
                          const char *file, int line);
 
+/* A library call must return MG_OK; otherwise fail printing the status and the error
+ * message (err may be NULL): "call failed: input error: FILE:LINE:COL: error: ...". */
+#define assert_ok(call, err) mg_assert_ok_impl((int)(call), (err), #call, __FILE__, __LINE__)
+struct mg_error;
+void mg_assert_ok_impl(int status, const struct mg_error *err, const char *call, const char *file, int line);
+
 /* Deterministic PRNG (splitmix64 / xorshift) for property tests. */
 typedef struct mg_rng { uint64_t s; } mg_rng;
 uint64_t mg_rng_next(mg_rng *r);
