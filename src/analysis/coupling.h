@@ -1,0 +1,58 @@
+/* Private to src/analysis/coupling*.c: the two passes of the coupling metrics. */
+#ifndef MG_AN_COUPLING_H
+#define MG_AN_COUPLING_H
+
+#include "an_internal.h"
+
+#include <stdint.h>
+
+typedef struct box3 { mg_vec3 lo, hi; } box3;
+static inline void box_add(box3 *b, int axis, double v)
+{
+    mg_v3_set(&b->lo, axis, fmin(mg_v3_get(b->lo, axis), v));
+    mg_v3_set(&b->hi, axis, fmax(mg_v3_get(b->hi, axis), v));
+}
+static inline void box_merge(box3 *b, const box3 *o)
+{
+    b->lo = mg_v3_min(b->lo, o->lo);
+    b->hi = mg_v3_max(b->hi, o->hi);
+}
+static inline box3 box_empty(void)
+{
+    return (box3){{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+}
+static inline bool box_is_empty(const box3 *b) { return b->lo.x > b->hi.x; }
+static inline mg_vec3 axis_vec(int k)
+{
+    mg_vec3 e = {0, 0, 0};
+    mg_v3_set(&e, k, 1);
+    return e;
+}
+/* index of pair (a, b), a < b, of np parts */
+static inline size_t pair_index(size_t a, size_t b, size_t np) { return a * np - a * (a + 1) / 2 + (b - a - 1); }
+
+/* ---- voxel pass (coupling_voxel.c) */
+typedef struct vox_ctx {
+    const mg_eval *a, *d;
+    size_t np, npairs;
+    int L, I, J;        /* line axis and the two transverse axes */
+    long n[3];
+    double h;
+    mg_vec3 lo;
+    mg_ivals *design;   /* nlines * np: design intervals on the cell-centre lines */
+    int k;              /* samples per cell and axis (k^2 sub-lines, k points along each) */
+} vox_ctx;
+/* design intervals on every cell-centre line, and the interface boxes of the pairs */
+mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err);
+mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out, int64_t *pair_ov,
+                           int64_t *pair_gap, int64_t *tot, mg_error *err);
+
+/* ---- exact slice-wise pass (coupling_exact.c) */
+/* slices perpendicular to axis A over [wlo, whi] */
+mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling_opts *o, int A,
+                           const box3 *omega_pairs, size_t npairs, double wlo, double whi, mg_coupling *out,
+                           mg_error *err);
+/* the slice axis: from the cut normals, else the longest extent */
+int an_choose_axis(const mg_eval *a);
+
+#endif
