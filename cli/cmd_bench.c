@@ -304,14 +304,14 @@ static mg_status render_pair(const mg_joint *j, int w, int h, mg_image *out, mg_
     if (st)
         return st;
     int half = w / 2;
-    mg_render_opts ro = {0};
+    mg_render_opts ro = mg_render_opts_default();
     ro.width = half;
     ro.height = h;
     mg_image a = {0}, b = {0};
-    st = mg_render_solid(s, &ro, &a, err);
+    st = mg_render_eval(s, &ro, &a, err);
     if (!st) {
         ro.exploded = true;
-        st = mg_render_solid(s, &ro, &b, err);
+        st = mg_render_eval(s, &ro, &b, err);
     }
     if (!st) {
         out->w = 2 * half;
@@ -533,7 +533,7 @@ static void bench_method(const mg_joint *j, const mg_eval *design, int m, const 
         return;
     }
     mg_model_eval ev;
-    mg_coupling_opts co = {.tau = ba->tau, .voxels = ba->voxels};
+    mg_coupling_opts co = mg_coupling_opts_default(); co.tau = ba->tau; co.voxels = ba->voxels;
     st = mg_evaluate_model(model, design, ba->radius, &co, true, &ev, &err);
     if (st) {
         cell_error(c, &err);

@@ -352,7 +352,7 @@ int cmd_check(int argc, char **argv)
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, a.key, &des, &err);
     if (!st)
         st = mg_millability(an, NAN, a.eps, &m, &err);
-    mg_coupling_opts o = {0};
+    mg_coupling_opts o = mg_coupling_opts_default();
     o.tau = a.tau;
     o.voxels = a.voxels;
     o.voxel_samples = a.voxel_samples;

@@ -181,7 +181,7 @@ int cmd_demo(int argc, char **argv)
     if (st == MG_OK)
         st = mg_eval_new(opt, r, MG_CUTS_OPENED, 0, &optimised, &err);
     mg_model_eval e_mo = {0}, e_opt = {0};
-    mg_coupling_opts co = {.voxels = 32}; /* the voxel figures are not printed */
+    mg_coupling_opts co = mg_coupling_opts_default(); co.voxels = 32; /* the voxel figures are not printed */
     mg_eval *an_design = NULL;
     if (st == MG_OK)
         st = mg_baseline(j, MG_METHOD_MO, r, &mo_joint, &err);
@@ -220,7 +220,7 @@ int cmd_demo(int argc, char **argv)
         {"render-exploded.png", milled, true},
         {"render-optimised-exploded.png", optimised, true}};
     for (int k = 0; k < 4 && st == MG_OK; k++) {
-        mg_render_opts ro = {0};
+        mg_render_opts ro = mg_render_opts_default();
         ro.exploded = renders[k].exploded;
         if (quick) {
             ro.width = 480;
@@ -228,7 +228,7 @@ int cmd_demo(int argc, char **argv)
             ro.mesh.tolerance = 0.05;
         }
         mg_image im = {0};
-        st = mg_render_solid(renders[k].s, &ro, &im, &err);
+        st = mg_render_eval(renders[k].s, &ro, &im, &err);
         snprintf(path, sizeof path, "%s/%s", dir, renders[k].name);
         if (st == MG_OK)
             st = mg_image_write_png(&im, path, &err);

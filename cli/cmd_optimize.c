@@ -101,7 +101,7 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
         if (m < 3)
             st = mg_baseline(j, meth[m], r, &model, &err);
         mg_model_eval row;
-        mg_coupling_opts co = {.voxels = 32}; /* the voxel figures are not printed; the exact ones are */
+        mg_coupling_opts co = mg_coupling_opts_default(); co.voxels = 32; /* the voxel figures are not printed; the exact ones are */
         if (!st)
             st = mg_evaluate_model(m < 3 ? model : opt, design, r, &co, true, &row, &err);
         if (st) {

@@ -32,7 +32,7 @@ const char *const help_render =
 int cmd_render(int argc, char **argv)
 {
     bool design = false, exploded = false;
-    mg_render_opts ro = {0};
+    mg_render_opts ro = mg_render_opts_default();
     cli_solid_opts co = {.radius = NAN};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -83,7 +83,7 @@ int cmd_render(int argc, char **argv)
     mg_image im = {0};
     mg_status st = mg_eval_new(j, radius, design ? MG_CUTS_DESIGN : MG_CUTS_OPENED, key, &s, &err);
     if (st == MG_OK)
-        st = mg_render_solid(s, &ro, &im, &err);
+        st = mg_render_eval(s, &ro, &im, &err);
     if (st == MG_OK)
         st = mg_image_write_png(&im, outp, &err);
     if (st != MG_OK) {

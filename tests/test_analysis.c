@@ -104,7 +104,7 @@ static void analyse(const mg_joint *j, const mg_joint *j0, double r, bool exact,
         fprintf(stderr, "build: %s\n", err.msg);
     assert_int_equal(st, MG_OK);
     assert_int_equal(mg_eval_new(j0, 0, MG_CUTS_DESIGN, 0, &d, &err), MG_OK);
-    mg_coupling_opts o = {0};
+    mg_coupling_opts o = mg_coupling_opts_default();
     st = mg_coupling_compute(a, d, &o, &res->c, &err);
     if (st)
         fprintf(stderr, "coupling: %s\n", err.msg);
@@ -270,7 +270,7 @@ static double peg_voxel_overlap(double a, double cx, double cy, int k, double *c
     mg_eval *m = NULL, *d = NULL;
     assert_int_equal(mg_eval_new(mo, R, MG_CUTS_AS_WRITTEN, 0, &m, &err), MG_OK);
     assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &d, &err), MG_OK);
-    mg_coupling_opts o = {0};
+    mg_coupling_opts o = mg_coupling_opts_default();
     o.skip_exact = true;
     o.voxel_samples = k;
     mg_coupling c;

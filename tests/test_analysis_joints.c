@@ -62,7 +62,7 @@ static void test_joints_agree(void **state)
         mg_status st = mg_eval_new(j, NAN, MG_CUTS_OPENED, 0, &a, &err);
         if (!st)
             st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &dz, &err);
-        mg_coupling_opts o = {0};
+        mg_coupling_opts o = mg_coupling_opts_default();
         o.flatten_tol = 0.01; /* oblique sections: coarser arcs keep the sanitizer run short */
         if (!st)
             st = mg_coupling_compute(a, dz, &o, &c, &err);

@@ -164,14 +164,14 @@ static void test_dataset_joints(void **state)
         mg_eval *s = NULL;
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &s, &err);
         assert_int_equal(st, MG_OK);
-        mg_render_opts ro = {0};
+        mg_render_opts ro = mg_render_opts_default();
         ro.width = 64;
         ro.height = 48;
         ro.supersample = 1;
         ro.exploded = true;
         ro.mesh.resolution = 24;
         mg_image im = {0};
-        st = mg_render_solid(s, &ro, &im, &err);
+        st = mg_render_eval(s, &ro, &im, &err);
         if (st)
             fprintf(stderr, "%s: render: %s\n", joint_names[i], err.msg);
         assert_int_equal(st, MG_OK);

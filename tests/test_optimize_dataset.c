@@ -30,7 +30,7 @@ static void run_joint(const char *path, double r, result *res)
     mg_error_clear(&err);
     mg_joint *j = NULL, *out = NULL, *odf = NULL;
     mg_eval *design = NULL;
-    mg_coupling_opts co = {.voxels = 16}; /* the voxel figures are not used here */
+    mg_coupling_opts co = mg_coupling_opts_default(); co.voxels = 16; /* the voxel figures are not used here */
     mg_model_eval us = {0}, them = {0};
     res->ok = mg_mxg_load(path, NULL, 0, &j, &err) == MG_OK && mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err) == MG_OK &&
               mg_joint_optimize(j, r, NULL, NULL, &out, NULL, &err) == MG_OK &&

@@ -173,7 +173,7 @@ static eval evaluate(const mg_joint *model, const mg_joint *j, double r)
     mg_error err;
     mg_eval *design = NULL;
     assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err), MG_OK);
-    mg_coupling_opts co = {.voxels = 24};
+    mg_coupling_opts co = mg_coupling_opts_default(); co.voxels = 24;
     mg_model_eval m;
     assert_int_equal(mg_evaluate_model(model, design, r, &co, true, &m, &err), MG_OK);
     mg_eval_free(design);

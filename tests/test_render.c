@@ -100,7 +100,7 @@ static void test_renders(void **state)
         mg_render_opts ro = {.view = cases[k].view, .width = 400, .height = 300, .exploded = cases[k].exploded};
         ro.mesh.resolution = 64;
         mg_image im;
-        assert_int_equal(mg_render_solid(s, &ro, &im, NULL), MG_OK);
+        assert_int_equal(mg_render_eval(s, &ro, &im, NULL), MG_OK);
         assert_int_equal(im.w, 400);
         assert_int_equal(im.h, 300);
         size_t blue, orange, dark;
@@ -127,8 +127,8 @@ static void test_renders(void **state)
     mg_render_opts ro = {.width = 200, .height = 150};
     ro.mesh.resolution = 40;
     mg_image a, b;
-    assert_int_equal(mg_render_solid(s, &ro, &a, NULL), MG_OK);
-    assert_int_equal(mg_render_solid(s, &ro, &b, NULL), MG_OK);
+    assert_int_equal(mg_render_eval(s, &ro, &a, NULL), MG_OK);
+    assert_int_equal(mg_render_eval(s, &ro, &b, NULL), MG_OK);
     assert_memory_equal(a.rgb, b.rgb, 200 * 150 * 3);
     mg_image_free(&a);
     mg_image_free(&b);

@@ -65,7 +65,7 @@ typedef struct mg_pair_metrics {
 typedef struct mg_coupling_opts {
     double tau;        /* <= 0: MG_TAU_DEFAULT */
     int voxels;        /* <= 0: MG_VOXELS_DEFAULT */
-    double margin;     /* Omega dilation in mm; <= 0: 2 r + one voxel */
+    double margin;     /* Omega dilation in mm (0 allowed); NAN: 2 r + one voxel */
     int axis;          /* slice axis 1/2/3 = x/y/z; 0: chosen from the cut normals */
     int gauss;         /* Gauss-Legendre points per interval; <= 0: 5 */
     double max_step;   /* mm, longest integration interval; <= 0: extent / 32 */
@@ -76,6 +76,11 @@ typedef struct mg_coupling_opts {
                         * that it counts with its occupied fraction; 1 = the paper's
                         * cell-centre protocol; <= 0: MG_VOXEL_SAMPLES_DEFAULT; at most 8 */
 } mg_coupling_opts;
+/* tau MG_TAU_DEFAULT, voxels MG_VOXELS_DEFAULT, margin NAN (automatic), axis 0 (chosen),
+ * gauss 5, max_step 0 (extent / 32), flatten_tol MG_EVAL_FLATTEN_TOL, voxel_samples
+ * MG_VOXEL_SAMPLES_DEFAULT. Zero-initialised fields other than margin also mean their
+ * default. */
+mg_coupling_opts mg_coupling_opts_default(void);
 
 typedef struct mg_coupling {
     mg_pair_metrics *pairs;

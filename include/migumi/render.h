@@ -34,14 +34,17 @@ typedef struct mg_render_opts {
     int supersample;         /* 1..4, default 2 */
     mg_mesh_opts mesh;       /* meshing of the parts (default: from the image size) */
 } mg_render_opts;
+/* Isometric view, 960 x 720, not exploded, scale 1, supersample 2, meshing from the size
+ * (zero fields also mean these defaults). */
+mg_render_opts mg_render_opts_default(void);
 
 /* Part colour i (sRGB 0..1), cycling a fixed palette. */
 void mg_part_color(size_t i, double rgb[3]);
 /* Hex "#rrggbb" of part colour i into buf (8 bytes). */
 void mg_part_color_hex(size_t i, char buf[8]);
 
-/* Render the solid's parts at their current placement. */
-mg_status mg_render_solid(const mg_eval *s, const mg_render_opts *o, mg_image *out, mg_error *err);
+/* Render the evaluated parts at their current placement. */
+mg_status mg_render_eval(const mg_eval *s, const mg_render_opts *o, mg_image *out, mg_error *err);
 /* Render given world-space meshes; colors[i] is the palette index of mesh i. */
 mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n,
                            const mg_render_opts *o, mg_image *out, mg_error *err);
@@ -68,6 +71,8 @@ typedef struct mg_slice_opts {
     const mg_slice_marker *markers; /* drawn as red crosses with their labels */
     size_t nmarkers;
 } mg_slice_opts;
+/* No named cut (cut_part = cut = -1), 480 samples, 900 px, no title, no method. */
+mg_slice_opts mg_slice_opts_default(void);
 
 /* SVG of the section of `now` (parts at the current radius) in the plane: parts filled
  * per colour; for every cut whose plane is parallel to the section and whose removed

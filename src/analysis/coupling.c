@@ -17,15 +17,23 @@ void mg_coupling_free(mg_coupling *c)
     c->npairs = 0;
 }
 
+mg_coupling_opts mg_coupling_opts_default(void)
+{
+    return (mg_coupling_opts){.tau = MG_TAU_DEFAULT,
+                              .voxels = MG_VOXELS_DEFAULT,
+                              .margin = NAN,
+                              .gauss = 5,
+                              .flatten_tol = MG_EVAL_FLATTEN_TOL,
+                              .voxel_samples = MG_VOXEL_SAMPLES_DEFAULT};
+}
+
 /* ------------------------------------------------------------------ driver */
 
 mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
                               const mg_coupling_opts *opt, mg_coupling *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
-    mg_coupling_opts o = {0};
-    if (opt)
-        o = *opt;
+    mg_coupling_opts o = opt ? *opt : mg_coupling_opts_default();
     if (!(o.tau > 0))
         o.tau = MG_TAU_DEFAULT;
     if (o.voxels <= 0)
@@ -144,7 +152,7 @@ mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
     st = an_voxel_design(&v, iface, err);
     if (st)
         goto done;
-    double margin = o.margin > 0 ? o.margin : 2 * a->radius + v.h;
+    double margin = isnan(o.margin) ? 2 * a->radius + v.h : o.margin;
     if (!(margin >= 0))
         margin = v.h;
     box3 om_all = box_empty();

@@ -495,7 +495,7 @@ mg_status mg_render_meshes(const mg_mesh *meshes, const size_t *colors, size_t n
     return MG_OK;
 }
 
-mg_status mg_render_solid(const mg_eval *s, const mg_render_opts *o, mg_image *out, mg_error *err)
+mg_status mg_render_eval(const mg_eval *s, const mg_render_opts *o, mg_image *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     size_t n = s->nparts;
@@ -531,4 +531,9 @@ mg_status mg_render_solid(const mg_eval *s, const mg_render_opts *o, mg_image *o
     free(colors);
     free(off);
     return st;
+}
+
+mg_render_opts mg_render_opts_default(void)
+{
+    return (mg_render_opts){.view = MG_VIEW_ISO, .width = 960, .height = 720, .explode_scale = 1, .supersample = 2};
 }

@@ -510,3 +510,14 @@ mg_status mg_slice_svg(const mg_eval *now, const mg_eval *design, const mg_slice
 {
     return mg_slice_svg_stats(now, design, o, out, NULL, err);
 }
+
+mg_slice_opts mg_slice_opts_default(void)
+{
+    mg_slice_opts o;
+    memset(&o, 0, sizeof o);
+    o.cut_part = -1;
+    o.cut = -1;
+    o.samples = 480;
+    o.width_px = 900;
+    return o;
+}
