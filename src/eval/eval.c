@@ -10,6 +10,9 @@
 
 /* Relative tolerances of the line/prism tests (directions within this of parallel). */
 #define EV_PARALLEL_TOL 1e-13
+/* Part centres closer than this (relative to the joint) to the joint centre are not moved
+ * by an exploded view. */
+#define EV_CENTRE_TOL 1e-9
 
 mg_eval_opts mg_eval_opts_default(void)
 {
@@ -289,7 +292,7 @@ void mg_eval_explode_offsets(const mg_eval *e, double scale, mg_vec3 *out)
     for (size_t i = 0; i < e->nparts; i++) {
         mg_vec3 d = mg_v3_sub(box_centre(&e->parts[i]), m);
         double l = mg_v3_len(d);
-        if (l < 1e-9 * (diag + 1))
+        if (l < EV_CENTRE_TOL * (diag + 1))
             continue;
         out[i] = mg_v3_scale(d, 0.3 * diag * scale / l);
     }

@@ -6,6 +6,10 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* A cut normal within this (cosine) of the section plane counts as parallel to it, or of
+ * the plane normal as perpendicular: the section is then exact without an affine map. */
+#define EV_SECTION_PARALLEL_TOL 1e-12
+
 /* *acc = *acc - b. */
 static mg_status shape_subtract(mg_shape *acc, const mg_shape *b, mg_error *err)
 {
@@ -55,7 +59,7 @@ static mg_status prism_section(const mg_prism *pr, const mg_frame *P, const boun
     double cn = sqrt(c1 * c1 + c2 * c2);
     double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
     mg_status st;
-    if (cn <= 1e-12) {
+    if (cn <= EV_SECTION_PARALLEL_TOL) {
         if (c0 < pr->zlo || c0 > pr->zhi)
             return MG_OK;
         /* orthogonal A: inverse = transpose */
@@ -73,7 +77,7 @@ static mg_status prism_section(const mg_prism *pr, const mg_frame *P, const boun
     }
     tb += 1;
     sb += 1;
-    if (fabs(det) <= 1e-12) {
+    if (fabs(det) <= EV_SECTION_PARALLEL_TOL) {
         /* the cut normal lies in the plane: rectangles */
         double pxv = -ey, pyv = ex; /* e_perp */
         mg_vec2 D = {A[0][0] * pxv + A[0][1] * pyv, A[1][0] * pxv + A[1][1] * pyv};
