@@ -241,11 +241,50 @@ static void test_radius_validated(void **state)
     mg_joint_free(j);
 }
 
+/* A slot whose outline runs only 2 mm past the stock (less than r): opened as drawn, the
+ * bit's rounded corners leave lips at the stock face; air-free, the bit runs out into the
+ * air and only the two inner corners stay rounded: the removed area is exactly
+ * (the cut frame of normal +Z has u = -Y, v = +X: the slot is X in [10, 32], Y in [10, 20])
+ * 20 x 10 - 2 (1 - pi / 4) r^2. */
+static void test_air_free(void **state)
+{
+    (void)state;
+    const char *src = "part block {\n"
+                      "  stock box(min = [0, 0, 0], max = [30, 30, 30])\n"
+                      "  cut slot { plane origin [0, 0, 30] normal [0, 0, 1]; depth 10; profile rect(min = [-20, 10], max = [-10, 32]) }\n"
+                      "}\n";
+    mg_joint *j = NULL;
+    mg_error err;
+    assert_ok(mg_mxg_parse(src, strlen(src), "slot.mxg", NULL, 0, &j, &err), &err);
+    const double r = 3.175;
+    double area[2];
+    for (int af = 0; af < 2; af++) {
+        mg_eval_opts o = mg_eval_opts_default();
+        o.radius = r;
+        o.air_free = af;
+        mg_eval *e = NULL;
+        assert_ok(mg_eval_build(j, &o, &e, &err), &err);
+        mg_frame f;
+        assert_ok(mg_frame_from_normal((mg_vec3){0, 0, 25}, (mg_vec3){0, 0, 1}, &f, &err), &err);
+        mg_shape s = {0};
+        assert_ok(mg_eval_part_section(&e->parts[0], &f, 0, &s, &err), &err);
+        area[af] = mg_shape_area(&s);
+        mg_shape_free(&s);
+        /* a point just inside the stock face at the slot's far corner: a lip unless air-free */
+        assert_int_equal(mg_eval_part_contains(&e->parts[0], (mg_vec3){29.9, 10.05, 25}), !af);
+        mg_eval_free(e);
+    }
+    assert_near(area[1], 900 - (200 - 2 * (1 - MG_PI / 4) * r * r), 1e-9);
+    assert_true(area[0] > area[1] + 0.1);
+    mg_joint_free(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_boundary_is_inside),
         cmocka_unit_test(test_radius_validated),
+        cmocka_unit_test(test_air_free),
         cmocka_unit_test(test_queries_agree_on_dataset),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
