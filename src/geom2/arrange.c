@@ -287,6 +287,9 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
         l.v[k].y = s.y;
         l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
     }
+    for (size_t k = 0; k < np; k++)
+        if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol))
+            l.v[k].bulge = 0.0;
     l.n = simplify_loop(l.v, l.n, tol);
     double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */

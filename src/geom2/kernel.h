@@ -19,6 +19,14 @@
 #define MG_PROBE_FACTOR 8.0
 #define MG_COINCIDE_FACTOR 4.0
 #define MG_REPAIR_FACTOR 1e4 /* stitching repairs gaps up to this many tol (1e-5 S) */
+/* An arc whose sagitta (|bulge| * chord / 2) is at most MG_FLAT_FACTOR * tol is the same
+ * curve as its chord within tolerance, and its centre (at about chord / (4 |bulge|))
+ * would be too far away to compute end points or intersections from: it is read as a
+ * line (on input and on output of every operation). */
+#define MG_FLAT_FACTOR 1.0
+/* An offset reads a corner whose turn is within this angle (radians) of +-pi as a
+ * reversal with the sign of the offset distance (see offset.c). */
+#define MG_REVERSAL_ANGLE 1e-3
 
 /* A segment with its derived geometry. Arcs have |sweep| <= 2*pi here; the
  * arrangement only ever holds arcs with |sweep| <= pi. */
@@ -64,6 +72,8 @@ bool mg_angle_on_arc(double ang, double a0, double sweep);
 mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **out, size_t *n,
                            size_t *cap, mg_error *err);
 double mg_scale_of_loops(const mg_loop *loops, size_t n);
+/* Is the segment a -> b (bulge a.bulge) an arc flat enough to be read as a line? */
+bool mg_bulge_is_flat(mg_vertex a, mg_vertex b, double tol);
 
 /* ---- bounding volume hierarchy over segments ---- */
 typedef struct bvh_node {

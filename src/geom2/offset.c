@@ -101,8 +101,28 @@ static mg_status raw_offset_loop(const gseg *g, size_t m, double d, double tol, 
         }
         mg_vec2 t1 = gseg_tangent(s, 1.0), t2 = gseg_tangent(nx, 0.0);
         double phi = atan2(t1.x * t2.y - t1.y * t2.x, t1.x * t2.x + t1.y * t2.y);
-        if (fabs(phi) >= MG_PI * (1.0 - 1e-12))
-            phi = d > 0 ? MG_PI : -MG_PI;
+        /* Near a reversal atan2 cannot tell a tip whose sides just miss (turn
+         * +-(pi - delta)) from one whose sides cross within tolerance (-+(pi + delta));
+         * a valid shape has such crossings up to delta ~ sqrt(tol * curvature), far
+         * above any fixed epsilon. The cap must go round the tip on the offset side:
+         * read the turn with the sign of d. Where that reading is wrong (a crack
+         * narrower than MG_REVERSAL_ANGLE), the cap lies inside the material (or
+         * outside it for d < 0) and the filter drops it; the other join would have
+         * been dropped as well. */
+        if (MG_PI - fabs(phi) <= MG_REVERSAL_ANGLE && (phi > 0) != (d > 0))
+            phi += d > 0 ? 2.0 * MG_PI : -2.0 * MG_PI;
+        if (fabs(phi) > MG_PI) {
+            /* the arrangement takes arcs of at most a half turn: split the cap */
+            mg_vec2 v = s->b, u = {Q.x - v.x, Q.y - v.y};
+            double c = cos(0.5 * phi), sn = sin(0.5 * phi);
+            mg_vec2 M = {v.x + c * u.x - sn * u.y, v.y + sn * u.x + c * u.y};
+            st = push(out, n, cap, Q, M, tan(phi / 8.0), err);
+            if (st == MG_OK)
+                st = push(out, n, cap, M, P2, tan(phi / 8.0), err);
+            if (st != MG_OK)
+                return st;
+            continue;
+        }
         st = push(out, n, cap, Q, P2, tan(phi / 4.0), err);
         if (st != MG_OK)
             return st;

@@ -454,9 +454,17 @@ static mg_status push_seg(gseg **out, size_t *n, size_t *cap, const gseg *g, mg_
     return MG_OK;
 }
 
+bool mg_bulge_is_flat(mg_vertex a, mg_vertex b, double tol)
+{
+    /* the sagitta of an arc is |bulge| * chord / 2: the chord is within it of the arc */
+    return a.bulge != 0.0 && fabs(a.bulge) <= 1.0 &&
+           0.5 * fabs(a.bulge) * hypot(b.x - a.x, b.y - a.y) <= MG_FLAT_FACTOR * tol;
+}
+
 mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **out, size_t *n,
                            size_t *cap, mg_error *err)
 {
+    double ftol = MG_TOL_REL * mg_scale_of_loops(loops, nloops);
     for (size_t li = 0; li < nloops; li++) {
         const mg_loop *l = &loops[li];
         for (size_t i = 0; i < l->n; i++) {
@@ -468,7 +476,7 @@ mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **
                 continue;
             gseg g;
             if (fabs(va.bulge) <= 1.0) {
-                gseg_make(&g, a, b, va.bulge);
+                gseg_make(&g, a, b, mg_bulge_is_flat(va, vb, ftol) ? 0.0 : va.bulge);
                 g.tag = tag;
                 mg_status st = push_seg(out, n, cap, &g, err);
                 if (st != MG_OK)
