@@ -233,7 +233,7 @@ static bool can_merge(mg_vertex A, mg_vertex B, mg_vertex C, double tol, double 
         return false;
     if (hypot(C.x - A.x, C.y - A.y) <= tol)
         return false;
-    *nb = tan(sw / 4.0);
+    *nb = fmax(-1.0, fmin(1.0, tan(sw / 4.0))); /* a half turn within the slack above */
     return true;
 }
 
