@@ -103,6 +103,34 @@ bool mg_seg_arc(mg_vertex a, mg_vertex b, mg_arc *out); /* false for a straight 
 
 /* ==== The kernel proper (src/geom2/): see docs/geometry.md ==================== */
 
+/* A segment with its arc geometry computed once (src/geom2/seg.c): the prepared form
+ * every kernel query works on. Arcs flatter than the kernel tolerance are lines. */
+typedef struct mg_seg {
+    mg_vec2 a, b;     /* end points */
+    double bulge;     /* 0 for a line */
+    int arc;          /* 1 for a circular arc */
+    mg_vec2 c;        /* arc centre */
+    double r;         /* arc radius */
+    double a0, sweep; /* arc start angle and signed sweep (+ = counter-clockwise) */
+    mg_bbox2 bb;      /* exact bounding box */
+    int tag;          /* operand id (kernel bookkeeping) */
+    int loop;         /* loop index in the source shape */
+} mg_seg;
+/* Segment a -> b with the given bulge (a bulge that gives no finite circle is a line). */
+void mg_seg_make(mg_seg *s, mg_vec2 a, mg_vec2 b, double bulge);
+double mg_seg_length(const mg_seg *s);
+/* Point and unit tangent (direction of travel) at parameter t in [0, 1] (arcs: the
+ * fraction of the sweep). */
+mg_vec2 mg_seg_point(const mg_seg *s, double t);
+mg_vec2 mg_seg_tangent(const mg_seg *s, double t);
+/* Distance from p to the segment; the closest point in *q (may be NULL). No
+ * trigonometry for arcs of at most a half turn. */
+double mg_seg_nearest(const mg_seg *s, mg_vec2 p, mg_vec2 *q);
+/* Parameters t (at most 2, returned count) where the line p + t dir meets the segment,
+ * tangencies counted once. End points on the line are found within a relative slack
+ * (a query may get an extra parameter, never miss one). No trigonometry. */
+int mg_seg_line_hits(const mg_seg *s, mg_vec2 p, mg_vec2 dir, double t[2]);
+
 /* Area (signed: + for CCW), perimeter, orientation. */
 double mg_loop_signed_area(const mg_loop *l);
 double mg_loop_perimeter(const mg_loop *l);
@@ -143,20 +171,42 @@ mg_status mg_shape_mill_path(const mg_shape *s, double r, mg_shape *out, mg_erro
  * into why (if non-NULL). */
 bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap);
 
-/* A prepared shape for many distance queries: a BVH over its segments, O(log n) per
- * query instead of O(n). The shape is copied; even-odd sign as mg_shape_sdf. */
-typedef struct mg_shape_index mg_shape_index;
-mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *err);
-double mg_shape_index_sdf(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *grad);
-bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p);
-void mg_shape_index_free(mg_shape_index *ix);
-
-
 /* ---- 1D interval sets (src/geom2/ivals.c): sorted, disjoint, closed ---- */
 typedef struct mg_ivals {
     double *t;   /* 2 * n values: [t[2i], t[2i+1]] */
     size_t n, cap;
 } mg_ivals;
+/* A prepared shape for many point and line queries: the segments with their arc
+ * geometry cached (mg_seg) and a BVH over them, O(log n) per point query instead of
+ * O(n), no allocation and no trigonometry per query. The shape is copied; even-odd
+ * rule as mg_shape_sdf. Queries are thread-safe (the index is read-only). */
+typedef struct mg_shape_index mg_shape_index;
+mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *err);
+void mg_shape_index_free(mg_shape_index *ix);
+/* The indexed copy of the shape, its exact bounding box (empty: min > max), its
+ * segments (arcs of more than a half turn split in two) and the tolerance the queries
+ * use (1e-9 times the shape's scale). */
+const mg_shape *mg_shape_index_shape(const mg_shape_index *ix);
+mg_bbox2 mg_shape_index_bbox(const mg_shape_index *ix);
+const mg_seg *mg_shape_index_segs(const mg_shape_index *ix, size_t *n);
+double mg_shape_index_tol(const mg_shape_index *ix);
+/* Exact signed distance (negative inside) and its gradient; INFINITY when empty. */
+double mg_shape_index_sdf(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *grad);
+/* Even-odd membership; a point on the boundary may go either way (use
+ * mg_shape_index_sdf <= tol for the closed shape). */
+bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p);
+/* Witness: the distance from p to the boundary (INFINITY when empty), the closest
+ * boundary point in *point and the shape's outward unit normal there in *normal (the
+ * SDF gradient; at a corner the direction from the corner to p, turned out of the
+ * shape). Either pointer may be NULL. */
+double mg_shape_index_nearest(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *point, mg_vec2 *normal);
+/* Exact intervals of the line p + t d inside the closed shape (boundary included, so a
+ * line along an edge gets that edge's interval), clipped to [t0, t1] (infinite bounds
+ * allowed). Only out grows; d must not be zero. */
+mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double t0, double t1,
+                              mg_ivals *out, mg_error *err);
+
+
 typedef enum mg_ivop { MG_IV_UNION, MG_IV_INTER, MG_IV_DIFF, MG_IV_XOR } mg_ivop;
 void mg_ivals_free(mg_ivals *s);
 static inline void mg_ivals_clear(mg_ivals *s) { s->n = 0; }
@@ -168,7 +218,8 @@ mg_status mg_ivals_combine(const mg_ivals *a, const mg_ivals *b, mg_ivop op, mg_
 /* out = points covered by at least two of the sets. */
 mg_status mg_ivals_atleast2(const mg_ivals *const *sets, size_t n, mg_ivals *out, mg_error *err);
 double mg_ivals_length(const mg_ivals *s);
-/* Intervals of the 2D line p + t d inside a shape (any t; closed shape). */
+/* Intervals of the 2D line p + t d inside a shape (any t; closed shape). The same code
+ * as mg_shape_index_line on a temporary index: for many lines, prepare the shape. */
 mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err);
 
 /* Sampling by arc length (src/geom2/sample.c). Points spaced at most `spacing` apart

@@ -181,8 +181,8 @@ int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag)
 
 void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
 {
-    mg_vec2 m = gseg_point(rep, 0.5);
-    mg_vec2 t = gseg_tangent(rep, 0.5);
+    mg_vec2 m = mg_seg_point(rep, 0.5);
+    mg_vec2 t = mg_seg_tangent(rep, 0.5);
     mg_vec2 n = {-t.y, t.x};
     left->x = m.x + delta * n.x;
     left->y = m.y + delta * n.y;
@@ -199,7 +199,7 @@ typedef struct dedge {
 
 static mg_vec2 dedge_tangent(const gseg *p, int rev, int at_end)
 {
-    mg_vec2 t = gseg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
+    mg_vec2 t = mg_seg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
     if (rev) {
         t.x = -t.x;
         t.y = -t.y;
@@ -238,7 +238,7 @@ static bool can_merge(mg_vertex A, mg_vertex B, mg_vertex C, double tol, double 
 }
 
 /* Merge collinear lines and co-circular arcs; returns the new vertex count. */
-static size_t simplify_loop(mg_vertex *v, size_t n, double tol)
+size_t arr_simplify_loop(mg_vertex *v, size_t n, double tol)
 {
     bool changed = true;
     int guard = 0;
@@ -290,7 +290,7 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
     for (size_t k = 0; k < np; k++)
         if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol))
             l.v[k].bulge = 0.0;
-    l.n = simplify_loop(l.v, l.n, tol);
+    l.n = arr_simplify_loop(l.v, l.n, tol);
     double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
     if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
@@ -524,7 +524,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             if (o->a.x != vpos[va].x || o->a.y != vpos[va].y || o->b.x != vpos[vb].x ||
                 o->b.y != vpos[vb].y) {
                 gseg g;
-                gseg_make(&g, vpos[va], vpos[vb], o->bulge);
+                mg_seg_make(&g, vpos[va], vpos[vb], o->bulge);
                 g.tag = o->tag;
                 A.pieces[m] = g;
             } else if (m != i) {
@@ -589,13 +589,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             members[nm] = pi;
             dirs[nm++] = 1;
             size_t kmax = pva[pi] < pvb[pi] ? pvb[pi] : pva[pi];
-            mg_vec2 mid = gseg_point(&A.pieces[pi], 0.5);
+            mg_vec2 mid = mg_seg_point(&A.pieces[pi], 0.5);
             for (size_t y = x + 1; y < b; y++) {
                 size_t pj = order[y];
                 size_t kj = pva[pj] < pvb[pj] ? pvb[pj] : pva[pj];
                 if (group[pj] != NONE || kj != kmax)
                     continue;
-                mg_vec2 mj = gseg_point(&A.pieces[pj], 0.5);
+                mg_vec2 mj = mg_seg_point(&A.pieces[pj], 0.5);
                 if (dist2(mid, mj) > ctol * ctol)
                     continue;
                 group[pj] = pi;
@@ -666,7 +666,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
                     if (best == NONE)
                         break;
                     gseg *pc = &A.pieces[A.npieces];
-                    gseg_make(pc, vpos[u], vpos[best], 0.0);
+                    mg_seg_make(pc, vpos[u], vpos[best], 0.0);
                     E[ne].piece = A.npieces++;
                     E[ne].rev = 0;
                     E[ne].from = u;

@@ -133,7 +133,7 @@ double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg)
                 if (bb_dist2(&s->bb, p) >= best * best)
                     continue;
                 mg_vec2 qq;
-                double d = gseg_dist(s, p, &qq);
+                double d = mg_seg_nearest(s, p, &qq);
                 if (d < best) {
                     best = d;
                     bq = qq;
@@ -163,6 +163,11 @@ double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg)
 
 bool bvh_any_within(const bvh *t, mg_vec2 p, double r)
 {
+    return bvh_any_within_skip(t, p, r, -1);
+}
+
+bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
+{
     if (t->nnodes == 0)
         return false;
     double r2 = r * r;
@@ -176,9 +181,9 @@ bool bvh_any_within(const bvh *t, mg_vec2 p, double r)
         if (nd->left < 0) {
             for (int32_t i = nd->start; i < nd->start + nd->count; i++) {
                 const gseg *s = &t->segs[t->idx[i]];
-                if (bb_dist2(&s->bb, p) >= r2)
+                if (bb_dist2(&s->bb, p) >= r2 || (skip_loop >= 0 && s->loop == skip_loop))
                     continue;
-                if (gseg_dist(s, p, NULL) < r)
+                if (mg_seg_nearest(s, p, NULL) < r)
                     return true;
             }
             continue;
@@ -192,6 +197,11 @@ bool bvh_any_within(const bvh *t, mg_vec2 p, double r)
 }
 
 int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)
+{
+    return bvh_parity_skip(t, p, axis, tag, -1);
+}
+
+int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop)
 {
     if (t->nnodes == 0)
         return 0;
@@ -226,7 +236,7 @@ int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)
         if (nd->left < 0) {
             for (int32_t i = nd->start; i < nd->start + nd->count; i++) {
                 const gseg *s = &t->segs[t->idx[i]];
-                if (tag >= 0 && s->tag != tag)
+                if ((tag >= 0 && s->tag != tag) || (skip_loop >= 0 && s->loop == skip_loop))
                     continue;
                 cnt += gseg_ray_cross(s, p, axis);
             }
@@ -240,12 +250,63 @@ int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)
     return cnt & 1;
 }
 
-double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad)
+/* ---- candidate pairs: a dual traversal of the tree against itself ---- */
+static inline bool bb_overlap(const mg_bbox2 *a, const mg_bbox2 *b, double pad)
 {
-    mg_vec2 q;
+    return a->minx <= b->maxx + pad && b->minx <= a->maxx + pad && a->miny <= b->maxy + pad &&
+           b->miny <= a->maxy + pad;
+}
+
+static int pairs_rec(const bvh *t, int32_t x, int32_t y, double pad, bvh_pair_fn fn, void *user)
+{
+    const bvh_node *a = &t->nodes[x], *b = &t->nodes[y];
+    if (!bb_overlap(&a->bb, &b->bb, pad))
+        return 0;
+    if (a->left < 0 && b->left < 0) {
+        for (int32_t i = a->start; i < a->start + a->count; i++)
+            for (int32_t j = x == y ? i + 1 : b->start; j < b->start + b->count; j++) {
+                size_t si = (size_t)t->idx[i], sj = (size_t)t->idx[j];
+                if (!bb_overlap(&t->segs[si].bb, &t->segs[sj].bb, pad))
+                    continue;
+                int rc = si < sj ? fn(si, sj, user) : fn(sj, si, user);
+                if (rc)
+                    return rc;
+            }
+        return 0;
+    }
+    int rc;
+    if (x == y) {
+        if ((rc = pairs_rec(t, a->left, a->left, pad, fn, user)) != 0)
+            return rc;
+        if ((rc = pairs_rec(t, a->right, a->right, pad, fn, user)) != 0)
+            return rc;
+        return pairs_rec(t, a->left, a->right, pad, fn, user);
+    }
+    /* descend into the bigger node (or the only inner one) */
+    bool split_a = b->left < 0 || (a->left >= 0 && a->count >= b->count);
+    const bvh_node *sp = split_a ? a : b;
+    int32_t other = split_a ? y : x;
+    if ((rc = pairs_rec(t, sp->left, other, pad, fn, user)) != 0)
+        return rc;
+    return pairs_rec(t, sp->right, other, pad, fn, user);
+}
+
+int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user)
+{
+    if (t->nnodes == 0)
+        return 0;
+    return pairs_rec(t, 0, 0, pad, fn, user);
+}
+
+/* Signed distance, closest point *q and the SDF gradient (the outward normal). */
+static double bvh_witness(const bvh *t, mg_vec2 p, mg_vec2 *qout, mg_vec2 *grad)
+{
+    mg_vec2 q = p;
     size_t si = 0;
     double d = bvh_nearest(t, p, &q, &si);
     double sg = bvh_parity(t, p, -1, -1) ? -1.0 : 1.0;
+    if (qout)
+        *qout = q;
     if (grad) {
         double dx = p.x - q.x, dy = p.y - q.y, L = hypot(dx, dy);
         if (L > 0) {
@@ -255,7 +316,7 @@ double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad)
             /* on the boundary: the normal at the nearest point itself (arcs turn) */
             const gseg *g = &t->segs[si];
             double tq = g->arc ? gseg_param(g, q, 1e-6 * (1.0 + g->r)) : 0.5;
-            mg_vec2 tg = gseg_tangent(g, tq >= 0.0 ? tq : 0.5);
+            mg_vec2 tg = mg_seg_tangent(g, tq >= 0.0 ? tq : 0.5);
             /* turned to point out of the solid (checked just beside p) */
             double h = 1e-7 * (1.0 + fabs(p.x) + fabs(p.y));
             mg_vec2 probe = {p.x + h * tg.y, p.y - h * tg.x};
@@ -269,11 +330,18 @@ double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad)
     return sg * d;
 }
 
+double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad)
+{
+    return bvh_witness(t, p, NULL, grad);
+}
+
 /* ---- public prepared shape ---- */
 struct mg_shape_index {
+    mg_shape shape; /* the indexed copy */
     gseg *segs;
     size_t n;
     bvh tree;
+    double tol;
 };
 
 mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *err)
@@ -283,16 +351,45 @@ mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *
     if (!ix)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     size_t cap = 0;
-    mg_status st = gsegs_from_loops(s->loops, s->n, 0, &ix->segs, &ix->n, &cap, err);
+    mg_status st = mg_shape_copy(&ix->shape, s, err);
+    if (st == MG_OK)
+        st = gsegs_from_loops(s->loops, s->n, 0, &ix->segs, &ix->n, &cap, err);
     if (st == MG_OK)
         st = bvh_build(&ix->tree, ix->segs, ix->n, err);
     if (st != MG_OK) {
         mg_shape_index_free(ix);
         return st;
     }
+    ix->tol = MG_TOL_REL * mg_scale_of_loops(s->loops, s->n);
     *out = ix;
     return MG_OK;
 }
+
+void mg_shape_index_free(mg_shape_index *ix)
+{
+    if (!ix)
+        return;
+    bvh_free(&ix->tree);
+    free(ix->segs);
+    mg_shape_free(&ix->shape);
+    free(ix);
+}
+
+const mg_shape *mg_shape_index_shape(const mg_shape_index *ix) { return &ix->shape; }
+
+mg_bbox2 mg_shape_index_bbox(const mg_shape_index *ix)
+{
+    mg_bbox2 empty = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+    return ix->tree.nnodes ? ix->tree.nodes[0].bb : empty;
+}
+
+const mg_seg *mg_shape_index_segs(const mg_shape_index *ix, size_t *n)
+{
+    *n = ix->n;
+    return ix->segs;
+}
+
+double mg_shape_index_tol(const mg_shape_index *ix) { return ix->tol; }
 
 double mg_shape_index_sdf(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *grad)
 {
@@ -309,11 +406,171 @@ bool mg_shape_index_contains(const mg_shape_index *ix, mg_vec2 p)
     return ix && ix->n && bvh_parity(&ix->tree, p, -1, -1);
 }
 
-void mg_shape_index_free(mg_shape_index *ix)
+double mg_shape_index_nearest(const mg_shape_index *ix, mg_vec2 p, mg_vec2 *point, mg_vec2 *normal)
 {
-    if (!ix)
-        return;
-    bvh_free(&ix->tree);
-    free(ix->segs);
-    free(ix);
+    if (!ix || ix->n == 0) {
+        if (point)
+            *point = p;
+        if (normal)
+            normal->x = normal->y = 0;
+        return INFINITY;
+    }
+    return fabs(bvh_witness(&ix->tree, p, point, normal));
+}
+
+/* ---- line queries ---- */
+
+/* Clip [*lo, *hi] of the line p + t d to box b (slab method); false if empty. */
+static bool clip_box(const mg_bbox2 *b, mg_vec2 p, mg_vec2 d, double *lo, double *hi)
+{
+    const double pc[2] = {p.x, p.y}, dc[2] = {d.x, d.y};
+    const double bl[2] = {b->minx, b->miny}, bh[2] = {b->maxx, b->maxy};
+    for (int k = 0; k < 2; k++) {
+        if (dc[k] == 0) {
+            if (pc[k] < bl[k] || pc[k] > bh[k])
+                return false;
+            continue;
+        }
+        double ta = (bl[k] - pc[k]) / dc[k], tb = (bh[k] - pc[k]) / dc[k];
+        if (ta > tb) {
+            double x = ta;
+            ta = tb;
+            tb = x;
+        }
+        if (ta > *lo)
+            *lo = ta;
+        if (tb < *hi)
+            *hi = tb;
+    }
+    return *lo <= *hi;
+}
+
+/* Grow an interval set's storage to hold at least n doubles. */
+static mg_status ivals_reserve(mg_ivals *s, size_t n, mg_error *err)
+{
+    if (2 * s->cap >= n)
+        return MG_OK;
+    size_t nc = s->cap ? s->cap : 8;
+    while (2 * nc < n)
+        nc *= 2;
+    double *t = realloc(s->t, 2 * nc * sizeof *t);
+    if (!t)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (intervals)");
+    s->t = t;
+    s->cap = nc;
+    return MG_OK;
+}
+
+static void sort_doubles(double *t, size_t n)
+{
+    for (size_t i = 1; i < n; i++) { /* few values per line */
+        double x = t[i];
+        size_t j = i;
+        while (j > 0 && t[j - 1] > x) {
+            t[j] = t[j - 1];
+            j--;
+        }
+        t[j] = x;
+    }
+}
+
+/* Collect the line's hits with the segments into out->t (as scratch), culled by the
+ * BVH against the clipped span [lo, hi]. */
+static mg_status collect_hits(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double lo, double hi,
+                              double pad, mg_ivals *out, size_t *nt, mg_error *err)
+{
+    int32_t stack[128];
+    int sp = 0;
+    stack[sp++] = 0;
+    while (sp > 0) {
+        const bvh_node *nd = &ix->tree.nodes[stack[--sp]];
+        mg_bbox2 b = {nd->bb.minx - pad, nd->bb.miny - pad, nd->bb.maxx + pad, nd->bb.maxy + pad};
+        double a = lo, z = hi;
+        if (!clip_box(&b, p, d, &a, &z))
+            continue;
+        if (nd->left >= 0) {
+            if (sp + 2 <= 128) {
+                stack[sp++] = nd->left;
+                stack[sp++] = nd->right;
+            }
+            continue;
+        }
+        for (int32_t i = nd->start; i < nd->start + nd->count; i++) {
+            double th[2];
+            int k = mg_seg_line_hits(&ix->segs[ix->tree.idx[i]], p, d, th);
+            for (int j = 0; j < k; j++) {
+                if (th[j] <= lo || th[j] >= hi)
+                    continue;
+                mg_status st = ivals_reserve(out, *nt + 1, err);
+                if (st != MG_OK)
+                    return st;
+                out->t[(*nt)++] = th[j];
+            }
+        }
+    }
+    return MG_OK;
+}
+
+/* Does the piece [a, b] of the line (midpoint q) run along the boundary? (the shape is
+ * closed: such a piece is inside) */
+static bool along_boundary(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double a, double b, mg_vec2 q)
+{
+    mg_vec2 pa = {p.x + a * d.x, p.y + a * d.y}, pb = {p.x + b * d.x, p.y + b * d.y};
+    return bvh_any_within(&ix->tree, q, ix->tol) && bvh_any_within(&ix->tree, pa, ix->tol) &&
+           bvh_any_within(&ix->tree, pb, ix->tol);
+}
+
+mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double t0, double t1,
+                              mg_ivals *out, mg_error *err)
+{
+    mg_ivals_clear(out);
+    if (!(d.x * d.x + d.y * d.y > 0) || !isfinite(d.x) || !isfinite(d.y))
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "zero or non-finite line direction");
+    if (!ix || ix->n == 0 || !(t0 <= t1))
+        return MG_OK;
+    double pad = 2.0 * ix->tol;
+    mg_bbox2 bb = ix->tree.nodes[0].bb;
+    mg_bbox2 big = {bb.minx - pad, bb.miny - pad, bb.maxx + pad, bb.maxy + pad};
+    double lo = t0, hi = t1;
+    if (!clip_box(&big, p, d, &lo, &hi) || !(hi > lo))
+        return MG_OK;
+    size_t nt = 0;
+    mg_status st = ivals_reserve(out, 2, err);
+    if (st == MG_OK) {
+        out->t[nt++] = lo;
+        st = collect_hits(ix, p, d, lo, hi, pad, out, &nt, err);
+    }
+    if (st == MG_OK)
+        st = ivals_reserve(out, 2 * (nt + 1), err);
+    if (st != MG_OK)
+        return st;
+    out->t[nt++] = hi;
+    sort_doubles(out->t + 1, nt - 2);
+    /* move the break points to the top half; intervals are written from the bottom
+     * (interval c reads break points c and up, never overwritten) */
+    double *bp = out->t + nt;
+    for (size_t k = nt; k-- > 0;)
+        bp[k] = out->t[k];
+    double eps = 1e-12 * (hi - lo);
+    size_t m = 0;
+    for (size_t k = 1; k < nt; k++) {
+        double a = bp[k - 1], b = bp[k];
+        if (b - a <= eps)
+            continue;
+        double tm = 0.5 * (a + b);
+        mg_vec2 q = {p.x + tm * d.x, p.y + tm * d.y};
+        if (!bvh_parity(&ix->tree, q, -1, -1) && !along_boundary(ix, p, d, a, b, q))
+            continue;
+        /* merge with the previous interval when they touch (or only a duplicate
+         * break point lies between them) */
+        if (m > 0 && a - out->t[2 * m - 1] <= eps) {
+            out->t[2 * m - 1] = b;
+            continue;
+        }
+        out->t[2 * m] = a;
+        out->t[2 * m + 1] = b;
+        m++;
+    }
+    out->n = m;
+    return MG_OK;
 }

@@ -28,33 +28,20 @@
  * reversal with the sign of the offset distance (see offset.c). */
 #define MG_REVERSAL_ANGLE 1e-3
 
-/* A segment with its derived geometry. Arcs have |sweep| <= 2*pi here; the
- * arrangement only ever holds arcs with |sweep| <= pi. */
-typedef struct gseg {
-    mg_vec2 a, b;
-    double bulge;
-    int arc;       /* 1 if a circular arc */
-    mg_vec2 c;     /* arc centre */
-    double r;      /* arc radius */
-    double a0, sw; /* start angle, signed sweep */
-    mg_bbox2 bb;   /* exact bounding box */
-    int tag;       /* operand id in an arrangement */
-    int loop;      /* source loop index (offsets) */
-} gseg;
+/* The kernel's segment is the public mg_seg (geom2.h); tag = operand id in an
+ * arrangement, loop = source loop. The arrangement only ever holds arcs with
+ * |sweep| <= pi. */
+typedef mg_seg gseg;
+/* Old names, kept for src/solid until it moves to the public mg_seg_* API. */
+#define gseg_make mg_seg_make
+#define gseg_dist mg_seg_nearest
+#define gseg_tangent mg_seg_tangent
 
-void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge);
 /* The piece of parent between parameters t0 < t1 with end points a, b (known to lie
  * on the parent within tolerance): inherits the centre and radius. */
 void gseg_make_sub(gseg *s, const gseg *parent, mg_vec2 a, mg_vec2 b, double t0, double t1);
-double gseg_length(const gseg *s);
-/* Point at parameter t in [0, 1] (arcs: fraction of the sweep). */
-mg_vec2 gseg_point(const gseg *s, double t);
-/* Unit tangent at parameter t. */
-mg_vec2 gseg_tangent(const gseg *s, double t);
 /* Signed curvature (+ turns left). */
 double gseg_curvature(const gseg *s);
-/* Distance from p to the segment; closest point in *q (may be NULL). */
-double gseg_dist(const gseg *s, mg_vec2 p, mg_vec2 *q);
 /* Number of crossings of the ray from p in +x (axis 0), +y (1), -x (2) or -y (3)
  * with the segment, with the half-open rule in the other coordinate (exact parity for points
  * not on the boundary). */
@@ -100,6 +87,14 @@ bool bvh_any_within(const bvh *t, mg_vec2 p, double r);
  * all). axis 0: along x, 1: along y, in the direction (+ or -) that leaves the
  * index's box soonest; axis -1: the shortest of all four directions. */
 int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag);
+/* bvh_any_within / bvh_parity ignoring the segments of one source loop (skip_loop < 0:
+ * none). */
+bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop);
+int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop);
+/* Every pair i < j of segments whose boxes overlap within pad, by a dual traversal of
+ * the tree (O(n log n + k)); fn returns non-zero to stop (that value is returned). */
+typedef int (*bvh_pair_fn)(size_t i, size_t j, void *user);
+int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user);
 /* Signed distance to a valid shape's segments (even-odd sign; negative inside). */
 double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad);
 
@@ -128,6 +123,16 @@ int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag);
 /* Side probe points of a piece at distance delta: left and right of its midpoint;
  * *axis gets the ray axis to use (the one most transversal to the piece). */
 void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);
+
+/* Merge collinear lines and co-circular arcs of a stitched loop; returns the new
+ * vertex count. */
+size_t arr_simplify_loop(mg_vertex *v, size_t n, double tol);
+
+/* Nesting-depth parity of every loop of non-crossing loops (odd[i] = 1: inside an odd
+ * number of others), from a point of each loop clear of the other loops, by the tree t
+ * over their segments g (g[k].loop set). False if some loop has no such point. */
+bool loops_depth_parity(const gseg *g, size_t ng, const bvh *t, double tol, size_t nloops,
+                        unsigned char *odd);
 
 /* Segments of a shape with every loop re-oriented by its nesting depth (outer CCW,
  * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. */

@@ -79,7 +79,7 @@ static double loops_dist_parity(const mg_loop *loops, size_t nl, mg_vec2 p, mg_v
                 continue;
             gseg g;
             mg_vec2 pa = {a.x, a.y}, pb = {b.x, b.y};
-            gseg_make(&g, pa, pb, a.bulge);
+            mg_seg_make(&g, pa, pb, a.bulge);
             cross += gseg_ray_cross(&g, p, 0);
             /* cheap bbox lower bound */
             double dx = fmax(fmax(g.bb.minx - p.x, p.x - g.bb.maxx), 0.0);
@@ -87,7 +87,7 @@ static double loops_dist_parity(const mg_loop *loops, size_t nl, mg_vec2 p, mg_v
             if (dx * dx + dy * dy > best * best)
                 continue;
             mg_vec2 qq;
-            double d = gseg_dist(&g, p, &qq);
+            double d = mg_seg_nearest(&g, p, &qq);
             if (d < best) {
                 best = d;
                 q = qq;
@@ -95,7 +95,7 @@ static double loops_dist_parity(const mg_loop *loops, size_t nl, mg_vec2 p, mg_v
                  * tangent turns along the segment; a point on the boundary has no
                  * other direction to go by) */
                 double tq = g.arc ? gseg_param(&g, qq, 1e-6 * (1.0 + g.r)) : 0.5;
-                mg_vec2 t = gseg_tangent(&g, tq >= 0.0 ? tq : 0.5);
+                mg_vec2 t = mg_seg_tangent(&g, tq >= 0.0 ? tq : 0.5);
                 nrm.x = t.y * orient;
                 nrm.y = -t.x * orient;
             }
@@ -148,7 +148,7 @@ bool mg_shape_contains(const mg_shape *s, mg_vec2 p)
                 continue;
             gseg g;
             mg_vec2 pa = {a.x, a.y}, pb = {b.x, b.y};
-            gseg_make(&g, pa, pb, a.bulge);
+            mg_seg_make(&g, pa, pb, a.bulge);
             cross += gseg_ray_cross(&g, p, 0);
         }
     }

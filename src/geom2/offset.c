@@ -26,7 +26,7 @@ static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members
     (void)A;
     (void)members;
     const off_user *u = user;
-    mg_vec2 m = gseg_point(rep, 0.5);
+    mg_vec2 m = mg_seg_point(rep, 0.5);
     /* valid iff no original segment is closer than |d| - eps and m is on the offset
      * side (outside for d > 0, inside for d < 0) */
     if (bvh_any_within(u->orig, m, fabs(u->d) - u->eps))
@@ -53,7 +53,7 @@ static mg_status push(gseg **out, size_t *n, size_t *cap, mg_vec2 a, mg_vec2 b, 
         *out = p;
         *cap = nc;
     }
-    gseg_make(&(*out)[*n], a, b, bulge);
+    mg_seg_make(&(*out)[*n], a, b, bulge);
     (*out)[*n].tag = 0;
     (*n)++;
     return MG_OK;
@@ -63,7 +63,7 @@ static mg_status push(gseg **out, size_t *n, size_t *cap, mg_vec2 a, mg_vec2 b, 
 static void seg_offset(const gseg *s, double d, double tol, mg_vec2 *P, mg_vec2 *Q, double *bulge)
 {
     if (s->arc) {
-        double R2 = s->r + (s->sw > 0 ? d : -d);
+        double R2 = s->r + (s->sweep > 0 ? d : -d);
         double k = R2 / s->r;
         P->x = s->c.x + (s->a.x - s->c.x) * k;
         P->y = s->c.y + (s->a.y - s->c.y) * k;
@@ -72,7 +72,7 @@ static void seg_offset(const gseg *s, double d, double tol, mg_vec2 *P, mg_vec2 
         *bulge = R2 > tol ? s->bulge : 0.0;
         return;
     }
-    mg_vec2 t = gseg_tangent(s, 0.0);
+    mg_vec2 t = mg_seg_tangent(s, 0.0);
     P->x = s->a.x + d * t.y;
     P->y = s->a.y - d * t.x;
     Q->x = s->b.x + d * t.y;
@@ -99,7 +99,7 @@ static mg_status raw_offset_loop(const gseg *g, size_t m, double d, double tol, 
                 return st;
             continue;
         }
-        mg_vec2 t1 = gseg_tangent(s, 1.0), t2 = gseg_tangent(nx, 0.0);
+        mg_vec2 t1 = mg_seg_tangent(s, 1.0), t2 = mg_seg_tangent(nx, 0.0);
         double phi = atan2(t1.x * t2.y - t1.y * t2.x, t1.x * t2.x + t1.y * t2.y);
         /* Near a reversal atan2 cannot tell a tip whose sides just miss (turn
          * +-(pi - delta)) from one whose sides cross within tolerance (-+(pi + delta));

@@ -51,14 +51,14 @@ static void arc_bbox(gseg *s)
 {
     static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
     static const double angs[4] = {0.0, 0.5 * MG_PI, MG_PI, -0.5 * MG_PI};
-    if (fabs(s->sw) <= MG_PI) {
+    if (fabs(s->sweep) <= MG_PI) {
         mg_vec2 u0 = vsub(s->a, s->c), u1 = vsub(s->b, s->c);
         for (int q = 0; q < 4; q++) {
             mg_vec2 d = v2(dirs[q][0], dirs[q][1]);
-            bool on = s->sw > 0 ? (vcross(u0, d) >= 0 && vcross(d, u1) >= 0)
+            bool on = s->sweep > 0 ? (vcross(u0, d) >= 0 && vcross(d, u1) >= 0)
                                 : (vcross(u0, d) <= 0 && vcross(d, u1) <= 0);
             /* for a half circle both tests admit the opposite direction too */
-            if (on && vdot(d, vadd(u0, u1)) < 0 && fabs(s->sw) < 0.5 * MG_PI)
+            if (on && vdot(d, vadd(u0, u1)) < 0 && fabs(s->sweep) < 0.5 * MG_PI)
                 on = false;
             if (on)
                 bb_add(&s->bb, s->c.x + s->r * d.x, s->c.y + s->r * d.y);
@@ -66,14 +66,14 @@ static void arc_bbox(gseg *s)
         return;
     }
     for (int q = 0; q < 4; q++)
-        if (mg_angle_on_arc(angs[q], s->a0, s->sw))
+        if (mg_angle_on_arc(angs[q], s->a0, s->sweep))
             bb_add(&s->bb, s->c.x + s->r * dirs[q][0], s->c.y + s->r * dirs[q][1]);
 }
 
-void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge)
+void mg_seg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge)
 {
     s->c.x = s->c.y = 0.0;
-    s->r = s->a0 = s->sw = 0.0;
+    s->r = s->a0 = s->sweep = 0.0;
     s->arc = 0;
     s->tag = 0;
     s->loop = 0;
@@ -90,7 +90,7 @@ void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge)
         s->c = arc.c;
         s->r = arc.r;
         s->a0 = arc.a0;
-        s->sw = arc.sweep;
+        s->sweep = arc.sweep;
         arc_bbox(s);
     } else {
         s->bulge = 0.0;
@@ -100,18 +100,18 @@ void gseg_make(gseg *s, mg_vec2 a, mg_vec2 b, double bulge)
 void gseg_make_sub(gseg *s, const gseg *parent, mg_vec2 a, mg_vec2 b, double t0, double t1)
 {
     if (!parent->arc) {
-        gseg_make(s, a, b, 0.0);
+        mg_seg_make(s, a, b, 0.0);
         return;
     }
-    double sw = (t1 - t0) * parent->sw;
+    double sw = (t1 - t0) * parent->sweep;
     s->a = a;
     s->b = b;
     s->bulge = tan(sw / 4.0);
     s->arc = 1;
     s->c = parent->c;
     s->r = parent->r;
-    s->a0 = parent->a0 + t0 * parent->sw;
-    s->sw = sw;
+    s->a0 = parent->a0 + t0 * parent->sweep;
+    s->sweep = sw;
     s->tag = parent->tag;
     s->loop = parent->loop;
     s->bb.minx = s->bb.maxx = a.x;
@@ -120,31 +120,31 @@ void gseg_make_sub(gseg *s, const gseg *parent, mg_vec2 a, mg_vec2 b, double t0,
     arc_bbox(s);
 }
 
-double gseg_length(const gseg *s)
+double mg_seg_length(const gseg *s)
 {
     if (s->arc)
-        return s->r * fabs(s->sw);
+        return s->r * fabs(s->sweep);
     return vlen(vsub(s->b, s->a));
 }
 
-mg_vec2 gseg_point(const gseg *s, double t)
+mg_vec2 mg_seg_point(const gseg *s, double t)
 {
     if (t <= 0)
         return s->a;
     if (t >= 1)
         return s->b;
     if (s->arc) {
-        double ang = s->a0 + t * s->sw;
+        double ang = s->a0 + t * s->sweep;
         return v2(s->c.x + s->r * cos(ang), s->c.y + s->r * sin(ang));
     }
     return v2(s->a.x + t * (s->b.x - s->a.x), s->a.y + t * (s->b.y - s->a.y));
 }
 
-mg_vec2 gseg_tangent(const gseg *s, double t)
+mg_vec2 mg_seg_tangent(const gseg *s, double t)
 {
     if (s->arc) {
-        double ang = s->a0 + t * s->sw;
-        double k = s->sw > 0 ? 1.0 : -1.0;
+        double ang = s->a0 + t * s->sweep;
+        double k = s->sweep > 0 ? 1.0 : -1.0;
         return v2(-sin(ang) * k, cos(ang) * k);
     }
     mg_vec2 d = vsub(s->b, s->a);
@@ -156,10 +156,10 @@ double gseg_curvature(const gseg *s)
 {
     if (!s->arc)
         return 0.0;
-    return (s->sw > 0 ? 1.0 : -1.0) / s->r;
+    return (s->sweep > 0 ? 1.0 : -1.0) / s->r;
 }
 
-double gseg_dist(const gseg *s, mg_vec2 p, mg_vec2 *q)
+double mg_seg_nearest(const gseg *s, mg_vec2 p, mg_vec2 *q)
 {
     mg_vec2 best;
     double d;
@@ -167,15 +167,15 @@ double gseg_dist(const gseg *s, mg_vec2 p, mg_vec2 *q)
         mg_vec2 pc = vsub(p, s->c);
         double L = vlen(pc);
         bool on;
-        if (fabs(s->sw) <= MG_PI) {
+        if (fabs(s->sweep) <= MG_PI) {
             /* within the sweep: between the start and end radii (no trigonometry) */
             mg_vec2 u0 = vsub(s->a, s->c), u1 = vsub(s->b, s->c);
-            if (s->sw > 0)
+            if (s->sweep > 0)
                 on = vcross(u0, pc) >= 0 && vcross(pc, u1) >= 0;
             else
                 on = vcross(u0, pc) <= 0 && vcross(pc, u1) <= 0;
         } else {
-            on = mg_angle_on_arc(atan2(pc.y, pc.x), s->a0, s->sw);
+            on = mg_angle_on_arc(atan2(pc.y, pc.x), s->a0, s->sweep);
         }
         if (L > 0 && on) {
             best = vadd(s->c, vmul(pc, s->r / L));
@@ -210,21 +210,49 @@ double gseg_dist(const gseg *s, mg_vec2 p, mg_vec2 *q)
 
 static inline double comp(mg_vec2 p, int axis) { return axis ? p.y : p.x; }
 
-/* Crossing of the ray from p (+u) with the monotone piece p0 -> p1; u from the circle. */
-static int arc_piece_cross(mg_vec2 p0, mg_vec2 p1, double mid_ang, const gseg *s, mg_vec2 p,
-                           int axis, int neg)
+/* Crossing of the ray from p (+u) with the monotone piece p0 -> p1; u from the circle,
+ * on the side (sign of u - centre) given. */
+static int arc_piece_cross(mg_vec2 p0, mg_vec2 p1, double side, const gseg *s, mg_vec2 p, int axis,
+                           int neg)
 {
     int w = !axis; /* perpendicular coordinate index */
     double w0 = comp(p0, w), w1 = comp(p1, w), pw = comp(p, w);
     if ((w0 <= pw) == (w1 <= pw))
         return 0;
     double cw = comp(s->c, w), cu = comp(s->c, axis);
-    double h = pw - cw;
-    double k = s->r * s->r - h * h;
+    double h = fabs(pw - cw);
+    double k = (s->r - h) * (s->r + h);
     double root = k > 0 ? sqrt(k) : 0.0;
-    double side = axis ? sin(mid_ang) : cos(mid_ang);
     double u = side >= 0 ? cu + root : cu - root;
     return neg ? (u < comp(p, axis)) : (u > comp(p, axis));
+}
+
+/* Ray crossings of an arc of at most a half turn, without trigonometry: split at the
+ * (at most one) extreme of the w coordinate strictly inside the sweep. */
+static int arc_ray_cross_half(const gseg *s, mg_vec2 p, int axis, int neg)
+{
+    int w = !axis;
+    double sg = s->sweep > 0 ? 1.0 : -1.0;
+    mg_vec2 u0 = vsub(s->a, s->c), u1 = vsub(s->b, s->c);
+    mg_vec2 pts[3] = {s->a, s->a, s->b};
+    int np = 1;
+    for (int q = -1; q <= 1; q += 2) {
+        mg_vec2 de = w ? v2(0, q) : v2(q, 0);
+        if (sg * vcross(u0, de) > 0 && sg * vcross(de, u1) > 0) {
+            pts[np++] = vadd(s->c, vmul(de, s->r));
+            break;
+        }
+    }
+    pts[np++] = s->b;
+    int cnt = 0;
+    for (int i = 0; i + 1 < np; i++) {
+        /* the piece keeps one side of the centre in the axis coordinate */
+        double side = comp(pts[i], axis) + comp(pts[i + 1], axis) - 2.0 * comp(s->c, axis);
+        if (fabs(side) <= 1e-9 * s->r) /* a half circle between the two extremes */
+            side = comp(v2(-sg * u0.y, sg * u0.x), axis);
+        cnt += arc_piece_cross(pts[i], pts[i + 1], side, s, p, axis, neg);
+    }
+    return cnt;
 }
 
 int gseg_ray_cross(const gseg *s, mg_vec2 p, int axis)
@@ -247,11 +275,13 @@ int gseg_ray_cross(const gseg *s, mg_vec2 p, int axis)
         double u = comp(s->a, axis) + t * (comp(s->b, axis) - comp(s->a, axis));
         return neg ? (u < comp(p, axis)) : (u > comp(p, axis));
     }
+    if (fabs(s->sweep) <= MG_PI)
+        return arc_ray_cross_half(s, p, axis, neg);
     /* split the arc at the extremes of the w coordinate: for w = y at pi/2 + k pi,
      * for w = x at k pi */
     double base = w ? 0.5 * MG_PI : 0.0;
-    double dir = s->sw > 0 ? 1.0 : -1.0;
-    double end = s->a0 + s->sw;
+    double dir = s->sweep > 0 ? 1.0 : -1.0;
+    double end = s->a0 + s->sweep;
     double cuts[6];
     int nc = 0;
     if (dir > 0) {
@@ -284,11 +314,63 @@ int gseg_ray_cross(const gseg *s, mg_vec2 p, int axis)
             nang = end;
             nxt = s->b;
         }
-        cnt += arc_piece_cross(prev, nxt, 0.5 * (prev_ang + nang), s, p, axis, neg);
+        double mid = 0.5 * (prev_ang + nang);
+        cnt += arc_piece_cross(prev, nxt, axis ? sin(mid) : cos(mid), s, p, axis, neg);
         prev = nxt;
         prev_ang = nang;
     }
     return cnt;
+}
+
+int mg_seg_line_hits(const mg_seg *s, mg_vec2 p, mg_vec2 dir, double t[2])
+{
+    const double slack = 1e-9; /* relative: end points on the line are not missed */
+    double dd = vdot(dir, dir);
+    if (!(dd > 0))
+        return 0;
+    if (!s->arc) {
+        mg_vec2 e = vsub(s->b, s->a), ap = vsub(s->a, p);
+        double den = vcross(dir, e);
+        double el2 = vdot(e, e);
+        if (fabs(den) <= 1e-14 * sqrt(dd * el2)) {
+            /* parallel: a collinear segment gives its two end points */
+            if (fabs(vcross(ap, dir)) > 1e-12 * sqrt(dd) * (sqrt(el2) + fabs(ap.x) + fabs(ap.y)))
+                return 0;
+            t[0] = vdot(ap, dir) / dd;
+            t[1] = vdot(vsub(s->b, p), dir) / dd;
+            return 2;
+        }
+        double u = vcross(ap, dir) / den;
+        if (u < -slack || u > 1 + slack)
+            return 0;
+        t[0] = vcross(ap, e) / den;
+        return 1;
+    }
+    /* |p + t dir - c| = r, relative to the foot of the perpendicular from c */
+    mg_vec2 pc = vsub(p, s->c);
+    double tm = -vdot(pc, dir) / dd;
+    mg_vec2 foot = vadd(pc, vmul(dir, tm));
+    double h = sqrt(vdot(foot, foot));
+    double r = s->r;
+    if (h > r * (1 + slack))
+        return 0;
+    double half = h < r ? sqrt((r - h) * (r + h) / dd) : 0.0;
+    double sg = s->sweep > 0 ? 1.0 : -1.0;
+    mg_vec2 u0 = vsub(s->a, s->c), u1 = vsub(s->b, s->c);
+    bool big = fabs(s->sweep) > MG_PI;
+    int n = 0;
+    for (int k = 0; k < (half > 0 ? 2 : 1); k++) {
+        double tk = tm + (k ? half : -half);
+        mg_vec2 q = vadd(pc, vmul(dir, tk)); /* relative to the centre */
+        double e = slack * r * r;
+        bool on = big ? mg_angle_on_arc(atan2(q.y, q.x), s->a0, s->sweep)
+                      : sg * vcross(u0, q) >= -e && sg * vcross(q, u1) >= -e;
+        if (on && vdot(q, vadd(u0, u1)) < 0 && fabs(s->sweep) < 0.5 * MG_PI)
+            on = false; /* the opposite cone */
+        if (on)
+            t[n++] = tk;
+    }
+    return n;
 }
 
 double gseg_param(const gseg *s, mg_vec2 p, double tol)
@@ -306,12 +388,12 @@ double gseg_param(const gseg *s, mg_vec2 p, double tol)
     }
     double ang = atan2(p.y - s->c.y, p.x - s->c.x);
     double d = ang - s->a0;
-    if (s->sw < 0)
+    if (s->sweep < 0)
         d = -d;
     d = fmod(d, 2.0 * MG_PI);
     if (d < 0)
         d += 2.0 * MG_PI;
-    double asw = fabs(s->sw);
+    double asw = fabs(s->sweep);
     if (d <= asw)
         return d / asw;
     if ((d - asw) * s->r <= tol)
@@ -344,7 +426,7 @@ int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8])
     mg_vec2 ends[4] = {s->a, s->b, t->a, t->b};
     for (int k = 0; k < 4; k++) {
         const gseg *o = k < 2 ? t : s;
-        if (near_box(&o->bb, ends[k], tol) && gseg_dist(o, ends[k], NULL) <= tol)
+        if (near_box(&o->bb, ends[k], tol) && mg_seg_nearest(o, ends[k], NULL) <= tol)
             n = add_pt(out, n, ends[k], tol);
     }
     if (!s->arc && !t->arc) {
@@ -476,8 +558,9 @@ mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **
                 continue;
             gseg g;
             if (fabs(va.bulge) <= 1.0) {
-                gseg_make(&g, a, b, mg_bulge_is_flat(va, vb, ftol) ? 0.0 : va.bulge);
+                mg_seg_make(&g, a, b, mg_bulge_is_flat(va, vb, ftol) ? 0.0 : va.bulge);
                 g.tag = tag;
+                g.loop = (int)li;
                 mg_status st = push_seg(out, n, cap, &g, err);
                 if (st != MG_OK)
                     return st;
@@ -496,8 +579,9 @@ mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **
                 mg_vec2 nx = j == k ? b
                                     : v2(arc.c.x + arc.r * cos(arc.a0 + step * j),
                                          arc.c.y + arc.r * sin(arc.a0 + step * j));
-                gseg_make(&g, prev, nx, pb);
+                mg_seg_make(&g, prev, nx, pb);
                 g.tag = tag;
+                g.loop = (int)li;
                 mg_status st = push_seg(out, n, cap, &g, err);
                 if (st != MG_OK)
                     return st;
