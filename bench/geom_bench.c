@@ -4,6 +4,8 @@
  * error of each against the exact area.
  *
  *   usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]
+ *          geom_bench --scaling [--max N]      (families at 1k, 10k, 100k vertices)
+ *          geom_bench --one FAMILY N [--geos]  (one opening, for /usr/bin/time -v)
  *
  * Profiles (millimetres, r = 3.175 mm, a 1/4" bit):
  *   joint    a dovetail pocket with a neck and an entry channel (12 segments); exact
@@ -242,6 +244,77 @@ static size_t geos_points(const GEOSGeometry *g)
 }
 #endif
 
+/* ---- scaling families at constant feature size: the shape grows with n ---- */
+
+/* A ring of n vertices about 1.6 mm apart with radial jitter of +-amp mm; arcs on a
+ * fraction of the edges (each kept inside its wedge, as star() does). */
+static void ring(mg_shape *s, size_t n, double amp, double arc_prob)
+{
+    mg_vertex *v = malloc(n * sizeof *v);
+    double R = 1.6 * (double)n / (2 * MG_PI) + 2 * amp;
+    for (size_t i = 0; i < n; i++) {
+        double th = 2 * MG_PI * ((double)i + urand(-0.3, 0.3)) / (double)n;
+        double rho = R + urand(-amp, amp);
+        v[i] = (mg_vertex){rho * cos(th), rho * sin(th), 0.0};
+    }
+    for (size_t i = 0; i < n && arc_prob > 0; i++) {
+        size_t j = (i + 1) % n;
+        if (urand(0, 1) >= arc_prob)
+            continue;
+        double bi = vertex_angle(v[i], 0, 0, v[j]), bj = vertex_angle(v[j], 0, 0, v[i]);
+        bool inward = urand(0, 1) < 0.5;
+        double lim = inward ? fmin(bi, bj) : fmin(MG_PI - bi, MG_PI - bj);
+        lim = fmin(lim, 0.9 * MG_PI / 2);
+        double b = tan(urand(0.1, 0.9) * lim / 2);
+        v[i].bulge = inward ? -b : b;
+    }
+    add_loop(s, v, n);
+    free(v);
+}
+
+/* A comb of about n / 4 teeth, alternately wider and thinner than 2r. */
+static void comb_n(mg_shape *s, size_t n)
+{
+    size_t teeth = n / 4 > 1 ? n / 4 : 1;
+    const double base = 10.0, d = 2 * BIT_R;
+    mg_vertex *v = malloc((2 + 4 * teeth) * sizeof *v);
+    double x = 0;
+    size_t k = 0;
+    v[k++] = (mg_vertex){0, 0, 0};
+    double *cell = malloc(teeth * sizeof *cell), *tw = malloc(teeth * sizeof *tw), *th = malloc(teeth * sizeof *th);
+    for (size_t t = 0; t < teeth; t++) {
+        tw[t] = (t % 2 == 0) ? d * urand(1.1, 3.0) : d * urand(0.2, 0.9);
+        cell[t] = tw[t] + urand(0.5, 6.0);
+        th[t] = urand(d + 1.0, 30.0);
+        x += cell[t];
+    }
+    v[k++] = (mg_vertex){x, 0, 0};
+    double xr = x;
+    for (size_t t = teeth; t-- > 0;) {
+        double xl = xr - cell[t], xt = xr - tw[t];
+        v[k++] = (mg_vertex){xr, base + th[t], 0};
+        v[k++] = (mg_vertex){xt, base + th[t], 0};
+        v[k++] = (mg_vertex){xt, base, 0};
+        v[k++] = (mg_vertex){xl, base, 0};
+        xr = xl;
+    }
+    add_loop(s, v, k);
+    free(v);
+    free(cell);
+    free(tw);
+    free(th);
+}
+
+static void make_family(const char *fam, size_t n, mg_shape *s)
+{
+    if (!strcmp(fam, "star"))
+        ring(s, n, 4.0, 0.0);
+    else if (!strcmp(fam, "polyarc"))
+        ring(s, n, 4.0, 0.7);
+    else
+        comb_n(s, n);
+}
+
 /* --reps N: exactly N calls each (for instruction counting under callgrind). */
 static size_t fixed_reps;
 static bool more(size_t reps, double el, double min_time);
@@ -328,24 +401,159 @@ static void fmt_time(char *buf, size_t cap, double s)
         snprintf(buf, cap, "%.2f ms", s * 1e3);
 }
 
+static double cpu_now(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+/* CPU seconds of one opening of s by migumi (and GEOS q=32 if g); NAN on failure. */
+static double cpu_migumi(const mg_shape *s, double *area)
+{
+    mg_shape out = {NULL, 0};
+    mg_error err;
+    double t0 = cpu_now();
+    if (mg_shape_open(s, BIT_R, &out, &err) != MG_OK) {
+        fprintf(stderr, "geom_bench: mg_shape_open failed: %s\n", err.msg);
+        return NAN;
+    }
+    double t = cpu_now() - t0;
+    *area = mg_shape_area(&out);
+    mg_shape_free(&out);
+    return t;
+}
+
+#ifdef MG_HAVE_GEOS
+static double cpu_geos(const mg_shape *s, double *area)
+{
+    GEOSGeometry *g = geos_shape(s);
+    double t0 = cpu_now();
+    GEOSGeometry *e = GEOSBuffer_r(ctx, g, -BIT_R, 32);
+    GEOSGeometry *o = e ? GEOSBuffer_r(ctx, e, BIT_R, 32) : NULL;
+    double t = cpu_now() - t0;
+    *area = NAN;
+    if (o)
+        GEOSArea_r(ctx, o, area);
+    if (e)
+        GEOSGeom_destroy_r(ctx, e);
+    if (o)
+        GEOSGeom_destroy_r(ctx, o);
+    GEOSGeom_destroy_r(ctx, g);
+    return o ? t : NAN;
+}
+#endif
+
+/* Least-squares slope of log t against log n. */
+static double fit_exponent(const double *n, const double *t, size_t k)
+{
+    double sx = 0, sy = 0, sxx = 0, sxy = 0;
+    for (size_t i = 0; i < k; i++) {
+        double x = log(n[i]), y = log(t[i]);
+        sx += x, sy += y, sxx += x * x, sxy += x * y;
+    }
+    return ((double)k * sxy - sx * sy) / ((double)k * sxx - sx * sx);
+}
+
+static int run_scaling(size_t nmax)
+{
+    const char *fams[] = {"star", "polyarc", "comb"};
+    const size_t sizes[] = {1000, 10000, 100000};
+    printf("geom_bench --scaling: opening by r = %.3f mm, CPU seconds per call; exponent = slope of\n"
+           "log t over log n (all sizes; and from 10k to 100k)\n",
+           BIT_R);
+    printf("%-8s %8s | %10s %14s | %10s %14s | %s\n", "family", "n", "migumi", "area", "GEOS q=32", "area",
+           "ratio");
+    int rc = 0;
+    for (size_t f = 0; f < 3; f++) {
+        double ns[3], tm[3], tg[3];
+        size_t k = 0;
+        for (size_t i = 0; i < 3 && sizes[i] <= nmax; i++, k++) {
+            mg_shape s = {NULL, 0};
+            make_family(fams[f], sizes[i], &s);
+            size_t arcs;
+            ns[i] = (double)seg_count(&s, &arcs);
+            double am = NAN, ag = NAN;
+            tm[i] = cpu_migumi(&s, &am);
+            tg[i] = NAN;
+#ifdef MG_HAVE_GEOS
+            tg[i] = cpu_geos(&s, &ag);
+#endif
+            if (tm[i] != tm[i])
+                rc = 1;
+            printf("%-8s %8.0f | %10.4f %14.6f | %10.4f %14.6f | %.1fx\n", fams[f], ns[i], tm[i], am, tg[i], ag,
+                   tg[i] / tm[i]);
+            fflush(stdout);
+            mg_shape_free(&s);
+        }
+        if (k >= 2) {
+            printf("%-8s exponent migumi %.2f (10k-100k %.2f), GEOS q=32 %.2f (10k-100k %.2f)\n", fams[f],
+                   fit_exponent(ns, tm, k), k == 3 ? fit_exponent(ns + 1, tm + 1, 2) : NAN, fit_exponent(ns, tg, k),
+                   k == 3 ? fit_exponent(ns + 1, tg + 1, 2) : NAN);
+        }
+    }
+    return rc;
+}
+
+static int run_one(const char *fam, size_t n, bool geos)
+{
+    mg_shape s = {NULL, 0};
+    make_family(fam, n, &s);
+    double a = NAN, t;
+#ifdef MG_HAVE_GEOS
+    t = geos ? cpu_geos(&s, &a) : cpu_migumi(&s, &a);
+#else
+    (void)geos;
+    t = cpu_migumi(&s, &a);
+#endif
+    size_t arcs;
+    printf("%s %s n=%zu: %.4f s CPU, area %.6f\n", geos ? "GEOS q=32" : "migumi", fam, seg_count(&s, &arcs), t, a);
+    mg_shape_free(&s);
+    return t == t ? 0 : 1;
+}
+
 int main(int argc, char **argv)
 {
     double min_time = 0.5;
     const char *only = NULL;
+    bool scaling = false, geos_one = false;
+    size_t nmax = 100000;
+    const char *one = NULL;
+    size_t one_n = 0;
     for (int i = 1; i < argc; i++) {
-        if (!strcmp(argv[i], "--quick"))
+        if (!strcmp(argv[i], "--scaling"))
+            scaling = true;
+        else if (!strcmp(argv[i], "--max") && i + 1 < argc)
+            nmax = (size_t)strtoul(argv[++i], NULL, 10);
+        else if (!strcmp(argv[i], "--one") && i + 2 < argc) {
+            one = argv[++i];
+            one_n = (size_t)strtoul(argv[++i], NULL, 10);
+        } else if (!strcmp(argv[i], "--geos"))
+            geos_one = true;
+        else if (!strcmp(argv[i], "--quick"))
             min_time = 0.05;
         else if (!strcmp(argv[i], "--profile") && i + 1 < argc)
             only = argv[++i];
         else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
             fixed_reps = (size_t)strtoul(argv[++i], NULL, 10);
         else {
-            fprintf(stderr, "usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]\n");
+            fprintf(stderr, "usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]\n"
+                            "       geom_bench --scaling [--max N]\n"
+                            "       geom_bench --one star|polyarc|comb N [--geos]\n");
             return 2;
         }
     }
 #ifdef MG_HAVE_GEOS
     ctx = GEOS_init_r();
+#endif
+    if (scaling || one) {
+        int r = scaling ? run_scaling(nmax) : run_one(one, one_n, geos_one);
+#ifdef MG_HAVE_GEOS
+        GEOS_finish_r(ctx);
+#endif
+        return r;
+    }
+#ifdef MG_HAVE_GEOS
     printf("geom_bench: opening by r = %.3f mm, migumi %s vs GEOS %s\n", BIT_R, mg_version(), GEOSversion());
 #else
     printf("geom_bench: opening by r = %.3f mm, migumi %s (built without GEOS: no comparison)\n", BIT_R,

@@ -2,9 +2,10 @@
  * weld end points within tolerance, group coincident pieces, classify every group
  * with a caller-supplied rule and stitch the kept, oriented pieces into loops.
  *
- * Complexity: candidate pairs come from a sort-and-sweep over bounding boxes
- * (O(n log n + k) for k overlapping pairs); welding uses a hash grid (O(n));
- * classification queries a BVH over the pieces (O(log n) each). */
+ * Complexity: candidate pairs come from a dual traversal of a BVH over the segments'
+ * boxes (O(n log n + k) for k overlapping pairs, in both directions: a tall edge meets
+ * only the boxes it overlaps); welding uses a hash grid (O(n)); classification queries
+ * a BVH over the pieces (O(log n) each). */
 #include "geom2/kernel.h"
 
 #include <math.h>
@@ -17,11 +18,6 @@ typedef struct split_rec {
     mg_vec2 p;
 } split_rec;
 
-typedef struct sweep_rec {
-    double minx;
-    size_t i;
-} sweep_rec;
-
 static int cmp_split(const void *a, const void *b)
 {
     const split_rec *x = a, *y = b;
@@ -30,14 +26,6 @@ static int cmp_split(const void *a, const void *b)
     if (x->t != y->t)
         return x->t < y->t ? -1 : 1;
     return 0;
-}
-
-static int cmp_sweep(const void *a, const void *b)
-{
-    const sweep_rec *x = a, *y = b;
-    if (x->minx != y->minx)
-        return x->minx < y->minx ? -1 : 1;
-    return x->i < y->i ? -1 : (x->i > y->i);
 }
 
 typedef struct vec_split {
@@ -386,12 +374,39 @@ done:
 }
 
 /* ---- the driver ---- */
+typedef struct split_ctx {
+    const gseg *segs;
+    double tol;
+    vec_split *sp;
+} split_ctx;
+
+/* Record where segments i and j split each other; non-zero on allocation failure. */
+static int split_pair(size_t i, size_t j, void *user)
+{
+    const split_ctx *c = user;
+    const gseg *g[2] = {&c->segs[i], &c->segs[j]};
+    size_t gi[2] = {i, j};
+    double tol = c->tol;
+    mg_vec2 pt[8];
+    int np = gseg_intersect(g[0], g[1], tol, pt);
+    for (int k = 0; k < np; k++)
+        for (int q = 0; q < 2; q++) {
+            if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
+                continue;
+            double tp = gseg_param(g[q], pt[k], 2.0 * tol);
+            if (tp <= 0.0 || tp >= 1.0)
+                continue;
+            if (push_split(c->sp, gi[q], tp, pt[k]))
+                return 1;
+        }
+    return 0;
+}
+
 mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
                   bool need_index, mg_shape *out, mg_error *err)
 {
     mg_status st = MG_OK;
     vec_split sp = {0};
-    sweep_rec *sw = NULL;
     mg_vec2 *pts = NULL, *vpos = NULL;
     size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL;
     int *dirs = NULL;
@@ -401,40 +416,18 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     if (n == 0)
         return MG_OK;
 
-    /* 1. candidate pairs by sort-and-sweep */
-    sw = malloc(n * sizeof *sw);
-    if (!sw)
-        goto nomem;
-    for (size_t i = 0; i < n; i++) {
-        sw[i].minx = segs[i].bb.minx;
-        sw[i].i = i;
+    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes */
+    {
+        bvh t = {0};
+        st = bvh_build(&t, segs, n, err);
+        if (st != MG_OK)
+            goto out;
+        split_ctx c = {segs, tol, &sp};
+        int rc = bvh_pairs(&t, tol, split_pair, &c);
+        bvh_free(&t);
+        if (rc)
+            goto nomem;
     }
-    qsort(sw, n, sizeof *sw, cmp_sweep);
-    for (size_t ii = 0; ii < n; ii++) {
-        const gseg *s = &segs[sw[ii].i];
-        for (size_t jj = ii + 1; jj < n && sw[jj].minx <= s->bb.maxx + tol; jj++) {
-            const gseg *t = &segs[sw[jj].i];
-            if (t->bb.miny > s->bb.maxy + tol || t->bb.maxy < s->bb.miny - tol)
-                continue;
-            mg_vec2 pt[8];
-            int np = gseg_intersect(s, t, tol, pt);
-            for (int k = 0; k < np; k++) {
-                const gseg *g[2] = {s, t};
-                size_t gi[2] = {sw[ii].i, sw[jj].i};
-                for (int q = 0; q < 2; q++) {
-                    if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
-                        continue;
-                    double tp = gseg_param(g[q], pt[k], 2.0 * tol);
-                    if (tp <= 0.0 || tp >= 1.0)
-                        continue;
-                    if (push_split(&sp, gi[q], tp, pt[k]))
-                        goto nomem;
-                }
-            }
-        }
-    }
-    free(sw);
-    sw = NULL;
     if (sp.n) {
         /* counting sort by segment, then insertion sort by parameter (few per segment) */
         size_t *cnt = calloc(n + 1, sizeof *cnt);
@@ -689,7 +682,6 @@ nomem:
     st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
 out:
     free(sp.d);
-    free(sw);
     free(pts);
     free(vpos);
     free(vid);

@@ -336,18 +336,24 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
     mg_status st = gsegs_from_loops(s->loops, s->n, tag, out, n, cap, err);
     if (st != MG_OK || *n == n0)
         return st;
+    unsigned char *odd = calloc(s->n + 1, 1);
+    double *area = malloc((s->n + 1) * sizeof *area);
+    bvh t = {0};
+    if (!odd || !area) {
+        free(odd);
+        free(area);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    for (size_t i = 0; i < s->n; i++)
+        area[i] = mg_loop_signed_area(&s->loops[i]);
     /* loops without area take no part */
     size_t m = n0;
     for (size_t k = n0; k < *n; k++)
-        if (mg_loop_signed_area(&s->loops[(*out)[k].loop]) != 0.0)
+        if (area[(*out)[k].loop] != 0.0)
             (*out)[m++] = (*out)[k];
     *n = m;
     gseg *g = *out + n0;
     size_t ng = *n - n0;
-    unsigned char *odd = calloc(s->n + 1, 1);
-    bvh t = {0};
-    if (!odd)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     st = bvh_build(&t, g, ng, err);
     if (st == MG_OK)
         (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * mg_scale_of_loops(s->loops, s->n), s->n, odd);
@@ -358,7 +364,7 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
         while (e < ng && g[e].loop == li)
             e++;
         bool want_ccw = !odd[li];
-        if ((mg_loop_signed_area(&s->loops[li]) > 0) != want_ccw) {
+        if ((area[li] > 0) != want_ccw) {
             /* reverse the loop's segments */
             for (size_t q = 0; q < (e - k) / 2; q++) {
                 gseg x = g[k + q];
@@ -375,6 +381,7 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
         k = e;
     }
     free(odd);
+    free(area);
     return st;
 }
 
