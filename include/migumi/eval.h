@@ -113,15 +113,17 @@ double mg_eval_part_sdf_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 *grad);
  * clipped to [t0, t1]. */
 mg_status mg_eval_part_line(const mg_eval_part *p, mg_vec3 p0, mg_vec3 d, double t0, double t1,
                             mg_ivals *out, mg_error *err);
-/* The same in the part's assembled frame with caller-owned scratch (no allocation once
- * the scratch has grown): for inner loops. */
-typedef struct mg_eval_scratch { mg_ivals a, b, c; } mg_eval_scratch;
+/* The same in the part's assembled frame with caller-owned scratch (zero-initialised;
+ * one per thread): for inner loops. The scratch keeps the 2D intervals of recent lines
+ * per prism, so grid queries that repeat a prism's 2D line (a line moved along the
+ * prism's normal) cost one clip; no allocation once it has grown. */
+typedef struct mg_eval_line_cache mg_eval_line_cache;
+typedef struct mg_eval_scratch { mg_ivals a, c; mg_eval_line_cache *cache; } mg_eval_scratch;
 void mg_eval_scratch_free(mg_eval_scratch *s);
 mg_status mg_eval_part_line_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 d, double t0, double t1,
                                   mg_ivals *out, mg_eval_scratch *s, mg_error *err);
 /* Intervals of a line (part frame) inside one prism. */
-mg_status mg_prism_line(const mg_prism *pr, mg_vec3 q, mg_vec3 d, mg_ivals *out, mg_ivals *tmp,
-                        mg_error *err);
+mg_status mg_prism_line(const mg_prism *pr, mg_vec3 q, mg_vec3 d, mg_ivals *out, mg_error *err);
 
 /* Exact 2D cross-section of a part in the world plane z = 0 of `plane` (2D coordinates =
  * the plane's (u, v)): stock section minus each cut's section. A cut parallel to the

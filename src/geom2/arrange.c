@@ -2,9 +2,10 @@
  * weld end points within tolerance, group coincident pieces, classify every group
  * with a caller-supplied rule and stitch the kept, oriented pieces into loops.
  *
- * Complexity: candidate pairs come from a sort-and-sweep over bounding boxes
- * (O(n log n + k) for k overlapping pairs); welding uses a hash grid (O(n));
- * classification queries a BVH over the pieces (O(log n) each). */
+ * Complexity: candidate pairs come from a dual traversal of a BVH over the segments'
+ * boxes (O(n log n + k) for k overlapping pairs, in both directions: a tall edge meets
+ * only the boxes it overlaps); welding uses a hash grid (O(n)); classification queries
+ * a BVH over the pieces (O(log n) each). */
 #include "geom2/kernel.h"
 
 #include <math.h>
@@ -17,11 +18,6 @@ typedef struct split_rec {
     mg_vec2 p;
 } split_rec;
 
-typedef struct sweep_rec {
-    double minx;
-    size_t i;
-} sweep_rec;
-
 static int cmp_split(const void *a, const void *b)
 {
     const split_rec *x = a, *y = b;
@@ -30,14 +26,6 @@ static int cmp_split(const void *a, const void *b)
     if (x->t != y->t)
         return x->t < y->t ? -1 : 1;
     return 0;
-}
-
-static int cmp_sweep(const void *a, const void *b)
-{
-    const sweep_rec *x = a, *y = b;
-    if (x->minx != y->minx)
-        return x->minx < y->minx ? -1 : 1;
-    return x->i < y->i ? -1 : (x->i > y->i);
 }
 
 typedef struct vec_split {
@@ -181,8 +169,8 @@ int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag)
 
 void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
 {
-    mg_vec2 m = gseg_point(rep, 0.5);
-    mg_vec2 t = gseg_tangent(rep, 0.5);
+    mg_vec2 m = mg_seg_point(rep, 0.5);
+    mg_vec2 t = mg_seg_tangent(rep, 0.5);
     mg_vec2 n = {-t.y, t.x};
     left->x = m.x + delta * n.x;
     left->y = m.y + delta * n.y;
@@ -199,7 +187,7 @@ typedef struct dedge {
 
 static mg_vec2 dedge_tangent(const gseg *p, int rev, int at_end)
 {
-    mg_vec2 t = gseg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
+    mg_vec2 t = mg_seg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
     if (rev) {
         t.x = -t.x;
         t.y = -t.y;
@@ -233,12 +221,12 @@ static bool can_merge(mg_vertex A, mg_vertex B, mg_vertex C, double tol, double 
         return false;
     if (hypot(C.x - A.x, C.y - A.y) <= tol)
         return false;
-    *nb = tan(sw / 4.0);
+    *nb = fmax(-1.0, fmin(1.0, tan(sw / 4.0))); /* a half turn within the slack above */
     return true;
 }
 
 /* Merge collinear lines and co-circular arcs; returns the new vertex count. */
-static size_t simplify_loop(mg_vertex *v, size_t n, double tol)
+size_t arr_simplify_loop(mg_vertex *v, size_t n, double tol)
 {
     bool changed = true;
     int guard = 0;
@@ -287,7 +275,10 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
         l.v[k].y = s.y;
         l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
     }
-    l.n = simplify_loop(l.v, l.n, tol);
+    for (size_t k = 0; k < np; k++)
+        if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol))
+            l.v[k].bulge = 0.0;
+    l.n = arr_simplify_loop(l.v, l.n, tol);
     double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
     if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
@@ -383,12 +374,39 @@ done:
 }
 
 /* ---- the driver ---- */
+typedef struct split_ctx {
+    const gseg *segs;
+    double tol;
+    vec_split *sp;
+} split_ctx;
+
+/* Record where segments i and j split each other; non-zero on allocation failure. */
+static int split_pair(size_t i, size_t j, void *user)
+{
+    const split_ctx *c = user;
+    const gseg *g[2] = {&c->segs[i], &c->segs[j]};
+    size_t gi[2] = {i, j};
+    double tol = c->tol;
+    mg_vec2 pt[8];
+    int np = gseg_intersect(g[0], g[1], tol, pt);
+    for (int k = 0; k < np; k++)
+        for (int q = 0; q < 2; q++) {
+            if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
+                continue;
+            double tp = gseg_param(g[q], pt[k], 2.0 * tol);
+            if (tp <= 0.0 || tp >= 1.0)
+                continue;
+            if (push_split(c->sp, gi[q], tp, pt[k]))
+                return 1;
+        }
+    return 0;
+}
+
 mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
                   bool need_index, mg_shape *out, mg_error *err)
 {
     mg_status st = MG_OK;
     vec_split sp = {0};
-    sweep_rec *sw = NULL;
     mg_vec2 *pts = NULL, *vpos = NULL;
     size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL;
     int *dirs = NULL;
@@ -398,40 +416,18 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     if (n == 0)
         return MG_OK;
 
-    /* 1. candidate pairs by sort-and-sweep */
-    sw = malloc(n * sizeof *sw);
-    if (!sw)
-        goto nomem;
-    for (size_t i = 0; i < n; i++) {
-        sw[i].minx = segs[i].bb.minx;
-        sw[i].i = i;
+    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes */
+    {
+        bvh t = {0};
+        st = bvh_build(&t, segs, n, err);
+        if (st != MG_OK)
+            goto out;
+        split_ctx c = {segs, tol, &sp};
+        int rc = bvh_pairs(&t, tol, split_pair, &c);
+        bvh_free(&t);
+        if (rc)
+            goto nomem;
     }
-    qsort(sw, n, sizeof *sw, cmp_sweep);
-    for (size_t ii = 0; ii < n; ii++) {
-        const gseg *s = &segs[sw[ii].i];
-        for (size_t jj = ii + 1; jj < n && sw[jj].minx <= s->bb.maxx + tol; jj++) {
-            const gseg *t = &segs[sw[jj].i];
-            if (t->bb.miny > s->bb.maxy + tol || t->bb.maxy < s->bb.miny - tol)
-                continue;
-            mg_vec2 pt[8];
-            int np = gseg_intersect(s, t, tol, pt);
-            for (int k = 0; k < np; k++) {
-                const gseg *g[2] = {s, t};
-                size_t gi[2] = {sw[ii].i, sw[jj].i};
-                for (int q = 0; q < 2; q++) {
-                    if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
-                        continue;
-                    double tp = gseg_param(g[q], pt[k], 2.0 * tol);
-                    if (tp <= 0.0 || tp >= 1.0)
-                        continue;
-                    if (push_split(&sp, gi[q], tp, pt[k]))
-                        goto nomem;
-                }
-            }
-        }
-    }
-    free(sw);
-    sw = NULL;
     if (sp.n) {
         /* counting sort by segment, then insertion sort by parameter (few per segment) */
         size_t *cnt = calloc(n + 1, sizeof *cnt);
@@ -521,7 +517,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             if (o->a.x != vpos[va].x || o->a.y != vpos[va].y || o->b.x != vpos[vb].x ||
                 o->b.y != vpos[vb].y) {
                 gseg g;
-                gseg_make(&g, vpos[va], vpos[vb], o->bulge);
+                mg_seg_make(&g, vpos[va], vpos[vb], o->bulge);
                 g.tag = o->tag;
                 A.pieces[m] = g;
             } else if (m != i) {
@@ -586,13 +582,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             members[nm] = pi;
             dirs[nm++] = 1;
             size_t kmax = pva[pi] < pvb[pi] ? pvb[pi] : pva[pi];
-            mg_vec2 mid = gseg_point(&A.pieces[pi], 0.5);
+            mg_vec2 mid = mg_seg_point(&A.pieces[pi], 0.5);
             for (size_t y = x + 1; y < b; y++) {
                 size_t pj = order[y];
                 size_t kj = pva[pj] < pvb[pj] ? pvb[pj] : pva[pj];
                 if (group[pj] != NONE || kj != kmax)
                     continue;
-                mg_vec2 mj = gseg_point(&A.pieces[pj], 0.5);
+                mg_vec2 mj = mg_seg_point(&A.pieces[pj], 0.5);
                 if (dist2(mid, mj) > ctol * ctol)
                     continue;
                 group[pj] = pi;
@@ -663,7 +659,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
                     if (best == NONE)
                         break;
                     gseg *pc = &A.pieces[A.npieces];
-                    gseg_make(pc, vpos[u], vpos[best], 0.0);
+                    mg_seg_make(pc, vpos[u], vpos[best], 0.0);
                     E[ne].piece = A.npieces++;
                     E[ne].rev = 0;
                     E[ne].from = u;
@@ -686,7 +682,6 @@ nomem:
     st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
 out:
     free(sp.d);
-    free(sw);
     free(pts);
     free(vpos);
     free(vid);
