@@ -29,6 +29,7 @@ static const char *const main_help =
     "  baseline FILE       write the MO / ODF / dogbone / T-bone baseline joint\n"
     "  optimize FILE       co-optimise the mill paths: millable and tightly coupled\n"
     "  validate FILE...    check joints at r = 0: connected parts, no overlap, no voids, assembly\n"
+    "  simulate FILE GCODE...  cut G-code out of the stock with dexels, compare with the part\n"
     "  bench DIR           every method on every joint: the paper's Table 1, side by side\n"
     "  gallery DIR         render every joint and write docs/joints.md\n"
     "  demo                run the main job on the bundled joint, write results to out/\n"
@@ -57,6 +58,7 @@ static const command commands[] = {
     {"baseline", cmd_baseline, &help_baseline},
     {"optimize", cmd_optimize, &help_optimize},
     {"validate", cmd_validate, &help_validate},
+    {"simulate", cmd_simulate, &help_simulate},
     {"bench", cmd_bench, &help_bench},
     {"gallery", cmd_gallery, &help_gallery},
     {"demo", cmd_demo, &help_demo},

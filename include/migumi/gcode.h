@@ -151,8 +151,9 @@ typedef struct mg_sim_report {
 } mg_sim_report;
 
 /* Sweep the tool along every move of g, placed by setup (machine -> part frame), in
- * order. The flute check measures depth below the top of the simulation box along the
- * tool. */
+ * order. The setup's tool radius, flute length and plunge feed, where given, override
+ * the options'. The flute check measures depth below the top of the simulation box
+ * along the tool. */
 mg_status mg_sim_run(mg_sim *s, const mg_gcode *g, const mg_gc_setup *setup, mg_sim_report *rep,
                      mg_error *err);
 
@@ -182,11 +183,38 @@ mg_status mg_sim_compare_model(const mg_sim *sim, const mg_sim *model, mg_sim_di
 /* Intervals of material left along ray (axis k, cell i, j) (for tests and pictures). */
 size_t mg_sim_ray(const mg_sim *s, int k, int i, int j, const double **iv);
 
-/* ---- outputs (src/gcode/sim_out.c) ---- */
+/* ---- a part of a joint (src/gcode/verify.c) ---- */
+struct mg_eval_part;
 struct mg_mesh;
+
+typedef struct mg_sim_verdict {
+    double tool_radius;      /* of the last program */
+    double stock_volume, removed_volume, volume_error; /* error: (sim - model) / model */
+    mg_sim_report rep;
+    mg_sim_compare cmp;
+} mg_sim_verdict;
+
+/* Simulate programs files[0..n) in order on the stock of part p (assembled frame), or on
+ * `stock` (a box or cylinder in the part's frame) when non-NULL, and compare with p itself
+ * as evaluated; setups[i] places files[i]. The simulation and the model's dexels are
+ * returned in *sim and *model when those are non-NULL. */
+struct mg_stock;
+mg_status mg_simulate_part(const struct mg_eval_part *p, const struct mg_stock *stock, mg_gcode *const *files,
+                           const mg_gc_setup *setups, size_t n, const mg_sim_opts *o, mg_sim_verdict *out,
+                           mg_sim **sim, mg_sim **model, mg_error *err);
+/* Parse --stock: "box=X0,Y0,Z0,X1,Y1,Z1" or "cylinder=BX,BY,BZ,AX,AY,AZ,RADIUS,LENGTH". */
+mg_status mg_sim_stock_parse(const char *spec, struct mg_stock *out, mg_error *err);
+/* Whether a verdict passes: deviations within tol (mm), no rapid through material, no
+ * fast plunge, nothing deeper than the flute. */
+bool mg_sim_verdict_ok(const mg_sim_verdict *v, double tol);
+
+/* ---- outputs (src/gcode/sim_out.c) ---- */
 /* A closed, consistently oriented triangle mesh of the material left, from the Z dexels
  * (columns of the cell's cross-section between exact interval ends). */
 mg_status mg_sim_mesh(const mg_sim *s, struct mg_mesh *out, mg_error *err);
+/* Three orthographic views (along X, Y and Z of the part frame) of the simulated part,
+ * shaded by depth, with gouges deeper than tol red and leftovers blue; written as PNG. */
+mg_status mg_sim_diff_png(const mg_sim *sim, const mg_sim *model, double tol, const char *path, mg_error *err);
 
 #ifdef __cplusplus
 }

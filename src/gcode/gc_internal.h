@@ -58,4 +58,8 @@ void gc_sweep_release(gc_sweep *sw);
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb);
 
+
+
+/* Length of (a minus b), pieces shorter than 1e-4 mm ignored. */
+double gc_ray_minus_length(const gc_ray *a, const gc_ray *b);
 #endif

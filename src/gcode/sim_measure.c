@@ -154,6 +154,8 @@ static void piece(const diff_ctx *d, double a, double b, double *sum, double *mx
     if (b - a <= 1e-4)
         return;
     *sum += b - a;
+    if (!d) /* lengths only */
+        return;
     double ts[3] = {a, 0.5 * (a + b), b};
     for (int q = 0; q < 3; q++) {
         mg_vec3 p = ray_point(d, ts[q]);
@@ -224,4 +226,12 @@ mg_status mg_sim_compare_model(const mg_sim *sim, const mg_sim *model, mg_sim_di
         free(rows);
     }
     return MG_OK;
+}
+
+double gc_ray_minus_length(const gc_ray *a, const gc_ray *b)
+{
+    double sum = 0, mx = 0;
+    mg_vec3 at;
+    subtract_lists(NULL, a, b, &sum, &mx, &at);
+    return sum;
 }

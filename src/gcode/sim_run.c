@@ -33,6 +33,7 @@ typedef struct run_ctx {
     bool *want;         /* record hits of this move */
     hit *hits;
     double ztop;        /* top of the box along the tool, machine z */
+    double r, flute, plunge; /* this file's tool: the setup's where given, else the options' */
 } run_ctx;
 
 static double box_ztop(const mg_sim *s, const mg_gc_setup *su)
@@ -292,9 +293,9 @@ static void judge(const run_ctx *c, mg_sim_report *rep)
             continue;
         }
         double ax = axial_feed(m), depth = c->ztop - fmin(m->a.z, m->b.z);
-        if (isfinite(o->plunge_feed) && ax > o->plunge_feed * (1 + 1e-9))
+        if (isfinite(c->plunge) && ax > c->plunge * (1 + 1e-9))
             note(&rep->fast_plunge, g, m, h->at, ax);
-        if (isfinite(o->flute) && depth > o->flute + 1e-9)
+        if (isfinite(c->flute) && depth > c->flute + 1e-9)
             note(&rep->too_deep, g, m, h->at, depth);
         if (m->spindle <= 0)
             note(&rep->spindle_off, g, m, h->at, h->len);
@@ -320,7 +321,7 @@ static mg_status prepare(run_ctx *c, mg_error *err)
         bool along = fabs(D.x) < 1e-12 && fabs(D.y) < 1e-12, across = fabs(D.z) < 1e-12;
         oblique |= !along && !across;
     }
-    double r = c->s->o.tool_radius;
+    double r = c->r;
     for (size_t i = 0; i < g->nmoves; i++) {
         const mg_gc_move *m = &g->moves[i];
         c->box[i] = move_bounds(c, m, r);
@@ -347,6 +348,11 @@ mg_status mg_sim_run(mg_sim *s, const mg_gcode *g, const mg_gc_setup *setup, mg_
 {
     run_ctx c = {.s = s, .g = g, .su = setup};
     c.ztop = box_ztop(s, setup);
+    c.r = isfinite(setup->tool_radius) ? setup->tool_radius : s->o.tool_radius;
+    c.flute = isfinite(setup->flute) ? setup->flute : s->o.flute;
+    c.plunge = isfinite(setup->plunge_feed) ? setup->plunge_feed : s->o.plunge_feed;
+    if (!(c.r > 0) || c.r > 1000)
+        return mg_fail(err, MG_ERR_INPUT, g->filename, 0, 0, "tool radius must be in (0, 1000] mm");
     mg_status st = prepare(&c, err);
     size_t pairs = 0;
     for (int k = 0; k < 3 && st == MG_OK; k++)
