@@ -1,0 +1,3 @@
+(migumi-setup part=block origin=0,0,20 u=1,0,0 v=0,1,0 n=0,0,1)
+G21 G90
+G1 X10 Y10 Z-1 F100
