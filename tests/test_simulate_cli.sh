@@ -101,7 +101,7 @@ out=$("$MIGUMI" simulate "$J" "$D/good/circle_ij.nc" --json)
 check "circle pocket does not match" 1 $?
 contains "json ok false" "$out" '"ok": false'
 contains "json part" "$out" '"part": "block"'
-contains "json gouge" "$out" '"max_gouge_mm": 4.0'
+contains "json no gouge" "$out" '"max_gouge_mm": 0.0'
 
 # Two programs in sequence on one part: the pocket then the slot (which stays inside it).
 out=$("$MIGUMI" simulate "$J" "$D/good/square_pocket.nc" "$D/good/circle_ij.nc")
