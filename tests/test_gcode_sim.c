@@ -10,6 +10,7 @@
 #include "testutil.h"
 
 #include "migumi/gcode.h"
+#include "migumi/solid.h"
 #include "migumi/vec.h"
 
 #include <math.h>
@@ -131,6 +132,49 @@ static void test_g18_arc(void **st)
         for (double y = 25 - R + h / 2; y < 25 + R; y += h)
             v += g18_depth(x, y);
     check_removed("g18_arc.nc", v * h * h);
+}
+
+/* The circle pocket on a face tilted 10 degrees about X (rays along Y and Z oblique to
+ * the bit: the general line solver and chorded arcs) and turned 30 degrees about the bit
+ * (rays across it at an angle): a cylinder of radius 15 + r with its axis 4 mm deep
+ * under the top plane, cut off by it: pi (15 + r)^2 4 either way. */
+static double tilted_removed(double tilt, double turn)
+{
+    mg_gcode *g = load("circle_ij.nc");
+    mg_gc_setup su = g->setup;
+    double ct = cos(tilt), st = sin(tilt), cz = cos(turn), sz = sin(turn);
+    mg_vec3 u0 = mg_v3(1, 0, 0), v0 = mg_v3(0, ct, st);
+    su.u = mg_v3_add(mg_v3_scale(u0, cz), mg_v3_scale(v0, sz));
+    su.v = mg_v3_sub(mg_v3_scale(v0, cz), mg_v3_scale(u0, sz));
+    su.n = mg_v3_cross(su.u, su.v);
+    /* machine (25, 25, 0), the pocket's axis on the top face, goes to (25, 25, 20) */
+    su.origin = mg_v3_sub(mg_v3(25, 25, TOP), mg_v3_add(mg_v3_scale(su.u, 25), mg_v3_scale(su.v, 25)));
+    mg_sim_opts o = mg_sim_opts_default();
+    o.tool_radius = R;
+    mg_sim *s = NULL;
+    mg_error err;
+    mg_error_clear(&err);
+    assert_int_equal(mg_sim_new(LO, HI, &o, box_fn, NULL, &s, &err), MG_OK);
+    mg_sim_report rep;
+    memset(&rep, 0, sizeof rep);
+    if (mg_sim_run(s, g, &su, &rep, &err) != MG_OK)
+        fail_msg("%s", err.msg);
+    double removed = mg_sim_stock_volume(s) - mg_sim_volume(s);
+    mg_sim_free(s);
+    mg_gcode_free(g);
+    return removed;
+}
+
+static void test_tilted_setups(void **st)
+{
+    (void)st;
+    double expect = MG_PI * (15 + R) * (15 + R) * 4.0;
+    double a = tilted_removed(10 * MG_PI / 180, 0), b = tilted_removed(0, 30 * MG_PI / 180),
+           c = tilted_removed(10 * MG_PI / 180, 30 * MG_PI / 180);
+    print_message("tilted: %.3f, turned: %.3f, both: %.3f, closed form %.3f\n", a, b, c, expect);
+    assert_near(a, expect, 0.002 * expect);
+    assert_near(b, expect, 0.002 * expect);
+    assert_near(c, expect, 0.002 * expect);
 }
 
 /* ---- gouge ---- */
@@ -280,6 +324,46 @@ static void test_threads_deterministic(void **st)
     mg_sim_free(b);
 }
 
+/* The mesh of the dexels is closed and oriented, and encloses the Z dexels' volume. */
+static void test_mesh_closed(void **st)
+{
+    (void)st;
+    mg_gcode *g = load("circle_ij.nc");
+    mg_sim_opts o = mg_sim_opts_default();
+    o.tool_radius = R;
+    o.resolution = 0.4;
+    mg_sim *s = NULL;
+    mg_error err;
+    assert_int_equal(mg_sim_new(LO, HI, &o, box_fn, NULL, &s, &err), MG_OK);
+    mg_sim_report rep;
+    memset(&rep, 0, sizeof rep);
+    assert_int_equal(mg_sim_run(s, g, &g->setup, &rep, &err), MG_OK);
+    mg_mesh m;
+    mg_mesh_init(&m);
+    assert_int_equal(mg_sim_mesh(s, &m, &err), MG_OK);
+    mg_mesh_check c;
+    mg_mesh_validate(&m, &c);
+    int n[3];
+    double h[3], vz = 0;
+    mg_vec3 lo;
+    mg_sim_grid(s, n, h, &lo);
+    for (int j = 0; j < n[1]; j++)
+        for (int i = 0; i < n[0]; i++) {
+            const double *iv;
+            size_t k = mg_sim_ray(s, 2, i, j, &iv);
+            for (size_t e = 0; e < k; e++)
+                vz += (iv[2 * e + 1] - iv[2 * e]) * h[0] * h[1];
+        }
+    print_message("mesh: %zu triangles, %zu boundary, %zu non-manifold, %zu misoriented, volume %.4f (dexels %.4f)\n",
+                  m.nt, c.boundary_edges, c.nonmanifold_edges, c.misoriented_edges, mg_mesh_volume(&m), vz);
+    assert_int_equal(c.boundary_edges, 0);
+    assert_int_equal(c.misoriented_edges, 0);
+    assert_near(mg_mesh_volume(&m), vz, 1e-6 * vz);
+    mg_mesh_free(&m);
+    mg_sim_free(s);
+    mg_gcode_free(g);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -287,7 +371,8 @@ int main(void)
         cmocka_unit_test(test_circle_r),       cmocka_unit_test(test_g91_slot),
         cmocka_unit_test(test_g20_slot),       cmocka_unit_test(test_g18_arc),
         cmocka_unit_test(test_gouge_located),  cmocka_unit_test(test_pocket_matches_model),
-        cmocka_unit_test(test_rapid_and_plunge), cmocka_unit_test(test_threads_deterministic),
+        cmocka_unit_test(test_rapid_and_plunge), cmocka_unit_test(test_threads_deterministic), cmocka_unit_test(test_mesh_closed),
+        cmocka_unit_test(test_tilted_setups),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -104,7 +104,7 @@ double mg_gc_move_length(const mg_gc_move *m);
 
 /* ---- simulation (src/gcode/sim.c, sweep.c) ---- */
 
-#define MG_SIM_CHORD_SAG 1e-4 /* mm: chord sagitta for arcs not solved in closed form */
+#define MG_SIM_CHORD_SAG 1e-3 /* mm: chord sagitta for arcs not solved in closed form */
 
 /* The stock's intervals along the part-frame line p0 + t d (d a unit axis), clipped to
  * [t0, t1]: the simulation starts from these. */

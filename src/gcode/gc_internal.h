@@ -49,7 +49,9 @@ typedef struct gc_sweep {
     double r;
     mg_vec3 *chord;   /* flattened arc points (NULL when solved in closed form) */
     size_t nchord;
+    double *box;      /* per block of GC_CHORD_BLOCK chords: x0 x1 y0 y1 (grown by r), z0 */
 } gc_sweep;
+#define GC_CHORD_BLOCK 16
 int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out, int cap);
 /* Flatten an arc for rays that are neither along nor across its axis; false on no memory. */
 bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r);

@@ -327,7 +327,7 @@ static mg_status prepare(run_ctx *c, mg_error *err)
         c->box[i] = move_bounds(c, m, r);
         c->want[i] = true;
         bool chords = m->arc && c->box[i].live && (oblique || m->plane != MG_GC_XY);
-        c->sw[i] = (gc_sweep){m, r, NULL, 0};
+        c->sw[i] = (gc_sweep){m, r, NULL, 0, NULL};
         if (chords && !gc_sweep_prepare(&c->sw[i], m, r))
             return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }

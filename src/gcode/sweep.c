@@ -317,6 +317,7 @@ bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r)
     sw->r = r;
     sw->chord = NULL;
     sw->nchord = 0;
+    sw->box = NULL;
     if (!m->arc)
         return true;
     double R = m->radius, c = 1.0 - MG_SIM_CHORD_SAG / R;
@@ -332,13 +333,49 @@ bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r)
     for (size_t i = 0; i <= n; i++)
         sw->chord[i] = mg_gc_move_point(m, (double)i / (double)n);
     sw->nchord = n + 1;
+    size_t nb = (n + GC_CHORD_BLOCK - 1) / GC_CHORD_BLOCK;
+    sw->box = malloc(nb * 5 * sizeof *sw->box);
+    if (!sw->box)
+        return false;
+    for (size_t b = 0; b < nb; b++) {
+        double *x = sw->box + 5 * b;
+        x[0] = x[2] = x[4] = INFINITY;
+        x[1] = x[3] = -INFINITY;
+        for (size_t i = b * GC_CHORD_BLOCK; i <= (b + 1) * GC_CHORD_BLOCK && i <= n; i++) {
+            mg_vec3 q = sw->chord[i];
+            x[0] = fmin(x[0], q.x - r), x[1] = fmax(x[1], q.x + r);
+            x[2] = fmin(x[2], q.y - r), x[3] = fmax(x[3], q.y + r);
+            x[4] = fmin(x[4], q.z);
+        }
+    }
     return true;
+}
+
+/* Whether the line can meet a tool whose points lie in box (x0 x1 y0 y1 grown by r, and
+ * above z0): its part across [x0, x1] x [y0, y1] must reach z0. */
+static bool line_meets_box(mg_vec3 P, mg_vec3 D, double t0, double t1, const double *x)
+{
+    double a = t0, b = t1, p[2] = {P.x, P.y}, d[2] = {D.x, D.y};
+    for (int k = 0; k < 2; k++) {
+        double lo = x[2 * k], hi = x[2 * k + 1];
+        if (fabs(d[k]) < 1e-15) {
+            if (p[k] < lo || p[k] > hi)
+                return false;
+            continue;
+        }
+        double u = (lo - p[k]) / d[k], v = (hi - p[k]) / d[k];
+        a = fmax(a, fmin(u, v));
+        b = fmin(b, fmax(u, v));
+    }
+    return a <= b && fmax(P.z + a * D.z, P.z + b * D.z) >= x[4] - 1e-9;
 }
 
 void gc_sweep_release(gc_sweep *sw)
 {
     free(sw->chord);
+    free(sw->box);
     sw->chord = NULL;
+    sw->box = NULL;
     sw->nchord = 0;
 }
 
@@ -357,6 +394,10 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
     /* Chords; consecutive intervals usually overlap and are merged. */
     int n = 0;
     for (size_t i = 0; i + 1 < sw->nchord; i++) {
+        if (i % GC_CHORD_BLOCK == 0 && !line_meets_box(P, D, t0, t1, sw->box + 5 * (i / GC_CHORD_BLOCK))) {
+            i += GC_CHORD_BLOCK - 1;
+            continue;
+        }
         if (!gc_sweep_segment(sw->chord[i], sw->chord[i + 1], sw->r, P, D, t0, t1, &a, &b))
             continue;
         if (n > 0 && a <= out[n - 1].b && b >= out[n - 1].a) {
