@@ -56,7 +56,10 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
 /* Flatten an arc for rays that are neither along nor across its axis; false on no memory. */
 bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r);
 void gc_sweep_release(gc_sweep *sw);
-/* One straight move's interval (the swept volume is convex). */
+/* One straight move's interval (the swept volume is convex): fast paths for lines along
+ * and across the tool, else the general (t, s) region solver (exposed for tests). */
+bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
+                              double *ta, double *tb);
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb);
 

@@ -132,7 +132,7 @@ static mg_status setup_key(const char *key, const char *val, mg_gc_setup *s, uns
     case 4: ok = parse_vec(val, &s->v); break;
     case 5: ok = parse_vec(val, &s->n); break;
     default:
-        ok = parse_num(val, &x) && x > 0;
+        ok = parse_num(val, &x) && x > 0 && (k != 6 || x <= 1000);
         if (k == 6)
             s->tool_radius = x;
         else if (k == 7)
@@ -142,7 +142,7 @@ static mg_status setup_key(const char *key, const char *val, mg_gc_setup *s, uns
     }
     if (!ok)
         return mg_fail(err, MG_ERR_INPUT, file, line, col, "setup key '%s': bad value '%s'%s", key, val,
-                       k >= 2 && k <= 5 ? " (expected X,Y,Z)" : k >= 6 ? " (expected a positive number)" : "");
+                       k >= 2 && k <= 5 ? " (expected X,Y,Z)" : k == 6 ? " (expected a radius in (0, 1000] mm)" : k > 6 ? " (expected a positive number)" : "");
     return MG_OK;
 }
 

@@ -127,8 +127,100 @@ static void candidates(const region *g, ext *e)
     }
 }
 
+/* Fast path, a line along the tool (D = +-z): the tool positions within r of it in xy,
+ * an s-interval, and the lowest of them. */
+static bool segment_along(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                          double *tb)
+{
+    double ux = P.x - A.x, uy = P.y - A.y, wx = B.x - A.x, wy = B.y - A.y, ww = wx * wx + wy * wy;
+    double s0 = 0, s1 = 1;
+    if (ww < 1e-20) {
+        if (ux * ux + uy * uy > r * r)
+            return false;
+    } else {
+        double x0, x1;
+        if (roots(ww, -(ux * wx + uy * wy), ux * ux + uy * uy - r * r, &x0, &x1) == 0)
+            return false;
+        s0 = fmax(0.0, fmin(x0, x1));
+        s1 = fmin(1.0, fmax(x0, x1));
+        if (s1 < s0)
+            return false;
+    }
+    double zmin = fmin(A.z + s0 * (B.z - A.z), A.z + s1 * (B.z - A.z)), tz = (zmin - P.z) / D.z;
+    *ta = D.z > 0 ? fmax(tz, t0) : t0;
+    *tb = D.z > 0 ? t1 : fmin(tz, t1);
+    return *tb > *ta;
+}
+
+/* Fast path, a line across the tool at height P.z: the part of the move below it, then
+ * the 2D line through the capsule around that part (the hull of its end disks and band). */
+static bool segment_across(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
+                           double *ta, double *tb)
+{
+    double s0 = 0, s1 = 1, dz = B.z - A.z;
+    if (fabs(dz) < 1e-12) {
+        if (A.z > P.z)
+            return false;
+    } else {
+        double f = (P.z - A.z) / dz;
+        if (dz > 0)
+            s1 = fmin(1.0, f);
+        else
+            s0 = fmax(0.0, f);
+        if (s1 < s0)
+            return false;
+    }
+    double ax = A.x + s0 * (B.x - A.x), ay = A.y + s0 * (B.y - A.y);
+    double bx = A.x + s1 * (B.x - A.x), by = A.y + s1 * (B.y - A.y);
+    double dl = hypot(D.x, D.y), dx = D.x / dl, dy = D.y / dl, lo = INFINITY, hi = -INFINITY, a, b;
+    for (int e = 0; e < 2; e++) {
+        double qx = P.x - (e ? bx : ax), qy = P.y - (e ? by : ay), x0, x1;
+        if (roots(1.0, qx * dx + qy * dy, qx * qx + qy * qy - r * r, &x0, &x1) > 0) {
+            lo = fmin(lo, fmin(x0, x1));
+            hi = fmax(hi, fmax(x0, x1));
+        }
+    }
+    double wx = bx - ax, wy = by - ay, L = hypot(wx, wy);
+    if (L > 1e-12) {
+        wx /= L, wy /= L;
+        /* along: 0 <= (q - a).w <= L; across: |cross(w, q - a)| <= r */
+        double f0 = (P.x - ax) * wx + (P.y - ay) * wy, f1 = dx * wx + dy * wy;
+        double g0 = wx * (P.y - ay) - wy * (P.x - ax), g1 = wx * dy - wy * dx;
+        a = -INFINITY, b = INFINITY;
+        if (fabs(f1) > 1e-15) {
+            double u = -f0 / f1, v = (L - f0) / f1;
+            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
+        } else if (f0 < 0 || f0 > L) {
+            b = -INFINITY;
+        }
+        if (fabs(g1) > 1e-15) {
+            double u = (-r - g0) / g1, v = (r - g0) / g1;
+            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
+        } else if (fabs(g0) > r) {
+            b = -INFINITY;
+        }
+        if (a <= b) {
+            lo = fmin(lo, a);
+            hi = fmax(hi, b);
+        }
+    }
+    *ta = fmax(lo / dl, t0);
+    *tb = fmin(hi / dl, t1);
+    return *tb > *ta;
+}
+
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb)
+{
+    if (fabs(D.x) < 1e-12 && fabs(D.y) < 1e-12)
+        return segment_along(A, B, r, P, D, t0, t1, ta, tb);
+    if (fabs(D.z) < 1e-12)
+        return segment_across(A, B, r, P, D, t0, t1, ta, tb);
+    return gc_sweep_segment_general(A, B, r, P, D, t0, t1, ta, tb);
+}
+
+bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
+                              double *ta, double *tb)
 {
     region g = {.nl = 0, .quad = true, .r2 = r * r};
     g.tol = 1e-9 * (1.0 + fabs(t0) + fabs(t1) + fabs(P.x) + fabs(P.y) + fabs(P.z));

@@ -1,0 +1,138 @@
+/* The swept-volume line solver against a brute-force oracle: the tool placed at 20001
+ * points along random moves, each placement's interval found directly (a disk crossing
+ * and a half-space), their hull compared with the solver's interval. Random lines along,
+ * across and oblique to the tool; the fast paths also against the general solver. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include "testutil.h"
+
+#include "gcode/gc_internal.h"
+
+#include <math.h>
+#include <stdio.h>
+
+#define NS 20000
+
+/* Interval of the line inside the tool at c (radius r, up from c.z), within [t0, t1]. */
+static bool one_tool(mg_vec3 c, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *a, double *b)
+{
+    double lo = t0, hi = t1;
+    double qx = P.x - c.x, qy = P.y - c.y, A = D.x * D.x + D.y * D.y, B = qx * D.x + qy * D.y,
+           C = qx * qx + qy * qy - r * r;
+    if (A < 1e-20) {
+        if (C > 0)
+            return false;
+    } else {
+        double disc = B * B - A * C;
+        if (disc < 0)
+            return false;
+        lo = fmax(lo, (-B - sqrt(disc)) / A);
+        hi = fmin(hi, (-B + sqrt(disc)) / A);
+    }
+    if (fabs(D.z) < 1e-20) {
+        if (P.z < c.z)
+            return false;
+    } else if (D.z > 0) {
+        lo = fmax(lo, (c.z - P.z) / D.z);
+    } else {
+        hi = fmin(hi, (c.z - P.z) / D.z);
+    }
+    *a = lo;
+    *b = hi;
+    return hi > lo;
+}
+
+static bool oracle(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *a, double *b)
+{
+    bool any = false;
+    for (int i = 0; i <= NS; i++) {
+        double s = (double)i / NS, x, y;
+        mg_vec3 c = mg_v3_add(A, mg_v3_scale(mg_v3_sub(B, A), s));
+        if (one_tool(c, r, P, D, t0, t1, &x, &y)) {
+            *a = any ? fmin(*a, x) : x;
+            *b = any ? fmax(*b, y) : y;
+            any = true;
+        }
+    }
+    return any;
+}
+
+static mg_vec3 rnd_vec(mg_rng *g, double s)
+{
+    return mg_v3(mg_rng_uniform(g, -s, s), mg_rng_uniform(g, -s, s), mg_rng_uniform(g, -s, s));
+}
+
+static void compare(int kind, int n)
+{
+    mg_rng g = {12345u + (uint64_t)kind};
+    int hits = 0;
+    for (int it = 0; it < n; it++) {
+        mg_vec3 A = rnd_vec(&g, 5), B = mg_rng_uniform(&g, 0, 1) < 0.2 ? A : rnd_vec(&g, 5);
+        if (mg_rng_uniform(&g, 0, 1) < 0.3)
+            B.z = A.z; /* level moves */
+        if (mg_rng_uniform(&g, 0, 1) < 0.1)
+            B.x = A.x, B.y = A.y; /* plunges */
+        double r = mg_rng_uniform(&g, 0.5, 4);
+        mg_vec3 P = rnd_vec(&g, 8), D;
+        if (kind == 0) {
+            D = mg_v3(0, 0, mg_rng_uniform(&g, 0, 1) < 0.5 ? 1 : -1);
+        } else {
+            D = rnd_vec(&g, 1);
+            if (kind == 1)
+                D.z = 0;
+            double l = mg_v3_len(D);
+            if (l < 1e-3)
+                continue;
+            D = mg_v3_scale(D, 1 / l);
+        }
+        double t0 = -20, t1 = 20, a = 0, b = 0, oa = 0, ob = 0, ga = 0, gb = 0;
+        bool got = gc_sweep_segment(A, B, r, P, D, t0, t1, &a, &b);
+        bool want = oracle(A, B, r, P, D, t0, t1, &oa, &ob);
+        bool gen = gc_sweep_segment_general(A, B, r, P, D, t0, t1, &ga, &gb);
+        /* Placements are 1/NS of the move apart: allow what that misses at grazing angles. */
+        double tol = 2e-2;
+        if (want && ob - oa < tol)
+            continue;
+        if (got != want || (got && (fabs(a - oa) > tol || fabs(b - ob) > tol)))
+            fail_msg("kind %d case %d: solver %d [%.6f, %.6f], oracle %d [%.6f, %.6f]; A %g %g %g B %g %g %g r %g "
+                     "P %g %g %g D %g %g %g", kind, it, got, a, b, want, oa, ob, A.x, A.y, A.z, B.x, B.y, B.z, r,
+                     P.x, P.y, P.z, D.x, D.y, D.z);
+        if (got != gen || (got && (fabs(a - ga) > 1e-6 || fabs(b - gb) > 1e-6)))
+            fail_msg("kind %d case %d: fast path [%.9f, %.9f] vs general %d [%.9f, %.9f]", kind, it, a, b, gen, ga, gb);
+        hits += got;
+    }
+    print_message("kind %d: %d of %d lines hit\n", kind, hits, n);
+    assert_true(hits > n / 10);
+}
+
+static void test_along(void **st)
+{
+    (void)st;
+    compare(0, 1500);
+}
+
+static void test_across(void **st)
+{
+    (void)st;
+    compare(1, 1500);
+}
+
+static void test_oblique(void **st)
+{
+    (void)st;
+    compare(2, 1500);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_along),
+        cmocka_unit_test(test_across),
+        cmocka_unit_test(test_oblique),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
