@@ -30,7 +30,6 @@ typedef struct run_ctx {
     const mg_gc_setup *su;
     gc_sweep *sw;
     move_box *box;
-    bool *want;         /* record hits of this move */
     hit *hits;
     double ztop;        /* top of the box along the tool, machine z */
     double r, flute, plunge; /* this file's tool: the setup's where given, else the options' */
@@ -182,7 +181,7 @@ static size_t run_tile(run_ctx *c, int k, const tiles *T, size_t t, hit *local)
                         mid = 0.5 * (sp[e].a + sp[e].b);
                     removed += got;
                 }
-                if (c->want[m] && removed > h.len) {
+                if (removed > h.len) {
                     h.len = removed;
                     h.ray = (size_t)k * 100000000u + id;
                     h.at = base;
@@ -309,9 +308,8 @@ static mg_status prepare(run_ctx *c, mg_error *err)
     size_t nm = g->nmoves ? g->nmoves : 1;
     c->sw = calloc(nm, sizeof *c->sw);
     c->box = calloc(nm, sizeof *c->box);
-    c->want = calloc(nm, sizeof *c->want);
     c->hits = calloc(nm, sizeof *c->hits);
-    if (!c->sw || !c->box || !c->want || !c->hits)
+    if (!c->sw || !c->box || !c->hits)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     /* Arcs need chords only where a ray is neither along nor across the tool or the arc
      * does not lie across it. */
@@ -325,7 +323,6 @@ static mg_status prepare(run_ctx *c, mg_error *err)
     for (size_t i = 0; i < g->nmoves; i++) {
         const mg_gc_move *m = &g->moves[i];
         c->box[i] = move_bounds(c, m, r);
-        c->want[i] = true;
         bool chords = m->arc && c->box[i].live && (oblique || m->plane != MG_GC_XY);
         c->sw[i] = (gc_sweep){m, r, NULL, 0, NULL};
         if (chords && !gc_sweep_prepare(&c->sw[i], m, r))
@@ -340,7 +337,6 @@ static void release(run_ctx *c)
         gc_sweep_release(&c->sw[i]);
     free(c->sw);
     free(c->box);
-    free(c->want);
     free(c->hits);
 }
 
