@@ -127,6 +127,48 @@ static void candidates(const region *g, ext *e)
     }
 }
 
+/* The t-interval of the line's xy projection P + t D inside the capsule of radius r
+ * around (a, b): the hull of its two end disks and its band. */
+static bool capsule_line(double ax, double ay, double bx, double by, double r, mg_vec3 P, mg_vec3 D, double *tlo,
+                         double *thi)
+{
+    double dl = hypot(D.x, D.y), dx = D.x / dl, dy = D.y / dl, lo = INFINITY, hi = -INFINITY, a, b;
+    for (int e = 0; e < 2; e++) {
+        double qx = P.x - (e ? bx : ax), qy = P.y - (e ? by : ay), x0, x1;
+        if (roots(1.0, qx * dx + qy * dy, qx * qx + qy * qy - r * r, &x0, &x1) > 0) {
+            lo = fmin(lo, fmin(x0, x1));
+            hi = fmax(hi, fmax(x0, x1));
+        }
+    }
+    double wx = bx - ax, wy = by - ay, L = hypot(wx, wy);
+    if (L > 1e-12) {
+        wx /= L, wy /= L;
+        /* along: 0 <= (q - a).w <= L; across: |cross(w, q - a)| <= r */
+        double f0 = (P.x - ax) * wx + (P.y - ay) * wy, f1 = dx * wx + dy * wy;
+        double g0 = wx * (P.y - ay) - wy * (P.x - ax), g1 = wx * dy - wy * dx;
+        a = -INFINITY, b = INFINITY;
+        if (fabs(f1) > 1e-15) {
+            double u = -f0 / f1, v = (L - f0) / f1;
+            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
+        } else if (f0 < 0 || f0 > L) {
+            b = -INFINITY;
+        }
+        if (fabs(g1) > 1e-15) {
+            double u = (-r - g0) / g1, v = (r - g0) / g1;
+            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
+        } else if (fabs(g0) > r) {
+            b = -INFINITY;
+        }
+        if (a <= b) {
+            lo = fmin(lo, a);
+            hi = fmax(hi, b);
+        }
+    }
+    *tlo = lo / dl;
+    *thi = hi / dl;
+    return hi >= lo;
+}
+
 /* Fast path, a line along the tool (D = +-z): the tool positions within r of it in xy,
  * an s-interval, and the lowest of them. */
 static bool segment_along(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
@@ -171,41 +213,11 @@ static bool segment_across(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D,
             return false;
     }
     double ax = A.x + s0 * (B.x - A.x), ay = A.y + s0 * (B.y - A.y);
-    double bx = A.x + s1 * (B.x - A.x), by = A.y + s1 * (B.y - A.y);
-    double dl = hypot(D.x, D.y), dx = D.x / dl, dy = D.y / dl, lo = INFINITY, hi = -INFINITY, a, b;
-    for (int e = 0; e < 2; e++) {
-        double qx = P.x - (e ? bx : ax), qy = P.y - (e ? by : ay), x0, x1;
-        if (roots(1.0, qx * dx + qy * dy, qx * qx + qy * qy - r * r, &x0, &x1) > 0) {
-            lo = fmin(lo, fmin(x0, x1));
-            hi = fmax(hi, fmax(x0, x1));
-        }
-    }
-    double wx = bx - ax, wy = by - ay, L = hypot(wx, wy);
-    if (L > 1e-12) {
-        wx /= L, wy /= L;
-        /* along: 0 <= (q - a).w <= L; across: |cross(w, q - a)| <= r */
-        double f0 = (P.x - ax) * wx + (P.y - ay) * wy, f1 = dx * wx + dy * wy;
-        double g0 = wx * (P.y - ay) - wy * (P.x - ax), g1 = wx * dy - wy * dx;
-        a = -INFINITY, b = INFINITY;
-        if (fabs(f1) > 1e-15) {
-            double u = -f0 / f1, v = (L - f0) / f1;
-            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
-        } else if (f0 < 0 || f0 > L) {
-            b = -INFINITY;
-        }
-        if (fabs(g1) > 1e-15) {
-            double u = (-r - g0) / g1, v = (r - g0) / g1;
-            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
-        } else if (fabs(g0) > r) {
-            b = -INFINITY;
-        }
-        if (a <= b) {
-            lo = fmin(lo, a);
-            hi = fmax(hi, b);
-        }
-    }
-    *ta = fmax(lo / dl, t0);
-    *tb = fmin(hi / dl, t1);
+    double bx = A.x + s1 * (B.x - A.x), by = A.y + s1 * (B.y - A.y), lo, hi;
+    if (!capsule_line(ax, ay, bx, by, r, P, D, &lo, &hi))
+        return false;
+    *ta = fmax(lo, t0);
+    *tb = fmin(hi, t1);
     return *tb > *ta;
 }
 
@@ -222,6 +234,16 @@ bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, doub
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                               double *ta, double *tb)
 {
+    /* Necessary: the line's xy shadow crosses the move's capsule, and reaches above the
+     * move's lowest point there. Most misses end here. */
+    double clo, chi;
+    if (hypot(D.x, D.y) > 1e-9) {
+        if (!capsule_line(A.x, A.y, B.x, B.y, r, P, D, &clo, &chi))
+            return false;
+        clo = fmax(clo, t0), chi = fmin(chi, t1);
+        if (clo > chi || fmax(P.z + clo * D.z, P.z + chi * D.z) < fmin(A.z, B.z) - 1e-9)
+            return false;
+    }
     region g = {.nl = 0, .quad = true, .r2 = r * r};
     g.tol = 1e-9 * (1.0 + fabs(t0) + fabs(t1) + fabs(P.x) + fabs(P.y) + fabs(P.z));
     g.U[0] = P.x - A.x, g.U[1] = P.y - A.y;
