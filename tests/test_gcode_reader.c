@@ -252,6 +252,13 @@ static void test_setup_comment(void **st)
     assert_int_equal(mg_gc_setup_parse("origin=0,0,0 u=0,1,0 v=0,0,1", "x", 1, 1, &t, &err), MG_OK);
     assert_vec(t.n, 1, 0, 0);
     assert_int_equal(mg_gc_setup_parse("origin=0,0,0 u=0,1,0", "x", 1, 1, &t, &err), MG_ERR_INPUT);
+    /* migumi cam's line: 6 decimals, radius= */
+    assert_int_equal(mg_gc_setup_parse("part=block setup=1 origin=0.000000,0.000000,30.000000 u=1.000000,0.000000,"
+                                       "0.000000 v=0.000000,1.000000,0.000000 n=0.000000,0.000000,1.000000 "
+                                       "radius=3.175000", "x", 1, 1, &t, &err), MG_OK);
+    assert_near(t.tool_radius, 3.175, 0);
+    assert_vec(t.origin, 0, 0, 30);
+    assert_int_equal(mg_gc_setup_parse("origin=0,0,0 u=1,0,0 v=0,1,0 r=1 radius=2", "x", 1, 1, &t, &err), MG_ERR_INPUT);
     assert_int_equal(mg_gc_setup_parse("origin=0,0,0 u=0,1,0 v=0,0,1 r=-1", "x", 1, 1, &t, &err), MG_ERR_INPUT);
 }
 

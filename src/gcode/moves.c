@@ -108,11 +108,14 @@ static mg_status setup_key(const char *key, const char *val, mg_gc_setup *s, uns
     for (int i = 0; i < 9; i++)
         if (!strcmp(key, keys[i]))
             k = i;
+    if (!strcmp(key, "radius")) /* the spelling migumi cam writes */
+        k = 6;
     if (k < 0)
         return mg_fail(err, MG_ERR_INPUT, file, line, col,
-                       "unknown setup key '%s' (part, setup, origin, u, v, n, r, flute, plunge)", key);
+                       "unknown setup key '%s' (part, setup, origin, u, v, n, r or radius, flute, plunge)", key);
     if (*seen & (1u << k))
-        return mg_fail(err, MG_ERR_INPUT, file, line, col, "setup key '%s' given twice", key);
+        return mg_fail(err, MG_ERR_INPUT, file, line, col, "setup key '%s' given twice%s", key,
+                       k == 6 ? " (r and radius are one key)" : "");
     *seen |= 1u << k;
     bool ok = true;
     double x = 0;
