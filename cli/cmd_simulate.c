@@ -33,7 +33,8 @@ const char *const help_simulate =
     "  -r R              model radius in mm, and the bit's unless a header gives r=\n"
     "                    (default: the joint's `tool radius`)\n"
     "  --exact           model cuts milled as written (optimised and baseline joints);\n"
-    "                    default: cut profiles opened at the radius (a plain joint)\n"
+    "                    default: cut profiles opened at the radius, the bit free to run\n"
+    "                    through the air around the stock (a plain joint)\n"
     "  --resolution H    dexel spacing in mm (default 0.1)\n"
     "  --tolerance T     largest gouge or leftover accepted, mm (default 0.05)\n"
     "  --setup SPEC      the setup comment's body (\"origin=0,0,30 u=1,0,0 v=0,1,0\"),\n"
@@ -365,7 +366,11 @@ static int run(sim_args *a)
         goto done;
     mg_error err;
     mg_error_clear(&err);
-    if (mg_eval_new(j, a->radius, a->exact ? MG_CUTS_AS_WRITTEN : MG_CUTS_OPENED, 0, &ev, &err) != MG_OK) {
+    mg_eval_opts eo = mg_eval_opts_default();
+    eo.radius = a->radius;
+    eo.mode = a->exact ? MG_CUTS_AS_WRITTEN : MG_CUTS_OPENED;
+    eo.air_free = !a->exact; /* the bit may run out past the stock, as CAM lets it */
+    if (mg_eval_build(j, &eo, &ev, &err) != MG_OK) {
         rc = cli_report(&err);
         goto done;
     }
