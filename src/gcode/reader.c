@@ -11,7 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MAX_MOVES 20000000u
+#define MAX_MOVES 5000000u /* about 0.7 GB of moves at most */
 #define MAX_CODES 16
 
 typedef struct word {
