@@ -162,8 +162,8 @@ typedef struct mg_cam_setup {
     int number;              /* 1-based, in milling order */
     mg_frame frame;          /* machine frame in the part's frame */
     char direction[32];      /* "+z", "-x", "n0.707_0_0.707" ... for the file name */
-    char orientation[256];   /* face up / jig tilt, rotation on the bed, in words */
-    char zero[160];          /* the work zero, in words */
+    char orientation[512];   /* face up / jig tilt, rotation on the bed, in words */
+    char zero[256];           /* the work zero, in words */
     bool oblique, upright, on_milled_face;
     mg_shape stock;          /* the stock's projection (machine x, y) */
     double zbot;             /* machine z of the stock's far face */
