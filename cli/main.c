@@ -56,6 +56,7 @@ static const command commands[] = {
     {"check", cmd_check, &help_check},
     {"baseline", cmd_baseline, &help_baseline},
     {"optimize", cmd_optimize, &help_optimize},
+    {"cam", cmd_cam, &help_cam},
     {"validate", cmd_validate, &help_validate},
     {"bench", cmd_bench, &help_bench},
     {"gallery", cmd_gallery, &help_gallery},

@@ -469,8 +469,8 @@ static void test_exports(void **state)
     assert_int_equal(lines, 4);
     assert_non_null(strstr(d.data, "AC1009"));
     assert_non_null(strstr(d.data, "\n40\n4.000000\n"));
-    assert_non_null(strstr(s.data, "width=\"28.000mm\" height=\"14.000mm\""));
-    assert_non_null(strstr(s.data, "viewBox=\"4.000000 -12.000000 28.000000 14.000000\""));
+    assert_non_null(strstr(s.data, "width=\"34.000mm\" height=\"14.000mm\""));
+    assert_non_null(strstr(s.data, "viewBox=\"-2.000000 -12.000000 34.000000 14.000000\""));
     assert_non_null(strstr(s.data, "t &lt;1&gt;"));
     assert_non_null(strstr(s.data, " A4.000000 4.000000 0 0 0 "));
     mg_buf_free(&d);

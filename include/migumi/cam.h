@@ -37,7 +37,8 @@ typedef struct mg_cam_tool {
 
 /* The built-in 1/4" (6.35 mm) two-flute up-cut spiral (preset "upcut-1/4"). */
 mg_cam_tool mg_cam_tool_default(void);
-/* Preset by name: "upcut-1/4" (alias "1/4"), "upcut-1/8" (alias "1/8"). */
+/* Preset by name: "upcut-1/4" (alias "1/4"), "upcut-1/4-long" (2" cutting length),
+ * "upcut-1/8" (alias "1/8"). */
 mg_status mg_cam_tool_preset(const char *name, mg_cam_tool *out, mg_error *err);
 /* Apply "key=value,key=value,..." (keys as the JSON tool file; "preset=NAME" first
  * replaces the whole tool, "radius=R" sets the diameter to 2R). */

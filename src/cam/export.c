@@ -71,6 +71,8 @@ void mg_cam_svg(const mg_cam_layer *layers, size_t n, const char *title, mg_buf 
     }
     if (b.minx > b.maxx)
         b = (mg_bbox2){0, 0, 1, 1};
+    /* The zero is always in the picture. */
+    b = (mg_bbox2){fmin(b.minx, 0), fmin(b.miny, 0), fmax(b.maxx, 0), fmax(b.maxy, 0)};
     double m = 2, w = b.maxx - b.minx + 2 * m, h = b.maxy - b.miny + 2 * m;
     /* y up: drawing y = -machine y. */
     mg_buf_printf(out,
@@ -83,6 +85,11 @@ void mg_cam_svg(const mg_cam_layer *layers, size_t n, const char *title, mg_buf 
         svg_escape(out, title);
         mg_buf_printf(out, "</title>\n");
     }
+    /* The work zero X0 Y0. */
+    mg_buf_printf(out,
+                  "<g id=\"zero\" stroke=\"#c00\" stroke-width=\"0.3\"><path d=\"M-3 0 L3 0 M0 -3 L0 3\"/>"
+                  "<circle cx=\"0\" cy=\"0\" r=\"1.2\" fill=\"none\"/></g>\n"
+                  "<text x=\"1.5\" y=\"-1.5\" font-size=\"2.5\" fill=\"#c00\" stroke=\"none\">X0 Y0</text>\n");
     for (size_t i = 0; i < n; i++) {
         const mg_shape *s = layers[i].shape;
         mg_buf_printf(out, "<path id=\"%s\" fill=\"none\" stroke=\"%s\" stroke-width=\"0.2\" d=\"", layers[i].name,

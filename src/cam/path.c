@@ -44,10 +44,7 @@ mg_status mg_cam_centre_region(const mg_shape *removed, const mg_shape *stock, d
     /* Air: a frame 2r + 1 wider than the stock, minus the stock. */
     mg_bbox2 b = mg_shape_bbox(stock);
     double m = 2 * r + 1;
-    mg_vertex v[4] = {{b.minx - m, b.miny - m, 0}, {b.maxx + m, b.miny - m, 0},
-                      {b.maxx + m, b.maxy + m, 0}, {b.minx - m, b.maxy + m, 0}};
-    mg_loop l = {v, 4};
-    if ((st = mg_shape_from_loops(&l, 1, &box, err)) != MG_OK)
+    if ((st = mg_shape_rect(b.minx - m, b.miny - m, b.maxx + m, b.maxy + m, &box, err)) != MG_OK)
         goto done;
     if ((st = mg_shape_boolean(&box, stock, MG_BOOL_DIFFERENCE, &air, err)) != MG_OK)
         goto done;

@@ -124,12 +124,12 @@ mg_status mg_cam_post_write(mg_cam_post post, const mg_cam_frame_info *fi, const
     mg_vec3 q = {round4(path->start.x), round4(path->start.y), round4(safe_height)};
     double zs = round4(safe_height);
     if (post == MG_POST_OPENSBP) {
-        mg_buf_printf(out, "SA\nTR,%.0f\nC6\nJ3,%.4f,%.4f,%.4f\n", tool->rpm, q.x, q.y, zs);
+        mg_buf_printf(out, "SA\nTR,%.0f\nC6\nJZ,%.4f\n", tool->rpm, zs);
         sbp_moves(out, path, q);
         mg_buf_printf(out, "J3,,,%.4f\nC7\nEND\n", zs);
     } else {
-        mg_buf_printf(out, "G21 G90 G17 G94\nG91.1\nG54\nM3 S%.0f\nG0 Z%.4f\nG0 X%.4f Y%.4f\n", tool->rpm, zs, q.x,
-                      q.y);
+        mg_buf_printf(out, "G21 G90 G17 G94\nG91.1\nG54\nM3 S%.0f\nG0 Z%.4f\n", tool->rpm, zs);
+        q.x = q.y = NAN; /* the first move names X and Y */
         ngc_moves(out, path, q);
         mg_buf_printf(out, "G0 Z%.4f\nM5\n%s\n", zs, post == MG_POST_LINUXCNC ? "M2" : "M30");
     }

@@ -43,27 +43,10 @@ static void dir_stem(mg_vec3 n, char *buf, size_t cap)
         snprintf(buf, cap, "n%.3f_%.3f_%.3f", n.x + 0.0, n.y + 0.0, n.z + 0.0);
 }
 
-/* Shape s mapped by p -> A p + t (A a rotation, or a reflection: bulges negate). */
+/* Shape s mapped by p -> A p + t (A a rotation: arcs kept). */
 static mg_status map_shape(const mg_shape *s, const double A[2][2], mg_vec2 t, mg_shape *out, mg_error *err)
 {
-    mg_status st = mg_shape_copy(out, s, err);
-    double det = A[0][0] * A[1][1] - A[0][1] * A[1][0];
-    for (size_t l = 0; st == MG_OK && l < out->n; l++)
-        for (size_t k = 0; k < out->loops[l].n; k++) {
-            mg_vertex *v = &out->loops[l].v[k];
-            double x = v->x, y = v->y;
-            v->x = A[0][0] * x + A[0][1] * y + t.x;
-            v->y = A[1][0] * x + A[1][1] * y + t.y;
-            if (det < 0)
-                v->bulge = -v->bulge;
-        }
-    if (st == MG_OK && det < 0) { /* re-normalise the orientation */
-        mg_shape n = {0};
-        st = mg_shape_from_loops(out->loops, out->n, &n, err);
-        mg_shape_free(out);
-        *out = n;
-    }
-    return st;
+    return mg_shape_affine(s, A, t, 0, out, err);
 }
 
 static void free_setup(mg_cam_setup *s)
@@ -86,11 +69,26 @@ void mg_cam_job_free(mg_cam_job *j)
     *j = (mg_cam_job){0};
 }
 
+/* The machine axes for tool direction n: machine X along the part axis of the longest
+ * stock side across n (projected into the plane when n is oblique), Y = n x X. */
+static mg_frame bed_frame(const mg_eval_part *p, mg_vec3 n)
+{
+    mg_vec3 ext = mg_v3_sub(p->hi, p->lo);
+    int sign, a = main_axis(n, &sign);
+    int b = (a + 1) % 3, c = (a + 2) % 3;
+    int k = mg_v3_get(ext, c) > mg_v3_get(ext, b) + 1e-9 ? c : b;
+    mg_vec3 u = {0, 0, 0};
+    mg_v3_set(&u, k, 1);
+    u = mg_v3_sub(u, mg_v3_scale(n, mg_v3_dot(u, n)));
+    u = mg_v3_scale(u, 1 / mg_v3_len(u));
+    return (mg_frame){{0, 0, 0}, u, mg_v3_cross(n, u), n};
+}
+
 /* Machine frame, stock projection and zero of a setup with tool direction n. */
 static mg_status frame_setup(const mg_eval_part *p, mg_vec3 n, mg_cam_setup *s, mg_error *err)
 {
-    mg_frame f0;
-    mg_status st = mg_frame_from_normal((mg_vec3){0, 0, 0}, n, &f0, err);
+    mg_frame f0 = bed_frame(p, n);
+    mg_status st = MG_OK;
     double ztop, zbot;
     mg_shape proj = {0};
     if (st == MG_OK)
@@ -205,6 +203,72 @@ static void order_setups(mg_cam_setup *s, size_t n, mg_warnings *w, const char *
     free(done);
 }
 
+typedef struct range_ctx {
+    const mg_eval_part *p;
+    const mg_frame *mf;
+    double top, bot;
+    mg_ivals iv, tmp;
+    mg_status st;
+} range_ctx;
+
+static void range_at(range_ctx *c, double x, double y)
+{
+    mg_vec3 q = mg_v3_add(c->mf->origin, mg_v3_add(mg_v3_scale(c->mf->u, x), mg_v3_scale(c->mf->v, y)));
+    if (c->st == MG_OK)
+        c->st = mg_prism_line(&c->p->stock, q, c->mf->n, &c->iv, &c->tmp, NULL);
+    if (c->st == MG_OK && c->iv.n > 0) {
+        c->top = fmax(c->top, c->iv.t[2 * c->iv.n - 1]);
+        c->bot = fmin(c->bot, c->iv.t[0]);
+    }
+}
+
+/* The stock's top and bottom (machine z) over region R: exact for a face-up box
+ * (0 and zbot); over a tilted box sampled on R's boundary and a grid inside it, widened
+ * by the sampling step times the largest slope of the box faces; other stocks: the
+ * whole extent. */
+static mg_status material_range(const mg_eval_part *p, const mg_cam_setup *s, const mg_shape *R, double *top,
+                                double *bot, mg_error *err)
+{
+    *top = 0;
+    *bot = s->zbot;
+    int sg, a = main_axis(s->frame.n, &sg);
+    double cz = fabs(mg_v3_get(s->frame.n, a));
+    if (p->src->stock.kind != MG_STOCK_BOX || fabs(cz - 1) < 1e-9 || R->n == 0)
+        return MG_OK;
+    mg_bbox2 b = mg_shape_bbox(R);
+    double h = fmax(0.5, fmax(b.maxx - b.minx, b.maxy - b.miny) / 64);
+    range_ctx c = {.p = p, .mf = &s->frame, .top = -INFINITY, .bot = INFINITY};
+    for (size_t l = 0; l < R->n; l++)
+        for (size_t k = 0; k < R->loops[l].n; k++) {
+            mg_vertex v0 = R->loops[l].v[k], v1 = R->loops[l].v[(k + 1) % R->loops[l].n];
+            mg_arc arc;
+            bool is_arc = mg_seg_arc(v0, v1, &arc);
+            double len = is_arc ? arc.r * fabs(arc.sweep) : hypot(v1.x - v0.x, v1.y - v0.y);
+            int m = (int)ceil(len / h);
+            for (int i = 0; i < m; i++) {
+                double t = (double)i / m;
+                if (is_arc)
+                    range_at(&c, arc.c.x + arc.r * cos(arc.a0 + t * arc.sweep), arc.c.y + arc.r * sin(arc.a0 + t * arc.sweep));
+                else
+                    range_at(&c, v0.x + t * (v1.x - v0.x), v0.y + t * (v1.y - v0.y));
+            }
+        }
+    for (double x = b.minx + h / 2; x < b.maxx; x += h)
+        for (double y = b.miny + h / 2; y < b.maxy; y += h)
+            if (mg_shape_contains(R, (mg_vec2){x, y}))
+                range_at(&c, x, y);
+    mg_ivals_free(&c.iv);
+    mg_ivals_free(&c.tmp);
+    if (c.st != MG_OK)
+        return mg_fail(err, c.st, NULL, 0, 0, "stock extent over a cut could not be computed");
+    double margin = h * sqrt(1 - cz * cz) / cz;
+    if (c.top > c.bot) {
+        *top = fmin(0, c.top + margin);
+        *bot = fmax(s->zbot, c.bot - margin);
+    }
+    return MG_OK;
+}
+
 /* One cut of setup s: its removed region, zero-relative depths, centre region, toolpath. */
 static mg_status plan_cut(const mg_eval *e, const mg_eval_part *p, size_t k, const mg_cam_opts *o, mg_cam_setup *s,
                           mg_warnings *w, mg_error *err)
@@ -217,39 +281,46 @@ static mg_status plan_cut(const mg_eval *e, const mg_eval_part *p, size_t k, con
     mg_cam_cut c = {.cut = k, .name = p->src->cuts[k].name, .radius = p->radius[k], .ztop = 0};
     c.zfloor = pr->zlo + mg_v3_dot(d, mf->n);
     const char *pname = p->src->name;
-    if (c.zfloor >= -1e-9) {
-        mg_warn(w, "part %s cut %s: its floor is at or above the stock top: nothing to mill", pname, c.name);
-        return MG_OK;
-    }
-    if (c.zfloor <= s->zbot + 1e-9) {
-        c.through = true;
-        c.zfloor = s->zbot - o->through_allowance;
-    }
-    double depth = -c.zfloor;
-    if (depth > o->tool.flute_length + 1e-9 || depth > o->tool.stickout + 1e-9)
-        return mg_fail(err, MG_ERR_INPUT, NULL, p->src->cuts[k].line, p->src->cuts[k].col,
-                       "part %s cut %s: %.3f mm deep from the top face%s, more than the %s of %.3f mm of tool %s", pname,
-                       c.name, depth, c.through ? " (a through-cut)" : "",
-                       depth > o->tool.flute_length + 1e-9 ? "flute length" : "stick-out",
-                       depth > o->tool.flute_length + 1e-9 ? o->tool.flute_length : o->tool.stickout, o->tool.name);
     double r = o->tool.diameter / 2;
     if (r > c.radius + 1e-9 && e->mode != MG_CUTS_DESIGN)
         mg_warn(w, "part %s cut %s: made for a bit of radius %.4g mm, milled with %.4g mm: corners stay uncut", pname,
                 c.name, c.radius, r);
+    mg_shape reach = {0};
+    double bot;
     mg_status st = map_shape(&pr->shape, A, (mg_vec2){mg_v3_dot(d, mf->u), mg_v3_dot(d, mf->v)}, &c.removed, err);
     if (st == MG_OK)
         st = mg_cam_centre_region(&c.removed, &s->stock, r, &c.centres, err);
+    if (st == MG_OK)
+        st = mg_shape_dilate(&c.centres, r, &reach, err);
+    if (st == MG_OK)
+        st = material_range(p, s, &reach, &c.ztop, &bot, err);
+    mg_shape_free(&reach);
+    if (st == MG_OK && c.zfloor >= c.ztop - 1e-9) {
+        mg_warn(w, "part %s cut %s: its floor is at or above the stock top: nothing to mill", pname, c.name);
+        mg_shape_free(&c.removed);
+        mg_shape_free(&c.centres);
+        return MG_OK;
+    }
+    if (st == MG_OK && c.zfloor <= bot + 1e-9) {
+        c.through = true;
+        c.zfloor = fmax(c.zfloor, bot - o->through_allowance);
+    }
+    double depth = c.ztop - c.zfloor;
+    bool flute = depth > o->tool.flute_length + 1e-9;
+    if (st == MG_OK && (flute || depth > o->tool.stickout + 1e-9))
+        st = mg_fail(err, MG_ERR_INPUT, NULL, p->src->cuts[k].line, p->src->cuts[k].col,
+                     "part %s cut %s: %.3f mm deep below the stock top%s, more than the %s of %.3f mm of tool %s "
+                     "(a longer tool: --tool upcut-1/4-long or --tool flute_length=L,stickout=S)",
+                     pname, c.name, depth, c.through ? " (a through-cut)" : "", flute ? "flute length" : "stick-out",
+                     flute ? o->tool.flute_length : o->tool.stickout, o->tool.name);
     if (st == MG_OK && c.centres.n == 0 && c.removed.n > 0)
         mg_warn(w, "part %s cut %s: no place for the bit: the region is narrower than %.4g mm", pname, c.name, 2 * r);
-    if (st == MG_OK)
-        st = mg_cam_pocket(&c.centres, c.ztop, c.zfloor, o, &s->path, &c.stats, err);
     if (st != MG_OK) {
         mg_shape_free(&c.removed);
         mg_shape_free(&c.centres);
         return st;
     }
-    s->cuts[s->ncuts++] = c;
-    s->time_s += c.stats.time_s;
+    s->cuts[s->ncuts++] = c; /* its toolpath follows once the setup's cuts are ordered */
     return MG_OK;
 }
 
@@ -292,11 +363,9 @@ static mg_status plan_part(const mg_eval *e, const mg_eval_part *p, const mg_cam
             st = plan_cut(e, p, k, o, &s[group[k]], &out->warnings, err);
         else
             mg_warn(&out->warnings, "part %s cut %s: removes nothing", p->src->name, p->src->cuts[k].name);
-    /* Shallow cuts first: regenerate each setup's path in that order. */
+    /* Shallow cuts first. */
     for (size_t g = 0; st == MG_OK && g < ng; g++) {
         qsort(s[g].cuts, s[g].ncuts, sizeof *s[g].cuts, cmp_floor);
-        mg_cam_path_free(&s[g].path);
-        s[g].time_s = 0;
         for (size_t c = 0; st == MG_OK && c < s[g].ncuts; c++) {
             mg_cam_cut *cc = &s[g].cuts[c];
             st = mg_cam_pocket(&cc->centres, cc->ztop, cc->zfloor, o, &s[g].path, &cc->stats, err);

@@ -25,6 +25,15 @@ static const mg_cam_tool preset_eighth = {
     .stepdown = 1.5, .stepover = 0.4, .finish_allowance = 0.0,
 };
 
+/* A long-reach 1/4" bit (2" cutting length) for through-cuts of thick or diagonal
+ * sections: slower and shallower against deflection. */
+static const mg_cam_tool preset_quarter_long = {
+    .name = "upcut-1/4-long",
+    .diameter = 6.35, .flute_length = 50.8, .shank_diameter = 6.35, .stickout = 57.0,
+    .flutes = 2, .rpm = 18000, .feed = 1000, .plunge_feed = 400,
+    .stepdown = 2.0, .stepover = 0.4, .finish_allowance = 0.0,
+};
+
 mg_cam_tool mg_cam_tool_default(void) { return preset_quarter; }
 
 mg_status mg_cam_tool_preset(const char *name, mg_cam_tool *out, mg_error *err)
@@ -33,8 +42,10 @@ mg_status mg_cam_tool_preset(const char *name, mg_cam_tool *out, mg_error *err)
         *out = preset_quarter;
     else if (strcmp(name, "upcut-1/8") == 0 || strcmp(name, "1/8") == 0)
         *out = preset_eighth;
+    else if (strcmp(name, "upcut-1/4-long") == 0)
+        *out = preset_quarter_long;
     else
-        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown tool preset '%s' (upcut-1/4, upcut-1/8)", name);
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown tool preset '%s' (upcut-1/4, upcut-1/4-long, upcut-1/8)", name);
     return MG_OK;
 }
 
