@@ -71,6 +71,7 @@ typedef struct mg_cam_opts {
     double rapid_rate;       /* mm/min assumed for G0 in time estimates (5000) */
     double key;              /* assembly state whose placement is reported (0) */
     long part;               /* only this part index (-1: all) */
+    bool pictures;           /* mg_cam_write_dir renders DIR/<stem>.png per setup (true) */
 } mg_cam_opts;
 mg_cam_opts mg_cam_opts_default(void);
 
@@ -195,9 +196,18 @@ mg_status mg_cam_setup_program(const mg_cam_job *j, const mg_cam_setup *s, mg_bu
 /* The setup sheet in Markdown or HTML. */
 void mg_cam_sheet_md(const mg_cam_job *j, mg_buf *out);
 void mg_cam_sheet_html(const mg_cam_job *j, mg_buf *out);
+/* Pictures (src/cam/picture.c): the part's mesh (world coordinates of the state
+ * placed), then per setup a render in the setup's orientation, machine +Z up, with the
+ * work zero (a cube) and the tool direction (a post on it) marked. */
+struct mg_mesh;
+struct mg_image;
+mg_status mg_cam_part_mesh(const mg_cam_job *j, size_t part, struct mg_mesh *out, mg_error *err);
+mg_status mg_cam_setup_picture(const mg_cam_job *j, const mg_cam_setup *s, const struct mg_mesh *part_mesh,
+                               int width, struct mg_image *out, mg_error *err);
 /* File stem of a setup: "<part>-<k>-<direction>". */
 void mg_cam_setup_stem(const mg_cam_job *j, const mg_cam_setup *s, char *buf, size_t cap);
-/* Write DIR/<stem>.nc per setup, DIR/setups.md, DIR/setups.html and per cut
+/* Write DIR/<stem>.nc per setup, DIR/<stem>.svg (the plan from the tool) and with
+ * opts.pictures DIR/<stem>.png, DIR/setups.md, DIR/setups.html and per cut
  * DIR/<stem>-<cut>.dxf and .svg (the directory must exist). */
 mg_status mg_cam_write_dir(const mg_cam_job *j, const char *dir, mg_error *err);
 

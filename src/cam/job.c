@@ -1,6 +1,8 @@
 /* cam jobs: the programs of the setups, the setup sheet (Markdown and HTML with inline
  * pictures) and the files of a job directory. */
 #include "migumi/cam.h"
+#include "migumi/render.h"
+#include "migumi/solid.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -175,7 +177,10 @@ void mg_cam_sheet_md(const mg_cam_job *j, mg_buf *out)
                 mg_buf_printf(out, "| %s | %s | %.3f | Z%.4f | %d | %d | %s |\n", cut_op(cc), cc->name, -cc->zfloor,
                               cc->zfloor, cc->stats.levels, cc->stats.rings, t1);
             }
-            mg_buf_printf(out, "\nPicture: `%s.svg` (stock grey, profiles black, mill paths blue, zero red).\n\n", stem);
+            if (o->pictures)
+                mg_buf_printf(out, "\n![part %s, setup %d: machine +Z up, the zero a cube, the tool direction a post](%s.png)\n",
+                              jt->parts[pi].name, s->number, stem);
+            mg_buf_printf(out, "\nPlan from the tool: `%s.svg` (stock grey, profiles black, mill paths blue, zero red).\n\n", stem);
         }
     }
     double total = 0;
@@ -249,6 +254,19 @@ void mg_cam_sheet_html(const mg_cam_job *j, mg_buf *out)
             mg_buf_printf(out, "</tr>\n");
             continue;
         }
+        if (line[0] == '!' && line[1] == '[') { /* ![alt](src) */
+            char *mid = strstr(line, "](");
+            char *end = mid ? strrchr(mid, ')') : NULL;
+            if (mid && end) {
+                *mid = *end = '\0';
+                mg_buf_printf(out, "<p><img src=\"");
+                html_text(out, mid + 2);
+                mg_buf_printf(out, "\" alt=\"");
+                html_text(out, line + 2);
+                mg_buf_printf(out, "\"></p>\n");
+            }
+            continue;
+        }
         int level = 0;
         while (line[level] == '#')
             level++;
@@ -299,9 +317,35 @@ static mg_status write_buf(const char *dir, const char *name, mg_buf *b, mg_erro
     return st;
 }
 
-mg_status mg_cam_write_dir(const mg_cam_job *j, const char *dir, mg_error *err)
+/* DIR/<stem>.png of every setup, the part meshed once. */
+static mg_status write_pictures(const mg_cam_job *j, const char *dir, mg_error *err)
 {
     mg_status st = MG_OK;
+    char stem[256], path[1024];
+    for (size_t pi = 0; st == MG_OK && pi < j->eval->nparts; pi++) {
+        if (part_setups(j, pi) == 0)
+            continue;
+        mg_mesh mesh;
+        st = mg_cam_part_mesh(j, pi, &mesh, err);
+        for (size_t i = 0; st == MG_OK && i < j->nsetups; i++) {
+            if (j->setups[i].part != pi)
+                continue;
+            mg_image im = {0};
+            st = mg_cam_setup_picture(j, &j->setups[i], &mesh, 480, &im, err);
+            mg_cam_setup_stem(j, &j->setups[i], stem, sizeof stem);
+            snprintf(path, sizeof path, "%s/%s.png", dir, stem);
+            if (st == MG_OK)
+                st = mg_image_write_png(&im, path, err);
+            mg_image_free(&im);
+        }
+        mg_mesh_free(&mesh);
+    }
+    return st;
+}
+
+mg_status mg_cam_write_dir(const mg_cam_job *j, const char *dir, mg_error *err)
+{
+    mg_status st = j->opts.pictures ? write_pictures(j, dir, err) : MG_OK;
     char stem[256], name[512], cname[200];
     for (size_t i = 0; st == MG_OK && i < j->nsetups; i++) {
         const mg_cam_setup *s = &j->setups[i];

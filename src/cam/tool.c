@@ -218,6 +218,6 @@ mg_cam_opts mg_cam_opts_default(void)
     return (mg_cam_opts){
         .tool = mg_cam_tool_default(), .post = MG_POST_GRBL, .conventional = false,
         .safe_height = 5.0, .clearance = 1.0, .through_allowance = 0.5, .ramp_angle = 3.0,
-        .max_ramp_laps = 20, .rapid_rate = 5000.0, .key = 0.0, .part = -1,
+        .max_ramp_laps = 20, .rapid_rate = 5000.0, .key = 0.0, .part = -1, .pictures = true,
     };
 }
