@@ -95,7 +95,7 @@ static int parse_args(int argc, char **argv, cam_args *a)
                 return cli_usage_error("cam", "--part needs a part name");
             a->part = argv[++i];
         } else if (!strcmp(s, "--climb") || !strcmp(s, "--conventional")) {
-            a->o.conventional = s[2] == 'o';
+            a->o.conventional = !strcmp(s, "--conventional");
         } else if (!strcmp(s, "--stepdown")) {
             num = &a->stepdown, what = "--stepdown needs a depth > 0 in mm";
         } else if (!strcmp(s, "--stepover")) {
