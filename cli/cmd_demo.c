@@ -2,6 +2,7 @@
 #include "cli.h"
 
 #include "migumi/analysis.h"
+#include "migumi/cam.h"
 #include "migumi/optimize.h"
 #include "migumi/render.h"
 #include "migumi/solid.h"
@@ -22,7 +23,8 @@ const char *const help_demo =
     "r = 3.175 mm and of the optimised joint (`migumi optimize`: millable and tightly\n"
     "coupled; an STL per part and one 3MF each), iso renders, exploded renders and SVG\n"
     "slices in the plane of every cut, the optimised program (.mxg), and the overlap and\n"
-    "gap volumes of both. Prints the paths.\n"
+    "gap volumes of both, and the optimised joint's setups and G-code in DIR/cam\n"
+    "(`migumi cam`). Prints the paths.\n"
     "--quick uses coarser meshes (tolerance 0.05 mm) and smaller pictures (for tests).\n";
 
 static const char DEMO_JOINT[] =
@@ -111,6 +113,28 @@ static mg_status write_slices(const mg_joint *j, const mg_eval *solid, const mg_
 static int report_fail(mg_error *err)
 {
     return cli_report(err);
+}
+
+/* The optimised joint's setups, toolpaths and G-code in DIR/cam (`migumi cam`). */
+static mg_status demo_cam(const mg_joint *opt, const char *dir, mg_error *err)
+{
+    char sub[PATH_MAX + 8];
+    snprintf(sub, sizeof sub, "%s/cam", dir);
+    mg_eval *e = NULL;
+    mg_cam_job job = {0};
+    mg_cam_opts o = mg_cam_opts_default();
+    mg_status st = mg_eval_new(opt, NAN, MG_CUTS_AS_WRITTEN, 0, &e, err);
+    if (st == MG_OK)
+        st = mg_cam_build(e, &o, NULL, NULL, &job, err);
+    if (st == MG_OK)
+        st = mg_make_dirs(sub, err);
+    if (st == MG_OK)
+        st = mg_cam_write_dir(&job, sub, err);
+    if (st == MG_OK)
+        printf("%s/setups.md  %zu setups: G-code, setup sheet, DXF/SVG (migumi cam)\n", sub, job.nsetups);
+    mg_cam_job_free(&job);
+    mg_eval_free(e);
+    return st;
 }
 
 int cmd_demo(int argc, char **argv)
@@ -241,6 +265,8 @@ int cmd_demo(int argc, char **argv)
         st = write_slices(j, milled, design, dir, "", stembuf, r, quick, &err);
     if (st == MG_OK)
         st = write_slices(j, optimised, design, dir, "optimised-", stembuf, r, quick, &err);
+    if (st == MG_OK)
+        st = demo_cam(opt, dir, &err);
     if (st != MG_OK)
         rc = report_fail(&err);
     else {
