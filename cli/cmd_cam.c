@@ -14,7 +14,8 @@
 const char *const help_cam =
     "usage: migumi cam FILE [-r R | --tool T]... [--post grbl|linuxcnc|opensbp] [--part P]\n"
     "                  [--state K] [--stepdown D] [--stepover F] [--climb|--conventional]\n"
-    "                  [--through-allowance A] [--safe-height H] [--set NAME=VALUE]... -o DIR\n"
+    "                  [--through-allowance A] [--safe-height H] [--no-pictures]\n"
+    "                  [--set NAME=VALUE]... -o DIR\n"
     "\n"
     "Plan the 3-axis milling of every part: the cuts of a part grouped by tool direction\n"
     "into setups (face up or jig tilt, rotation on the bed, work zero on the top face at a\n"
@@ -39,6 +40,7 @@ const char *const help_cam =
     "  --climb           climb milling (default); --conventional the reverse\n"
     "  --through-allowance A   mm a through-cut goes past the far face (default 0.5)\n"
     "  --safe-height H   mm above the zero for rapids (default 5)\n"
+    "  --no-pictures     no renders (DIR/<stem>.png): the G-code and sheets only\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  -o DIR            output directory (created if missing)\n"
     "\n"
@@ -94,6 +96,8 @@ static int parse_args(int argc, char **argv, cam_args *a)
             if (!has)
                 return cli_usage_error("cam", "--part needs a part name");
             a->part = argv[++i];
+        } else if (!strcmp(s, "--no-pictures")) {
+            a->o.pictures = false;
         } else if (!strcmp(s, "--climb") || !strcmp(s, "--conventional")) {
             a->o.conventional = !strcmp(s, "--conventional");
         } else if (!strcmp(s, "--stepdown")) {
@@ -153,7 +157,7 @@ static void print_job(const mg_cam_job *job, const char *dir)
                job->eval->joint->parts[s->part].name, s->number, s->ncuts, s->time_s);
         total += s->time_s;
     }
-    printf("%s/setups.md  %zu setups  estimated %.0f s\n", dir, job->nsetups, total);
+    printf("%s/setups.md  %zu setup%s  estimated %.0f s\n", dir, job->nsetups, job->nsetups == 1 ? "" : "s", total);
     for (size_t i = 0; i < job->warnings.count; i++)
         fprintf(stderr, "migumi cam: warning: %s\n", job->warnings.items[i]);
 }

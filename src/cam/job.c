@@ -153,7 +153,7 @@ void mg_cam_sheet_md(const mg_cam_job *j, mg_buf *out)
         if (part_setups(j, pi) == 0)
             continue;
         fmt_time(part_time(j, pi), t1, sizeof t1);
-        mg_buf_printf(out, "## Part %s (%d setups, %s)\n\n", jt->parts[pi].name, part_setups(j, pi), t1);
+        mg_buf_printf(out, "## Part %s (%d setup%s, %s)\n\n", jt->parts[pi].name, part_setups(j, pi), part_setups(j, pi) == 1 ? "" : "s", t1);
         for (size_t i = 0; i < j->nsetups; i++) {
             const mg_cam_setup *s = &j->setups[i];
             if (s->part != pi)

@@ -31,7 +31,7 @@ static void put_box(mg_mesh *m, mg_vec3 lo, mg_vec3 hi)
 
 mg_status mg_cam_part_mesh(const mg_cam_job *j, size_t part, mg_mesh *out, mg_error *err)
 {
-    mg_mesh_opts mo = {.resolution = 96};
+    mg_mesh_opts mo = {.resolution = 64};
     mg_mesh_init(out);
     return mg_eval_part_mesh(&j->eval->parts[part], &mo, out, NULL, err);
 }
