@@ -1,7 +1,7 @@
 /* Tests of the cam module on 2D shapes: tools, the bit centre's region, pocket
  * toolpaths read back from the emitted G-code (step-down levels, the exact floor, every
- * bit position inside the region the bit may sweep, the finish pass on the mill path,
- * G2/G3 on arcs), posts and the DXF/SVG exports. */
+ * bit position inside the region the bit may sweep, every reachable point swept, the
+ * finish pass on the mill path, G2/G3 on arcs), posts and the DXF/SVG exports. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -140,6 +140,53 @@ static void check_positions(const pocket_run *r, double floor_z, double stepdown
     assert_near(prev, floor_z, 0);
 }
 
+/* Coverage: every point of the region the bit can reach (within r - 0.05 of K), at
+ * every test depth above the floor, is swept by some bit position at or below it. */
+static void check_coverage(const pocket_run *r, double floor_z)
+{
+    size_t cap = 1 << 16, n = 0;
+    double (*s)[3] = malloc(cap * sizeof *s);
+    for (size_t i = 0; i < r->g.n; i++) {
+        const gmove *m = &r->g.m[i];
+        if (m->g == 0)
+            continue;
+        double pts[16][3];
+        /* subdivide: move_points gives 16 samples; split further by hand */
+        size_t np = move_points(m, pts, 16);
+        double prev[3] = {m->x0, m->y0, m->z0};
+        for (size_t k = 0; k < np; k++) {
+            double d = sqrt(pow(pts[k][0] - prev[0], 2) + pow(pts[k][1] - prev[1], 2));
+            int sub = (int)ceil(d / 0.05) + 1;
+            for (int q = 1; q <= sub; q++) {
+                if (n == cap)
+                    s = realloc(s, (cap *= 2) * sizeof *s);
+                for (int c = 0; c < 3; c++)
+                    s[n][c] = prev[c] + (pts[k][c] - prev[c]) * q / sub;
+                n++;
+            }
+            memcpy(prev, pts[k], sizeof prev);
+        }
+    }
+    mg_bbox2 b = mg_shape_bbox(&r->K);
+    double zs[] = {-0.5, 0.4 * floor_z, 0.75 * floor_z, floor_z + 0.05};
+    size_t tested = 0;
+    for (double x = b.minx - R; x <= b.maxx + R; x += 0.5)
+        for (double y = b.miny - R; y <= b.maxy + R; y += 0.5) {
+            if (mg_shape_sdf(&r->K, (mg_vec2){x, y}, NULL) > R - 0.05)
+                continue;
+            for (size_t zi = 0; zi < 4; zi++) {
+                bool hit = false;
+                for (size_t k = 0; k < n && !hit; k++)
+                    hit = s[k][2] <= zs[zi] && (s[k][0] - x) * (s[k][0] - x) + (s[k][1] - y) * (s[k][1] - y) <= R * R;
+                if (!hit)
+                    fail_msg("(%.3f, %.3f, %.3f) is never swept", x, y, zs[zi]);
+                tested++;
+            }
+        }
+    assert_true(tested > 100);
+    free(s);
+}
+
 static void test_square_pocket(void **state)
 {
     (void)state;
@@ -159,6 +206,7 @@ static void test_square_pocket(void **state)
     }
     assert_near(mg_shape_area(&r.K), (12 - 2 * R) * (12 - 2 * R), 1e-9);
     check_positions(&r, -15, 3.0);
+    check_coverage(&r, -15);
     /* The finish pass: the last moves at Z-15 run exactly around the square, through
      * its four corners, counter-clockwise (climb). */
     size_t last = r.g.n;
@@ -224,6 +272,7 @@ static void test_circle_pocket(void **state)
         run_pocket(&c, &stock, -10, conv, &r);
         assert_near(mg_shape_area(&r.K), MG_PI * (8 - R) * (8 - R), 1e-9);
         check_positions(&r, -10, 3.0);
+        check_coverage(&r, -10);
         check_arcs_present(&r, conv ? 2 : 3);
         /* GRBL's arc check: start and end radii agree within 0.005 mm. */
         for (size_t i = 0; i < r.g.n; i++) {
@@ -251,6 +300,7 @@ static void test_dovetail(void **state)
     pocket_run r;
     run_pocket(&dt, &stock, -30.5, false, &r);
     check_positions(&r, -30.5, 3.0);
+    check_coverage(&r, -30.5);
     check_arcs_present(&r, 3);
     /* The mill path reaches past the stock edge (y > 30 + r - eps): the bit leaves no lip. */
     mg_bbox2 b = mg_shape_bbox(&r.K);
