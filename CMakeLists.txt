@@ -82,6 +82,7 @@ mg_module(solid DEPS eval LIBS PkgConfig::LIBZIP OpenMP::OpenMP_C)
 mg_module(analysis DEPS eval HEADERS dataset.h LIBS OpenMP::OpenMP_C)
 mg_module(optimize DEPS analysis LIBS OpenMP::OpenMP_C)
 mg_module(render DEPS solid analysis LIBS PNG::PNG OpenMP::OpenMP_C)
+mg_module(cam DEPS render LIBS PkgConfig::JANSSON)
 
 # Every folder under src/ is a module; one not declared above is built after all the
 # others (with a warning) until it is given its place.
