@@ -313,8 +313,19 @@ static mg_status plan_cut(const mg_eval *e, const mg_eval_part *p, size_t k, con
                      "(a longer tool: --tool upcut-1/4-long or --tool flute_length=L,stickout=S)",
                      pname, c.name, depth, c.through ? " (a through-cut)" : "", flute ? "flute length" : "stick-out",
                      flute ? o->tool.flute_length : o->tool.stickout, o->tool.name);
-    if (st == MG_OK && c.centres.n == 0 && c.removed.n > 0)
-        mg_warn(w, "part %s cut %s: no place for the bit: the region is narrower than %.4g mm", pname, c.name, 2 * r);
+    if (st == MG_OK && c.centres.n == 0) {
+        /* Nothing for the bit: say whether the cut misses the stock or is too narrow. */
+        mg_shape mat = {0};
+        st = mg_shape_boolean(&c.removed, &s->stock, MG_BOOL_INTERSECTION, &mat, err);
+        if (st == MG_OK && mat.n == 0)
+            mg_warn(w, "part %s cut %s: removes no material from the stock", pname, c.name);
+        else if (st == MG_OK)
+            mg_warn(w, "part %s cut %s: no place for the bit: the region is narrower than %.4g mm, left uncut", pname,
+                    c.name, 2 * r);
+        mg_shape_free(&mat);
+        mg_shape_free(&c.removed);
+        return st;
+    }
     if (st != MG_OK) {
         mg_shape_free(&c.removed);
         mg_shape_free(&c.centres);
