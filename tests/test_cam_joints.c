@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "migumi/cam.h"
+#include "migumi/optimize.h"
 #include "migumi/vec.h"
 
 #include "test_cam_gcode.h"
@@ -98,6 +99,33 @@ static void test_bit_stays_out_of_parts(void **state)
         loaded l;
         plan(names[i], NULL, &l);
         assert_int_equal(l.st, MG_OK);
+        size_t checked = 0;
+        check_programs(&l, &checked);
+        assert_true(checked > 100);
+        unload(&l);
+    }
+}
+
+/* Optimised joints (as `migumi optimize -r 3.175` writes them): planned, and the bit
+ * read back from the programs stays out of the optimised parts. */
+static void test_optimised_joints(void **state)
+{
+    (void)state;
+    const char *names[] = {"koshikake-ari-tsugi.mxg", "uwaba-tome-toshi-hozo-tsugi.mxg"};
+    for (size_t i = 0; i < 2; i++) {
+        char path[1024];
+        snprintf(path, sizeof path, "%s/joints/%s", MG_SOURCE_DIR, names[i]);
+        loaded l;
+        memset(&l, 0, sizeof l);
+        mg_joint *src = NULL;
+        assert_int_equal(mg_mxg_load(path, NULL, 0, &src, &l.err), MG_OK);
+        assert_int_equal(mg_joint_optimize(src, 3.175, NULL, NULL, &l.j, NULL, &l.err), MG_OK);
+        mg_joint_free(src);
+        assert_int_equal(mg_eval_new(l.j, NAN, MG_CUTS_AS_WRITTEN, 0, &l.e, &l.err), MG_OK);
+        mg_cam_opts o = mg_cam_opts_default();
+        l.st = mg_cam_build(l.e, &o, NULL, NULL, &l.job, &l.err);
+        if (l.st != MG_OK)
+            fail_msg("%s: %s", names[i], l.err.msg);
         size_t checked = 0;
         check_programs(&l, &checked);
         assert_true(checked > 100);
@@ -194,6 +222,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_bit_stays_out_of_parts),
         cmocka_unit_test(test_every_joint),
+        cmocka_unit_test(test_optimised_joints),
         cmocka_unit_test(test_deterministic_and_refusal),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
