@@ -90,5 +90,12 @@ J="$SRC/joints/ari-tsugi.mxg"
 if [ -f "$J" ]; then
     out=$("$MIGUMI" cam "$J" -o "$WORK/j" 2>&1); check "cam on a bundled joint" 0 $?
     [ -s "$WORK/j/male-1--z.nc" ] && [ -s "$WORK/j/female-1-+z.nc" ]; check "one program per part" 0 $?
+    # Only the documented subset (docs/cam.md, "Posts"): every line is a comment, a
+    # modal line of the preamble, M3/M5/M30, or G0-G3 with X Y Z I J F words.
+    other=$(cat "$WORK"/j/*.nc "$WORK"/a/*.nc | grep -v '^(.*)$' |
+            grep -vE '^(G[0-3]( [XYZIJ]-?[0-9]+\.[0-9]{4})*( F[0-9]+\.[0-9])?|G21 G90 G17 G94|G91\.1|G54|M3 S[0-9]+|M5|M30)$')
+    [ -z "$other" ]; check "G-code within the documented subset" 0 $?
+    [ -n "$other" ] && echo "$other" | head -5
+    [ "$(grep -c '(migumi-setup ' "$WORK/j/male-1--z.nc")" -eq 1 ]; check "one setup line" 0 $?
 fi
 finish
