@@ -53,8 +53,18 @@ typedef struct pocket_run {
     gprog g;
 } pocket_run;
 
+static void run_pocket_opts(const mg_shape *removed, const mg_shape *stock, double floor_z, const mg_cam_opts *opts,
+                            pocket_run *out);
 static void run_pocket(const mg_shape *removed, const mg_shape *stock, double floor_z, bool conventional,
                        pocket_run *out)
+{
+    mg_cam_opts o = mg_cam_opts_default();
+    o.conventional = conventional;
+    run_pocket_opts(removed, stock, floor_z, &o, out);
+}
+
+static void run_pocket_opts(const mg_shape *removed, const mg_shape *stock, double floor_z, const mg_cam_opts *opts,
+                            pocket_run *out)
 {
     *out = (pocket_run){0};
     mg_error err;
@@ -67,8 +77,7 @@ static void run_pocket(const mg_shape *removed, const mg_shape *stock, double fl
     assert_int_equal(mg_shape_boolean(removed, &air, MG_BOOL_UNION, &out->F, NULL), MG_OK);
     mg_shape_free(&big);
     mg_shape_free(&air);
-    mg_cam_opts o = mg_cam_opts_default();
-    o.conventional = conventional;
+    mg_cam_opts o = *opts;
     mg_cam_path path = {0};
     mg_cam_stats st;
     assert_int_equal(mg_cam_pocket(&out->K, 0, floor_z, &o, &path, &st, &err), MG_OK);
@@ -310,6 +319,64 @@ static void test_dovetail(void **state)
     mg_shape_free(&stock);
 }
 
+/* With a finish allowance the rings stand back and the finish passes ∂K come after all
+ * the roughing, level by level: the first move at a finish corner follows a move at
+ * the floor. */
+static void test_finish_allowance(void **state)
+{
+    (void)state;
+    mg_shape sq = {0}, stock = {0};
+    add_rect(&sq, -10, -10, 10, 10);
+    add_rect(&stock, -20, -20, 20, 20);
+    mg_cam_opts o = mg_cam_opts_default();
+    o.tool.finish_allowance = 0.2;
+    pocket_run r;
+    run_pocket_opts(&sq, &stock, -6, &o, &r);
+    check_positions(&r, -6, 3.0);
+    check_coverage(&r, -6);
+    double h = 10 - R;
+    size_t first_floor = r.g.n, first_corner = r.g.n;
+    for (size_t i = 0; i < r.g.n; i++) {
+        const gmove *m = &r.g.m[i];
+        if (m->g == 0)
+            continue;
+        if (first_floor == r.g.n && m->z == -6)
+            first_floor = i;
+        if (first_corner == r.g.n && fabs(fabs(m->x) - h) < 1e-9 && fabs(fabs(m->y) - h) < 1e-9)
+            first_corner = i;
+    }
+    assert_true(first_floor < first_corner && first_corner < r.g.n);
+    free_run(&r);
+    mg_shape_free(&sq);
+    mg_shape_free(&stock);
+}
+
+/* An arc whose sagitta is below MG_CAM_FLAT_ARC_SAGITTA is a line; a real one an arc. */
+static void test_flat_arcs(void **state)
+{
+    (void)state;
+    for (int flat = 0; flat < 2; flat++) {
+        double b = flat ? 1e-6 : 0.05; /* sagitta on a 20 mm chord: 1e-5 mm or 0.5 mm */
+        mg_vertex v[4] = {{-10, -10, 0}, {10, -10, b}, {10, 10, 0}, {-10, 10, 0}};
+        mg_loop l = {v, 4};
+        mg_shape s = {0}, stock = {0};
+        assert_int_equal(mg_shape_from_loops(&l, 1, &s, NULL), MG_OK);
+        add_rect(&stock, -30, -30, 30, 30);
+        pocket_run r;
+        run_pocket(&s, &stock, -3, false, &r);
+        size_t arcs = 0;
+        for (size_t i = 0; i < r.g.n; i++)
+            arcs += r.g.m[i].g >= 2;
+        if (flat)
+            assert_int_equal(arcs, 0);
+        else
+            assert_true(arcs > 0);
+        free_run(&r);
+        mg_shape_free(&s);
+        mg_shape_free(&stock);
+    }
+}
+
 /* A removed region narrower than the bit: nothing to mill, no moves. */
 static void test_too_narrow(void **state)
 {
@@ -440,6 +507,7 @@ int main(void)
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_square_pocket), cmocka_unit_test(test_circle_pocket),
         cmocka_unit_test(test_dovetail),      cmocka_unit_test(test_too_narrow),
+        cmocka_unit_test(test_finish_allowance), cmocka_unit_test(test_flat_arcs),
         cmocka_unit_test(test_tool),          cmocka_unit_test(test_posts),
         cmocka_unit_test(test_exports),
     };

@@ -203,6 +203,19 @@ static void test_deterministic_and_refusal(void **state)
     unload(&a);
     unload(&b);
     loaded r;
+    /* Through-cuts stop the allowance past the far face: ari-tsugi's socket at -30.5. */
+    plan("ari-tsugi.mxg", NULL, &r);
+    assert_int_equal(r.st, MG_OK);
+    bool socket = false;
+    for (size_t i = 0; i < r.job.nsetups; i++)
+        for (size_t c = 0; c < r.job.setups[i].ncuts; c++)
+            if (!strcmp(r.job.setups[i].cuts[c].name, "socket")) {
+                socket = true;
+                assert_true(r.job.setups[i].cuts[c].through);
+                assert_near(r.job.setups[i].cuts[c].zfloor, -30.5, 1e-9);
+            }
+    assert_true(socket);
+    unload(&r);
     plan("isuka-tsugi.mxg", NULL, &r);
     assert_int_equal(r.st, MG_ERR_INPUT);
     assert_non_null(strstr(r.err.msg, "part upper cut slot: 40.000 mm deep"));
