@@ -39,6 +39,14 @@ add_library(migumi_obj OBJECT ${MG_LIB_SRC})
 target_include_directories(migumi_obj PUBLIC ${CMAKE_SOURCE_DIR}/include PRIVATE ${CMAKE_SOURCE_DIR}/src)
 target_compile_options(migumi_obj PRIVATE ${MG_WARN})
 set_target_properties(migumi_obj PROPERTIES POSITION_INDEPENDENT_CODE ON)
+# The viewer's page (web/*.html, *.js, *.css) compiled into the library (src/view).
+set(MG_WEB_ASSETS ${CMAKE_BINARY_DIR}/generated/view_assets.c)
+add_custom_command(OUTPUT ${MG_WEB_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${CMAKE_SOURCE_DIR}/web -DOUT=${MG_WEB_ASSETS} -P ${CMAKE_SOURCE_DIR}/web/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/web/viewer.html ${CMAKE_SOURCE_DIR}/web/viewer.js ${CMAKE_SOURCE_DIR}/web/viewer.css
+          ${CMAKE_SOURCE_DIR}/web/embed.cmake
+  COMMENT "Embedding the viewer page (web/)" VERBATIM)
+target_sources(migumi_obj PRIVATE ${MG_WEB_ASSETS})
 target_link_libraries(migumi_obj PUBLIC PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::OpenMP_C ${M_LIB})
 
 add_library(migumi_static STATIC $<TARGET_OBJECTS:migumi_obj>)
@@ -110,6 +118,7 @@ if(BUILD_TESTING)
   foreach(src ${MG_TEST_SH})
     get_filename_component(name ${src} NAME_WE)
     add_test(NAME sh_${name} COMMAND bash ${src} $<TARGET_FILE:migumi> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-    set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900)
+    set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900
+      SKIP_RETURN_CODE 77) # 77: a tool the test needs (e.g. chromium) is missing
   endforeach()
 endif()

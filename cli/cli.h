@@ -77,11 +77,12 @@ int cmd_optimize(int argc, char **argv);
 int cmd_bench(int argc, char **argv);
 int cmd_gallery(int argc, char **argv);
 int cmd_validate(int argc, char **argv);
+int cmd_view(int argc, char **argv);
 
 /* Per-command help text printed by `migumi help CMD` and `migumi CMD --help`. */
 extern const char *const help_info, *const help_import, *const help_export_json,
     *const help_geom, *const help_mesh, *const help_render, *const help_slice, *const help_demo,
     *const help_check, *const help_baseline, *const help_optimize, *const help_bench,
-    *const help_gallery, *const help_validate;
+    *const help_gallery, *const help_validate, *const help_view;
 
 #endif

@@ -31,6 +31,7 @@ static const char *const main_help =
     "  validate FILE...    check joints at r = 0: connected parts, no overlap, no voids, assembly\n"
     "  bench DIR           every method on every joint: the paper's Table 1, side by side\n"
     "  gallery DIR         render every joint and write docs/joints.md\n"
+    "  view FILE           self-contained interactive HTML viewer (-o joint.html)\n"
     "  demo                run the main job on the bundled joint, write results to out/\n"
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n"
@@ -60,6 +61,7 @@ static const command commands[] = {
     {"bench", cmd_bench, &help_bench},
     {"gallery", cmd_gallery, &help_gallery},
     {"demo", cmd_demo, &help_demo},
+    {"view", cmd_view, &help_view},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 

@@ -1,0 +1,462 @@
+/* migumi view: the self-contained HTML viewer (include/migumi/view.h, docs/viewer.md). */
+#include "migumi/view.h"
+
+#include "assets.h"
+#include "view_data.h"
+#include "view_eval.h"
+
+#include "migumi/analysis.h"
+#include "migumi/optimize.h"
+#include "migumi/render.h"
+#include "migumi/vec.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+mg_view_opts mg_view_opts_default(void)
+{
+    return (mg_view_opts){.radius = NAN, .key = 0, .resolution = 0, .slabs = 0, .sections = 0,
+                          .flatten = 0, .title = NULL};
+}
+
+const char *mg_view_asset(const char *name)
+{
+    for (const mg_view_asset_entry *e = mg_view_asset_table; e->name; e++)
+        if (!strcmp(e->name, name))
+            return e->data;
+    return NULL;
+}
+
+mg_status mg_view_method_model(const mg_joint *j, const char *name, double r, mg_joint **out, mg_error *err)
+{
+    *out = NULL;
+    if (isnan(r))
+        r = j->tool_radius;
+    if (!strcmp(name, "optimised") || !strcmp(name, "optimized")) {
+        if (!(r > 0))
+            return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "method '%s' needs a bit radius > 0", name);
+        mg_opt_options o;
+        mg_opt_options_default(&o);
+        mg_joint_opt_report rep;
+        return mg_joint_optimize(j, r, "flip", &o, out, &rep, err);
+    }
+    mg_method m;
+    if (!mg_method_parse(name, &m))
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0,
+                       "unknown method '%s' (design, mo, odf, dogbone, tbone or optimised)", name);
+    return mg_baseline(j, m, r, out, err);
+}
+
+/* ------------------------------------------------------------------ the page */
+
+typedef struct view_ctx {
+    const mg_joint *design;
+    const mg_view_opts *o;
+    double radius, tol;
+    vw_qbox q;
+    vw_joint *dj;          /* the design at r = 0 */
+    vw_slabs slabs;        /* overlap / gap slab layout, shared by every method */
+    mg_shape *design_union;/* per slab: union of the design parts' sections */
+} view_ctx;
+
+static void put_xform(mg_buf *b, const mg_xform *x)
+{
+    mg_buf_append(b, "[", 1);
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++) {
+            vw_json_num(b, x->rot[r][c]);
+            mg_buf_append(b, ",", 1);
+        }
+    vw_json_num(b, x->t.x);
+    mg_buf_append(b, ",", 1);
+    vw_json_num(b, x->t.y);
+    mg_buf_append(b, ",", 1);
+    vw_json_num(b, x->t.z);
+    mg_buf_append(b, "]", 1);
+}
+
+static void put_vec(mg_buf *b, mg_vec3 v)
+{
+    mg_buf_append(b, "[", 1);
+    vw_json_num(b, v.x);
+    mg_buf_append(b, ",", 1);
+    vw_json_num(b, v.y);
+    mg_buf_append(b, ",", 1);
+    vw_json_num(b, v.z);
+    mg_buf_append(b, "]", 1);
+}
+
+/* Parts, colours, assembly states and explode offsets (method-independent). */
+static mg_status put_joint(view_ctx *c, mg_buf *b, mg_error *err)
+{
+    const mg_joint *j = c->design;
+    mg_buf_append(b, "\"parts\":[", 9);
+    for (size_t i = 0; i < j->nparts; i++) {
+        char hex[8];
+        mg_part_color_hex(i, hex);
+        mg_buf_printf(b, "%s{\"name\":", i ? "," : "");
+        vw_json_str(b, j->parts[i].name);
+        mg_buf_printf(b, ",\"color\":\"%s\"}", hex);
+    }
+    mg_buf_append(b, "],\"states\":[", 12);
+    for (size_t s = 0; s <= j->nstates; s++) {
+        double key = s ? j->states[s - 1].key : 0.0;
+        mg_buf_printf(b, "%s{\"key\":", s ? "," : "");
+        vw_json_num(b, key);
+        mg_buf_append(b, ",\"place\":[", 10);
+        for (size_t i = 0; i < j->nparts; i++) {
+            mg_xform x = mg_joint_placement(j, i, key);
+            if (i)
+                mg_buf_append(b, ",", 1);
+            put_xform(b, &x);
+        }
+        mg_buf_append(b, "]}", 2);
+    }
+    mg_vec3 *off = calloc(j->nparts ? j->nparts : 1, sizeof *off);
+    if (!off)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer)");
+    vw_explode_offsets(c->dj, off);
+    mg_buf_append(b, "],\"explode\":[", 13);
+    for (size_t i = 0; i < j->nparts; i++) {
+        if (i)
+            mg_buf_append(b, ",", 1);
+        put_vec(b, off[i]);
+    }
+    free(off);
+    mg_buf_append(b, "]", 1);
+    return MG_OK;
+}
+
+/* Number of distinct tool directions among a part's cuts: a 3-axis router needs one
+ * setup per direction. */
+static int part_setups(const mg_part *p)
+{
+    int n = 0;
+    for (size_t k = 0; k < p->ncuts; k++) {
+        bool seen = false;
+        for (size_t m = 0; m < k && !seen; m++)
+            seen = mg_v3_dot(p->cuts[k].frame.n, p->cuts[m].frame.n) > 1.0 - 1e-6;
+        n += !seen;
+    }
+    return n;
+}
+
+static mg_status put_metrics(view_ctx *c, const mg_joint *model, vw_joint *mj, mg_buf *b, mg_error *err)
+{
+    mg_model_eval ev;
+    mg_coupling_opts co = {.voxels = 8, .voxel_samples = 1}; /* voxel figures unused: the exact ones are shown */
+    mg_status st = vw_evaluate(model, c->dj, c->radius, &co, &ev, err);
+    if (st)
+        return st;
+    mg_mill_report rep;
+    memset(&rep, 0, sizeof rep);
+    st = vw_millability(mj, c->radius, &rep, err);
+    if (st)
+        return st;
+    mg_buf_append(b, "\"metrics\":{\"overlap\":", 21);
+    vw_json_num(b, ev.overlap);
+    mg_buf_append(b, ",\"gap\":", 7);
+    vw_json_num(b, ev.gap);
+    mg_buf_append(b, ",\"V\":", 5);
+    vw_json_num(b, ev.violation);
+    mg_buf_append(b, ",\"D\":", 5);
+    vw_json_num(b, ev.deviation);
+    mg_buf_printf(b, ",\"millable\":%s,\"coupled\":%s,\"tau\":", rep.millable ? "true" : "false",
+                  ev.coupled ? "true" : "false");
+    vw_json_num(b, MG_TAU_DEFAULT);
+    mg_buf_append(b, "},\"setups\":[", 12);
+    for (size_t i = 0; i < model->nparts; i++)
+        mg_buf_printf(b, "%s%d", i ? "," : "", part_setups(&model->parts[i]));
+    mg_buf_append(b, "],\"cuts\":[", 10);
+    for (size_t k = 0; k < rep.ncuts; k++) {
+        const mg_cut_mill *cm = &rep.cuts[k];
+        const mg_cut *cut = &model->parts[cm->part].cuts[cm->cut];
+        mg_buf_printf(b, "%s{\"part\":%zu,\"name\":", k ? "," : "", cm->part);
+        vw_json_str(b, cut->name);
+        mg_buf_printf(b, ",\"millable\":%s,\"dev\":", cm->millable ? "true" : "false");
+        vw_json_num(b, cm->max_deviation);
+        mg_buf_append(b, ",\"normal\":", 10);
+        put_vec(b, cut->frame.n);
+        mg_buf_append(b, ",\"path\":", 8);
+        vw_poly path = {0};
+        st = vw_mill_path(mj, cm->part, cm->cut, mg_cut_radius(model, cut, c->radius), c->tol, &path, err);
+        if (!st)
+            vw_json_poly(b, &path, &c->q);
+        vw_poly_free(&path);
+        if (st)
+            break;
+        mg_buf_append(b, "}", 1);
+    }
+    mg_buf_append(b, "]", 1);
+    mg_mill_report_free(&rep);
+    return st;
+}
+
+static mg_status put_meshes(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
+{
+    mg_buf_append(b, ",\"meshes\":[", 11);
+    for (size_t i = 0; i < c->design->nparts; i++) {
+        double *v = NULL;
+        uint32_t *t = NULL;
+        size_t nv = 0, nt = 0;
+        mg_status st = vw_part_mesh(mj, i, c->o->resolution > 0 ? c->o->resolution : 64, &v, &nv, &t, &nt, err);
+        if (!st) {
+            if (i)
+                mg_buf_append(b, ",", 1);
+            vw_json_mesh(b, v, nv, t, nt, &c->q);
+        }
+        free(v);
+        free(t);
+        if (st)
+            return st;
+    }
+    mg_buf_append(b, "]", 1);
+    return MG_OK;
+}
+
+/* Sections at fixed positions along each axis, per part: {"z":[...],"parts":[[poly per part]...]}. */
+static mg_status put_sections(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
+{
+    int ns = c->o->sections > 0 ? c->o->sections : 24;
+    mg_buf_append(b, ",\"sections\":[", 13);
+    for (int axis = 0; axis < 3; axis++) {
+        double lo = mg_v3_get(c->q.lo, axis), hi = mg_v3_get(c->q.hi, axis);
+        mg_buf_printf(b, "%s{\"z\":[", axis ? "," : "");
+        for (int k = 0; k < ns; k++) {
+            if (k)
+                mg_buf_append(b, ",", 1);
+            vw_json_num(b, lo + (hi - lo) * (k + 0.5) / ns);
+        }
+        mg_buf_append(b, "],\"parts\":[", 11);
+        for (int k = 0; k < ns; k++) {
+            mg_frame f = vw_axis_frame(axis, lo + (hi - lo) * (k + 0.5) / ns);
+            mg_buf_append(b, k ? ",[" : "[", k ? 2 : 1);
+            for (size_t i = 0; i < c->design->nparts; i++) {
+                mg_shape s = {0};
+                vw_poly p = {0};
+                mg_status st = vw_section(mj, i, &f, &s, err);
+                if (!st)
+                    st = vw_poly_add_shape(&p, &s, &f, 0, c->tol, err);
+                if (!st) {
+                    if (i)
+                        mg_buf_append(b, ",", 1);
+                    vw_json_poly(b, &p, &c->q);
+                }
+                mg_shape_free(&s);
+                vw_poly_free(&p);
+                if (st)
+                    return st;
+            }
+            mg_buf_append(b, "]", 1);
+        }
+        mg_buf_append(b, "]}", 2);
+    }
+    mg_buf_append(b, "]", 1);
+    return MG_OK;
+}
+
+/* Overlap and gap regions per slab of one method, and their caps (XOR of neighbours). */
+static mg_status put_regions(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
+{
+    size_t ns = c->slabs.n;
+    mg_shape *ov = calloc(ns + 1, sizeof *ov), *gap = calloc(ns + 1, sizeof *gap);
+    mg_status st = ov && gap ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer)");
+    for (size_t s = 0; s < ns && !st; s++)
+        st = vw_slab_regions(mj, &c->slabs, s, &c->design_union[s], &ov[s], &gap[s], err);
+    mg_buf_printf(b, ",\"regions\":{\"axis\":%d,\"z\":[", c->slabs.axis);
+    for (size_t s = 0; s <= ns; s++) {
+        if (s)
+            mg_buf_append(b, ",", 1);
+        vw_json_num(b, c->slabs.z[s]);
+    }
+    mg_buf_append(b, "]", 1);
+    for (int which = 0; which < 2 && !st; which++) {
+        mg_shape *r = which ? gap : ov;
+        mg_buf_append(b, which ? ",\"gap\":{\"walls\":[" : ",\"overlap\":{\"walls\":[", which ? 17 : 21);
+        for (size_t s = 0; s < ns && !st; s++) {
+            mg_frame f = vw_axis_frame(c->slabs.axis, 0.5 * (c->slabs.z[s] + c->slabs.z[s + 1]));
+            vw_poly p = {0};
+            st = vw_poly_add_shape(&p, &r[s], &f, 0, c->tol, err);
+            if (s)
+                mg_buf_append(b, ",", 1);
+            vw_json_poly(b, &p, &c->q);
+            vw_poly_free(&p);
+        }
+        mg_buf_append(b, "],\"caps\":[", 10);
+        for (size_t s = 0; s <= ns && !st; s++) {
+            mg_frame f = vw_axis_frame(c->slabs.axis, c->slabs.z[s]);
+            mg_shape cap = {0};
+            static const mg_shape none = {0};
+            st = vw_bool(s ? &r[s - 1] : &none, s < ns ? &r[s] : &none, MG_BOOL_XOR, &cap, err);
+            vw_poly p = {0};
+            if (!st)
+                st = vw_poly_add_shape(&p, &cap, &f, 0, c->tol, err);
+            if (s)
+                mg_buf_append(b, ",", 1);
+            vw_json_poly(b, &p, &c->q);
+            vw_poly_free(&p);
+            mg_shape_free(&cap);
+        }
+        mg_buf_append(b, "]}", 2);
+    }
+    mg_buf_append(b, "}", 1);
+    for (size_t s = 0; s <= ns; s++) {
+        if (ov)
+            mg_shape_free(&ov[s]);
+        if (gap)
+            mg_shape_free(&gap[s]);
+    }
+    free(ov);
+    free(gap);
+    return st;
+}
+
+static mg_status put_method(view_ctx *c, const mg_view_method *m, mg_buf *b, mg_error *err)
+{
+    const mg_joint *model = m->model ? m->model : c->design;
+    if (model->nparts != c->design->nparts)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "method '%s' has %zu part(s), the design %zu", m->name,
+                       model->nparts, c->design->nparts);
+    vw_joint *mj = NULL;
+    mg_status st = m->model ? vw_joint_build(model, c->radius, &mj, err) : MG_OK;
+    vw_joint *use = m->model ? mj : c->dj;
+    mg_buf_append(b, "{\"name\":", 8);
+    vw_json_str(b, m->name);
+    mg_buf_append(b, ",", 1);
+    if (!st)
+        st = put_metrics(c, model, use, b, err);
+    if (!st)
+        st = put_meshes(c, use, b, err);
+    if (!st)
+        st = put_regions(c, use, b, err);
+    if (!st)
+        st = put_sections(c, use, b, err);
+    mg_buf_append(b, "}", 1);
+    vw_joint_free(mj);
+    return st;
+}
+
+/* The quantisation box: every stock (assembled) grown by 2 r + 1 mm for mill paths. */
+static vw_qbox joint_box(const mg_joint *j, double r)
+{
+    vw_qbox q = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
+    for (size_t i = 0; i < j->nparts; i++) {
+        mg_vec3 lo, hi;
+        mg_stock_bbox(&j->parts[i].stock, &lo, &hi);
+        q.lo = mg_v3_min(q.lo, lo);
+        q.hi = mg_v3_max(q.hi, hi);
+    }
+    double m = 2 * r + 1;
+    q.lo = mg_v3_sub(q.lo, mg_v3(m, m, m));
+    q.hi = mg_v3_add(q.hi, mg_v3(m, m, m));
+    return q;
+}
+
+static mg_status put_data(view_ctx *c, const mg_view_method *methods, size_t n, mg_buf *b, mg_error *err)
+{
+    const mg_joint *j = c->design;
+    mg_buf_append(b, "{\"format\":\"migumi-view 1\",\"title\":", 34);
+    vw_json_str(b, c->o->title ? c->o->title : (j->meta.name ? j->meta.name : "joint"));
+    mg_buf_append(b, ",\"radius\":", 10);
+    vw_json_num(b, c->radius);
+    mg_buf_append(b, ",\"state\":", 9);
+    vw_json_num(b, c->o->key);
+    mg_buf_append(b, ",\"box\":{\"lo\":", 13);
+    put_vec(b, c->q.lo);
+    mg_buf_append(b, ",\"hi\":", 6);
+    put_vec(b, c->q.hi);
+    mg_buf_append(b, "},", 2);
+    mg_status st = put_joint(c, b, err);
+    mg_buf_append(b, ",\"methods\":[", 12);
+    for (size_t k = 0; k < n && !st; k++) {
+        if (k)
+            mg_buf_append(b, ",", 1);
+        st = put_method(c, &methods[k], b, err);
+    }
+    mg_buf_append(b, "]}", 2);
+    return st;
+}
+
+/* The template with @MG_CSS@, @MG_JS@ and @MG_DATA@ replaced. */
+static mg_status put_page(const mg_buf *data, mg_buf *out, mg_error *err)
+{
+    const char *html = mg_view_asset("viewer.html");
+    const char *css = mg_view_asset("viewer.css"), *js = mg_view_asset("viewer.js");
+    if (!html || !css || !js)
+        return mg_fail(err, MG_ERR_INTERNAL, NULL, 0, 0, "the viewer's page sources are not compiled in");
+    static const char *const marks[3] = {"@MG_CSS@", "@MG_JS@", "@MG_DATA@"};
+    const char *fill[3] = {css, js, data->data};
+    size_t flen[3] = {strlen(css), strlen(js), data->len};
+    const char *p = html;
+    for (;;) {
+        const char *best = NULL;
+        int which = -1;
+        for (int k = 0; k < 3; k++) {
+            const char *q = strstr(p, marks[k]);
+            if (q && (!best || q < best)) {
+                best = q;
+                which = k;
+            }
+        }
+        if (!best) {
+            mg_buf_append(out, p, strlen(p));
+            break;
+        }
+        mg_buf_append(out, p, (size_t)(best - p));
+        mg_buf_append(out, fill[which], flen[which]);
+        p = best + strlen(marks[which]);
+    }
+    return out->failed ? mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer page)") : MG_OK;
+}
+
+mg_status mg_view_html(const mg_joint *design, const mg_view_method *methods, size_t nmethods,
+                       const mg_view_opts *o, mg_buf *out, mg_error *err)
+{
+    mg_view_opts def = mg_view_opts_default();
+    if (!o)
+        o = &def;
+    if (nmethods == 0 || nmethods > MG_VIEW_MAX_METHODS)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the viewer shows 1 to %d methods, %zu given",
+                       MG_VIEW_MAX_METHODS, nmethods);
+    if (design->nparts == 0)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the joint has no part to show");
+    view_ctx c = {.design = design, .o = o};
+    c.radius = isnan(o->radius) ? design->tool_radius : o->radius;
+    mg_status st = vw_check_radius(c.radius, err);
+    if (st)
+        return st;
+    c.tol = o->flatten > 0 ? o->flatten : 0.05;
+    c.q = joint_box(design, c.radius);
+    st = vw_joint_build(design, 0.0, &c.dj, err);
+    if (!st)
+        st = vw_slabs_plan(design, methods, nmethods, &c.q, o->slabs > 0 ? o->slabs : 40, &c.slabs, err);
+    if (!st)
+        st = vw_design_unions(c.dj, &c.slabs, &c.design_union, err);
+    mg_buf data = {0};
+    if (!st)
+        st = put_data(&c, methods, nmethods, &data, err);
+    if (!st && data.failed)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer data)");
+    if (!st)
+        st = put_page(&data, out, err);
+    mg_buf_free(&data);
+    if (c.design_union)
+        for (size_t s = 0; s < c.slabs.n; s++)
+            mg_shape_free(&c.design_union[s]);
+    free(c.design_union);
+    vw_slabs_free(&c.slabs);
+    vw_joint_free(c.dj);
+    return st;
+}
+
+mg_status mg_view_save(const mg_joint *design, const mg_view_method *methods, size_t nmethods,
+                       const mg_view_opts *o, const char *path, mg_error *err)
+{
+    mg_buf b = {0};
+    mg_status st = mg_view_html(design, methods, nmethods, o, &b, err);
+    if (!st)
+        st = mg_write_file_atomic(path, b.data, b.len, err);
+    mg_buf_free(&b);
+    return st;
+}
