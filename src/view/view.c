@@ -319,7 +319,7 @@ static mg_status put_method(view_ctx *c, const mg_view_method *m, mg_buf *b, mg_
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "method '%s' has %zu part(s), the design %zu", m->name,
                        model->nparts, c->design->nparts);
     vw_joint *mj = NULL;
-    mg_status st = m->model ? vw_joint_build(model, c->radius, &mj, err) : MG_OK;
+    mg_status st = m->model ? vw_joint_build(model, c->radius, false, &mj, err) : MG_OK;
     vw_joint *use = m->model ? mj : c->dj;
     mg_buf_append(b, "{\"name\":", 8);
     vw_json_str(b, m->name);
@@ -428,7 +428,7 @@ mg_status mg_view_html(const mg_joint *design, const mg_view_method *methods, si
         return st;
     c.tol = o->flatten > 0 ? o->flatten : 0.05;
     c.q = joint_box(design, c.radius);
-    st = vw_joint_build(design, 0.0, &c.dj, err);
+    st = vw_joint_build(design, 0.0, true, &c.dj, err);
     if (!st)
         st = vw_slabs_plan(design, methods, nmethods, &c.q, o->slabs > 0 ? o->slabs : 40, &c.slabs, err);
     if (!st)

@@ -54,9 +54,12 @@ static mg_status flatten_segment(vw_poly *p, mg_vertex a, mg_vertex b, const mg_
     double step = arc.r > tol ? 2.0 * acos(1.0 - tol / arc.r) : MG_PI / 2;
     int n = (int)ceil(fabs(arc.sweep) / fmax(step, 1e-3));
     n = n < 2 ? 2 : (n > 64 ? 64 : n);
+    /* interior points a little outside the arc, so that the polyline keeps the arc's
+     * area (the page's overlap and gap areas stay right): R = r sqrt(theta / sin theta) */
+    double th = fabs(arc.sweep) / n, rr = arc.r * sqrt(th / sin(th));
     for (int k = 1; k < n && !st; k++) {
         double t = arc.a0 + arc.sweep * k / n;
-        st = poly_point(p, mg_frame_to_world(f, arc.c.x + arc.r * cos(t), arc.c.y + arc.r * sin(t), z), err);
+        st = poly_point(p, mg_frame_to_world(f, arc.c.x + rr * cos(t), arc.c.y + rr * sin(t), z), err);
     }
     return st;
 }

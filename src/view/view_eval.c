@@ -1,6 +1,7 @@
 /* The viewer's questions to the evaluated joint (src/view/view_eval.h). */
 #include "view_eval.h"
 
+#include "migumi/eval.h"
 #include "migumi/solid.h"
 #include "migumi/vec.h"
 
@@ -10,28 +11,25 @@
 
 struct vw_joint {
     const mg_joint *j;
-    mg_solid *solid;   /* meshes and the cuts' removed regions (as written) */
-    mg_an_joint *an;   /* sections, millability (as written) */
+    mg_eval *e;
 };
 
 mg_status vw_check_radius(double r, mg_error *err)
 {
-    if (!isfinite(r) || r < 0 || r > 1000.0)
-        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "bit radius %g mm: expected a number in [0, 1000]", r);
-    return MG_OK;
+    return mg_eval_check_radius(r, "bit radius", err);
 }
 
-mg_status vw_joint_build(const mg_joint *j, double radius, vw_joint **out, mg_error *err)
+mg_status vw_joint_build(const mg_joint *j, double radius, bool design, vw_joint **out, mg_error *err)
 {
     *out = NULL;
     vw_joint *v = calloc(1, sizeof *v);
     if (!v)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer)");
     v->j = j;
-    /* MG_SOLID_DESIGN / MG_AN_EXACT: the profiles as written, not opened */
-    mg_status st = mg_solid_build(j, radius, 0, MG_SOLID_DESIGN, &v->solid, err);
-    if (!st)
-        st = mg_an_build(j, radius, MG_AN_EXACT, 0, &v->an, err);
+    mg_eval_opts o = mg_eval_opts_default();
+    o.radius = radius;
+    o.mode = design ? MG_CUTS_DESIGN : MG_CUTS_AS_WRITTEN;
+    mg_status st = mg_eval_build(j, &o, &v->e, err);
     if (st) {
         vw_joint_free(v);
         return st;
@@ -44,25 +42,24 @@ void vw_joint_free(vw_joint *v)
 {
     if (!v)
         return;
-    mg_solid_free(v->solid);
-    mg_an_free(v->an);
+    mg_eval_free(v->e);
     free(v);
 }
 
 void vw_explode_offsets(const vw_joint *v, mg_vec3 *out)
 {
-    mg_solid_explode_offsets(v->solid, 1.0, out);
+    mg_eval_explode_offsets(v->e, 1.0, out);
 }
 
 mg_status vw_evaluate(const mg_joint *model, const vw_joint *design, double r, const mg_coupling_opts *co,
                       mg_model_eval *out, mg_error *err)
 {
-    return mg_evaluate_model(model, design->an, r, co, false, out, err);
+    return mg_evaluate_model(model, design->e, r, co, false, out, err);
 }
 
 mg_status vw_millability(const vw_joint *v, double r, mg_mill_report *out, mg_error *err)
 {
-    return mg_millability(v->an, r, 0, out, err);
+    return mg_millability(v->e, r, 0, out, err);
 }
 
 mg_status vw_mill_path(const vw_joint *v, size_t part, size_t cut, double r, double tol, vw_poly *out,
@@ -70,11 +67,11 @@ mg_status vw_mill_path(const vw_joint *v, size_t part, size_t cut, double r, dou
 {
     if (!(r > 0))
         return MG_OK;
-    const mg_solid_cut *c = &v->solid->parts[part].cuts[cut];
+    const mg_prism *c = &v->e->parts[part].cuts[cut];
     mg_shape path = {0};
     mg_status st = mg_shape_mill_path(&c->shape, r, &path, err);
-    if (!st)
-        st = vw_poly_add_shape(out, &path, &c->frame, -c->depth, tol, err);
+    if (!st) /* the bit's centre runs at the cut's floor */
+        st = vw_poly_add_shape(out, &path, &c->frame, c->zlo, tol, err);
     mg_shape_free(&path);
     return st;
 }
@@ -85,7 +82,7 @@ mg_status vw_part_mesh(const vw_joint *v, size_t part, int res, double **verts, 
     mg_mesh m;
     mg_mesh_init(&m);
     mg_mesh_opts o = {.resolution = res};
-    mg_status st = mg_solid_part_mesh(&v->solid->parts[part], &o, &m, NULL, err);
+    mg_status st = mg_eval_part_mesh(&v->e->parts[part], &o, &m, NULL, err);
     if (st) {
         mg_mesh_free(&m);
         return st;
@@ -99,7 +96,7 @@ mg_status vw_part_mesh(const vw_joint *v, size_t part, int res, double **verts, 
 
 mg_status vw_section(const vw_joint *v, size_t part, const mg_frame *f, mg_shape *out, mg_error *err)
 {
-    return mg_an_part_section(v->an, part, f, 0, out, err);
+    return mg_eval_part_section(&v->e->parts[part], f, 0, out, err);
 }
 
 mg_status vw_bool(const mg_shape *a, const mg_shape *b, mg_boolop op, mg_shape *out, mg_error *err)

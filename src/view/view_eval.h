@@ -11,9 +11,9 @@
 
 typedef struct vw_joint vw_joint;
 
-/* A joint's parts with every cut milled as written, millability tested at `radius`
- * (0: the design), placed assembled. */
-mg_status vw_joint_build(const mg_joint *j, double radius, vw_joint **out, mg_error *err);
+/* A joint's parts placed assembled: every cut milled as written (millability tested at
+ * `radius`), or the design (r = 0, every radius ignored). */
+mg_status vw_joint_build(const mg_joint *j, double radius, bool design, vw_joint **out, mg_error *err);
 void vw_joint_free(vw_joint *v);
 mg_status vw_check_radius(double r, mg_error *err);
 
