@@ -214,9 +214,13 @@
   }`;
   const FS_FLAT = `#version 300 es
   precision highp float;
-  uniform vec4 u_rgba;
+  in vec3 v_world, v_local;
+  uniform vec4 u_rgba, u_clip;
   out vec4 o;
-  void main() { o = u_rgba; }`;
+  void main() {
+    if (dot(u_clip.xyz, v_local) > u_clip.w) discard;
+    o = u_rgba;
+  }`;
   let P_SOLID, P_FLAT;
   try {
     P_SOLID = program(VS, FS_SOLID);
@@ -377,19 +381,20 @@
     const w = Math.max(1, Math.round(canvas.clientWidth * dpr)), h = Math.max(1, Math.round(canvas.clientHeight * dpr));
     if (canvas.width !== w || canvas.height !== h) { canvas.width = w; canvas.height = h; }
   }
-  function useFlat(vp, model, rgba) {
+  function useFlat(vp, model, rgba, clip) {
     gl.useProgram(P_FLAT.p);
+    gl.uniform4fv(P_FLAT.u.u_clip, clip || [0, 0, 0, 0]);
     gl.uniformMatrix4fv(P_FLAT.u.u_vp, false, vp);
     gl.uniformMatrix4fv(P_FLAT.u.u_model, false, model);
     gl.uniform4fv(P_FLAT.u.u_rgba, rgba);
   }
   /* Even-odd fill of coplanar fans: toggle the stencil, then colour where it is set. */
-  function stencilFill(d, vp, model, rgba, depthTest) {
+  function stencilFill(d, vp, model, rgba, depthTest, clip) {
     if (!d.count) return;
     gl.enable(gl.STENCIL_TEST);
     if (depthTest) gl.enable(gl.DEPTH_TEST); else gl.disable(gl.DEPTH_TEST);
     gl.depthMask(false);
-    useFlat(vp, model, rgba);
+    useFlat(vp, model, rgba, clip);
     gl.colorMask(false, false, false, false);
     gl.stencilFunc(gl.ALWAYS, 0, 0xff);
     gl.stencilOp(gl.KEEP, gl.KEEP, gl.INVERT);
@@ -401,11 +406,14 @@
     gl.disable(gl.STENCIL_TEST);
     gl.depthMask(true);
   }
+  /* The half between the plane and the eye is cut away (so the section faces the
+   * viewer); flip keeps that half instead. */
   function clipPlane() {
     if (S.axis < 0) return [0, 0, 0, 0];
     const z = DATA.methods[S.method].sections[S.axis].z[S.secIndex], n = [0, 0, 0];
-    n[S.axis] = S.flip ? -1 : 1;
-    return n.concat([S.flip ? -z : z]);
+    const eyeSide = eye()[S.axis] > z ? 1 : -1, s = S.flip ? -eyeSide : eyeSide;
+    n[S.axis] = s;
+    return n.concat([s * z]);
   }
   function draw() {
     resize();
@@ -466,14 +474,14 @@
     gl.disable(gl.DEPTH_TEST);
     gl.enable(gl.BLEND);
     gl.blendFunc(gl.SRC_ALPHA, gl.ONE_MINUS_SRC_ALPHA);
-    const id = M4.ident();
+    const id = M4.ident(), clip = clipPlane();
     const show = [[S.overlap, me.overlap, [0.9, 0.15, 0.15]], [S.gap, me.gap, [0.1, 0.2, 0.95]]];
     for (const [on, r, c] of show) {
       if (!on) continue;
       const a = S.flat ? 1 : 0.4;
-      useFlat(vp, id, c.concat([a]));
+      useFlat(vp, id, c.concat([a]), clip);
       drawIt(r.walls, gl.TRIANGLES);
-      for (const cap of r.caps) stencilFill(cap, vp, id, c.concat([a]), false);
+      for (const cap of r.caps) stencilFill(cap, vp, id, c.concat([a]), false, clip);
     }
     gl.disable(gl.BLEND);
     gl.enable(gl.DEPTH_TEST);
