@@ -22,7 +22,7 @@ const char *const help_view =
     "  -r R             bit radius in mm (default: the joint's `tool radius`)\n"
     "  --methods LIST   comma-separated: design, mo, odf, dogbone, tbone, optimised (runs the\n"
     "                   flip optimiser, seconds), or a joint file (.mxg / .json) milled as\n"
-    "                   written, e.g. the output of `migumi optimize` (default design,mo,odf)\n"
+    "                   written, e.g. the output of `migumi optimize` (default design,mo)\n"
     "  --state K        assembly state shown first (default 0 = assembled)\n"
     "  --resolution N   mesh cells along each part's longest side (default 64)\n"
     "  --sections N     section positions per axis (default 24)\n"
@@ -148,7 +148,7 @@ static int build_methods(method_list *l, const mg_joint *j, const char *list, do
 
 int cmd_view(int argc, char **argv)
 {
-    view_args a = {.co = {.radius = NAN}, .vo = mg_view_opts_default(), .methods = "design,mo,odf"};
+    view_args a = {.co = {.radius = NAN}, .vo = mg_view_opts_default(), .methods = "design,mo"};
     int rc = parse_args(argc, argv, &a);
     mg_joint *j = NULL;
     if (rc == EXIT_OK_)
