@@ -50,6 +50,8 @@ mg_status mg_view_method_model(const mg_joint *j, const char *name, double r, mg
 
 /* ------------------------------------------------------------------ the page */
 
+#define VW_SLIVER 0.01 /* mm: regions thinner than this on average are not drawn */
+
 typedef struct view_ctx {
     const mg_joint *design;
     const mg_view_opts *o;
@@ -259,6 +261,22 @@ static mg_status put_sections(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *er
     return MG_OK;
 }
 
+/* Drop loops thinner than `thick` on average (2 area / perimeter): slivers where two
+ * exact faces coincide up to rounding, invisible in the metrics (far below 0.1 mm^3)
+ * but drawn as lines in the page. */
+static void drop_slivers(mg_shape *s, double thick)
+{
+    size_t keep = 0;
+    for (size_t i = 0; i < s->n; i++) {
+        double a = fabs(mg_loop_signed_area(&s->loops[i])), per = mg_loop_perimeter(&s->loops[i]);
+        if (per > 0 && 2 * a / per < thick)
+            mg_loop_free(&s->loops[i]);
+        else
+            s->loops[keep++] = s->loops[i];
+    }
+    s->n = keep;
+}
+
 /* Overlap and gap regions per slab of one method, and their caps (XOR of neighbours). */
 static mg_status put_regions(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
 {
@@ -267,6 +285,10 @@ static mg_status put_regions(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err
     mg_status st = ov && gap ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer)");
     for (size_t s = 0; s < ns && !st; s++)
         st = vw_slab_regions(mj, &c->slabs, s, &c->design_union[s], &ov[s], &gap[s], err);
+    for (size_t s = 0; s < ns && !st; s++) {
+        drop_slivers(&ov[s], VW_SLIVER);
+        drop_slivers(&gap[s], VW_SLIVER);
+    }
     mg_buf_printf(b, ",\"regions\":{\"axis\":%d,\"z\":[", c->slabs.axis);
     for (size_t s = 0; s <= ns; s++) {
         if (s)
