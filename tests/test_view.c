@@ -18,32 +18,25 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* A 40 x 40 x 20 base with a 16 x 16 x 10 pocket from the top, and the 16 x 16 peg in
- * it; state 1 lifts the peg out. */
-static const char peg_mxg[] =
-    "joint \"peg\" { }\n"
-    "part base {\n"
-    "  stock box(min = [0, 0, 0], max = [40, 40, 20])\n"
-    "  cut pocket {\n"
-    "    plane origin [20, 20, 20] normal [0, 0, 1]\n"
-    "    depth 10\n"
-    "    profile rect([16, 16])\n"
-    "  }\n"
-    "}\n"
-    "part peg {\n"
-    "  stock box(min = [12, 12, 10], max = [28, 28, 40])\n"
-    "}\n"
-    "assembly { state 1 { move peg by [0, 0, 30] } }\n";
-
+/* tests/examples/square_peg.mxg: a 30 mm cube block with a 12 x 12 x 15 pocket from the
+ * top, and a peg (12 x 12 below z = 30, a 30 x 30 x 15 cap above) in it; state 1 lifts
+ * the peg out. */
 #define R 3.175
+#define PEG_A 12.0
+#define PEG_L 15.0
+
+static const char *peg_path(void)
+{
+    static char path[1024];
+    return mg_test_path(path, sizeof path, MG_SOURCE_DIR, "tests/examples/square_peg.mxg");
+}
 
 static mg_joint *peg_joint(void)
 {
     mg_joint *j = NULL;
     mg_error err;
     mg_error_clear(&err);
-    mg_status st = mg_mxg_parse(peg_mxg, strlen(peg_mxg), "peg.mxg", NULL, 0, &j, &err);
-    if (st)
+    if (mg_mxg_load(peg_path(), NULL, 0, &j, &err))
         fail_msg("%s", err.msg);
     return j;
 }
@@ -232,7 +225,7 @@ static void test_page_is_self_contained(void **state)
         n++;
     assert_int_equal(n, 2);
     assert_string_equal(json_string_value(json_object_get(p.data, "format")), "migumi-view 1");
-    assert_string_equal(json_string_value(json_object_get(p.data, "title")), "peg");
+    assert_string_equal(json_string_value(json_object_get(p.data, "title")), "Square peg");
     assert_int_equal(json_array_size(json_object_get(p.data, "parts")), 2);
     assert_int_equal(json_array_size(json_object_get(p.data, "methods")), 2);
     assert_int_equal(json_array_size(json_object_get(p.data, "states")), 2);
@@ -247,12 +240,15 @@ static void test_meshes_decode_to_the_parts(void **state)
     page p;
     make_page(&p, NULL);
     const json_t *meshes = json_object_get(method(&p, 0), "meshes");
-    assert_near(mesh_volume(p.data, json_array_get(meshes, 0)), 40.0 * 40 * 20 - 16.0 * 16 * 10, 30.0);
-    assert_near(mesh_volume(p.data, json_array_get(meshes, 1)), 16.0 * 16 * 30, 15.0);
-    /* MO keeps (4 - pi) r^2 per unit depth in the pocket's corners */
-    double corner = (4.0 - MG_PI) * R * R * 10;
+    double block = 30.0 * 30 * 30 - PEG_A * PEG_A * PEG_L, peg = 30.0 * 30 * 15 + PEG_A * PEG_A * PEG_L;
+    assert_near(mesh_volume(p.data, json_array_get(meshes, 0)), block, 20.0);
+    assert_near(mesh_volume(p.data, json_array_get(meshes, 1)), peg, 20.0);
+    /* MO keeps (4 - pi) r^2 per unit depth in the pocket's corners; the peg's shoulder
+     * cut only has reflex corners in the stock, so the peg stays */
+    double corner = (4.0 - MG_PI) * R * R * PEG_L;
     const json_t *mo = json_object_get(method(&p, 1), "meshes");
-    assert_near(mesh_volume(p.data, json_array_get(mo, 0)), 40.0 * 40 * 20 - 16.0 * 16 * 10 + corner, 30.0);
+    assert_near(mesh_volume(p.data, json_array_get(mo, 0)), block + corner, 20.0);
+    assert_near(mesh_volume(p.data, json_array_get(mo, 1)), peg, 20.0);
     page_free(&p);
 }
 
@@ -263,7 +259,7 @@ static void test_regions_match_metrics(void **state)
     (void)state;
     page p;
     make_page(&p, NULL);
-    double want = (4.0 - MG_PI) * R * R * 10;
+    double want = (4.0 - MG_PI) * R * R * PEG_L;
     for (size_t k = 0; k < 2; k++) {
         const json_t *reg = json_object_get(method(&p, k), "regions");
         int axis = (int)json_integer_value(json_object_get(reg, "axis"));
@@ -289,7 +285,7 @@ static void test_sections_are_exact(void **state)
 {
     (void)state;
     mg_view_opts o = mg_view_opts_default();
-    o.sections = 8; /* along z: lo + (k + 0.5) / 8 of the box; the box is [-7.35, 47.35] */
+    o.sections = 8; /* along z at lo + (k + 0.5) / 8 of the box [-7.35, 52.35]: none on a face */
     page p;
     make_page(&p, &o);
     const json_t *sec = json_array_get(json_object_get(method(&p, 0), "sections"), 2);
@@ -299,12 +295,12 @@ static void test_sections_are_exact(void **state)
     for (size_t k = 0; k < 8; k++) {
         double z = json_number_value(json_array_get(zs, k));
         const json_t *parts = json_array_get(json_object_get(sec, "parts"), k);
-        double base = poly_area(p.data, json_array_get(parts, 0), 2), peg = poly_area(p.data, json_array_get(parts, 1), 2);
-        double want_base = z < 0 || z > 20 ? 0 : (z > 10 ? 1600 - 256 : 1600);
-        double want_peg = z < 10 || z > 40 ? 0 : 256;
-        assert_near(base, want_base, 0.5);
+        double block = poly_area(p.data, json_array_get(parts, 0), 2), peg = poly_area(p.data, json_array_get(parts, 1), 2);
+        double want_block = z < 0 || z > 30 ? 0 : (z > 15 ? 900 - PEG_A * PEG_A : 900);
+        double want_peg = z < 15 || z > 45 ? 0 : (z < 30 ? PEG_A * PEG_A : 900);
+        assert_near(block, want_block, 0.5);
         assert_near(peg, want_peg, 0.5);
-        hits += want_base > 0 && want_peg > 0;
+        hits += want_block > 0 && want_peg > 0;
     }
     assert_true(hits > 0);
     page_free(&p);
@@ -361,13 +357,9 @@ static void test_assets_compiled_in(void **state)
 static void test_cli(void **state)
 {
     (void)state;
-    char mxg[512], html[512], cmd[2048];
-    mg_test_path(mxg, sizeof mxg, MG_BINARY_DIR, "test_view_peg.mxg");
+    char html[512], cmd[2048];
+    const char *mxg = peg_path();
     mg_test_path(html, sizeof html, MG_BINARY_DIR, "test_view_peg.html");
-    FILE *f = fopen(mxg, "w");
-    assert_non_null(f);
-    fputs(peg_mxg, f);
-    fclose(f);
     remove(html);
     char *out = NULL;
     snprintf(cmd, sizeof cmd, "%s view %s -r 3.175 --methods design,mo --state 1 -o %s", MG_CLI_PATH, mxg, html);

@@ -62,31 +62,42 @@ typedef struct view_ctx {
     mg_shape *design_union;/* per slab: union of the design parts' sections */
 } view_ctx;
 
-static void put_xform(mg_buf *b, const mg_xform *x)
+/* [v0,v1,...] */
+static void put_nums(mg_buf *b, const double *v, size_t n)
 {
     mg_buf_append(b, "[", 1);
-    for (int r = 0; r < 3; r++)
-        for (int c = 0; c < 3; c++) {
-            vw_json_num(b, x->rot[r][c]);
+    for (size_t i = 0; i < n; i++) {
+        if (i)
             mg_buf_append(b, ",", 1);
-        }
-    vw_json_num(b, x->t.x);
-    mg_buf_append(b, ",", 1);
-    vw_json_num(b, x->t.y);
-    mg_buf_append(b, ",", 1);
-    vw_json_num(b, x->t.z);
+        vw_json_num(b, v[i]);
+    }
     mg_buf_append(b, "]", 1);
+}
+
+/* The rotation's rows, then the translation. */
+static void put_xform(mg_buf *b, const mg_xform *x)
+{
+    double v[12];
+    for (int r = 0; r < 3; r++)
+        for (int c = 0; c < 3; c++)
+            v[3 * r + c] = x->rot[r][c];
+    v[9] = x->t.x;
+    v[10] = x->t.y;
+    v[11] = x->t.z;
+    put_nums(b, v, 12);
 }
 
 static void put_vec(mg_buf *b, mg_vec3 v)
 {
-    mg_buf_append(b, "[", 1);
-    vw_json_num(b, v.x);
-    mg_buf_append(b, ",", 1);
-    vw_json_num(b, v.y);
-    mg_buf_append(b, ",", 1);
-    vw_json_num(b, v.z);
-    mg_buf_append(b, "]", 1);
+    double a[3] = {v.x, v.y, v.z};
+    put_nums(b, a, 3);
+}
+
+/* `key` (with its separator and colon) then a number. */
+static void put_field(mg_buf *b, const char *key, double v)
+{
+    mg_buf_append(b, key, strlen(key));
+    vw_json_num(b, v);
 }
 
 /* Parts, colours, assembly states and explode offsets (method-independent). */
@@ -159,17 +170,12 @@ static mg_status put_metrics(view_ctx *c, const mg_joint *model, vw_joint *mj, m
     st = vw_millability(mj, c->radius, &rep, err);
     if (st)
         return st;
-    mg_buf_append(b, "\"metrics\":{\"overlap\":", 21);
-    vw_json_num(b, ev.overlap);
-    mg_buf_append(b, ",\"gap\":", 7);
-    vw_json_num(b, ev.gap);
-    mg_buf_append(b, ",\"V\":", 5);
-    vw_json_num(b, ev.violation);
-    mg_buf_append(b, ",\"D\":", 5);
-    vw_json_num(b, ev.deviation);
-    mg_buf_printf(b, ",\"millable\":%s,\"coupled\":%s,\"tau\":", rep.millable ? "true" : "false",
-                  ev.coupled ? "true" : "false");
-    vw_json_num(b, MG_TAU_DEFAULT);
+    put_field(b, "\"metrics\":{\"overlap\":", ev.overlap);
+    put_field(b, ",\"gap\":", ev.gap);
+    put_field(b, ",\"V\":", ev.violation);
+    put_field(b, ",\"D\":", ev.deviation);
+    mg_buf_printf(b, ",\"millable\":%s,\"coupled\":%s", rep.millable ? "true" : "false", ev.coupled ? "true" : "false");
+    put_field(b, ",\"tau\":", MG_TAU_DEFAULT);
     mg_buf_append(b, "},\"setups\":[", 12);
     for (size_t i = 0; i < model->nparts; i++)
         mg_buf_printf(b, "%s%d", i ? "," : "", part_setups(&model->parts[i]));
@@ -383,10 +389,8 @@ static mg_status put_data(view_ctx *c, const mg_view_method *methods, size_t n, 
     const mg_joint *j = c->design;
     mg_buf_append(b, "{\"format\":\"migumi-view 1\",\"title\":", 34);
     vw_json_str(b, c->o->title ? c->o->title : (j->meta.name ? j->meta.name : "joint"));
-    mg_buf_append(b, ",\"radius\":", 10);
-    vw_json_num(b, c->radius);
-    mg_buf_append(b, ",\"state\":", 9);
-    vw_json_num(b, c->o->key);
+    put_field(b, ",\"radius\":", c->radius);
+    put_field(b, ",\"state\":", c->o->key);
     mg_buf_append(b, ",\"box\":{\"lo\":", 13);
     put_vec(b, c->q.lo);
     mg_buf_append(b, ",\"hi\":", 6);
@@ -455,7 +459,7 @@ mg_status mg_view_html(const mg_joint *design, const mg_view_method *methods, si
     c.q = joint_box(design, c.radius);
     st = vw_joint_build(design, 0.0, true, &c.dj, err);
     if (!st)
-        st = vw_slabs_plan(design, methods, nmethods, &c.q, o->slabs > 0 ? o->slabs : 40, &c.slabs, err);
+        st = vw_slabs_plan(design, methods, nmethods, o->slabs > 0 ? o->slabs : 40, &c.slabs, err);
     if (!st)
         st = vw_design_unions(c.dj, &c.slabs, &c.design_union, err);
     mg_buf data = {0};

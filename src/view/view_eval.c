@@ -155,33 +155,33 @@ static bool stock_prismatic(const mg_stock *s, int axis)
     return axis_of(s->frame.n) == axis;
 }
 
+/* A list of coordinates with room for all (counted beforehand). */
 typedef struct zlist {
     double *z;
-    size_t n, cap;
+    size_t n;
 } zlist;
 
-static mg_status zpush(zlist *l, double z, mg_error *err)
+static void zpush(zlist *l, double z)
 {
-    if (l->n == l->cap) {
-        size_t nc = l->cap ? 2 * l->cap : 64;
-        double *q = realloc(l->z, nc * sizeof *q);
-        if (!q)
-            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer slabs)");
-        l->z = q;
-        l->cap = nc;
-    }
     l->z[l->n++] = z;
-    return MG_OK;
 }
 
-/* Count cuts facing each axis; collect the planes and floors of those facing `axis`. */
-static mg_status joint_events(const mg_joint *j, int axis, int count[3], bool *exact, zlist *ev, mg_error *err)
+static size_t joint_cuts(const mg_joint *j)
 {
-    mg_status st = MG_OK;
-    for (size_t i = 0; i < j->nparts && !st; i++) {
+    size_t n = 0;
+    for (size_t i = 0; i < j->nparts; i++)
+        n += j->parts[i].ncuts;
+    return n;
+}
+
+/* Count cuts facing each axis; collect the planes and floors of those facing `axis`
+ * (ev has room for two per cut). */
+static void joint_events(const mg_joint *j, int axis, int count[3], bool *exact, zlist *ev)
+{
+    for (size_t i = 0; i < j->nparts; i++) {
         const mg_part *p = &j->parts[i];
         *exact = *exact && stock_prismatic(&p->stock, axis);
-        for (size_t k = 0; k < p->ncuts && !st; k++) {
+        for (size_t k = 0; k < p->ncuts; k++) {
             const mg_cut *c = &p->cuts[k];
             int a = axis_of(c->frame.n);
             if (a >= 0)
@@ -192,76 +192,77 @@ static mg_status joint_events(const mg_joint *j, int axis, int count[3], bool *e
                 *exact = false;
                 continue;
             }
-            double z0 = mg_v3_get(c->frame.origin, axis), dz = c->depth * mg_v3_get(c->frame.n, axis);
-            st = zpush(ev, z0, err);
-            if (!st)
-                st = zpush(ev, z0 - dz, err);
+            double z0 = mg_v3_get(c->frame.origin, axis);
+            zpush(ev, z0);
+            zpush(ev, z0 - c->depth * mg_v3_get(c->frame.n, axis));
         }
     }
-    return st;
 }
 
-static mg_status plan_events(const mg_joint *d, const mg_view_method *m, size_t nm, int axis, int count[3],
-                             bool *exact, zlist *ev, mg_error *err)
+static void plan_events(const mg_joint *d, const mg_view_method *m, size_t nm, int axis, int count[3], bool *exact,
+                        zlist *ev)
 {
-    mg_status st = joint_events(d, axis, count, exact, ev, err);
-    for (size_t k = 0; k < nm && !st; k++)
+    joint_events(d, axis, count, exact, ev);
+    for (size_t k = 0; k < nm; k++)
         if (m[k].model)
-            st = joint_events(m[k].model, axis, count, exact, ev, err);
-    return st;
+            joint_events(m[k].model, axis, count, exact, ev);
 }
 
-mg_status vw_slabs_plan(const mg_joint *design, const mg_view_method *m, size_t nm, const vw_qbox *q,
-                        int min_slabs, vw_slabs *out, mg_error *err)
+/* Sorted events -> slab boundaries in [lo, hi], intervals split to at most `step` when
+ * the sections vary inside them. */
+static void plan_bounds(const zlist *ev, double lo, double hi, double step, bool exact, zlist *z)
+{
+    double tol = 1e-6 * fmax(1.0, hi - lo);
+    for (size_t i = 0; i < ev->n; i++) {
+        double e = fmin(fmax(ev->z[i], lo), hi);
+        if (z->n && e <= z->z[z->n - 1] + tol)
+            continue;
+        int pieces = (!exact && z->n) ? (int)ceil((e - z->z[z->n - 1]) / step - 1e-9) : 1;
+        double a = z->n ? z->z[z->n - 1] : e;
+        for (int k = 1; k < pieces; k++)
+            zpush(z, a + (e - a) * k / pieces);
+        zpush(z, e);
+    }
+}
+
+mg_status vw_slabs_plan(const mg_joint *design, const mg_view_method *m, size_t nm, int min_slabs,
+                        vw_slabs *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
-    int count[3] = {0, 0, 0};
+    min_slabs = min_slabs > 0 ? min_slabs : 1;
+    size_t nev = 2 * (joint_cuts(design) + design->nparts);
+    for (size_t k = 0; k < nm; k++)
+        nev += m[k].model ? 2 * joint_cuts(m[k].model) : 0;
+    /* every interval gets at most len / step + 1 pieces: min_slabs + nev in all */
+    zlist ev = {malloc(nev * sizeof(double)), 0}, z = {malloc((nev + (size_t)min_slabs + 1) * sizeof(double)), 0};
+    if (!ev.z || !z.z) {
+        free(ev.z);
+        free(z.z);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer slabs)");
+    }
+    int count[3] = {0, 0, 0}, axis = 2;
     bool exact = true;
-    zlist ev = {0};
-    mg_status st = plan_events(design, m, nm, -1, count, &exact, &ev, err);
-    int axis = 2;
+    plan_events(design, m, nm, -1, count, &exact, &ev);
     for (int k = 0; k < 3; k++)
         if (count[k] > count[axis])
             axis = k;
-    memset(count, 0, sizeof count);
     exact = true;
-    if (!st)
-        st = plan_events(design, m, nm, axis, count, &exact, &ev, err);
+    plan_events(design, m, nm, axis, count, &exact, &ev);
     double lo = INFINITY, hi = -INFINITY;
     for (size_t i = 0; i < design->nparts; i++) {
         mg_vec3 a, b;
         mg_stock_bbox(&design->parts[i].stock, &a, &b);
         lo = fmin(lo, mg_v3_get(a, axis));
         hi = fmax(hi, mg_v3_get(b, axis));
-        if (!st)
-            st = zpush(&ev, mg_v3_get(a, axis), err);
-        if (!st)
-            st = zpush(&ev, mg_v3_get(b, axis), err);
-    }
-    (void)q;
-    if (st) {
-        free(ev.z);
-        return st;
+        zpush(&ev, mg_v3_get(a, axis));
+        zpush(&ev, mg_v3_get(b, axis));
     }
     qsort(ev.z, ev.n, sizeof *ev.z, cmp_double);
-    double tol = 1e-6 * fmax(1.0, hi - lo), step = (hi - lo) / (min_slabs > 0 ? min_slabs : 1);
-    zlist z = {0};
-    for (size_t i = 0; i < ev.n && !st; i++) {
-        double e = fmin(fmax(ev.z[i], lo), hi);
-        if (z.n && e <= z.z[z.n - 1] + tol)
-            continue;
-        /* subdivide the interval ending at e when sections vary inside it */
-        int pieces = (!exact && z.n) ? (int)ceil((e - z.z[z.n - 1]) / step - 1e-9) : 1;
-        double a = z.n ? z.z[z.n - 1] : e;
-        for (int k = 1; k < pieces && !st; k++)
-            st = zpush(&z, a + (e - a) * k / pieces, err);
-        if (!st)
-            st = zpush(&z, e, err);
-    }
+    plan_bounds(&ev, lo, hi, (hi - lo) / min_slabs, exact, &z);
     free(ev.z);
-    if (st || z.n < 2) {
+    if (z.n < 2) {
         free(z.z);
-        return st ? st : mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the joint has no extent to show");
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "the joint has no extent to show");
     }
     out->axis = axis;
     out->z = z.z;

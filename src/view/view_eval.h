@@ -47,8 +47,8 @@ void vw_slabs_free(vw_slabs *s);
 /* The axis most cuts face; boundaries on every stock face and on the plane and floor of
  * every cut facing it; intervals subdivided to about `min_slabs` across the joint unless
  * every cut and stock is constant along the axis (then the slabs are exact). */
-mg_status vw_slabs_plan(const mg_joint *design, const mg_view_method *m, size_t nm, const vw_qbox *q,
-                        int min_slabs, vw_slabs *out, mg_error *err);
+mg_status vw_slabs_plan(const mg_joint *design, const mg_view_method *m, size_t nm, int min_slabs,
+                        vw_slabs *out, mg_error *err);
 /* Per slab: the union of the design parts' sections at its centre (array of s->n). */
 mg_status vw_design_unions(const vw_joint *design, const vw_slabs *s, mg_shape **out, mg_error *err);
 /* Overlap (covered by two parts) and gap (in the design union, in no part) at slab k's
