@@ -58,6 +58,7 @@ check_page() {
     contains "$name: WebGL2" "$res" '"webgl":true'
     contains "$name: no page error" "$res" '"errors":[]'
     contains "$name: no resource loaded" "$res" '"resources":[]'
+    contains "$name: keyboard shortcuts" "$res" '"keys":{"method":true,"axis":true,"explode":true,"overlap":true}'
     # Chromium's own log: uncaught exceptions and refused loads
     local log
     log=$(grep -E 'CONSOLE.*(Uncaught|Refused to|Failed to load|ERR_)' "$WORK/log" || true)

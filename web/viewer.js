@@ -719,7 +719,16 @@
     const full = pixels();
     S.axis = 2; S.secIndex = Math.floor(DATA.methods[0].sections[2].z.length / 2); draw();
     res.sectionChanged = differ(full, pixels());
+    /* keyboard shortcuts reach the state */
     Object.assign(S, saved);
+    const key = (k) => window.dispatchEvent(new KeyboardEvent('keydown', { key: k }));
+    const before = { method: S.method, axis: S.axis, explode: S.explode, overlap: S.overlap };
+    key('m'); key('z'); key('e'); key('o');
+    res.keys = { method: S.method !== before.method || methods.length === 1, axis: S.axis === (before.axis === 2 ? -1 : 2),
+      explode: S.explode !== before.explode, overlap: S.overlap !== before.overlap };
+    Object.assign(S, saved);
+    syncControls();
+    panel();
     draw();
     res.resources = performance.getEntriesByType('resource').map((r) => r.name);
     finishTest(res);
