@@ -46,7 +46,7 @@ field() { printf '%s' "$1" | grep -o "\"$2\":\(\[[^]]*\]\|[^,}]*\)" | head -1 | 
 # check_page NAME PAGE NMETHODS: run the self-test and check its result
 check_page() {
     local name=$1 page=$2 nm=$3
-    local dom res
+    local dom
     dom=$(browse "$page" "test=1")
     res=$(printf '%s' "$dom" | grep -o '<pre id="mg-test-result">[^<]*' | sed 's/^<pre id="mg-test-result">//; s/&quot;/"/g')
     if [ -z "$res" ]; then
@@ -84,6 +84,8 @@ check_page() {
     local sect
     sect=$(field "$res" sectionChanged)
     [ "${sect:-0}" -gt 0 ] && pass=$((pass + 1)) || { echo "FAIL: $name: the section plane changed nothing"; fails=$((fails + 1)); }
+    # the design has no overlap or gap to draw
+    contains "$name: design overlay empty" "$res" '"overlay":[{"overlap":0,"gap":0}'
     if [ "$nm" -ge 2 ]; then
         local ov
         ov=$(field "$res" overlayChanged)
@@ -104,11 +106,19 @@ out=$("$MIGUMI" view "$J2" --methods design,mo -o "$WORK/kanawa.html" 2>&1)
 check "view kanawa ($out)" 0 $?
 check_page kanawa "$WORK/kanawa.html" 2
 
+# 3. dogbones open gaps (blue)
+J3="$SRC/joints/kiguchi-ari.mxg"
+out=$("$MIGUMI" view "$J3" --methods design,dogbone -o "$WORK/kiguchi.html" 2>&1)
+check "view kiguchi ($out)" 0 $?
+check_page kiguchi "$WORK/kiguchi.html" 2
+gap=$(printf '%s' "$res" | grep -o '"overlay":\[{[^}]*},{[^}]*}' | sed 's/.*"gap"://; s/}//')
+[ "${gap:-0}" -gt 0 ] && pass=$((pass + 1)) || { echo "FAIL: kiguchi: dogbone draws no gap"; fails=$((fails + 1)); }
+
 # the file has no address of anything outside it
 urls=$(grep -aoE '(https?|ftp|wss?)://[^"'"'"' )]*' "$WORK/koshikake.html" "$WORK/kanawa.html" || true)
 lacks "no URL in the pages" "$urls" '://'
 
-# 3. WebGL turned off: a plain message, no error
+# 4. WebGL turned off: a plain message, no error
 dom=$(browse "$WORK/koshikake.html" "test=1" --disable-webgl --disable-3d-apis)
 res=$(printf '%s' "$dom" | grep -o '<pre id="mg-test-result">[^<]*' | sed 's/^<pre id="mg-test-result">//; s/&quot;/"/g')
 contains "no WebGL: reported" "$res" '"webgl":false'
