@@ -599,13 +599,20 @@
   canvas.addEventListener('contextmenu', (e) => e.preventDefault());
   canvas.addEventListener('pointerdown', (e) => {
     canvas.setPointerCapture(e.pointerId);
-    drag = { x: e.clientX, y: e.clientY, pan: e.button === 2 || e.button === 1 || e.shiftKey };
+    drag = { x: e.clientX, y: e.clientY, pan: e.button === 2 || e.button === 1 || e.shiftKey,
+      section: e.altKey && S.axis >= 0, acc: 0 };
   });
   canvas.addEventListener('pointerup', () => { drag = null; });
   canvas.addEventListener('pointermove', (e) => {
     if (!drag) return;
     const dx = e.clientX - drag.x, dy = e.clientY - drag.y;
     drag.x = e.clientX; drag.y = e.clientY;
+    if (drag.section) { /* alt-drag: the section plane, one position per 6 px */
+      drag.acc += dx - dy;
+      const steps = Math.trunc(drag.acc / 6);
+      if (steps) { drag.acc -= 6 * steps; setSection(S.secIndex + steps); }
+      return;
+    }
     if (drag.pan) {
       const f = S.dist * Math.tan(FOV / 2) * 2 / Math.max(1, canvas.clientHeight);
       const fwd = norm(sub(S.target, eye())), right = norm(cross(fwd, [0, 0, 1])), up = cross(right, fwd);
