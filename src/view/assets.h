@@ -10,6 +10,6 @@ typedef struct mg_view_asset_entry {
     size_t len;
 } mg_view_asset_entry;
 
-extern const mg_view_asset_entry mg_view_asset_table[];
+extern const mg_view_asset_entry vw_asset_table[];
 
 #endif

@@ -22,7 +22,7 @@ mg_view_opts mg_view_opts_default(void)
 
 const char *mg_view_asset(const char *name)
 {
-    for (const mg_view_asset_entry *e = mg_view_asset_table; e->name; e++)
+    for (const mg_view_asset_entry *e = vw_asset_table; e->name; e++)
         if (!strcmp(e->name, name))
             return e->data;
     return NULL;
@@ -161,7 +161,10 @@ static mg_status put_metrics(view_ctx *c, const mg_joint *model, vw_joint *mj, m
     /* The exact slice-wise figures are shown (the voxel ones are not: a coarse grid);
      * 3 Gauss-Legendre points per interval instead of 5 agree within 0.03 mm^3 on the
      * bundled joints with oblique cuts and take 40% less time. */
-    mg_coupling_opts co = {.voxels = 8, .voxel_samples = 1, .gauss = 3};
+    mg_coupling_opts co = mg_coupling_opts_default();
+    co.voxels = 8;
+    co.voxel_samples = 1;
+    co.gauss = 3;
     mg_status st = vw_evaluate(model, c->dj, c->radius, &co, &ev, err);
     if (st)
         return st;
