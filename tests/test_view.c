@@ -285,7 +285,7 @@ static void test_sections_are_exact(void **state)
 {
     (void)state;
     mg_view_opts o = mg_view_opts_default();
-    o.sections = 8; /* along z at lo + (k + 0.5) / 8 of the box [-7.35, 52.35]: none on a face */
+    o.sections = 8; /* along z at (k + 0.5) / 8 of the stocks' [0, 45]: none on a face */
     page p;
     make_page(&p, &o);
     const json_t *sec = json_array_get(json_object_get(method(&p, 0), "sections"), 2);

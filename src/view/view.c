@@ -56,7 +56,7 @@ typedef struct view_ctx {
     const mg_joint *design;
     const mg_view_opts *o;
     double radius, tol;
-    vw_qbox q;
+    vw_qbox q, stock;      /* the quantisation box; the stocks' box (assembled) */
     vw_joint *dj;          /* the design at r = 0 */
     vw_slabs slabs;        /* overlap / gap slab layout, shared by every method */
     mg_shape *design_union;/* per slab: union of the design parts' sections */
@@ -155,6 +155,32 @@ static int part_setups(const mg_part *p)
     return n;
 }
 
+/* Per cut: part, name, millable, deviation, tool direction and the bit's path. */
+static mg_status put_cuts(view_ctx *c, const mg_joint *model, vw_joint *mj, const mg_mill_report *rep, mg_buf *b,
+                          mg_error *err)
+{
+    mg_status st = MG_OK;
+    mg_buf_append(b, "\"cuts\":[", 8);
+    for (size_t k = 0; k < rep->ncuts && !st; k++) {
+        const mg_cut_mill *cm = &rep->cuts[k];
+        const mg_cut *cut = &model->parts[cm->part].cuts[cm->cut];
+        mg_buf_printf(b, "%s{\"part\":%zu,\"name\":", k ? "," : "", cm->part);
+        vw_json_str(b, cut->name);
+        mg_buf_printf(b, ",\"millable\":%s", cm->millable ? "true" : "false");
+        put_field(b, ",\"dev\":", cm->max_deviation);
+        mg_buf_append(b, ",\"normal\":", 10);
+        put_vec(b, cut->frame.n);
+        mg_buf_append(b, ",\"path\":", 8);
+        vw_poly path = {0};
+        st = vw_mill_path(mj, cm->part, cm->cut, mg_cut_radius(model, cut, c->radius), c->tol, &path, err);
+        vw_json_poly(b, &path, &c->q);
+        vw_poly_free(&path);
+        mg_buf_append(b, "}", 1);
+    }
+    mg_buf_append(b, "]", 1);
+    return st;
+}
+
 static mg_status put_metrics(view_ctx *c, const mg_joint *model, vw_joint *mj, mg_buf *b, mg_error *err)
 {
     mg_model_eval ev;
@@ -182,27 +208,8 @@ static mg_status put_metrics(view_ctx *c, const mg_joint *model, vw_joint *mj, m
     mg_buf_append(b, "},\"setups\":[", 12);
     for (size_t i = 0; i < model->nparts; i++)
         mg_buf_printf(b, "%s%d", i ? "," : "", part_setups(&model->parts[i]));
-    mg_buf_append(b, "],\"cuts\":[", 10);
-    for (size_t k = 0; k < rep.ncuts; k++) {
-        const mg_cut_mill *cm = &rep.cuts[k];
-        const mg_cut *cut = &model->parts[cm->part].cuts[cm->cut];
-        mg_buf_printf(b, "%s{\"part\":%zu,\"name\":", k ? "," : "", cm->part);
-        vw_json_str(b, cut->name);
-        mg_buf_printf(b, ",\"millable\":%s,\"dev\":", cm->millable ? "true" : "false");
-        vw_json_num(b, cm->max_deviation);
-        mg_buf_append(b, ",\"normal\":", 10);
-        put_vec(b, cut->frame.n);
-        mg_buf_append(b, ",\"path\":", 8);
-        vw_poly path = {0};
-        st = vw_mill_path(mj, cm->part, cm->cut, mg_cut_radius(model, cut, c->radius), c->tol, &path, err);
-        if (!st)
-            vw_json_poly(b, &path, &c->q);
-        vw_poly_free(&path);
-        if (st)
-            break;
-        mg_buf_append(b, "}", 1);
-    }
-    mg_buf_append(b, "]", 1);
+    mg_buf_append(b, "],", 2);
+    st = put_cuts(c, model, mj, &rep, b, err);
     mg_mill_report_free(&rep);
     return st;
 }
@@ -229,45 +236,56 @@ static mg_status put_meshes(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
     return MG_OK;
 }
 
-/* Sections at fixed positions along each axis, per part: {"z":[...],"parts":[[poly per part]...]}. */
+/* A shape on frame f as a loop set. */
+static mg_status put_shape(view_ctx *c, const mg_shape *sh, const mg_frame *f, mg_buf *b, mg_error *err)
+{
+    vw_poly p = {0};
+    mg_status st = vw_poly_add_shape(&p, sh, f, 0, c->tol, err);
+    vw_json_poly(b, &p, &c->q);
+    vw_poly_free(&p);
+    return st;
+}
+
+/* Sections at ns positions along one axis across the stocks: {"z":[...],"parts":[[loop
+ * set per part] per position]}. */
+static mg_status put_section_axis(view_ctx *c, vw_joint *mj, int axis, int ns, mg_buf *b, mg_error *err)
+{
+    double lo = mg_v3_get(c->stock.lo, axis), hi = mg_v3_get(c->stock.hi, axis);
+    mg_buf_append(b, "{\"z\":[", 6);
+    for (int k = 0; k < ns; k++) {
+        mg_buf_append(b, ",", k ? 1 : 0);
+        vw_json_num(b, lo + (hi - lo) * (k + 0.5) / ns);
+    }
+    mg_buf_append(b, "],\"parts\":[", 11);
+    mg_status st = MG_OK;
+    for (int k = 0; k < ns && !st; k++) {
+        mg_frame f = vw_axis_frame(axis, lo + (hi - lo) * (k + 0.5) / ns);
+        mg_buf_append(b, k ? ",[" : "[", k ? 2 : 1);
+        for (size_t i = 0; i < c->design->nparts && !st; i++) {
+            mg_shape s = {0};
+            st = vw_section(mj, i, &f, &s, err);
+            mg_buf_append(b, ",", i ? 1 : 0);
+            if (!st)
+                st = put_shape(c, &s, &f, b, err);
+            mg_shape_free(&s);
+        }
+        mg_buf_append(b, "]", 1);
+    }
+    mg_buf_append(b, "]}", 2);
+    return st;
+}
+
 static mg_status put_sections(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
 {
     int ns = c->o->sections > 0 ? c->o->sections : 24;
+    mg_status st = MG_OK;
     mg_buf_append(b, ",\"sections\":[", 13);
-    for (int axis = 0; axis < 3; axis++) {
-        double lo = mg_v3_get(c->q.lo, axis), hi = mg_v3_get(c->q.hi, axis);
-        mg_buf_printf(b, "%s{\"z\":[", axis ? "," : "");
-        for (int k = 0; k < ns; k++) {
-            if (k)
-                mg_buf_append(b, ",", 1);
-            vw_json_num(b, lo + (hi - lo) * (k + 0.5) / ns);
-        }
-        mg_buf_append(b, "],\"parts\":[", 11);
-        for (int k = 0; k < ns; k++) {
-            mg_frame f = vw_axis_frame(axis, lo + (hi - lo) * (k + 0.5) / ns);
-            mg_buf_append(b, k ? ",[" : "[", k ? 2 : 1);
-            for (size_t i = 0; i < c->design->nparts; i++) {
-                mg_shape s = {0};
-                vw_poly p = {0};
-                mg_status st = vw_section(mj, i, &f, &s, err);
-                if (!st)
-                    st = vw_poly_add_shape(&p, &s, &f, 0, c->tol, err);
-                if (!st) {
-                    if (i)
-                        mg_buf_append(b, ",", 1);
-                    vw_json_poly(b, &p, &c->q);
-                }
-                mg_shape_free(&s);
-                vw_poly_free(&p);
-                if (st)
-                    return st;
-            }
-            mg_buf_append(b, "]", 1);
-        }
-        mg_buf_append(b, "]}", 2);
+    for (int axis = 0; axis < 3 && !st; axis++) {
+        mg_buf_append(b, ",", axis ? 1 : 0);
+        st = put_section_axis(c, mj, axis, ns, b, err);
     }
     mg_buf_append(b, "]", 1);
-    return MG_OK;
+    return st;
 }
 
 /* Drop loops thinner than `thick` on average (2 area / perimeter): slivers where two
@@ -286,54 +304,49 @@ static void drop_slivers(mg_shape *s, double thick)
     s->n = keep;
 }
 
-/* Overlap and gap regions per slab of one method, and their caps (XOR of neighbours). */
+/* "name":{"walls":[per slab],"caps":[per boundary: XOR of the slabs either side]} */
+static mg_status put_region_kind(view_ctx *c, const mg_shape *r, const char *name, mg_buf *b, mg_error *err)
+{
+    static const mg_shape none = {0};
+    size_t ns = c->slabs.n;
+    mg_status st = MG_OK;
+    mg_buf_printf(b, ",\"%s\":{\"walls\":[", name);
+    for (size_t s = 0; s < ns && !st; s++) {
+        mg_frame f = vw_axis_frame(c->slabs.axis, 0.5 * (c->slabs.z[s] + c->slabs.z[s + 1]));
+        mg_buf_append(b, ",", s ? 1 : 0);
+        st = put_shape(c, &r[s], &f, b, err);
+    }
+    mg_buf_append(b, "],\"caps\":[", 10);
+    for (size_t s = 0; s <= ns && !st; s++) {
+        mg_frame f = vw_axis_frame(c->slabs.axis, c->slabs.z[s]);
+        mg_shape cap = {0};
+        st = vw_bool(s ? &r[s - 1] : &none, s < ns ? &r[s] : &none, MG_BOOL_XOR, &cap, err);
+        mg_buf_append(b, ",", s ? 1 : 0);
+        if (!st)
+            st = put_shape(c, &cap, &f, b, err);
+        mg_shape_free(&cap);
+    }
+    mg_buf_append(b, "]}", 2);
+    return st;
+}
+
+/* Overlap and gap regions per slab of one method, and their caps. */
 static mg_status put_regions(view_ctx *c, vw_joint *mj, mg_buf *b, mg_error *err)
 {
     size_t ns = c->slabs.n;
     mg_shape *ov = calloc(ns + 1, sizeof *ov), *gap = calloc(ns + 1, sizeof *gap);
     mg_status st = ov && gap ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (viewer)");
-    for (size_t s = 0; s < ns && !st; s++)
-        st = vw_slab_regions(mj, &c->slabs, s, &c->design_union[s], &ov[s], &gap[s], err);
     for (size_t s = 0; s < ns && !st; s++) {
+        st = vw_slab_regions(mj, &c->slabs, s, &c->design_union[s], &ov[s], &gap[s], err);
         drop_slivers(&ov[s], VW_SLIVER);
         drop_slivers(&gap[s], VW_SLIVER);
     }
-    mg_buf_printf(b, ",\"regions\":{\"axis\":%d,\"z\":[", c->slabs.axis);
-    for (size_t s = 0; s <= ns; s++) {
-        if (s)
-            mg_buf_append(b, ",", 1);
-        vw_json_num(b, c->slabs.z[s]);
-    }
-    mg_buf_append(b, "]", 1);
-    for (int which = 0; which < 2 && !st; which++) {
-        mg_shape *r = which ? gap : ov;
-        mg_buf_append(b, which ? ",\"gap\":{\"walls\":[" : ",\"overlap\":{\"walls\":[", which ? 17 : 21);
-        for (size_t s = 0; s < ns && !st; s++) {
-            mg_frame f = vw_axis_frame(c->slabs.axis, 0.5 * (c->slabs.z[s] + c->slabs.z[s + 1]));
-            vw_poly p = {0};
-            st = vw_poly_add_shape(&p, &r[s], &f, 0, c->tol, err);
-            if (s)
-                mg_buf_append(b, ",", 1);
-            vw_json_poly(b, &p, &c->q);
-            vw_poly_free(&p);
-        }
-        mg_buf_append(b, "],\"caps\":[", 10);
-        for (size_t s = 0; s <= ns && !st; s++) {
-            mg_frame f = vw_axis_frame(c->slabs.axis, c->slabs.z[s]);
-            mg_shape cap = {0};
-            static const mg_shape none = {0};
-            st = vw_bool(s ? &r[s - 1] : &none, s < ns ? &r[s] : &none, MG_BOOL_XOR, &cap, err);
-            vw_poly p = {0};
-            if (!st)
-                st = vw_poly_add_shape(&p, &cap, &f, 0, c->tol, err);
-            if (s)
-                mg_buf_append(b, ",", 1);
-            vw_json_poly(b, &p, &c->q);
-            vw_poly_free(&p);
-            mg_shape_free(&cap);
-        }
-        mg_buf_append(b, "]}", 2);
-    }
+    mg_buf_printf(b, ",\"regions\":{\"axis\":%d,\"z\":", c->slabs.axis);
+    put_nums(b, c->slabs.z, ns + 1);
+    if (!st)
+        st = put_region_kind(c, ov, "overlap", b, err);
+    if (!st)
+        st = put_region_kind(c, gap, "gap", b, err);
     mg_buf_append(b, "}", 1);
     for (size_t s = 0; s <= ns; s++) {
         if (ov)
@@ -371,8 +384,8 @@ static mg_status put_method(view_ctx *c, const mg_view_method *m, mg_buf *b, mg_
     return st;
 }
 
-/* The quantisation box: every stock (assembled) grown by 2 r + 1 mm for mill paths. */
-static vw_qbox joint_box(const mg_joint *j, double r)
+/* The box of every stock (assembled). */
+static vw_qbox stock_box(const mg_joint *j)
 {
     vw_qbox q = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
     for (size_t i = 0; i < j->nparts; i++) {
@@ -381,9 +394,6 @@ static vw_qbox joint_box(const mg_joint *j, double r)
         q.lo = mg_v3_min(q.lo, lo);
         q.hi = mg_v3_max(q.hi, hi);
     }
-    double m = 2 * r + 1;
-    q.lo = mg_v3_sub(q.lo, mg_v3(m, m, m));
-    q.hi = mg_v3_add(q.hi, mg_v3(m, m, m));
     return q;
 }
 
@@ -459,7 +469,9 @@ mg_status mg_view_html(const mg_joint *design, const mg_view_method *methods, si
     if (st)
         return st;
     c.tol = o->flatten > 0 ? o->flatten : 0.05;
-    c.q = joint_box(design, c.radius);
+    c.stock = stock_box(design);
+    double m = 2 * c.radius + 1; /* the quantisation box holds the mill paths too */
+    c.q = (vw_qbox){mg_v3_sub(c.stock.lo, mg_v3(m, m, m)), mg_v3_add(c.stock.hi, mg_v3(m, m, m))};
     st = vw_joint_build(design, 0.0, true, &c.dj, err);
     if (!st)
         st = vw_slabs_plan(design, methods, nmethods, o->slabs > 0 ? o->slabs : 40, &c.slabs, err);
