@@ -118,7 +118,11 @@ mg_status mg_eval_part_line(const mg_eval_part *p, mg_vec3 p0, mg_vec3 d, double
  * per prism, so grid queries that repeat a prism's 2D line (a line moved along the
  * prism's normal) cost one clip; no allocation once it has grown. */
 typedef struct mg_eval_line_cache mg_eval_line_cache;
-typedef struct mg_eval_scratch { mg_ivals a, c; mg_eval_line_cache *cache; } mg_eval_scratch;
+typedef struct mg_eval_scratch {
+    mg_ivals a, c;
+    mg_eval_line_cache *cache;
+    size_t queries;
+} mg_eval_scratch;
 void mg_eval_scratch_free(mg_eval_scratch *s);
 mg_status mg_eval_part_line_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 d, double t0, double t1,
                                   mg_ivals *out, mg_eval_scratch *s, mg_error *err);

@@ -215,7 +215,7 @@ static void range_at(range_ctx *c, double x, double y)
 {
     mg_vec3 q = mg_v3_add(c->mf->origin, mg_v3_add(mg_v3_scale(c->mf->u, x), mg_v3_scale(c->mf->v, y)));
     if (c->st == MG_OK)
-        c->st = mg_prism_line(&c->p->stock, q, c->mf->n, &c->iv, &c->tmp, NULL);
+        c->st = mg_prism_line(&c->p->stock, q, c->mf->n, &c->iv, NULL);
     if (c->st == MG_OK && c->iv.n > 0) {
         c->top = fmax(c->top, c->iv.t[2 * c->iv.n - 1]);
         c->bot = fmin(c->bot, c->iv.t[0]);
