@@ -146,6 +146,22 @@ void mg_eval_explode_offsets(const mg_eval *e, double scale, mg_vec3 *out);
 mg_status mg_eval_stock_projection(const mg_eval_part *p, const mg_frame *f, mg_shape *out,
                                    double *ztop, double *zbot, mg_error *err);
 
+/* ---- exact volume (src/eval/volume.c) ----
+ * The part's volume from exact sections (mg_eval_part_section) perpendicular to an axis
+ * of its assembled frame, integrated between the heights where a section's topology can
+ * change (floors and tops of prisms along the axis, vertex and arc-extreme heights of the
+ * others): one section per interval where every prism is parallel to the axis (the area
+ * is then piecewise constant, the result exact to rounding), else 5-point Gauss-Legendre
+ * with a smoothstep substitution on intervals of at most 1/64 of the extent. axis 0, 1, 2
+ * = x, y, z of the assembled frame; -1 picks the axis most prisms are parallel to. */
+typedef struct mg_volume_info {
+    int axis;          /* the axis used */
+    size_t sections;   /* sections evaluated */
+    bool piecewise_constant; /* every prism parallel to the axis */
+} mg_volume_info;
+mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, mg_volume_info *info,
+                              mg_error *err);
+
 #ifdef __cplusplus
 }
 #endif

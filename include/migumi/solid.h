@@ -1,8 +1,10 @@
 /* migumi solid — meshes of evaluated parts (include/migumi/eval.h), their checks and
  * the mesh writers (STL, OBJ, 3MF).
  *
- * Meshing (see docs/solid.md) is a feature-preserving surface extraction on a regular
- * grid driven by the evaluator's signed distance: vertices on grid edges at the exact
+ * Meshing (see docs/solid.md): parts that are stacks of extrusions along one axis (every
+ * cut parallel to it) are meshed exactly from the evaluator's exact sections (planar
+ * faces exact, arcs as chords within the tolerance). Other parts use a
+ * feature-preserving surface extraction on a regular grid driven by the signed distance: vertices on grid edges at the exact
  * surface crossing, one vertex per surface patch of a cell at the solution of a
  * mass-point regularised QEF built from exact normals, fan triangulation of each patch
  * and edge flips across sharp features. The output is always a closed, consistently
@@ -29,7 +31,13 @@ typedef struct mg_mesh {
     size_t nt, capt;
 } mg_mesh;
 
+/* Which mesher: AUTO takes the exact layered construction where the part allows it
+ * (every cut parallel to one axis along which the stock is a prism) and the grid mesher
+ * elsewhere; LAYERS fails on other parts. */
+typedef enum mg_mesh_method { MG_MESH_AUTO = 0, MG_MESH_GRID, MG_MESH_LAYERS } mg_mesh_method;
+
 typedef struct mg_mesh_opts {
+    mg_mesh_method method;
     int resolution;    /* grid cells along the longest stock side; 0 = from tolerance */
     double tolerance;  /* mm, chord error target on curved walls; 0 = 0.01 */
     double cell;       /* mm, explicit cell size (overrides both when > 0) */
@@ -39,6 +47,7 @@ typedef struct mg_mesh_opts {
 
 /* Statistics of the last meshing (optional output). */
 typedef struct mg_mesh_stats {
+    mg_mesh_method method; /* the mesher used (GRID or LAYERS) */
     double cell;         /* cell size used */
     size_t crossings;    /* edge crossing vertices */
     size_t patches;      /* cell patch vertices */

@@ -14,7 +14,7 @@
  * 4. Across cell faces, the edge between two crossings whose fans both have feature
  *    vertices (QEF rank >= 2) is flipped to join the feature vertices when that makes
  *    the triangles agree better with the exact normals: sharp edges become straight. */
-#include "migumi/solid.h"
+#include "solid_internal.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -895,7 +895,33 @@ static mg_status mesh_build(const mg_eval_part *part, const mg_mesh_opts *o, mg_
 mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mesh *out,
                              mg_mesh_stats *stats, mg_error *err)
 {
-    mg_status st = mesh_build(p, o, out, stats, err);
+    mg_mesh_method method = o ? o->method : MG_MESH_AUTO;
+    mg_status st = MG_OK;
+    bool done = false;
+    if (method != MG_MESH_GRID) {
+        st = solid_layers_mesh(p, o && o->tolerance > 0 ? o->tolerance : 0.01, out, &done, err);
+        if (st == MG_OK && done) {
+            mg_mesh_check chk;
+            mg_mesh_validate(out, &chk);
+            done = chk.ok;
+        }
+        if (st == MG_OK && !done && method == MG_MESH_LAYERS)
+            st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s' is not a stack of extrusions along one axis",
+                         p->src->name);
+        if (st == MG_OK && done && stats) {
+            memset(stats, 0, sizeof *stats);
+            stats->method = MG_MESH_LAYERS;
+        }
+        if (!done) {
+            mg_mesh_free(out);
+            mg_mesh_init(out);
+        }
+    }
+    if (st == MG_OK && !done) {
+        st = mesh_build(p, o, out, stats, err);
+        if (stats)
+            stats->method = MG_MESH_GRID;
+    }
     if (st == MG_OK && !(o && o->keep_grid))
         st = mg_mesh_simplify(out, err);
     if (st != MG_OK) {

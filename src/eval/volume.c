@@ -1,0 +1,217 @@
+/* Exact part volume: exact planar sections integrated along an axis of the part's frame.
+ *
+ * The section area A(w) perpendicular to axis e is piecewise constant in w for prisms
+ * parallel to e (their sections are their profiles, switched on and off at their floor
+ * and top), and piecewise smooth for the others (their sections are strips or affine
+ * images whose edges move with w). A(w) can only change its form at a floor or top of a
+ * parallel prism, at the height of a vertex or of an arc's extreme point of another
+ * prism, and where moving edges meet; the first two kinds are taken as breakpoints, the
+ * rest is resolved by subdividing to 1/64 of the extent with 5 Gauss points each. */
+#include "migumi/eval.h"
+#include "migumi/vec.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+typedef struct wlist {
+    double *v;
+    size_t n, cap;
+    bool oom;
+} wlist;
+
+static void wl_add(wlist *l, double x)
+{
+    if (!isfinite(x) || l->oom)
+        return;
+    if (l->n == l->cap) {
+        size_t c = l->cap ? 2 * l->cap : 64;
+        double *nv = realloc(l->v, c * sizeof *nv);
+        if (!nv) {
+            l->oom = true;
+            return;
+        }
+        l->v = nv;
+        l->cap = c;
+    }
+    l->v[l->n++] = x;
+}
+
+static int cmp_double(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+static bool parallel(mg_vec3 n, int axis) { return fabs(mg_v3_get(n, axis)) >= 1 - 1e-12; }
+
+/* does the arc sweep through direction ang (radians) from its centre? */
+static bool arc_passes(const mg_arc *a, double ang)
+{
+    double rel = fmod(a->sweep >= 0 ? ang - a->a0 : a->a0 - ang, 2 * MG_PI);
+    if (rel < 0)
+        rel += 2 * MG_PI;
+    return rel <= fabs(a->sweep);
+}
+
+/* Heights along `axis` where the prism's section can change its form. */
+static void prism_events(const mg_prism *pr, int axis, bool is_stock, wlist *w, double *lo, double *hi)
+{
+    const mg_frame *f = &pr->frame;
+    double oA = mg_v3_get(f->origin, axis), uA = mg_v3_get(f->u, axis), vA = mg_v3_get(f->v, axis);
+    double nA = mg_v3_get(f->n, axis);
+    double zs[2] = {pr->zlo, pr->zhi};
+    if (parallel(f->n, axis)) {
+        for (int k = 0; k < 2; k++) {
+            wl_add(w, oA + zs[k] * nA);
+            if (is_stock && isfinite(zs[k])) {
+                *lo = fmin(*lo, oA + zs[k] * nA);
+                *hi = fmax(*hi, oA + zs[k] * nA);
+            }
+        }
+        return;
+    }
+    for (size_t l = 0; l < pr->shape.n; l++) {
+        const mg_loop *lp = &pr->shape.loops[l];
+        for (size_t i = 0; i < lp->n; i++) {
+            mg_vertex a = lp->v[i];
+            double xy[3][2] = {{a.x, a.y}, {NAN, NAN}, {NAN, NAN}};
+            mg_arc arc;
+            if (a.bulge != 0 && mg_seg_arc(a, lp->v[(i + 1) % lp->n], &arc)) {
+                double phi = atan2(vA, uA);
+                for (int e = 0; e < 2; e++)
+                    if (arc_passes(&arc, phi + e * MG_PI)) {
+                        xy[1 + e][0] = arc.c.x + arc.r * cos(phi + e * MG_PI);
+                        xy[1 + e][1] = arc.c.y + arc.r * sin(phi + e * MG_PI);
+                    }
+            }
+            for (int q = 0; q < 3; q++)
+                for (int k = 0; k < 2; k++) {
+                    if (isnan(xy[q][0]) || !isfinite(zs[k]))
+                        continue;
+                    double h = oA + xy[q][0] * uA + xy[q][1] * vA + zs[k] * nA;
+                    wl_add(w, h);
+                    if (is_stock) {
+                        *lo = fmin(*lo, h);
+                        *hi = fmax(*hi, h);
+                    }
+                }
+        }
+    }
+}
+
+static int best_axis(const mg_eval_part *p)
+{
+    int count[3] = {0, 0, 0};
+    for (size_t c = 0; c <= p->ncuts; c++) {
+        const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
+        for (int k = 0; k < 3; k++)
+            if (parallel(pr->frame.n, k) || (c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX))
+                count[k] += c < p->ncuts ? 2 : 1;
+    }
+    int best = 2;
+    for (int k = 0; k < 3; k++)
+        if (count[k] > count[best])
+            best = k;
+    return best;
+}
+
+/* The world plane of the section at height h along `axis` of the part's frame. */
+static mg_frame section_plane(const mg_eval_part *p, int axis, double h)
+{
+    mg_vec3 e[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+    mg_frame f = {mg_v3_scale(e[axis], h), e[(axis + 1) % 3], e[(axis + 2) % 3], e[axis]};
+    return mg_frame_xform(&p->place, &f);
+}
+
+static const double GX5[5] = {-0.9061798459386640, -0.5384693101056831, 0, 0.5384693101056831,
+                              0.9061798459386640};
+static const double GW5[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
+                              0.4786286704993665, 0.2369268850561891};
+
+mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, mg_volume_info *info,
+                              mg_error *err)
+{
+    *volume = 0;
+    if (axis < 0 || axis > 2)
+        axis = best_axis(p);
+    wlist w = {0};
+    double lo = INFINITY, hi = -INFINITY;
+    bool constant = true;
+    for (size_t c = 0; c <= p->ncuts; c++) {
+        const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
+        bool box_axis = c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX;
+        if (!parallel(pr->frame.n, axis) && !box_axis)
+            constant = false;
+        prism_events(pr, axis, c == p->ncuts, &w, &lo, &hi);
+    }
+    if (w.oom) {
+        free(w.v);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    qsort(w.v, w.n, sizeof *w.v, cmp_double);
+    /* intervals [a, b] inside [lo, hi], subdivided where the area is smooth only */
+    double tol = 1e-9 * (1 + fabs(lo) + fabs(hi)), maxstep = (hi - lo) / 64;
+    wlist iv = {0};
+    double prev = lo;
+    for (size_t k = 0; k <= w.n && lo < hi; k++) {
+        double x = k < w.n ? fmin(fmax(w.v[k], lo), hi) : hi;
+        if (x - prev <= tol)
+            continue;
+        int sub = constant ? 1 : (int)ceil((x - prev) / maxstep);
+        for (int s = 0; s < sub; s++) {
+            wl_add(&iv, prev + (x - prev) * s / sub);
+            wl_add(&iv, prev + (x - prev) * (s + 1) / sub);
+        }
+        prev = x;
+    }
+    free(w.v);
+    if (iv.oom) {
+        free(iv.v);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    int ng = constant ? 1 : 5;
+    long ns = (long)(iv.n / 2) * ng;
+    double *area = calloc(ns ? (size_t)ns : 1, sizeof *area), *wt = calloc(ns ? (size_t)ns : 1, sizeof *wt);
+    mg_status *sts = calloc(ns ? (size_t)ns : 1, sizeof *sts);
+    mg_error *errs = calloc(ns ? (size_t)ns : 1, sizeof *errs);
+    if (!area || !wt || !sts || !errs) {
+        free(area), free(wt), free(sts), free(errs), free(iv.v);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+#pragma omp parallel for schedule(dynamic, 1)
+    for (long s = 0; s < ns; s++) {
+        size_t k = (size_t)(s / ng);
+        double a = iv.v[2 * k], b = iv.v[2 * k + 1], h;
+        if (constant) {
+            h = 0.5 * (a + b);
+            wt[s] = b - a;
+        } else {
+            /* w = a + (b - a)(3u^2 - 2u^3): smooth through square-root ends (arcs) */
+            double u = 0.5 * (1 + GX5[s % ng]);
+            h = a + (b - a) * u * u * (3 - 2 * u);
+            wt[s] = 0.5 * GW5[s % ng] * (b - a) * 6 * u * (1 - u);
+        }
+        mg_frame P = section_plane(p, axis, h);
+        mg_shape S = {0};
+        sts[s] = mg_eval_part_section(p, &P, 1e-5, &S, &errs[s]);
+        area[s] = sts[s] == MG_OK ? mg_shape_area(&S) : 0;
+        mg_shape_free(&S);
+    }
+    mg_status st = MG_OK;
+    double vol = 0;
+    for (long s = 0; s < ns; s++) {
+        if (sts[s] != MG_OK && st == MG_OK) {
+            st = sts[s];
+            if (err)
+                *err = errs[s];
+        }
+        vol += wt[s] * area[s];
+    }
+    free(area), free(wt), free(sts), free(errs), free(iv.v);
+    if (st == MG_OK)
+        *volume = vol;
+    if (info)
+        *info = (mg_volume_info){axis, (size_t)ns, constant};
+    return st;
+}
