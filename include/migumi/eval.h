@@ -153,9 +153,10 @@ mg_status mg_eval_stock_projection(const mg_eval_part *p, const mg_frame *f, mg_
  * others): one section per interval where every prism is parallel to the axis (the area
  * is then piecewise constant, the result exact to rounding), else 5-point Gauss-Legendre
  * with a smoothstep substitution on intervals of at most 1/64 of the extent. axis 0, 1, 2
- * = x, y, z of the assembled frame; -1 picks the axis most prisms are parallel to. */
+ * = x, y, z of the assembled frame; -1 picks the coordinate axis or cut normal most
+ * prisms are parallel to. */
 typedef struct mg_volume_info {
-    int axis;          /* the axis used */
+    mg_vec3 axis;      /* the axis used (assembled frame) */
     size_t sections;   /* sections evaluated */
     bool piecewise_constant; /* every prism parallel to the axis */
 } mg_volume_info;

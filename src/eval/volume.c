@@ -43,7 +43,7 @@ static int cmp_double(const void *a, const void *b)
     return (x > y) - (x < y);
 }
 
-static bool parallel(mg_vec3 n, int axis) { return fabs(mg_v3_get(n, axis)) >= 1 - 1e-12; }
+static bool parallel(mg_vec3 n, mg_vec3 axis) { return fabs(mg_v3_dot(n, axis)) >= 1 - 1e-12; }
 
 /* does the arc sweep through direction ang (radians) from its centre? */
 static bool arc_passes(const mg_arc *a, double ang)
@@ -55,11 +55,11 @@ static bool arc_passes(const mg_arc *a, double ang)
 }
 
 /* Heights along `axis` where the prism's section can change its form. */
-static void prism_events(const mg_prism *pr, int axis, bool is_stock, wlist *w, double *lo, double *hi)
+static void prism_events(const mg_prism *pr, mg_vec3 axis, bool is_stock, wlist *w, double *lo, double *hi)
 {
     const mg_frame *f = &pr->frame;
-    double oA = mg_v3_get(f->origin, axis), uA = mg_v3_get(f->u, axis), vA = mg_v3_get(f->v, axis);
-    double nA = mg_v3_get(f->n, axis);
+    double oA = mg_v3_dot(f->origin, axis), uA = mg_v3_dot(f->u, axis), vA = mg_v3_dot(f->v, axis);
+    double nA = mg_v3_dot(f->n, axis);
     double zs[2] = {pr->zlo, pr->zhi};
     if (parallel(f->n, axis)) {
         for (int k = 0; k < 2; k++) {
@@ -100,27 +100,45 @@ static void prism_events(const mg_prism *pr, int axis, bool is_stock, wlist *w, 
     }
 }
 
-static int best_axis(const mg_eval_part *p)
+static const mg_vec3 AXES[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+
+/* prisms parallel to the axis, cuts counted twice (a box stock is a prism along each of
+ * its axes) */
+static int parallel_count(const mg_eval_part *p, mg_vec3 a)
 {
-    int count[3] = {0, 0, 0};
+    int n = 0;
     for (size_t c = 0; c <= p->ncuts; c++) {
         const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
-        for (int k = 0; k < 3; k++)
-            if (parallel(pr->frame.n, k) || (c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX))
-                count[k] += c < p->ncuts ? 2 : 1;
+        bool box = c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX &&
+                   (parallel(a, AXES[0]) || parallel(a, AXES[1]) || parallel(a, AXES[2]));
+        if (parallel(pr->frame.n, a) || box)
+            n += c < p->ncuts ? 2 : 1;
     }
-    int best = 2;
-    for (int k = 0; k < 3; k++)
-        if (count[k] > count[best])
-            best = k;
+    return n;
+}
+
+/* the coordinate axis or cut normal most prisms are parallel to (coordinate axes win
+ * ties) */
+static mg_vec3 best_axis(const mg_eval_part *p)
+{
+    mg_vec3 best = AXES[2];
+    int nb = parallel_count(p, best);
+    for (size_t k = 0; k < 3 + p->ncuts; k++) {
+        mg_vec3 a = k < 3 ? AXES[k] : p->cuts[k - 3].frame.n;
+        int n = parallel_count(p, a);
+        if (n > nb) {
+            nb = n;
+            best = a;
+        }
+    }
     return best;
 }
 
-/* The world plane of the section at height h along `axis` of the part's frame. */
-static mg_frame section_plane(const mg_eval_part *p, int axis, double h)
+/* The world plane of the section at height h along the axis of the part's frame. */
+static mg_frame section_plane(const mg_eval_part *p, const mg_frame *axis, double h)
 {
-    mg_vec3 e[3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-    mg_frame f = {mg_v3_scale(e[axis], h), e[(axis + 1) % 3], e[(axis + 2) % 3], e[axis]};
+    mg_frame f = *axis;
+    f.origin = mg_v3_scale(axis->n, h);
     return mg_frame_xform(&p->place, &f);
 }
 
@@ -133,17 +151,24 @@ mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, m
                               mg_error *err)
 {
     *volume = 0;
-    if (axis < 0 || axis > 2)
-        axis = best_axis(p);
+    mg_vec3 A = axis >= 0 && axis <= 2 ? AXES[axis] : best_axis(p);
+    int ax = axis >= 0 && axis <= 2 ? axis : 2;
+    mg_frame F = {{0, 0, 0}, AXES[(ax + 1) % 3], AXES[(ax + 2) % 3], A};
+    if (axis < 0 || axis > 2) {
+        mg_status fs = mg_frame_from_normal((mg_vec3){0, 0, 0}, A, &F, err);
+        if (fs)
+            return fs;
+    }
     wlist w = {0};
     double lo = INFINITY, hi = -INFINITY;
     bool constant = true;
     for (size_t c = 0; c <= p->ncuts; c++) {
         const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
-        bool box_axis = c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX;
-        if (!parallel(pr->frame.n, axis) && !box_axis)
+        bool box_axis = c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX &&
+                        (parallel(A, AXES[0]) || parallel(A, AXES[1]) || parallel(A, AXES[2]));
+        if (!parallel(pr->frame.n, A) && !box_axis)
             constant = false;
-        prism_events(pr, axis, c == p->ncuts, &w, &lo, &hi);
+        prism_events(pr, A, c == p->ncuts, &w, &lo, &hi);
     }
     if (w.oom) {
         free(w.v);
@@ -192,9 +217,9 @@ mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, m
             h = a + (b - a) * u * u * (3 - 2 * u);
             wt[s] = 0.5 * GW5[s % ng] * (b - a) * 6 * u * (1 - u);
         }
-        mg_frame P = section_plane(p, axis, h);
+        mg_frame P = section_plane(p, &F, h);
         mg_shape S = {0};
-        sts[s] = mg_eval_part_section(p, &P, 1e-5, &S, &errs[s]);
+        sts[s] = mg_eval_part_section(p, &P, 1e-4, &S, &errs[s]);
         area[s] = sts[s] == MG_OK ? mg_shape_area(&S) : 0;
         mg_shape_free(&S);
     }
@@ -212,6 +237,6 @@ mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, m
     if (st == MG_OK)
         *volume = vol;
     if (info)
-        *info = (mg_volume_info){axis, (size_t)ns, constant};
+        *info = (mg_volume_info){A, (size_t)ns, constant};
     return st;
 }

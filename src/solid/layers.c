@@ -272,8 +272,14 @@ static void tess_arc(lctx *c, level *L, const mg_arc *arc, tlist *out)
         }
         if (near)
             continue;
-        if (C->vid[g] == UINT32_MAX)
-            C->vid[g] = new_vertex(c, L, q);
+        if (C->vid[g] == UINT32_MAX) {
+            /* on the radius that gives a full step's chord triangle the sector's area,
+             * r sqrt(dt / sin dt): the faces stay within 2/3 of the sagitta of the
+             * surface and the volume error of chords (which would all lie on one side)
+             * nearly cancels */
+            double rr = C->r * sqrt(step / sin(step));
+            C->vid[g] = new_vertex(c, L, (mg_vec2){C->c.x + rr * cos(ang), C->c.y + rr * sin(ang)});
+        }
         tl_push(c, out, rel / sw, C->vid[g], q);
     }
     (void)first;

@@ -1,0 +1,556 @@
+/* Meshes of the bundled joints against oracles that do not share the mesher's code:
+ *  - closed, manifold, outward (mg_mesh_validate);
+ *  - volume within 0.05 % of the exact volume (mg_eval_part_volume: exact sections
+ *    integrated along an axis), the same along every axis;
+ *  - connected components: the mesh's (triangles sharing vertices) against the model's,
+ *    counted by flood fill over exact sections perpendicular to z at a fine pitch
+ *    (regions of consecutive sections that overlap are joined);
+ *  - faces on the surface: |signed distance| <= the chord tolerance at 7 points of every
+ *    triangle of an exactly meshed (layered) part;
+ *  - the overlap of two parts' meshes by ray parity (vertical rays through the meshes
+ *    alone) against the exact slice-wise overlap of `migumi check` (mg_coupling_compute).
+ * Every joint at r = 0 and 3.175 mm for the parts meshed exactly (cheap); the grid
+ * fallback on one joint, optimised joints (as written) on two; bench/mesh_bench --all
+ * runs the full 30 joints x 3 variants. */
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <setjmp.h>
+#include <cmocka.h>
+
+#include "testutil.h"
+
+#include "migumi/analysis.h"
+#include "migumi/solid.h"
+
+#include <dirent.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---------------------------------------------------------------- union-find */
+
+static size_t uf_find(size_t *par, size_t x)
+{
+    while (par[x] != x) {
+        par[x] = par[par[x]];
+        x = par[x];
+    }
+    return x;
+}
+
+static void uf_join(size_t *par, size_t a, size_t b)
+{
+    a = uf_find(par, a);
+    b = uf_find(par, b);
+    if (a != b)
+        par[a < b ? b : a] = a < b ? a : b;
+}
+
+static size_t mesh_components(const mg_mesh *m)
+{
+    size_t *par = malloc((m->nv ? m->nv : 1) * sizeof *par);
+    bool *used = calloc(m->nv ? m->nv : 1, 1);
+    assert_true(par && used);
+    for (size_t i = 0; i < m->nv; i++)
+        par[i] = i;
+    for (size_t t = 0; t < m->nt; t++) {
+        uf_join(par, m->t[3 * t], m->t[3 * t + 1]);
+        uf_join(par, m->t[3 * t], m->t[3 * t + 2]);
+        used[m->t[3 * t]] = true;
+    }
+    size_t n = 0;
+    for (size_t i = 0; i < m->nv; i++)
+        n += used[i] && uf_find(par, i) == i;
+    free(par);
+    free(used);
+    return n;
+}
+
+/* The regions of a 2D shape: each outer (counter-clockwise) loop with the holes that lie
+ * directly in it. */
+static size_t shape_regions(const mg_shape *s, mg_shape **out)
+{
+    size_t n = 0;
+    for (size_t l = 0; l < s->n; l++)
+        n += mg_loop_signed_area(&s->loops[l]) > 0;
+    *out = calloc(n ? n : 1, sizeof **out);
+    assert_non_null(*out);
+    size_t k = 0;
+    for (size_t l = 0; l < s->n; l++) {
+        if (mg_loop_signed_area(&s->loops[l]) <= 0)
+            continue;
+        mg_shape outer = {&s->loops[l], 1};
+        assert_int_equal(mg_shape_copy(&(*out)[k], &outer, NULL), MG_OK);
+        /* a hole belongs to the smallest outer loop around one of its vertices */
+        for (size_t h = 0; h < s->n; h++) {
+            if (mg_loop_signed_area(&s->loops[h]) >= 0)
+                continue;
+            mg_vec2 q = {s->loops[h].v[0].x, s->loops[h].v[0].y};
+            double best = INFINITY;
+            size_t owner = SIZE_MAX;
+            for (size_t o = 0; o < s->n; o++) {
+                double A = mg_loop_signed_area(&s->loops[o]);
+                mg_shape one = {&s->loops[o], 1};
+                if (A > 0 && A < best && mg_shape_sdf(&one, q, NULL) < 0) {
+                    best = A;
+                    owner = o;
+                }
+            }
+            if (owner == l)
+                assert_int_equal(mg_shape_add_loop(&(*out)[k], &s->loops[h], NULL), MG_OK);
+        }
+        k++;
+    }
+    return n;
+}
+
+/* Components of the model by flood fill over exact sections: sections perpendicular to
+ * world z at pitch h (offset by an irrational fraction of h), each split into its
+ * regions; regions of consecutive sections that overlap (exact 2D intersection of
+ * positive area) are joined. Exact within each section; features thinner than h along z
+ * may be missed. */
+static size_t model_components(const mg_eval_part *p, double h)
+{
+    mg_vec3 lo, hi;
+    mg_eval_part_bbox(p, &lo, &hi);
+    size_t nz = (size_t)ceil((hi.z - lo.z) / h);
+    size_t *first = calloc(nz + 1, sizeof *first), total = 0, cap = 0;
+    mg_shape **reg = calloc(nz, sizeof *reg);
+    size_t *par = NULL;
+    assert_true(first && reg);
+    for (size_t k = 0; k < nz; k++) {
+        mg_frame P = {{0, 0, lo.z + h * ((double)k + 0.3819660113)}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
+        mg_shape S;
+        assert_int_equal(mg_eval_part_section(p, &P, 0, &S, NULL), MG_OK);
+        size_t n = shape_regions(&S, &reg[k]);
+        mg_shape_free(&S);
+        first[k] = total;
+        if (total + n > cap) {
+            cap = 2 * (total + n) + 16;
+            par = realloc(par, cap * sizeof *par);
+            assert_non_null(par);
+        }
+        for (size_t i = 0; i < n; i++)
+            par[total + i] = total + i;
+        if (k > 0)
+            for (size_t a = first[k - 1]; a < total; a++)
+                for (size_t b = 0; b < n; b++) {
+                    mg_shape X;
+                    assert_int_equal(mg_shape_boolean(&reg[k - 1][a - first[k - 1]], &reg[k][b], MG_BOOL_INTERSECTION, &X, NULL), MG_OK);
+                    if (mg_shape_area(&X) > 1e-9)
+                        uf_join(par, a, total + b);
+                    mg_shape_free(&X);
+                }
+        total += n;
+    }
+    first[nz] = total;
+    size_t c = 0;
+    for (size_t k = 0; k < total; k++)
+        c += uf_find(par, k) == k;
+    for (size_t k = 0; k < nz; k++) {
+        for (size_t i = 0; i < first[k + 1] - first[k]; i++)
+            mg_shape_free(&reg[k][i]);
+        free(reg[k]);
+    }
+    free(reg);
+    free(first);
+    free(par);
+    return c;
+}
+
+/* ---------------------------------------------------------------- ray parity */
+
+typedef struct tri_grid {
+    const mg_mesh *m;
+    double x0, y0, cell;
+    size_t nx, ny;
+    size_t *start, *items; /* triangles per cell (CSR) */
+} tri_grid;
+
+static void grid_build(tri_grid *g, const mg_mesh *m, double cell)
+{
+    memset(g, 0, sizeof *g);
+    g->m = m;
+    g->cell = cell;
+    double x1 = -INFINITY, y1 = -INFINITY;
+    g->x0 = g->y0 = INFINITY;
+    for (size_t i = 0; i < m->nv; i++) {
+        g->x0 = fmin(g->x0, m->v[3 * i]);
+        g->y0 = fmin(g->y0, m->v[3 * i + 1]);
+        x1 = fmax(x1, m->v[3 * i]);
+        y1 = fmax(y1, m->v[3 * i + 1]);
+    }
+    g->nx = (size_t)((x1 - g->x0) / cell) + 1;
+    g->ny = (size_t)((y1 - g->y0) / cell) + 1;
+    g->start = calloc(g->nx * g->ny + 1, sizeof *g->start);
+    assert_non_null(g->start);
+    for (int pass = 0; pass < 2; pass++) {
+        for (size_t t = 0; t < m->nt; t++) {
+            double bx0 = INFINITY, by0 = INFINITY, bx1 = -INFINITY, by1 = -INFINITY;
+            for (int k = 0; k < 3; k++) {
+                const double *v = m->v + 3 * m->t[3 * t + k];
+                bx0 = fmin(bx0, v[0]), by0 = fmin(by0, v[1]), bx1 = fmax(bx1, v[0]), by1 = fmax(by1, v[1]);
+            }
+            for (size_t j = (size_t)((by0 - g->y0) / cell); j <= (size_t)((by1 - g->y0) / cell) && j < g->ny; j++)
+                for (size_t i = (size_t)((bx0 - g->x0) / cell); i <= (size_t)((bx1 - g->x0) / cell) && i < g->nx; i++) {
+                    if (pass == 0)
+                        g->start[j * g->nx + i + 1]++;
+                    else
+                        g->items[g->start[j * g->nx + i]++] = t;
+                }
+        }
+        if (pass == 0) {
+            for (size_t k = 0; k < g->nx * g->ny; k++)
+                g->start[k + 1] += g->start[k];
+            g->items = malloc((g->start[g->nx * g->ny] + 1) * sizeof *g->items);
+            assert_non_null(g->items);
+        } else {
+            for (size_t k = g->nx * g->ny; k > 0; k--)
+                g->start[k] = g->start[k - 1];
+            g->start[0] = 0;
+        }
+    }
+}
+
+static int cmp_d(const void *a, const void *b)
+{
+    double x = *(const double *)a, y = *(const double *)b;
+    return (x > y) - (x < y);
+}
+
+/* z of the crossings of the vertical line at (x, y) with the mesh, sorted */
+static size_t ray_hits(const tri_grid *g, double x, double y, double *z, size_t cap)
+{
+    if (x < g->x0 || y < g->y0)
+        return 0;
+    size_t i = (size_t)((x - g->x0) / g->cell), j = (size_t)((y - g->y0) / g->cell), n = 0;
+    if (i >= g->nx || j >= g->ny)
+        return 0;
+    size_t c = j * g->nx + i;
+    for (size_t k = g->start[c]; k < g->start[c + 1]; k++) {
+        const uint32_t *t = g->m->t + 3 * g->items[k];
+        const double *a = g->m->v + 3 * t[0], *b = g->m->v + 3 * t[1], *d = g->m->v + 3 * t[2];
+        double w0 = (b[0] - x) * (d[1] - y) - (b[1] - y) * (d[0] - x);
+        double w1 = (d[0] - x) * (a[1] - y) - (d[1] - y) * (a[0] - x);
+        double w2 = (a[0] - x) * (b[1] - y) - (a[1] - y) * (b[0] - x);
+        double s = w0 + w1 + w2;
+        if (s == 0 || !((w0 >= 0 && w1 >= 0 && w2 >= 0) || (w0 <= 0 && w1 <= 0 && w2 <= 0)))
+            continue;
+        if (n < cap)
+            z[n++] = (w0 * a[2] + w1 * b[2] + w2 * d[2]) / s;
+    }
+    qsort(z, n, sizeof *z, cmp_d);
+    return n;
+}
+
+/* a copy of m with coordinate `axis` moved to z (cyclic permutation) */
+static void permuted(const mg_mesh *m, int axis, mg_mesh *out)
+{
+    *out = *m;
+    out->v = malloc((3 * m->nv + 1) * sizeof *out->v);
+    assert_non_null(out->v);
+    for (size_t i = 0; i < m->nv; i++)
+        for (int k = 0; k < 3; k++)
+            out->v[3 * i + k] = m->v[3 * i + (axis + 1 + k) % 3];
+}
+
+/* Volume inside both meshes: rays along `axis` on a grid of pitch h over the common
+ * box, inside intervals by parity. Rays across the cut walls (axis perpendicular to the
+ * cut normals) measure the thin overlap regions by their exact widths. */
+static double mesh_overlap(const mg_mesh *A0, const mg_mesh *B0, int axis, double h)
+{
+    mg_mesh A, B;
+    permuted(A0, axis, &A);
+    permuted(B0, axis, &B);
+    tri_grid ga, gb;
+    grid_build(&ga, &A, 1.0);
+    grid_build(&gb, &B, 1.0);
+    double x0 = fmax(ga.x0, gb.x0), y0 = fmax(ga.y0, gb.y0);
+    double x1 = fmin(ga.x0 + ga.cell * (double)ga.nx, gb.x0 + gb.cell * (double)gb.nx);
+    double y1 = fmin(ga.y0 + ga.cell * (double)ga.ny, gb.y0 + gb.cell * (double)gb.ny);
+    double vol = 0;
+    enum { CAP = 512 };
+    double za[CAP], zb[CAP];
+    for (double y = y0 + 0.2360679775 * h; y < y1; y += h)
+        for (double x = x0 + 0.3819660113 * h; x < x1; x += h) {
+            size_t na = ray_hits(&ga, x, y, za, CAP), nb = ray_hits(&gb, x, y, zb, CAP);
+            assert_true(na % 2 == 0 && nb % 2 == 0);
+            for (size_t i = 0; i + 1 < na; i += 2)
+                for (size_t j = 0; j + 1 < nb; j += 2)
+                    vol += fmax(0, fmin(za[i + 1], zb[j + 1]) - fmax(za[i], zb[j]));
+        }
+    free(ga.start), free(ga.items), free(gb.start), free(gb.items);
+    free(A.v), free(B.v);
+    return vol * h * h;
+}
+
+/* ---------------------------------------------------------------- checks */
+
+static mg_joint *load(const char *rel)
+{
+    char path[1024];
+    snprintf(path, sizeof path, "%s/%s", MG_SOURCE_DIR, rel);
+    mg_joint *j = NULL;
+    mg_error err;
+    if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK)
+        fail_msg("%s: %s", path, err.msg);
+    return j;
+}
+
+/* Mesh part p and check it; returns the mesh volume. methods: which meshers to accept. */
+static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_opts *o, bool want_layers,
+                         bool faces, double comp_pitch, mg_mesh *keep)
+{
+    mg_mesh m;
+    mg_mesh_init(&m);
+    mg_mesh_stats st;
+    mg_error err;
+    if (mg_eval_part_mesh(p, o, &m, &st, &err) != MG_OK)
+        fail_msg("%s %s: %s", what, p->src->name, err.msg);
+    if (want_layers && st.method != MG_MESH_LAYERS) {
+        mg_mesh_free(&m);
+        return NAN;
+    }
+    mg_mesh_check ck;
+    mg_mesh_validate(&m, &ck);
+    if (!ck.ok)
+        fail_msg("%s %s: not closed/manifold (boundary %zu nonmanifold %zu misoriented %zu degenerate %zu)", what,
+                 p->src->name, ck.boundary_edges, ck.nonmanifold_edges, ck.misoriented_edges, ck.degenerate);
+    double exact;
+    mg_volume_info vi;
+    assert_int_equal(mg_eval_part_volume(p, -1, &exact, &vi, &err), MG_OK);
+    double rel = fabs(ck.volume - exact) / exact;
+    if (!(rel <= 5e-4))
+        fail_msg("%s %s: mesh volume %.4f vs exact %.4f (%.4f %%)", what, p->src->name, ck.volume, exact, 100 * rel);
+    if (comp_pitch > 0) {
+        size_t mc = mesh_components(&m), pc = model_components(p, comp_pitch);
+        if (mc != pc)
+            fail_msg("%s %s: %zu mesh components, %zu in the model", what, p->src->name, mc, pc);
+    }
+    if (faces) {
+        double tol = o->tolerance > 0 ? o->tolerance : 0.01, worst = 0;
+        for (size_t t = 0; t < m.nt; t++) {
+            const double *A = m.v + 3 * m.t[3 * t], *B = m.v + 3 * m.t[3 * t + 1], *C = m.v + 3 * m.t[3 * t + 2];
+            static const double w[7][3] = {{1, 0, 0}, {0, 1, 0}, {0, 0, 1}, {0.5, 0.5, 0}, {0, 0.5, 0.5}, {0.5, 0, 0.5},
+                                           {1.0 / 3, 1.0 / 3, 1.0 / 3}};
+            for (int k = 0; k < 7; k++) {
+                mg_vec3 q = {w[k][0] * A[0] + w[k][1] * B[0] + w[k][2] * C[0], w[k][0] * A[1] + w[k][1] * B[1] + w[k][2] * C[1],
+                             w[k][0] * A[2] + w[k][1] * B[2] + w[k][2] * C[2]};
+                worst = fmax(worst, fabs(mg_eval_part_sdf(p, q, NULL)));
+            }
+        }
+        if (!(worst <= tol))
+            fail_msg("%s %s: a face is %.3g mm off the surface (tolerance %g)", what, p->src->name, worst, tol);
+    }
+    if (keep)
+        *keep = m;
+    else
+        mg_mesh_free(&m);
+    return ck.volume;
+}
+
+/* Every joint, r = 0 and 3.175 (opened cuts): parts meshed exactly. */
+static void test_layered_joints(void **state)
+{
+    (void)state;
+    char dir[1024];
+    snprintf(dir, sizeof dir, "%s/joints", MG_SOURCE_DIR);
+    DIR *d = opendir(dir);
+    assert_non_null(d);
+    struct dirent *de;
+    size_t nparts = 0;
+    while ((de = readdir(d))) {
+        size_t len = strlen(de->d_name);
+        if (len < 5 || strcmp(de->d_name + len - 4, ".mxg"))
+            continue;
+        char rel[600];
+        snprintf(rel, sizeof rel, "joints/%s", de->d_name);
+        mg_joint *j = load(rel);
+        const double radii[2] = {0, 3.175};
+        for (int k = 0; k < 2; k++) {
+            mg_eval *e = NULL;
+            mg_error err;
+            assert_int_equal(mg_eval_new(j, radii[k], MG_CUTS_OPENED, 0, &e, &err), MG_OK);
+            char what[700];
+            snprintf(what, sizeof what, "%s r=%g", de->d_name, radii[k]);
+            mg_mesh_opts o = {0};
+            for (size_t i = 0; i < e->nparts; i++)
+                if (!isnan(check_part(what, &e->parts[i], &o, true, false, 0.25, NULL)))
+                    nparts++;
+            mg_eval_free(e);
+        }
+        mg_joint_free(j);
+    }
+    closedir(d);
+    print_message("%zu parts meshed exactly and checked\n", nparts);
+    assert_true(nparts >= 80);
+}
+
+/* Faces within the chord tolerance of the surface, at two tolerances. */
+static void test_faces_on_surface(void **state)
+{
+    (void)state;
+    mg_joint *j = load("joints/koshikake-ari-tsugi.mxg");
+    mg_eval *e = NULL;
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+    const double tols[2] = {0.01, 0.002};
+    for (int k = 0; k < 2; k++) {
+        mg_mesh_opts o = {.tolerance = tols[k]};
+        for (size_t i = 0; i < e->nparts; i++)
+            assert_false(isnan(check_part("koshikake-ari-tsugi", &e->parts[i], &o, true, true, 0, NULL)));
+    }
+    mg_eval_free(e);
+    mg_joint_free(j);
+}
+
+/* kanawa-tsugi's members are one part turned 180 degrees. */
+static void test_mirror_parts(void **state)
+{
+    (void)state;
+    mg_joint *j = load("joints/kanawa-tsugi.mxg");
+    mg_eval *e = NULL;
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+    mg_mesh_opts o = {0};
+    double a = check_part("kanawa-tsugi", &e->parts[0], &o, false, false, 0.25, NULL);
+    double b = check_part("kanawa-tsugi", &e->parts[1], &o, false, false, 0.25, NULL);
+    if (!(fabs(a - b) <= 1e-4 * a))
+        fail_msg("kanawa-tsugi: left %.4f, right %.4f mm^3", a, b);
+    mg_eval_free(e);
+    mg_joint_free(j);
+}
+
+/* The grid mesher where cuts come from several directions (isuka-tsugi's upper part). */
+static void test_grid_fallback(void **state)
+{
+    (void)state;
+    mg_joint *j = load("joints/isuka-tsugi.mxg");
+    mg_eval *e = NULL;
+    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+    mg_mesh_opts o = {0};
+    size_t grid = 0;
+    for (size_t i = 0; i < e->nparts; i++) {
+        mg_mesh_stats st;
+        mg_mesh m;
+        mg_mesh_init(&m);
+        assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
+        mg_mesh_free(&m);
+        grid += st.method == MG_MESH_GRID;
+        check_part("isuka-tsugi", &e->parts[i], &o, false, false, 0.25, NULL);
+    }
+    assert_int_equal(grid, 1);
+    /* forcing the layered mesher on that part is an error, not a wrong mesh */
+    o.method = MG_MESH_LAYERS;
+    mg_mesh m;
+    mg_mesh_init(&m);
+    mg_error err;
+    mg_status s0 = mg_eval_part_mesh(&e->parts[0], &o, &m, NULL, &err);
+    mg_mesh_free(&m);
+    mg_status s1 = mg_eval_part_mesh(&e->parts[1], &o, &m, NULL, &err);
+    mg_mesh_free(&m);
+    assert_true((s0 == MG_OK) != (s1 == MG_OK));
+    mg_eval_free(e);
+    mg_joint_free(j);
+}
+
+/* Optimised joints (migumi optimize -r 3.175), cuts milled as written. */
+static void test_optimised(void **state)
+{
+    (void)state;
+    const char *files[2] = {"tests/data/mesh/koshikake-ari-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt.mxg"};
+    for (int f = 0; f < 2; f++) {
+        mg_joint *j = load(files[f]);
+        mg_eval *e = NULL;
+        assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_AS_WRITTEN, 0, &e, NULL), MG_OK);
+        mg_mesh_opts o = {0};
+        for (size_t i = 0; i < e->nparts; i++)
+            check_part(files[f], &e->parts[i], &o, false, false, 0.25, NULL);
+        mg_eval_free(e);
+        mg_joint_free(j);
+    }
+}
+
+/* Overlap of the meshes by ray parity against the exact slice-wise overlap. */
+static void test_overlap_vs_check(void **state)
+{
+    (void)state;
+    const char *files[3] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg", "joints/kanawa-tsugi.mxg"};
+    for (int f = 0; f < 3; f++) {
+        mg_joint *j = load(files[f]);
+        mg_eval *e = NULL, *d = NULL;
+        mg_error err;
+        assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, &err), MG_OK);
+        assert_int_equal(mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &d, &err), MG_OK);
+        mg_coupling_opts co = {.voxels = 16, .voxel_samples = 1};
+        mg_coupling cp;
+        assert_int_equal(mg_coupling_compute(e, d, &co, &cp, &err), MG_OK);
+        mg_mesh *m = calloc(e->nparts, sizeof *m);
+        assert_non_null(m);
+        mg_mesh_opts o = {0};
+        for (size_t i = 0; i < e->nparts; i++)
+            check_part(files[f], &e->parts[i], &o, false, false, 0, &m[i]);
+        double exact = 0, rays = 0;
+        for (size_t k = 0; k < cp.npairs; k++) {
+            exact += cp.pairs[k].overlap;
+            if (cp.pairs[k].overlap > 0)
+                rays += mesh_overlap(&m[cp.pairs[k].a], &m[cp.pairs[k].b], 0, 0.05);
+        }
+        print_message("%s: overlap %.3f mm^3 (check), %.3f (ray parity on the meshes)\n", files[f], exact, rays);
+        assert_true(exact > 1);
+        if (!(fabs(rays - exact) <= 5e-3 * exact))
+            fail_msg("%s: mesh overlap %.3f vs %.3f", files[f], rays, exact);
+        for (size_t i = 0; i < e->nparts; i++)
+            mg_mesh_free(&m[i]);
+        free(m);
+        mg_coupling_free(&cp);
+        mg_eval_free(e);
+        mg_eval_free(d);
+        mg_joint_free(j);
+    }
+}
+
+/* The exact volume: analytic on a pocketed block with a round hole, and the same along
+ * every axis on the bundled joints. */
+static void test_exact_volume(void **state)
+{
+    (void)state;
+    const char *files[3] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg", "joints/noge-tsugi.mxg"};
+    for (int f = 0; f < 3; f++) {
+        mg_joint *j = load(files[f]);
+        mg_eval *e = NULL;
+        assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+        for (size_t i = 0; i < e->nparts; i++) {
+            double v[4];
+            for (int a = -1; a < 3; a++)
+                assert_int_equal(mg_eval_part_volume(&e->parts[i], a, &v[a + 1], NULL, NULL), MG_OK);
+            for (int a = 1; a < 4; a++)
+                if (!(fabs(v[a] - v[0]) <= 1e-4 * v[0]))
+                    fail_msg("%s %s: volume %.4f along axis %d, %.4f along the best", files[f],
+                             e->parts[i].src->name, v[a], a - 1, v[0]);
+        }
+        if (f == 0) {
+            /* block 30^3 minus a 12 x 12 x 15 pocket with corners of radius 3.175:
+             * opening leaves (4 - pi) r^2 of each corner square */
+            double r = 3.175, want = 27000 - (144 - (4 - MG_PI) * r * r) * 15, got;
+            assert_int_equal(mg_eval_part_volume(&e->parts[0], -1, &got, NULL, NULL), MG_OK);
+            assert_near(got, want, 1e-6);
+        }
+        mg_eval_free(e);
+        mg_joint_free(j);
+    }
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_exact_volume),
+        cmocka_unit_test(test_layered_joints),
+        cmocka_unit_test(test_faces_on_surface),
+        cmocka_unit_test(test_mirror_parts),
+        cmocka_unit_test(test_grid_fallback),
+        cmocka_unit_test(test_optimised),
+        cmocka_unit_test(test_overlap_vs_check),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
