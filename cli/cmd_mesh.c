@@ -16,6 +16,9 @@ const char *const help_mesh =
     "normals) or DIR/<part>.obj (shared vertices), or all parts in DIR/<file>.3mf\n"
     "(unit=\"millimeter\"). Each part is its stock minus its cuts, each cut profile\n"
     "replaced by its opening at the bit radius (per-cut radius overrides apply).\n"
+    "Parts whose cuts are all parallel are meshed exactly (planar faces exact, arcs\n"
+    "within the tolerance); others on a grid. Each line gives the mesh volume and the\n"
+    "part's exact volume (exact sections integrated along an axis).\n"
     "\n"
     "options:\n"
     "  -r R              bit radius in mm (default: the joint's `tool radius`);\n"
@@ -105,8 +108,10 @@ int cmd_mesh(int argc, char **argv)
         rc = cli_report(&err);
     } else {
         for (size_t i = 0; i < nfiles; i++) {
-            printf("%s  %zu triangles  %.3f mm^3  %s  %.2f s\n", files[i].path, files[i].triangles,
-                   files[i].volume, files[i].closed ? "closed" : "NOT CLOSED", files[i].seconds);
+            double ex = files[i].exact_volume;
+            printf("%s  %zu triangles  %.3f mm^3 (exact %.3f, %+.4f %%)  %s  %.2f s\n", files[i].path,
+                   files[i].triangles, files[i].volume, ex, ex > 0 ? 100 * (files[i].volume - ex) / ex : 0.0,
+                   files[i].closed ? "closed" : "NOT CLOSED", files[i].seconds);
             if (!files[i].closed)
                 rc = EXIT_FAIL;
         }

@@ -93,7 +93,8 @@ typedef struct mg_mesh_file {
     char *path;
     char *part;        /* NULL for a 3MF with every part */
     size_t triangles;
-    double volume;     /* mm^3 */
+    double volume;     /* mm^3, of the mesh */
+    double exact_volume; /* mm^3, of the model (mg_eval_part_volume) */
     bool closed;       /* passed mg_mesh_validate */
     double seconds;    /* meshing time */
 } mg_mesh_file;

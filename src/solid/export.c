@@ -107,7 +107,12 @@ mg_status mg_mesh_write_parts(const mg_eval *s, const mg_mesh_opts *o, const cha
         double t1 = now_s();
         mg_mesh_check ck;
         mg_mesh_validate(&meshes[i], &ck);
+        double exact;
+        st = mg_eval_part_volume(p, -1, &exact, NULL, err);
+        if (st != MG_OK)
+            break;
         if (tmf) {
+            out[0].exact_volume += exact;
             if (nout == 0) {
                 nout = 1;
                 out[0].part = NULL;
@@ -135,6 +140,7 @@ mg_status mg_mesh_write_parts(const mg_eval *s, const mg_mesh_opts *o, const cha
         out[nout].part = mg_strdup(names[i]);
         out[nout].triangles = meshes[i].nt;
         out[nout].volume = ck.volume;
+        out[nout].exact_volume = exact;
         out[nout].closed = ck.ok;
         out[nout].seconds = t1 - t0;
         nout++;

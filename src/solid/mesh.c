@@ -897,6 +897,7 @@ mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mes
 {
     mg_mesh_method method = o ? o->method : MG_MESH_AUTO;
     mg_status st = MG_OK;
+    mg_mesh_init(out);
     bool done = false;
     if (method != MG_MESH_GRID) {
         st = solid_layers_mesh(p, o && o->tolerance > 0 ? o->tolerance : 0.01, out, &done, err);
