@@ -50,6 +50,21 @@ for f in "$WORK"/stl/*.stl; do
 done
 [ "$n" -ge 2 ] || fail "expected at least 2 STL files, got $n"
 echo "$out" | grep -q "closed" || fail "mesh did not report closed meshes: $out"
+# every part line gives the exact volume, and the mesh volume is within 0.05 % of it
+while read -r line; do
+    case "$line" in *.stl*) ;; *) continue ;; esac
+    mv=$(printf '%s\n' "$line" | sed -n 's/.*triangles  \([0-9.]*\) mm^3 (exact \([0-9.]*\),.*/\1 \2/p')
+    [ -n "$mv" ] || { fail "no exact volume in: $line"; continue; }
+    awk -v a="${mv% *}" -v b="${mv#* }" 'BEGIN { d = a - b; if (d < 0) d = -d; exit !(b > 0 && d <= 5e-4 * b) }' ||
+        fail "mesh volume off the exact volume by more than 0.05 %: $line"
+done <<EOF2
+$out
+EOF2
+# the layered parts (the bundled joint's cuts are all vertical) are meshed without a grid:
+# --resolution does not change them
+out2=$("$MIGUMI" mesh "$J" -r 3.175 --resolution 20 -o "$WORK/stl2" 2>&1) || fail "mesh --resolution 20"
+[ "$(echo "$out" | awk '{print $2}')" = "$(echo "$out2" | awk '{print $2}')" ] ||
+    fail "triangle counts depend on --resolution for exactly meshed parts: $out / $out2"
 
 # OBJ and 3MF
 "$MIGUMI" mesh "$J" -r 0 --format obj --resolution 40 -o "$WORK/obj" >/dev/null || fail "mesh obj"
