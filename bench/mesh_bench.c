@@ -1,11 +1,16 @@
 /* Benchmark: time and triangle count to mesh a 2-part joint at default and fine
  * settings, with an estimate of the mesh-to-surface error.
  * usage: mesh_bench [FILE.mxg] [RADIUS]   (default: joints/koshikake-ari-tsugi.mxg, 3.175)
+ *        mesh_bench --all JOINTS_DIR [OPT_DIR]
+ *   every joint at r = 0 and 3.175 (opened cuts) and, with OPT_DIR holding the output of
+ *   `migumi optimize J -r 3.175 -o OPT_DIR/<name>.mxg`, optimised (cuts as written): per
+ *   part the mesher used, triangles, time, closedness and mesh vs exact volume.
  * The error is max |distance bound| over 7 points per triangle (vertices, edge midpoints,
  * centroid): every vertex is on the exact surface by construction, so this measures the
  * chord error of the facets. */
 #include "migumi/solid.h"
 
+#include <dirent.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -69,8 +74,94 @@ static const char PEG[] =
     "  cut pocket {\n    plane origin [20, 20, 20] normal [0, 0, 1]\n    depth 10\n    profile rect([16, 16])\n  }\n}\n"
     "part peg {\n  stock box(min = [12, 12, 10], max = [28, 28, 40])\n}\n";
 
+typedef struct sweep { size_t parts, closed, layers, tris; double worst, secs; } sweep;
+
+static void sweep_joint(const char *path, const char *label, double r, mg_cut_mode mode, sweep *sw)
+{
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_eval *e = NULL;
+    if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK || mg_eval_new(j, r, mode, 0, &e, &err) != MG_OK) {
+        printf("%-40s %-6s  error: %s\n", path, label, err.msg);
+        mg_joint_free(j);
+        return;
+    }
+    const char *base = strrchr(path, '/');
+    base = base ? base + 1 : path;
+    for (size_t i = 0; i < e->nparts; i++) {
+        mg_mesh m;
+        mg_mesh_stats st;
+        mg_mesh_opts o = {0};
+        double t0 = now_s();
+        mg_status ms = mg_eval_part_mesh(&e->parts[i], &o, &m, &st, &err);
+        double t1 = now_s(), exact = NAN;
+        if (ms != MG_OK) {
+            printf("%-36s %-6s %-9s mesh error: %s\n", base, label, e->parts[i].src->name, err.msg);
+            continue;
+        }
+        mg_eval_part_volume(&e->parts[i], -1, &exact, NULL, &err);
+        mg_mesh_check ck;
+        mg_mesh_validate(&m, &ck);
+        double rel = (ck.volume - exact) / exact;
+        printf("%-36s %-6s %-9s %-6s %7zu tris %7.3f s  mesh %12.3f  exact %12.3f  %+.5f %%  %s\n", base, label,
+               e->parts[i].src->name, st.method == MG_MESH_LAYERS ? "exact" : "grid", m.nt, t1 - t0, ck.volume,
+               exact, 100 * rel, ck.ok ? "closed" : "NOT CLOSED");
+        sw->parts++;
+        sw->closed += ck.ok;
+        sw->layers += st.method == MG_MESH_LAYERS;
+        sw->tris += m.nt;
+        sw->secs += t1 - t0;
+        sw->worst = fmax(sw->worst, fabs(rel));
+        mg_mesh_free(&m);
+    }
+    mg_eval_free(e);
+    mg_joint_free(j);
+}
+
+static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
+
+static int sweep_all(const char *dir, const char *optdir)
+{
+    DIR *d = opendir(dir);
+    if (!d) {
+        fprintf(stderr, "mesh_bench: cannot open %s\n", dir);
+        return 1;
+    }
+    char *names[256];
+    size_t n = 0;
+    struct dirent *de;
+    while ((de = readdir(d)) && n < 256) {
+        size_t len = strlen(de->d_name);
+        if (len > 4 && !strcmp(de->d_name + len - 4, ".mxg"))
+            names[n++] = strdup(de->d_name);
+    }
+    closedir(d);
+    qsort(names, n, sizeof *names, cmp_str);
+    sweep sw[3] = {{0}};
+    const char *labels[3] = {"r0", "r3.175", "opt"};
+    for (size_t k = 0; k < n; k++) {
+        char path[2048];
+        snprintf(path, sizeof path, "%s/%s", dir, names[k]);
+        sweep_joint(path, labels[0], 0, MG_CUTS_OPENED, &sw[0]);
+        sweep_joint(path, labels[1], 3.175, MG_CUTS_OPENED, &sw[1]);
+        if (optdir) {
+            snprintf(path, sizeof path, "%s/%s", optdir, names[k]);
+            sweep_joint(path, labels[2], 3.175, MG_CUTS_AS_WRITTEN, &sw[2]);
+        }
+        free(names[k]);
+    }
+    for (int v = 0; v < 3; v++)
+        if (sw[v].parts)
+            printf("summary %-6s: %zu parts, %zu closed, %zu exact / %zu grid, %zu triangles, %.2f s, worst volume error %.5f %%\n",
+                   labels[v], sw[v].parts, sw[v].closed, sw[v].layers, sw[v].parts - sw[v].layers, sw[v].tris,
+                   sw[v].secs, 100 * sw[v].worst);
+    return 0;
+}
+
 int main(int argc, char **argv)
 {
+    if (argc > 2 && !strcmp(argv[1], "--all"))
+        return sweep_all(argv[2], argc > 3 ? argv[3] : NULL);
     const char *path = argc > 1 ? argv[1] : "joints/koshikake-ari-tsugi.mxg";
     double r = argc > 2 ? atof(argv[2]) : 3.175;
     mg_joint *j = NULL;
