@@ -651,7 +651,7 @@ static mg_status mesh_build(const mg_eval_part *part, const mg_mesh_opts *o, mg_
         if (isfinite(R) && R > 0)
             h = sqrt(8 * R * tol) / 1.5;
         else
-            h = L / 64;
+            h = L / 128; /* corners cut by rejected QEFs cost volume: 1/64 left up to 0.1 % */
         h = fmin(h, L / 32);
     }
     if (h < L / maxc)
