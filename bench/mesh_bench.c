@@ -5,6 +5,10 @@
  *   every joint at r = 0 and 3.175 (opened cuts) and, with OPT_DIR holding the output of
  *   `migumi optimize J -r 3.175 -o OPT_DIR/<name>.mxg`, optimised (cuts as written): per
  *   part the mesher used, triangles, time, closedness and mesh vs exact volume.
+ *        mesh_bench --scad FILE.mxg RADIUS TOL OUTDIR
+ *   writes OUTDIR/<part>.scad: the same parts as OpenSCAD CSG (stock minus the opened cut
+ *   profiles linearly extruded, arcs flattened to chord error TOL) for comparing with
+ *   `openscad -o part.stl part.scad`; prints this mesher's triangles and time per part.
  * The error is max |distance bound| over 7 points per triangle (vertices, edge midpoints,
  * centroid): every vertex is on the exact surface by construction, so this measures the
  * chord error of the facets. */
@@ -118,6 +122,88 @@ static void sweep_joint(const char *path, const char *label, double r, mg_cut_mo
     mg_joint_free(j);
 }
 
+/* one loop as OpenSCAD points, arcs flattened to chord error tol */
+static void scad_loop(FILE *f, const mg_loop *lp, double tol, size_t *np)
+{
+    for (size_t i = 0; i < lp->n; i++) {
+        mg_vertex a = lp->v[i];
+        fprintf(f, "[%.10g,%.10g],", a.x, a.y);
+        (*np)++;
+        mg_arc arc;
+        if (a.bulge != 0 && mg_seg_arc(a, lp->v[(i + 1) % lp->n], &arc)) {
+            double x = 1 - tol / arc.r, dt = x > -1 ? 2 * acos(x) : MG_PI;
+            int n = (int)ceil(fabs(arc.sweep) / dt);
+            for (int k = 1; k < n; k++) {
+                double ang = arc.a0 + arc.sweep * k / n;
+                fprintf(f, "[%.10g,%.10g],", arc.c.x + arc.r * cos(ang), arc.c.y + arc.r * sin(ang));
+                (*np)++;
+            }
+        }
+    }
+}
+
+static void scad_prism(FILE *f, const mg_prism *pr, double tol, double far)
+{
+    const mg_frame *F = &pr->frame;
+    double z0 = pr->zlo, z1 = isfinite(pr->zhi) ? pr->zhi : far;
+    fprintf(f, "multmatrix([[%.12g,%.12g,%.12g,%.12g],[%.12g,%.12g,%.12g,%.12g],[%.12g,%.12g,%.12g,%.12g],[0,0,0,1]])\n",
+            F->u.x, F->v.x, F->n.x, F->origin.x, F->u.y, F->v.y, F->n.y, F->origin.y, F->u.z, F->v.z, F->n.z, F->origin.z);
+    fprintf(f, "  translate([0,0,%.12g]) linear_extrude(height=%.12g) polygon(points=[", z0, z1 - z0);
+    size_t np = 0, *start = malloc((pr->shape.n + 1) * sizeof *start);
+    for (size_t l = 0; l < pr->shape.n && start; l++) {
+        start[l] = np;
+        scad_loop(f, &pr->shape.loops[l], tol, &np);
+    }
+    fprintf(f, "], paths=[");
+    for (size_t l = 0; l < pr->shape.n && start; l++) {
+        size_t e = l + 1 < pr->shape.n ? start[l + 1] : np;
+        fprintf(f, "[");
+        for (size_t k = start[l]; k < e; k++)
+            fprintf(f, "%zu,", k);
+        fprintf(f, "],");
+    }
+    fprintf(f, "]);\n");
+    free(start);
+}
+
+static int write_scad(const char *path, double r, double tol, const char *dir)
+{
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_eval *e = NULL;
+    if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK || mg_eval_new(j, r, MG_CUTS_OPENED, 0, &e, &err) != MG_OK) {
+        fprintf(stderr, "mesh_bench: %s\n", err.msg);
+        return 1;
+    }
+    for (size_t i = 0; i < e->nparts; i++) {
+        const mg_eval_part *p = &e->parts[i];
+        char out[2048];
+        snprintf(out, sizeof out, "%s/%s.scad", dir, p->src->name);
+        FILE *f = fopen(out, "w");
+        if (!f)
+            return 1;
+        double far = 4 * (fabs(p->hi.x - p->lo.x) + fabs(p->hi.y - p->lo.y) + fabs(p->hi.z - p->lo.z));
+        fprintf(f, "// %s, part %s, r = %g, arcs flattened to %g mm\ndifference() {\n", path, p->src->name, r, tol);
+        scad_prism(f, &p->stock, tol, far);
+        for (size_t c = 0; c < p->ncuts; c++)
+            scad_prism(f, &p->cuts[c], tol, far);
+        fprintf(f, "}\n");
+        fclose(f);
+        mg_mesh m;
+        mg_mesh_stats st;
+        mg_mesh_opts o = {.tolerance = tol};
+        double t0 = now_s();
+        if (mg_eval_part_mesh(p, &o, &m, &st, &err) != MG_OK)
+            return 1;
+        printf("%s: migumi %s mesher %zu triangles %.4f s, volume %.3f mm^3\n", out,
+               st.method == MG_MESH_LAYERS ? "exact" : "grid", m.nt, now_s() - t0, mg_mesh_volume(&m));
+        mg_mesh_free(&m);
+    }
+    mg_eval_free(e);
+    mg_joint_free(j);
+    return 0;
+}
+
 static int cmp_str(const void *a, const void *b) { return strcmp(*(char *const *)a, *(char *const *)b); }
 
 static int sweep_all(const char *dir, const char *optdir)
@@ -160,6 +246,8 @@ static int sweep_all(const char *dir, const char *optdir)
 
 int main(int argc, char **argv)
 {
+    if (argc > 5 && !strcmp(argv[1], "--scad"))
+        return write_scad(argv[2], atof(argv[3]), atof(argv[4]), argv[5]);
     if (argc > 2 && !strcmp(argv[1], "--all"))
         return sweep_all(argv[2], argc > 3 ? argv[3] : NULL);
     const char *path = argc > 1 ? argv[1] : "joints/koshikake-ari-tsugi.mxg";
