@@ -377,7 +377,7 @@ static void test_layered_joints(void **state)
             snprintf(what, sizeof what, "%s r=%g", de->d_name, radii[k]);
             mg_mesh_opts o = {0};
             for (size_t i = 0; i < e->nparts; i++)
-                if (!isnan(check_part(what, &e->parts[i], &o, true, false, 0.25, NULL)))
+                if (!isnan(check_part(what, &e->parts[i], &o, true, false, 0.5, NULL)))
                     nparts++;
             mg_eval_free(e);
         }
@@ -386,6 +386,66 @@ static void test_layered_joints(void **state)
     closedir(d);
     print_message("%zu parts meshed exactly and checked\n", nparts);
     assert_true(nparts >= 80);
+}
+
+/* At r = 0 (planar faces only) an exactly meshed part has no vertex that the outline
+ * does not need: around every vertex the triangles span at least 3 distinct planes (a
+ * corner of the model, or a point of an edge where a third face meets it). */
+static size_t needless_vertices(const mg_mesh *m)
+{
+    size_t n = 0;
+    double *pl = malloc((4 * m->nt + 1) * sizeof *pl);
+    assert_non_null(pl);
+    for (size_t t = 0; t < m->nt; t++) {
+        const double *A = m->v + 3 * m->t[3 * t], *B = m->v + 3 * m->t[3 * t + 1], *C = m->v + 3 * m->t[3 * t + 2];
+        double u[3] = {B[0] - A[0], B[1] - A[1], B[2] - A[2]}, w[3] = {C[0] - A[0], C[1] - A[1], C[2] - A[2]};
+        double nx = u[1] * w[2] - u[2] * w[1], ny = u[2] * w[0] - u[0] * w[2], nz = u[0] * w[1] - u[1] * w[0];
+        double l = sqrt(nx * nx + ny * ny + nz * nz);
+        pl[4 * t] = nx / l, pl[4 * t + 1] = ny / l, pl[4 * t + 2] = nz / l;
+        pl[4 * t + 3] = (nx * A[0] + ny * A[1] + nz * A[2]) / l;
+    }
+    for (size_t v = 0; v < m->nv; v++) {
+        double seen[3][4];
+        size_t ns = 0;
+        for (size_t t = 0; t < m->nt && ns < 3; t++) {
+            if (m->t[3 * t] != v && m->t[3 * t + 1] != v && m->t[3 * t + 2] != v)
+                continue;
+            bool old = false;
+            for (size_t k = 0; k < ns && !old; k++)
+                old = fabs(seen[k][0] - pl[4 * t]) + fabs(seen[k][1] - pl[4 * t + 1]) + fabs(seen[k][2] - pl[4 * t + 2]) < 1e-9 &&
+                      fabs(seen[k][3] - pl[4 * t + 3]) < 1e-7;
+            if (!old)
+                memcpy(seen[ns++], pl + 4 * t, sizeof seen[0]);
+        }
+        n += ns < 3;
+    }
+    free(pl);
+    return n;
+}
+
+static void test_minimal_planar(void **state)
+{
+    (void)state;
+    const char *files[4] = {"joints/koshikake-ari-tsugi.mxg", "joints/kanawa-tsugi.mxg", "joints/ari-kata-tsugi.mxg",
+                            "tests/examples/square_peg.mxg"};
+    for (int f = 0; f < 4; f++) {
+        mg_joint *j = load(files[f]);
+        mg_eval *e = NULL;
+        assert_int_equal(mg_eval_new(j, 0, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+        for (size_t i = 0; i < e->nparts; i++) {
+            mg_mesh m;
+            mg_mesh_stats st;
+            mg_mesh_opts o = {0};
+            assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
+            assert_int_equal(st.method, MG_MESH_LAYERS);
+            size_t bad = needless_vertices(&m);
+            if (bad)
+                fail_msg("%s %s: %zu of %zu vertices on a flat or straight stretch", files[f], e->parts[i].src->name, bad, m.nv);
+            mg_mesh_free(&m);
+        }
+        mg_eval_free(e);
+        mg_joint_free(j);
+    }
 }
 
 /* Faces within the chord tolerance of the surface, at two tolerances. */
@@ -547,6 +607,7 @@ int main(void)
         cmocka_unit_test(test_exact_volume),
         cmocka_unit_test(test_layered_joints),
         cmocka_unit_test(test_faces_on_surface),
+        cmocka_unit_test(test_minimal_planar),
         cmocka_unit_test(test_mirror_parts),
         cmocka_unit_test(test_grid_fallback),
         cmocka_unit_test(test_optimised),

@@ -37,7 +37,6 @@ typedef struct level {
 typedef struct lctx {
     const mg_eval_part *p;
     mg_vec3 A, u, v;   /* assembled frame of the layers: point = x u + y v + h A */
-    double dtheta_r;   /* angular step times radius is about sqrt(8 r tol): see tess_arc */
     double tol;
     mg_mesh *m;
     bool oom;
@@ -221,9 +220,9 @@ static void tess_segment(lctx *c, level *L, mg_vec2 a, mg_vec2 b, tlist *out)
     tl_finish(out);
 }
 
-/* angle of direction q relative to the arc's start, in the sweep's sense, in
- * [-pi/2 / r-ish, 2 pi): values near 2 pi that mean "just before the start" are
- * returned negative */
+/* angle of point q about the arc's centre from the arc's start, in the sweep's sense, in
+ * [0, 2 pi); a value just below 2 pi (a point a hair before the start) is returned as a
+ * small negative angle */
 static double arc_rel(const mg_arc *arc, mg_vec2 q)
 {
     double ang = atan2(q.y - arc->c.y, q.x - arc->c.x);
@@ -239,7 +238,6 @@ static double arc_rel(const mg_arc *arc, mg_vec2 q)
 static void tess_arc(lctx *c, level *L, const mg_arc *arc, tlist *out)
 {
     double sw = fabs(arc->sweep), angtol = WTOL / arc->r;
-    size_t first = out->n;
     for (size_t i = 0; i < L->nsp; i++) {
         mg_vec2 q = L->sp[i];
         if (fabs(hypot(q.x - arc->c.x, q.y - arc->c.y) - arc->r) > WTOL)
@@ -282,7 +280,6 @@ static void tess_arc(lctx *c, level *L, const mg_arc *arc, tlist *out)
         }
         tl_push(c, out, rel / sw, C->vid[g], q);
     }
-    (void)first;
     tl_finish(out);
 }
 
@@ -305,10 +302,6 @@ static void tess_element(lctx *c, level *L, const mg_loop *lp, size_t i, tlist *
 static void zip(lctx *c, const tlist *B, const tlist *T)
 {
     size_t i = 0, j = 0;
-    if (B->n < 2 || T->n < 2) {
-        c->oom = c->oom || false;
-        return;
-    }
     while (i + 1 < B->n || j + 1 < T->n) {
         bool adv_b = j + 1 >= T->n || (i + 1 < B->n && B->a[i + 1].t <= T->a[j + 1].t);
         if (adv_b) {
