@@ -4,7 +4,8 @@
  *        mesh_bench --all JOINTS_DIR [OPT_DIR]
  *   every joint at r = 0 and 3.175 (opened cuts) and, with OPT_DIR holding the output of
  *   `migumi optimize J -r 3.175 -o OPT_DIR/<name>.mxg`, optimised (cuts as written): per
- *   part the mesher used, triangles, time, closedness and mesh vs exact volume.
+ *   part the mesher used, triangles, time, closedness, mesh vs exact volume and mesh vs
+ *   model components (mg_eval_part_components, sections at most 0.5 mm apart).
  *        mesh_bench --scad FILE.mxg RADIUS TOL OUTDIR
  *   writes OUTDIR/<part>.scad: the same parts as OpenSCAD CSG (stock minus the opened cut
  *   profiles linearly extruded, arcs flattened to chord error TOL) for comparing with
@@ -78,7 +79,7 @@ static const char PEG[] =
     "  cut pocket {\n    plane origin [20, 20, 20] normal [0, 0, 1]\n    depth 10\n    profile rect([16, 16])\n  }\n}\n"
     "part peg {\n  stock box(min = [12, 12, 10], max = [28, 28, 40])\n}\n";
 
-typedef struct sweep { size_t parts, closed, layers, tris; double worst, secs; } sweep;
+typedef struct sweep { size_t parts, closed, layers, tris, comp_ok; double worst, secs; } sweep;
 
 static void sweep_joint(const char *path, const char *label, double r, mg_cut_mode mode, sweep *sw)
 {
@@ -107,9 +108,12 @@ static void sweep_joint(const char *path, const char *label, double r, mg_cut_mo
         mg_mesh_check ck;
         mg_mesh_validate(&m, &ck);
         double rel = (ck.volume - exact) / exact;
-        printf("%-36s %-6s %-9s %-6s %7zu tris %7.3f s  mesh %12.3f  exact %12.3f  %+.5f %%  %s\n", base, label,
-               e->parts[i].src->name, st.method == MG_MESH_LAYERS ? "exact" : "grid", m.nt, t1 - t0, ck.volume,
-               exact, 100 * rel, ck.ok ? "closed" : "NOT CLOSED");
+        size_t mc = mg_mesh_components(&m), pc = 0;
+        mg_eval_part_components(&e->parts[i], -1, 0.5, &pc, &err);
+        printf("%-36s %-6s %-9s %-6s %7zu tris %7.3f s  mesh %12.3f  exact %12.3f  %+.5f %%  %s  components %zu/%zu\n",
+               base, label, e->parts[i].src->name, st.method == MG_MESH_LAYERS ? "exact" : "grid", m.nt, t1 - t0,
+               ck.volume, exact, 100 * rel, ck.ok ? "closed" : "NOT CLOSED", mc, pc);
+        sw->comp_ok += mc == pc;
         sw->parts++;
         sw->closed += ck.ok;
         sw->layers += st.method == MG_MESH_LAYERS;
@@ -238,9 +242,10 @@ static int sweep_all(const char *dir, const char *optdir)
     }
     for (int v = 0; v < 3; v++)
         if (sw[v].parts)
-            printf("summary %-6s: %zu parts, %zu closed, %zu exact / %zu grid, %zu triangles, %.2f s, worst volume error %.5f %%\n",
-                   labels[v], sw[v].parts, sw[v].closed, sw[v].layers, sw[v].parts - sw[v].layers, sw[v].tris,
-                   sw[v].secs, 100 * sw[v].worst);
+            printf("summary %-6s: %zu parts, %zu closed, %zu with the model's components, %zu exact / %zu grid, "
+                   "%zu triangles, %.2f s, worst volume error %.5f %%\n",
+                   labels[v], sw[v].parts, sw[v].closed, sw[v].comp_ok, sw[v].layers, sw[v].parts - sw[v].layers,
+                   sw[v].tris, sw[v].secs, 100 * sw[v].worst);
     return 0;
 }
 

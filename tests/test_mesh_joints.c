@@ -2,9 +2,10 @@
  *  - closed, manifold, outward (mg_mesh_validate);
  *  - volume within 0.05 % of the exact volume (mg_eval_part_volume: exact sections
  *    integrated along an axis), the same along every axis;
- *  - connected components: the mesh's (triangles sharing vertices) against the model's,
- *    counted by flood fill over exact sections perpendicular to z at a fine pitch
- *    (regions of consecutive sections that overlap are joined);
+ *  - connected components: the mesh's (triangles sharing vertices) against the
+ *    evaluator's (mg_eval_part_components: flood fill over exact sections along an axis,
+ *    regions of consecutive sections that overlap joined; exact where every prism is
+ *    parallel to the axis, else sections at the given pitch);
  *  - faces on the surface: |signed distance| <= the chord tolerance at 7 points of every
  *    triangle of an exactly meshed (layered) part;
  *  - the overlap of two parts' meshes by ray parity (vertical rays through the meshes
@@ -28,137 +29,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* ---------------------------------------------------------------- union-find */
-
-static size_t uf_find(size_t *par, size_t x)
-{
-    while (par[x] != x) {
-        par[x] = par[par[x]];
-        x = par[x];
-    }
-    return x;
-}
-
-static void uf_join(size_t *par, size_t a, size_t b)
-{
-    a = uf_find(par, a);
-    b = uf_find(par, b);
-    if (a != b)
-        par[a < b ? b : a] = a < b ? a : b;
-}
-
-static size_t mesh_components(const mg_mesh *m)
-{
-    size_t *par = malloc((m->nv ? m->nv : 1) * sizeof *par);
-    bool *used = calloc(m->nv ? m->nv : 1, 1);
-    assert_true(par && used);
-    for (size_t i = 0; i < m->nv; i++)
-        par[i] = i;
-    for (size_t t = 0; t < m->nt; t++) {
-        uf_join(par, m->t[3 * t], m->t[3 * t + 1]);
-        uf_join(par, m->t[3 * t], m->t[3 * t + 2]);
-        used[m->t[3 * t]] = true;
-    }
-    size_t n = 0;
-    for (size_t i = 0; i < m->nv; i++)
-        n += used[i] && uf_find(par, i) == i;
-    free(par);
-    free(used);
-    return n;
-}
-
-/* The regions of a 2D shape: each outer (counter-clockwise) loop with the holes that lie
- * directly in it. */
-static size_t shape_regions(const mg_shape *s, mg_shape **out)
-{
-    size_t n = 0;
-    for (size_t l = 0; l < s->n; l++)
-        n += mg_loop_signed_area(&s->loops[l]) > 0;
-    *out = calloc(n ? n : 1, sizeof **out);
-    assert_non_null(*out);
-    size_t k = 0;
-    for (size_t l = 0; l < s->n; l++) {
-        if (mg_loop_signed_area(&s->loops[l]) <= 0)
-            continue;
-        mg_shape outer = {&s->loops[l], 1};
-        assert_int_equal(mg_shape_copy(&(*out)[k], &outer, NULL), MG_OK);
-        /* a hole belongs to the smallest outer loop around one of its vertices */
-        for (size_t h = 0; h < s->n; h++) {
-            if (mg_loop_signed_area(&s->loops[h]) >= 0)
-                continue;
-            mg_vec2 q = {s->loops[h].v[0].x, s->loops[h].v[0].y};
-            double best = INFINITY;
-            size_t owner = SIZE_MAX;
-            for (size_t o = 0; o < s->n; o++) {
-                double A = mg_loop_signed_area(&s->loops[o]);
-                mg_shape one = {&s->loops[o], 1};
-                if (A > 0 && A < best && mg_shape_sdf(&one, q, NULL) < 0) {
-                    best = A;
-                    owner = o;
-                }
-            }
-            if (owner == l)
-                assert_int_equal(mg_shape_add_loop(&(*out)[k], &s->loops[h], NULL), MG_OK);
-        }
-        k++;
-    }
-    return n;
-}
-
-/* Components of the model by flood fill over exact sections: sections perpendicular to
- * world z at pitch h (offset by an irrational fraction of h), each split into its
- * regions; regions of consecutive sections that overlap (exact 2D intersection of
- * positive area) are joined. Exact within each section; features thinner than h along z
- * may be missed. */
-static size_t model_components(const mg_eval_part *p, double h)
-{
-    mg_vec3 lo, hi;
-    mg_eval_part_bbox(p, &lo, &hi);
-    size_t nz = (size_t)ceil((hi.z - lo.z) / h);
-    size_t *first = calloc(nz + 1, sizeof *first), total = 0, cap = 0;
-    mg_shape **reg = calloc(nz, sizeof *reg);
-    size_t *par = NULL;
-    assert_true(first && reg);
-    for (size_t k = 0; k < nz; k++) {
-        mg_frame P = {{0, 0, lo.z + h * ((double)k + 0.3819660113)}, {1, 0, 0}, {0, 1, 0}, {0, 0, 1}};
-        mg_shape S;
-        assert_int_equal(mg_eval_part_section(p, &P, 0, &S, NULL), MG_OK);
-        size_t n = shape_regions(&S, &reg[k]);
-        mg_shape_free(&S);
-        first[k] = total;
-        if (total + n > cap) {
-            cap = 2 * (total + n) + 16;
-            par = realloc(par, cap * sizeof *par);
-            assert_non_null(par);
-        }
-        for (size_t i = 0; i < n; i++)
-            par[total + i] = total + i;
-        if (k > 0)
-            for (size_t a = first[k - 1]; a < total; a++)
-                for (size_t b = 0; b < n; b++) {
-                    mg_shape X;
-                    assert_int_equal(mg_shape_boolean(&reg[k - 1][a - first[k - 1]], &reg[k][b], MG_BOOL_INTERSECTION, &X, NULL), MG_OK);
-                    if (mg_shape_area(&X) > 1e-9)
-                        uf_join(par, a, total + b);
-                    mg_shape_free(&X);
-                }
-        total += n;
-    }
-    first[nz] = total;
-    size_t c = 0;
-    for (size_t k = 0; k < total; k++)
-        c += uf_find(par, k) == k;
-    for (size_t k = 0; k < nz; k++) {
-        for (size_t i = 0; i < first[k + 1] - first[k]; i++)
-            mg_shape_free(&reg[k][i]);
-        free(reg[k]);
-    }
-    free(reg);
-    free(first);
-    free(par);
-    return c;
-}
 
 /* ---------------------------------------------------------------- ray parity */
 
@@ -325,7 +195,8 @@ static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_
     if (!(rel <= 5e-4))
         fail_msg("%s %s: mesh volume %.4f vs exact %.4f (%.4f %%)", what, p->src->name, ck.volume, exact, 100 * rel);
     if (comp_pitch > 0) {
-        size_t mc = mesh_components(&m), pc = model_components(p, comp_pitch);
+        size_t mc = mg_mesh_components(&m), pc = 0;
+        assert_int_equal(mg_eval_part_components(p, -1, comp_pitch, &pc, &err), MG_OK);
         if (mc != pc)
             fail_msg("%s %s: %zu mesh components, %zu in the model", what, p->src->name, mc, pc);
     }
@@ -477,6 +348,12 @@ static void test_mirror_parts(void **state)
     double b = check_part("kanawa-tsugi", &e->parts[1], &o, false, false, 0.25, NULL);
     if (!(fabs(a - b) <= 1e-4 * a))
         fail_msg("kanawa-tsugi: left %.4f, right %.4f mm^3", a, b);
+    /* each member keeps the 2.7 mm^3 sliver at its tip (x > 13.8, y > 95.7 for left) */
+    for (size_t i = 0; i < 2; i++) {
+        size_t n = 0;
+        assert_int_equal(mg_eval_part_components(&e->parts[i], -1, 0, &n, NULL), MG_OK);
+        assert_int_equal(n, 2);
+    }
     mg_eval_free(e);
     mg_joint_free(j);
 }

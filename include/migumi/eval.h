@@ -162,6 +162,13 @@ typedef struct mg_volume_info {
 } mg_volume_info;
 mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, mg_volume_info *info,
                               mg_error *err);
+/* Connected components of the part (positive-volume contact) by flood fill over exact
+ * sections perpendicular to the axis chosen as for the volume: one section per interval
+ * between breakpoints where every prism is parallel to the axis (then exact), else
+ * sections at most `pitch` mm apart (<= 0: 1/64 of the extent; features thinner than
+ * the pitch along the axis may be missed). Each section's regions (outer loop with its
+ * holes) are joined with those of the next section they overlap with positive area. */
+mg_status mg_eval_part_components(const mg_eval_part *p, int axis, double pitch, size_t *count, mg_error *err);
 
 #ifdef __cplusplus
 }

@@ -68,6 +68,8 @@ mg_status mg_mesh_simplify(mg_mesh *m, mg_error *err);
 /* Enclosed (signed) volume; > 0 for an outward oriented closed mesh. */
 double mg_mesh_volume(const mg_mesh *m);
 double mg_mesh_area(const mg_mesh *m);
+/* Connected components: triangles sharing a vertex are one component. */
+size_t mg_mesh_components(const mg_mesh *m);
 typedef struct mg_mesh_check {
     size_t edges;            /* undirected edges */
     size_t boundary_edges;   /* used once */

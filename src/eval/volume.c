@@ -11,6 +11,7 @@
 #include "migumi/vec.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -147,27 +148,30 @@ static const double GX5[5] = {-0.9061798459386640, -0.5384693101056831, 0, 0.538
 static const double GW5[5] = {0.2369268850561891, 0.4786286704993665, 0.5688888888888889,
                               0.4786286704993665, 0.2369268850561891};
 
-mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, mg_volume_info *info,
-                              mg_error *err)
+/* The axis frame F (F.n the axis) and the intervals between breakpoints along it,
+ * subdivided to at most maxstep where the section is not constant (maxstep <= 0: 1/64 of
+ * the extent). */
+static mg_status axis_intervals(const mg_eval_part *p, int axis, double maxstep, mg_frame *F, wlist *iv,
+                                bool *constant, mg_error *err)
 {
-    *volume = 0;
+    memset(iv, 0, sizeof *iv);
     mg_vec3 A = axis >= 0 && axis <= 2 ? AXES[axis] : best_axis(p);
     int ax = axis >= 0 && axis <= 2 ? axis : 2;
-    mg_frame F = {{0, 0, 0}, AXES[(ax + 1) % 3], AXES[(ax + 2) % 3], A};
+    *F = (mg_frame){{0, 0, 0}, AXES[(ax + 1) % 3], AXES[(ax + 2) % 3], A};
     if (axis < 0 || axis > 2) {
-        mg_status fs = mg_frame_from_normal((mg_vec3){0, 0, 0}, A, &F, err);
+        mg_status fs = mg_frame_from_normal((mg_vec3){0, 0, 0}, A, F, err);
         if (fs)
             return fs;
     }
     wlist w = {0};
     double lo = INFINITY, hi = -INFINITY;
-    bool constant = true;
+    *constant = true;
     for (size_t c = 0; c <= p->ncuts; c++) {
         const mg_prism *pr = c < p->ncuts ? &p->cuts[c] : &p->stock;
         bool box_axis = c == p->ncuts && p->src->stock.kind == MG_STOCK_BOX &&
                         (parallel(A, AXES[0]) || parallel(A, AXES[1]) || parallel(A, AXES[2]));
         if (!parallel(pr->frame.n, A) && !box_axis)
-            constant = false;
+            *constant = false;
         prism_events(pr, A, c == p->ncuts, &w, &lo, &hi);
     }
     if (w.oom) {
@@ -175,26 +179,41 @@ mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, m
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     qsort(w.v, w.n, sizeof *w.v, cmp_double);
-    /* intervals [a, b] inside [lo, hi], subdivided where the area is smooth only */
-    double tol = 1e-9 * (1 + fabs(lo) + fabs(hi)), maxstep = (hi - lo) / 64;
-    wlist iv = {0};
+    double tol = 1e-9 * (1 + fabs(lo) + fabs(hi));
+    if (!(maxstep > 0))
+        maxstep = (hi - lo) / 64;
     double prev = lo;
     for (size_t k = 0; k <= w.n && lo < hi; k++) {
         double x = k < w.n ? fmin(fmax(w.v[k], lo), hi) : hi;
         if (x - prev <= tol)
             continue;
-        int sub = constant ? 1 : (int)ceil((x - prev) / maxstep);
+        int sub = *constant ? 1 : (int)ceil((x - prev) / maxstep);
         for (int s = 0; s < sub; s++) {
-            wl_add(&iv, prev + (x - prev) * s / sub);
-            wl_add(&iv, prev + (x - prev) * (s + 1) / sub);
+            wl_add(iv, prev + (x - prev) * s / sub);
+            wl_add(iv, prev + (x - prev) * (s + 1) / sub);
         }
         prev = x;
     }
     free(w.v);
-    if (iv.oom) {
-        free(iv.v);
+    if (iv->oom) {
+        free(iv->v);
+        iv->v = NULL;
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
+    return MG_OK;
+}
+
+mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, mg_volume_info *info,
+                              mg_error *err)
+{
+    *volume = 0;
+    mg_frame F;
+    wlist iv;
+    bool constant;
+    mg_status ist = axis_intervals(p, axis, 0, &F, &iv, &constant, err);
+    if (ist)
+        return ist;
+    mg_vec3 A = F.n;
     int ng = constant ? 1 : 5;
     long ns = (long)(iv.n / 2) * ng;
     double *area = calloc(ns ? (size_t)ns : 1, sizeof *area), *wt = calloc(ns ? (size_t)ns : 1, sizeof *wt);
@@ -238,5 +257,112 @@ mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, m
         *volume = vol;
     if (info)
         *info = (mg_volume_info){A, (size_t)ns, constant};
+    return st;
+}
+
+/* ---------------------------------------------------------------- components */
+
+/* The regions of a normalised shape: each outer (counter-clockwise) loop with the holes
+ * whose smallest enclosing outer loop it is. */
+static mg_status shape_regions(const mg_shape *s, mg_shape **out, size_t *nout, mg_error *err)
+{
+    size_t n = 0;
+    for (size_t l = 0; l < s->n; l++)
+        n += mg_loop_signed_area(&s->loops[l]) > 0;
+    *nout = 0;
+    *out = calloc(n ? n : 1, sizeof **out);
+    if (!*out)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    size_t *owner = calloc(s->n ? s->n : 1, sizeof *owner), *slot = calloc(s->n ? s->n : 1, sizeof *slot);
+    mg_status st = owner && slot ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t l = 0; l < s->n && st == MG_OK; l++) {
+        if (mg_loop_signed_area(&s->loops[l]) > 0) {
+            slot[l] = (*nout)++;
+            mg_shape one = {&s->loops[l], 1};
+            st = mg_shape_copy(&(*out)[slot[l]], &one, err);
+        }
+    }
+    for (size_t h = 0; h < s->n && st == MG_OK; h++) {
+        if (mg_loop_signed_area(&s->loops[h]) >= 0 || s->loops[h].n == 0)
+            continue;
+        mg_vec2 q = {s->loops[h].v[0].x, s->loops[h].v[0].y};
+        double best = INFINITY;
+        owner[h] = SIZE_MAX;
+        for (size_t o = 0; o < s->n; o++) {
+            double A = mg_loop_signed_area(&s->loops[o]);
+            mg_shape one = {&s->loops[o], 1};
+            if (A > 0 && A < best && mg_shape_sdf(&one, q, NULL) <= 0) {
+                best = A;
+                owner[h] = o;
+            }
+        }
+        if (owner[h] != SIZE_MAX)
+            st = mg_shape_add_loop(&(*out)[slot[owner[h]]], &s->loops[h], err);
+    }
+    free(owner);
+    free(slot);
+    return st;
+}
+
+static size_t uf_root(size_t *par, size_t x)
+{
+    while (par[x] != x)
+        x = par[x] = par[par[x]];
+    return x;
+}
+
+mg_status mg_eval_part_components(const mg_eval_part *p, int axis, double pitch, size_t *count, mg_error *err)
+{
+    *count = 0;
+    mg_frame F;
+    wlist iv;
+    bool constant;
+    mg_status st = axis_intervals(p, axis, pitch, &F, &iv, &constant, err);
+    if (st)
+        return st;
+    size_t nsec = iv.n / 2, total = 0, cap = 0;
+    mg_shape **reg = calloc(nsec ? nsec : 1, sizeof *reg);
+    size_t *nreg = calloc(nsec ? nsec : 1, sizeof *nreg), *first = calloc(nsec + 1, sizeof *first), *par = NULL;
+    if (!reg || !nreg || !first)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t k = 0; k < nsec && st == MG_OK; k++) {
+        mg_frame P = section_plane(p, &F, 0.5 * (iv.v[2 * k] + iv.v[2 * k + 1]));
+        mg_shape S = {0};
+        st = mg_eval_part_section(p, &P, 0, &S, err);
+        if (st == MG_OK)
+            st = shape_regions(&S, &reg[k], &nreg[k], err);
+        mg_shape_free(&S);
+        first[k] = total;
+        if (st == MG_OK && total + nreg[k] > cap) {
+            cap = 2 * (total + nreg[k]) + 16;
+            size_t *np = realloc(par, cap * sizeof *np);
+            if (!np)
+                st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            else
+                par = np;
+        }
+        for (size_t i = 0; i < nreg[k] && st == MG_OK; i++)
+            par[total + i] = total + i;
+        /* regions of neighbouring sections that overlap with positive area are one */
+        for (size_t a = 0; k > 0 && a < nreg[k - 1] && st == MG_OK; a++)
+            for (size_t b = 0; b < nreg[k] && st == MG_OK; b++) {
+                mg_shape X = {0};
+                st = mg_shape_boolean(&reg[k - 1][a], &reg[k][b], MG_BOOL_INTERSECTION, &X, err);
+                if (st == MG_OK && mg_shape_area(&X) > 1e-9) {
+                    size_t ra = uf_root(par, first[k - 1] + a), rb = uf_root(par, total + b);
+                    par[ra > rb ? ra : rb] = ra > rb ? rb : ra;
+                }
+                mg_shape_free(&X);
+            }
+        total += nreg[k];
+    }
+    for (size_t k = 0; st == MG_OK && k < total; k++)
+        *count += uf_root(par, k) == k;
+    for (size_t k = 0; k < nsec && reg; k++) {
+        for (size_t i = 0; i < nreg[k]; i++)
+            mg_shape_free(&reg[k][i]);
+        free(reg[k]);
+    }
+    free(reg), free(nreg), free(first), free(par), free(iv.v);
     return st;
 }

@@ -939,3 +939,35 @@ mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mes
     }
     return MG_OK;
 }
+
+static size_t comp_root(size_t *par, size_t x)
+{
+    while (par[x] != x)
+        x = par[x] = par[par[x]];
+    return x;
+}
+
+size_t mg_mesh_components(const mg_mesh *m)
+{
+    size_t *par = malloc((m->nv ? m->nv : 1) * sizeof *par);
+    bool *used = calloc(m->nv ? m->nv : 1, sizeof *used);
+    size_t n = 0;
+    if (par && used) {
+        for (size_t i = 0; i < m->nv; i++)
+            par[i] = i;
+        for (size_t t = 0; t < m->nt; t++) {
+            size_t a = comp_root(par, m->t[3 * t]);
+            for (int k = 1; k < 3; k++) {
+                size_t b = comp_root(par, m->t[3 * t + k]);
+                par[a > b ? a : b] = a > b ? b : a;
+                a = a > b ? b : a;
+            }
+            used[m->t[3 * t]] = true;
+        }
+        for (size_t i = 0; i < m->nv; i++)
+            n += used[i] && comp_root(par, i) == i;
+    }
+    free(par);
+    free(used);
+    return n;
+}
