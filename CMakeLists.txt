@@ -94,7 +94,6 @@ if(BUILD_TESTING)
     target_compile_definitions(${name} PRIVATE
       MG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       MG_BINARY_DIR="${CMAKE_BINARY_DIR}"
-      MG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
       MG_CLI_PATH="$<TARGET_FILE:migumi>")
     target_link_libraries(${name} PRIVATE migumi_static PkgConfig::CMOCKA)
     if(GEOS_FOUND)

@@ -13,7 +13,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define REF MG_SHARED_DIR "/reference-projects/"
+#define REF MG_SOURCE_DIR "/tests/data/reference-projects/"
 
 /* ---- helpers: inside/outside by even-odd on arc-discretised loops ---- */
 

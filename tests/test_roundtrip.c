@@ -17,7 +17,7 @@
 #include <string.h>
 
 #define TOL 1e-9
-#define REF MG_SHARED_DIR "/reference-projects/"
+#define REF MG_SOURCE_DIR "/tests/data/reference-projects/"
 
 /* ---- building joints in code ---- */
 
