@@ -74,6 +74,13 @@ const char *mg_version(void);
 
 #define MG_PI 3.14159265358979323846
 
+/* The largest magnitude of any coordinate or length in a model, in mm (1 km). Readers
+ * refuse larger values so that every model they accept can be written back as text and
+ * read again (docs/reliability.md). */
+#define MG_MAX_LENGTH 1e6
+/* The largest bit radius any command or file accepts, in mm. */
+#define MG_MAX_RADIUS 100.0
+
 #ifdef __cplusplus
 }
 #endif

@@ -101,6 +101,15 @@ static mg_buf *key(ectx *x, size_t i, const char *k)
     return b;
 }
 
+/* A length in mm, in the unit of the file; one past +-MG_MAX_LENGTH (which no reader
+ * accepts) fails the export. */
+static void put_len(ectx *x, mg_buf *b, double v)
+{
+    if (isfinite(v) && !(fabs(v) <= MG_MAX_LENGTH))
+        efail(x, MG_ERR_INPUT, "a coordinate exceeds the limit of +-1000000 mm that the reader accepts");
+    put_num(x, b, v / x->unit);
+}
+
 /* A float in the legacy 1-element-array encoding; `len` divides by the unit. */
 static void d_num(ectx *x, size_t i, const char *k, double v, bool len)
 {
@@ -108,7 +117,10 @@ static void d_num(ectx *x, size_t i, const char *k, double v, bool len)
     if (!b)
         return;
     mg_buf_append(b, "[", 1);
-    put_num(x, b, len ? v / x->unit : v);
+    if (len)
+        put_len(x, b, v);
+    else
+        put_num(x, b, v);
     mg_buf_append(b, "]", 1);
 }
 
@@ -121,7 +133,10 @@ static void d_vec(ectx *x, size_t i, const char *k, const double *v, int n, bool
     for (int m = 0; m < n; m++) {
         if (m)
             mg_buf_append(b, ", ", 2);
-        put_num(x, b, len ? v[m] / x->unit : v[m]);
+        if (len)
+            put_len(x, b, v[m]);
+        else
+            put_num(x, b, v[m]);
     }
     mg_buf_append(b, "]", 1);
 }
@@ -184,9 +199,9 @@ static size_t profile(ectx *x, const mg_csg *c, int depth)
         for (size_t k = 0; k < c->loop.n; k++) {
             const mg_vertex *v = &c->loop.v[k];
             mg_buf_append(b, k ? ", [" : "[", k ? 3 : 1);
-            put_num(x, b, v->x / x->unit);
+            put_len(x, b, v->x);
             mg_buf_append(b, ", ", 2);
-            put_num(x, b, v->y / x->unit);
+            put_len(x, b, v->y);
             mg_buf_append(b, ", ", 2);
             put_num(x, b, v->bulge);
             mg_buf_append(b, "]", 1);
@@ -660,6 +675,8 @@ mg_status mg_json_export_file(const mg_joint *j, const mg_json_options *opt, con
     mg_status s = mg_json_export(j, opt, &b, err);
     if (s == MG_OK)
         s = mg_write_file_atomic(path, b.data ? b.data : "", b.len, err);
+    else if (err && !err->file[0])
+        snprintf(err->file, sizeof err->file, "%s", path); /* name the output */
     mg_buf_free(&b);
     return s;
 }

@@ -1653,6 +1653,85 @@ static mg_status build_states(jctx *c, mg_joint *j, const jpart *parts)
     return s;
 }
 
+/* Line and column (1-based) of a JSON syntax error. jansson leaves the column at 0 or -1
+ * for some errors (an empty file, a byte that is not UTF-8), so the column comes from the
+ * byte position where it does not give one. */
+static void json_error_where(const char *text, size_t len, const json_error_t *je, int *line, int *col)
+{
+    size_t pos = je->position > 0 ? (size_t)je->position : 0;
+    if (pos > len)
+        pos = len;
+    int l = 1;
+    size_t bol = 0;
+    for (size_t i = 0; i < pos; i++)
+        if (text[i] == '\n')
+            l++, bol = i + 1;
+    *line = je->line > 0 ? je->line : l;
+    *col = je->column > 0 ? je->column : (int)(pos - bol) + (pos > bol && pos == len ? 0 : 1);
+    if (*col < 1)
+        *col = 1;
+}
+
+/* Every coordinate and length of the imported model within +-MG_MAX_LENGTH mm, the range
+ * the .mxg reader accepts (so that an imported model can always be written and read). A
+ * value that the unit conversion puts a rounding error past the limit is set to it. */
+static bool in_range(double *v)
+{
+    if (fabs(*v) <= MG_MAX_LENGTH)
+        return true;
+    if (!(fabs(*v) <= MG_MAX_LENGTH * (1 + 1e-9)))
+        return false;
+    *v = copysign(MG_MAX_LENGTH, *v);
+    return true;
+}
+
+static bool v3_in_range(mg_vec3 *v)
+{
+    return in_range(&v->x) && in_range(&v->y) && in_range(&v->z);
+}
+
+static bool csg_in_range(mg_csg *k)
+{
+    if (!k)
+        return true;
+    if (!in_range(&k->amount))
+        return false;
+    for (size_t i = 0; i < k->loop.n; i++)
+        if (!in_range(&k->loop.v[i].x) || !in_range(&k->loop.v[i].y))
+            return false;
+    for (size_t i = 0; i < k->nkids; i++)
+        if (!csg_in_range(k->kids[i]))
+            return false;
+    return true;
+}
+
+static mg_status check_ranges(jctx *c, mg_joint *j)
+{
+    for (size_t p = 0; p < j->nparts; p++) {
+        mg_part *P = &j->parts[p];
+        mg_stock *S = &P->stock;
+        bool ok = v3_in_range(&S->min) && v3_in_range(&S->max) && v3_in_range(&S->base) &&
+                  v3_in_range(&S->frame.origin) && in_range(&S->radius) && in_range(&S->length) &&
+                  in_range(&S->height) && csg_in_range(S->profile);
+        for (size_t k = 0; ok && k < P->ncuts; k++) {
+            mg_cut *C = &P->cuts[k];
+            ok = v3_in_range(&C->frame.origin) && in_range(&C->depth) &&
+                 !(fabs(C->radius) > MG_MAX_RADIUS) && csg_in_range(C->profile);
+        }
+        if (!ok)
+            return mg_fail(c->err, MG_ERR_INPUT, c->file, 0, 0,
+                           "part '%s': a coordinate or length exceeds the limit of +-%.0f mm",
+                           P->name ? P->name : "?", MG_MAX_LENGTH);
+    }
+    for (size_t s = 0; s < j->nstates; s++)
+        for (size_t m = 0; m < j->states[s].nmoves; m++)
+            if (!v3_in_range(&j->states[s].moves[m].x.t))
+                return mg_fail(c->err, MG_ERR_INPUT, c->file, 0, 0,
+                               "state %g: a move exceeds the limit of +-%.0f mm", j->states[s].key,
+                               MG_MAX_LENGTH);
+    return MG_OK;
+}
+
 mg_status mg_json_import(const char *text, size_t len, const char *filename,
                          const mg_json_options *opt, mg_joint **out, mg_warnings *warn, mg_error *err)
 {
@@ -1666,9 +1745,11 @@ mg_status mg_json_import(const char *text, size_t len, const char *filename,
 
     json_error_t je;
     json_t *root = json_loadb(text, len, 0, &je);
-    if (!root)
-        return mg_fail(err, MG_ERR_INPUT, filename, je.line > 0 ? je.line : 0, je.column > 0 ? je.column : 0,
-                       "invalid JSON: %s", je.text);
+    if (!root) {
+        int line = 1, col = 1;
+        json_error_where(text, len, &je, &line, &col);
+        return mg_fail(err, MG_ERR_INPUT, filename, line, col, "invalid JSON: %s", je.text);
+    }
     mg_status s = MG_OK;
     idrec *ids = NULL;
     jpart *parts = NULL;
@@ -1764,6 +1845,8 @@ mg_status mg_json_import(const char *text, size_t len, const char *filename,
     }
     if (s == MG_OK)
         s = build_states(&c, j, parts);
+    if (s == MG_OK)
+        s = check_ranges(&c, j);
     for (size_t q = 0; parts && q < nparts; q++) {
         part_free(&parts[q].part);
         free(parts[q].json_name);

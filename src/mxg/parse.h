@@ -135,6 +135,7 @@ bool mx_is_shape_fn(const char *name, size_t len);
 mg_status mx_call_shape(mx_parser *p, mx_args *args, mx_value *out);
 extern const char *const mx_shape_fn_names[];
 /* Every vertex and amount of the tree is finite. */
+/* Every coordinate and amount finite and within +-MG_MAX_LENGTH. */
 bool mx_csg_finite(const mg_csg *c);
 /* True for pi and every built-in function name (they cannot be redeclared). */
 bool mx_is_builtin(const char *s, size_t len);

@@ -157,11 +157,16 @@ static mg_status unit_dir(stp *s, mg_vec3 d, const char *what, st_pos at, mg_vec
     return MG_OK;
 }
 
+static mg_status chk_finite(stp *s, st_pos at, const double *v, size_t n);
+
 static mg_status frame_at(stp *s, mg_vec3 origin, mg_vec3 normal, st_pos at, mg_frame *f)
 {
     mg_vec3 n = {0, 0, 0};
     mg_status st = unit_dir(s, normal, "normal", at, &n);
     if (st != MG_OK)
+        return st;
+    double ov[3] = {origin.x, origin.y, origin.z};
+    if ((st = chk_finite(s, at, ov, 3)) != MG_OK)
         return st;
     mg_error e;
     mg_error_clear(&e);
@@ -179,13 +184,18 @@ static mg_status frame_at(stp *s, mg_vec3 origin, mg_vec3 normal, st_pos at, mg_
     return MG_OK;
 }
 
-/* Lengths converted to mm must stay finite (only `units in` with huge values can fail). */
+/* Lengths in mm must be finite and within +-MG_MAX_LENGTH, so that the writer can always
+ * express them in a form the reader accepts again. */
 static mg_status chk_finite(stp *s, st_pos at, const double *v, size_t n)
 {
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < n; i++) {
         if (!isfinite(v[i]))
             return mx_fail(&s->p, at.line, at.col,
                            "a length overflows on conversion to mm (it is not finite)");
+        if (!(fabs(v[i]) <= MG_MAX_LENGTH))
+            return mx_fail(&s->p, at.line, at.col, "a length of %g mm exceeds the limit of +-%.0f mm",
+                           v[i], MG_MAX_LENGTH);
+    }
     return MG_OK;
 }
 
@@ -202,7 +212,7 @@ static mg_status to_mm(stp *s, mg_csg *c, st_pos at)
         return mx_fail(&s->p, at.line, at.col, "%s", e.msg);
     if (!mx_csg_finite(c))
         return mx_fail(&s->p, at.line, at.col,
-                       "a length overflows on conversion to mm (it is not finite)");
+                       "a length converted to mm exceeds the limit of +-%.0f mm", MG_MAX_LENGTH);
     return MG_OK;
 }
 
@@ -434,7 +444,11 @@ static mg_status st_tool(stp *s)
     if (r < 0)
         return mx_fail(p, at.line, at.col, "tool radius is negative (%g); it must be >= 0", r);
     s->j->tool_radius = r * s->unit;
-    return chk_finite(s, at, &s->j->tool_radius, 1);
+    st = chk_finite(s, at, &s->j->tool_radius, 1);
+    if (st == MG_OK && s->j->tool_radius > MG_MAX_RADIUS)
+        return mx_fail(p, at.line, at.col, "tool radius %g mm exceeds the limit of %g mm",
+                       s->j->tool_radius, MG_MAX_RADIUS);
+    return st;
 }
 
 static mg_status read_string(stp *s, char **out)

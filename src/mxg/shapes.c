@@ -67,8 +67,10 @@ static mg_status leaf(mx_parser *p, const mx_args *a, const mg_vertex *v, size_t
     if (st != MG_OK)
         return st;
     for (size_t i = 0; i < n; i++)
-        if (!isfinite(v[i].x) || !isfinite(v[i].y) || !isfinite(v[i].bulge))
-            return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
+        if (!isfinite(v[i].x) || !isfinite(v[i].y) || !isfinite(v[i].bulge) ||
+            !(fabs(v[i].x) <= MG_MAX_LENGTH) || !(fabs(v[i].y) <= MG_MAX_LENGTH))
+            return mx_fail(p, a->line, a->col, "%s() coordinates exceed the limit of +-%.0f mm",
+                           a->fname, MG_MAX_LENGTH);
     mg_csg *c = mg_csg_new_loop(v, n);
     if (!c)
         return oom(p, a);
@@ -355,10 +357,10 @@ static mg_status do_boolean(mx_parser *p, mx_args *a, shape_id id, mx_value *out
 
 bool mx_csg_finite(const mg_csg *c)
 {
-    if (!isfinite(c->amount))
+    if (!(fabs(c->amount) <= MG_MAX_LENGTH))
         return false;
     for (size_t i = 0; i < c->loop.n; i++)
-        if (!isfinite(c->loop.v[i].x) || !isfinite(c->loop.v[i].y))
+        if (!(fabs(c->loop.v[i].x) <= MG_MAX_LENGTH) || !(fabs(c->loop.v[i].y) <= MG_MAX_LENGTH))
             return false;
     for (size_t i = 0; i < c->nkids; i++)
         if (!mx_csg_finite(c->kids[i]))
@@ -377,7 +379,8 @@ static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, int sdepth,
     }
     if (!mx_csg_finite(c)) {
         mg_csg_free(c);
-        return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
+        return mx_fail(p, a->line, a->col, "%s() coordinates exceed the limit of +-%.0f mm",
+                       a->fname, MG_MAX_LENGTH);
     }
     clean_zeros(c);
     memset(out, 0, sizeof *out);

@@ -101,14 +101,26 @@ static void wnum(wctx *w, double v)
     mg_buf_printf(w->out, "%s", s);
 }
 
+/* A coordinate or length: the reader accepts at most +-MG_MAX_LENGTH mm, so a model that a
+ * command grew past it (an optimised cut on a 1 km profile) is refused here, clearly,
+ * instead of written as text that cannot be read back. */
+static void wlen(wctx *w, double v)
+{
+    if (isfinite(v) && !(fabs(v) <= MG_MAX_LENGTH) && w->st == MG_OK)
+        w->st = mg_fail(w->err, MG_ERR_INPUT, NULL, 0, 0,
+                        "cannot write .mxg: a coordinate of %.3f mm exceeds the limit of +-%.0f mm "
+                        "that the reader accepts", v, MG_MAX_LENGTH);
+    wnum(w, v);
+}
+
 static void wvec(wctx *w, mg_vec3 v)
 {
     mg_buf_append(w->out, "[", 1);
-    wnum(w, v.x);
+    wlen(w, v.x);
     mg_buf_append(w->out, ", ", 2);
-    wnum(w, v.y);
+    wlen(w, v.y);
     mg_buf_append(w->out, ", ", 2);
-    wnum(w, v.z);
+    wlen(w, v.z);
     mg_buf_append(w->out, "]", 1);
 }
 
@@ -196,9 +208,9 @@ static void wprofile(wctx *w, const mg_csg *c, int ind)
             if (i)
                 mg_buf_append(w->out, ", ", 2);
             mg_buf_append(w->out, "[", 1);
-            wnum(w, c->loop.v[i].x);
+            wlen(w, c->loop.v[i].x);
             mg_buf_append(w->out, ", ", 2);
-            wnum(w, c->loop.v[i].y);
+            wlen(w, c->loop.v[i].y);
             mg_buf_append(w->out, ", ", 2);
             wnum(w, c->loop.v[i].bulge);
             mg_buf_append(w->out, "]", 1);
@@ -245,7 +257,7 @@ static void wprofile(wctx *w, const mg_csg *c, int ind)
         if (c->kind != MG_CSG_COMPLEMENT) {
             mg_buf_append(w->out, ",\n", 2);
             windent(w, ind + 1);
-            wnum(w, c->amount);
+            wlen(w, c->amount);
         }
         mg_buf_append(w->out, "\n", 1);
         windent(w, ind);
@@ -280,9 +292,9 @@ static void wstock(wctx *w, const mg_stock *s)
         mg_buf_printf(w->out, ", axis = ");
         wvec(w, s->axis);
         mg_buf_printf(w->out, ", radius = ");
-        wnum(w, s->radius);
+        wlen(w, s->radius);
         mg_buf_printf(w->out, ", length = ");
-        wnum(w, s->length);
+        wlen(w, s->length);
         mg_buf_printf(w->out, ")\n");
         return;
     case MG_STOCK_EXTRUDE:
@@ -291,7 +303,7 @@ static void wstock(wctx *w, const mg_stock *s)
         mg_buf_printf(w->out, ", normal = ");
         wvec(w, s->frame.n);
         mg_buf_printf(w->out, ", height = ");
-        wnum(w, s->height);
+        wlen(w, s->height);
         mg_buf_printf(w->out, ",\n    profile = ");
         wprofile(w, s->profile, 2);
         mg_buf_printf(w->out, ")\n");
@@ -363,7 +375,7 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
     if (j->units_inch)
         mg_buf_printf(out, "# (the source was written in inches; converted to mm)\n");
     mg_buf_printf(out, "units mm\ntool radius ");
-    wnum(&w, j->tool_radius);
+    wlen(&w, j->tool_radius);
     mg_buf_printf(out, "\n");
     if (j->nparams) {
         mg_buf_printf(out, "\n# Params of the source, already evaluated into the geometry below:\n");
@@ -428,11 +440,11 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
             mg_buf_printf(out, " normal ");
             wvec(&w, c->frame.n);
             mg_buf_printf(out, "\n    depth ");
-            wnum(&w, c->depth);
+            wlen(&w, c->depth);
             mg_buf_printf(out, "\n");
             if (!isnan(c->radius)) {
                 mg_buf_printf(out, "    radius ");
-                wnum(&w, c->radius);
+                wlen(&w, c->radius);
                 mg_buf_printf(out, "\n");
             }
             mg_buf_printf(out, "    profile ");
@@ -498,6 +510,8 @@ mg_status mg_mxg_save(const mg_joint *j, const char *path, mg_error *err)
     mg_status s = mg_mxg_write(j, &b, err);
     if (s == MG_OK)
         s = mg_write_file_atomic(path, b.data ? b.data : "", b.len, err);
+    else if (err && !err->file[0])
+        snprintf(err->file, sizeof err->file, "%s", path); /* name the output */
     mg_buf_free(&b);
     return s;
 }

@@ -206,6 +206,74 @@ static const char RELS_XML[] =
     "Type=\"http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel\"/>"
     "</Relationships>\n";
 
+/* Read the whole of a closed in-memory zip source into *out. */
+static mg_status zip_source_bytes(zip_source_t *src, mg_buf *out, const char *path, mg_error *err)
+{
+    zip_stat_t zs;
+    if (zip_source_open(src) < 0)
+        return mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot read the 3MF archive back from memory");
+    mg_status st = MG_OK;
+    if (zip_source_stat(src, &zs) < 0 || !(zs.valid & ZIP_STAT_SIZE)) {
+        st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot size the 3MF archive");
+    } else {
+        char chunk[65536];
+        zip_int64_t n;
+        while ((n = zip_source_read(src, chunk, sizeof chunk)) > 0)
+            mg_buf_append(out, chunk, (size_t)n);
+        if (n < 0 || out->failed || out->len != zs.size)
+            st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot read the 3MF archive back from memory");
+    }
+    zip_source_close(src);
+    return st;
+}
+
+/* The 3MF package of model: built in memory with fixed entry times (1980-01-01 00:00, the
+ * zip epoch, as DOS fields so that no time zone enters), so the bytes depend only on the
+ * meshes; then written atomically. */
+static mg_status zip_to_file(const mg_buf *model, const char *path, mg_error *err)
+{
+    zip_error_t ze;
+    zip_error_init(&ze);
+    zip_source_t *src = zip_source_buffer_create(NULL, 0, 0, &ze);
+    zip_t *za = src ? zip_open_from_source(src, ZIP_TRUNCATE, &ze) : NULL;
+    if (!za) {
+        if (src)
+            zip_source_free(src);
+        zip_error_fini(&ze);
+        return mg_fail(err, MG_ERR_NOMEM, path, 0, 0, "cannot create the 3MF archive in memory");
+    }
+    zip_error_fini(&ze);
+    zip_source_keep(src);
+    struct { const char *name; const void *data; size_t len; } ents[3] = {
+        {"[Content_Types].xml", CT_XML, sizeof CT_XML - 1},
+        {"_rels/.rels", RELS_XML, sizeof RELS_XML - 1},
+        {"3D/3dmodel.model", model->data, model->len}};
+    mg_status st = MG_OK;
+    for (int i = 0; i < 3 && st == MG_OK; i++) {
+        zip_source_t *e = zip_source_buffer(za, ents[i].data, ents[i].len, 0);
+        zip_int64_t idx = e ? zip_file_add(za, ents[i].name, e, ZIP_FL_OVERWRITE | ZIP_FL_ENC_UTF_8) : -1;
+        if (idx < 0) {
+            if (e)
+                zip_source_free(e);
+        }
+        if (idx < 0 || zip_file_set_dostime(za, (zip_uint64_t)idx, 0, (0 << 9) | (1 << 5) | 1, 0) < 0)
+            st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot add %s to 3MF: %s", ents[i].name,
+                         zip_strerror(za));
+    }
+    if (st == MG_OK && zip_close(za) < 0)
+        st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot build 3MF: %s", zip_strerror(za));
+    if (st != MG_OK)
+        zip_discard(za);
+    mg_buf bytes = {0};
+    if (st == MG_OK)
+        st = zip_source_bytes(src, &bytes, path, err);
+    if (st == MG_OK)
+        st = mg_write_file_atomic(path, bytes.data, bytes.len, err);
+    mg_buf_free(&bytes);
+    zip_source_free(src);
+    return st;
+}
+
 mg_status mg_mesh_write_3mf(const mg_mesh *const *meshes, const char *const *names, size_t n,
                             const char *path, mg_error *err)
 {
@@ -237,46 +305,7 @@ mg_status mg_mesh_write_3mf(const mg_mesh *const *meshes, const char *const *nam
         mg_buf_free(&b);
         return mg_fail(err, MG_ERR_NOMEM, path, 0, 0, "out of memory");
     }
-    size_t plen = strlen(path);
-    char *tmp = malloc(plen + 32);
-    if (!tmp) {
-        mg_buf_free(&b);
-        return mg_fail(err, MG_ERR_NOMEM, path, 0, 0, "out of memory");
-    }
-    snprintf(tmp, plen + 32, "%s.tmp%ld", path, (long)getpid());
-    int zerr = 0;
-    zip_t *za = zip_open(tmp, ZIP_CREATE | ZIP_TRUNCATE, &zerr);
-    mg_status st = MG_OK;
-    if (!za) {
-        st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot create 3MF archive (libzip error %d)", zerr);
-    } else {
-        struct { const char *name; const void *data; size_t len; } ents[3] = {
-            {"[Content_Types].xml", CT_XML, sizeof CT_XML - 1},
-            {"_rels/.rels", RELS_XML, sizeof RELS_XML - 1},
-            {"3D/3dmodel.model", b.data, b.len}};
-        for (int i = 0; i < 3 && st == MG_OK; i++) {
-            zip_source_t *src = zip_source_buffer(za, ents[i].data, ents[i].len, 0);
-            if (!src || zip_file_add(za, ents[i].name, src, ZIP_FL_OVERWRITE | ZIP_FL_ENC_UTF_8) < 0) {
-                if (src)
-                    zip_source_free(src);
-                st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot add %s to 3MF: %s", ents[i].name,
-                             zip_strerror(za));
-            }
-        }
-        if (st == MG_OK) {
-            if (zip_close(za) < 0) {
-                st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot write 3MF: %s", zip_strerror(za));
-                zip_discard(za);
-            }
-        } else {
-            zip_discard(za);
-        }
-        if (st == MG_OK && rename(tmp, path) != 0)
-            st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot write 3MF (rename failed)");
-        if (st != MG_OK)
-            remove(tmp);
-    }
-    free(tmp);
+    mg_status st = zip_to_file(&b, path, err);
     mg_buf_free(&b);
     return st;
 }
