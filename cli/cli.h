@@ -32,6 +32,9 @@ int cli_load_joint(const char *path, const cli_sets *sets, mg_joint **out);
 /* Parse a number argument strictly (whole string, finite). */
 bool cli_parse_double(const char *s, double *out);
 
+/* Parse a bit radius in [0, MG_MAX_RADIUS] mm strictly. */
+bool cli_parse_radius(const char *s, double *out);
+
 /* Parse an integer argument in [lo, hi] strictly (see cli_parse_double). */
 bool cli_parse_int(const char *s, int lo, int hi, int *out);
 
@@ -59,6 +62,9 @@ int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts
                   const char *out_what);
 /* After parsing: FILE and -o OUT_NAME given? EXIT_OK_ or EXIT_USAGE after printing. */
 int cli_solid_opts_check(const char *cmd, const cli_solid_opts *o, const char *out_name);
+/* EXIT_USAGE (after printing) when out names the same file as in (also through a link),
+ * else EXIT_OK_. */
+int cli_check_output(const char *cmd, const char *in, const char *out);
 /* Whether state key is 0 (assembled) or one of j's assembly states. */
 bool cli_has_state(const mg_joint *j, double key);
 

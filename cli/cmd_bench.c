@@ -819,8 +819,8 @@ int cmd_bench(int argc, char **argv)
             continue;
         }
         if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-            if (!has || !cli_parse_double(argv[++i], &ba.radius) || !(ba.radius > 0))
-                return cli_usage_error("bench", "%s needs a radius > 0 in mm", a);
+            if (!has || !cli_parse_radius(argv[++i], &ba.radius) || !(ba.radius > 0))
+                return cli_usage_error("bench", "%s needs a radius in (0, %g] mm", a, MG_MAX_RADIUS);
         } else if (!strcmp(a, "--methods")) {
             if (!has || !parse_methods(argv[++i], ba.want))
                 return cli_usage_error("bench", "--methods needs a list of design,mo,odf,dogbone,tbone,ours");

@@ -88,8 +88,8 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             val = argv[++i];
         }
         if (!strcmp(s, "-r") || !strcmp(s, "--radius")) {
-            if (!cli_parse_double(val, &a->radius) || a->radius < 0)
-                return cli_usage_error(cmd, "bad radius '%s'", val);
+            if (!cli_parse_radius(val, &a->radius))
+                return cli_usage_error(cmd, "bad radius '%s' (it must be in [0, %g] mm)", val, MG_MAX_RADIUS);
         } else if (!strcmp(s, "--method")) {
             if (!mg_method_parse(val, &a->method))
                 return cli_usage_error(cmd, "unknown method '%s' (design, mo, odf, dogbone, tbone)", val);
@@ -136,6 +136,7 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             return cli_usage_error(cmd, "--method mo|odf|dogbone|tbone is required");
         if (!a->out)
             return cli_usage_error(cmd, "missing -o OUT.mxg");
+        return cli_check_output(cmd, a->file, a->out);
     }
     return EXIT_OK_;
 }

@@ -531,6 +531,10 @@ int cmd_geom(int argc, char **argv)
             return rc;
     }
 
+    for (size_t k = 0; k < nfiles; k++)
+        if (cli_check_output(cmd, files[k], out_path) != EXIT_OK_ ||
+            cli_check_output(cmd, files[k], svg_path_arg) != EXIT_OK_)
+            return EXIT_USAGE;
     geom_input in[2];
     memset(in, 0, sizeof in);
     int rc = load_shape(files[0], &in[0]);

@@ -285,7 +285,7 @@ static int parse_conv(const char *cmd, int argc, char **argv, conv_args *a, bool
         return cli_usage_error(cmd, "missing input file");
     if (!a->out)
         return cli_usage_error(cmd, "missing -o OUTPUT");
-    return EXIT_OK_;
+    return cli_check_output(cmd, a->in, a->out);
 }
 
 int cmd_import(int argc, char **argv)

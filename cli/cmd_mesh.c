@@ -107,8 +107,10 @@ int cmd_mesh(int argc, char **argv)
         for (size_t i = 0; i < nfiles; i++) {
             printf("%s  %zu triangles  %.3f mm^3  %s  %.2f s\n", files[i].path, files[i].triangles,
                    files[i].volume, files[i].closed ? "closed" : "NOT CLOSED", files[i].seconds);
-            if (!files[i].closed)
+            if (!files[i].closed) {
+                fprintf(stderr, "migumi mesh: %s: error: the mesh is not closed\n", files[i].path);
                 rc = EXIT_FAIL;
+            }
         }
     }
     mg_mesh_files_free(files, nfiles);

@@ -141,9 +141,9 @@ int cmd_optimize(int argc, char **argv)
             cli_sets_free(&sets);
             return EXIT_OK_;
         } else if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-            if (!has || !cli_parse_double(argv[++i], &r) || !(r > 0.0)) {
+            if (!has || !cli_parse_radius(argv[++i], &r) || !(r > 0.0)) {
                 cli_sets_free(&sets);
-                return cli_usage_error("optimize", "-r expects a positive radius in mm");
+                return cli_usage_error("optimize", "-r expects a radius in (0, %g] mm", MG_MAX_RADIUS);
             }
         } else if (!strcmp(a, "-o") || !strcmp(a, "--output")) {
             if (!has) {
@@ -204,6 +204,10 @@ int cmd_optimize(int argc, char **argv)
     if (!in || !outp) {
         cli_sets_free(&sets);
         return cli_usage_error("optimize", "needs FILE and -o OUT.mxg");
+    }
+    if (cli_check_output("optimize", in, outp) != EXIT_OK_ || cli_check_output("optimize", in, report) != EXIT_OK_) {
+        cli_sets_free(&sets);
+        return EXIT_USAGE;
     }
     mg_joint *j = NULL;
     rc = cli_load_joint(in, &sets, &j);

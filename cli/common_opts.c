@@ -3,6 +3,16 @@
 
 #include <math.h>
 #include <string.h>
+#include <sys/stat.h>
+
+bool cli_parse_radius(const char *s, double *out)
+{
+    double r;
+    if (!cli_parse_double(s, &r) || !(r >= 0 && r <= MG_MAX_RADIUS))
+        return false;
+    *out = r;
+    return true;
+}
 
 bool cli_parse_int(const char *s, int lo, int hi, int *out)
 {
@@ -44,8 +54,8 @@ int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts
     const char *a = argv[*i];
     bool has = *i + 1 < argc;
     if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-        if (!has || !cli_parse_double(argv[++*i], &o->radius) || o->radius < 0)
-            return cli_usage_error(cmd, "%s needs a radius >= 0 in mm", a);
+        if (!has || !cli_parse_radius(argv[++*i], &o->radius))
+            return cli_usage_error(cmd, "%s needs a radius in [0, %g] mm", a, MG_MAX_RADIUS);
     } else if (!strcmp(a, "--state")) {
         if (!has || !cli_parse_double(argv[++*i], &o->key) || o->key < 0)
             return cli_usage_error(cmd, "--state needs a state key >= 0");
@@ -68,6 +78,16 @@ int cli_solid_opts_check(const char *cmd, const cli_solid_opts *o, const char *o
         return cli_usage_error(cmd, "missing FILE");
     if (!o->out)
         return cli_usage_error(cmd, "missing -o %s", out_name);
+    return cli_check_output(cmd, o->file, o->out);
+}
+
+int cli_check_output(const char *cmd, const char *in, const char *out)
+{
+    struct stat si, so;
+    if (!in || !out || stat(in, &si) != 0 || stat(out, &so) != 0)
+        return EXIT_OK_; /* an output that does not exist yet cannot be the input */
+    if (si.st_dev == so.st_dev && si.st_ino == so.st_ino)
+        return cli_usage_error(cmd, "-o %s is the input file; write the output elsewhere", out);
     return EXIT_OK_;
 }
 

@@ -757,6 +757,9 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
             c->radius = r * s->unit;
             if ((st = chk_finite(s, at, &c->radius, 1)) != MG_OK)
                 return st;
+            if (c->radius > MG_MAX_RADIUS)
+                return mx_fail(p, at.line, at.col, "radius %g mm exceeds the limit of %g mm", c->radius,
+                               MG_MAX_RADIUS);
         } else {
             mg_csg *prof = NULL;
             if ((st = eval_shape(s, "profile", &prof, &at)) != MG_OK)

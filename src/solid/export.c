@@ -73,6 +73,99 @@ void mg_mesh_files_free(mg_mesh_file *f, size_t n)
     free(f);
 }
 
+/* "dir/name.ext" for a part or the joint, or NULL when out of memory. */
+static char *out_path(const char *dir, const char *name, const char *ext)
+{
+    char *sn = safe_name(name);
+    size_t len = strlen(dir) + (sn ? strlen(sn) : 0) + strlen(ext) + 3;
+    char *path = sn ? malloc(len) : NULL;
+    if (path)
+        snprintf(path, len, "%s/%s.%s", dir, sn, ext);
+    free(sn);
+    return path;
+}
+
+/* Mesh every part (nothing is written yet, so a part that fails or meshes to nothing
+ * leaves the directory as it was). */
+static mg_status mesh_parts(const mg_solid *s, const mg_mesh_opts *o, mg_mesh *meshes,
+                            mg_mesh_check *ck, double *secs, const char **names, mg_error *err)
+{
+    for (size_t i = 0; i < s->nparts; i++) {
+        const mg_solid_part *p = &s->parts[i];
+        names[i] = p->src->name ? p->src->name : "part";
+        double t0 = now_s();
+        mg_status st = mg_solid_part_mesh(p, o, &meshes[i], NULL, err);
+        if (st != MG_OK)
+            return st;
+        secs[i] = now_s() - t0;
+        if (meshes[i].nt == 0)
+            return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0,
+                           "part '%s' meshes to nothing: its cuts leave no material of the stock "
+                           "(no file written)", names[i]);
+        mg_mesh_validate(&meshes[i], &ck[i]);
+    }
+    return MG_OK;
+}
+
+/* One file per part, each written atomically. When one fails, the error says which files
+ * this call had already written (they are complete; the failed one is not there). */
+static mg_status write_per_part(const mg_mesh *meshes, const mg_mesh_check *ck, const double *secs,
+                                const char **names, size_t np, bool stl, const char *dir,
+                                mg_mesh_file *out, size_t *nout, mg_error *err)
+{
+    for (size_t i = 0; i < np; i++) {
+        char *path = out_path(dir, names[i], stl ? "stl" : "obj");
+        if (!path)
+            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        mg_status st = stl ? mg_mesh_write_stl(&meshes[i], names[i], path, err)
+                           : mg_mesh_write_obj(&meshes[i], names[i], path, err);
+        if (st != MG_OK) {
+            free(path);
+            if (err && i > 0) {
+                size_t l = strlen(err->msg);
+                snprintf(err->msg + l, sizeof err->msg - l, " (already written:");
+                for (size_t k = 0; k < i; k++) {
+                    l = strlen(err->msg);
+                    snprintf(err->msg + l, sizeof err->msg - l, " %s", out[k].path);
+                }
+                l = strlen(err->msg);
+                snprintf(err->msg + l, sizeof err->msg - l, ")");
+            }
+            return st;
+        }
+        out[i] = (mg_mesh_file){.path = path, .part = mg_strdup(names[i]), .triangles = meshes[i].nt,
+                                .volume = ck[i].volume, .closed = ck[i].ok, .seconds = secs[i]};
+        *nout = i + 1;
+    }
+    return MG_OK;
+}
+
+/* One 3MF file holding every part. */
+static mg_status write_joint_3mf(const mg_mesh *meshes, const mg_mesh_check *ck, const double *secs,
+                                 const char **names, size_t np, const char *dir, const char *stem,
+                                 mg_mesh_file *out, size_t *nout, mg_error *err)
+{
+    char *path = out_path(dir, stem ? stem : "joint", "3mf");
+    const mg_mesh **mp = malloc((np ? np : 1) * sizeof *mp);
+    if (!path || !mp) {
+        free(path);
+        free(mp);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    out[0] = (mg_mesh_file){.path = path, .closed = true};
+    for (size_t i = 0; i < np; i++) {
+        mp[i] = &meshes[i];
+        out[0].triangles += meshes[i].nt;
+        out[0].volume += ck[i].volume;
+        out[0].closed = out[0].closed && ck[i].ok;
+        out[0].seconds += secs[i];
+    }
+    *nout = 1;
+    mg_status st = mg_mesh_write_3mf(mp, names, np, path, err);
+    free(mp);
+    return st;
+}
+
 mg_status mg_solid_write_meshes(const mg_solid *s, const mg_mesh_opts *o, const char *format,
                                 const char *dir, const char *stem, mg_mesh_file **files,
                                 size_t *nfiles, mg_error *err)
@@ -83,93 +176,29 @@ mg_status mg_solid_write_meshes(const mg_solid *s, const mg_mesh_opts *o, const 
          tmf = strcmp(format, "3mf") == 0;
     if (!stl && !obj && !tmf)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown mesh format '%s' (stl, obj or 3mf)", format);
-    mg_status st = mg_make_dirs(dir, err);
-    if (st != MG_OK)
-        return st;
-    size_t np = s->nparts;
-    mg_mesh *meshes = calloc(np ? np : 1, sizeof *meshes);
-    mg_mesh_file *out = calloc(np ? np : 1, sizeof *out);
-    const char **names = calloc(np ? np : 1, sizeof *names);
-    if (!meshes || !out || !names) {
-        free(meshes);
-        free(out);
-        free(names);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    }
+    size_t np = s->nparts, n1 = np ? np : 1;
+    mg_mesh *meshes = calloc(n1, sizeof *meshes);
+    mg_mesh_check *ck = calloc(n1, sizeof *ck);
+    double *secs = calloc(n1, sizeof *secs);
+    mg_mesh_file *out = calloc(n1, sizeof *out);
+    const char **names = calloc(n1, sizeof *names);
     size_t nout = 0;
-    for (size_t i = 0; i < np && st == MG_OK; i++) {
-        const mg_solid_part *p = &s->parts[i];
-        names[i] = p->src->name ? p->src->name : "part";
-        double t0 = now_s();
-        st = mg_solid_part_mesh(p, o, &meshes[i], NULL, err);
-        if (st != MG_OK)
-            break;
-        double t1 = now_s();
-        mg_mesh_check ck;
-        mg_mesh_validate(&meshes[i], &ck);
-        if (tmf) {
-            if (nout == 0) {
-                nout = 1;
-                out[0].part = NULL;
-            }
-            out[0].triangles += meshes[i].nt;
-            out[0].volume += ck.volume;
-            out[0].closed = (i == 0 ? true : out[0].closed) && ck.ok;
-            out[0].seconds += t1 - t0;
-            continue;
-        }
-        char *sn = safe_name(names[i]);
-        size_t len = strlen(dir) + (sn ? strlen(sn) : 0) + 8;
-        char *path = malloc(len);
-        if (!sn || !path) {
-            free(sn);
-            free(path);
-            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-            break;
-        }
-        snprintf(path, len, "%s/%s.%s", dir, sn, stl ? "stl" : "obj");
-        free(sn);
-        st = stl ? mg_mesh_write_stl(&meshes[i], names[i], path, err)
-                 : mg_mesh_write_obj(&meshes[i], names[i], path, err);
-        out[nout].path = path;
-        out[nout].part = mg_strdup(names[i]);
-        out[nout].triangles = meshes[i].nt;
-        out[nout].volume = ck.volume;
-        out[nout].closed = ck.ok;
-        out[nout].seconds = t1 - t0;
-        nout++;
-        mg_mesh_free(&meshes[i]);
-    }
-    if (st == MG_OK && tmf) {
-        char *sn = safe_name(stem ? stem : "joint");
-        size_t len = strlen(dir) + (sn ? strlen(sn) : 0) + 8;
-        char *path = malloc(len);
-        if (!sn || !path) {
-            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-            free(path);
-        } else {
-            snprintf(path, len, "%s/%s.3mf", dir, sn);
-            const mg_mesh **mp = malloc((np ? np : 1) * sizeof *mp);
-            if (!mp) {
-                st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-                free(path);
-            } else {
-                for (size_t i = 0; i < np; i++)
-                    mp[i] = &meshes[i];
-                st = mg_mesh_write_3mf(mp, names, np, path, err);
-                free(mp);
-                if (nout == 0) {
-                    nout = 1;
-                    out[0].closed = true;
-                }
-                out[0].path = path;
-            }
-        }
-        free(sn);
-    }
-    for (size_t i = 0; i < np; i++)
+    mg_status st = MG_OK;
+    if (!meshes || !ck || !secs || !out || !names)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    if (st == MG_OK)
+        st = mesh_parts(s, o, meshes, ck, secs, names, err);
+    if (st == MG_OK)
+        st = mg_make_dirs(dir, err);
+    if (st == MG_OK && tmf)
+        st = write_joint_3mf(meshes, ck, secs, names, np, dir, stem, out, &nout, err);
+    else if (st == MG_OK)
+        st = write_per_part(meshes, ck, secs, names, np, stl, dir, out, &nout, err);
+    for (size_t i = 0; meshes && i < np; i++)
         mg_mesh_free(&meshes[i]);
     free(meshes);
+    free(ck);
+    free(secs);
     free(names);
     if (st != MG_OK) {
         mg_mesh_files_free(out, nout);
