@@ -6,6 +6,16 @@
 #include "migumi/common.h"
 #include "migumi/mxg.h"
 
+/* Documented maxima of the options whose cost grows with their value (docs/cli.md,
+ * docs/reliability.md): each bounds time and memory, and a combination past its budget is
+ * refused before any work starts. */
+#define CLI_MAX_RESOLUTION 512        /* mesh/render --resolution */
+#define CLI_MAX_IMAGE_SIDE 4096       /* render --size W or H */
+#define CLI_MAX_IMAGE_PIXELS 8388608L /* render --size W * H (4096 x 2048) */
+#define CLI_MAX_VOXELS 2048           /* check/bench --voxels */
+#define CLI_MAX_VOXEL_SAMPLES 8       /* check --voxel-samples */
+#define CLI_VOXEL_BUDGET 4194304L     /* check: voxels^2 * voxel-samples^2 (16 x the default) */
+
 /* Exit codes. */
 enum { EXIT_OK_ = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BADINPUT = 3 };
 

@@ -104,11 +104,12 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             if (!cli_parse_double(val, &a->eps) || !(a->eps > 0))
                 return cli_usage_error(cmd, "bad --eps '%s'", val);
         } else if (!strcmp(s, "--voxels") && !baseline) {
-            if (!cli_parse_int(val, 4, 4096, &a->voxels))
-                return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..4096)", val);
+            if (!cli_parse_int(val, 4, CLI_MAX_VOXELS, &a->voxels))
+                return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..%d)", val, CLI_MAX_VOXELS);
         } else if (!strcmp(s, "--voxel-samples") && !baseline) {
-            if (!cli_parse_int(val, 1, 8, &a->voxel_samples))
-                return cli_usage_error(cmd, "bad --voxel-samples '%s' (an integer 1..8)", val);
+            if (!cli_parse_int(val, 1, CLI_MAX_VOXEL_SAMPLES, &a->voxel_samples))
+                return cli_usage_error(cmd, "bad --voxel-samples '%s' (an integer 1..%d)", val,
+                                       CLI_MAX_VOXEL_SAMPLES);
         } else if (!strcmp(s, "--set")) {
             if (!cli_add_set(&a->sets, cmd, val))
                 return EXIT_USAGE;
@@ -131,6 +132,13 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
     }
     if (!a->file)
         return cli_usage_error(cmd, "missing FILE");
+    long nv = a->voxels ? a->voxels : MG_VOXELS_DEFAULT;
+    long ns = a->voxel_samples ? a->voxel_samples : MG_VOXEL_SAMPLES_DEFAULT;
+    if (nv * nv * ns * ns > CLI_VOXEL_BUDGET)
+        return cli_usage_error(cmd,
+                               "--voxels %ld with --voxel-samples %ld costs %ld (voxels^2 * samples^2), "
+                               "more than the budget of %ld (e.g. --voxels 1024 --voxel-samples 2)",
+                               nv, ns, nv * nv * ns * ns, CLI_VOXEL_BUDGET);
     if (baseline) {
         if (!a->have_method || a->method == MG_METHOD_DESIGN)
             return cli_usage_error(cmd, "--method mo|odf|dogbone|tbone is required");

@@ -61,8 +61,8 @@ int cmd_mesh(int argc, char **argv)
             if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "3mf"))
                 return cli_usage_error("mesh", "unknown format '%s' (stl, obj or 3mf)", format);
         } else if (!strcmp(a, "--resolution")) {
-            if (!has || !cli_parse_int(argv[++i], 4, 2000, &resolution))
-                return cli_usage_error("mesh", "--resolution needs an integer in [4, 2000]");
+            if (!has || !cli_parse_int(argv[++i], 4, CLI_MAX_RESOLUTION, &resolution))
+                return cli_usage_error("mesh", "--resolution needs an integer in [4, %d]", CLI_MAX_RESOLUTION);
         } else if (!strcmp(a, "--tolerance")) {
             if (!has || !cli_parse_double(argv[++i], &tol) || !(tol > 0))
                 return cli_usage_error("mesh", "--tolerance needs a length > 0 in mm");

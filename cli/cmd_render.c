@@ -47,13 +47,17 @@ int cmd_render(int argc, char **argv)
         } else if (!strcmp(a, "--size")) {
             int w = 0, h = 0;
             char tail = 0;
-            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192)
-                return cli_usage_error("render", "--size needs WxH, each in [16, 8192]");
+            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 ||
+                w > CLI_MAX_IMAGE_SIDE || h > CLI_MAX_IMAGE_SIDE)
+                return cli_usage_error("render", "--size needs WxH, each in [16, %d]", CLI_MAX_IMAGE_SIDE);
+            if ((long)w * h > CLI_MAX_IMAGE_PIXELS)
+                return cli_usage_error("render", "--size %dx%d is %ld pixels, more than the budget of %ld",
+                                       w, h, (long)w * h, CLI_MAX_IMAGE_PIXELS);
             ro.width = w;
             ro.height = h;
         } else if (!strcmp(a, "--resolution")) {
-            if (!has || !cli_parse_int(argv[++i], 4, 2000, &ro.mesh.resolution))
-                return cli_usage_error("render", "--resolution needs an integer in [4, 2000]");
+            if (!has || !cli_parse_int(argv[++i], 4, CLI_MAX_RESOLUTION, &ro.mesh.resolution))
+                return cli_usage_error("render", "--resolution needs an integer in [4, %d]", CLI_MAX_RESOLUTION);
         } else {
             int orc = cli_solid_opt("render", argc, argv, &i, &co, "a file name");
             if (orc != EXIT_OK_)

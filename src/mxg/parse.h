@@ -12,6 +12,7 @@
 #define MX_MAX_DEPTH 256            /* expression nesting limit */
 #define MX_MAX_SHAPE_DEPTH 1000     /* depth of a profile's CSG tree */
 #define MX_MAX_WORK 2000000u        /* vertices and list items created or copied, in all */
+#define MX_MAX_PROFILE 100000u      /* leaf vertices of one profile in canonical form */
 
 /* ---- values ---- */
 typedef enum mx_kind { MX_NUM = 0, MX_VEC, MX_LIST, MX_SHAPE } mx_kind;
@@ -135,6 +136,9 @@ bool mx_is_shape_fn(const char *name, size_t len);
 mg_status mx_call_shape(mx_parser *p, mx_args *args, mx_value *out);
 extern const char *const mx_shape_fn_names[];
 /* Every vertex and amount of the tree is finite. */
+/* Normalise *c (mg_csg_normalize), first refusing a tree whose normal form would exceed
+ * the work limit; *c is NULL after a failure. */
+mg_status mx_normalize(mx_parser *p, mg_csg **c, int line, int col);
 /* Every coordinate and amount finite and within +-MG_MAX_LENGTH. */
 bool mx_csg_finite(const mg_csg *c);
 /* True for pi and every built-in function name (they cannot be redeclared). */

@@ -632,8 +632,8 @@ static mg_status eval_stock(stp *s, mg_part *part)
         mg_csg *prof = NULL;
         if (st == MG_OK)
             st = mx_want_shape(p, &a, "profile", sl[3], &prof);
-        if (st == MG_OK && !(prof = mg_csg_normalize(prof)))
-            st = nomem(s);
+        if (st == MG_OK)
+            st = mx_normalize(p, &prof, sl[3]->line, sl[3]->col);
         if (st == MG_OK) {
             st_pos np = {sl[1]->line, sl[1]->col};
             mg_vec3 org = {o[0] * u, o[1] * u, o[2] * u};
@@ -764,9 +764,8 @@ static mg_status parse_cut(stp *s, mg_part *part, mx_map *cutnames, size_t *capc
             mg_csg *prof = NULL;
             if ((st = eval_shape(s, "profile", &prof, &at)) != MG_OK)
                 return st;
-            prof = mg_csg_normalize(prof);
-            if (!prof)
-                return mg_fail(s->p.err, MG_ERR_NOMEM, s->p.file, at.line, at.col, "out of memory");
+            if ((st = mx_normalize(p, &prof, at.line, at.col)) != MG_OK)
+                return st;
             c->profile = prof;
             if ((st = to_mm(s, prof, at)) != MG_OK)
                 return st;

@@ -355,6 +355,38 @@ static mg_status do_boolean(mx_parser *p, mx_args *a, shape_id id, mx_value *out
     return MG_OK;
 }
 
+/* Leaf vertices of c once normalised: mg_csg_normalize writes xor(a, b) as
+ * union(a - b, b - a), which doubles both operands, so a chain of xors grows as 2^depth. */
+static double normalized_size(const mg_csg *c)
+{
+    double n = (double)c->loop.n;
+    for (size_t i = 0; i < c->nkids; i++)
+        n += normalized_size(c->kids[i]);
+    return c->kind == MG_CSG_XOR && c->nkids == 2 ? 2 * n : n;
+}
+
+mg_status mx_normalize(mx_parser *p, mg_csg **c, int line, int col)
+{
+    double n = normalized_size(*c), now = (double)mg_csg_vertex_count(*c);
+    mg_status st = MG_OK;
+    if (n > MX_MAX_PROFILE)
+        st = mx_fail(p, line, col,
+                     "profile too complex: in canonical form (each xor(a, b) becomes "
+                     "union(a - b, b - a)) it would have %.0f vertices, more than the limit of %u",
+                     n, MX_MAX_PROFILE);
+    else if (n > now)
+        st = mx_charge(p, (size_t)(n - now), line, col);
+    if (st != MG_OK) {
+        mg_csg_free(*c);
+        *c = NULL;
+        return st;
+    }
+    *c = mg_csg_normalize(*c);
+    if (!*c)
+        return mg_fail(p->err, MG_ERR_NOMEM, p->file, line, col, "out of memory");
+    return MG_OK;
+}
+
 bool mx_csg_finite(const mg_csg *c)
 {
     if (!(fabs(c->amount) <= MG_MAX_LENGTH))
