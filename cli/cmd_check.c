@@ -15,7 +15,7 @@
 const char *const help_check =
     "usage: migumi check FILE [-r R] [--method design|mo|odf|dogbone|tbone] [--state K]\n"
     "                    [--tau T] [--eps E] [--voxels N] [--voxel-samples K] [--exact]\n"
-    "                    [--set NAME=VALUE]... [--json]\n"
+    "                    [--fail-on any|millable|coupled|none] [--set NAME=VALUE]... [--json]\n"
     "\n"
     "Millability and coupling of a joint at bit radius R (default: the file's tool radius).\n"
     "FILE is taken as the MXG_0 design. With --method design the file is evaluated as\n"
@@ -41,8 +41,13 @@ const char *const help_check =
     "  --exact         (design) evaluate the cuts as written, without opening\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  --json          machine-readable output (docs/analysis.md)\n"
+    "  --fail-on W     exit 1 when the report says NOT millable (millable), not coupled\n"
+    "                  (coupled), either (any, the default) or never (none)\n"
     "  --assembly      instead: check that the assembly states take the design (r = 0)\n"
     "                  apart without any part passing through another (exit 1 if not)\n"
+    "\n"
+    "exit status: 0 the joint passes, 1 it fails the --fail-on test (or --assembly),\n"
+    "2 usage error, 3 bad input\n"
     "\n"
     "example: migumi check joints/koshikake-ari-tsugi.mxg -r 3.175 --method odf --json\n"
     "         migumi check --assembly joints/kanawa-tsugi.mxg\n";
@@ -66,6 +71,7 @@ typedef struct check_args {
     const char *file, *out;
     double radius, key, tau, eps;
     int voxels, voxel_samples;
+    bool fail_millable, fail_coupled; /* --fail-on */
     mg_method method;
     bool json, exact, have_method, assembly;
     cli_sets sets;
@@ -76,12 +82,14 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
     memset(a, 0, sizeof *a);
     a->radius = NAN;
     a->method = MG_METHOD_DESIGN;
+    a->fail_millable = a->fail_coupled = true;
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
         const char *val = NULL;
         bool takes = !strcmp(s, "-r") || !strcmp(s, "--radius") || !strcmp(s, "--method") ||
                      !strcmp(s, "--state") || !strcmp(s, "--tau") || !strcmp(s, "--eps") ||
-                     !strcmp(s, "--voxels") || !strcmp(s, "--voxel-samples") || !strcmp(s, "--set") || !strcmp(s, "-o");
+                     !strcmp(s, "--voxels") || !strcmp(s, "--voxel-samples") || !strcmp(s, "--set") || !strcmp(s, "-o") ||
+                     !strcmp(s, "--fail-on");
         if (takes) {
             if (i + 1 >= argc)
                 return cli_usage_error(cmd, "%s needs a value", s);
@@ -110,6 +118,12 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             if (!cli_parse_int(val, 1, CLI_MAX_VOXEL_SAMPLES, &a->voxel_samples))
                 return cli_usage_error(cmd, "bad --voxel-samples '%s' (an integer 1..%d)", val,
                                        CLI_MAX_VOXEL_SAMPLES);
+        } else if (!strcmp(s, "--fail-on") && !baseline) {
+            bool any = !strcmp(val, "any"), mil = !strcmp(val, "millable"), cou = !strcmp(val, "coupled");
+            if (!any && !mil && !cou && strcmp(val, "none"))
+                return cli_usage_error(cmd, "--fail-on needs any, millable, coupled or none (got '%s')", val);
+            a->fail_millable = any || mil;
+            a->fail_coupled = any || cou;
         } else if (!strcmp(s, "--set")) {
             if (!cli_add_set(&a->sets, cmd, val))
                 return EXIT_USAGE;
@@ -376,7 +390,8 @@ int cmd_check(int argc, char **argv)
         print_json(&a, model, radius, &m, &c, secs);
     else
         print_text(&a, model, radius, &m, &c, secs);
-    rc = EXIT_OK_;
+    /* like a linter: a failed verdict is a failed run, unless --fail-on says otherwise */
+    rc = (a.fail_millable && !m.millable) || (a.fail_coupled && !c.coupled) ? EXIT_FAIL : EXIT_OK_;
 done:
     mg_mill_report_free(&m);
     mg_coupling_free(&c);

@@ -40,10 +40,18 @@ out=$("$MIGUMI" help check 2>&1); check "help check" 0 $?
 contains "help check usage" "$out" "usage: migumi check"
 
 # text report: MO overlap (4 - pi) r^2 L = 173.066 mm^3
-out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo 2>&1); check "check mo" 0 $?
+# (MO leaves the peg not coupled: check exits 1 like a linter; --fail-on chooses the test)
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo 2>&1); check "check mo (not coupled)" 1 $?
 contains "mo overlap" "$out" "173.066"
 contains "mo millable" "$out" "millability (eps 0.01 mm): millable"
 contains "mo not coupled" "$out" "coupled   no"
+"$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo --fail-on millable >/dev/null 2>&1
+check "check mo --fail-on millable (it is millable)" 0 $?
+"$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo --fail-on coupled >/dev/null 2>&1
+check "check mo --fail-on coupled" 1 $?
+"$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method mo --fail-on none >/dev/null 2>&1
+check "check mo --fail-on none" 0 $?
+out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --fail-on sometimes 2>&1); check "check --fail-on bogus" 2 $?
 
 # JSON fields
 out=$("$MIGUMI" check "$TMP/peg.mxg" -r 3.175 --method odf --json 2>&1); check "check odf --json" 0 $?
@@ -94,7 +102,9 @@ fi
 for m in mo odf dogbone tbone; do
     out=$("$MIGUMI" baseline "$TMP/peg.mxg" -r 3.175 --method $m -o "$TMP/$m.mxg" 2>&1); check "baseline $m" 0 $?
     [ -s "$TMP/$m.mxg" ]; check "baseline $m wrote a file" 0 $?
-    out=$("$MIGUMI" check "$TMP/$m.mxg" -r 3.175 --exact 2>&1); check "check the $m output" 0 $?
+    want=0
+    [ $m = mo ] && want=1 # millable, not coupled
+    out=$("$MIGUMI" check "$TMP/$m.mxg" -r 3.175 --exact 2>&1); check "check the $m output" $want $?
 done
 out=$("$MIGUMI" check "$TMP/odf.mxg" -r 3.175 --exact --json 2>&1)
 contains "odf file is coupled" "$out" '"coupled": true'
@@ -106,7 +116,7 @@ contains "dogbone file has no overlap" "$out" '"overlap_mm3": 0.0'
 J="$SRC/joints/koshikake-ari-tsugi.mxg"
 if [ -f "$J" ]; then
     t0=$(date +%s.%N)
-    out=$("$MIGUMI" check "$J" --json 2>&1); check "check koshikake --json" 0 $?
+    out=$("$MIGUMI" check "$J" --json --fail-on none 2>&1); check "check koshikake --json" 0 $?
     t1=$(date +%s.%N)
     contains "koshikake report" "$out" '"violation_mm3"'
     el=$(echo "$t1 - $t0" | bc)
