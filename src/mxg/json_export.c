@@ -101,13 +101,20 @@ static mg_buf *key(ectx *x, size_t i, const char *k)
     return b;
 }
 
-/* A length in mm, in the unit of the file; one past +-MG_MAX_LENGTH (which no reader
- * accepts) fails the export. */
+/* A length in mm, in the unit of the file. The model's coordinates are within
+ * +-MG_MAX_LENGTH; sizes and heights derived from them (a box's size, a cut extended to
+ * the stock's extent) within a few times that; anything larger no reader accepts, so it
+ * fails the export (the importer checks the model it rebuilds against the limit). */
+static void put_len_within(ectx *x, mg_buf *b, double v, double limit)
+{
+    if (isfinite(v) && !(fabs(v) <= limit))
+        efail(x, MG_ERR_INPUT, "a length exceeds the limit of +-1000000 mm that the reader accepts");
+    put_num(x, b, v / x->unit);
+}
+
 static void put_len(ectx *x, mg_buf *b, double v)
 {
-    if (isfinite(v) && !(fabs(v) <= MG_MAX_LENGTH))
-        efail(x, MG_ERR_INPUT, "a coordinate exceeds the limit of +-1000000 mm that the reader accepts");
-    put_num(x, b, v / x->unit);
+    put_len_within(x, b, v, 4 * MG_MAX_LENGTH);
 }
 
 /* A float in the legacy 1-element-array encoding; `len` divides by the unit. */
@@ -199,9 +206,9 @@ static size_t profile(ectx *x, const mg_csg *c, int depth)
         for (size_t k = 0; k < c->loop.n; k++) {
             const mg_vertex *v = &c->loop.v[k];
             mg_buf_append(b, k ? ", [" : "[", k ? 3 : 1);
-            put_len(x, b, v->x);
+            put_len_within(x, b, v->x, MG_MAX_LENGTH); /* a profile vertex: a model coordinate */
             mg_buf_append(b, ", ", 2);
-            put_len(x, b, v->y);
+            put_len_within(x, b, v->y, MG_MAX_LENGTH);
             mg_buf_append(b, ", ", 2);
             put_num(x, b, v->bulge);
             mg_buf_append(b, "]", 1);

@@ -16,7 +16,7 @@ typedef struct mg_rng { uint64_t s; } mg_rng;
 uint64_t mg_rng_next(mg_rng *r);
 double mg_rng_uniform(mg_rng *r, double lo, double hi);
 
-/* Paths: MG_SOURCE_DIR, MG_BINARY_DIR, MG_SHARED_DIR, MG_CLI_PATH are compile definitions. */
+/* Paths: MG_SOURCE_DIR, MG_BINARY_DIR, MG_CLI_PATH are compile definitions. */
 /* Join dir and name into a static-lifetime buffer owned by the caller (cap bytes). */
 const char *mg_test_path(char *buf, size_t cap, const char *dir, const char *name);
 /* Run a shell command, capture stdout+stderr into *out (malloc'd), return exit status. */
