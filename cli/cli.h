@@ -15,6 +15,7 @@
 #define CLI_MAX_VOXELS 2048           /* check/bench --voxels */
 #define CLI_MAX_VOXEL_SAMPLES 8       /* check --voxel-samples */
 #define CLI_VOXEL_BUDGET 4194304L     /* check: voxels^2 * voxel-samples^2 (16 x the default) */
+#define CLI_MAX_ITERATIONS 100000     /* optimize/bench --iterations (400 x the default) */
 
 /* Exit codes. */
 enum { EXIT_OK_ = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BADINPUT = 3 };

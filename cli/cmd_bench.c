@@ -835,7 +835,7 @@ int cmd_bench(int argc, char **argv)
                 return cli_usage_error("bench", "--voxels needs an integer in [4, %d] (the check budget "
                                        "at the default --voxel-samples)", CLI_MAX_VOXELS / 2);
         } else if (!strcmp(a, "--iterations")) {
-            if (!has || !cli_parse_int(argv[++i], 1, 100000, &ba.iterations))
+            if (!has || !cli_parse_int(argv[++i], 1, CLI_MAX_ITERATIONS, &ba.iterations))
                 return cli_usage_error("bench", "--iterations needs an integer in [1, 100000]");
         } else if (!strcmp(a, "--init")) {
             if (!has || (strcmp(argv[i + 1], "flip") && strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf")))

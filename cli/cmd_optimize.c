@@ -158,9 +158,10 @@ int cmd_optimize(int argc, char **argv)
             }
         } else if (!strcmp(a, "--iterations")) {
             double v;
-            if (!has || !cli_parse_double(argv[++i], &v) || v < 0 || v > 1e6 || v != floor(v)) {
+            if (!has || !cli_parse_double(argv[++i], &v) || v < 0 || v > CLI_MAX_ITERATIONS || v != floor(v)) {
                 cli_sets_free(&sets);
-                return cli_usage_error("optimize", "--iterations expects a whole number >= 0");
+                return cli_usage_error("optimize", "--iterations expects a whole number in [0, %d]",
+                                       CLI_MAX_ITERATIONS);
             }
             o.iterations = (int)v;
         } else if (!strcmp(a, "--lr")) {
