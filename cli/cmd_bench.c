@@ -364,8 +364,10 @@ int cmd_gallery(int argc, char **argv)
             mdpath = argv[++i];
         } else if (!strcmp(a, "--size")) {
             char tail = 0;
-            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 32 || h < 16 || w > 8192 || h > 8192)
-                return cli_usage_error("gallery", "--size needs WxH (W in [32, 8192], H in [16, 8192])");
+            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 32 || h < 16 ||
+                w > CLI_MAX_IMAGE_SIDE || h > CLI_MAX_IMAGE_SIDE || (long)w * h > CLI_MAX_IMAGE_PIXELS)
+                return cli_usage_error("gallery", "--size needs WxH (W in [32, %d], H in [16, %d], W*H <= %ld)",
+                                       CLI_MAX_IMAGE_SIDE, CLI_MAX_IMAGE_SIDE, CLI_MAX_IMAGE_PIXELS);
         } else if (!strcmp(a, "--no-validate")) {
             validate = false;
         } else {
