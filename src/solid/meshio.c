@@ -5,7 +5,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <unistd.h>
 #include <zip.h>
 
 static void tri_pts(const mg_mesh *m, size_t t, mg_vec3 p[3])
@@ -206,6 +205,9 @@ static const char RELS_XML[] =
     "Type=\"http://schemas.microsoft.com/3dmanufacturing/2013/01/3dmodel\"/>"
     "</Relationships>\n";
 
+/* DOS date fields: (year - 1980) << 9 | month << 5 | day. */
+#define DOS_1980_01_01 ((0 << 9) | (1 << 5) | 1)
+
 /* Read the whole of a closed in-memory zip source into *out. */
 static mg_status zip_source_bytes(zip_source_t *src, mg_buf *out, const char *path, mg_error *err)
 {
@@ -252,11 +254,9 @@ static mg_status zip_to_file(const mg_buf *model, const char *path, mg_error *er
     for (int i = 0; i < 3 && st == MG_OK; i++) {
         zip_source_t *e = zip_source_buffer(za, ents[i].data, ents[i].len, 0);
         zip_int64_t idx = e ? zip_file_add(za, ents[i].name, e, ZIP_FL_OVERWRITE | ZIP_FL_ENC_UTF_8) : -1;
-        if (idx < 0) {
-            if (e)
-                zip_source_free(e);
-        }
-        if (idx < 0 || zip_file_set_dostime(za, (zip_uint64_t)idx, 0, (0 << 9) | (1 << 5) | 1, 0) < 0)
+        if (idx < 0 && e)
+            zip_source_free(e);
+        if (idx < 0 || zip_file_set_dostime(za, (zip_uint64_t)idx, 0, DOS_1980_01_01, 0) < 0)
             st = mg_fail(err, MG_ERR_IO, path, 0, 0, "cannot add %s to 3MF: %s", ents[i].name,
                          zip_strerror(za));
     }
