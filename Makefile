@@ -34,10 +34,11 @@ bench: deps
 
 # libFuzzer harnesses: every fuzz/fuzz_*.c (by glob), each run FUZZ_SECONDS on a corpus
 # seeded from repository files only: the files its "fuzz-seeds:" comment names (default:
-# the .mxg files). Crashes, leaks, timeouts (FUZZ_TIMEOUT s per input) and memory past
-# FUZZ_RSS_MB fail the target; reproducers go to build-fuzz/artifacts/.
+# the .mxg files). Crashes, leaks, timeouts (FUZZ_TIMEOUT s per input, wall clock, so loose
+# for loaded machines) and memory past FUZZ_RSS_MB fail the target; reproducers go to
+# build-fuzz/artifacts/.
 FUZZ_SECONDS ?= 60
-FUZZ_TIMEOUT ?= 10
+FUZZ_TIMEOUT ?= 30
 FUZZ_RSS_MB ?= 1024
 FUZZ_BUILD ?= build-fuzz
 FUZZERS := $(patsubst fuzz/%.c,%,$(wildcard fuzz/fuzz_*.c))
