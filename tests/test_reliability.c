@@ -191,7 +191,9 @@ static void test_xor_chain_refused(void **state)
         assert_true(mg_shape_area(&s) > 0 && mg_shape_area(&s) <= 30 * 100.0);
     else
         assert_fails_with(st, MG_ERR_INPUT, &e, "profile too complex");
-    assert_true(dt < 30.0); /* loose: sanitizer builds on a shared machine */
+    /* about 1 s in a plain build; loose for sanitizer builds on a loaded machine */
+    if (dt > 120.0)
+        fail_msg("xor chain took %.1f s to refuse", dt);
     mg_shape_free(&s);
     mg_csg_free(c);
 }

@@ -17,7 +17,7 @@ J="$SRC/joints/ari-tsugi.mxg"
 # bounded: COMMAND... under a 2 GiB address-space cap (sanitizers reserve more, so the
 # cap applies to plain builds) and a 60 s timeout (loose: sanitizer build, shared machine)
 bounded() {
-    if [ -n "${ASAN_OPTIONS:-}" ] && ldd "$MIGUMI" 2>/dev/null | grep -q asan; then
+    if grep -qa __asan_init "$MIGUMI"; then
         timeout 60 "$@"
     else
         (ulimit -v 2097152; timeout 60 "$@")
