@@ -12,9 +12,11 @@
 #define CLI_MAX_RESOLUTION 512        /* mesh/render --resolution */
 #define CLI_MAX_IMAGE_SIDE 4096       /* render --size W or H */
 #define CLI_MAX_IMAGE_PIXELS 8388608L /* render --size W * H (4096 x 2048) */
-#define CLI_MAX_VOXELS 2048           /* check/bench --voxels */
+#define CLI_MAX_VOXELS 1024           /* check --voxels */
 #define CLI_MAX_VOXEL_SAMPLES 8       /* check --voxel-samples */
-#define CLI_VOXEL_BUDGET 4194304L     /* check: voxels^2 * voxel-samples^2 (16 x the default) */
+#define CLI_VOXEL_BUDGET 1024L        /* check: voxels * voxel-samples (the voxel pass costs
+                                       * (voxels * samples)^3 sample points, here 8 x the
+                                       * default 256 * 2; memory grows as voxels^2) */
 #define CLI_MAX_ITERATIONS 100000     /* optimize/bench --iterations (400 x the default) */
 
 /* Exit codes. */

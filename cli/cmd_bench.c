@@ -833,9 +833,9 @@ int cmd_bench(int argc, char **argv)
             if (!has || !cli_parse_double(argv[++i], &ba.tau) || !(ba.tau > 0))
                 return cli_usage_error("bench", "--tau needs a volume > 0 in mm^3");
         } else if (!strcmp(a, "--voxels")) {
-            if (!has || !cli_parse_int(argv[++i], 4, CLI_MAX_VOXELS / 2, &ba.voxels))
+            if (!has || !cli_parse_int(argv[++i], 4, (int)CLI_VOXEL_BUDGET / MG_VOXEL_SAMPLES_DEFAULT, &ba.voxels))
                 return cli_usage_error("bench", "--voxels needs an integer in [4, %d] (the check budget "
-                                       "at the default --voxel-samples)", CLI_MAX_VOXELS / 2);
+                                       "at the default --voxel-samples)", (int)CLI_VOXEL_BUDGET / MG_VOXEL_SAMPLES_DEFAULT);
         } else if (!strcmp(a, "--iterations")) {
             if (!has || !cli_parse_int(argv[++i], 1, CLI_MAX_ITERATIONS, &ba.iterations))
                 return cli_usage_error("bench", "--iterations needs an integer in [1, 100000]");

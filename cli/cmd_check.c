@@ -34,7 +34,8 @@ const char *const help_check =
     "  --state K       assembly state key (default 0, assembled)\n"
     "  --tau T         coupling threshold in mm^3 (default 135)\n"
     "  --eps E         millability threshold in mm (default 0.01)\n"
-    "  --voxels N      voxel cells across the smallest extent (default 256)\n"
+    "  --voxels N      voxel cells across the smallest extent (default 256, at most 1024;\n"
+    "                  N * K at most 1024: the cost grows as (N * K)^3)\n"
     "  --voxel-samples K  sample points per voxel and axis: K^3 stratified points give\n"
     "                  each voxel its occupied fraction (default 2); 1 = the paper's\n"
     "                  cell-centre protocol\n"
@@ -148,11 +149,11 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
         return cli_usage_error(cmd, "missing FILE");
     long nv = a->voxels ? a->voxels : MG_VOXELS_DEFAULT;
     long ns = a->voxel_samples ? a->voxel_samples : MG_VOXEL_SAMPLES_DEFAULT;
-    if (nv * nv * ns * ns > CLI_VOXEL_BUDGET)
+    if (nv * ns > CLI_VOXEL_BUDGET)
         return cli_usage_error(cmd,
-                               "--voxels %ld with --voxel-samples %ld costs %ld (voxels^2 * samples^2), "
-                               "more than the budget of %ld (e.g. --voxels 1024 --voxel-samples 2)",
-                               nv, ns, nv * nv * ns * ns, CLI_VOXEL_BUDGET);
+                               "--voxels %ld with --voxel-samples %ld: voxels * samples = %ld, more "
+                               "than the budget of %ld (e.g. --voxels 512 --voxel-samples 2)",
+                               nv, ns, nv * ns, CLI_VOXEL_BUDGET);
     if (baseline) {
         if (!a->have_method || a->method == MG_METHOD_DESIGN)
             return cli_usage_error(cmd, "--method mo|odf|dogbone|tbone is required");

@@ -60,8 +60,8 @@ contains "mesh-empty-part says why" "$out" "error:"
 # D6: option values past their documented maxima are refused at once
 t0=$(date +%s.%N)
 out=$("$MIGUMI" check "$J" --voxels 4096 --voxel-samples 8 2>&1); check "check --voxels 4096 --voxel-samples 8" 2 $?
-out=$("$MIGUMI" check "$J" --voxels 2048 --voxel-samples 8 2>&1); check "check voxel budget" 2 $?
-contains "voxel budget named" "$out" "budget of 4194304"
+out=$("$MIGUMI" check "$J" --voxels 1024 --voxel-samples 2 2>&1); check "check voxel budget" 2 $?
+contains "voxel budget named" "$out" "budget of 1024"
 out=$("$MIGUMI" render "$J" --size 8192x8192 --resolution 2000 -o "$TMP/big.png" 2>&1); check "render 8192x8192" 2 $?
 out=$("$MIGUMI" render "$J" --size 4096x4096 -o "$TMP/big.png" 2>&1); check "render pixel budget" 2 $?
 contains "pixel budget named" "$out" "budget of 8388608"
