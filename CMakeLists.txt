@@ -77,7 +77,7 @@ set(MG_EXT_LIBS_EARLY PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::Open
 mg_module(common LIBS ${M_LIB})
 mg_module(geom2 DEPS common)
 mg_module(mxg DEPS geom2 LIBS PkgConfig::JANSSON)
-mg_module(eval DEPS mxg)
+mg_module(eval DEPS mxg LIBS OpenMP::OpenMP_C)
 mg_module(solid DEPS eval LIBS PkgConfig::LIBZIP OpenMP::OpenMP_C)
 mg_module(analysis DEPS eval HEADERS dataset.h LIBS OpenMP::OpenMP_C)
 mg_module(optimize DEPS analysis LIBS OpenMP::OpenMP_C)
@@ -171,7 +171,6 @@ if(BUILD_TESTING)
     target_compile_definitions(${name} PRIVATE
       MG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       MG_BINARY_DIR="${CMAKE_BINARY_DIR}"
-      MG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
       MG_CLI_PATH="$<TARGET_FILE:migumi>")
     target_link_libraries(${name} PRIVATE migumi_static PkgConfig::CMOCKA)
     if(GEOS_FOUND)

@@ -364,8 +364,10 @@ int cmd_gallery(int argc, char **argv)
             mdpath = argv[++i];
         } else if (!strcmp(a, "--size")) {
             char tail = 0;
-            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 32 || h < 16 || w > 8192 || h > 8192)
-                return cli_usage_error("gallery", "--size needs WxH (W in [32, 8192], H in [16, 8192])");
+            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 32 || h < 16 ||
+                w > CLI_MAX_IMAGE_SIDE || h > CLI_MAX_IMAGE_SIDE || (long)w * h > CLI_MAX_IMAGE_PIXELS)
+                return cli_usage_error("gallery", "--size needs WxH (W in [32, %d], H in [16, %d], W*H <= %ld)",
+                                       CLI_MAX_IMAGE_SIDE, CLI_MAX_IMAGE_SIDE, CLI_MAX_IMAGE_PIXELS);
         } else if (!strcmp(a, "--no-validate")) {
             validate = false;
         } else {
@@ -819,8 +821,8 @@ int cmd_bench(int argc, char **argv)
             continue;
         }
         if (!strcmp(a, "-r") || !strcmp(a, "--radius")) {
-            if (!has || !cli_parse_double(argv[++i], &ba.radius) || !(ba.radius > 0))
-                return cli_usage_error("bench", "%s needs a radius > 0 in mm", a);
+            if (!has || !cli_parse_radius(argv[++i], &ba.radius) || !(ba.radius > 0))
+                return cli_usage_error("bench", "%s needs a radius in (0, %g] mm", a, MG_MAX_RADIUS);
         } else if (!strcmp(a, "--methods")) {
             if (!has || !parse_methods(argv[++i], ba.want))
                 return cli_usage_error("bench", "--methods needs a list of design,mo,odf,dogbone,tbone,ours");
@@ -831,10 +833,11 @@ int cmd_bench(int argc, char **argv)
             if (!has || !cli_parse_double(argv[++i], &ba.tau) || !(ba.tau > 0))
                 return cli_usage_error("bench", "--tau needs a volume > 0 in mm^3");
         } else if (!strcmp(a, "--voxels")) {
-            if (!has || !cli_parse_int(argv[++i], 4, 4096, &ba.voxels))
-                return cli_usage_error("bench", "--voxels needs an integer in [4, 4096]");
+            if (!has || !cli_parse_int(argv[++i], 4, (int)CLI_VOXEL_BUDGET / MG_VOXEL_SAMPLES_DEFAULT, &ba.voxels))
+                return cli_usage_error("bench", "--voxels needs an integer in [4, %d] (the check budget "
+                                       "at the default --voxel-samples)", (int)CLI_VOXEL_BUDGET / MG_VOXEL_SAMPLES_DEFAULT);
         } else if (!strcmp(a, "--iterations")) {
-            if (!has || !cli_parse_int(argv[++i], 1, 100000, &ba.iterations))
+            if (!has || !cli_parse_int(argv[++i], 1, CLI_MAX_ITERATIONS, &ba.iterations))
                 return cli_usage_error("bench", "--iterations needs an integer in [1, 100000]");
         } else if (!strcmp(a, "--init")) {
             if (!has || (strcmp(argv[i + 1], "flip") && strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf")))
