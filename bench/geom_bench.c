@@ -1,7 +1,7 @@
 /* geom_bench — morphological opening (erode then dilate by the bit radius) of fixed
  * profiles by the exact geom2 kernel and by GEOS buffer(buffer(P, -r), r) at 8 and 32
- * quadrant segments, in the same run: time per call, the ratio GEOS/migumi and the area
- * error of each against the exact area.
+ * quadrant segments, in the same run: CPU time per call, the ratio GEOS/migumi and the
+ * area error of each against the exact area.
  *
  *   usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]
  *          geom_bench --scaling [--max N]      (families at 1k, 10k, 100k vertices)
@@ -41,10 +41,12 @@ static double urand(double lo, double hi)
     return lo + (hi - lo) * ((double)(z >> 11) * (1.0 / 9007199254740992.0));
 }
 
+/* Process CPU time: the benchmark machine is shared, wall time is noise (both kernels
+ * run on one thread). */
 static double now(void)
 {
     struct timespec ts;
-    clock_gettime(CLOCK_MONOTONIC, &ts);
+    clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
     return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
 }
 
@@ -307,6 +309,7 @@ static void comb_n(mg_shape *s, size_t n)
 
 static void make_family(const char *fam, size_t n, mg_shape *s)
 {
+    rng_state = 0x6d6967756d69ULL ^ (uint64_t)n; /* the same shape for (family, n) in every mode */
     if (!strcmp(fam, "star"))
         ring(s, n, 4.0, 0.0);
     else if (!strcmp(fam, "polyarc"))

@@ -330,8 +330,10 @@ static int loop_depth(const mg_shape *s, size_t i, double tol)
  * CW), assuming the loops do not cross. The depth parities come from ray crossings in a
  * tree over all segments (O(n log n) in all). */
 mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n, size_t *cap,
-                              mg_error *err)
+                              bvh *tree, mg_error *err)
 {
+    if (tree)
+        *tree = (bvh){0};
     size_t n0 = *n;
     mg_status st = gsegs_from_loops(s->loops, s->n, tag, out, n, cap, err);
     if (st != MG_OK || *n == n0)
@@ -357,7 +359,13 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
     st = bvh_build(&t, g, ng, err);
     if (st == MG_OK)
         (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * mg_scale_of_loops(s->loops, s->n), s->n, odd);
-    bvh_free(&t);
+    /* per segment: its index after the reversals below (the tree is kept for the
+     * caller: reversing a loop permutes its segments but keeps every node's set) */
+    size_t *map = tree && st == MG_OK ? malloc((ng + 1) * sizeof *map) : NULL;
+    if (tree && st == MG_OK && !map)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t k = 0; map && k < ng; k++)
+        map[k] = k;
     for (size_t k = 0; st == MG_OK && k < ng;) {
         size_t e = k;
         int li = g[k].loop;
@@ -366,6 +374,8 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
         bool want_ccw = !odd[li];
         if ((area[li] > 0) != want_ccw) {
             /* reverse the loop's segments */
+            for (size_t q = k; map && q < e; q++)
+                map[q] = k + e - 1 - q;
             for (size_t q = 0; q < (e - k) / 2; q++) {
                 gseg x = g[k + q];
                 g[k + q] = g[e - 1 - q];
@@ -380,6 +390,14 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
         }
         k = e;
     }
+    if (map) {
+        for (size_t i = 0; i < t.nsegs; i++)
+            t.idx[i] = (int32_t)map[t.idx[i]];
+        *tree = t;
+        t = (bvh){0};
+    }
+    bvh_free(&t);
+    free(map);
     free(odd);
     free(area);
     return st;

@@ -46,10 +46,11 @@ static mg_bbox2 bb_of(const bvh *t, int32_t start, int32_t count)
     mg_bbox2 bb = {INFINITY, INFINITY, -INFINITY, -INFINITY};
     for (int32_t i = start; i < start + count; i++) {
         const mg_bbox2 *b = &t->segs[t->idx[i]].bb;
-        bb.minx = fmin(bb.minx, b->minx);
-        bb.miny = fmin(bb.miny, b->miny);
-        bb.maxx = fmax(bb.maxx, b->maxx);
-        bb.maxy = fmax(bb.maxy, b->maxy);
+        /* plain comparisons: fmin/fmax are library calls here */
+        bb.minx = b->minx < bb.minx ? b->minx : bb.minx;
+        bb.miny = b->miny < bb.miny ? b->miny : bb.miny;
+        bb.maxx = b->maxx > bb.maxx ? b->maxx : bb.maxx;
+        bb.maxy = b->maxy > bb.maxy ? b->maxy : bb.maxy;
     }
     return bb;
 }

@@ -135,9 +135,10 @@ bool loops_depth_parity(const gseg *g, size_t ng, const bvh *t, double tol, size
                         unsigned char *odd);
 
 /* Segments of a shape with every loop re-oriented by its nesting depth (outer CCW,
- * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. */
+ * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. With
+ * tree non-NULL, *tree gets a BVH over the new segments (*out + the old *n). */
 mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n, size_t *cap,
-                              mg_error *err);
+                              bvh *tree, mg_error *err);
 
 /* CSG evaluation to a bounded shape or the complement of one (*neg). */
 mg_status csg_eval_signed(const mg_csg *c, mg_shape *out, bool *neg, mg_error *err);

@@ -146,14 +146,11 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
     gseg *g = NULL, *raw = NULL;
     size_t ng = 0, cap = 0, nr = 0, rcap = 0;
     bvh orig = {0};
-    mg_status st = shape_oriented_segs(s, 0, &g, &ng, &cap, err);
+    mg_status st = shape_oriented_segs(s, 0, &g, &ng, &cap, &orig, err);
     if (st != MG_OK || ng == 0)
         goto done;
     double S = fmax(mg_scale_of_loops(s->loops, s->n), fabs(d));
     double tol = MG_TOL_REL * S;
-    st = bvh_build(&orig, g, ng, err);
-    if (st != MG_OK)
-        goto done;
     rcap = 2 * ng + 16;
     raw = malloc(rcap * sizeof *raw);
     if (!raw) {
