@@ -388,12 +388,83 @@ static void test_boolean_fast_paths(void **state)
     mg_shape_free(&Acw);
 }
 
+/* ---- normalisation of input that is already normal: the same loops, oriented ---- */
+static bool same_loop_set(const mg_loop *a, const mg_loop *b, bool any_start)
+{
+    /* b is a (as a set of directed segments), up to the starting vertex if any_start */
+    if (a->n != b->n)
+        return false;
+    for (size_t s = 0; s < (any_start ? b->n : 1); s++) {
+        bool ok = true;
+        for (size_t i = 0; ok && i < a->n; i++) {
+            const mg_vertex *x = &a->v[i], *y = &b->v[(i + s) % b->n];
+            ok = x->x == y->x && x->y == y->y && x->bulge == y->bulge;
+        }
+        if (ok)
+            return true;
+    }
+    return false;
+}
+
+static void test_normal_input(void **state)
+{
+    (void)state;
+    mg_rng g = {99};
+    for (int k = 0; k < 200; k++) {
+        mg_shape S = {NULL, 0}, R = {NULL, 0}, R2 = {NULL, 0};
+        double sc;
+        random_shape(&g, &S, &sc); /* normalised by the arrangement */
+        /* again: certified normal, the loops come back unchanged (same first vertex:
+         * no arrangement ran) */
+        assert_int_equal(mg_shape_from_loops(S.loops, S.n, &R, NULL), MG_OK);
+        assert_int_equal(R.n, S.n);
+        for (size_t i = 0; i < S.n; i++)
+            assert_true(same_loop_set(&S.loops[i], &R.loops[i], false));
+        /* every loop reversed: oriented back */
+        for (size_t i = 0; i < R.n; i++) {
+            mg_loop *l = &R.loops[i];
+            for (size_t a = 0, b = l->n - 1; a < b; a++, b--) {
+                mg_vertex t = l->v[a];
+                l->v[a] = l->v[b];
+                l->v[b] = t;
+            }
+            double b0 = l->v[0].bulge;
+            for (size_t q = 0; q + 1 < l->n; q++)
+                l->v[q].bulge = -l->v[q + 1].bulge;
+            l->v[l->n - 1].bulge = -b0;
+        }
+        assert_int_equal(mg_shape_from_loops(R.loops, R.n, &R2, NULL), MG_OK);
+        assert_int_equal(R2.n, S.n);
+        for (size_t i = 0; i < S.n; i++)
+            assert_true(same_loop_set(&S.loops[i], &R2.loops[i], true));
+        mg_shape_free(&S);
+        mg_shape_free(&R);
+        mg_shape_free(&R2);
+    }
+    /* not normal: a bow tie (crossing) and a square with collinear overlapping loops */
+    const mg_vertex bow[4] = {{0, 0, 0}, {2, 2, 0}, {2, 0, 0}, {0, 2, 0}};
+    const mg_vertex sq[4] = {{0, 0, 0}, {2, 0, 0}, {2, 2, 0}, {0, 2, 0}};
+    mg_shape B = {NULL, 0}, R = {NULL, 0};
+    add(&B, bow, 4);
+    assert_int_equal(mg_shape_from_loops(B.loops, B.n, &R, NULL), MG_OK);
+    assert_int_equal(R.n, 2);
+    assert_near(mg_shape_area(&R), 2, 1e-12);
+    mg_shape_free(&R);
+    mg_shape_free(&B);
+    add(&B, sq, 4);
+    add(&B, sq, 4); /* even-odd: the two copies cancel */
+    assert_int_equal(mg_shape_from_loops(B.loops, B.n, &R, NULL), MG_OK);
+    assert_int_equal(R.n, 0);
+    mg_shape_free(&R);
+    mg_shape_free(&B);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_seg),           cmocka_unit_test(test_boundary_cases),
         cmocka_unit_test(test_points),        cmocka_unit_test(test_lines),
-        cmocka_unit_test(test_boolean_fast_paths),
+        cmocka_unit_test(test_boolean_fast_paths), cmocka_unit_test(test_normal_input),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
