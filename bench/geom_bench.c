@@ -82,18 +82,11 @@ static double vertex_angle(mg_vertex p, double qx, double qy, mg_vertex r)
     return fabs(atan2(ax * by - ay * bx, ax * bx + ay * by));
 }
 
-/* Star polygon around the origin; with arcs, each arc stays in its own triangle (inward)
- * or wedge (outward) so the loop stays simple. */
-static void star(mg_vertex *v, size_t n, double R, double rmin, double arc_prob)
+/* Turn a fraction of the edges of a star-shaped polygon around the origin into arcs,
+ * each staying in its own triangle (inward) or wedge (outward) so the loop stays
+ * simple. */
+static void add_arcs(mg_vertex *v, size_t n, double arc_prob)
 {
-    double a0 = urand(0, 2 * MG_PI);
-    for (size_t i = 0; i < n; i++) {
-        double th = a0 + 2 * MG_PI * ((double)i + urand(-0.3, 0.3)) / (double)n;
-        double rho = R * urand(rmin, 1.0);
-        v[i].x = rho * cos(th);
-        v[i].y = rho * sin(th);
-        v[i].bulge = 0.0;
-    }
     for (size_t i = 0; i < n && arc_prob > 0; i++) {
         size_t j = (i + 1) % n;
         if (urand(0, 1) >= arc_prob)
@@ -107,6 +100,20 @@ static void star(mg_vertex *v, size_t n, double R, double rmin, double arc_prob)
     }
 }
 
+/* Star polygon around the origin, arcs on a fraction of its edges. */
+static void star(mg_vertex *v, size_t n, double R, double rmin, double arc_prob)
+{
+    double a0 = urand(0, 2 * MG_PI);
+    for (size_t i = 0; i < n; i++) {
+        double th = a0 + 2 * MG_PI * ((double)i + urand(-0.3, 0.3)) / (double)n;
+        double rho = R * urand(rmin, 1.0);
+        v[i].x = rho * cos(th);
+        v[i].y = rho * sin(th);
+        v[i].bulge = 0.0;
+    }
+    add_arcs(v, n, arc_prob);
+}
+
 static double star_profile(mg_shape *s)
 {
     mg_vertex v[200];
@@ -115,15 +122,15 @@ static double star_profile(mg_shape *s)
     return NAN; /* no closed form: the kernel's result is the reference */
 }
 
-static double comb_profile(mg_shape *s)
+/* A comb of `teeth` teeth on a base 10 mm high, alternately wider and thinner than 2r
+ * (the rightmost wide), gaps 0.5-6 mm: tooth widths, heights and cells (tooth + gap on
+ * its left) in tw, th, cell; the loop's 2 + 4 teeth vertices in v. Returns the width. */
+static double comb_build(size_t teeth, double *cell, double *tw, double *th, mg_vertex *v)
 {
-    const size_t teeth = 500;
     const double base = 10.0, d = 2 * BIT_R;
-    mg_vertex *v = malloc((2 + 4 * teeth) * sizeof *v);
-    double *cell = malloc(teeth * sizeof *cell), *tw = malloc(teeth * sizeof *tw), *th = malloc(teeth * sizeof *th);
     double total = 0.0;
     for (size_t t = 0; t < teeth; t++) {
-        bool wide = (t % 2 == 0) || t + 1 == teeth; /* the rightmost tooth is wide */
+        bool wide = (t % 2 == 0) || t + 1 == teeth;
         tw[t] = wide ? d * urand(1.1, 3.0) : d * urand(0.2, 0.9);
         cell[t] = tw[t] + urand(0.5, 6.0); /* gap on the tooth's left */
         th[t] = urand(d + 1.0, 30.0);
@@ -132,15 +139,27 @@ static double comb_profile(mg_shape *s)
     size_t k = 0;
     v[k++] = (mg_vertex){0, 0, 0};
     v[k++] = (mg_vertex){total, 0, 0};
-    double xr = total, area = total * base;
-    double exact = 0.0;
+    double xr = total;
     for (size_t t = teeth; t-- > 0;) {
         double xl = xr - cell[t], xt = xr - tw[t];
         v[k++] = (mg_vertex){xr, base + th[t], 0};
         v[k++] = (mg_vertex){xt, base + th[t], 0};
         v[k++] = (mg_vertex){xt, base, 0};
         v[k++] = (mg_vertex){xl, base, 0};
-        area += tw[t] * th[t];
+        xr = xl;
+    }
+    return total;
+}
+
+static double comb_profile(mg_shape *s)
+{
+    const size_t teeth = 500;
+    const double base = 10.0, d = 2 * BIT_R;
+    mg_vertex *v = malloc((2 + 4 * teeth) * sizeof *v);
+    double *cell = malloc(teeth * sizeof *cell), *tw = malloc(teeth * sizeof *tw), *th = malloc(teeth * sizeof *th);
+    double total = comb_build(teeth, cell, tw, th, v);
+    double exact = 0.0;
+    for (size_t t = 0; t < teeth; t++) {
         if (tw[t] > d) {
             exact += tw[t] * th[t] - 2 * corner_loss(MG_PI / 2, BIT_R);
         } else {
@@ -149,10 +168,8 @@ static double comb_profile(mg_shape *s)
             double c = tw[t], h = sqrt(BIT_R * BIT_R - c * c / 4);
             exact += BIT_R * BIT_R * acos(h / BIT_R) - h * c / 2;
         }
-        xr = xl;
     }
-    add_loop(s, v, k);
-    (void)area;
+    add_loop(s, v, 2 + 4 * teeth);
     /* base with its three convex corners (bottom two, top-left), plus the wide teeth */
     exact += total * base - 3 * corner_loss(MG_PI / 2, BIT_R);
     free(v);
@@ -249,7 +266,7 @@ static size_t geos_points(const GEOSGeometry *g)
 /* ---- scaling families at constant feature size: the shape grows with n ---- */
 
 /* A ring of n vertices about 1.6 mm apart with radial jitter of +-amp mm; arcs on a
- * fraction of the edges (each kept inside its wedge, as star() does). */
+ * fraction of the edges. */
 static void ring(mg_shape *s, size_t n, double amp, double arc_prob)
 {
     mg_vertex *v = malloc(n * sizeof *v);
@@ -259,48 +276,19 @@ static void ring(mg_shape *s, size_t n, double amp, double arc_prob)
         double rho = R + urand(-amp, amp);
         v[i] = (mg_vertex){rho * cos(th), rho * sin(th), 0.0};
     }
-    for (size_t i = 0; i < n && arc_prob > 0; i++) {
-        size_t j = (i + 1) % n;
-        if (urand(0, 1) >= arc_prob)
-            continue;
-        double bi = vertex_angle(v[i], 0, 0, v[j]), bj = vertex_angle(v[j], 0, 0, v[i]);
-        bool inward = urand(0, 1) < 0.5;
-        double lim = inward ? fmin(bi, bj) : fmin(MG_PI - bi, MG_PI - bj);
-        lim = fmin(lim, 0.9 * MG_PI / 2);
-        double b = tan(urand(0.1, 0.9) * lim / 2);
-        v[i].bulge = inward ? -b : b;
-    }
+    add_arcs(v, n, arc_prob);
     add_loop(s, v, n);
     free(v);
 }
 
-/* A comb of about n / 4 teeth, alternately wider and thinner than 2r. */
+/* A comb of about n / 4 teeth (comb_build). */
 static void comb_n(mg_shape *s, size_t n)
 {
     size_t teeth = n / 4 > 1 ? n / 4 : 1;
-    const double base = 10.0, d = 2 * BIT_R;
     mg_vertex *v = malloc((2 + 4 * teeth) * sizeof *v);
-    double x = 0;
-    size_t k = 0;
-    v[k++] = (mg_vertex){0, 0, 0};
     double *cell = malloc(teeth * sizeof *cell), *tw = malloc(teeth * sizeof *tw), *th = malloc(teeth * sizeof *th);
-    for (size_t t = 0; t < teeth; t++) {
-        tw[t] = (t % 2 == 0) ? d * urand(1.1, 3.0) : d * urand(0.2, 0.9);
-        cell[t] = tw[t] + urand(0.5, 6.0);
-        th[t] = urand(d + 1.0, 30.0);
-        x += cell[t];
-    }
-    v[k++] = (mg_vertex){x, 0, 0};
-    double xr = x;
-    for (size_t t = teeth; t-- > 0;) {
-        double xl = xr - cell[t], xt = xr - tw[t];
-        v[k++] = (mg_vertex){xr, base + th[t], 0};
-        v[k++] = (mg_vertex){xt, base + th[t], 0};
-        v[k++] = (mg_vertex){xt, base, 0};
-        v[k++] = (mg_vertex){xl, base, 0};
-        xr = xl;
-    }
-    add_loop(s, v, k);
+    comb_build(teeth, cell, tw, th, v);
+    add_loop(s, v, 2 + 4 * teeth);
     free(v);
     free(cell);
     free(tw);

@@ -98,6 +98,17 @@ static void random_shape(mg_rng *g, mg_shape *out, double *scale)
     *scale = 12 * k;
 }
 
+/* A random shape and its index. */
+static mg_shape_index *prepared(mg_rng *g, mg_shape *S, double *sc)
+{
+    S->loops = NULL;
+    S->n = 0;
+    random_shape(g, S, sc);
+    mg_shape_index *ix = NULL;
+    assert_int_equal(mg_shape_index_new(S, &ix, NULL), MG_OK);
+    return ix;
+}
+
 static size_t failures;
 static void bad(const char *fmt, ...) __attribute__((format(printf, 1, 2)));
 static void bad(const char *fmt, ...)
@@ -128,11 +139,9 @@ static void test_points(void **state)
     mg_rng g = {4242};
     size_t checks = 0;
     for (int si = 0; si < 200; si++) {
-        mg_shape S = {NULL, 0};
+        mg_shape S;
         double sc;
-        random_shape(&g, &S, &sc);
-        mg_shape_index *ix = NULL;
-        assert_int_equal(mg_shape_index_new(&S, &ix, NULL), MG_OK);
+        mg_shape_index *ix = prepared(&g, &S, &sc);
         double tol = mg_shape_index_tol(ix);
         mg_bbox2 bb = mg_shape_index_bbox(ix), sb = mg_shape_bbox(&S);
         if (fabs(bb.minx - sb.minx) > tol || fabs(bb.maxy - sb.maxy) > tol)
@@ -173,11 +182,9 @@ static void test_lines(void **state)
     size_t checks = 0;
     mg_ivals iv = {0}, full = {0}, un = {0}, clip = {0}, win = {0};
     for (int si = 0; si < 200; si++) {
-        mg_shape S = {NULL, 0};
+        mg_shape S;
         double sc;
-        random_shape(&g, &S, &sc);
-        mg_shape_index *ix = NULL;
-        assert_int_equal(mg_shape_index_new(&S, &ix, NULL), MG_OK);
+        mg_shape_index *ix = prepared(&g, &S, &sc);
         mg_bbox2 sb = mg_shape_bbox(&S);
         for (int k = 0; k < 40; k++) {
             mg_vec2 p = {U(&g, sb.minx, sb.maxx), U(&g, sb.miny, sb.maxy)};
