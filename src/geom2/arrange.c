@@ -267,19 +267,28 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
     mg_status st = mg_loop_init(&l, np, err);
     if (st != MG_OK)
         return st;
+    double area = 0.0, per = 0.0; /* from the pieces' cached geometry */
     for (size_t k = 0; k < np; k++) {
         const dedge *e = &E[path[k]];
         const gseg *p = &A->pieces[e->piece];
-        mg_vec2 s = e->rev ? p->b : p->a;
+        mg_vec2 s = e->rev ? p->b : p->a, t = e->rev ? p->a : p->b;
         l.v[k].x = s.x;
         l.v[k].y = s.y;
         l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
+        area += 0.5 * (s.x * t.y - t.x * s.y);
+        per += mg_seg_length(p);
     }
-    for (size_t k = 0; k < np; k++)
-        if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol))
+    for (size_t k = 0; k < np; k++) {
+        if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol)) {
             l.v[k].bulge = 0.0;
+            continue;
+        }
+        const gseg *p = &A->pieces[E[path[k]].piece];
+        double th = E[path[k]].rev ? -p->sweep : p->sweep;
+        if (p->arc) /* the circular segment between chord and arc */
+            area += 0.5 * p->r * p->r * (th - sin(th));
+    }
     l.n = arr_simplify_loop(l.v, l.n, tol);
-    double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
     if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
         st = mg_shape_add_loop(out, &l, err);

@@ -134,6 +134,11 @@ mg_vec2 mg_seg_point(const gseg *s, double t)
     if (t >= 1)
         return s->b;
     if (s->arc) {
+        if (t == 0.5 && fabs(s->sweep) < 0.9 * MG_PI) {
+            /* the midpoint without trigonometry: along the bisector of the radii */
+            mg_vec2 u = vadd(vsub(s->a, s->c), vsub(s->b, s->c));
+            return vadd(s->c, vmul(u, s->r / vlen(u)));
+        }
         double ang = s->a0 + t * s->sweep;
         return v2(s->c.x + s->r * cos(ang), s->c.y + s->r * sin(ang));
     }
@@ -143,8 +148,14 @@ mg_vec2 mg_seg_point(const gseg *s, double t)
 mg_vec2 mg_seg_tangent(const gseg *s, double t)
 {
     if (s->arc) {
-        double ang = s->a0 + t * s->sweep;
         double k = s->sweep > 0 ? 1.0 : -1.0;
+        if (t == 0.0 || t == 1.0) { /* at an end: the radius turned a quarter */
+            mg_vec2 u = vsub(t == 0.0 ? s->a : s->b, s->c);
+            double L = vlen(u);
+            if (L > 0)
+                return v2(-u.y * k / L, u.x * k / L);
+        }
+        double ang = s->a0 + t * s->sweep;
         return v2(-sin(ang) * k, cos(ang) * k);
     }
     mg_vec2 d = vsub(s->b, s->a);
@@ -546,7 +557,20 @@ bool mg_bulge_is_flat(mg_vertex a, mg_vertex b, double tol)
 mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **out, size_t *n,
                            size_t *cap, mg_error *err)
 {
-    double ftol = MG_TOL_REL * mg_scale_of_loops(loops, nloops);
+    /* the flat-arc test takes the scale of the vertices (arcs of at most a half turn
+     * reach at most half their chord beyond them: within a factor 2, and no trig) */
+    double S = MG_TOL_MIN_SCALE, lo[2] = {INFINITY, INFINITY}, hi[2] = {-INFINITY, -INFINITY};
+    for (size_t li = 0; li < nloops; li++)
+        for (size_t i = 0; i < loops[li].n; i++) {
+            const mg_vertex *v = &loops[li].v[i];
+            lo[0] = v->x < lo[0] ? v->x : lo[0];
+            hi[0] = v->x > hi[0] ? v->x : hi[0];
+            lo[1] = v->y < lo[1] ? v->y : lo[1];
+            hi[1] = v->y > hi[1] ? v->y : hi[1];
+        }
+    for (int k = 0; k < 2 && lo[k] <= hi[k]; k++)
+        S = fmax(S, fmax(hi[k] - lo[k], fmax(fabs(lo[k]), fabs(hi[k]))));
+    double ftol = MG_TOL_REL * S;
     for (size_t li = 0; li < nloops; li++) {
         const mg_loop *l = &loops[li];
         for (size_t i = 0; i < l->n; i++) {
