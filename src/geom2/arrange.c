@@ -54,6 +54,25 @@ static inline double dist2(mg_vec2 a, mg_vec2 b)
     return dx * dx + dy * dy;
 }
 
+/* One zeroed allocation carved into n arrays (*slot[i] gets size[i] bytes, 16-byte
+ * aligned): an arrangement's per-piece scratch in a few blocks instead of a malloc
+ * per array. Returns the block to free (NULL on failure). */
+static void *pool(size_t n, void **const slot[], const size_t size[])
+{
+    size_t total = 0;
+    for (size_t i = 0; i < n; i++)
+        total += (size[i] + 15) & ~(size_t)15;
+    unsigned char *b = calloc(1, total + 16);
+    if (!b)
+        return NULL;
+    size_t off = 0;
+    for (size_t i = 0; i < n; i++) {
+        *slot[i] = b + off;
+        off += (size[i] + 15) & ~(size_t)15;
+    }
+    return b;
+}
+
 /* ---- union-find welding on a hash grid ---- */
 static size_t uf_find(size_t *par, size_t i)
 {
@@ -97,12 +116,14 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
     size_t hcap = 16;
     while (hcap < 2 * n + 16)
         hcap <<= 1;
-    uint32_t *head = malloc(hcap * sizeof *head);
-    uint32_t *next = malloc((n + 1) * sizeof *next);
-    size_t *par = malloc((n + 1) * sizeof *par);
+    uint32_t *head = NULL, *next = NULL;
+    size_t *par = NULL;
+    void **slots[] = {(void **)&head, (void **)&next, (void **)&par};
+    const size_t sizes[] = {hcap * sizeof *head, (n + 1) * sizeof *next, (n + 1) * sizeof *par};
+    void *blk = n < UINT32_MAX ? pool(3, slots, sizes) : NULL;
     mg_status st = MG_OK;
     *vpos = NULL;
-    if (!head || !next || !par || n >= UINT32_MAX) {
+    if (!blk) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -155,9 +176,7 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
             (*vpos)[vid[i]] = pts[i];
     *nv = cnt;
 done:
-    free(head);
-    free(next);
-    free(par);
+    free(blk);
     return st;
 }
 
@@ -300,13 +319,14 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
                         mg_shape *out, mg_error *err)
 {
     mg_status st = MG_OK;
-    size_t *start = calloc(nv + 1, sizeof *start);
-    size_t *adj = malloc((m + 1) * sizeof *adj);
-    size_t *fill = calloc(nv + 1, sizeof *fill);
-    unsigned char *used = calloc(m + 1, 1);
-    size_t *onpath = malloc((nv + 1) * sizeof *onpath);
-    size_t *path = malloc((m + 1) * sizeof *path);
-    if (!start || !adj || !fill || !used || !onpath || !path) {
+    size_t *start = NULL, *adj = NULL, *fill = NULL, *onpath = NULL, *path = NULL;
+    unsigned char *used = NULL;
+    void **slots[] = {(void **)&start, (void **)&adj, (void **)&fill, (void **)&used, (void **)&onpath,
+                      (void **)&path};
+    const size_t sizes[] = {(nv + 1) * sizeof *start, (m + 1) * sizeof *adj, (nv + 1) * sizeof *fill, m + 1,
+                            (nv + 1) * sizeof *onpath, (m + 1) * sizeof *path};
+    void *blk = pool(6, slots, sizes);
+    if (!blk) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -373,12 +393,7 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
             onpath[E[path[k]].from] = NONE;
     }
 done:
-    free(start);
-    free(adj);
-    free(fill);
-    free(used);
-    free(onpath);
-    free(path);
+    free(blk);
     return st;
 }
 
@@ -422,6 +437,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     dedge *E = NULL;
     arr_ctx A = {0};
     size_t *pva = NULL, *pvb = NULL;
+    void *blk_pts = NULL, *blk_piece = NULL; /* pooled scratch (see pool) */
     if (n == 0)
         return MG_OK;
 
@@ -500,10 +516,12 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     sp.d = NULL;
 
     /* 3. weld end points */
-    pts = malloc(2 * A.npieces * sizeof *pts);
-    vid = malloc(2 * A.npieces * sizeof *vid);
-    if (!pts || !vid)
-        goto nomem;
+    {
+        void **slots[] = {(void **)&pts, (void **)&vid};
+        const size_t sizes[] = {2 * A.npieces * sizeof *pts, 2 * A.npieces * sizeof *vid};
+        if (!(blk_pts = pool(2, slots, sizes)))
+            goto nomem;
+    }
     for (size_t i = 0; i < A.npieces; i++) {
         pts[2 * i] = A.pieces[i].a;
         pts[2 * i + 1] = A.pieces[i].b;
@@ -512,10 +530,15 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     st = weld(pts, 2 * A.npieces, tol, vid, &vpos, &nv, err);
     if (st != MG_OK)
         goto out;
-    pva = malloc((A.npieces + 1) * sizeof *pva);
-    pvb = malloc((A.npieces + 1) * sizeof *pvb);
-    if (!pva || !pvb)
-        goto nomem;
+    {
+        size_t np1 = A.npieces + 1;
+        void **slots[] = {(void **)&pva, (void **)&pvb, (void **)&order, (void **)&group, (void **)&members,
+                          (void **)&dirs};
+        const size_t sizes[] = {np1 * sizeof *pva,   np1 * sizeof *pvb,     np1 * sizeof *order,
+                                np1 * sizeof *group, np1 * sizeof *members, np1 * sizeof *dirs};
+        if (!(blk_piece = pool(6, slots, sizes)))
+            goto nomem;
+    }
     {
         size_t m = 0;
         for (size_t i = 0; i < A.npieces; i++) {
@@ -538,8 +561,10 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         }
         A.npieces = m;
     }
-    free(pts);
+    free(blk_pts);
+    blk_pts = NULL;
     pts = NULL;
+    vid = NULL;
     A.tol = tol;
     if (need_index) {
         st = bvh_build(&A.index, A.pieces, A.npieces, err);
@@ -548,12 +573,8 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     }
 
     /* 4. groups of coincident pieces: same end vertices, same midpoint */
-    order = malloc((A.npieces + 1) * sizeof *order);
-    group = malloc((A.npieces + 1) * sizeof *group);
-    members = malloc((A.npieces + 1) * sizeof *members);
-    dirs = malloc((A.npieces + 1) * sizeof *dirs);
     E = malloc((A.npieces + 1) * sizeof *E);
-    if (!order || !group || !members || !dirs || !E)
+    if (!E)
         goto nomem;
     {
         /* sort by (min vid, max vid) with a counting sort on min vid, then insertion
@@ -691,16 +712,10 @@ nomem:
     st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
 out:
     free(sp.d);
-    free(pts);
+    free(blk_pts);
     free(vpos);
-    free(vid);
-    free(order);
-    free(group);
-    free(members);
-    free(dirs);
+    free(blk_piece);
     free(E);
-    free(pva);
-    free(pvb);
     bvh_free(&A.index);
     free(A.pieces);
     return st;
