@@ -475,16 +475,71 @@ static void sort_doubles(double *t, size_t n)
     }
 }
 
-/* Collect the line's hits with the segments into out->t (as scratch), culled by the
- * BVH against the clipped span [lo, hi]. */
-static mg_status collect_hits(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double lo, double hi,
-                              double pad, mg_ivals *out, size_t *nt, mg_error *err)
+static bool src_inside(const line_src *src, mg_vec2 q)
 {
+    if (src->tree)
+        return bvh_parity(src->tree, q, -1, -1) != 0;
+    int c = 0;
+    for (size_t i = 0; i < src->n; i++)
+        c += gseg_ray_cross(&src->segs[i], q, 0);
+    return (c & 1) != 0;
+}
+
+static bool src_near(const line_src *src, mg_vec2 q)
+{
+    if (src->tree)
+        return bvh_any_within(src->tree, q, src->tol);
+    for (size_t i = 0; i < src->n; i++) {
+        const mg_bbox2 *b = &src->segs[i].bb;
+        if (q.x < b->minx - src->tol || q.x > b->maxx + src->tol || q.y < b->miny - src->tol ||
+            q.y > b->maxy + src->tol)
+            continue;
+        if (mg_seg_nearest(&src->segs[i], q, NULL) < src->tol)
+            return true;
+    }
+    return false;
+}
+
+static mg_status push_hits(const gseg *g, mg_vec2 p, mg_vec2 d, double lo, double hi, mg_ivals *out,
+                           size_t *nt, mg_error *err)
+{
+    double th[2];
+    int k = mg_seg_line_hits(g, p, d, th);
+    for (int j = 0; j < k; j++) {
+        if (th[j] <= lo || th[j] >= hi)
+            continue;
+        mg_status st = ivals_reserve(out, *nt + 1, err);
+        if (st != MG_OK)
+            return st;
+        out->t[(*nt)++] = th[j];
+    }
+    return MG_OK;
+}
+
+/* Collect the line's hits with the segments into out->t (as scratch), culled by the
+ * BVH (if any) against the clipped span [lo, hi]. */
+static mg_status collect_hits(const line_src *src, mg_vec2 p, mg_vec2 d, double lo, double hi, double pad,
+                              mg_ivals *out, size_t *nt, mg_error *err)
+{
+    if (!src->tree) {
+        for (size_t i = 0; i < src->n; i++) {
+            const mg_bbox2 *b = &src->segs[i].bb;
+            mg_bbox2 bb = {b->minx - pad, b->miny - pad, b->maxx + pad, b->maxy + pad};
+            double a = lo, z = hi;
+            if (!clip_box(&bb, p, d, &a, &z))
+                continue;
+            mg_status st = push_hits(&src->segs[i], p, d, lo, hi, out, nt, err);
+            if (st != MG_OK)
+                return st;
+        }
+        return MG_OK;
+    }
+    const bvh *t = src->tree;
     int32_t stack[128];
     int sp = 0;
     stack[sp++] = 0;
     while (sp > 0) {
-        const bvh_node *nd = &ix->tree.nodes[stack[--sp]];
+        const bvh_node *nd = &t->nodes[stack[--sp]];
         mg_bbox2 b = {nd->bb.minx - pad, nd->bb.miny - pad, nd->bb.maxx + pad, nd->bb.maxy + pad};
         double a = lo, z = hi;
         if (!clip_box(&b, p, d, &a, &z))
@@ -497,16 +552,9 @@ static mg_status collect_hits(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, do
             continue;
         }
         for (int32_t i = nd->start; i < nd->start + nd->count; i++) {
-            double th[2];
-            int k = mg_seg_line_hits(&ix->segs[ix->tree.idx[i]], p, d, th);
-            for (int j = 0; j < k; j++) {
-                if (th[j] <= lo || th[j] >= hi)
-                    continue;
-                mg_status st = ivals_reserve(out, *nt + 1, err);
-                if (st != MG_OK)
-                    return st;
-                out->t[(*nt)++] = th[j];
-            }
+            mg_status st = push_hits(&t->segs[t->idx[i]], p, d, lo, hi, out, nt, err);
+            if (st != MG_OK)
+                return st;
         }
     }
     return MG_OK;
@@ -514,23 +562,22 @@ static mg_status collect_hits(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, do
 
 /* Does the piece [a, b] of the line (midpoint q) run along the boundary? (the shape is
  * closed: such a piece is inside) */
-static bool along_boundary(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double a, double b, mg_vec2 q)
+static bool along_boundary(const line_src *src, mg_vec2 p, mg_vec2 d, double a, double b, mg_vec2 q)
 {
     mg_vec2 pa = {p.x + a * d.x, p.y + a * d.y}, pb = {p.x + b * d.x, p.y + b * d.y};
-    return bvh_any_within(&ix->tree, q, ix->tol) && bvh_any_within(&ix->tree, pa, ix->tol) &&
-           bvh_any_within(&ix->tree, pb, ix->tol);
+    return src_near(src, q) && src_near(src, pa) && src_near(src, pb);
 }
 
-mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double t0, double t1,
-                              mg_ivals *out, mg_error *err)
+mg_status line_query(const line_src *src, mg_vec2 p, mg_vec2 d, double t0, double t1, mg_ivals *out,
+                     mg_error *err)
 {
     mg_ivals_clear(out);
     if (!(d.x * d.x + d.y * d.y > 0) || !isfinite(d.x) || !isfinite(d.y))
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "zero or non-finite line direction");
-    if (!ix || ix->n == 0 || !(t0 <= t1))
+    if (src->n == 0 || !(t0 <= t1))
         return MG_OK;
-    double pad = 2.0 * ix->tol;
-    mg_bbox2 bb = ix->tree.nodes[0].bb;
+    double pad = 2.0 * src->tol;
+    mg_bbox2 bb = src->bb;
     mg_bbox2 big = {bb.minx - pad, bb.miny - pad, bb.maxx + pad, bb.maxy + pad};
     double lo = t0, hi = t1;
     if (!clip_box(&big, p, d, &lo, &hi) || !(hi > lo))
@@ -539,7 +586,7 @@ mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, do
     mg_status st = ivals_reserve(out, 2, err);
     if (st == MG_OK) {
         out->t[nt++] = lo;
-        st = collect_hits(ix, p, d, lo, hi, pad, out, &nt, err);
+        st = collect_hits(src, p, d, lo, hi, pad, out, &nt, err);
     }
     if (st == MG_OK)
         st = ivals_reserve(out, 2 * (nt + 1), err);
@@ -560,7 +607,7 @@ mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, do
             continue;
         double tm = 0.5 * (a + b);
         mg_vec2 q = {p.x + tm * d.x, p.y + tm * d.y};
-        if (!bvh_parity(&ix->tree, q, -1, -1) && !along_boundary(ix, p, d, a, b, q))
+        if (!src_inside(src, q) && !along_boundary(src, p, d, a, b, q))
             continue;
         /* merge with the previous interval when they touch (or only a duplicate
          * break point lies between them) */
@@ -574,4 +621,18 @@ mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, do
     }
     out->n = m;
     return MG_OK;
+}
+
+mg_status mg_shape_index_line(const mg_shape_index *ix, mg_vec2 p, mg_vec2 d, double t0, double t1,
+                              mg_ivals *out, mg_error *err)
+{
+    line_src src = {NULL, 0, NULL, 0.0, {INFINITY, INFINITY, -INFINITY, -INFINITY}};
+    if (ix && ix->n) {
+        src.segs = ix->segs;
+        src.n = ix->n;
+        src.tree = &ix->tree;
+        src.tol = ix->tol;
+        src.bb = ix->tree.nodes[0].bb;
+    }
+    return line_query(&src, p, d, t0, t1, out, err);
 }

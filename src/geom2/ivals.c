@@ -143,11 +143,28 @@ double mg_ivals_length(const mg_ivals *s)
 
 mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err)
 {
+    /* the prepared query's code over a linear scan: one allocation, no tree */
     mg_ivals_clear(out);
-    mg_shape_index *ix = NULL;
-    mg_status st = mg_shape_index_new(s, &ix, err);
-    if (st == MG_OK)
-        st = mg_shape_index_line(ix, p, d, -INFINITY, INFINITY, out, err);
-    mg_shape_index_free(ix);
+    gseg *g = NULL;
+    size_t n = 0, cap = 0;
+    mg_status st = gsegs_from_loops(s->loops, s->n, 0, &g, &n, &cap, err);
+    if (st == MG_OK) {
+        line_src src = {g, n, NULL, 0.0, {INFINITY, INFINITY, -INFINITY, -INFINITY}};
+        for (size_t i = 0; i < n; i++) {
+            const mg_bbox2 *b = &g[i].bb;
+            src.bb.minx = b->minx < src.bb.minx ? b->minx : src.bb.minx;
+            src.bb.miny = b->miny < src.bb.miny ? b->miny : src.bb.miny;
+            src.bb.maxx = b->maxx > src.bb.maxx ? b->maxx : src.bb.maxx;
+            src.bb.maxy = b->maxy > src.bb.maxy ? b->maxy : src.bb.maxy;
+        }
+        double S = MG_TOL_MIN_SCALE;
+        if (n)
+            S = fmax(S, fmax(fmax(src.bb.maxx - src.bb.minx, src.bb.maxy - src.bb.miny),
+                             fmax(fmax(fabs(src.bb.minx), fabs(src.bb.maxx)),
+                                  fmax(fabs(src.bb.miny), fabs(src.bb.maxy)))));
+        src.tol = MG_TOL_REL * S;
+        st = line_query(&src, p, d, -INFINITY, INFINITY, out, err);
+    }
+    free(g);
     return st;
 }

@@ -95,6 +95,17 @@ int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop);
  * the tree (O(n log n + k)); fn returns non-zero to stop (that value is returned). */
 typedef int (*bvh_pair_fn)(size_t i, size_t j, void *user);
 int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user);
+/* Line intervals (mg_shape_index_line) over segments, culled by tree if non-NULL, else
+ * by a linear scan (for a one-off query: no tree to build). */
+typedef struct line_src {
+    const gseg *segs;
+    size_t n;
+    const bvh *tree;
+    double tol;
+    mg_bbox2 bb; /* of all segments */
+} line_src;
+mg_status line_query(const line_src *src, mg_vec2 p, mg_vec2 d, double t0, double t1, mg_ivals *out,
+                     mg_error *err);
 /* Signed distance to a valid shape's segments (even-odd sign; negative inside). */
 double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad);
 
