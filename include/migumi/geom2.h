@@ -219,7 +219,7 @@ mg_status mg_ivals_combine(const mg_ivals *a, const mg_ivals *b, mg_ivop op, mg_
 mg_status mg_ivals_atleast2(const mg_ivals *const *sets, size_t n, mg_ivals *out, mg_error *err);
 double mg_ivals_length(const mg_ivals *s);
 /* Intervals of the 2D line p + t d inside a shape (any t; closed shape). The same code
- * as mg_shape_index_line on a temporary index: for many lines, prepare the shape. */
+ * as mg_shape_index_line over a linear scan: for many lines, prepare the shape. */
 mg_status mg_shape_line(const mg_shape *s, mg_vec2 p, mg_vec2 d, mg_ivals *out, mg_error *err);
 
 /* Sampling by arc length (src/geom2/sample.c). Points spaced at most `spacing` apart
