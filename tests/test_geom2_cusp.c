@@ -23,6 +23,7 @@
 #include <cmocka.h>
 
 #include "testutil.h"
+#include "geomtest.h"
 
 #include "migumi/geom2.h"
 
@@ -48,16 +49,8 @@ static void report(bool ok, const mg_shape *in, const char *fmt, ...)
     fprintf(stderr, "FAILED: ");
     vfprintf(stderr, fmt, ap);
     va_end(ap);
-    fprintf(stderr, "\n  input: {\"units\":\"mm\",\"loops\":[");
-    for (size_t li = 0; in && li < in->n; li++) {
-        fprintf(stderr, "%s[", li ? "," : "");
-        for (size_t i = 0; i < in->loops[li].n; i++) {
-            const mg_vertex *v = &in->loops[li].v[i];
-            fprintf(stderr, "%s[%.17g,%.17g,%.17g]", i ? "," : "", v->x, v->y, v->bulge);
-        }
-        fprintf(stderr, "]");
-    }
-    fprintf(stderr, "]}\n");
+    fprintf(stderr, "\n  input: ");
+    mg_test_print_shape(stderr, in);
 }
 
 /* ---- construction: a transform (rotation, scale, translation) applied to vertices ---- */

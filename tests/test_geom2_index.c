@@ -11,6 +11,7 @@
 #include <cmocka.h>
 
 #include "testutil.h"
+#include "geomtest.h"
 
 #include "migumi/geom2.h"
 
@@ -22,15 +23,6 @@
 #define PI MG_PI
 
 /* ---- the oracle: even-odd membership by crossings of the ray +x, computed here ---- */
-static bool on_sweep(double ang, double a0, double sweep)
-{
-    double rel = sweep >= 0 ? ang - a0 : a0 - ang;
-    rel = fmod(rel, 2 * PI);
-    if (rel < 0)
-        rel += 2 * PI;
-    return rel <= fabs(sweep);
-}
-
 static int seg_crossings(mg_vertex a, mg_vertex b, mg_vec2 p)
 {
     mg_arc arc;
@@ -47,7 +39,7 @@ static int seg_crossings(mg_vertex a, mg_vertex b, mg_vec2 p)
     int n = 0;
     for (int k = -1; k <= 1; k += 2) {
         double x = arc.c.x + k * w;
-        if (x > p.x && on_sweep(atan2(h, k * w), arc.a0, arc.sweep))
+        if (x > p.x && mg_test_on_sweep(atan2(h, k * w), arc.a0, arc.sweep))
             n++;
     }
     return n;

@@ -16,6 +16,7 @@
 #include <cmocka.h>
 
 #include "testutil.h"
+#include "geomtest.h"
 
 #include "migumi/geom2.h"
 
@@ -61,20 +62,6 @@ static prop props[P_COUNT] = {
 };
 static size_t shapes_tested;
 
-static void json_loops(FILE *f, const mg_shape *s)
-{
-    fprintf(f, "{\"units\":\"mm\",\"loops\":[");
-    for (size_t li = 0; li < s->n; li++) {
-        fprintf(f, "%s[", li ? "," : "");
-        for (size_t i = 0; i < s->loops[li].n; i++) {
-            const mg_vertex *v = &s->loops[li].v[i];
-            fprintf(f, "%s[%.17g,%.17g,%.17g]", i ? "," : "", v->x, v->y, v->bulge);
-        }
-        fprintf(f, "]");
-    }
-    fprintf(f, "]}\n");
-}
-
 static bool check(int p, bool ok, const mg_shape *a, const mg_shape *b, const char *fmt, ...)
     __attribute__((format(printf, 5, 6)));
 static bool check(int p, bool ok, const mg_shape *a, const mg_shape *b, const char *fmt, ...)
@@ -92,11 +79,11 @@ static bool check(int p, bool ok, const mg_shape *a, const mg_shape *b, const ch
         fprintf(stderr, "\n");
         if (a) {
             fprintf(stderr, "  A = ");
-            json_loops(stderr, a);
+            mg_test_print_shape(stderr, a);
         }
         if (b) {
             fprintf(stderr, "  B = ");
-            json_loops(stderr, b);
+            mg_test_print_shape(stderr, b);
         }
     }
     return false;
@@ -126,17 +113,6 @@ static double shape_area_indep(const mg_shape *s)
     return a;
 }
 
-static bool angle_in_sweep(double ang, double a0, double sweep)
-{
-    double d = ang - a0;
-    if (sweep < 0)
-        d = -d;
-    d = fmod(d, 2.0 * MG_PI);
-    if (d < 0)
-        d += 2.0 * MG_PI;
-    return d <= fabs(sweep);
-}
-
 static double seg_dist(mg_vec2 p, mg_vertex a, mg_vertex b)
 {
     mg_arc arc;
@@ -147,7 +123,7 @@ static double seg_dist(mg_vec2 p, mg_vertex a, mg_vertex b)
         return hypot(p.x - (a.x + t * dx), p.y - (a.y + t * dy));
     }
     double ang = atan2(p.y - arc.c.y, p.x - arc.c.x);
-    if (angle_in_sweep(ang, arc.a0, arc.sweep))
+    if (mg_test_on_sweep(ang, arc.a0, arc.sweep))
         return fabs(hypot(p.x - arc.c.x, p.y - arc.c.y) - arc.r);
     return fmin(hypot(p.x - a.x, p.y - a.y), hypot(p.x - b.x, p.y - b.y));
 }
@@ -222,7 +198,7 @@ static mg_bbox2 seg_bbox(mg_vertex a, mg_vertex b)
     if (mg_seg_arc(a, b, &arc)) {
         static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
         for (int q = 0; q < 4; q++)
-            if (angle_in_sweep(atan2(dirs[q][1], dirs[q][0]), arc.a0, arc.sweep)) {
+            if (mg_test_on_sweep(atan2(dirs[q][1], dirs[q][0]), arc.a0, arc.sweep)) {
                 double x = arc.c.x + arc.r * dirs[q][0], y = arc.c.y + arc.r * dirs[q][1];
                 bb.minx = fmin(bb.minx, x);
                 bb.maxx = fmax(bb.maxx, x);
@@ -265,7 +241,7 @@ static bool on_seg_param(mg_vertex a, mg_vertex b, const mg_arc *arc, bool is_ar
         return t >= -tol / L && t <= 1 + tol / L;
     }
     double ang = atan2(p.y - arc->c.y, p.x - arc->c.x);
-    if (angle_in_sweep(ang, arc->a0, arc->sweep))
+    if (mg_test_on_sweep(ang, arc->a0, arc->sweep))
         return true;
     return hypot(p.x - a.x, p.y - a.y) <= tol || hypot(p.x - b.x, p.y - b.y) <= tol;
 }
@@ -391,19 +367,19 @@ static segx seg_intersect(mg_vertex a0, mg_vertex a1, mg_vertex b0, mg_vertex b1
             /* Same circle: overlap if an interior point of one arc lies on the other. */
             for (int k = 1; k < 8; k++) {
                 double ang = A.a0 + A.sweep * k / 8.0;
-                if (angle_in_sweep(ang, B.a0, B.sweep)) {
+                if (mg_test_on_sweep(ang, B.a0, B.sweep)) {
                     double ang2 = atan2(sin(ang), cos(ang));
                     (void)ang2;
                     /* exclude overlaps that only touch at endpoints: check a margin */
                     double m = tol / A.r;
-                    if (angle_in_sweep(ang + m, B.a0, B.sweep) && angle_in_sweep(ang - m, B.a0, B.sweep))
+                    if (mg_test_on_sweep(ang + m, B.a0, B.sweep) && mg_test_on_sweep(ang - m, B.a0, B.sweep))
                         r.overlap = true;
                 }
             }
             for (int k = 1; k < 8 && !r.overlap; k++) {
                 double ang = B.a0 + B.sweep * k / 8.0;
                 double m = tol / B.r;
-                if (angle_in_sweep(ang + m, A.a0, A.sweep) && angle_in_sweep(ang - m, A.a0, A.sweep))
+                if (mg_test_on_sweep(ang + m, A.a0, A.sweep) && mg_test_on_sweep(ang - m, A.a0, A.sweep))
                     r.overlap = true;
             }
             /* endpoint contacts */
