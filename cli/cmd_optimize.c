@@ -13,7 +13,9 @@
 
 const char *const help_optimize =
     "usage: migumi optimize FILE -r R -o OUT.mxg [--init flip|mo|odf] [--no-new-cuts]\n"
-    "                       [--clearance C] [--iterations N] [--lr X] [--report REPORT.json]\n"
+    "                       [--clearance C] [--bits R2,R3...] [--no-end-grain]\n"
+    "                       [--max-setups N] [--directions +x,-z,...]\n"
+    "                       [--iterations N] [--lr X] [--report REPORT.json]\n"
     "                       [--set NAME=VALUE]... [--no-summary] [--quiet]\n"
     "\n"
     "Change the mill paths of every cut so that the joint is millable with a bit of radius\n"
@@ -28,6 +30,9 @@ const char *const help_optimize =
     "  mo | odf        the paper's gradient method: equivalence sets of slices, surface gap +\n"
     "                  mill-path distance + occupancy + boundary losses, AdamW, radius ramp\n"
     "                  from R/2, initialised from MO or ODF.\n"
+    "flip checks its result: it must assemble (`check --assembly` on the output) and have\n"
+    "V < tau (with --clearance: no overlap); when it does not, it tries a relief pass and the\n"
+    "smaller bits, and says why it cannot fit.\n"
     "A summary table then compares design / MO / ODF / the result on V (overlap + gap), D\n"
     "(deviation from the design), millable and coupled.\n"
     "\n"
@@ -35,6 +40,11 @@ const char *const help_optimize =
     "  -o OUT.mxg          output joint (written atomically)\n"
     "  --init flip|mo|odf  method (default flip, see above)\n"
     "  --no-new-cuts       flip: never add a cut to a part\n"
+    "  --bits R2,R3...     flip: smaller bits (radii in mm) a cut may get when the joint does\n"
+    "                      not fit with R (default: the file's `tool radius` list after R)\n"
+    "  --no-end-grain      flip: no new cut direction faces a board's end grain\n"
+    "  --max-setups N      flip: no new cut direction on a part that has N setups\n"
+    "  --directions LIST   flip: new cut directions only among these (+x -x +y -y +z -z)\n"
     "  --clearance C       fit allowance in mm (default 0 = press fit): flip opens a gap of\n"
     "                      about C at every interface a cut can reach; mo/odf add C to the\n"
     "                      target mill-path distance\n"
@@ -84,7 +94,7 @@ static void on_progress(void *user, const char *stage, int iter, int total, doub
 }
 
 /* design / MO / ODF / optimised, side by side (stdout). */
-static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
+static int print_summary(const mg_joint *j, const mg_joint *opt, double r, double clearance, bool fits)
 {
     mg_error err;
     mg_error_clear(&err);
@@ -112,7 +122,8 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
         } else {
             printf("%-10s %12.2f %12.2f %12.2f %12.2f  %-8s %-7s\n", names[m], row.overlap, row.gap, row.violation,
                    row.deviation,
-                   row.millable ? "yes" : "no", row.coupled ? "yes" : "no");
+                   row.millable ? "yes" : "no",
+                   m == 3 && clearance > 0.0 ? (fits ? "fit C" : "no") : row.coupled ? "yes" : "no");
         }
         mg_joint_free(model);
         mg_error_clear(&err);
@@ -120,8 +131,77 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r)
     printf("(r = %.4g mm; volumes in mm^3, exact slice-wise; coupled = V < %g mm^3; every method milled as "
            "written)\n",
            r, MG_TAU_DEFAULT);
+    if (clearance > 0.0)
+        printf("(fit C: the requested clearance of %g mm: no overlap, assembles; its gap is not a violation)\n",
+               clearance);
     mg_eval_free(design);
     return rc;
+}
+
+/* "+x,-z": unit axis directions into dirs (at most 6); false on a bad list */
+static bool parse_directions(const char *s, mg_vec3 *dirs, size_t *n)
+{
+    *n = 0;
+    while (*s) {
+        if ((s[0] != '+' && s[0] != '-') || !s[1] || *n >= 6)
+            return false;
+        double sg = s[0] == '+' ? 1.0 : -1.0;
+        mg_vec3 d = {0, 0, 0};
+        if (s[1] == 'x' || s[1] == 'X')
+            d.x = sg;
+        else if (s[1] == 'y' || s[1] == 'Y')
+            d.y = sg;
+        else if (s[1] == 'z' || s[1] == 'Z')
+            d.z = sg;
+        else
+            return false;
+        dirs[(*n)++] = d;
+        s += 2;
+        if (*s == ',')
+            s++;
+        else if (*s)
+            return false;
+    }
+    return *n > 0;
+}
+
+/* "1.5875,0.8": positive radii (at most 8) */
+static bool parse_bits(const char *s, double *bits, size_t *n)
+{
+    *n = 0;
+    char buf[256];
+    snprintf(buf, sizeof buf, "%s", s);
+    for (char *tok = strtok(buf, ","); tok; tok = strtok(NULL, ",")) {
+        if (*n >= 8 || !cli_parse_double(tok, &bits[*n]) || !(bits[*n] > 0.0) || bits[*n] > 1000.0)
+            return false;
+        (*n)++;
+    }
+    return *n > 0;
+}
+
+/* The fit verdict, setups per part and the bit of every cut (stdout). */
+static void print_fit(const mg_joint *j, const mg_joint *out, double r, double clearance,
+                      const mg_joint_opt_report *rep)
+{
+    if (!rep->fit_checked)
+        return;
+    printf("fit: %s (assembles %s, overlap %.2f, gap %.2f, V %.2f, D %.2f mm^3%s%s)\n",
+           rep->fits ? (clearance > 0.0 ? "yes, the requested clearance" : "yes") : "NO",
+           rep->assembles ? "yes" : "no", rep->fit_overlap, rep->fit_gap, rep->fit_violation, rep->fit_deviation,
+           rep->relief ? ", relief pass" : "", rep->bit_changes ? ", smaller bit" : "");
+    if (!rep->fits)
+        printf("  why: %s\n", rep->fit_reason);
+    for (size_t k = 0; k < out->nparts; k++) {
+        const mg_part *p = &out->parts[k];
+        printf("  %s: %zu setup(s) (design %zu):", p->name ? p->name : "?", mg_part_setups(p),
+               k < j->nparts ? mg_part_setups(&j->parts[k]) : 0);
+        for (size_t c = 0; c < p->ncuts; c++) {
+            const mg_cut *cut = &p->cuts[c];
+            printf(" %s r=%g%s", cut->name ? cut->name : "cut", mg_cut_radius(out, cut, r),
+                   mg_stock_end_grain(&p->stock, cut->frame.n) ? " (end grain)" : "");
+        }
+        printf("\n");
+    }
 }
 
 int cmd_optimize(int argc, char **argv)
@@ -133,6 +213,9 @@ int cmd_optimize(int argc, char **argv)
     mg_opt_options o;
     mg_opt_options_default(&o);
     int rc = EXIT_OK_;
+    mg_vec3 dirs[6];
+    double bits[8];
+    bool have_bits = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
@@ -191,6 +274,26 @@ int cmd_optimize(int argc, char **argv)
             summary = false;
         } else if (!strcmp(a, "--no-new-cuts")) {
             o.no_new_cuts = true;
+        } else if (!strcmp(a, "--no-end-grain")) {
+            o.no_end_grain = true;
+        } else if (!strcmp(a, "--max-setups")) {
+            if (!has || !cli_parse_int(argv[++i], 1, 64, &o.max_setups)) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--max-setups expects a whole number 1..64");
+            }
+        } else if (!strcmp(a, "--directions")) {
+            if (!has || !parse_directions(argv[++i], dirs, &o.ndirections)) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--directions expects a list like +x,-z (at most 6)");
+            }
+            o.directions = dirs;
+        } else if (!strcmp(a, "--bits")) {
+            if (!has || !parse_bits(argv[++i], bits, &o.nbits)) {
+                cli_sets_free(&sets);
+                return cli_usage_error("optimize", "--bits expects radii in mm, like 1.5875 or 1.5875,0.8");
+            }
+            o.bits = bits;
+            have_bits = true;
         } else if (a[0] == '-' && a[1]) {
             cli_sets_free(&sets);
             return cli_usage_error("optimize", "unknown option '%s'", a);
@@ -213,6 +316,10 @@ int cmd_optimize(int argc, char **argv)
     }
     if (isnan(r))
         r = j->tool_radius;
+    if (!have_bits && j->nbits > 1) { /* the file's `tool radius R, R2, ...` */
+        o.bits = j->bits + 1;
+        o.nbits = j->nbits - 1;
+    }
     progress pr = {isatty(2) != 0, "", now_s()};
     if (!quiet) {
         o.progress = on_progress;
@@ -243,9 +350,11 @@ int cmd_optimize(int argc, char **argv)
                 "violation (overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
                 rep.nslices, rep.nslices_kept_mo, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
+    if (!strcmp(init, "flip"))
+        print_fit(j, out, r, o.clearance, &rep);
     if (summary) {
         fflush(stderr);
-        int src = print_summary(j, out, r);
+        int src = print_summary(j, out, r, !strcmp(init, "flip") ? o.clearance : 0.0, rep.fits);
         if (src != EXIT_OK_)
             rc = src;
     }
@@ -264,6 +373,18 @@ int cmd_optimize(int argc, char **argv)
             json_object_set_new(root, "flip_passes", json_integer(rep.flip_passes));
             json_object_set_new(root, "flip_cut_updates", json_integer((json_int_t)rep.flip_grown));
             json_object_set_new(root, "flip_new_cuts", json_integer((json_int_t)rep.flip_new_cuts));
+            if (rep.fit_checked) {
+                json_object_set_new(root, "assembles", json_boolean(rep.assembles));
+                json_object_set_new(root, "fits", json_boolean(rep.fits));
+                json_object_set_new(root, "fit_reason", json_string(rep.fit_reason));
+                json_object_set_new(root, "overlap_mm3", json_real(rep.fit_overlap));
+                json_object_set_new(root, "gap_mm3", json_real(rep.fit_gap));
+                json_object_set_new(root, "violation_mm3", json_real(rep.fit_violation));
+                json_object_set_new(root, "deviation_mm3", json_real(rep.fit_deviation));
+                json_object_set_new(root, "relief", json_boolean(rep.relief));
+                json_object_set_new(root, "bit_changes", json_integer((json_int_t)rep.bit_changes));
+                json_object_set_new(root, "new_setups", json_integer((json_int_t)rep.new_setups));
+            }
         }
         char *text = root ? json_dumps(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(17)) : NULL;
         json_decref(root);

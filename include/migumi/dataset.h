@@ -26,7 +26,8 @@
  * Assemblability (mg_assembly_check): each part follows the path through its placements
  * in state 0 and every assembly state in key order, interpolated linearly (translation
  * linearly, rotation along the geodesic) in steps such that no corner of any stock box
- * moves more than `step` (default 0.5 mm); all parts move together. At every step the
+ * moves more than `step` (default 0.5 mm); all parts move together; the assembled state
+ * itself is the first configuration tested. At every step the
  * overlap volume of each pair whose placed stock boxes intersect is integrated exactly
  * along rows of spacing `cell` (default 1 mm) parallel to the dominant axis of the pair's
  * relative translation in that segment (the longest side of the boxes' intersection when

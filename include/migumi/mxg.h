@@ -92,10 +92,17 @@ typedef struct mg_param {
     bool overridden;
 } mg_param;
 
+#define MG_MAX_BITS 8
+
 typedef struct mg_joint {
     mg_meta meta;
     bool units_inch;        /* the source said `units in` (the model is still in mm) */
     double tool_radius;     /* mm; MG_DEFAULT_TOOL_RADIUS unless the source sets it */
+    /* the bits the joint may be milled with (`tool radius R, R2, ...`): bits[0] is
+     * tool_radius, the others are smaller bits a cut may get (a cut's `radius`); nbits 0
+     * or 1: one bit */
+    double bits[MG_MAX_BITS];
+    size_t nbits;
     mg_part *parts;
     size_t nparts;
     mg_state *states;       /* sorted by key */
@@ -135,6 +142,12 @@ long mg_joint_find_part(const mg_joint *j, const char *name);
 void mg_stock_bbox(const mg_stock *s, mg_vec3 *lo, mg_vec3 *hi);
 /* The extent [zbot, ztop] of a stock's bounding box along a frame's normal (its z). */
 void mg_stock_extent(const mg_stock *s, const mg_frame *f, double *ztop, double *zbot);
+/* End grain: a box stock whose longest side is unique (by more than 1e-6 relative) has
+ * its grain along it; a cut normal n (part frame) faces the end grain when it lies within
+ * about 41 degrees of that axis (|n . axis| > 0.75 |n|). Other stocks: never. */
+bool mg_stock_end_grain(const mg_stock *s, mg_vec3 n);
+/* Setups of a part: its distinct cut normals (unit vectors within 1e-6 are one). */
+size_t mg_part_setups(const mg_part *p);
 /* Every number equal within tol (mm or unitless); on mismatch writes a reason. */
 bool mg_joint_equal(const mg_joint *a, const mg_joint *b, double tol, char *why, size_t whycap);
 

@@ -62,6 +62,18 @@ typedef struct mg_opt_options {
                                * entropy above which a mill-path sample's weight ramps to 0
                                * (reached at +0.4); >= 1: off (docs/optimize.md §1.3) */
     double entropy_temp;  /* 0 = r_max: softmax temperature (mm) of that weighting */
+    /* flip: setups of the new cuts (docs/optimize.md, "Setups"). A setup is one cut
+     * direction of a part (the part clamped with that face up). New cuts take a direction
+     * the part already has when one works, and only then a new one, within these rules: */
+    bool no_end_grain;    /* never a new direction facing a box stock's end grain (normal
+                           * within 41 degrees of the box's unique longest axis) */
+    int max_setups;       /* > 0: no new direction on a part that has this many setups */
+    const mg_vec3 *directions; /* ndirections > 0: new directions only among these (part
+                                * frame; unit within 1e-6 after normalising) */
+    size_t ndirections;
+    const double *bits;   /* flip: smaller bits (mm, > 0) the optimiser may give a cut
+                           * that does not fit with its own (fewest changes first) */
+    size_t nbits;
     mg_opt_progress_fn progress; /* may be NULL */
     void *progress_user;
 } mg_opt_options;
@@ -159,6 +171,16 @@ typedef struct mg_joint_opt_report {
     int flip_passes;           /* Gauss-Seidel passes over the cuts */
     size_t flip_grown;         /* cut updates that grew a cut */
     size_t flip_new_cuts;      /* cuts added to mating parts */
+    /* fits (init "flip"): the result as written, checked (docs/optimize.md, "Fits") */
+    bool fit_checked;
+    bool assembles;            /* mg_assembly_check passes */
+    bool fits;                 /* assembles and V < tau (with a clearance: overlap < 0.5 mm^3) */
+    double fit_overlap, fit_gap, fit_violation, fit_deviation; /* exact, mm^3 */
+    double assembly_overlap;   /* the first colliding step's overlap, or the largest (mm^3) */
+    bool relief;               /* the relief pass was needed */
+    size_t bit_changes;        /* cuts given a smaller bit */
+    size_t new_setups;         /* new cuts along a direction their part had no cut along */
+    char fit_reason[320];      /* why it does not fit ("" when it fits) */
 } mg_joint_opt_report;
 
 /* Optimise a joint at tool radius r (> 0). Returns a new joint (*out), millable as

@@ -344,7 +344,8 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
         long n = (long)ceil(travel / step);
         if (n < 1)
             n = 1;
-        for (long m = 1; m <= n && !st; m++) {
+        /* the first segment starts at the assembled state, which is tested too */
+        for (long m = seg == 0 ? 0 : 1; m <= n && !st; m++) {
             double t = (double)m / (double)n;
             for (size_t i = 0; i < np; i++) {
                 mg_xform x = interp_at(&si[i], t);

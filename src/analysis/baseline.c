@@ -59,6 +59,8 @@ mg_joint *mg_joint_clone(const mg_joint *j)
     c->meta.description = dup_or_null(j->meta.description, &ok);
     c->units_inch = j->units_inch;
     c->tool_radius = j->tool_radius;
+    memcpy(c->bits, j->bits, sizeof c->bits);
+    c->nbits = j->nbits;
     if (j->nparts) {
         c->parts = calloc(j->nparts, sizeof *c->parts);
         if (!c->parts)

@@ -513,6 +513,15 @@ static void emit(ectx *x, const mg_joint *j, mg_buf *out)
     }
     mg_buf_printf(out, "},\n    \"%s\": ", MG_JX_TOOL);
     put_num(x, out, j->tool_radius);
+    if (j->nbits > 1) {
+        mg_buf_printf(out, ",\n    \"%s\": [", MG_JX_BITS);
+        for (size_t b = 0; b < j->nbits && b < MG_MAX_BITS; b++) {
+            if (b)
+                mg_buf_printf(out, ", ");
+            put_num(x, out, j->bits[b]);
+        }
+        mg_buf_printf(out, "]");
+    }
     mg_buf_printf(out, ",\n    \"%s\": %s,\n    \"%s\": [", MG_JX_INCH, j->units_inch ? "true" : "false",
                   MG_JX_PARAMS);
     bool firstp = true;

@@ -14,6 +14,7 @@
 #define MG_JX_UNIT "unit_mm"            /* mm per unit used by the export */
 #define MG_JX_JOINT "joint"             /* {name, japanese, family, source, description} */
 #define MG_JX_TOOL "tool_radius_mm"     /* number */
+#define MG_JX_BITS "bits_mm"            /* [number]: every bit of the joint, tool radius first */
 #define MG_JX_INCH "source_units_inch"  /* true when the model came from `units in` */
 #define MG_JX_PARAMS "params"           /* [{name, value, overridden}] (informative) */
 #define MG_JX_MORPH "morph"           /* {sketch node id: .mxg text of the profile with morphology} */

@@ -1502,6 +1502,15 @@ static void apply_extras(jctx *c, json_t *x, mg_joint *j)
     json_t *tr = json_object_get(x, MG_JX_TOOL);
     if (json_is_number(tr) && json_number_value(tr) > 0 && isfinite(json_number_value(tr)))
         j->tool_radius = json_number_value(tr);
+    json_t *bl = json_object_get(x, MG_JX_BITS);
+    for (size_t b = 0; json_is_array(bl) && b < json_array_size(bl) && b < MG_MAX_BITS; b++) {
+        double v = json_number_value(json_array_get(bl, b));
+        if (!(v > 0) || !isfinite(v))
+            break;
+        j->bits[j->nbits++] = v;
+    }
+    if (j->nbits)
+        j->bits[0] = j->tool_radius;
     j->units_inch = json_is_true(json_object_get(x, MG_JX_INCH));
     json_t *ps = json_object_get(x, MG_JX_PARAMS);
     size_t np = json_array_size(ps);

@@ -278,6 +278,11 @@ bool mg_joint_equal(const mg_joint *a, const mg_joint *b, double tol, char *why,
         return WHY("joint metadata differs");
     if (!num_eq(a->tool_radius, b->tool_radius, tol))
         return WHY("tool radius %.17g vs %.17g", a->tool_radius, b->tool_radius);
+    if ((a->nbits > 1 || b->nbits > 1) && a->nbits != b->nbits)
+        return WHY("%zu bits vs %zu", a->nbits, b->nbits);
+    for (size_t k = 1; k < a->nbits && a->nbits == b->nbits && k < MG_MAX_BITS; k++)
+        if (!num_eq(a->bits[k], b->bits[k], tol))
+            return WHY("bit %zu: %.17g vs %.17g", k + 1, a->bits[k], b->bits[k]);
     if (a->nparts != b->nparts)
         return WHY("part count %zu vs %zu", a->nparts, b->nparts);
     for (size_t i = 0; i < a->nparts; i++) {
@@ -414,4 +419,39 @@ void mg_stock_extent(const mg_stock *s, const mg_frame *f, double *ztop, double 
         *ztop = fmax(*ztop, z);
         *zbot = fmin(*zbot, z);
     }
+}
+
+bool mg_stock_end_grain(const mg_stock *s, mg_vec3 n)
+{
+    if (s->kind != MG_STOCK_BOX)
+        return false;
+    double e[3] = {s->max.x - s->min.x, s->max.y - s->min.y, s->max.z - s->min.z};
+    double nv[3] = {n.x, n.y, n.z};
+    int ax = 0;
+    for (int k = 1; k < 3; k++)
+        if (e[k] > e[ax])
+            ax = k;
+    for (int k = 0; k < 3; k++)
+        if (k != ax && e[k] >= e[ax] * (1.0 - 1e-6))
+            return false; /* no unique longest side: no grain */
+    double len = sqrt(dot3(n, n));
+    return len > 0.0 && fabs(nv[ax]) > 0.75 * len;
+}
+
+static bool unit_equal(mg_vec3 a, mg_vec3 b)
+{
+    double la = sqrt(dot3(a, a)), lb = sqrt(dot3(b, b));
+    return la > 0.0 && lb > 0.0 && dot3(a, b) / (la * lb) > 1.0 - 1e-6;
+}
+
+size_t mg_part_setups(const mg_part *p)
+{
+    size_t n = 0;
+    for (size_t c = 0; c < p->ncuts; c++) {
+        bool seen = false;
+        for (size_t q = 0; q < c && !seen; q++)
+            seen = unit_equal(p->cuts[q].frame.n, p->cuts[c].frame.n);
+        n += !seen;
+    }
+    return n;
 }

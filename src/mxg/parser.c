@@ -434,7 +434,26 @@ static mg_status st_tool(stp *s)
     if (r < 0)
         return mx_fail(p, at.line, at.col, "tool radius is negative (%g); it must be >= 0", r);
     s->j->tool_radius = r * s->unit;
-    return chk_finite(s, at, &s->j->tool_radius, 1);
+    st = chk_finite(s, at, &s->j->tool_radius, 1);
+    s->j->bits[0] = s->j->tool_radius;
+    s->j->nbits = 1;
+    /* `tool radius R, R2, ...`: the other bits of the joint (docs/mxg-language.md) */
+    while (st == MG_OK && p->cur.kind == MG_TK_COMMA) {
+        if (s->j->nbits >= MG_MAX_BITS)
+            return mx_fail(p, p->cur.line, p->cur.col, "at most %d bits after 'tool radius'", MG_MAX_BITS);
+        st = mx_advance(p);
+        double b = 0;
+        if (st == MG_OK)
+            st = eval_num(s, "bit radius", &b, &at);
+        if (st == MG_OK && !(b > 0))
+            return mx_fail(p, at.line, at.col, "bit radius must be positive (got %g)", b);
+        if (st == MG_OK) {
+            s->j->bits[s->j->nbits] = b * s->unit;
+            st = chk_finite(s, at, &s->j->bits[s->j->nbits], 1);
+            s->j->nbits++;
+        }
+    }
+    return st;
 }
 
 static mg_status read_string(stp *s, char **out)

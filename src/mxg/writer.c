@@ -364,6 +364,10 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
         mg_buf_printf(out, "# (the source was written in inches; converted to mm)\n");
     mg_buf_printf(out, "units mm\ntool radius ");
     wnum(&w, j->tool_radius);
+    for (size_t b = 1; b < j->nbits && b < MG_MAX_BITS; b++) {
+        mg_buf_printf(out, ", ");
+        wnum(&w, j->bits[b]);
+    }
     mg_buf_printf(out, "\n");
     if (j->nparams) {
         mg_buf_printf(out, "\n# Params of the source, already evaluated into the geometry below:\n");

@@ -55,12 +55,13 @@ static mg_status hpush(hlist *l, double h, mg_error *err)
 
 /* Samples just above and below the event height h (the height of point q along (o, n)),
  * where they fall inside (lo, hi). */
-static mg_status push_event(hlist *l, mg_vec3 q, mg_vec3 o, mg_vec3 n, double lo, double hi, mg_error *err)
+static mg_status push_event(hlist *l, mg_vec3 q, mg_vec3 o, mg_vec3 n, double lo, double hi, double off,
+                            mg_error *err)
 {
     double h = mg_v3_dot(mg_v3_sub(q, o), n);
-    for (int s = -1; s <= 1; s += 2)
-        if (h + s * FLIP_EVENT > lo && h + s * FLIP_EVENT < hi) {
-            mg_status st = hpush(l, h + s * FLIP_EVENT, err);
+    for (int s = off > 0.0 ? -1 : 1; s <= 1; s += 2)
+        if (h + s * off > lo && h + s * off < hi) {
+            mg_status st = hpush(l, h + s * off, err);
             if (st)
                 return st;
         }
@@ -71,7 +72,7 @@ static mg_status push_event(hlist *l, mg_vec3 q, mg_vec3 o, mg_vec3 n, double lo
  * part's box): the heights where the prism can start or stop meeting a plane. A prism
  * parallel to n has only its floor and top as events. */
 static mg_status prism_events(const mg_eval_part *p, const mg_prism *pr, mg_vec3 o, mg_vec3 n, double lo, double hi,
-                              hlist *l, mg_error *err)
+                              double off, hlist *l, mg_error *err)
 {
     if (pr->shape.n == 0)
         return MG_OK;
@@ -85,9 +86,33 @@ static mg_status prism_events(const mg_eval_part *p, const mg_prism *pr, mg_vec3
         double y = parallel ? 0.0 : (c & 2 ? pr->bbox.maxy : pr->bbox.miny);
         double z = (parallel ? c & 1 : c & 4) ? zhi : pr->zlo;
         mg_vec3 q = mg_v3_add(mg_v3_add(w.origin, mg_v3_scale(w.u, x)), mg_v3_add(mg_v3_scale(w.v, y), mg_v3_scale(w.n, z)));
-        st = push_event(l, q, o, n, lo, hi, err);
+        st = push_event(l, q, o, n, lo, hi, off, err);
     }
     return st;
+}
+
+/* Append the event heights along (o, n) of every stock and cut of the joint inside
+ * (lo, hi) (each offset by +-off, or exact when off = 0), then sort l and merge heights
+ * closer than `merge`. */
+static mg_status all_events(const mg_eval *a, mg_vec3 o, mg_vec3 n, double lo, double hi, double off, double merge,
+                            hlist *l, mg_error *err)
+{
+    mg_status st = MG_OK;
+    for (size_t m = 0; m < a->nparts && !st; m++) {
+        const mg_eval_part *q = &a->parts[m];
+        st = prism_events(q, &q->stock, o, n, lo, hi, off, l, err);
+        for (size_t c = 0; c < q->ncuts && !st; c++)
+            st = prism_events(q, &q->cuts[c], o, n, lo, hi, off, l, err);
+    }
+    if (st)
+        return st;
+    qsort(l->h, l->n, sizeof *l->h, an_cmp_double);
+    size_t k = 0;
+    for (size_t i = 0; i < l->n; i++)
+        if (k == 0 || l->h[i] - l->h[k - 1] > merge)
+            l->h[k++] = l->h[i];
+    l->n = k;
+    return MG_OK;
 }
 
 /* Heights (cut frame z) at which the unsafe region of cut ci of part k is sampled. */
@@ -109,28 +134,25 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
     mg_status st = MG_OK;
     for (size_t s = 0; s < nstep && !st; s++)
         st = hpush(l, lo + ((double)s + 0.5) * (hi - lo) / (double)nstep, err);
-    for (size_t m = 0; m < a->nparts && !st; m++) {
-        const mg_eval_part *q = &a->parts[m];
-        st = prism_events(q, &q->stock, w.origin, w.n, lo, hi, l, err);
-        for (size_t c = 0; c < q->ncuts && !st; c++)
-            st = prism_events(q, &q->cuts[c], w.origin, w.n, lo, hi, l, err);
-    }
-    if (st)
-        return st;
-    qsort(l->h, l->n, sizeof *l->h, an_cmp_double);
-    size_t o = 0;
-    for (size_t i = 0; i < l->n; i++)
-        if (o == 0 || l->h[i] - l->h[o - 1] > 1e-6)
-            l->h[o++] = l->h[i];
-    l->n = o;
-    return MG_OK;
+    if (!st)
+        st = all_events(a, w.origin, w.n, lo, hi, FLIP_EVENT, 1e-6, l, err);
+    return st;
 }
+
+/* What a growth may remove beyond the zero-gap rule: `clear` > 0, what lies within it of
+ * the others' material (a fit allowance); `relief` > 0, the part's own material within
+ * it of an overlap that remains (a relief: a little gap for no overlap). */
+typedef struct grow_rule {
+    double clear, relief;
+} grow_rule;
 
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
 static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size_t ci, const mg_shape *clip,
-                               double clear, mg_shape *out, mg_shape *foot, mg_error *err)
+                               const grow_rule *rule, mg_shape *out, mg_shape *foot, mg_error *err)
 {
+    double clear = rule->clear;
+    mg_shape ov = {0}; /* overlaps over the heights (relief) */
     memset(out, 0, sizeof *out);
     if (foot)
         memset(foot, 0, sizeof *foot);
@@ -159,6 +181,13 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
                 st = an_bool_acc(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
         }
+        if (!st && K.n && O.n && rule->relief > 0.0 && !design) {
+            mg_shape I = {0};
+            st = an_bool(&K, &O, MG_BOOL_INTERSECTION, &I, err);
+            if (!st && I.n)
+                st = an_bool_acc(&ov, &I, MG_BOOL_UNION, err);
+            mg_shape_free(&I);
+        }
         if (!st && K.n && O.n && clear > 0.0 && !design) {
             /* a fit allowance: part k may also remove what lies within `clear` of the
              * others' material */
@@ -185,6 +214,14 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
     }
     pr->shape = hidden;
     free(hl.h);
+    if (!st && ov.n && out->n) {
+        mg_shape D = {0};
+        st = mg_shape_dilate(&ov, rule->relief, &D, err);
+        if (!st && D.n)
+            st = an_bool_acc(out, &D, MG_BOOL_DIFFERENCE, err);
+        mg_shape_free(&D);
+    }
+    mg_shape_free(&ov);
     if (st) {
         mg_shape_free(out);
         if (foot)
@@ -196,7 +233,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
 /* One update of cut ci of part k inside the window W; *grew: its area grew by more than
  * 1e-6 mm^2. */
 static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, double r, size_t k, size_t ci,
-                          bool own, double clear, bool *grew, double *gain, mg_error *err)
+                          bool own, const grow_rule *rule, bool *grew, double *gain, mg_error *err)
 {
     *grew = false;
     if (gain)
@@ -208,7 +245,7 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, 
     mg_bbox2 b = mg_shape_bbox(W);
     mg_status st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
     if (!st)
-        st = unsafe_region(a, own ? NULL : design, k, ci, &box, clear, &U, gain ? &F : NULL, err);
+        st = unsafe_region(a, own ? NULL : design, k, ci, &box, rule, &U, gain ? &F : NULL, err);
     if (!st)
         st = an_bool(W, &U, MG_BOOL_DIFFERENCE, &A, err);
     if (!st && A.n)
@@ -271,7 +308,7 @@ static mg_status fpush(flist *l, mg_error *err)
 
 /* Gauss-Seidel passes over every cut; pass 0 of a run without own design allowed. */
 static mg_status run_passes(mg_eval *a, const mg_eval *design, flist *L, int npass, bool first_restricted,
-                            const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
+                            const grow_rule *rule, const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
 {
     mg_status st = MG_OK;
     for (int pass = 0; pass < npass && !st; pass++) {
@@ -282,7 +319,7 @@ static mg_status run_passes(mg_eval *a, const mg_eval *design, flist *L, int npa
             if (o->progress)
                 o->progress(o->progress_user, stage, (int)i, (int)L->n, 0.0);
             bool grew = false;
-            st = grow_cut(a, design, &L->c[i].W, L->c[i].r, L->c[i].part, L->c[i].idx, own, o->clearance, &grew, NULL,
+            st = grow_cut(a, design, &L->c[i].W, L->c[i].r, L->c[i].part, L->c[i].idx, own, rule, &grew, NULL,
                           err);
             if (grew) {
                 any = true;
@@ -316,20 +353,47 @@ static mg_status add_prism(mg_eval_part *p, const mg_frame *frame, double depth,
 /* The best trial of a new cut on part m from one side of cut `src` (world frame wi,
  * depth range `depth`): the full depth first, then shallower ones (the plane stays, so
  * from the tool's side the floor rises and from the other side the top drops: a layer
- * next to the far end may block every disk). The trial that removes the most of the
- * part's footprint x depth wins; best->k < 0: none removes anything. */
+ * next to the far end may block every disk): fractions of the range and every height
+ * in it where a stock face or cut floor lies (the floor must stop exactly where the
+ * other part's material ends: the unsafe region is a union over heights, so a floor
+ * just past a face forbids every column of the face). The trial that removes the most
+ * of the part's footprint x depth wins; best->k < 0: none removes anything. */
 typedef struct trial {
-    int k;          /* index into frac[], -1: none */
+    int k;          /* index of the winning depth, -1: none */
     double score, depth;
     mg_frame frame; /* part-local */
     mg_shape W, C;  /* window and removed region, cut frame */
 } trial;
 
 static const double frac[] = {1.0, 0.9, 0.75, 0.5, 0.25};
+#define FLIP_MAX_DEPTHS 24 /* trial depths per side, fractions included */
+
+/* Trial depths for one side: fractions of `depth`, then the event heights h in
+ * (-depth, 0) of the source frame (side 0: floor at h, d = -h; side 1: top at h,
+ * d = h + depth). */
+static mg_status trial_depths(const mg_eval *a, const mg_frame *wi, double depth, int side, double *d, int *nd,
+                              mg_error *err)
+{
+    *nd = 0;
+    for (size_t q = 0; q < sizeof frac / sizeof frac[0]; q++)
+        d[(*nd)++] = depth * frac[q];
+    hlist hl = {0};
+    mg_status st = all_events(a, wi->origin, wi->n, -depth + 1e-3, -1e-3, 0.0, 0.05, &hl, err);
+    for (size_t i = 0; i < hl.n && !st && *nd < FLIP_MAX_DEPTHS; i++) {
+        double v = side ? hl.h[i] + depth : -hl.h[i];
+        bool dup = false;
+        for (int q = 0; q < *nd; q++)
+            dup = dup || fabs(d[q] - v) < 0.05;
+        if (!dup)
+            d[(*nd)++] = v;
+    }
+    free(hl.h);
+    return st;
+}
 
 static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, const mg_frame *wi,
-                            double depth, double rarea, const mg_shape *Wr, size_t m, int side, double clear,
-                            trial *best, mg_error *err)
+                            double depth, double rarea, const mg_shape *Wr, size_t m, int side,
+                            const grow_rule *rule, trial *best, mg_error *err)
 {
     memset(best, 0, sizeof *best);
     best->k = -1;
@@ -339,14 +403,18 @@ static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, 
     mg_vec3 nw = side ? mg_v3_scale(wi->n, -1.0) : wi->n;
     mg_frame fl;
     mg_status st = mg_frame_from_normal(mg_xform_apply(&pm->inv, org), mg_xform_rotate(&pm->inv, nw), &fl, err);
+    double dl[FLIP_MAX_DEPTHS];
+    int nd = 0;
+    if (!st)
+        st = trial_depths(a, wi, depth, side, dl, &nd, err);
     if (st)
         return st;
     mg_frame fw = world_frame(pm, &fl);
     double A[2][2];
     mg_vec2 t;
     opt_frame_map(wi, &fw, A, &t);
-    for (int q = 0; q < 5 && !st; q++) {
-        double d = depth * frac[q];
+    for (int q = 0; q < nd && !st; q++) {
+        double d = dl[q];
         mg_shape W = {0};
         st = opt_shape_xform(Wr, A, t, &W, err);
         if (!st)
@@ -357,7 +425,7 @@ static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, 
         }
         bool grew = false;
         double gain = 0.0;
-        st = grow_cut(a, design, &W, src->r, m, pm->ncuts - 1, true, clear, &grew, &gain, err);
+        st = grow_cut(a, design, &W, src->r, m, pm->ncuts - 1, true, rule, &grew, &gain, err);
         mg_prism *tp = &pm->cuts[--pm->ncuts]; /* the trial prism comes off again */
         if (!st && grew && gain * d > best->score) {
             mg_shape_free(&best->W);
@@ -378,6 +446,12 @@ static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, 
 static mg_status keep_trial(mg_eval *a, flist *L, size_t from, size_t m, double r, trial *tr, mg_error *err)
 {
     mg_eval_part *pm = &a->parts[m];
+    /* the plane goes onto the stock face the bit enters from (same prism: the origin
+     * moves along n by the stock's top, the depth with it) */
+    double top, bot;
+    mg_stock_extent(&pm->src->stock, &tr->frame, &top, &bot);
+    tr->frame.origin = mg_v3_add(tr->frame.origin, mg_v3_scale(tr->frame.n, top));
+    tr->depth += top;
     mg_status st = add_prism(pm, &tr->frame, tr->depth, err);
     if (!st) {
         mg_prism *pr = &pm->cuts[pm->ncuts - 1];
@@ -399,12 +473,61 @@ static mg_status keep_trial(mg_eval *a, flist *L, size_t from, size_t m, double 
     return st;
 }
 
+/* ---- setups: the directions a part is milled from ---- */
+
+static bool same_dir(mg_vec3 a, mg_vec3 b) { return mg_v3_dot(a, b) > 1.0 - 1e-6; }
+
+static mg_vec3 unit(mg_vec3 a)
+{
+    double l = sqrt(mg_v3_dot(a, a));
+    return l > 0.0 ? mg_v3_scale(a, 1.0 / l) : a;
+}
+
+/* part p (evaluated) has a cut along the part-frame direction n */
+static bool has_setup(const mg_eval_part *p, mg_vec3 n)
+{
+    for (size_t c = 0; c < p->ncuts; c++)
+        if (same_dir(unit(p->cuts[c].frame.n), n))
+            return true;
+    return false;
+}
+
+static size_t setups_of(const mg_eval_part *p)
+{
+    size_t n = 0;
+    for (size_t c = 0; c < p->ncuts; c++) {
+        bool seen = false;
+        for (size_t q = 0; q < c && !seen; q++)
+            seen = same_dir(unit(p->cuts[q].frame.n), unit(p->cuts[c].frame.n));
+        n += !seen;
+    }
+    return n;
+}
+
+/* a new setup along n (part frame) obeys the user's rules */
+static bool new_setup_allowed(const mg_opt_options *o, const mg_eval_part *p, mg_vec3 n)
+{
+    if (o->no_end_grain && mg_stock_end_grain(&p->src->stock, n))
+        return false;
+    if (o->max_setups > 0 && setups_of(p) >= (size_t)o->max_setups)
+        return false;
+    if (o->ndirections == 0)
+        return true;
+    for (size_t i = 0; i < o->ndirections; i++)
+        if (same_dir(unit(o->directions[i]), n))
+            return true;
+    return false;
+}
+
 /* New cuts: where the residual f_i - C_i of cut i still lies in another part m, try a
  * cut on m along the same direction, from the tool's side (same plane) and from the
  * opposite side (plane at the floor), windowed to dilate(residual, 2r) (best_trial).
- * Kept only when it removes something (every rule of grow_cut holds for it). */
-static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t norig, const mg_opt_options *o,
-                          opt_flip_report *rep, mg_error *err)
+ * Kept only when it removes something (every rule of grow_cut holds for it). A side
+ * along a direction part m is already milled from comes first (both are kept when both
+ * remove something); only when none does, the better of the new directions the rules
+ * allow (new_setup_allowed) becomes a new setup. */
+static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t norig, const grow_rule *rule,
+                          const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
 {
     mg_status st = MG_OK;
     for (size_t i = 0; i < norig && !st; i++) {
@@ -420,17 +543,42 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
             st = mg_shape_dilate(&R, 2.0 * src.r, &Wr, err);
         mg_frame wi = world_frame(pk, &pi->frame);
         double depth = -pi->zlo;
-        for (size_t m = 0; m < a->nparts && !st && Wr.n; m++)
-            for (int side = 0; side < 2 && !st && m != src.part; side++) {
-                trial tr;
-                st = best_trial(a, design, &src, &wi, depth, rarea, &Wr, m, side, o->clearance, &tr, err);
-                if (!st && tr.k >= 0) {
-                    st = keep_trial(a, L, i, m, src.r, &tr, err);
-                    rep->new_cuts += st == MG_OK;
+        for (size_t m = 0; m < a->nparts && !st && Wr.n; m++) {
+            if (m == src.part)
+                continue;
+            mg_eval_part *pm = &a->parts[m];
+            bool kept = false;
+            for (int fresh = 0; fresh < 2 && !kept && !st; fresh++) {
+                trial best = {.k = -1};
+                for (int side = 0; side < 2 && !st; side++) {
+                    mg_vec3 nl = unit(mg_xform_rotate(&pm->inv, side ? mg_v3_scale(wi.n, -1.0) : wi.n));
+                    if (has_setup(pm, nl) == (fresh != 0) || (fresh && !new_setup_allowed(o, pm, nl)))
+                        continue;
+                    trial tr;
+                    st = best_trial(a, design, &src, &wi, depth, rarea, &Wr, m, side, rule, &tr, err);
+                    if (!st && tr.k >= 0 && !fresh) {
+                        st = keep_trial(a, L, i, m, src.r, &tr, err);
+                        rep->new_cuts += st == MG_OK;
+                        kept = true;
+                    } else if (!st && tr.k >= 0 && tr.score > best.score) {
+                        mg_shape_free(&best.W);
+                        mg_shape_free(&best.C);
+                        best = tr;
+                        tr = (trial){.k = -1};
+                    }
+                    mg_shape_free(&tr.W);
+                    mg_shape_free(&tr.C);
                 }
-                mg_shape_free(&tr.W);
-                mg_shape_free(&tr.C);
+                if (!st && best.k >= 0) {
+                    st = keep_trial(a, L, i, m, src.r, &best, err);
+                    rep->new_cuts += st == MG_OK;
+                    rep->new_setups += st == MG_OK;
+                    kept = true;
+                }
+                mg_shape_free(&best.W);
+                mg_shape_free(&best.C);
             }
+        }
         mg_shape_free(&R);
         mg_shape_free(&Wr);
     }
@@ -466,7 +614,8 @@ static mg_status append_new_cut(const mg_joint *j, const mg_eval *a, mg_joint *o
     return mg_part_add_cut(p, &pr->frame, -pr->zlo, radius, name, prof, err);
 }
 
-mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_joint *out, opt_flip_report *rep, mg_error *err)
+mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
+                   mg_error *err)
 {
     bool allow_new = !o->no_new_cuts;
     memset(rep, 0, sizeof *rep);
@@ -491,12 +640,25 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_join
             st = mg_shape_dilate(f, 2.0 * rc, &fc->W, err);
         }
     size_t norig = L.n;
+    grow_rule rule = {o->clearance, 0.0};
     if (!st)
-        st = run_passes(a, design, &L, FLIP_PASSES, true, o, rep, err);
+        st = run_passes(a, design, &L, FLIP_PASSES, true, &rule, o, rep, err);
     if (!st && allow_new) {
-        st = new_cuts(a, design, &L, norig, o, rep, err);
+        st = new_cuts(a, design, &L, norig, &rule, o, rep, err);
         if (!st && L.n > norig)
-            st = run_passes(a, design, &L, 2, false, o, rep, err);
+            st = run_passes(a, design, &L, 2, false, &rule, o, rep, err);
+    }
+    if (!st && relief) {
+        /* the overlap that no zero-gap growth removes: each cut may take its own part's
+         * material within 2 r of it (one pass), then the zero-gap rule again */
+        for (size_t i = 0; i < L.n && !st; i++) {
+            grow_rule rr = {o->clearance, 2.0 * L.c[i].r};
+            bool grew = false;
+            st = grow_cut(a, design, &L.c[i].W, L.c[i].r, L.c[i].part, L.c[i].idx, true, &rr, &grew, NULL, err);
+            rep->relieved += grew;
+        }
+        if (!st)
+            st = run_passes(a, design, &L, 1, false, &rule, o, rep, err);
     }
     /* write every cut back as dilate(erode(C), r) (or open(profile, r) when nothing is
      * millable: it removes nothing), then the new cuts */

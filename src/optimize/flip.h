@@ -9,13 +9,23 @@ typedef struct opt_flip_report {
     int passes;    /* Gauss-Seidel passes run */
     size_t grown;  /* cut updates that grew a cut */
     size_t new_cuts; /* cuts added to mating parts */
+    size_t new_setups; /* of those, cuts along a direction their part had no cut along */
+    size_t relieved; /* cut updates of the relief pass */
 } opt_flip_report;
 
-/* The flip-open result of the design j at radius r (per-cut radii apply): `out` must be a
+/* The flip-open result of the design j at radius r (per-cut radii apply); with `relief`, a
+ * last pass lets each cut remove its own part's material within 2 r of an overlap that
+ * remains (a little gap for no overlap). `out` must be a
  * clone of j; cuts are added to mating parts unless o->no_new_cuts; progress via
  * o->progress (stage "flip pass N" / "flip new cuts"); every cut with a radius > 0 gets the profile dilate(polyarc(g), r_c), or
  * open(profile, r_c) when its mill path g is empty. Millable as written. */
-mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, mg_joint *out, opt_flip_report *rep, mg_error *err);
+mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
+                   mg_error *err);
+
+/* The flip-open result that fits (fit.c): plain, with the relief pass, then with the
+ * smaller bits of o->bits; the best attempt with its report (rep may be NULL). */
+mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep,
+                  mg_error *err);
 
 /* dilate(polyarc(g), r) as a CSG tree (the XOR of the loops = the even-odd region);
  * NULL when out of memory. g must have at least one loop. */

@@ -673,26 +673,8 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     if (init && strcmp(init, "mo") != 0 && strcmp(init, "odf") != 0 && strcmp(init, "flip") != 0)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected flip, mo or odf)",
                        init);
-    if (!init || strcmp(init, "flip") == 0) {
-        mg_joint *w = mg_joint_clone(j);
-        if (!w)
-            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-        w->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
-        opt_flip_report fr;
-        mg_status fs = opt_flip(j, r, o, w, &fr, err);
-        if (fs != MG_OK) {
-            mg_joint_free(w);
-            return fs;
-        }
-        if (rep) {
-            memset(rep, 0, sizeof *rep);
-            rep->flip_passes = fr.passes;
-            rep->flip_grown = fr.grown;
-            rep->flip_new_cuts = fr.new_cuts;
-        }
-        *out = w;
-        return MG_OK;
-    }
+    if (!init || strcmp(init, "flip") == 0)
+        return opt_fit(j, r, o, out, rep, err);
     bool odf = init && strcmp(init, "odf") == 0;
     mg_joint_opt_report R;
     memset(&R, 0, sizeof R);

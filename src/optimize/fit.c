@@ -1,0 +1,258 @@
+/* "Fits" as the optimiser's target (docs/optimize.md, "Fits"): the flip-open result
+ * must assemble (mg_assembly_check on the result as written: no pair overlaps by more
+ * than the check's tolerance at any step of the states, the assembled state included)
+ * and have V < tau (with a clearance: no overlap). When the plain result does not fit,
+ * the optimiser keeps working, in this order, until one fits:
+ *   1. the relief pass (flip.c): cuts may take their own part's material within 2 r of
+ *      an overlap that no zero-gap growth removes;
+ *   2. smaller bits (o->bits, largest first): the cuts whose design the bit leaves most
+ *      material of (area of design - open(design, r)) get the smaller bit one at a time
+ *      (fewest bit changes first), each tried plain and with the relief pass.
+ * The best attempt is kept (fits, then V < tau, then assembles, then the smallest V) and the report
+ * says why it does not fit when none does. */
+#include "migumi/analysis.h"
+#include "migumi/dataset.h"
+#include "migumi/eval.h"
+#include "optimize/flip.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define FIT_OVERLAP_EPS 0.5 /* mm^3: the assembly check's tolerance, per pair and step */
+
+typedef struct attempt {
+    mg_joint *joint;
+    opt_flip_report fr;
+    mg_model_eval ev;
+    mg_assembly_report as;
+    bool fits;
+    size_t bit_changes;
+    bool relief;
+} attempt;
+
+static void attempt_free(attempt *a)
+{
+    mg_joint_free(a->joint);
+    memset(a, 0, sizeof *a);
+}
+
+/* better: fits, then V < tau, then assembles, then the smaller V (an attempt that
+ * assembles only by opening a gap beyond tau is no better than the press fit) */
+static bool better(const attempt *a, const attempt *b)
+{
+    if (!b->joint)
+        return true;
+    if (a->fits != b->fits)
+        return a->fits;
+    if (a->ev.coupled != b->ev.coupled)
+        return a->ev.coupled;
+    if (a->as.ok != b->as.ok)
+        return a->as.ok;
+    return a->ev.violation < b->ev.violation - 1e-9;
+}
+
+/* Run the flip stage on src (the design with its bits assigned) and evaluate the result. */
+static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double r, const mg_opt_options *o,
+                             bool relief, attempt *at, mg_error *err)
+{
+    memset(at, 0, sizeof *at);
+    at->relief = relief;
+    at->joint = mg_joint_clone(src);
+    if (!at->joint)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    at->joint->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
+    mg_status st = opt_flip(src, r, o, relief, at->joint, &at->fr, err);
+    mg_coupling_opts co = {.voxels = 8}; /* the voxel figures are not used */
+    if (!st)
+        st = mg_evaluate_model(at->joint, design, r, &co, false, &at->ev, err);
+    if (!st)
+        st = mg_assembly_check(at->joint, NULL, &at->as, err);
+    if (!st)
+        at->fits = at->as.ok && (o->clearance > 0.0 ? at->ev.overlap < FIT_OVERLAP_EPS : at->ev.coupled);
+    return st;
+}
+
+typedef struct cand {
+    size_t part, cut;
+    double residual; /* mm^2: design - open(design, r) */
+} cand;
+
+static int cand_cmp(const void *pa, const void *pb)
+{
+    const cand *a = pa, *b = pb;
+    if (a->residual != b->residual)
+        return a->residual > b->residual ? -1 : 1;
+    if (a->part != b->part)
+        return a->part < b->part ? -1 : 1;
+    return a->cut < b->cut ? -1 : a->cut > b->cut;
+}
+
+/* Cuts that the bit in force leaves material of, most first. */
+static mg_status bit_candidates(const mg_joint *j, double r, const mg_eval *design, cand **out, size_t *n,
+                                mg_error *err)
+{
+    *out = NULL;
+    *n = 0;
+    mg_eval *mo = NULL;
+    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &mo, err);
+    size_t total = 0;
+    for (size_t k = 0; k < j->nparts; k++)
+        total += j->parts[k].ncuts;
+    cand *c = st ? NULL : calloc(total + 1, sizeof *c);
+    if (!st && !c)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t k = 0; k < j->nparts && !st; k++)
+        for (size_t q = 0; q < j->parts[k].ncuts && !st; q++) {
+            mg_shape R = {0};
+            st = mg_shape_boolean(&design->parts[k].cuts[q].shape, &mo->parts[k].cuts[q].shape, MG_BOOL_DIFFERENCE,
+                                  &R, err);
+            double area = R.n ? mg_shape_area(&R) : 0.0;
+            mg_shape_free(&R);
+            if (!st && area > 1e-3)
+                c[(*n)++] = (cand){k, q, area};
+        }
+    mg_eval_free(mo);
+    if (st) {
+        free(c);
+        *n = 0;
+        return st;
+    }
+    qsort(c, *n, sizeof *c, cand_cmp);
+    *out = c;
+    return MG_OK;
+}
+
+static void fill_report(const attempt *at, double r, const mg_opt_options *o, mg_joint_opt_report *rep)
+{
+    memset(rep, 0, sizeof *rep);
+    rep->flip_passes = at->fr.passes;
+    rep->flip_grown = at->fr.grown;
+    rep->flip_new_cuts = at->fr.new_cuts;
+    rep->fit_checked = true;
+    rep->assembles = at->as.ok;
+    rep->fits = at->fits;
+    rep->fit_overlap = at->ev.overlap;
+    rep->fit_gap = at->ev.gap;
+    rep->fit_violation = at->ev.violation;
+    rep->fit_deviation = at->ev.deviation;
+    rep->assembly_overlap = at->as.collision ? at->as.overlap : at->as.max_overlap;
+    rep->relief = at->relief;
+    rep->bit_changes = at->bit_changes;
+    rep->new_setups = at->fr.new_setups;
+    if (at->fits)
+        return;
+    const mg_joint *j = at->joint;
+    const char *pa = at->as.a < j->nparts && j->parts[at->as.a].name ? j->parts[at->as.a].name : "?";
+    const char *pb = at->as.b < j->nparts && j->parts[at->as.b].name ? j->parts[at->as.b].name : "?";
+    if (!at->as.has_states)
+        snprintf(rep->fit_reason, sizeof rep->fit_reason, "the joint has no assembly states to check");
+    else if (at->as.collision)
+        snprintf(rep->fit_reason, sizeof rep->fit_reason,
+                 "%s and %s still overlap by %.3g mm^3 (at %.0f%% of the way from state %g to %g): no cut "
+                 "direction the setup rules allow reaches that material at r = %g mm%s",
+                 pa, pb, at->as.overlap, 100.0 * at->as.fraction, at->as.from_key, at->as.to_key, r,
+                 o->nbits ? " or with the smaller bits" : " (allow a smaller bit with --bits)");
+    else if (!at->as.separated)
+        snprintf(rep->fit_reason, sizeof rep->fit_reason, "the parts are not apart at the last assembly state");
+    else if (o->clearance > 0.0)
+        snprintf(rep->fit_reason, sizeof rep->fit_reason, "an overlap of %.3g mm^3 remains", at->ev.overlap);
+    else
+        snprintf(rep->fit_reason, sizeof rep->fit_reason, "V = %.4g mm^3 is not below tau = %g mm^3",
+                 at->ev.violation, MG_TAU_DEFAULT);
+}
+
+/* Keep `at` as the best so far (or drop it). */
+static void consider(attempt *best, attempt *at)
+{
+    if (better(at, best)) {
+        attempt_free(best);
+        *best = *at;
+        memset(at, 0, sizeof *at);
+    } else {
+        attempt_free(at);
+    }
+}
+
+/* Attempts with the k first candidates on bit b: plain, then with the relief pass. */
+static mg_status try_bits(const mg_joint *j, const mg_eval *design, double r, const mg_opt_options *o, double b,
+                          const cand *c, size_t k, attempt *best, mg_error *err)
+{
+    mg_joint *src = mg_joint_clone(j);
+    if (!src)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t q = 0; q < k; q++)
+        src->parts[c[q].part].cuts[c[q].cut].radius = b;
+    mg_status st = MG_OK;
+    for (int relief = 0; relief < 2 && !st && !best->fits; relief++) {
+        attempt at;
+        st = run_attempt(src, design, r, o, relief != 0, &at, err);
+        at.bit_changes = k;
+        if (!st)
+            consider(best, &at);
+        else
+            attempt_free(&at);
+    }
+    mg_joint_free(src);
+    return st;
+}
+
+mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep,
+                  mg_error *err)
+{
+    *out = NULL;
+    mg_eval *design = NULL;
+    mg_status st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
+    attempt best = {0};
+    for (int relief = 0; relief < 2 && !st && !best.fits; relief++) {
+        if (o->progress)
+            o->progress(o->progress_user, relief ? "fit: relief pass" : "fit: flip", 0, 1, 0.0);
+        attempt at;
+        st = run_attempt(j, design, r, o, relief != 0, &at, err);
+        if (!st)
+            consider(&best, &at);
+        else
+            attempt_free(&at);
+    }
+    cand *c = NULL;
+    size_t nc = 0;
+    if (!st && !best.fits && o->nbits)
+        st = bit_candidates(j, r, design, &c, &nc, err);
+    double *bits = NULL;
+    if (!st && !best.fits && o->nbits) {
+        bits = malloc(o->nbits * sizeof *bits);
+        if (!bits)
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        for (size_t i = 0; bits && i < o->nbits; i++)
+            bits[i] = o->bits[i];
+        /* largest first: the fewest changes to the smallest bit the joint needs */
+        for (size_t i = 0; bits && i < o->nbits; i++)
+            for (size_t q = i + 1; q < o->nbits; q++)
+                if (bits[q] > bits[i]) {
+                    double t = bits[i];
+                    bits[i] = bits[q];
+                    bits[q] = t;
+                }
+    }
+    for (size_t bi = 0; bits && bi < o->nbits && !st && !best.fits; bi++) {
+        if (!(bits[bi] > 0.0) || !(bits[bi] < r))
+            continue;
+        for (size_t k = 1; k <= nc && !st && !best.fits; k++) {
+            if (o->progress)
+                o->progress(o->progress_user, "fit: smaller bit", (int)k, (int)nc, 0.0);
+            st = try_bits(j, design, r, o, bits[bi], c, k, &best, err);
+        }
+    }
+    free(bits);
+    free(c);
+    mg_eval_free(design);
+    if (st) {
+        attempt_free(&best);
+        return st;
+    }
+    if (rep)
+        fill_report(&best, r, o, rep);
+    *out = best.joint;
+    return MG_OK;
+}
