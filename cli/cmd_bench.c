@@ -74,6 +74,7 @@ const char *const help_bench =
     "  --quiet         no progress lines on stderr\n"
     "  --iterations N  AdamW iterations of 'gradient' (and of 'ours' with --init mo|odf)\n"
     "  --init I        method of 'ours': flip (default), mo or odf (see migumi optimize)\n"
+    "  --bits R2       a smaller bit 'ours' (flip) may give a cut that does not fit with R\n"
     "  --json          machine-readable output\n"
     "\n"
     "example: migumi bench joints/ -r 3.175 --jobs 2\n";
@@ -484,9 +485,29 @@ typedef struct bench_cell {
     bool ok;           /* evaluated */
     bool unavailable;  /* not implemented / failed to produce a joint */
     bool millable, coupled;
+    bool assembles, fits; /* the assembly check on the model; fits = assembles and coupled */
+    size_t setups, bits;  /* distinct cut directions summed over the parts; distinct cut radii */
     double V, D, secs;
     char error[300];
 } bench_cell;
+
+/* setups (distinct cut normals per part, summed) and distinct bit radii of a model */
+static void count_setups_bits(const mg_joint *j, double r, size_t *setups, size_t *bits)
+{
+    double seen[64];
+    *setups = *bits = 0;
+    for (size_t k = 0; k < j->nparts; k++) {
+        *setups += mg_part_setups(&j->parts[k]);
+        for (size_t c = 0; c < j->parts[k].ncuts; c++) {
+            double b = mg_cut_radius(j, &j->parts[k].cuts[c], r);
+            bool dup = false;
+            for (size_t q = 0; q < *bits && !dup; q++)
+                dup = fabs(seen[q] - b) < 1e-9;
+            if (!dup && *bits < 64)
+                seen[(*bits)++] = b;
+        }
+    }
+}
 
 typedef struct bench_row {
     char name[128];
@@ -497,6 +518,7 @@ typedef struct bench_args {
     double radius, tau;
     int voxels, iterations;
     const char *init; /* optimiser initialisation; NULL = its default */
+    double bit;       /* > 0: a smaller bit for 'ours' (flip) */
     bool want[M_COUNT];
 } bench_args;
 
@@ -518,6 +540,10 @@ static void bench_method(const mg_joint *j, const mg_eval *design, int m, const 
         mg_opt_options_default(&o);
         if (ba->iterations > 0)
             o.iterations = ba->iterations;
+        if (ba->bit > 0 && m == M_OURS) {
+            o.bits = &ba->bit;
+            o.nbits = 1;
+        }
         mg_joint_opt_report rep;
         memset(&rep, 0, sizeof rep);
         st = mg_joint_optimize(j, ba->radius, m == M_GRAD ? "mo" : ba->init, &o, &model, &rep, &err);
@@ -543,6 +569,12 @@ static void bench_method(const mg_joint *j, const mg_eval *design, int m, const 
         c->coupled = ev.coupled;
         c->V = ev.violation;
         c->D = ev.deviation;
+        mg_assembly_report as;
+        if (mg_assembly_check(model, NULL, &as, &err) == MG_OK) {
+            c->assembles = as.ok;
+            c->fits = as.ok && ev.coupled;
+        }
+        count_setups_bits(model, ba->radius, &c->setups, &c->bits);
     }
     mg_joint_free(model);
     c->secs = omp_get_wtime() - t0;
@@ -588,7 +620,7 @@ static double median(double *v, size_t n)
 }
 
 typedef struct bench_summary {
-    size_t n, evaluated, millable, coupled, failed;
+    size_t n, evaluated, millable, coupled, failed, assembles, fits;
     double medV, medD, total;
 } bench_summary;
 
@@ -610,6 +642,8 @@ static void summarise(const bench_row *rows, size_t n, int m, bench_summary *s)
         s->evaluated++;
         s->millable += c->millable;
         s->coupled += c->coupled;
+        s->assembles += c->assembles;
+        s->fits += c->fits;
         if (V && D) {
             V[k] = c->V;
             D[k] = c->D;
@@ -651,16 +685,18 @@ static void fmt_num(char *buf, size_t cap, double v, const char *fmt)
 
 static void print_bench_text(const bench_row *rows, size_t n, const bench_args *ba)
 {
-    printf("migumi bench: %zu joints at r = %g mm, tau = %g mm^3 (V, D in mm^3; M = millable, C = coupled)\n\n", n,
+    printf("migumi bench: %zu joints at r = %g mm, tau = %g mm^3 (V, D in mm^3; M = millable, C = coupled,\n"
+           "A = assembles, F = fits = A and C; S = setups summed over the parts, B = bits)\n\n",
+           n,
            ba->radius, ba->tau > 0 ? ba->tau : MG_TAU_DEFAULT);
     printf("%-34s", "joint");
     for (int m = 0; m < M_COUNT; m++)
         if (ba->want[m])
-            printf(" | %-32s", method_names[m]);
+            printf(" | %-40s", method_names[m]);
     printf("\n%-34s", "");
     for (int m = 0; m < M_COUNT; m++)
         if (ba->want[m])
-            printf(" | %10s %10s %2s %7s", "V", "D", "MC", "time s");
+            printf(" | %10s %10s %4s %3s %1s %7s", "V", "D", "MCAF", "S", "B", "time s");
     printf("\n");
     for (size_t i = 0; i < n; i++) {
         printf("%-34s", rows[i].name);
@@ -669,10 +705,11 @@ static void print_bench_text(const bench_row *rows, size_t n, const bench_args *
             if (!c->run)
                 continue;
             if (c->ok)
-                printf(" | %10.2f %10.2f %c%c %7.2f", c->V, c->D, c->millable ? 'M' : '-', c->coupled ? 'C' : '-',
+                printf(" | %10.2f %10.2f %c%c%c%c %3zu %1zu %7.2f", c->V, c->D, c->millable ? 'M' : '-',
+                       c->coupled ? 'C' : '-', c->assembles ? 'A' : '-', c->fits ? 'F' : '-', c->setups, c->bits,
                        c->secs);
             else
-                printf(" | %-24s %7.2f", c->unavailable ? "unavailable" : "error", c->secs);
+                printf(" | %-32s %7.2f", c->unavailable ? "unavailable" : "error", c->secs);
         }
         printf("\n");
     }
@@ -687,8 +724,8 @@ static void print_bench_text(const bench_row *rows, size_t n, const bench_args *
             }
     printf("\nsummary (ours | paper; %%M, %%C over all joints, errors count as neither; medians over the\n"
            "evaluated joints; paper: Table 1 %%M, %%C_tau, Table 2 median V, D of the full method)\n");
-    printf("%-8s %5s %5s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9s\n", "method", "runs", "errs", "%M", "paper",
-           "%C", "paper", "median V", "paper", "median D", "paper", "total s");
+    printf("%-8s %5s %5s | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9s\n", "method", "runs", "errs", "%M",
+           "paper", "%C", "paper", "%A", "%fits", "median V", "paper", "median D", "paper", "total s");
     for (int m = 0; m < M_COUNT; m++) {
         if (!ba->want[m])
             continue;
@@ -698,8 +735,8 @@ static void print_bench_text(const bench_row *rows, size_t n, const bench_args *
         paper_values(m, &pm, &pc, &pv, &pd);
         char a[6][32];
         if (s.evaluated == 0) {
-            printf("%-8s %5zu %5zu | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9.2f  unavailable\n",
-                   method_names[m], s.n, s.failed, "-", "", "-", "", "-", "", "-", "", s.total);
+            printf("%-8s %5zu %5zu | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9.2f  unavailable\n",
+                   method_names[m], s.n, s.failed, "-", "", "-", "", "-", "-", "-", "", "-", "", s.total);
             continue;
         }
         fmt_num(a[0], 32, pm, "%.2f");
@@ -708,9 +745,10 @@ static void print_bench_text(const bench_row *rows, size_t n, const bench_args *
         fmt_num(a[3], 32, pd, "%.2f");
         fmt_num(a[4], 32, s.medV, "%.2f");
         fmt_num(a[5], 32, s.medD, "%.2f");
-        printf("%-8s %5zu %5zu | %7.2f %7s | %7.2f %7s | %10s %10s | %10s %10s | %9.2f\n", method_names[m], s.n,
-               s.failed, 100.0 * (double)s.millable / (double)s.n, a[0], 100.0 * (double)s.coupled / (double)s.n,
-               a[1], a[4], a[2], a[5], a[3], s.total);
+        printf("%-8s %5zu %5zu | %7.2f %7s | %7.2f %7s | %7.2f %7.2f | %10s %10s | %10s %10s | %9.2f\n",
+               method_names[m], s.n, s.failed, 100.0 * (double)s.millable / (double)s.n, a[0],
+               100.0 * (double)s.coupled / (double)s.n, a[1], 100.0 * (double)s.assembles / (double)s.n,
+               100.0 * (double)s.fits / (double)s.n, a[4], a[2], a[5], a[3], s.total);
     }
 }
 
@@ -734,6 +772,10 @@ static void print_bench_json(const bench_row *rows, size_t n, const bench_args *
                 json_object_set_new(q, "D_mm3", json_real(c->D));
                 json_object_set_new(q, "millable", json_boolean(c->millable));
                 json_object_set_new(q, "coupled", json_boolean(c->coupled));
+                json_object_set_new(q, "assembles", json_boolean(c->assembles));
+                json_object_set_new(q, "fits", json_boolean(c->fits));
+                json_object_set_new(q, "setups", json_integer((json_int_t)c->setups));
+                json_object_set_new(q, "bits", json_integer((json_int_t)c->bits));
             } else {
                 json_object_set_new(q, "unavailable", json_boolean(c->unavailable));
                 json_object_set_new(q, "error", json_string(c->error));
@@ -758,6 +800,8 @@ static void print_bench_json(const bench_row *rows, size_t n, const bench_args *
         json_object_set_new(q, "available", json_boolean(s.evaluated > 0));
         json_object_set_new(q, "percent_millable", s.n ? json_real(100.0 * (double)s.millable / (double)s.n) : json_null());
         json_object_set_new(q, "percent_coupled", s.n ? json_real(100.0 * (double)s.coupled / (double)s.n) : json_null());
+        json_object_set_new(q, "percent_assembles", s.n ? json_real(100.0 * (double)s.assembles / (double)s.n) : json_null());
+        json_object_set_new(q, "percent_fits", s.n ? json_real(100.0 * (double)s.fits / (double)s.n) : json_null());
         json_object_set_new(q, "median_V_mm3", isnan(s.medV) ? json_null() : json_real(s.medV));
         json_object_set_new(q, "median_D_mm3", isnan(s.medD) ? json_null() : json_real(s.medD));
         json_object_set_new(q, "total_time_s", json_real(s.total));
@@ -840,6 +884,9 @@ int cmd_bench(int argc, char **argv)
             if (!has || (strcmp(argv[i + 1], "flip") && strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf")))
                 return cli_usage_error("bench", "--init expects flip, mo or odf");
             ba.init = argv[++i];
+        } else if (!strcmp(a, "--bits")) {
+            if (!has || !cli_parse_double(argv[++i], &ba.bit) || !(ba.bit > 0.0))
+                return cli_usage_error("bench", "--bits expects a positive radius in mm");
         } else if (!strcmp(a, "--json")) {
             json = true;
         } else {

@@ -195,6 +195,10 @@ static void print_json(const check_args *a, const mg_joint *model, double radius
         json_array_append_new(pairs, o);
     }
     json_object_set_new(root, "pairs", pairs);
+    json_t *setups = json_object(); /* setups per part: distinct cut directions */
+    for (size_t k = 0; k < model->nparts; k++)
+        json_object_set_new(setups, part_name(model, k), json_integer((json_int_t)mg_part_setups(&model->parts[k])));
+    json_object_set_new(root, "setups", setups);
     json_object_set_new(root, "overlap_mm3", json_real(clean(c->overlap)));
     json_object_set_new(root, "gap_mm3", json_real(clean(c->gap)));
     json_object_set_new(root, "violation_mm3", json_real(clean(c->violation)));
@@ -233,6 +237,10 @@ static void print_text(const check_args *a, const mg_joint *model, double radius
 {
     printf("%s: method %s at r = %g mm%s, state %g\n", a->file, mg_method_name(a->method), radius,
            (a->method != MG_METHOD_DESIGN || a->exact) ? " (cuts milled as written)" : " (cuts opened)", a->key);
+    printf("setups:");
+    for (size_t k = 0; k < model->nparts; k++)
+        printf(" %s %zu", part_name(model, k), mg_part_setups(&model->parts[k]));
+    printf("\n");
     printf("\nmillability (eps %g mm): %s\n", m->eps, m->millable ? "millable" : "NOT millable");
     printf("  %-16s %-24s %-9s %12s  %s\n", "part", "cut", "millable", "max dev mm", "worst at (x, y, z)");
     for (size_t k = 0; k < m->ncuts; k++) {

@@ -37,6 +37,14 @@ const char *const help_export_json =
     "  -o OUT.json    output file (written atomically)\n"
     "  --unit-mm MM   millimetres per MiGumi unit (default 30)\n";
 
+static size_t end_grain_cuts(const mg_part *p)
+{
+    size_t n = 0;
+    for (size_t c = 0; c < p->ncuts; c++)
+        n += mg_stock_end_grain(&p->stock, p->cuts[c].frame.n);
+    return n;
+}
+
 static const char *stock_kind_name(mg_stock_kind k)
 {
     switch (k) {
@@ -140,6 +148,8 @@ static json_t *info_json(const char *path, const mg_joint *j)
         json_object_set_new(jp, "stock", stock);
         json_object_set_new(jp, "bbox_mm", json_pack("{s:o,s:o}", "min", jvec3(cleanv(lo)), "max", jvec3(cleanv(hi))));
         json_object_set_new(jp, "cuts", cuts);
+        json_object_set_new(jp, "setups", json_integer((json_int_t)mg_part_setups(p)));
+        json_object_set_new(jp, "end_grain_cuts", json_integer((json_int_t)end_grain_cuts(p)));
         json_array_append_new(parts, jp);
     }
     json_object_set_new(root, "parts", parts);
@@ -171,7 +181,10 @@ static void print_text(const char *path, const mg_joint *j)
         printf("family: %s\n", j->meta.family);
     if (j->meta.description)
         printf("description: %s\n", j->meta.description);
-    printf("tool radius: %g mm%s\n", j->tool_radius, j->units_inch ? " (source in inches)" : "");
+    printf("tool radius: %g mm%s", j->tool_radius, j->units_inch ? " (source in inches)" : "");
+    for (size_t b = 1; b < j->nbits && b < MG_MAX_BITS; b++)
+        printf("%s%g", b == 1 ? "; other bits: " : ", ", j->bits[b]);
+    printf("\n");
     if (j->nparams) {
         printf("params:");
         for (size_t i = 0; i < j->nparams; i++)
@@ -182,18 +195,19 @@ static void print_text(const char *path, const mg_joint *j)
         const mg_part *p = &j->parts[i];
         mg_vec3 lo, hi;
         mg_stock_bbox(&p->stock, &lo, &hi);
-        printf("part %s: stock %s %g x %g x %g mm, bbox [%g, %g, %g] .. [%g, %g, %g], %zu cut%s\n", p->name,
-               stock_kind_name(p->stock.kind), clean(hi.x - lo.x), clean(hi.y - lo.y), clean(hi.z - lo.z), clean(lo.x),
-               clean(lo.y), clean(lo.z), clean(hi.x), clean(hi.y), clean(hi.z), p->ncuts, p->ncuts == 1 ? "" : "s");
+        printf("part %s: stock %s %g x %g x %g mm, bbox [%g, %g, %g] .. [%g, %g, %g], %zu cut%s, %zu setup%s\n",
+               p->name, stock_kind_name(p->stock.kind), clean(hi.x - lo.x), clean(hi.y - lo.y), clean(hi.z - lo.z),
+               clean(lo.x), clean(lo.y), clean(lo.z), clean(hi.x), clean(hi.y), clean(hi.z), p->ncuts,
+               p->ncuts == 1 ? "" : "s", mg_part_setups(p), mg_part_setups(p) == 1 ? "" : "s");
         for (size_t k = 0; k < p->ncuts; k++) {
             const mg_cut *c = &p->cuts[k];
             mg_vec3 o = cleanv(c->frame.origin), n = cleanv(c->frame.n);
             mg_bbox2 b = mg_csg_bbox(c->profile);
-            printf("  cut %s: origin [%g, %g, %g] normal [%.6g, %.6g, %.6g] depth %g r %g%s, %zu vertices, "
+            printf("  cut %s: origin [%g, %g, %g] normal [%.6g, %.6g, %.6g] depth %g r %g%s%s, %zu vertices, "
                    "2D bbox [%g, %g] .. [%g, %g]\n",
                    c->name, o.x, o.y, o.z, n.x, n.y, n.z, c->depth, mg_cut_radius(j, c, NAN),
-                   isnan(c->radius) ? "" : " (override)", mg_csg_vertex_count(c->profile), clean(b.minx),
-                   clean(b.miny), clean(b.maxx), clean(b.maxy));
+                   isnan(c->radius) ? "" : " (override)", mg_stock_end_grain(&p->stock, c->frame.n) ? ", end grain" : "",
+                   mg_csg_vertex_count(c->profile), clean(b.minx), clean(b.miny), clean(b.maxx), clean(b.maxy));
         }
     }
     for (size_t s = 0; s < j->nstates; s++) {

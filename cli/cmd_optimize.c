@@ -13,7 +13,7 @@
 
 const char *const help_optimize =
     "usage: migumi optimize FILE -r R -o OUT.mxg [--init flip|mo|odf] [--no-new-cuts]\n"
-    "                       [--clearance C] [--bits R2,R3...] [--no-end-grain]\n"
+    "                       [--clearance C] [--bits R2,R3...] [--allow-end-grain]\n"
     "                       [--max-setups N] [--directions +x,-z,...]\n"
     "                       [--iterations N] [--lr X] [--report REPORT.json]\n"
     "                       [--set NAME=VALUE]... [--no-summary] [--quiet]\n"
@@ -42,7 +42,8 @@ const char *const help_optimize =
     "  --no-new-cuts       flip: never add a cut to a part\n"
     "  --bits R2,R3...     flip: smaller bits (radii in mm) a cut may get when the joint does\n"
     "                      not fit with R (default: the file's `tool radius` list after R)\n"
-    "  --no-end-grain      flip: no new cut direction faces a board's end grain\n"
+    "  --allow-end-grain   flip: a new cut direction may face a board's end grain (by default\n"
+    "                      none does: the board would be clamped upright)\n"
     "  --max-setups N      flip: no new cut direction on a part that has N setups\n"
     "  --directions LIST   flip: new cut directions only among these (+x -x +y -y +z -z)\n"
     "  --clearance C       fit allowance in mm (default 0 = press fit): flip opens a gap of\n"
@@ -274,8 +275,10 @@ int cmd_optimize(int argc, char **argv)
             summary = false;
         } else if (!strcmp(a, "--no-new-cuts")) {
             o.no_new_cuts = true;
+        } else if (!strcmp(a, "--allow-end-grain")) {
+            o.allow_end_grain = true;
         } else if (!strcmp(a, "--no-end-grain")) {
-            o.no_end_grain = true;
+            o.allow_end_grain = false; /* the default, spelt out */
         } else if (!strcmp(a, "--max-setups")) {
             if (!has || !cli_parse_int(argv[++i], 1, 64, &o.max_setups)) {
                 cli_sets_free(&sets);

@@ -65,8 +65,9 @@ typedef struct mg_opt_options {
     /* flip: setups of the new cuts (docs/optimize.md, "Setups"). A setup is one cut
      * direction of a part (the part clamped with that face up). New cuts take a direction
      * the part already has when one works, and only then a new one, within these rules: */
-    bool no_end_grain;    /* never a new direction facing a box stock's end grain (normal
-                           * within 41 degrees of the box's unique longest axis) */
+    bool allow_end_grain; /* false (default): no new direction faces a box stock's end
+                           * grain (normal within 41 degrees of the box's unique longest
+                           * axis: the board clamped upright) */
     int max_setups;       /* > 0: no new direction on a part that has this many setups */
     const mg_vec3 *directions; /* ndirections > 0: new directions only among these (part
                                 * frame; unit within 1e-6 after normalising) */

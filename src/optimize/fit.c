@@ -8,7 +8,7 @@
  *   2. smaller bits (o->bits, largest first): the cuts whose design the bit leaves most
  *      material of (area of design - open(design, r)) get the smaller bit one at a time
  *      (fewest bit changes first), each tried plain and with the relief pass.
- * The best attempt is kept (fits, then V < tau, then assembles, then the smallest V) and the report
+ * The best attempt is kept (fits, then V < tau, then assembles, then the smallest V; see better()) and the report
  * says why it does not fit when none does. */
 #include "migumi/analysis.h"
 #include "migumi/dataset.h"
@@ -38,8 +38,8 @@ static void attempt_free(attempt *a)
     memset(a, 0, sizeof *a);
 }
 
-/* better: fits, then V < tau, then assembles, then the smaller V (an attempt that
- * assembles only by opening a gap beyond tau is no better than the press fit) */
+/* better: fits, then V < tau, then (among those) assembles, then the smaller V (an
+ * attempt that assembles only by opening a gap beyond tau is no better) */
 static bool better(const attempt *a, const attempt *b)
 {
     if (!b->joint)
@@ -48,7 +48,7 @@ static bool better(const attempt *a, const attempt *b)
         return a->fits;
     if (a->ev.coupled != b->ev.coupled)
         return a->ev.coupled;
-    if (a->as.ok != b->as.ok)
+    if (a->ev.coupled && a->as.ok != b->as.ok)
         return a->as.ok;
     return a->ev.violation < b->ev.violation - 1e-9;
 }

@@ -141,7 +141,9 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
 
 /* What a growth may remove beyond the zero-gap rule: `clear` > 0, what lies within it of
  * the others' material (a fit allowance); `relief` > 0, the part's own material within
- * it of an overlap that remains (a relief: a little gap for no overlap). */
+ * it of an overlap that remains at the same height (a relief: a little gap for no
+ * overlap; a column is freed only where every height of it is near an overlap or holds
+ * nothing of the part's own). */
 typedef struct grow_rule {
     double clear, relief;
 } grow_rule;
@@ -152,7 +154,6 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
                                const grow_rule *rule, mg_shape *out, mg_shape *foot, mg_error *err)
 {
     double clear = rule->clear;
-    mg_shape ov = {0}; /* overlaps over the heights (relief) */
     memset(out, 0, sizeof *out);
     if (foot)
         memset(foot, 0, sizeof *foot);
@@ -181,11 +182,12 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
                 st = an_bool_acc(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
         }
+        mg_shape Rl = {0}; /* relief: k's material near this height's overlap */
         if (!st && K.n && O.n && rule->relief > 0.0 && !design) {
             mg_shape I = {0};
             st = an_bool(&K, &O, MG_BOOL_INTERSECTION, &I, err);
             if (!st && I.n)
-                st = an_bool_acc(&ov, &I, MG_BOOL_UNION, err);
+                st = mg_shape_dilate(&I, rule->relief, &Rl, err);
             mg_shape_free(&I);
         }
         if (!st && K.n && O.n && clear > 0.0 && !design) {
@@ -206,6 +208,9 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
         }
         if (!st && K.n)
             st = an_bool(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
+        if (!st && U.n && Rl.n)
+            st = an_bool_acc(&U, &Rl, MG_BOOL_DIFFERENCE, err);
+        mg_shape_free(&Rl);
         if (!st && U.n)
             st = an_bool_acc(out, &U, MG_BOOL_UNION, err);
         mg_shape_free(&K);
@@ -214,14 +219,6 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
     }
     pr->shape = hidden;
     free(hl.h);
-    if (!st && ov.n && out->n) {
-        mg_shape D = {0};
-        st = mg_shape_dilate(&ov, rule->relief, &D, err);
-        if (!st && D.n)
-            st = an_bool_acc(out, &D, MG_BOOL_DIFFERENCE, err);
-        mg_shape_free(&D);
-    }
-    mg_shape_free(&ov);
     if (st) {
         mg_shape_free(out);
         if (foot)
@@ -507,7 +504,7 @@ static size_t setups_of(const mg_eval_part *p)
 /* a new setup along n (part frame) obeys the user's rules */
 static bool new_setup_allowed(const mg_opt_options *o, const mg_eval_part *p, mg_vec3 n)
 {
-    if (o->no_end_grain && mg_stock_end_grain(&p->src->stock, n))
+    if (!o->allow_end_grain && mg_stock_end_grain(&p->src->stock, n))
         return false;
     if (o->max_setups > 0 && setups_of(p) >= (size_t)o->max_setups)
         return false;
