@@ -28,17 +28,25 @@ typedef struct result {
     double V, gap, odf_V;
     bool assembles, fits, rep_fits;
     double asm_overlap;
-    int end_grain_gained;   /* cuts facing end grain in the output beyond the design's */
+    int end_grain_gained;   /* setups facing end grain in the output beyond the design's */
     size_t setups_before, setups_after;
 } result;
 
-/* cuts facing their stock's end grain */
-static int end_grain_cuts(const mg_joint *j)
+/* setups (distinct cut directions of a part) facing their stock's end grain */
+static int end_grain_setups(const mg_joint *j)
 {
     int n = 0;
-    for (size_t k = 0; k < j->nparts; k++)
-        for (size_t c = 0; c < j->parts[k].ncuts; c++)
-            n += mg_stock_end_grain(&j->parts[k].stock, j->parts[k].cuts[c].frame.n);
+    for (size_t k = 0; k < j->nparts; k++) {
+        const mg_part *p = &j->parts[k];
+        for (size_t c = 0; c < p->ncuts; c++) {
+            bool seen = false;
+            for (size_t q = 0; q < c && !seen; q++) {
+                mg_vec3 a = p->cuts[q].frame.n, b = p->cuts[c].frame.n;
+                seen = a.x * b.x + a.y * b.y + a.z * b.z > 1.0 - 1e-6;
+            }
+            n += !seen && mg_stock_end_grain(&p->stock, p->cuts[c].frame.n);
+        }
+    }
     return n;
 }
 
@@ -77,7 +85,7 @@ static void run_joint(const char *path, double r, result *res)
     res->fits = as.ok && us.coupled;
     res->rep_fits = rep.fits;
     if (res->ok) {
-        res->end_grain_gained = end_grain_cuts(out) - end_grain_cuts(j);
+        res->end_grain_gained = end_grain_setups(out) - end_grain_setups(j);
         res->setups_before = setups(j);
         res->setups_after = setups(out);
     }

@@ -358,6 +358,7 @@ static mg_status add_prism(mg_eval_part *p, const mg_frame *frame, double depth,
 typedef struct trial {
     int k;          /* index of the winning depth, -1: none */
     double score, depth;
+    double gain;    /* footprint area the winner removes (mm^2) */
     mg_frame frame; /* part-local */
     mg_shape W, C;  /* window and removed region, cut frame */
 } trial;
@@ -427,7 +428,7 @@ static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, 
         if (!st && grew && gain * d > best->score) {
             mg_shape_free(&best->W);
             mg_shape_free(&best->C);
-            *best = (trial){q, gain * d, d, fl, W, tp->shape};
+            *best = (trial){q, gain * d, d, gain, fl, W, tp->shape};
             W = (mg_shape){0};
             tp->shape = (mg_shape){0};
         }
@@ -521,8 +522,9 @@ static bool new_setup_allowed(const mg_opt_options *o, const mg_eval_part *p, mg
  * opposite side (plane at the floor), windowed to dilate(residual, 2r) (best_trial).
  * Kept only when it removes something (every rule of grow_cut holds for it). A side
  * along a direction part m is already milled from comes first (both are kept when both
- * remove something); only when none does, the better of the new directions the rules
- * allow (new_setup_allowed) becomes a new setup. */
+ * remove something); only when they leave most of the residual (they remove less than
+ * 90 % of its area), the better of the new directions the rules allow
+ * (new_setup_allowed) becomes a new setup. */
 static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t norig, const grow_rule *rule,
                           const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
 {
@@ -545,7 +547,8 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
                 continue;
             mg_eval_part *pm = &a->parts[m];
             bool kept = false;
-            for (int fresh = 0; fresh < 2 && !kept && !st; fresh++) {
+            double taken = 0.0; /* footprint the kept cuts along existing setups remove */
+            for (int fresh = 0; fresh < 2 && !(kept && taken >= 0.9 * rarea) && !st; fresh++) {
                 trial best = {.k = -1};
                 for (int side = 0; side < 2 && !st; side++) {
                     mg_vec3 nl = unit(mg_xform_rotate(&pm->inv, side ? mg_v3_scale(wi.n, -1.0) : wi.n));
@@ -554,6 +557,7 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
                     trial tr;
                     st = best_trial(a, design, &src, &wi, depth, rarea, &Wr, m, side, rule, &tr, err);
                     if (!st && tr.k >= 0 && !fresh) {
+                        taken += tr.gain;
                         st = keep_trial(a, L, i, m, src.r, &tr, err);
                         rep->new_cuts += st == MG_OK;
                         kept = true;
