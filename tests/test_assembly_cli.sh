@@ -15,6 +15,8 @@ case "$out" in *"assembly ok"*) ok ;; *) bad "lift: no 'assembly ok' in: $out" ;
 out=$("$MIGUMI" check --assembly "$SRC/tests/assembly/collide.mxg" 2>&1); rc=$?
 [ $rc -eq 1 ] && ok || bad "collide: exit $rc, expected 1 ($out)"
 case "$out" in *"first collision: block and peg"*) ok ;; *) bad "collide: collision not reported: $out" ;; esac
+# a collision stops the check: no "still within" line (it used to pair a part with itself)
+case "$out" in *"still within"*) bad "collide: separation reported after a collision: $out" ;; *) ok ;; esac
 
 out=$("$MIGUMI" check --assembly --json "$SRC/tests/assembly/collide.mxg" 2>&1)
 case "$out" in *'"assemblable": false'*) ok ;; *) bad "collide --json: $out" ;; esac

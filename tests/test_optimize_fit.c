@@ -3,8 +3,9 @@
  *    the JSON interop's x-migumi block, and bad bits fail with a position;
  *  - --clearance 0.1 on the square peg: no overlap, assembles, and the gap is the
  *    clearance times the interface the cuts reach (the peg's walls: (P C + pi C^2) L,
- *    within 5 %); on ari-tsugi and the finger joint: no overlap beyond the assembly
- *    check's tolerance and the joint assembles;
+ *    within 5 %); on ari-tsugi: no overlap beyond the assembly check's tolerance and the
+ *    joint assembles; the finger joint, whose slot-end fillets only an end-grain setup
+ *    reaches, reports why it does not fit;
  *  - new cuts sit on the stock face the bit enters from (plane at the stock's top along
  *    its normal) and no part gains a setup facing its end grain;
  *  - a smaller bit: the optimiser gives it to cuts only when the joint does not fit
@@ -147,7 +148,7 @@ static void test_clearance_peg(void **state)
     mg_joint_free(j);
 }
 
-static void clearance_joint(const char *rel)
+static void clearance_joint(const char *rel, bool must_fit)
 {
     mg_joint *j = load(rel);
     mg_opt_options o;
@@ -158,7 +159,12 @@ static void clearance_joint(const char *rel)
     printf("%s clearance 0.1: overlap %.4f gap %.4f, assembles %d, fits %d (%s)\n", rel, fr.ev.overlap, fr.ev.gap,
            fr.as.ok, fr.rep.fits, fr.rep.fit_reason);
     assert_true(fr.ev.millable);
-    assert_int_equal(fr.rep.fits, fr.as.ok && fr.ev.overlap < 0.5);
+    if (fr.rep.fits)
+        assert_true(fr.as.ok && fr.ev.overlap < 0.5);
+    else
+        assert_true(fr.rep.fit_reason[0] != '\0');
+    if (must_fit)
+        assert_true(fr.rep.fits);
     assert_true(fr.ev.gap > 0.0); /* the clearance opened somewhere */
     mg_joint_free(out);
     mg_joint_free(j);
@@ -167,13 +173,15 @@ static void clearance_joint(const char *rel)
 static void test_clearance_ari(void **state)
 {
     (void)state;
-    clearance_joint("joints/ari-tsugi.mxg");
+    clearance_joint("joints/ari-tsugi.mxg", true);
 }
 
 static void test_clearance_finger(void **state)
 {
     (void)state;
-    clearance_joint("joints/finger-joint.mxg");
+    /* the finger joint's slot-end fillets are reachable only from the boards' end grain:
+     * with the default rules it cannot fit, and says so */
+    clearance_joint("joints/finger-joint.mxg", false);
 }
 
 /* every cut the optimiser added sits on its stock's face along its normal, no part gains

@@ -1,6 +1,7 @@
 /* mg_evaluate_model: one method's model milled as written, against the design. */
 #include "an_internal.h"
 
+#include <math.h>
 #include <string.h>
 
 mg_status mg_evaluate_model(const mg_joint *model, const mg_eval *design, double r,
@@ -12,7 +13,7 @@ mg_status mg_evaluate_model(const mg_joint *model, const mg_eval *design, double
     mg_coupling cp = {0};
     mg_status st = mg_eval_new(model, r, MG_CUTS_AS_WRITTEN, 0, &an, err);
     if (!st && mill)
-        st = mg_millability(an, r, 0, &mr, err);
+        st = mg_millability(an, NAN, 0, &mr, err); /* each cut at its own bit (r unless it names one) */
     if (!st)
         st = mg_coupling_compute(an, design, co, &cp, err);
     if (!st) {

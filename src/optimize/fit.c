@@ -53,9 +53,11 @@ static bool better(const attempt *a, const attempt *b)
     return a->ev.violation < b->ev.violation - 1e-9;
 }
 
-/* Run the flip stage on src (the design with its bits assigned) and evaluate the result. */
+/* Run the flip stage on src (the design with its bits assigned) and evaluate the result.
+ * With a clearance, the gap is the requested fit up to gap0 (the plain attempt's gap,
+ * INFINITY for the plain attempt itself) plus tau: a relief that opens more does not fit. */
 static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double r, const mg_opt_options *o,
-                             bool relief, attempt *at, mg_error *err)
+                             bool relief, double gap0, attempt *at, mg_error *err)
 {
     memset(at, 0, sizeof *at);
     at->relief = relief;
@@ -70,7 +72,8 @@ static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double 
     if (!st)
         st = mg_assembly_check(at->joint, NULL, &at->as, err);
     if (!st)
-        at->fits = at->as.ok && (o->clearance > 0.0 ? at->ev.overlap < FIT_OVERLAP_EPS : at->ev.coupled);
+        at->fits = at->as.ok && (o->clearance > 0.0 ? at->ev.overlap < FIT_OVERLAP_EPS && at->ev.gap < gap0 + MG_TAU_DEFAULT
+                                                    : at->ev.coupled);
     return st;
 }
 
@@ -177,7 +180,7 @@ static void consider(attempt *best, attempt *at)
 
 /* Attempts with the k first candidates on bit b: plain, then with the relief pass. */
 static mg_status try_bits(const mg_joint *j, const mg_eval *design, double r, const mg_opt_options *o, double b,
-                          const cand *c, size_t k, attempt *best, mg_error *err)
+                          const cand *c, size_t k, double gap0, attempt *best, mg_error *err)
 {
     mg_joint *src = mg_joint_clone(j);
     if (!src)
@@ -187,7 +190,7 @@ static mg_status try_bits(const mg_joint *j, const mg_eval *design, double r, co
     mg_status st = MG_OK;
     for (int relief = 0; relief < 2 && !st && !best->fits; relief++) {
         attempt at;
-        st = run_attempt(src, design, r, o, relief != 0, &at, err);
+        st = run_attempt(src, design, r, o, relief != 0, gap0, &at, err);
         at.bit_changes = k;
         if (!st)
             consider(best, &at);
@@ -205,11 +208,14 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
     mg_eval *design = NULL;
     mg_status st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
     attempt best = {0};
+    double gap0 = INFINITY;
     for (int relief = 0; relief < 2 && !st && !best.fits; relief++) {
         if (o->progress)
             o->progress(o->progress_user, relief ? "fit: relief pass" : "fit: flip", 0, 1, 0.0);
         attempt at;
-        st = run_attempt(j, design, r, o, relief != 0, &at, err);
+        st = run_attempt(j, design, r, o, relief != 0, gap0, &at, err);
+        if (!st && !relief)
+            gap0 = at.ev.gap;
         if (!st)
             consider(&best, &at);
         else
@@ -241,7 +247,7 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
         for (size_t k = 1; k <= nc && !st && !best.fits; k++) {
             if (o->progress)
                 o->progress(o->progress_user, "fit: smaller bit", (int)k, (int)nc, 0.0);
-            st = try_bits(j, design, r, o, bits[bi], c, k, &best, err);
+            st = try_bits(j, design, r, o, bits[bi], c, k, gap0, &best, err);
         }
     }
     free(bits);
