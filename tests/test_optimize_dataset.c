@@ -12,6 +12,7 @@
 #include <stdint.h>
 #include <cmocka.h>
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -29,6 +30,7 @@ typedef struct result {
     bool assembles, fits, rep_fits;
     double asm_overlap;
     int end_grain_gained;   /* setups facing end grain in the output beyond the design's */
+    double plane_offset;    /* new cuts: plane to stock face (mm) */
     size_t setups_before, setups_after;
 } result;
 
@@ -48,6 +50,21 @@ static int end_grain_setups(const mg_joint *j)
         }
     }
     return n;
+}
+
+/* largest |distance| between a new cut's plane and its stock's face along the normal
+ * (the stock's top in the cut frame): new cuts sit on the face the bit enters from */
+static double new_plane_offset(const mg_joint *j, const mg_joint *out)
+{
+    double worst = 0.0;
+    for (size_t k = 0; k < out->nparts && k < j->nparts; k++)
+        for (size_t c = j->parts[k].ncuts; c < out->parts[k].ncuts; c++) {
+            double top, bot;
+            mg_stock_extent(&out->parts[k].stock, &out->parts[k].cuts[c].frame, &top, &bot);
+            if (fabs(top) > worst)
+                worst = fabs(top);
+        }
+    return worst;
 }
 
 static size_t setups(const mg_joint *j)
@@ -86,6 +103,7 @@ static void run_joint(const char *path, double r, result *res)
     res->rep_fits = rep.fits;
     if (res->ok) {
         res->end_grain_gained = end_grain_setups(out) - end_grain_setups(j);
+        res->plane_offset = new_plane_offset(j, out);
         res->setups_before = setups(j);
         res->setups_after = setups(out);
     }
@@ -131,6 +149,7 @@ static void test_dataset_optimised(void **state)
         assert_true(res[i].gap < 1.0); /* slivers of the 0.5 mm height sampling only */
         assert_int_equal(res[i].fits, res[i].rep_fits); /* the optimiser's verdict is the check's */
         assert_int_equal(res[i].end_grain_gained, 0);
+        assert_true(res[i].plane_offset < 1e-9);
         assembles += res[i].assembles;
         fits += res[i].fits;
     }

@@ -389,13 +389,55 @@ static mg_status trial_depths(const mg_eval *a, const mg_frame *wi, double depth
     return st;
 }
 
+/* The best of the trial depths dl[0..nd) of a new prism on part m with the part-local
+ * frame fl and the window W (fl's coordinates); rarea: the residual's area (the full
+ * depth, dl[0], stops the search when it takes half of it). */
+static mg_status trial_frame(mg_eval *a, const mg_eval *design, double r, const mg_frame *fl, const mg_shape *W,
+                             const double *dl, int nd, double rarea, size_t m, const grow_rule *rule, trial *best,
+                             mg_error *err)
+{
+    memset(best, 0, sizeof *best);
+    best->k = -1;
+    best->score = 1e-4;
+    mg_eval_part *pm = &a->parts[m];
+    mg_status st = MG_OK;
+    for (int q = 0; q < nd && !st; q++) {
+        double d = dl[q];
+        if (!(d > 0.0))
+            continue;
+        mg_shape Wq = {0};
+        st = mg_shape_copy(&Wq, W, err);
+        if (!st)
+            st = add_prism(pm, fl, d, err);
+        if (st) {
+            mg_shape_free(&Wq);
+            break;
+        }
+        bool grew = false;
+        double gain = 0.0;
+        st = grow_cut(a, design, &Wq, r, m, pm->ncuts - 1, true, rule, &grew, &gain, err);
+        mg_prism *tp = &pm->cuts[--pm->ncuts]; /* the trial prism comes off again */
+        if (!st && grew && gain * d > best->score) {
+            mg_shape_free(&best->W);
+            mg_shape_free(&best->C);
+            *best = (trial){q, gain * d, d, gain, *fl, Wq, tp->shape};
+            Wq = (mg_shape){0};
+            tp->shape = (mg_shape){0};
+        }
+        mg_shape_free(&tp->shape);
+        mg_shape_free(&Wq);
+        if (best->k == 0 && gain >= 0.5 * rarea)
+            break; /* the full range takes most of the residual */
+    }
+    return st;
+}
+
 static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, const mg_frame *wi,
                             double depth, double rarea, const mg_shape *Wr, size_t m, int side,
                             const grow_rule *rule, trial *best, mg_error *err)
 {
     memset(best, 0, sizeof *best);
     best->k = -1;
-    best->score = 1e-4;
     mg_eval_part *pm = &a->parts[m];
     mg_vec3 org = side ? mg_v3_add(wi->origin, mg_v3_scale(wi->n, -depth)) : wi->origin;
     mg_vec3 nw = side ? mg_v3_scale(wi->n, -1.0) : wi->n;
@@ -411,32 +453,11 @@ static mg_status best_trial(mg_eval *a, const mg_eval *design, const fcut *src, 
     double A[2][2];
     mg_vec2 t;
     opt_frame_map(wi, &fw, A, &t);
-    for (int q = 0; q < nd && !st; q++) {
-        double d = dl[q];
-        mg_shape W = {0};
-        st = opt_shape_xform(Wr, A, t, &W, err);
-        if (!st)
-            st = add_prism(pm, &fl, d, err);
-        if (st) {
-            mg_shape_free(&W);
-            break;
-        }
-        bool grew = false;
-        double gain = 0.0;
-        st = grow_cut(a, design, &W, src->r, m, pm->ncuts - 1, true, rule, &grew, &gain, err);
-        mg_prism *tp = &pm->cuts[--pm->ncuts]; /* the trial prism comes off again */
-        if (!st && grew && gain * d > best->score) {
-            mg_shape_free(&best->W);
-            mg_shape_free(&best->C);
-            *best = (trial){q, gain * d, d, gain, fl, W, tp->shape};
-            W = (mg_shape){0};
-            tp->shape = (mg_shape){0};
-        }
-        mg_shape_free(&tp->shape);
-        mg_shape_free(&W);
-        if (best->k == 0 && gain >= 0.5 * rarea)
-            break; /* the full range takes most of the residual */
-    }
+    mg_shape W = {0};
+    st = opt_shape_xform(Wr, A, t, &W, err);
+    if (!st)
+        st = trial_frame(a, design, src->r, &fl, &W, dl, nd, rarea, m, rule, best, err);
+    mg_shape_free(&W);
     return st;
 }
 
@@ -517,6 +538,113 @@ static bool new_setup_allowed(const mg_opt_options *o, const mg_eval_part *p, mg
     return false;
 }
 
+#define FLIP_DIR_DEPTHS 10 /* trial depths of a cut along another direction */
+
+/* A new cut on part m along another direction d (unit, part frame) than its source's:
+ * the plane on m's stock face along d; the window is the residual's 3D box (its 2D box
+ * rb over the source's heights [-depth, 0]) seen along d, grown by 2r; the depths: the
+ * stock's whole extent along d, down to the box's bottom, and the event heights
+ * between (trial_frame). */
+static mg_status dir_trial(mg_eval *a, const mg_eval *design, const fcut *src, const mg_frame *wi, double depth,
+                           const mg_bbox2 *rb, double rarea, size_t m, mg_vec3 d, const grow_rule *rule, trial *best,
+                           mg_error *err)
+{
+    memset(best, 0, sizeof *best);
+    best->k = -1;
+    mg_eval_part *pm = &a->parts[m];
+    mg_vec3 c = mg_v3_scale(mg_v3_add(pm->lo, pm->hi), 0.5);
+    mg_frame fl;
+    mg_status st = mg_frame_from_normal(c, d, &fl, err);
+    if (st)
+        return st;
+    double top, bot;
+    mg_stock_extent(&pm->src->stock, &fl, &top, &bot);
+    fl.origin = mg_v3_add(c, mg_v3_scale(fl.n, top));
+    double x0 = INFINITY, y0 = INFINITY, x1 = -INFINITY, y1 = -INFINITY, zmin = INFINITY;
+    for (int k = 0; k < 8; k++) {
+        double x = k & 1 ? rb->maxx : rb->minx, y = k & 2 ? rb->maxy : rb->miny, z = k & 4 ? 0.0 : -depth;
+        mg_vec3 w = mg_v3_add(mg_v3_add(wi->origin, mg_v3_scale(wi->u, x)), mg_v3_add(mg_v3_scale(wi->v, y), mg_v3_scale(wi->n, z)));
+        mg_vec3 q = mg_frame_to_local(&fl, mg_xform_apply(&pm->inv, w));
+        x0 = fmin(x0, q.x);
+        y0 = fmin(y0, q.y);
+        x1 = fmax(x1, q.x);
+        y1 = fmax(y1, q.y);
+        zmin = fmin(zmin, q.z);
+    }
+    double full = top - bot, dl[FLIP_DIR_DEPTHS];
+    int nd = 0;
+    dl[nd++] = full;
+    if (-zmin > 0.0 && -zmin < full)
+        dl[nd++] = -zmin;
+    hlist hl = {0};
+    mg_frame fw = world_frame(pm, &fl);
+    st = all_events(a, fw.origin, fw.n, fmax(zmin, -full) + 1e-3, -1e-3, 0.0, 0.05, &hl, err);
+    for (size_t i = hl.n; i-- > 0 && !st && nd < FLIP_DIR_DEPTHS;) /* deepest first */
+        dl[nd++] = -hl.h[i];
+    free(hl.h);
+    mg_shape W = {0};
+    if (!st)
+        st = mg_shape_rect(x0 - 2.0 * src->r, y0 - 2.0 * src->r, x1 + 2.0 * src->r, y1 + 2.0 * src->r, &W, err);
+    if (!st)
+        st = trial_frame(a, design, src->r, &fl, &W, dl, nd, rarea, m, rule, best, err);
+    mg_shape_free(&W);
+    return st;
+}
+
+/* When no cut along the source's direction takes a residual from part m: the other
+ * directions, the part's existing setups first (its cut normals and the axes it is
+ * milled along), then, as a new setup within the rules, the six axes; the best trial
+ * of the first group that has one is kept. */
+static mg_status other_dirs(mg_eval *a, const mg_eval *design, flist *L, size_t i, const fcut *src,
+                            const mg_frame *wi, double depth, const mg_bbox2 *rb, double rarea, size_t m,
+                            const grow_rule *rule, const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
+{
+    static const mg_vec3 axes[6] = {{1, 0, 0}, {-1, 0, 0}, {0, 1, 0}, {0, -1, 0}, {0, 0, 1}, {0, 0, -1}};
+    mg_eval_part *pm = &a->parts[m];
+    mg_vec3 nl = unit(mg_xform_rotate(&pm->inv, wi->n));
+    size_t nc = pm->ncuts, ncand = 0;
+    mg_vec3 *cand = malloc((nc + 6) * sizeof *cand);
+    if (!cand)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t c = 0; c < nc + 6; c++) {
+        mg_vec3 d = c < nc ? unit(pm->cuts[c].frame.n) : axes[c - nc];
+        bool dup = fabs(mg_v3_dot(d, nl)) > 1.0 - 1e-6;
+        for (size_t q = 0; q < ncand && !dup; q++)
+            dup = same_dir(cand[q], d);
+        if (!dup)
+            cand[ncand++] = d;
+    }
+    mg_status st = MG_OK;
+    bool kept = false;
+    for (int fresh = 0; fresh < 2 && !kept && !st; fresh++) {
+        trial best = {.k = -1};
+        for (size_t q = 0; q < ncand && !st; q++) {
+            if (has_setup(pm, cand[q]) == (fresh != 0) || (fresh && !new_setup_allowed(o, pm, cand[q])))
+                continue;
+            trial tr;
+            st = dir_trial(a, design, src, wi, depth, rb, rarea, m, cand[q], rule, &tr, err);
+            if (!st && tr.k >= 0 && tr.score > best.score) {
+                mg_shape_free(&best.W);
+                mg_shape_free(&best.C);
+                best = tr;
+                tr = (trial){.k = -1};
+            }
+            mg_shape_free(&tr.W);
+            mg_shape_free(&tr.C);
+        }
+        if (!st && best.k >= 0) {
+            st = keep_trial(a, L, i, m, src->r, &best, err);
+            rep->new_cuts += st == MG_OK;
+            rep->new_setups += st == MG_OK && fresh;
+            kept = true;
+        }
+        mg_shape_free(&best.W);
+        mg_shape_free(&best.C);
+    }
+    free(cand);
+    return st;
+}
+
 /* New cuts: where the residual f_i - C_i of cut i still lies in another part m, try a
  * cut on m along the same direction, from the tool's side (same plane) and from the
  * opposite side (plane at the floor), windowed to dilate(residual, 2r) (best_trial).
@@ -578,6 +706,12 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
                 }
                 mg_shape_free(&best.W);
                 mg_shape_free(&best.C);
+            }
+            if (!st && !kept) {
+                /* only for overlap: a clearance alone never adds a setup */
+                grow_rule r0 = {0.0, rule->relief};
+                mg_bbox2 rb = mg_shape_bbox(&R);
+                st = other_dirs(a, design, L, i, &src, &wi, depth, &rb, rarea, m, &r0, o, rep, err);
             }
         }
         mg_shape_free(&R);
