@@ -593,8 +593,9 @@ static mg_status dir_trial(mg_eval *a, const mg_eval *design, const fcut *src, c
 
 /* When no cut along the source's direction takes a residual from part m: the other
  * directions, the part's existing setups first (its cut normals and the axes it is
- * milled along), then, as a new setup within the rules, the six axes; the best trial
- * of the first group that has one is kept. */
+ * milled along), then, as a new setup within the rules, the six axes (a new setup only
+ * when it takes at least half of the residual's area); the best trial of the first
+ * group that has one is kept. */
 static mg_status other_dirs(mg_eval *a, const mg_eval *design, flist *L, size_t i, const fcut *src,
                             const mg_frame *wi, double depth, const mg_bbox2 *rb, double rarea, size_t m,
                             const grow_rule *rule, const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
@@ -623,7 +624,9 @@ static mg_status other_dirs(mg_eval *a, const mg_eval *design, flist *L, size_t 
                 continue;
             trial tr;
             st = dir_trial(a, design, src, wi, depth, rb, rarea, m, cand[q], rule, &tr, err);
-            if (!st && tr.k >= 0 && tr.score > best.score) {
+            /* a new setup must take at least half of the residual to be worth it */
+            bool worth = !fresh || tr.gain >= 0.5 * rarea;
+            if (!st && tr.k >= 0 && worth && tr.score > best.score) {
                 mg_shape_free(&best.W);
                 mg_shape_free(&best.C);
                 best = tr;
