@@ -158,10 +158,10 @@ static bool parse_directions(const char *s, mg_vec3 *dirs, size_t *n)
             return false;
         dirs[(*n)++] = d;
         s += 2;
-        if (*s == ',')
+        if (*s == ',' && s[1])
             s++;
         else if (*s)
-            return false;
+            return false; /* a trailing comma or junk */
     }
     return *n > 0;
 }
