@@ -6,10 +6,12 @@
  *   1. the relief pass (flip.c): cuts may take their own part's material within 2 r of
  *      an overlap that no zero-gap growth removes;
  *   2. smaller bits (o->bits, largest first): the cuts whose design the bit leaves most
- *      material of (area of design - open(design, r)) get the smaller bit one at a time
- *      (fewest bit changes first), each tried plain and with the relief pass.
- * The best attempt is kept (fits, then V < tau, then assembles, then the smallest V; see better()) and the report
- * says why it does not fit when none does. */
+ *      material of (area of design - open(design, r)) get the smaller bit: all of them
+ *      first (when that does not fit, the bit is passed over), then one at a time, most
+ *      first, until it fits (the fewest bit changes), each tried plain and with the
+ *      relief pass.
+ * The best attempt is kept (fits, then V < tau, then assembles, then the smallest V;
+ * better()) and the report says why it does not fit when none does. */
 #include "migumi/analysis.h"
 #include "migumi/dataset.h"
 #include "migumi/eval.h"
@@ -244,10 +246,32 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
     for (size_t bi = 0; bits && bi < o->nbits && !st && !best.fits; bi++) {
         if (!(bits[bi] > 0.0) || !(bits[bi] < r))
             continue;
-        for (size_t k = 1; k <= nc && !st && !best.fits; k++) {
+        /* every candidate on this bit first: when even that does not fit, fewer will not
+         * (in practice) and the bit is passed over; else the fewest changes that fit */
+        if (nc == 0)
+            continue;
+        if (o->progress)
+            o->progress(o->progress_user, "fit: smaller bit", (int)nc, (int)nc, 0.0);
+        attempt all = {0};
+        st = try_bits(j, design, r, o, bits[bi], c, nc, gap0, &all, err);
+        bool all_fits = all.fits;
+        if (!st)
+            consider(&best, &all);
+        else
+            attempt_free(&all);
+        if (st || !all_fits)
+            continue;
+        attempt fewest = {0};
+        for (size_t k = 1; k < nc && !st && !fewest.fits; k++) {
             if (o->progress)
                 o->progress(o->progress_user, "fit: smaller bit", (int)k, (int)nc, 0.0);
-            st = try_bits(j, design, r, o, bits[bi], c, k, gap0, &best, err);
+            st = try_bits(j, design, r, o, bits[bi], c, k, gap0, &fewest, err);
+        }
+        if (!st && fewest.fits) {
+            attempt_free(&best);
+            best = fewest;
+        } else {
+            attempt_free(&fewest);
         }
     }
     free(bits);
