@@ -250,6 +250,7 @@ static void test_flip_new_cut(void **state)
     mg_joint *j = load("joints/ken-tome-hozo-tsugi.mxg");
     mg_opt_options o;
     mg_opt_options_default(&o);
+    o.allow_end_grain = true; /* the cut that takes the mortise corners faces the post's end (issue #14) */
     mg_error err;
     mg_joint *with = NULL, *without = NULL;
     mg_joint_opt_report rw, ro;
