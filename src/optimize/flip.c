@@ -106,7 +106,8 @@ static mg_status all_events(const mg_eval *a, mg_vec3 o, mg_vec3 n, double lo, d
     }
     if (st)
         return st;
-    qsort(l->h, l->n, sizeof *l->h, an_cmp_double);
+    if (l->n > 1) /* l->h may still be NULL */
+        qsort(l->h, l->n, sizeof *l->h, an_cmp_double);
     size_t k = 0;
     for (size_t i = 0; i < l->n; i++)
         if (k == 0 || l->h[i] - l->h[k - 1] > merge)
