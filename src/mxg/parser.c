@@ -448,6 +448,27 @@ static mg_status st_tool(stp *s)
     if (st == MG_OK && s->j->tool_radius > MG_MAX_RADIUS)
         return mx_fail(p, at.line, at.col, "tool radius %g mm exceeds the limit of %g mm",
                        s->j->tool_radius, MG_MAX_RADIUS);
+    s->j->bits[0] = s->j->tool_radius;
+    s->j->nbits = 1;
+    /* `tool radius R, R2, ...`: the other bits of the joint (docs/mxg-language.md) */
+    while (st == MG_OK && p->cur.kind == MG_TK_COMMA) {
+        if (s->j->nbits >= MG_MAX_BITS)
+            return mx_fail(p, p->cur.line, p->cur.col, "at most %d bits after 'tool radius'", MG_MAX_BITS);
+        st = mx_advance(p);
+        double b = 0;
+        if (st == MG_OK)
+            st = eval_num(s, "bit radius", &b, &at);
+        if (st == MG_OK && !(b > 0))
+            return mx_fail(p, at.line, at.col, "bit radius must be positive (got %g)", b);
+        if (st == MG_OK && b * s->unit > MG_MAX_RADIUS)
+            return mx_fail(p, at.line, at.col, "bit radius %g mm exceeds the limit of %g mm", b * s->unit,
+                           MG_MAX_RADIUS);
+        if (st == MG_OK) {
+            s->j->bits[s->j->nbits] = b * s->unit;
+            st = chk_finite(s, at, &s->j->bits[s->j->nbits], 1);
+            s->j->nbits++;
+        }
+    }
     return st;
 }
 
