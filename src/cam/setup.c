@@ -207,7 +207,7 @@ typedef struct range_ctx {
     const mg_eval_part *p;
     const mg_frame *mf;
     double top, bot;
-    mg_ivals iv, tmp;
+    mg_ivals iv;
     mg_status st;
 } range_ctx;
 
@@ -215,7 +215,7 @@ static void range_at(range_ctx *c, double x, double y)
 {
     mg_vec3 q = mg_v3_add(c->mf->origin, mg_v3_add(mg_v3_scale(c->mf->u, x), mg_v3_scale(c->mf->v, y)));
     if (c->st == MG_OK)
-        c->st = mg_prism_line(&c->p->stock, q, c->mf->n, &c->iv, &c->tmp, NULL);
+        c->st = mg_prism_line(&c->p->stock, q, c->mf->n, &c->iv, NULL);
     if (c->st == MG_OK && c->iv.n > 0) {
         c->top = fmax(c->top, c->iv.t[2 * c->iv.n - 1]);
         c->bot = fmin(c->bot, c->iv.t[0]);
@@ -258,7 +258,6 @@ static mg_status material_range(const mg_eval_part *p, const mg_cam_setup *s, co
             if (mg_shape_contains(R, (mg_vec2){x, y}))
                 range_at(&c, x, y);
     mg_ivals_free(&c.iv);
-    mg_ivals_free(&c.tmp);
     if (c.st != MG_OK)
         return mg_fail(err, c.st, NULL, 0, 0, "stock extent over a cut could not be computed");
     double margin = h * sqrt(1 - cz * cz) / cz;
