@@ -77,12 +77,23 @@ set(MG_EXT_LIBS_EARLY PkgConfig::JANSSON PNG::PNG PkgConfig::LIBZIP OpenMP::Open
 mg_module(common LIBS ${M_LIB})
 mg_module(geom2 DEPS common)
 mg_module(mxg DEPS geom2 LIBS PkgConfig::JANSSON)
-mg_module(eval DEPS mxg)
+mg_module(eval DEPS mxg LIBS OpenMP::OpenMP_C)
 mg_module(solid DEPS eval LIBS PkgConfig::LIBZIP OpenMP::OpenMP_C)
 mg_module(analysis DEPS eval HEADERS dataset.h LIBS OpenMP::OpenMP_C)
 mg_module(optimize DEPS analysis LIBS OpenMP::OpenMP_C)
 mg_module(render DEPS solid analysis LIBS PNG::PNG OpenMP::OpenMP_C)
 mg_module(cam DEPS render LIBS PkgConfig::JANSSON)
+# gcode verifies cam: it reads G-code text and never includes cam.h
+mg_module(gcode DEPS render)
+mg_module(view DEPS optimize render)
+# The viewer's page (web/*.html, *.js, *.css) compiled into the view module.
+set(MG_WEB_ASSETS ${CMAKE_BINARY_DIR}/generated/view_assets.c)
+add_custom_command(OUTPUT ${MG_WEB_ASSETS}
+  COMMAND ${CMAKE_COMMAND} -DWEB_DIR=${CMAKE_SOURCE_DIR}/web -DOUT=${MG_WEB_ASSETS} -P ${CMAKE_SOURCE_DIR}/web/embed.cmake
+  DEPENDS ${CMAKE_SOURCE_DIR}/web/viewer.html ${CMAKE_SOURCE_DIR}/web/viewer.js ${CMAKE_SOURCE_DIR}/web/viewer.css
+          ${CMAKE_SOURCE_DIR}/web/embed.cmake
+  COMMENT "Embedding the viewer page (web/)" VERBATIM)
+target_sources(mg_view PRIVATE ${MG_WEB_ASSETS})
 
 # Every folder under src/ is a module; one not declared above is built after all the
 # others (with a warning) until it is given its place.
@@ -160,7 +171,6 @@ if(BUILD_TESTING)
     target_compile_definitions(${name} PRIVATE
       MG_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
       MG_BINARY_DIR="${CMAKE_BINARY_DIR}"
-      MG_SHARED_DIR="${CMAKE_SOURCE_DIR}/../shared"
       MG_CLI_PATH="$<TARGET_FILE:migumi>")
     target_link_libraries(${name} PRIVATE migumi_static PkgConfig::CMOCKA)
     if(GEOS_FOUND)
@@ -176,7 +186,8 @@ if(BUILD_TESTING)
   foreach(src ${MG_TEST_SH})
     get_filename_component(name ${src} NAME_WE)
     add_test(NAME sh_${name} COMMAND bash ${src} $<TARGET_FILE:migumi> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-    set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900)
+    set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900
+      SKIP_RETURN_CODE 77) # 77: a tool the test needs (e.g. chromium) is missing
   endforeach()
 endif()
 

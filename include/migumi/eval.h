@@ -118,7 +118,11 @@ mg_status mg_eval_part_line(const mg_eval_part *p, mg_vec3 p0, mg_vec3 d, double
  * per prism, so grid queries that repeat a prism's 2D line (a line moved along the
  * prism's normal) cost one clip; no allocation once it has grown. */
 typedef struct mg_eval_line_cache mg_eval_line_cache;
-typedef struct mg_eval_scratch { mg_ivals a, c; mg_eval_line_cache *cache; } mg_eval_scratch;
+typedef struct mg_eval_scratch {
+    mg_ivals a, c;
+    mg_eval_line_cache *cache;
+    size_t queries;
+} mg_eval_scratch;
 void mg_eval_scratch_free(mg_eval_scratch *s);
 mg_status mg_eval_part_line_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 d, double t0, double t1,
                                   mg_ivals *out, mg_eval_scratch *s, mg_error *err);
@@ -147,6 +151,30 @@ void mg_eval_explode_offsets(const mg_eval *e, double scale, mg_vec3 *out);
  * frame's normal (mg_stock_extent). */
 mg_status mg_eval_stock_projection(const mg_eval_part *p, const mg_frame *f, mg_shape *out,
                                    double *ztop, double *zbot, mg_error *err);
+
+/* ---- exact volume (src/eval/volume.c) ----
+ * The part's volume from exact sections (mg_eval_part_section) perpendicular to an axis
+ * of its assembled frame, integrated between the heights where a section's topology can
+ * change (floors and tops of prisms along the axis, vertex and arc-extreme heights of the
+ * others): one section per interval where every prism is parallel to the axis (the area
+ * is then piecewise constant, the result exact to rounding), else 5-point Gauss-Legendre
+ * with a smoothstep substitution on intervals of at most 1/64 of the extent. axis 0, 1, 2
+ * = x, y, z of the assembled frame; -1 picks the coordinate axis or cut normal most
+ * prisms are parallel to. */
+typedef struct mg_volume_info {
+    mg_vec3 axis;      /* the axis used (assembled frame) */
+    size_t sections;   /* sections evaluated */
+    bool piecewise_constant; /* every prism parallel to the axis */
+} mg_volume_info;
+mg_status mg_eval_part_volume(const mg_eval_part *p, int axis, double *volume, mg_volume_info *info,
+                              mg_error *err);
+/* Connected components of the part (positive-volume contact) by flood fill over exact
+ * sections perpendicular to the axis chosen as for the volume: one section per interval
+ * between breakpoints where every prism is parallel to the axis (then exact), else
+ * sections at most `pitch` mm apart (<= 0: 1/64 of the extent; features thinner than
+ * the pitch along the axis may be missed). Each section's regions (outer loop with its
+ * holes) are joined with those of the next section they overlap with positive area. */
+mg_status mg_eval_part_components(const mg_eval_part *p, int axis, double pitch, size_t *count, mg_error *err);
 
 #ifdef __cplusplus
 }

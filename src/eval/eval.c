@@ -123,7 +123,10 @@ mg_status mg_prism_line(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_ivals *out,
  * the same (a line along x moved along a prism's normal): the prism's 2D intervals,
  * computed unclipped, are kept in a direct-mapped table keyed by the prism and the exact
  * 2D line, and clipped to each line's slab. */
-#define EV_CACHE_SLOTS 65536
+#define EV_CACHE_SLOTS 8192
+/* The cache is made only for a scratch that has served this many prism queries: a
+ * scratch used for a few lines costs no table. */
+#define EV_CACHE_AFTER 512
 typedef struct line_entry {
     const mg_prism *pr;
     mg_vec2 p2, d2;
@@ -154,6 +157,10 @@ static mg_status prism_line_cached(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_
     mg_status st;
     if (prism_line_trivial(pr, &g, out, &st, err))
         return st;
+    if (!s->cache && ++s->queries <= EV_CACHE_AFTER) {
+        mg_ivals_clear(out);
+        return mg_shape_index_line(pr->index, g.p2, g.d2, g.t0, g.t1, out, err);
+    }
     if (!s->cache && !(s->cache = calloc(1, sizeof *s->cache)))
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (line cache)");
     line_entry *e = &s->cache->e[line_hash(pr, &g)];
@@ -189,6 +196,7 @@ void mg_eval_scratch_free(mg_eval_scratch *s)
         free(s->cache);
         s->cache = NULL;
     }
+    s->queries = 0;
 }
 
 mg_status mg_eval_part_line_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 d, double t0, double t1,

@@ -64,7 +64,7 @@ static mg_status stock_fn(void *ctx, mg_vec3 p0, mg_vec3 d, double t0, double t1
     if (c->stock)
         return given_stock(c->stock, p0, d, t0, t1, out, err);
     mg_ivals raw = {0}, tmp = {0};
-    mg_status st = mg_prism_line(&c->p->stock, p0, d, &raw, &tmp, err);
+    mg_status st = mg_prism_line(&c->p->stock, p0, d, &raw, err);
     for (size_t i = 0; st == MG_OK && i < raw.n; i++) {
         double a = fmax(raw.t[2 * i], t0), b = fmin(raw.t[2 * i + 1], t1);
         if (b > a)
