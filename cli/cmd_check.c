@@ -43,9 +43,13 @@ const char *const help_check =
     "  --json          machine-readable output (docs/analysis.md)\n"
     "  --assembly      instead: check that the assembly states take the design (r = 0)\n"
     "                  apart without any part passing through another (exit 1 if not)\n"
+    "  --interlock     instead: at state K of the design (r = 0), the directions each part\n"
+    "                  can move 0.5 and 2 mm without overlap; exit 1 unless every part is\n"
+    "                  free only along its assembly path (docs/analysis.md)\n"
     "\n"
     "example: migumi check joints/koshikake-ari-tsugi.mxg -r 3.175 --method odf --json\n"
-    "         migumi check --assembly joints/kanawa-tsugi.mxg\n";
+    "         migumi check --assembly joints/kanawa-tsugi.mxg\n"
+    "         migumi check --interlock joints/kanawa-tsugi.mxg --state 1\n";
 
 const char *const help_baseline =
     "usage: migumi baseline FILE -r R --method mo|odf|dogbone|tbone -o OUT.mxg [--set NAME=VALUE]...\n"
@@ -67,7 +71,7 @@ typedef struct check_args {
     double radius, key, tau, eps;
     int voxels, voxel_samples;
     mg_method method;
-    bool json, exact, have_method, assembly;
+    bool json, exact, have_method, assembly, interlock;
     cli_sets sets;
 } check_args;
 
@@ -123,6 +127,8 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             a->exact = true;
         } else if (!strcmp(s, "--assembly") && !baseline) {
             a->assembly = true;
+        } else if (!strcmp(s, "--interlock") && !baseline) {
+            a->interlock = true;
         } else {
             int rc = cli_take_arg(cmd, s, &a->file, "FILE");
             if (rc != EXIT_OK_)
@@ -304,6 +310,49 @@ static int check_assembly(const check_args *a, const mg_joint *j)
     return r.ok ? EXIT_OK_ : EXIT_FAIL;
 }
 
+/* migumi check --interlock: the free directions of every part (analysis.h). */
+static void print_dir_row(const mg_joint *j, const mg_interlock_report *r, const mg_interlock_dir *d)
+{
+    printf("    (%6.3f, %6.3f, %6.3f)", clean(d->d.x), clean(d->d.y), clean(d->d.z));
+    for (size_t k = 0; k < r->opts.nsteps; k++)
+        printf(" %10.3f", clean(d->overlap[k]));
+    const char *note = d->path ? "path" : d->reverse ? "reverse of path" : "";
+    printf("  %-8s %s%s%s\n", d->free ? "free" : d->play ? "play" : "blocked", note, *note && !d->free ? ", " : "",
+           d->free ? "" : part_name(j, d->blocker));
+}
+
+static int check_interlock(const check_args *a, const mg_joint *j)
+{
+    mg_interlock_report r;
+    mg_error err;
+    mg_error_clear(&err);
+    if (mg_interlock_check(j, a->key, NULL, &r, &err) != MG_OK)
+        return cli_report(&err);
+    printf("%s: interlock at state %g (design, r = 0): %s\n", a->file, a->key, r.locks ? "locks" : "DOES NOT LOCK");
+    for (size_t i = 0; i < r.nparts; i++) {
+        const mg_interlock_part *q = &r.parts[i];
+        printf("\n  %s: %s, %zu of %zu directions free", part_name(j, i),
+               q->loose ? "loose (taken out)" : q->locked ? "locked" : "NOT LOCKED", q->nfree, q->ndirs);
+        if (q->has_path)
+            printf(", path (%.3f, %.3f, %.3f)%s", clean(q->path.x), clean(q->path.y), clean(q->path.z),
+                   q->straight ? " straight" : "");
+        else
+            printf(", no path (must not move)");
+        printf("\n    %-26s", "direction");
+        for (size_t k = 0; k < r.opts.nsteps; k++)
+            printf("  %5.2g mm^3", r.opts.steps[k]);
+        printf("  state    note / blocked by\n");
+        for (size_t k = 0; k < q->ndirs; k++)
+            if (!q->loose && (q->dirs[k].free || q->dirs[k].play || q->dirs[k].path || q->dirs[k].reverse))
+                print_dir_row(j, &r, &q->dirs[k]);
+        if (!q->loose)
+            printf("    (the directions not listed are blocked)\n");
+    }
+    bool ok = r.locks;
+    mg_interlock_report_free(&r);
+    return ok ? EXIT_OK_ : EXIT_FAIL;
+}
+
 /* Parse the arguments and load the joint: EXIT_OK_ or the exit code after printing. */
 static int parse_and_load(const char *cmd, int argc, char **argv, check_args *a, bool baseline,
                           mg_joint **j)
@@ -328,6 +377,10 @@ int cmd_check(int argc, char **argv)
         goto done;
     if (a.assembly) {
         rc = check_assembly(&a, j);
+        goto done;
+    }
+    if (a.interlock) {
+        rc = check_interlock(&a, j);
         goto done;
     }
     if (!cli_has_state(j, a.key)) {

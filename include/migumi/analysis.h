@@ -193,6 +193,73 @@ mg_status mg_baseline(const mg_joint *j, mg_method m, double radius, mg_joint **
 /* A deep copy of a joint. */
 mg_joint *mg_joint_clone(const mg_joint *j);
 
+/* ---- interlock (issue #16): which way can each part move? ----
+ * At assembly state `key` (0 = assembled) of the design (r = 0, cuts as written), each
+ * part in turn is translated alone by small steps s along a set of unit directions: the
+ * 26 of the cube and, for every state, each part's displacement direction and its
+ * reverse. The overlap volume of the moved part with every other part is integrated
+ * exactly along rows parallel to the motion (spacing `cell`): on each row it is the
+ * length of (I + s) n J for the moving part's intervals I and another part's J, so a
+ * contact the step closes is measured along its full depth. A direction is free when
+ * the overlap is <= tol at every step (free at the smallest step only is "play", e.g.
+ * a socket longer than its tenon).
+ *
+ * Each part's allowed motion at the state is its path: the direction of its
+ * displacement to the next state; for a part the next state leaves in place while all
+ * the others move by one common translation t, it is -t (the same relative motion).
+ * A part locks when every free direction is its path, or the reverse of its path when
+ * the rest of its path is one straight pull-out (a pin driven through, a tenon through
+ * a through socket: held by friction or gravity, as the traditional joint is), unless
+ * strict. A part with no path must have no free direction (a member held by a key).
+ * So every part that is free at a state (all keys and pins of a keyed joint) must move
+ * in the segment after it. A part free in every direction at a state after 0 has been
+ * taken out: it is loose, and counts as locked. The joint locks when every part does. */
+#define MG_INTERLOCK_MAX_STEPS 4
+
+typedef struct mg_interlock_opts {
+    double steps[MG_INTERLOCK_MAX_STEPS]; /* mm, increasing; default {0.5, 2} */
+    size_t nsteps;  /* 1..MG_INTERLOCK_MAX_STEPS; 0: the default steps */
+    double cell;    /* mm, row spacing; <= 0: 0.5 */
+    double tol;     /* mm^3 counted as no overlap; <= 0: 0.05 */
+    bool strict;    /* the reverse of a straight path is not tolerated */
+} mg_interlock_opts;
+void mg_interlock_opts_default(mg_interlock_opts *o);
+
+typedef struct mg_interlock_dir {
+    mg_vec3 d;                               /* unit direction, world */
+    double overlap[MG_INTERLOCK_MAX_STEPS];  /* mm^3 with all other parts, per step */
+    size_t blocker;                          /* part with the largest overlap at the last step */
+    bool free;                               /* overlap <= tol at every step */
+    bool play;                               /* free at the first step only */
+    bool path;                               /* d is the part's path */
+    bool reverse;                            /* d is the reverse of its path */
+} mg_interlock_dir;
+
+typedef struct mg_interlock_part {
+    mg_interlock_dir *dirs;
+    size_t ndirs, nfree;
+    bool has_path;   /* the part (or, relatively, the rest) moves to the next state */
+    mg_vec3 path;    /* unit direction of that motion (when has_path) */
+    bool straight;   /* the rest of the path goes on along it */
+    bool loose;      /* free in every direction at a state after 0 */
+    bool locked;
+} mg_interlock_part;
+
+typedef struct mg_interlock_report {
+    double key;
+    mg_interlock_part *parts; /* one per joint part */
+    size_t nparts;
+    mg_interlock_opts opts;   /* in force */
+    bool locks;
+    size_t first_unlocked;    /* a part that does not lock (when !locks) */
+} mg_interlock_report;
+
+/* The interlock check of j's design at state `key` (0 or a state key); opt NULL:
+ * defaults. MG_OK when the check ran, whatever its outcome (out->locks). */
+mg_status mg_interlock_check(const mg_joint *j, double key, const mg_interlock_opts *opt,
+                             mg_interlock_report *out, mg_error *err);
+void mg_interlock_report_free(mg_interlock_report *r);
+
 #ifdef __cplusplus
 }
 #endif
