@@ -24,6 +24,8 @@ const char *const help_validate =
     "mm without overlapping another part (<= 0.5 mm^3), and at the last state the parts\n"
     "are at least 1 mm apart. 'open gap' is the empty volume inside the joint region\n"
     "(points in two or more stocks) that reaches the outside: reported, not a failure.\n"
+    "'locks' is the interlock check of the assembled design (`check --interlock`): every\n"
+    "part free only along its assembly path; reported, not a failure.\n"
     "Definitions: include/migumi/dataset.h. FILE may be a directory (every *.mxg in it).\n"
     "\n"
     "  --cell H        voxel cell in mm (default 0.5)\n"
@@ -239,8 +241,8 @@ int cmd_validate(int argc, char **argv)
     int nfail = 0;
     json_t *root = json ? json_array() : NULL;
     if (!json)
-        printf("%-36s %5s %9s %11s %10s %12s %-9s %s\n", "joint", "parts", "connected", "overlap mm3",
-               "void mm3", "open gap mm3", "assembly", "result");
+        printf("%-36s %5s %9s %11s %10s %12s %-9s %-5s %s\n", "joint", "parts", "connected", "overlap mm3",
+               "void mm3", "open gap mm3", "assembly", "locks", "result");
     for (size_t f = 0; f < nfiles; f++) {
         mg_joint *j = NULL;
         char stem[256];
@@ -248,7 +250,7 @@ int cmd_validate(int argc, char **argv)
         if (cli_load_joint(files[f], NULL, &j) != EXIT_OK_) {
             nfail++;
             if (!json)
-                printf("%-36s %5s %9s %11s %10s %12s %-9s %s\n", stem, "-", "-", "-", "-", "-", "-", "FAIL (cannot read)");
+                printf("%-36s %5s %9s %11s %10s %12s %-9s %-5s %s\n", stem, "-", "-", "-", "-", "-", "-", "-", "FAIL (cannot read)");
             continue;
         }
         mg_validation v;
@@ -260,22 +262,28 @@ int cmd_validate(int argc, char **argv)
             char line[1200];
             mg_error_format(&err, line, sizeof line);
             if (!json)
-                printf("%-36s %5zu %9s %11s %10s %12s %-9s FAIL (%s)\n", stem, j->nparts, "-", "-", "-", "-", "-", line);
+                printf("%-36s %5zu %9s %11s %10s %12s %-9s %-5s FAIL (%s)\n", stem, j->nparts, "-", "-", "-", "-", "-", "-", line);
             mg_joint_free(j);
             continue;
         }
         if (!v.ok)
             nfail++;
+        /* reported, not failed: the interlock check of the assembled design (analysis.h) */
+        mg_interlock_report ir;
+        const char *locks = mg_interlock_check(j, 0, NULL, &ir, &err) ? "error" : ir.locks ? "yes" : "NO";
+        mg_interlock_report_free(&ir);
         if (json) {
-            json_array_append_new(root, validation_json(j, files[f], &v));
+            json_t *o = validation_json(j, files[f], &v);
+            json_object_set_new(o, "locks", json_string(locks));
+            json_array_append_new(root, o);
         } else {
             const char *asmtxt = vo.skip_assembly ? "skipped"
                                  : !v.assembly.has_states ? "no states"
                                  : v.assembly.collision  ? "collides"
                                  : !v.assembly.separated ? "stuck"
                                                          : "ok";
-            printf("%-36s %5zu %9s %11.4f %10.3f %12.3f %-9s %s%s%s\n", stem, j->nparts,
-                   v.connected && v.nonempty ? "yes" : "NO", v.overlap, v.void_volume, v.open_gap, asmtxt,
+            printf("%-36s %5zu %9s %11.4f %10.3f %12.3f %-9s %-5s %s%s%s\n", stem, j->nparts,
+                   v.connected && v.nonempty ? "yes" : "NO", v.overlap, v.void_volume, v.open_gap, asmtxt, locks,
                    v.ok ? "ok" : "FAIL: ", v.ok ? "" : v.reason, "");
         }
         mg_joint_free(j);
