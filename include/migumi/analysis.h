@@ -206,7 +206,8 @@ mg_joint *mg_joint_clone(const mg_joint *j);
  *
  * Each part's allowed motion at the state is its path: the direction of its
  * displacement to the next state; for a part the next state leaves in place while all
- * the others move by one common translation t, it is -t (the same relative motion).
+ * its neighbours (the parts whose stock boxes come within the largest step of its own)
+ * move by one common translation t, it is -t (the same relative motion).
  * A part locks when every free direction is its path, or the reverse of its path when
  * the rest of its path is one straight pull-out (a pin driven through, a tenon through
  * a through socket: held by friction or gravity, as the traditional joint is), unless

@@ -70,43 +70,61 @@ static bool goes_on(const mg_joint *j, const mg_an_part *p, size_t i, size_t s, 
     return true;
 }
 
+/* a box grown by g, intersected with another; false when empty */
+typedef struct box3 {
+    mg_vec3 lo, hi;
+} box3;
+static bool box_meet(box3 a, double g, box3 b, box3 *out);
+static box3 placed_box(const mg_an_part *p);
+
 /* Set has_path / path / straight of every part for the segment from `key` to the next
- * state. */
-static void find_paths(const mg_joint *j, const mg_an_joint *a, double key, mg_interlock_report *r)
+ * state. A part the segment moves has its own displacement as path. One it leaves in
+ * place has the reverse of the common displacement t of its neighbours (the parts whose
+ * boxes come within `reach` of its own) when they all move by t: relatively the same
+ * motion. */
+static void find_paths(const mg_joint *j, const mg_an_joint *a, double key, double reach,
+                       mg_interlock_report *r)
 {
     size_t s = next_state(j, key);
     if (s >= j->nstates)
         return;
-    size_t np = a->nparts, nmoving = 0, still = 0;
-    mg_vec3 common = {0, 0, 0};
-    bool same = true;
+    size_t np = a->nparts;
+    mg_vec3 *disp = malloc(np * sizeof *disp);
+    if (!disp)
+        return; /* no paths: the check is stricter, never wrong the other way */
     for (size_t i = 0; i < np; i++) {
-        mg_vec3 d = displacement(j, &a->parts[i], i, key, j->states[s].key);
-        double l = len3(d);
-        if (!(l > 1e-9)) {
-            still = i;
+        disp[i] = displacement(j, &a->parts[i], i, key, j->states[s].key);
+        double l = len3(disp[i]);
+        if (!(l > 1e-9))
             continue;
-        }
-        if (nmoving == 0)
-            common = d;
-        else if (len3(sub3(d, common)) > 1e-6 * fmax(1, l))
-            same = false;
-        nmoving++;
         mg_interlock_part *q = &r->parts[i];
         q->has_path = true;
-        q->path = scale3(d, 1 / l);
+        q->path = scale3(disp[i], 1 / l);
         q->straight = goes_on(j, &a->parts[i], i, s, q->path);
     }
-    /* all but one move together: relatively, that one moves the other way */
-    if (np >= 2 && nmoving == np - 1 && same) {
-        mg_interlock_part *q = &r->parts[still];
-        q->has_path = true;
-        q->path = scale3(common, -1 / len3(common));
-        q->straight = true;
-        for (size_t i = 0; i < np; i++)
-            if (i != still)
-                q->straight = q->straight && r->parts[i].straight;
+    for (size_t i = 0; i < np; i++) {
+        mg_interlock_part *q = &r->parts[i];
+        if (q->has_path)
+            continue;
+        box3 bi = placed_box(&a->parts[i]), m;
+        bool any = false, same = true, straight = true;
+        mg_vec3 t = {0, 0, 0};
+        for (size_t k = 0; k < np && same; k++) {
+            if (k == i || !box_meet(bi, reach, placed_box(&a->parts[k]), &m))
+                continue;
+            if (!(len3(disp[k]) > 1e-9) || (any && len3(sub3(disp[k], t)) > 1e-6 * fmax(1, len3(t))))
+                same = false;
+            t = disp[k];
+            straight = straight && r->parts[k].straight;
+            any = true;
+        }
+        if (any && same) {
+            q->has_path = true;
+            q->path = scale3(t, -1 / len3(t));
+            q->straight = straight;
+        }
     }
+    free(disp);
 }
 
 /* ---- directions ---- */
@@ -149,10 +167,6 @@ static mg_vec3 *make_dirs(const mg_joint *j, const mg_an_joint *a, size_t *n)
 }
 
 /* ---- overlap of one part moved along a direction ---- */
-
-typedef struct box3 {
-    mg_vec3 lo, hi;
-} box3;
 
 static box3 placed_box(const mg_an_part *p)
 {
@@ -364,7 +378,7 @@ mg_status mg_interlock_check(const mg_joint *j, double key, const mg_interlock_o
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     out->nparts = np;
-    find_paths(j, a, key, out);
+    find_paths(j, a, key, out->opts.steps[out->opts.nsteps - 1], out);
     for (size_t i = 0; i < np && !st; i++) {
         mg_interlock_part *q = &out->parts[i];
         q->dirs = calloc(nd, sizeof *q->dirs);
