@@ -8,6 +8,7 @@
 
 #include "testutil.h"
 
+#include "migumi/analysis.h"
 #include "migumi/dataset.h"
 #include "migumi/render.h"
 #include "migumi/solid.h"
@@ -188,6 +189,89 @@ static void test_dataset_joints(void **state)
     }
     if (nfail)
         fprintf(stderr, "%zu dataset check(s) failed\n", nfail);
+    assert_int_equal(nfail, 0);
+}
+
+/* ---- interlock (issue #16): every joint locks at its assembled state ---- */
+
+/* unit direction record of part p closest to (x, y, z), or NULL */
+static const mg_interlock_dir *find_dir(const mg_interlock_part *q, double x, double y, double z)
+{
+    double l = sqrt(x * x + y * y + z * z);
+    for (size_t k = 0; k < q->ndirs; k++) {
+        mg_vec3 d = q->dirs[k].d;
+        if ((d.x * x + d.y * y + d.z * z) / l > 0.99999)
+            return &q->dirs[k];
+    }
+    return NULL;
+}
+
+/* The finger joint is a glued box joint: each board also pulls off along the other
+ * board's length, so it has exactly three free directions, its path, the other pull
+ * and their diagonal. Returns the number of mismatches (printed). */
+static size_t finger_joint_free_set(const mg_joint *j, const mg_interlock_report *r)
+{
+    static const double want[2][3][3] = {{{0, 1, 0}, {-1, 0, 0}, {-1, 1, 0}}, {{0, -1, 0}, {1, 0, 0}, {1, -1, 0}}};
+    size_t bad = 0;
+    for (size_t p = 0; p < 2 && p < r->nparts; p++) {
+        const mg_interlock_part *q = &r->parts[p];
+        for (size_t k = 0; k < 3; k++) {
+            const mg_interlock_dir *d = find_dir(q, want[p][k][0], want[p][k][1], want[p][k][2]);
+            if (!d || !d->free) {
+                fprintf(stderr, "finger-joint: %s not free along (%g, %g, %g)\n", j->parts[p].name, want[p][k][0],
+                        want[p][k][1], want[p][k][2]);
+                bad++;
+            }
+        }
+        if (q->nfree != 3) {
+            fprintf(stderr, "finger-joint: %s has %zu free directions, want 3\n", j->parts[p].name, q->nfree);
+            bad++;
+        }
+    }
+    return bad;
+}
+
+static void test_dataset_locks(void **state)
+{
+    (void)state;
+    mg_interlock_opts o;
+    mg_interlock_opts_default(&o);
+    o.cell = 1.0; /* coarse rows: the whole dataset stays cheap under ASan */
+    size_t nfail = 0;
+    for (size_t i = 0; i < 30; i++) {
+        char path[1200];
+        snprintf(path, sizeof path, "%s/joints/%s.mxg", MG_SOURCE_DIR, joint_names[i]);
+        mg_joint *j = NULL;
+        mg_error err;
+        mg_error_clear(&err);
+        assert_int_equal(mg_mxg_load(path, NULL, 0, &j, &err), MG_OK);
+        mg_interlock_report r;
+        mg_status st = mg_interlock_check(j, 0, &o, &r, &err);
+        if (st)
+            fprintf(stderr, "%s: interlock: %s\n", joint_names[i], err.msg);
+        assert_int_equal(st, MG_OK);
+        if (!strcmp(joint_names[i], "finger-joint")) {
+            nfail += finger_joint_free_set(j, &r);
+        } else if (!r.locks) {
+            const mg_interlock_part *q = &r.parts[r.first_unlocked];
+            fprintf(stderr, "%s: does not lock: %s has %zu free direction(s)\n", joint_names[i],
+                    j->parts[r.first_unlocked].name, q->nfree);
+            nfail++;
+        }
+        /* every key, pin and member that moves first leaves along a free path */
+        for (size_t p = 0; p < r.nparts; p++) {
+            const mg_interlock_part *q = &r.parts[p];
+            if (!q->has_path)
+                continue;
+            const mg_interlock_dir *d = find_dir(q, q->path.x, q->path.y, q->path.z);
+            if (!d || !d->free) {
+                fprintf(stderr, "%s: %s cannot start along its path\n", joint_names[i], j->parts[p].name);
+                nfail++;
+            }
+        }
+        mg_interlock_report_free(&r);
+        mg_joint_free(j);
+    }
     assert_int_equal(nfail, 0);
 }
 
@@ -490,6 +574,7 @@ int main(void)
         cmocka_unit_test(test_dataset_helpers),
         cmocka_unit_test(test_cli),
         cmocka_unit_test(test_dataset_joints),
+        cmocka_unit_test(test_dataset_locks),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
