@@ -119,13 +119,14 @@ static mg_joint *load(const char *rel)
     return j;
 }
 
-/* Regression: the key of kine-kata-tsugi is cut from a 2 mm rim (thinner than 2r), so its
+/* Regression: the key of kine-kata-tsugi (its form before issue #16, kept as
+ * tests/data/kine-kata-thin-rim.mxg) is cut from a 2 mm rim (thinner than 2r), so its
  * cut is frozen and was written as its raw design profile, whose concave waist corners a
  * bit of radius r cannot mill. Every output cut must be millable as written. */
 static void test_joint_millable(void **state)
 {
     (void)state;
-    mg_joint *j = load("joints/kine-kata-tsugi.mxg");
+    mg_joint *j = load("tests/data/kine-kata-thin-rim.mxg");
     mg_error err;
     mg_opt_options o;
     mg_opt_options_default(&o);
