@@ -354,6 +354,31 @@ static void md_escape(mg_buf *b, const char *s)
     }
 }
 
+/* The joints that have a crop of the paper's dataset figure beside their pictures
+ * (OUTDIR/figure-NAME.png, put there by hand, issue #16): a second table with the two. */
+static void figure_section(mg_buf *md, const char *od, const char *rel, char **files, size_t nfiles)
+{
+    bool any = false;
+    for (size_t f = 0; f < nfiles; f++) {
+        char stem[256], fig[1400];
+        stem_of(files[f], stem, sizeof stem);
+        snprintf(fig, sizeof fig, "%s/figure-%s.png", od, stem);
+        FILE *fp = fopen(fig, "rb");
+        if (!fp)
+            continue;
+        fclose(fp);
+        if (!any)
+            mg_buf_printf(md, "\n## Beside the paper's figure\n\n"
+                              "Joints with a crop of their cell of the paper's dataset figure (`%s/figure-*.png`,\n"
+                              "from `full_dataset.png`, MIT licence, see docs/joints-notes.md): ours (design, assembled\n"
+                              "and exploded) on the left, the paper's render on the right.\n\n"
+                              "| joint | ours | paper's figure |\n|---|---|---|\n", rel);
+        any = true;
+        mg_buf_printf(md, "| %s | ![%s](%s/%s.png) | ![figure %s](%s/figure-%s.png) |\n", stem, stem, rel, stem, stem,
+                      rel, stem);
+    }
+}
+
 int cmd_gallery(int argc, char **argv)
 {
     const char *dir = NULL, *outdir = NULL, *mdpath = NULL;
@@ -469,6 +494,7 @@ int cmd_gallery(int argc, char **argv)
         nok++;
         mg_joint_free(j);
     }
+    figure_section(&md, od, rel, files, nfiles);
     if (md.failed) {
         fprintf(stderr, "migumi gallery: out of memory\n");
         rc = EXIT_FAIL;
