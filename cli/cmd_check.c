@@ -323,6 +323,8 @@ static void print_dir_row(const mg_joint *j, const mg_interlock_report *r, const
 
 static int check_interlock(const check_args *a, const mg_joint *j)
 {
+    if (a->json)
+        return cli_usage_error("check", "--interlock has no --json output");
     mg_interlock_report r;
     mg_error err;
     mg_error_clear(&err);

@@ -536,6 +536,26 @@ static void test_cli(void **state)
     snprintf(cmd, sizeof cmd, "'%s' validate", MG_CLI_PATH);
     assert_int_equal(mg_test_run(cmd, NULL), 2);
 
+    /* check --interlock: two stacked blocks slide apart sideways (exit 1, and validate
+     * still passes them: the lock is reported, not failed); a dataset joint locks */
+    snprintf(cmd, sizeof cmd, "'%s' check --interlock '%s'", MG_CLI_PATH, good);
+    assert_int_equal(mg_test_run(cmd, &out), 1);
+    assert_non_null(strstr(out, "DOES NOT LOCK"));
+    assert_non_null(strstr(out, "b: NOT LOCKED"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' validate '%s' --cell 1", MG_CLI_PATH, good);
+    assert_int_equal(mg_test_run(cmd, &out), 0);
+    assert_non_null(strstr(out, "locks"));
+    assert_non_null(strstr(out, " NO "));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' check --interlock '%s/joints/kanawa-tsugi.mxg' --state 1", MG_CLI_PATH, MG_SOURCE_DIR);
+    assert_int_equal(mg_test_run(cmd, &out), 0);
+    assert_non_null(strstr(out, "state 1 (design, r = 0): locks"));
+    assert_non_null(strstr(out, "sen: loose"));
+    free(out);
+    snprintf(cmd, sizeof cmd, "'%s' check --interlock '%s' --json", MG_CLI_PATH, good);
+    assert_int_equal(mg_test_run(cmd, NULL), 2);
+
     snprintf(cmd, sizeof cmd, "'%s' gallery '%s/in' -o '%s/pics' --size 64x32", MG_CLI_PATH, dir, dir);
     assert_int_equal(mg_test_run(cmd, &out), 0);
     free(out);

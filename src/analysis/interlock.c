@@ -70,7 +70,7 @@ static bool goes_on(const mg_joint *j, const mg_an_part *p, size_t i, size_t s, 
     return true;
 }
 
-/* a box grown by g, intersected with another; false when empty */
+/* an axis-aligned world box */
 typedef struct box3 {
     mg_vec3 lo, hi;
 } box3;
@@ -82,16 +82,16 @@ static box3 placed_box(const mg_an_part *p);
  * place has the reverse of the common displacement t of its neighbours (the parts whose
  * boxes come within `reach` of its own) when they all move by t: relatively the same
  * motion. */
-static void find_paths(const mg_joint *j, const mg_an_joint *a, double key, double reach,
-                       mg_interlock_report *r)
+static mg_status find_paths(const mg_joint *j, const mg_an_joint *a, double key, double reach,
+                            mg_interlock_report *r, mg_error *err)
 {
     size_t s = next_state(j, key);
     if (s >= j->nstates)
-        return;
+        return MG_OK;
     size_t np = a->nparts;
     mg_vec3 *disp = malloc(np * sizeof *disp);
     if (!disp)
-        return; /* no paths: the check is stricter, never wrong the other way */
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     for (size_t i = 0; i < np; i++) {
         disp[i] = displacement(j, &a->parts[i], i, key, j->states[s].key);
         double l = len3(disp[i]);
@@ -125,6 +125,7 @@ static void find_paths(const mg_joint *j, const mg_an_joint *a, double key, doub
         }
     }
     free(disp);
+    return MG_OK;
 }
 
 /* ---- directions ---- */
@@ -378,7 +379,7 @@ mg_status mg_interlock_check(const mg_joint *j, double key, const mg_interlock_o
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     out->nparts = np;
-    find_paths(j, a, key, out->opts.steps[out->opts.nsteps - 1], out);
+    st = find_paths(j, a, key, out->opts.steps[out->opts.nsteps - 1], out, err);
     for (size_t i = 0; i < np && !st; i++) {
         mg_interlock_part *q = &out->parts[i];
         q->dirs = calloc(nd, sizeof *q->dirs);
