@@ -56,10 +56,13 @@ int main(void)
 C
     flags=$(PKG_CONFIG_PATH="$PC" pkg-config --cflags --libs migumi 2>&1)
     check "pkg-config finds migumi ($flags)" 0 $?
+    # a library built with the sanitizers (make test) needs their runtime in the program
+    san=""
+    if nm -D "$SO" | grep -q "__asan_init"; then san="-fsanitize=address,undefined"; fi
     # shellcheck disable=SC2086
-    cc -std=c17 "$TMP/hello.c" -o "$TMP/hello" $flags > "$TMP/cc.log" 2>&1
+    cc -std=c17 $san "$TMP/hello.c" -o "$TMP/hello" $flags > "$TMP/cc.log" 2>&1
     rc=$?; check "a program compiles and links against the installed tree: $(head -3 "$TMP/cc.log")" 0 $rc
-    out=$(LD_LIBRARY_PATH=$(dirname "$(find "$TMP/inst" -name 'libmigumi.so' | head -1)") "$TMP/hello" 2>&1)
+    out=$(ASAN_OPTIONS=detect_leaks=0 LD_LIBRARY_PATH=$(dirname "$(find "$TMP/inst" -name 'libmigumi.so' | head -1)") "$TMP/hello" 2>&1)
     # opening a 40 x 20 rectangle by r rounds its four corners: 800 - (4 - pi) r^2
     exp=$(awk 'BEGIN { r = 3.175; printf "%.6f", 800 - (4 - atan2(0, -1)) * r * r }')
     [ "$out" = "$exp" ]; check "installed library computes the opened rectangle ($out vs $exp)" 0 $?

@@ -1,7 +1,7 @@
 /* Interlock check of a joint design: in which directions can each part move a small
  * step at an assembly state without overlapping another part, and are those only the
  * ones its assembly path allows? Definitions: include/migumi/analysis.h (issue #16).
- * Uses only the public evaluation API (mg_an_build, mg_an_part_line). */
+ * Uses only the public evaluation API (mg_eval_new, mg_eval_part_line). */
 #include "migumi/analysis.h"
 
 #include <math.h>
@@ -36,13 +36,13 @@ static mg_vec3 cross3(mg_vec3 a, mg_vec3 b)
 
 /* ---- the motion each part is allowed at a state ---- */
 
-static mg_vec3 part_centre(const mg_an_part *p)
+static mg_vec3 part_centre(const mg_eval_part *p)
 {
     return scale3(add3(p->lo, p->hi), 0.5);
 }
 
 /* displacement of part i's stock centre from state ka to state kb */
-static mg_vec3 displacement(const mg_joint *j, const mg_an_part *p, size_t i, double ka, double kb)
+static mg_vec3 displacement(const mg_joint *j, const mg_eval_part *p, size_t i, double ka, double kb)
 {
     mg_vec3 c = part_centre(p);
     mg_xform xa = mg_joint_placement(j, i, ka), xb = mg_joint_placement(j, i, kb);
@@ -59,7 +59,7 @@ static size_t next_state(const mg_joint *j, double key)
 }
 
 /* Does part i keep moving along dir (or stand still) over the segments after state s? */
-static bool goes_on(const mg_joint *j, const mg_an_part *p, size_t i, size_t s, mg_vec3 dir)
+static bool goes_on(const mg_joint *j, const mg_eval_part *p, size_t i, size_t s, mg_vec3 dir)
 {
     for (size_t t = s + 1; t < j->nstates; t++) {
         mg_vec3 d = displacement(j, p, i, j->states[t - 1].key, j->states[t].key);
@@ -75,14 +75,14 @@ typedef struct box3 {
     mg_vec3 lo, hi;
 } box3;
 static bool box_meet(box3 a, double g, box3 b, box3 *out);
-static box3 placed_box(const mg_an_part *p);
+static box3 placed_box(const mg_eval_part *p);
 
 /* Set has_path / path / straight of every part for the segment from `key` to the next
  * state. A part the segment moves has its own displacement as path. One it leaves in
  * place has the reverse of the common displacement t of its neighbours (the parts whose
  * boxes come within `reach` of its own) when they all move by t: relatively the same
  * motion. */
-static mg_status find_paths(const mg_joint *j, const mg_an_joint *a, double key, double reach,
+static mg_status find_paths(const mg_joint *j, const mg_eval *a, double key, double reach,
                             mg_interlock_report *r, mg_error *err)
 {
     size_t s = next_state(j, key);
@@ -144,7 +144,7 @@ static size_t add_dir(mg_vec3 *dirs, size_t n, mg_vec3 d)
 }
 
 /* the 26 of the cube, then every part's displacement in every segment, both ways */
-static mg_vec3 *make_dirs(const mg_joint *j, const mg_an_joint *a, size_t *n)
+static mg_vec3 *make_dirs(const mg_joint *j, const mg_eval *a, size_t *n)
 {
     size_t cap = 26 + 2 * a->nparts * (j->nstates + 1);
     mg_vec3 *dirs = malloc(cap * sizeof *dirs);
@@ -169,7 +169,7 @@ static mg_vec3 *make_dirs(const mg_joint *j, const mg_an_joint *a, size_t *n)
 
 /* ---- overlap of one part moved along a direction ---- */
 
-static box3 placed_box(const mg_an_part *p)
+static box3 placed_box(const mg_eval_part *p)
 {
     box3 b = {{INFINITY, INFINITY, INFINITY}, {-INFINITY, -INFINITY, -INFINITY}};
     for (int c = 0; c < 8; c++) {
@@ -222,7 +222,7 @@ static double shifted_overlap(const mg_ivals *a, double s, const mg_ivals *b)
 }
 
 typedef struct dir_job {
-    const mg_an_joint *a;
+    const mg_eval *a;
     size_t part;
     const mg_interlock_opts *o;
     mg_interlock_dir *out;
@@ -235,7 +235,7 @@ typedef struct dir_job {
 static mg_status pair_rows(const dir_job *jb, size_t other, box3 b, mg_vec3 d, double *ov, mg_ivals *ii,
                            mg_ivals *jj, mg_error *err)
 {
-    const mg_an_part *pi = &jb->a->parts[jb->part], *pj = &jb->a->parts[other];
+    const mg_eval_part *pi = &jb->a->parts[jb->part], *pj = &jb->a->parts[other];
     const mg_interlock_opts *o = jb->o;
     double smax = o->steps[o->nsteps - 1];
     mg_vec3 aux = fabs(d.x) < 0.9 ? (mg_vec3){1, 0, 0} : (mg_vec3){0, 1, 0};
@@ -256,12 +256,12 @@ static mg_status pair_rows(const dir_job *jb, size_t other, box3 b, mg_vec3 d, d
             double u = u0 + ((double)iu + PHASE_A) * hu, v = v0 + ((double)iv + PHASE_B) * hv;
             mg_vec3 p0 = add3(scale3(e1, u), scale3(e2, v));
             /* the moving part's points that a step of at most smax brings into [t0, t1] */
-            mg_status st = mg_an_part_line(pi, p0, d, t0 - smax, t1, ii, err);
+            mg_status st = mg_eval_part_line(pi, p0, d, t0 - smax, t1, ii, err);
             if (st)
                 return st;
             if (ii->n == 0)
                 continue;
-            st = mg_an_part_line(pj, p0, d, t0, t1, jj, err);
+            st = mg_eval_part_line(pj, p0, d, t0, t1, jj, err);
             if (st)
                 return st;
             if (jj->n == 0)
@@ -276,7 +276,7 @@ static mg_status pair_rows(const dir_job *jb, size_t other, box3 b, mg_vec3 d, d
 
 static void run_dir(dir_job *jb)
 {
-    const mg_an_joint *a = jb->a;
+    const mg_eval *a = jb->a;
     const mg_interlock_opts *o = jb->o;
     mg_interlock_dir *r = jb->out;
     double smax = o->steps[o->nsteps - 1], worst = -1;
@@ -363,8 +363,8 @@ mg_status mg_interlock_check(const mg_joint *j, double key, const mg_interlock_o
     if (!known)
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "interlock: the joint has no state %g", key);
     out->key = key;
-    mg_an_joint *a = NULL;
-    st = mg_an_build(j, 0, MG_AN_EXACT, key, &a, err);
+    mg_eval *a = NULL;
+    st = mg_eval_new(j, 0, MG_CUTS_DESIGN, key, &a, err);
     if (st)
         return st;
     size_t nd = 0, np = a->nparts;
@@ -374,7 +374,7 @@ mg_status mg_interlock_check(const mg_joint *j, double key, const mg_interlock_o
     if (!dirs || !out->parts || !jobs) {
         free(dirs);
         free(jobs);
-        mg_an_free(a);
+        mg_eval_free(a);
         mg_interlock_report_free(out);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
@@ -411,7 +411,7 @@ mg_status mg_interlock_check(const mg_joint *j, double key, const mg_interlock_o
     }
     free(jobs);
     free(dirs);
-    mg_an_free(a);
+    mg_eval_free(a);
     if (st)
         mg_interlock_report_free(out);
     return st;
