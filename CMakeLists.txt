@@ -179,14 +179,14 @@ if(BUILD_TESTING)
     endif()
     # (the CLI is built by the default target; tests that run it find it at MG_CLI_PATH)
     add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
-    set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900)
+    set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive;ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900)
   endforeach()
   # Shell-driven tests (CLI behaviour, bad-input corpus): tests/*.sh, each one CTest test.
   file(GLOB MG_TEST_SH CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.sh)
   foreach(src ${MG_TEST_SH})
     get_filename_component(name ${src} NAME_WE)
     add_test(NAME sh_${name} COMMAND bash ${src} $<TARGET_FILE:migumi> ${CMAKE_SOURCE_DIR} ${CMAKE_BINARY_DIR})
-    set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900
+    set_tests_properties(sh_${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive;ASAN_OPTIONS=detect_leaks=1;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900
       SKIP_RETURN_CODE 77) # 77: a tool the test needs (e.g. chromium) is missing
   endforeach()
 endif()
