@@ -298,7 +298,7 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
         per += mg_seg_length(p);
     }
     for (size_t k = 0; k < np; k++) {
-        if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol)) {
+        if (g2_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol)) {
             l.v[k].bulge = 0.0;
             continue;
         }

@@ -237,7 +237,7 @@ static int bool_fast(const mg_shape *a, const mg_shape *b, mg_boolop op, mg_shap
     bool ea = a->n == 0, eb = b->n == 0;
     if (!ea && !eb) {
         mg_bbox2 ba = mg_shape_bbox(a), bb = mg_shape_bbox(b);
-        double S = fmax(mg_scale_of_loops(a->loops, a->n), mg_scale_of_loops(b->loops, b->n));
+        double S = fmax(g2_scale_of_loops(a->loops, a->n), g2_scale_of_loops(b->loops, b->n));
         double gap = 4.0 * MG_TOL_REL * S;
         if (ba.maxx + gap >= bb.minx && bb.maxx + gap >= ba.minx && ba.maxy + gap >= bb.miny &&
             bb.maxy + gap >= ba.miny)
@@ -358,7 +358,7 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
     size_t ng = *n - n0;
     st = bvh_build(&t, g, ng, err);
     if (st == MG_OK)
-        (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * mg_scale_of_loops(s->loops, s->n), s->n, odd);
+        (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * g2_scale_of_loops(s->loops, s->n), s->n, odd);
     /* per segment: its index after the reversals below (the tree is kept for the
      * caller: reversing a loop permutes its segments but keeps every node's set) */
     size_t *map = tree && st == MG_OK ? malloc((ng + 1) * sizeof *map) : NULL;
@@ -434,7 +434,7 @@ bool mg_shape_is_valid(const mg_shape *s, double tol, char *why, size_t whycap)
         why[0] = '\0';
     if (!s)
         return why_set(why, whycap, "null shape");
-    double S = mg_scale_of_loops(s->loops, s->n);
+    double S = g2_scale_of_loops(s->loops, s->n);
     if (!(tol > 0))
         tol = MG_TOL_REL * S;
     size_t total = 0;

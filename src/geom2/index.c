@@ -361,7 +361,7 @@ mg_status mg_shape_index_new(const mg_shape *s, mg_shape_index **out, mg_error *
         mg_shape_index_free(ix);
         return st;
     }
-    ix->tol = MG_TOL_REL * mg_scale_of_loops(s->loops, s->n);
+    ix->tol = MG_TOL_REL * g2_scale_of_loops(s->loops, s->n);
     *out = ix;
     return MG_OK;
 }

@@ -32,10 +32,6 @@
  * arrangement, loop = source loop. The arrangement only ever holds arcs with
  * |sweep| <= pi. */
 typedef mg_seg gseg;
-/* Old names, kept for src/solid until it moves to the public mg_seg_* API. */
-#define gseg_make mg_seg_make
-#define gseg_dist mg_seg_nearest
-#define gseg_tangent mg_seg_tangent
 
 /* The piece of parent between parameters t0 < t1 with end points a, b (known to lie
  * on the parent within tolerance): inherits the centre and radius. */
@@ -52,15 +48,15 @@ double gseg_param(const gseg *s, mg_vec2 p, double tol);
  * and the end points of coincident overlapping spans included). Returns count (<= 8). */
 int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8]);
 /* Is the angle on the arc (start a0, signed sweep)? */
-bool mg_angle_on_arc(double ang, double a0, double sweep);
+bool g2_angle_on_arc(double ang, double a0, double sweep);
 
 /* Build gsegs from a shape; arcs with |sweep| > pi are split; zero-length segments
  * skipped. *out malloc'd. Returns MG_ERR_NOMEM / MG_ERR_INPUT (non-finite). */
 mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **out, size_t *n,
                            size_t *cap, mg_error *err);
-double mg_scale_of_loops(const mg_loop *loops, size_t n);
+double g2_scale_of_loops(const mg_loop *loops, size_t n);
 /* Is the segment a -> b (bulge a.bulge) an arc flat enough to be read as a line? */
-bool mg_bulge_is_flat(mg_vertex a, mg_vertex b, double tol);
+bool g2_bulge_is_flat(mg_vertex a, mg_vertex b, double tol);
 
 /* ---- bounding volume hierarchy over segments ---- */
 typedef struct bvh_node {

@@ -149,7 +149,7 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
     mg_status st = shape_oriented_segs(s, 0, &g, &ng, &cap, &orig, err);
     if (st != MG_OK || ng == 0)
         goto done;
-    double S = fmax(mg_scale_of_loops(s->loops, s->n), fabs(d));
+    double S = fmax(g2_scale_of_loops(s->loops, s->n), fabs(d));
     double tol = MG_TOL_REL * S;
     rcap = 2 * ng + 16;
     raw = malloc(rcap * sizeof *raw);

@@ -18,7 +18,7 @@ static inline double vdot(mg_vec2 a, mg_vec2 b) { return a.x * b.x + a.y * b.y; 
 static inline double vcross(mg_vec2 a, mg_vec2 b) { return a.x * b.y - a.y * b.x; }
 static inline double vlen(mg_vec2 a) { return sqrt(a.x * a.x + a.y * a.y); }
 
-bool mg_angle_on_arc(double ang, double a0, double sweep)
+bool g2_angle_on_arc(double ang, double a0, double sweep)
 {
     double d = ang - a0;
     if (sweep < 0)
@@ -66,7 +66,7 @@ static void arc_bbox(gseg *s)
         return;
     }
     for (int q = 0; q < 4; q++)
-        if (mg_angle_on_arc(angs[q], s->a0, s->sweep))
+        if (g2_angle_on_arc(angs[q], s->a0, s->sweep))
             bb_add(&s->bb, s->c.x + s->r * dirs[q][0], s->c.y + s->r * dirs[q][1]);
 }
 
@@ -186,7 +186,7 @@ double mg_seg_nearest(const gseg *s, mg_vec2 p, mg_vec2 *q)
             else
                 on = vcross(u0, pc) <= 0 && vcross(pc, u1) <= 0;
         } else {
-            on = mg_angle_on_arc(atan2(pc.y, pc.x), s->a0, s->sweep);
+            on = g2_angle_on_arc(atan2(pc.y, pc.x), s->a0, s->sweep);
         }
         if (L > 0 && on) {
             best = vadd(s->c, vmul(pc, s->r / L));
@@ -374,7 +374,7 @@ int mg_seg_line_hits(const mg_seg *s, mg_vec2 p, mg_vec2 dir, double t[2])
         double tk = tm + (k ? half : -half);
         mg_vec2 q = vadd(pc, vmul(dir, tk)); /* relative to the centre */
         double e = slack * r * r;
-        bool on = big ? mg_angle_on_arc(atan2(q.y, q.x), s->a0, s->sweep)
+        bool on = big ? g2_angle_on_arc(atan2(q.y, q.x), s->a0, s->sweep)
                       : sg * vcross(u0, q) >= -e && sg * vcross(q, u1) >= -e;
         if (on && vdot(q, vadd(u0, u1)) < 0 && fabs(s->sweep) < 0.5 * MG_PI)
             on = false; /* the opposite cone */
@@ -520,7 +520,7 @@ int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8])
     return n;
 }
 
-double mg_scale_of_loops(const mg_loop *loops, size_t n)
+double g2_scale_of_loops(const mg_loop *loops, size_t n)
 {
     double S = 0;
     for (size_t i = 0; i < n; i++) {
@@ -547,7 +547,7 @@ static mg_status push_seg(gseg **out, size_t *n, size_t *cap, const gseg *g, mg_
     return MG_OK;
 }
 
-bool mg_bulge_is_flat(mg_vertex a, mg_vertex b, double tol)
+bool g2_bulge_is_flat(mg_vertex a, mg_vertex b, double tol)
 {
     /* the sagitta of an arc is |bulge| * chord / 2: the chord is within it of the arc */
     return a.bulge != 0.0 && fabs(a.bulge) <= 1.0 &&
@@ -582,7 +582,7 @@ mg_status gsegs_from_loops(const mg_loop *loops, size_t nloops, int tag, gseg **
                 continue;
             gseg g;
             if (fabs(va.bulge) <= 1.0) {
-                mg_seg_make(&g, a, b, mg_bulge_is_flat(va, vb, ftol) ? 0.0 : va.bulge);
+                mg_seg_make(&g, a, b, g2_bulge_is_flat(va, vb, ftol) ? 0.0 : va.bulge);
                 g.tag = tag;
                 g.loop = (int)li;
                 mg_status st = push_seg(out, n, cap, &g, err);
