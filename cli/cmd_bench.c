@@ -2,7 +2,6 @@
 #include "cli.h"
 
 #include "migumi/analysis.h"
-#include "migumi/dataset.h"
 #include "migumi/optimize.h"
 #include "migumi/render.h"
 #include "migumi/solid.h"

@@ -3,7 +3,6 @@
 #include "cli.h"
 
 #include "migumi/analysis.h"
-#include "migumi/dataset.h"
 
 #include <jansson.h>
 #include <math.h>

@@ -9,7 +9,6 @@
 #include "testutil.h"
 
 #include "migumi/analysis.h"
-#include "migumi/dataset.h"
 #include "migumi/render.h"
 #include "migumi/solid.h"
 

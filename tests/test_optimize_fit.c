@@ -22,7 +22,6 @@
 #include <string.h>
 
 #include "migumi/analysis.h"
-#include "migumi/dataset.h"
 #include "migumi/optimize.h"
 #include "testutil.h"
 

@@ -185,7 +185,7 @@ typedef struct mg_joint_opt_report {
 } mg_joint_opt_report;
 
 /* Optimise a joint at tool radius r (> 0). Returns a new joint (*out), millable as
- * written (MG_AN_EXACT), whose tool radius is r (per-cut radius overrides kept). init:
+ * written (MG_CUTS_AS_WRITTEN), whose tool radius is r (per-cut radius overrides kept). init:
  *   "flip" (default, NULL): the flip-open stage (docs/optimize.md): starting from MO, every
  *       cut grows, by Gauss-Seidel passes, to the largest r-open region that removes no
  *       material only its own part holds (so no gap opens and the overlap only shrinks);

@@ -2,7 +2,7 @@
  * states in small steps and no two parts may overlap on the way; at the last state the
  * parts are apart. Definitions: include/migumi/dataset.h. */
 #include "an_internal.h"
-#include "migumi/dataset.h"
+#include "migumi/analysis.h"
 #include "rows.h"
 
 #include <float.h>

@@ -1,5 +1,5 @@
 /* Baselines: MO (opening only), ODF (opening and diff-flip), dogbone and T-bone corner
- * relief. Each builds a new joint model whose cuts are evaluated with MG_AN_EXACT. */
+ * relief. Each builds a new joint model whose cuts are evaluated with MG_CUTS_AS_WRITTEN. */
 #include "an_internal.h"
 
 #include <math.h>

@@ -1,7 +1,7 @@
 /* Validation of a joint design at r = 0: non-empty, connected parts, no overlap, no
  * enclosed voids, assemblable. Definitions: include/migumi/dataset.h. */
 #include "an_internal.h"
-#include "migumi/dataset.h"
+#include "migumi/analysis.h"
 #include "rows.h"
 
 #include <dirent.h>

@@ -13,7 +13,6 @@
  * The best attempt is kept (fits, then V < tau, then assembles, then the smallest V;
  * better()) and the report says why it does not fit when none does. */
 #include "migumi/analysis.h"
-#include "migumi/dataset.h"
 #include "migumi/eval.h"
 #include "optimize/flip.h"
 

@@ -16,7 +16,7 @@
  * A cut thinner than the bit (empty erosion) is frozen at its "air path", the millable
  * part of its design when the bit also moves in the air around the stock (air_path);
  * a cut in no slice is written as its air opening or open(profile, r) (air_open), so
- * every output cut is millable as written (MG_AN_EXACT).
+ * every output cut is millable as written (MG_CUTS_AS_WRITTEN).
  * Directions are processed in order of first appearance; each sees the previous ones'
  * results as fixed. */
 #include "migumi/analysis.h"
