@@ -124,7 +124,7 @@ int main(int argc, char **argv)
         mg_joint *out = NULL;
         mg_joint_opt_report rep;
         double t0 = now_s();
-        if (mg_joint_optimize(j, j->tool_radius, gradient > 0 ? "mo" : "flip", &oj, &out, &rep, &err) != MG_OK) {
+        if (mg_joint_optimize(j, j->tool_radius, gradient > 0 ? MG_OPT_GRADIENT_MO : MG_OPT_FLIP, &oj, &out, &rep, &err) != MG_OK) {
             char line[2048];
             mg_error_format(&err, line, sizeof line);
             fprintf(stderr, "%s\n", line);

@@ -25,7 +25,7 @@ const char *const help_validate =
     "(points in two or more stocks) that reaches the outside: reported, not a failure.\n"
     "'locks' is the interlock check of the assembled design (`check --interlock`): every\n"
     "part free only along its assembly path; reported, not a failure.\n"
-    "Definitions: include/migumi/dataset.h. FILE may be a directory (every *.mxg in it).\n"
+    "Definitions: include/migumi/analysis.h. FILE may be a directory (every *.mxg in it).\n"
     "\n"
     "  --cell H        voxel cell in mm (default 0.5)\n"
     "  --step S        assembly step in mm (default 0.5)\n"
@@ -440,7 +440,7 @@ int cmd_gallery(int argc, char **argv)
                        "Each picture shows the design (r = 0) assembled (left) and exploded along its last\n"
                        "assembly state (right). *Cuts* counts the cuts of all parts, *dirs* the distinct\n"
                        "cut normals (tool directions). *Valid* is `migumi validate` (connected parts, no\n"
-                       "overlap, no enclosed void, assemblable; definitions in include/migumi/dataset.h).\n\n",
+                       "overlap, no enclosed void, assemblable; definitions in include/migumi/analysis.h).\n\n",
                   dir, od);
     mg_buf_printf(&md, "| joint | Japanese | family | parts | cuts | dirs |%s picture |\n", validate ? " valid |" : "");
     mg_buf_printf(&md, "|---|---|---|---|---|---|%s---|\n", validate ? "---|" : "");
@@ -552,7 +552,7 @@ typedef struct bench_row {
 typedef struct bench_args {
     double radius, tau;
     int voxels, iterations;
-    const char *init; /* optimiser initialisation; NULL = its default */
+    mg_opt_method init; /* the method of 'ours' (default flip) */
     double bit;       /* > 0: a smaller bit for 'ours' (flip) */
     bool want[M_COUNT];
 } bench_args;
@@ -581,7 +581,7 @@ static void bench_method(const mg_joint *j, const mg_eval *design, int m, const 
         }
         mg_joint_opt_report rep;
         memset(&rep, 0, sizeof rep);
-        st = mg_joint_optimize(j, ba->radius, m == M_GRAD ? "mo" : ba->init, &o, &model, &rep, &err);
+        st = mg_joint_optimize(j, ba->radius, m == M_GRAD ? MG_OPT_GRADIENT_MO : ba->init, &o, &model, &rep, &err);
     } else {
         static const mg_method map[] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF, MG_METHOD_DOGBONE,
                                         MG_METHOD_TBONE};
@@ -917,9 +917,9 @@ int cmd_bench(int argc, char **argv)
             if (!has || !cli_parse_int(argv[++i], 1, CLI_MAX_ITERATIONS, &ba.iterations))
                 return cli_usage_error("bench", "--iterations needs an integer in [1, 100000]");
         } else if (!strcmp(a, "--init")) {
-            if (!has || (strcmp(argv[i + 1], "flip") && strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf")))
+            if (!has || !mg_opt_method_parse(argv[i + 1], &ba.init))
                 return cli_usage_error("bench", "--init expects flip, mo or odf");
-            ba.init = argv[++i];
+            i++;
         } else if (!strcmp(a, "--bits")) {
             if (!has || !cli_parse_double(argv[++i], &ba.bit) || !(ba.bit > 0.0))
                 return cli_usage_error("bench", "--bits expects a positive radius in mm");

@@ -195,7 +195,7 @@ int cmd_demo(int argc, char **argv)
         st = mg_eval_new(j, r, MG_CUTS_OPENED, 0, &milled, &err);
     /* the main job: make it millable and tightly coupled */
     if (st == MG_OK)
-        st = mg_joint_optimize(j, r, NULL, NULL, &opt, NULL, &err);
+        st = mg_joint_optimize(j, r, MG_OPT_FLIP, NULL, &opt, NULL, &err);
     if (st == MG_OK) {
         snprintf(path, sizeof path, "%s/%s-optimised.mxg", dir, stembuf);
         st = mg_mxg_save(opt, path, &err);

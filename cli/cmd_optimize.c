@@ -207,7 +207,8 @@ static void print_fit(const mg_joint *j, const mg_joint *out, double r, double c
 
 int cmd_optimize(int argc, char **argv)
 {
-    const char *in = NULL, *outp = NULL, *report = NULL, *init = "flip";
+    const char *in = NULL, *outp = NULL, *report = NULL;
+    mg_opt_method method = MG_OPT_FLIP;
     double r = NAN;
     bool quiet = false, summary = true;
     cli_sets sets = {0};
@@ -254,11 +255,11 @@ int cmd_optimize(int argc, char **argv)
                 return cli_usage_error("optimize", "--lr expects a positive number (mm)");
             }
         } else if (!strcmp(a, "--init")) {
-            if (!has || (strcmp(argv[i + 1], "mo") && strcmp(argv[i + 1], "odf") && strcmp(argv[i + 1], "flip"))) {
+            if (!has || !mg_opt_method_parse(argv[i + 1], &method)) {
                 cli_sets_free(&sets);
                 return cli_usage_error("optimize", "--init expects flip, mo or odf");
             }
-            init = argv[++i];
+            i++;
         } else if (!strcmp(a, "--report")) {
             if (!has) {
                 cli_sets_free(&sets);
@@ -338,7 +339,7 @@ int cmd_optimize(int argc, char **argv)
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
     double t0 = now_s();
-    mg_status st = mg_joint_optimize(j, r, init, &o, &out, &rep, &err);
+    mg_status st = mg_joint_optimize(j, r, method, &o, &out, &rep, &err);
     double secs = now_s() - t0;
     if (st != MG_OK) {
         rc = cli_report(&err);
@@ -349,7 +350,7 @@ int cmd_optimize(int argc, char **argv)
         rc = cli_report(&err);
         goto done;
     }
-    if (!quiet && !strcmp(init, "flip"))
+    if (!quiet && method == MG_OPT_FLIP)
         fprintf(stderr, "migumi optimize: flip: %d pass(es), %zu cut update(s), %zu new cut(s) in %.1f s; wrote %s\n",
                 rep.flip_passes, rep.flip_grown, rep.flip_new_cuts, secs, outp);
     else if (!quiet)
@@ -358,11 +359,11 @@ int cmd_optimize(int argc, char **argv)
                 "violation (overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
                 rep.nslices, rep.nslices_kept_mo, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
-    if (!strcmp(init, "flip"))
+    if (method == MG_OPT_FLIP)
         print_fit(j, out, r, o.clearance, &rep);
     if (summary) {
         fflush(stderr);
-        int src = print_summary(j, out, r, !strcmp(init, "flip") ? o.clearance : 0.0, rep.fits);
+        int src = print_summary(j, out, r, method == MG_OPT_FLIP ? o.clearance : 0.0, rep.fits);
         if (src != EXIT_OK_)
             rc = src;
     }
@@ -371,7 +372,7 @@ int cmd_optimize(int argc, char **argv)
             "{s:s, s:s, s:f, s:f, s:i, s:f, s:s, s:I, s:I, s:I, s:f, s:f, s:f, s:f, s:f, s:f, s:f,"
             " s:{s:f, s:f, s:f, s:f}}",
             "input", in, "output", outp, "radius_mm", r, "clearance_mm", o.clearance, "iterations", o.iterations,
-            "lr_mm", o.lr, "init", init, "slices", (json_int_t)rep.nslices, "slices_kept_mo", (json_int_t)rep.nslices_kept_mo,
+            "lr_mm", o.lr, "init", mg_opt_method_name(method), "slices", (json_int_t)rep.nslices, "slices_kept_mo", (json_int_t)rep.nslices_kept_mo,
             "cuts_optimised",
             (json_int_t)rep.ncuts_optimised, "seconds", secs, "loss_before", rep.loss_before, "loss_after",
             rep.loss_after, "slice_overlap_before_mm3", rep.overlap_before, "slice_gap_before_mm3", rep.gap_before,

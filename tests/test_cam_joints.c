@@ -119,7 +119,7 @@ static void test_optimised_joints(void **state)
         memset(&l, 0, sizeof l);
         mg_joint *src = NULL;
         assert_int_equal(mg_mxg_load(path, NULL, 0, &src, &l.err), MG_OK);
-        assert_int_equal(mg_joint_optimize(src, 3.175, NULL, NULL, &l.j, NULL, &l.err), MG_OK);
+        assert_int_equal(mg_joint_optimize(src, 3.175, MG_OPT_FLIP, NULL, &l.j, NULL, &l.err), MG_OK);
         mg_joint_free(src);
         assert_int_equal(mg_eval_new(l.j, NAN, MG_CUTS_AS_WRITTEN, 0, &l.e, &l.err), MG_OK);
         mg_cam_opts o = mg_cam_opts_default();

@@ -85,7 +85,7 @@ static void run_joint(const char *path, double r, result *res)
     mg_joint_opt_report rep = {0};
     mg_assembly_report as = {0};
     res->ok = mg_mxg_load(path, NULL, 0, &j, &err) == MG_OK && mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err) == MG_OK &&
-              mg_joint_optimize(j, r, NULL, NULL, &out, &rep, &err) == MG_OK &&
+              mg_joint_optimize(j, r, MG_OPT_FLIP, NULL, &out, &rep, &err) == MG_OK &&
               mg_assembly_check(out, NULL, &as, &err) == MG_OK &&
               mg_evaluate_model(out, design, r, &co, true, &us, &err) == MG_OK &&
               mg_baseline(j, MG_METHOD_ODF, r, &odf, &err) == MG_OK &&

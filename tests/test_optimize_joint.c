@@ -65,7 +65,7 @@ static void test_joint_tenon(void **state)
     o.iterations = 250;
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
-    st = mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err);
+    st = mg_joint_optimize(j, 3.175, MG_OPT_GRADIENT_MO, &o, &out, &rep, &err);
     if (st != MG_OK) {
         char line[2048];
         mg_error_format(&err, line, sizeof line);
@@ -96,8 +96,8 @@ static void test_joint_tenon(void **state)
     mg_buf_free(&b);
     /* bad arguments */
     mg_joint *none = NULL;
-    assert_int_equal(mg_joint_optimize(j, -1.0, "mo", &o, &none, NULL, &err), MG_ERR_INPUT);
-    assert_int_equal(mg_joint_optimize(j, 3.175, "xyz", &o, &none, NULL, &err), MG_ERR_INPUT);
+    assert_int_equal(mg_joint_optimize(j, -1.0, MG_OPT_GRADIENT_MO, &o, &none, NULL, &err), MG_ERR_INPUT);
+    assert_int_equal(mg_joint_optimize(j, 3.175, (mg_opt_method)99, &o, &none, NULL, &err), MG_ERR_INPUT);
     assert_null(none);
     mg_joint_free(out);
     mg_joint_free(j);
@@ -133,7 +133,7 @@ static void test_joint_millable(void **state)
     o.iterations = 4; /* the schedule still ends at the full radius */
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
-    assert_int_equal(mg_joint_optimize(j, 3.175, "mo", &o, &out, &rep, &err), MG_OK);
+    assert_int_equal(mg_joint_optimize(j, 3.175, MG_OPT_GRADIENT_MO, &o, &out, &rep, &err), MG_OK);
     mg_eval *an = NULL;
     assert_int_equal(mg_eval_new(out, 3.175, MG_CUTS_AS_WRITTEN, 0, &an, &err), MG_OK);
     mg_mill_report mr = {0};
@@ -198,7 +198,7 @@ static void flip_case(const char *rel, double *D_out)
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
     mg_error err;
-    assert_int_equal(mg_joint_optimize(j, r, NULL, NULL, &out, &rep, &err), MG_OK);
+    assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, NULL, &out, &rep, &err), MG_OK);
     eval mo = baseline_eval(j, MG_METHOD_MO, r), odf = baseline_eval(j, MG_METHOD_ODF, r);
     eval us = evaluate(out, j, r);
     printf("%s: MO V %.6f, ODF V %.6f, flip V %.6f (overlap %.6f gap %.6f) D %.4f, %d passes, %zu new cuts\n", rel,
@@ -210,7 +210,7 @@ static void flip_case(const char *rel, double *D_out)
     assert_true(us.gap <= 1e-6); /* the stage never opens a gap */
     /* deterministic: the same input gives the same program text */
     mg_joint *again = NULL;
-    assert_int_equal(mg_joint_optimize(j, r, "flip", NULL, &again, NULL, &err), MG_OK);
+    assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, NULL, &again, NULL, &err), MG_OK);
     mg_buf b1 = {0}, b2 = {0};
     assert_int_equal(mg_mxg_write(out, &b1, &err), MG_OK);
     assert_int_equal(mg_mxg_write(again, &b2, &err), MG_OK);
@@ -255,9 +255,9 @@ static void test_flip_new_cut(void **state)
     mg_error err;
     mg_joint *with = NULL, *without = NULL;
     mg_joint_opt_report rw, ro;
-    assert_int_equal(mg_joint_optimize(j, r, "flip", &o, &with, &rw, &err), MG_OK);
+    assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, &o, &with, &rw, &err), MG_OK);
     o.no_new_cuts = true;
-    assert_int_equal(mg_joint_optimize(j, r, "flip", &o, &without, &ro, &err), MG_OK);
+    assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, &o, &without, &ro, &err), MG_OK);
     eval ew = evaluate(with, j, r), eo = evaluate(without, j, r);
     printf("ken-tome: with new cuts V %.3f (%zu new), without V %.3f\n", ew.V, rw.flip_new_cuts, eo.V);
     assert_true(ew.millable);
@@ -299,7 +299,7 @@ static void test_flip_clearance(void **state)
     o.clearance = c;
     mg_joint *out = NULL;
     mg_error err;
-    assert_int_equal(mg_joint_optimize(j, r, NULL, &o, &out, NULL, &err), MG_OK);
+    assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, &o, &out, NULL, &err), MG_OK);
     eval e = evaluate(out, j, r);
     double P = 4.0 * (a - 2.0 * r) + 2.0 * M_PI * r, expect = (P * c + M_PI * c * c) * L;
     printf("clearance %.2f: gap %.4f (expected %.4f), overlap %.6f\n", c, e.gap, expect, e.overlap);
@@ -350,7 +350,7 @@ static void test_flip_random_pegs(void **state)
             continue;
         }
         mg_joint *out = NULL;
-        assert_int_equal(mg_joint_optimize(j, r, NULL, NULL, &out, NULL, &err), MG_OK);
+        assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, NULL, &out, NULL, &err), MG_OK);
         eval mo = baseline_eval(j, MG_METHOD_MO, r), us = evaluate(out, j, r);
         printf("trial %d (%d vertices): MO V %.3f, flip V %.3f (overlap %.3f gap %.3f), millable %d\n", trial, n,
                mo.V, us.V, us.overlap, us.gap, (int)us.millable);
@@ -374,7 +374,7 @@ static void test_output_radius(void **state)
     mg_joint *j = load("tests/examples/square_peg.mxg");
     j->tool_radius = 6.0;
     mg_error err;
-    const char *inits[] = {"flip", "mo"};
+    const mg_opt_method inits[] = {MG_OPT_FLIP, MG_OPT_GRADIENT_MO};
     for (int k = 0; k < 2; k++) {
         mg_opt_options o;
         mg_opt_options_default(&o);

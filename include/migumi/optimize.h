@@ -184,17 +184,27 @@ typedef struct mg_joint_opt_report {
     char fit_reason[320];      /* why it does not fit ("" when it fits) */
 } mg_joint_opt_report;
 
+/* The optimisation methods. */
+typedef enum mg_opt_method {
+    MG_OPT_FLIP = 0,      /* the flip-open method (default) */
+    MG_OPT_GRADIENT_MO,   /* the paper's gradient method, initialised from MO */
+    MG_OPT_GRADIENT_ODF   /* the paper's gradient method, initialised from ODF */
+} mg_opt_method;
+/* "flip", "mo", "odf" (the CLI's --init words) and back; false when unknown. */
+const char *mg_opt_method_name(mg_opt_method m);
+bool mg_opt_method_parse(const char *s, mg_opt_method *out);
+
 /* Optimise a joint at tool radius r (> 0). Returns a new joint (*out), millable as
- * written (MG_CUTS_AS_WRITTEN), whose tool radius is r (per-cut radius overrides kept). init:
- *   "flip" (default, NULL): the flip-open stage (docs/optimize.md): starting from MO, every
+ * written (MG_CUTS_AS_WRITTEN), whose tool radius is r (per-cut radius overrides kept). method:
+ *   MG_OPT_FLIP: the flip-open stage (docs/optimize.md): starting from MO, every
  *       cut grows, by Gauss-Seidel passes, to the largest r-open region that removes no
  *       material only its own part holds (so no gap opens and the overlap only shrinks);
  *       then, where a residual remains, new cuts along the same direction are tried on the
  *       mating parts (not with o->no_new_cuts). Cuts are written as dilate(polyarc(g), r).
- *   "mo" / "odf": the paper's gradient method on equivalence-set slices, initialised from
+ *   MG_OPT_GRADIENT_MO / _ODF: the paper's gradient method on equivalence-set slices, initialised from
  *       MO or ODF (see mg_slice_init_odf); cuts in some slice problem hold
  *       dilate(polyarc(g), r) profiles. */
-mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const mg_opt_options *o,
+mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
 
 #ifdef __cplusplus

@@ -659,7 +659,27 @@ out:
     return st;
 }
 
-mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const mg_opt_options *o,
+const char *mg_opt_method_name(mg_opt_method m)
+{
+    switch (m) {
+    case MG_OPT_FLIP: return "flip";
+    case MG_OPT_GRADIENT_MO: return "mo";
+    case MG_OPT_GRADIENT_ODF: return "odf";
+    }
+    return "?";
+}
+
+bool mg_opt_method_parse(const char *s, mg_opt_method *out)
+{
+    for (int m = MG_OPT_FLIP; m <= MG_OPT_GRADIENT_ODF; m++)
+        if (s && !strcmp(s, mg_opt_method_name((mg_opt_method)m))) {
+            *out = (mg_opt_method)m;
+            return true;
+        }
+    return false;
+}
+
+mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err)
 {
     *out = NULL;
@@ -670,12 +690,12 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, const char *init, const
     }
     if (!(r > 0.0) || !isfinite(r))
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "tool radius must be a positive number (got %g)", r);
-    if (init && strcmp(init, "mo") != 0 && strcmp(init, "odf") != 0 && strcmp(init, "flip") != 0)
-        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown initialisation '%s' (expected flip, mo or odf)",
-                       init);
-    if (!init || strcmp(init, "flip") == 0)
+    if (method != MG_OPT_FLIP && method != MG_OPT_GRADIENT_MO && method != MG_OPT_GRADIENT_ODF)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown optimisation method %d (expected flip, mo or odf)",
+                       (int)method);
+    if (method == MG_OPT_FLIP)
         return opt_fit(j, r, o, out, rep, err);
-    bool odf = init && strcmp(init, "odf") == 0;
+    bool odf = method == MG_OPT_GRADIENT_ODF;
     mg_joint_opt_report R;
     memset(&R, 0, sizeof R);
     size_t ng = 0;

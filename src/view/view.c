@@ -39,7 +39,7 @@ mg_status mg_view_method_model(const mg_joint *j, const char *name, double r, mg
         mg_opt_options o;
         mg_opt_options_default(&o);
         mg_joint_opt_report rep;
-        return mg_joint_optimize(j, r, "flip", &o, out, &rep, err);
+        return mg_joint_optimize(j, r, MG_OPT_FLIP, &o, out, &rep, err);
     }
     mg_method m;
     if (!mg_method_parse(name, &m))
