@@ -512,203 +512,18 @@ int cmd_gallery(int argc, char **argv)
 
 /* ------------------------------------------------------------------ bench */
 
-enum { M_DESIGN, M_MO, M_ODF, M_DOGBONE, M_TBONE, M_OURS, M_GRAD, M_COUNT };
-static const char *const method_names[M_COUNT] = {"design", "mo", "odf", "dogbone", "tbone", "ours", "gradient"};
 
-typedef struct bench_cell {
-    bool run;          /* the method was asked for */
-    bool ok;           /* evaluated */
-    bool unavailable;  /* not implemented / failed to produce a joint */
-    bool millable, coupled;
-    bool assembles, fits; /* the assembly check on the model; fits = assembles and coupled */
-    size_t setups, bits;  /* distinct cut directions summed over the parts; distinct cut radii */
-    double V, D, secs;
-    char error[300];
-} bench_cell;
 
-/* setups (distinct cut normals per part, summed) and distinct bit radii of a model */
-static void count_setups_bits(const mg_joint *j, double r, size_t *setups, size_t *bits)
-{
-    double seen[64];
-    *setups = *bits = 0;
-    for (size_t k = 0; k < j->nparts; k++) {
-        *setups += mg_part_setups(&j->parts[k]);
-        for (size_t c = 0; c < j->parts[k].ncuts; c++) {
-            double b = mg_cut_radius(j, &j->parts[k].cuts[c], r);
-            bool dup = false;
-            for (size_t q = 0; q < *bits && !dup; q++)
-                dup = fabs(seen[q] - b) < 1e-9;
-            if (!dup && *bits < 64)
-                seen[(*bits)++] = b;
-        }
-    }
-}
 
-typedef struct bench_row {
-    char name[128];
-    bench_cell m[M_COUNT];
-} bench_row;
 
-typedef struct bench_args {
-    double radius, tau;
-    int voxels, iterations;
-    mg_opt_method init; /* the method of 'ours' (default flip) */
-    double bit;       /* > 0: a smaller bit for 'ours' (flip) */
-    bool want[M_COUNT];
-} bench_args;
 
-static void cell_error(bench_cell *c, const mg_error *e)
-{
-    mg_error_format(e, c->error, sizeof c->error);
-}
 
-static void bench_method(const mg_joint *j, const mg_eval *design, int m, const bench_args *ba,
-                         bench_cell *c)
-{
-    double t0 = omp_get_wtime();
-    mg_error err;
-    mg_error_clear(&err);
-    mg_joint *model = NULL;
-    mg_status st;
-    if (m == M_OURS || m == M_GRAD) {
-        mg_opt_options o;
-        mg_opt_options_default(&o);
-        if (ba->iterations > 0)
-            o.iterations = ba->iterations;
-        if (ba->bit > 0 && m == M_OURS) {
-            o.bits = &ba->bit;
-            o.nbits = 1;
-        }
-        mg_joint_opt_report rep;
-        memset(&rep, 0, sizeof rep);
-        st = mg_joint_optimize(j, ba->radius, m == M_GRAD ? MG_OPT_GRADIENT_MO : ba->init, &o, &model, &rep, &err);
-    } else {
-        static const mg_method map[] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF, MG_METHOD_DOGBONE,
-                                        MG_METHOD_TBONE};
-        st = mg_baseline(j, map[m], ba->radius, &model, &err);
-    }
-    if (st) {
-        c->unavailable = st == MG_ERR_UNSUPPORTED;
-        cell_error(c, &err);
-        c->secs = omp_get_wtime() - t0;
-        return;
-    }
-    mg_model_eval ev;
-    mg_coupling_opts co = mg_coupling_opts_default(); co.tau = ba->tau; co.voxels = ba->voxels;
-    st = mg_evaluate_model(model, design, ba->radius, &co, true, &ev, &err);
-    if (st) {
-        cell_error(c, &err);
-    } else {
-        c->ok = true;
-        c->millable = ev.millable;
-        c->coupled = ev.coupled;
-        c->V = ev.violation;
-        c->D = ev.deviation;
-        mg_assembly_report as;
-        if (mg_assembly_check(model, NULL, &as, &err) == MG_OK) {
-            c->assembles = as.ok;
-            c->fits = as.ok && ev.coupled;
-        }
-        count_setups_bits(model, ba->radius, &c->setups, &c->bits);
-    }
-    mg_joint_free(model);
-    c->secs = omp_get_wtime() - t0;
-}
 
-static void bench_joint(const char *path, const bench_args *ba, bench_row *row)
-{
-    stem_of(path, row->name, sizeof row->name);
-    mg_error err;
-    mg_error_clear(&err);
-    mg_joint *j = NULL;
-    mg_eval *design = NULL;
-    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
-    if (!st)
-        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err);
-    for (int m = 0; m < M_COUNT; m++) {
-        bench_cell *c = &row->m[m];
-        c->run = ba->want[m];
-        if (!c->run)
-            continue;
-        if (st) {
-            cell_error(c, &err);
-            continue;
-        }
-        bench_method(j, design, m, ba, c);
-    }
-    mg_eval_free(design);
-    mg_joint_free(j);
-}
 
-static int cmp_double(const void *a, const void *b)
-{
-    double x = *(const double *)a, y = *(const double *)b;
-    return x < y ? -1 : (x > y ? 1 : 0);
-}
 
-static double median(double *v, size_t n)
-{
-    if (n == 0)
-        return NAN;
-    qsort(v, n, sizeof *v, cmp_double);
-    return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
-typedef struct bench_summary {
-    size_t n, evaluated, millable, coupled, failed, assembles, fits;
-    double medV, medD, total;
-} bench_summary;
 
-static void summarise(const bench_row *rows, size_t n, int m, bench_summary *s)
-{
-    memset(s, 0, sizeof *s);
-    double *V = malloc((n ? n : 1) * sizeof *V), *D = malloc((n ? n : 1) * sizeof *D);
-    size_t k = 0;
-    for (size_t i = 0; i < n; i++) {
-        const bench_cell *c = &rows[i].m[m];
-        if (!c->run)
-            continue;
-        s->n++;
-        s->total += c->secs;
-        if (!c->ok) {
-            s->failed++;
-            continue;
-        }
-        s->evaluated++;
-        s->millable += c->millable;
-        s->coupled += c->coupled;
-        s->assembles += c->assembles;
-        s->fits += c->fits;
-        if (V && D) {
-            V[k] = c->V;
-            D[k] = c->D;
-            k++;
-        }
-    }
-    s->medV = V && D ? median(V, k) : NAN;
-    s->medD = V && D ? median(D, k) : NAN;
-    free(V);
-    free(D);
-}
 
-/* the paper's published numbers (Table 1: %M, %C_tau; Table 2: median V, D of the full
- * method); NAN = not published */
-static void paper_values(int m, double *pm, double *pc, double *pv, double *pd)
-{
-    *pm = *pc = *pv = *pd = NAN;
-    if (m == M_MO) {
-        *pm = 100;
-        *pc = 6.25;
-    } else if (m == M_ODF) {
-        *pm = 25;
-        *pc = 96.87;
-    } else if (m == M_OURS || m == M_GRAD) {
-        *pm = 100;
-        *pc = 90.62;
-        *pv = 74.82;
-        *pd = 456.14;
-    }
-}
 
 static void fmt_num(char *buf, size_t cap, double v, const char *fmt)
 {
@@ -718,25 +533,25 @@ static void fmt_num(char *buf, size_t cap, double v, const char *fmt)
         snprintf(buf, cap, fmt, v);
 }
 
-static void print_bench_text(const bench_row *rows, size_t n, const bench_args *ba)
+static void print_bench_text(const mg_bench_row *rows, size_t n, const mg_bench_opts *ba)
 {
     printf("migumi bench: %zu joints at r = %g mm, tau = %g mm^3 (V, D in mm^3; M = millable, C = coupled,\n"
            "A = assembles, F = fits = A and C; S = setups summed over the parts, B = bits)\n\n",
            n,
            ba->radius, ba->tau > 0 ? ba->tau : MG_TAU_DEFAULT);
     printf("%-34s", "joint");
-    for (int m = 0; m < M_COUNT; m++)
+    for (int m = 0; m < MG_BENCH_COUNT; m++)
         if (ba->want[m])
-            printf(" | %-40s", method_names[m]);
+            printf(" | %-40s", mg_bench_method_name(m));
     printf("\n%-34s", "");
-    for (int m = 0; m < M_COUNT; m++)
+    for (int m = 0; m < MG_BENCH_COUNT; m++)
         if (ba->want[m])
             printf(" | %10s %10s %4s %3s %1s %7s", "V", "D", "MCAF", "S", "B", "time s");
     printf("\n");
     for (size_t i = 0; i < n; i++) {
         printf("%-34s", rows[i].name);
-        for (int m = 0; m < M_COUNT; m++) {
-            const bench_cell *c = &rows[i].m[m];
+        for (int m = 0; m < MG_BENCH_COUNT; m++) {
+            const mg_bench_cell *c = &rows[i].m[m];
             if (!c->run)
                 continue;
             if (c->ok)
@@ -750,28 +565,28 @@ static void print_bench_text(const bench_row *rows, size_t n, const bench_args *
     }
     bool any_err = false;
     for (size_t i = 0; i < n; i++)
-        for (int m = 0; m < M_COUNT; m++)
+        for (int m = 0; m < MG_BENCH_COUNT; m++)
             if (rows[i].m[m].run && !rows[i].m[m].ok) {
                 if (!any_err)
                     printf("\nerrors / unavailable:\n");
                 any_err = true;
-                printf("  %s %s: %s\n", rows[i].name, method_names[m], rows[i].m[m].error);
+                printf("  %s %s: %s\n", rows[i].name, mg_bench_method_name(m), rows[i].m[m].error);
             }
     printf("\nsummary (ours | paper; %%M, %%C over all joints, errors count as neither; medians over the\n"
            "evaluated joints; paper: Table 1 %%M, %%C_tau, Table 2 median V, D of the full method)\n");
     printf("%-8s %5s %5s | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9s\n", "method", "runs", "errs", "%M",
            "paper", "%C", "paper", "%A", "%fits", "median V", "paper", "median D", "paper", "total s");
-    for (int m = 0; m < M_COUNT; m++) {
+    for (int m = 0; m < MG_BENCH_COUNT; m++) {
         if (!ba->want[m])
             continue;
-        bench_summary s;
-        summarise(rows, n, m, &s);
+        mg_bench_summary s;
+        mg_bench_summarise(rows, n, m, &s);
         double pm, pc, pv, pd;
-        paper_values(m, &pm, &pc, &pv, &pd);
+        mg_bench_paper_values(m, &pm, &pc, &pv, &pd);
         char a[6][32];
         if (s.evaluated == 0) {
             printf("%-8s %5zu %5zu | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9.2f  unavailable\n",
-                   method_names[m], s.n, s.failed, "-", "", "-", "", "-", "-", "-", "", "-", "", s.total);
+                   mg_bench_method_name(m), s.n, s.failed, "-", "", "-", "", "-", "-", "-", "", "-", "", s.total);
             continue;
         }
         fmt_num(a[0], 32, pm, "%.2f");
@@ -781,13 +596,13 @@ static void print_bench_text(const bench_row *rows, size_t n, const bench_args *
         fmt_num(a[4], 32, s.medV, "%.2f");
         fmt_num(a[5], 32, s.medD, "%.2f");
         printf("%-8s %5zu %5zu | %7.2f %7s | %7.2f %7s | %7.2f %7.2f | %10s %10s | %10s %10s | %9.2f\n",
-               method_names[m], s.n, s.failed, 100.0 * (double)s.millable / (double)s.n, a[0],
+               mg_bench_method_name(m), s.n, s.failed, 100.0 * (double)s.millable / (double)s.n, a[0],
                100.0 * (double)s.coupled / (double)s.n, a[1], 100.0 * (double)s.assembles / (double)s.n,
                100.0 * (double)s.fits / (double)s.n, a[4], a[2], a[5], a[3], s.total);
     }
 }
 
-static void print_bench_json(const bench_row *rows, size_t n, const bench_args *ba)
+static void print_bench_json(const mg_bench_row *rows, size_t n, const mg_bench_opts *ba)
 {
     json_t *root = json_object();
     json_object_set_new(root, "radius_mm", json_real(ba->radius));
@@ -796,8 +611,8 @@ static void print_bench_json(const bench_row *rows, size_t n, const bench_args *
     for (size_t i = 0; i < n; i++) {
         json_t *o = json_object();
         json_object_set_new(o, "joint", json_string(rows[i].name));
-        for (int m = 0; m < M_COUNT; m++) {
-            const bench_cell *c = &rows[i].m[m];
+        for (int m = 0; m < MG_BENCH_COUNT; m++) {
+            const mg_bench_cell *c = &rows[i].m[m];
             if (!c->run)
                 continue;
             json_t *q = json_object();
@@ -816,19 +631,19 @@ static void print_bench_json(const bench_row *rows, size_t n, const bench_args *
                 json_object_set_new(q, "error", json_string(c->error));
             }
             json_object_set_new(q, "time_s", json_real(c->secs));
-            json_object_set_new(o, method_names[m], q);
+            json_object_set_new(o, mg_bench_method_name(m), q);
         }
         json_array_append_new(jr, o);
     }
     json_object_set_new(root, "joints", jr);
     json_t *sum = json_object();
-    for (int m = 0; m < M_COUNT; m++) {
+    for (int m = 0; m < MG_BENCH_COUNT; m++) {
         if (!ba->want[m])
             continue;
-        bench_summary s;
-        summarise(rows, n, m, &s);
+        mg_bench_summary s;
+        mg_bench_summarise(rows, n, m, &s);
         double pm, pc, pv, pd;
-        paper_values(m, &pm, &pc, &pv, &pd);
+        mg_bench_paper_values(m, &pm, &pc, &pv, &pd);
         json_t *q = json_object();
         json_object_set_new(q, "runs", json_integer((json_int_t)s.n));
         json_object_set_new(q, "errors", json_integer((json_int_t)s.failed));
@@ -846,7 +661,7 @@ static void print_bench_json(const bench_row *rows, size_t n, const bench_args *
         json_object_set_new(p, "median_V_mm3", isnan(pv) ? json_null() : json_real(pv));
         json_object_set_new(p, "median_D_mm3", isnan(pd) ? json_null() : json_real(pd));
         json_object_set_new(q, "paper", p);
-        json_object_set_new(sum, method_names[m], q);
+        json_object_set_new(sum, mg_bench_method_name(m), q);
     }
     json_object_set_new(root, "summary", sum);
     char *s = json_dumps(root, JSON_INDENT(2) | JSON_PRESERVE_ORDER | JSON_REAL_PRECISION(10));
@@ -856,9 +671,9 @@ static void print_bench_json(const bench_row *rows, size_t n, const bench_args *
     json_decref(root);
 }
 
-static bool parse_methods(const char *list, bool want[M_COUNT])
+static bool parse_methods(const char *list, bool want[MG_BENCH_COUNT])
 {
-    for (int m = 0; m < M_COUNT; m++)
+    for (int m = 0; m < MG_BENCH_COUNT; m++)
         want[m] = false;
     const char *p = list;
     bool any = false;
@@ -866,8 +681,8 @@ static bool parse_methods(const char *list, bool want[M_COUNT])
         const char *e = strchr(p, ',');
         size_t l = e ? (size_t)(e - p) : strlen(p);
         bool found = false;
-        for (int m = 0; m < M_COUNT; m++)
-            if (strlen(method_names[m]) == l && !strncmp(p, method_names[m], l)) {
+        for (int m = 0; m < MG_BENCH_COUNT; m++)
+            if (strlen(mg_bench_method_name(m)) == l && !strncmp(p, mg_bench_method_name(m), l)) {
                 want[m] = found = any = true;
             }
         if (!found)
@@ -881,12 +696,7 @@ static bool parse_methods(const char *list, bool want[M_COUNT])
 
 int cmd_bench(int argc, char **argv)
 {
-    bench_args ba;
-    memset(&ba, 0, sizeof ba);
-    ba.radius = MG_DEFAULT_TOOL_RADIUS;
-    ba.voxels = 32; /* the voxel metrics are not reported: keep their grid coarse */
-    for (int m = 0; m < M_COUNT; m++)
-        ba.want[m] = m != M_GRAD; /* the gradient method takes minutes: asked for by name */
+    mg_bench_opts ba = mg_bench_opts_default();
     const char *dir = NULL;
     int jobs = 1;
     bool json = false, quiet = false;
@@ -944,7 +754,7 @@ int cmd_bench(int argc, char **argv)
         mg_free_joint_files(files, n);
         return EXIT_BADINPUT;
     }
-    bench_row *rows = calloc(n, sizeof *rows);
+    mg_bench_row *rows = calloc(n, sizeof *rows);
     if (!rows) {
         mg_free_joint_files(files, n);
         return EXIT_FAIL;
@@ -953,10 +763,10 @@ int cmd_bench(int argc, char **argv)
     long nl = (long)n;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
     for (long i = 0; i < nl; i++) {
-        bench_joint(files[i], &ba, &rows[i]);
+        mg_bench_joint_file(files[i], &ba, &rows[i]);
         if (!quiet) {
             double secs = 0;
-            for (int m = 0; m < M_COUNT; m++)
+            for (int m = 0; m < MG_BENCH_COUNT; m++)
                 secs += rows[i].m[m].secs;
 #pragma omp critical(bench_progress)
             fprintf(stderr, "migumi bench: %s done (%.1f s)\n", rows[i].name, secs);

@@ -207,6 +207,54 @@ bool mg_opt_method_parse(const char *s, mg_opt_method *out);
 mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
 
+/* ---- the benchmark runner (src/optimize/bench.c; `migumi bench`) ---- */
+typedef enum mg_bench_method {
+    MG_BENCH_DESIGN = 0, MG_BENCH_MO, MG_BENCH_ODF, MG_BENCH_DOGBONE, MG_BENCH_TBONE,
+    MG_BENCH_OURS,       /* mg_joint_optimize with opts.init (flip by default) */
+    MG_BENCH_GRADIENT,   /* the paper's gradient method, from MO */
+    MG_BENCH_COUNT
+} mg_bench_method;
+/* "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient". */
+const char *mg_bench_method_name(mg_bench_method m);
+
+typedef struct mg_bench_opts {
+    double radius, tau;      /* bit radius (mm); coupling threshold (mm^3, 0: MG_TAU_DEFAULT) */
+    int voxels, iterations;  /* voxel grid of the metrics; AdamW iterations (0: default) */
+    mg_opt_method init;      /* the method of 'ours' */
+    double bit;              /* > 0: a smaller bit 'ours' may use */
+    bool want[MG_BENCH_COUNT];
+} mg_bench_opts;
+/* r = MG_DEFAULT_TOOL_RADIUS, tau default, 32 voxels, every method but 'gradient'. */
+mg_bench_opts mg_bench_opts_default(void);
+
+typedef struct mg_bench_cell {
+    bool run;             /* the method was asked for */
+    bool ok;              /* evaluated */
+    bool unavailable;     /* not implemented / failed to produce a joint */
+    bool millable, coupled;
+    bool assembles, fits; /* the assembly check on the model; fits = assembles and coupled */
+    size_t setups, bits;  /* distinct cut directions summed over the parts; distinct cut radii */
+    double V, D, secs;
+    char error[300];
+} mg_bench_cell;
+
+typedef struct mg_bench_row {
+    char name[128];
+    mg_bench_cell m[MG_BENCH_COUNT];
+} mg_bench_row;
+
+/* Load the joint at path and run every method asked for (errors land in the cells). */
+void mg_bench_joint_file(const char *path, const mg_bench_opts *o, mg_bench_row *row);
+
+typedef struct mg_bench_summary {
+    size_t n, evaluated, millable, coupled, failed, assembles, fits;
+    double medV, medD, total;
+} mg_bench_summary;
+/* Counts over the rows and medians of V, D over the evaluated joints, for method m. */
+void mg_bench_summarise(const mg_bench_row *rows, size_t n, mg_bench_method m, mg_bench_summary *s);
+/* The paper's %M, %C_tau (Table 1) and median V, D (Table 2) for a method; NAN = none. */
+void mg_bench_paper_values(mg_bench_method m, double *pm, double *pc, double *pv, double *pd);
+
 #ifdef __cplusplus
 }
 #endif
