@@ -93,7 +93,7 @@ static void check_programs(const loaded *l, size_t *moves_checked)
 static void test_bit_stays_out_of_parts(void **state)
 {
     (void)state;
-    const char *names[] = {"ari-tsugi.mxg", "koshikake-ari-tsugi.mxg", "kanawa-tsugi.mxg",
+    const char *names[] = {"ari-tsugi.mxg", "koshikake-ari-tsugi.mxg", "kama-hozo-kumi.mxg",
                            "uwaba-tome-toshi-hozo-tsugi.mxg", "ken-tome-hozo-tsugi.mxg"};
     for (size_t i = 0; i < sizeof names / sizeof *names; i++) {
         loaded l;
@@ -146,7 +146,7 @@ static void test_every_joint(void **state)
     snprintf(dir, sizeof dir, "%s/joints", MG_SOURCE_DIR);
     DIR *d = opendir(dir);
     assert_non_null(d);
-    int ok = 0, refused = 0;
+    int ok = 0, refused = 0, unreachable = 0;
     struct dirent *de;
     while ((de = readdir(d))) {
         if (!ends_with(de->d_name, ".mxg"))
@@ -162,8 +162,15 @@ static void test_every_joint(void **state)
             refused++;
             unload(&l);
             plan(de->d_name, "upcut-1/4-long", &l);
-            if (l.st != MG_OK)
-                fail_msg("%s: %s", de->d_name, l.err.msg);
+            if (l.st != MG_OK) {
+                /* deeper than any stock router bit reaches (kanawa-tsugi's blind slots are cut
+                 * 106 mm down the member from its end): still a refusal naming the cut */
+                if (l.st != MG_ERR_INPUT || !strstr(l.err.msg, "flute length") || !strstr(l.err.msg, " cut "))
+                    fail_msg("%s: %s", de->d_name, l.err.msg);
+                unreachable++;
+                unload(&l);
+                continue;
+            }
         } else {
             ok++;
         }
@@ -180,7 +187,9 @@ static void test_every_joint(void **state)
     }
     closedir(d);
     assert_true(ok >= 20);
-    fprintf(stderr, "%d joints planned, %d refused with the 1/4\" bit and planned with the long one\n", ok, refused);
+    assert_true(unreachable <= 1);
+    fprintf(stderr, "%d joints planned, %d refused with the 1/4\" bit (%d of them planned with the long one)\n", ok,
+            refused, refused - unreachable);
 }
 
 static void test_deterministic_and_refusal(void **state)
@@ -216,9 +225,9 @@ static void test_deterministic_and_refusal(void **state)
             }
     assert_true(socket);
     unload(&r);
-    plan("isuka-tsugi.mxg", NULL, &r);
+    plan("shingiri-daimochi-tsugi.mxg", NULL, &r);
     assert_int_equal(r.st, MG_ERR_INPUT);
-    assert_non_null(strstr(r.err.msg, "part upper cut slot: 40.000 mm deep"));
+    assert_non_null(strstr(r.err.msg, "part post cut pin_hole: 40.500 mm deep"));
     unload(&r);
     /* An oblique setup says so: the jig's tilt. */
     plan("uwaba-tome-toshi-hozo-tsugi.mxg", NULL, &r);
