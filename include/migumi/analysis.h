@@ -258,6 +258,8 @@ typedef struct mg_assembly_opts {
     double tol;       /* mm^3, overlap allowed at a step; <= 0: 0.5 */
     double clearance; /* mm, distance counted as "apart" at the last state; <= 0: 1 */
 } mg_assembly_opts;
+/* step 0.5 mm, cell 1 mm, tol 0.5 mm^3, clearance 1 mm. */
+mg_assembly_opts mg_assembly_opts_default(void);
 
 typedef struct mg_assembly_report {
     bool ok;              /* no collision and separated at the last state */

@@ -174,6 +174,8 @@ mg_status mg_mxg_save(const mg_joint *j, const char *path, mg_error *err); /* at
 typedef struct mg_json_options {
     double unit_mm;  /* millimetres per MiGumi unit; default 30 */
 } mg_json_options;
+/* unit_mm 30. */
+mg_json_options mg_json_options_default(void);
 
 mg_status mg_json_import(const char *text, size_t len, const char *filename,
                          const mg_json_options *opt, mg_joint **out, mg_warnings *warn,

@@ -44,6 +44,8 @@ typedef struct mg_mesh_opts {
     int max_cells;     /* cap on cells along the longest side; 0 = 400 */
     bool keep_grid;    /* skip the geometry-preserving simplification (mg_mesh_simplify) */
 } mg_mesh_opts;
+/* Automatic mesher, tolerance 0.01 mm, at most 400 cells along the longest side. */
+mg_mesh_opts mg_mesh_opts_default(void);
 
 /* Statistics of the last meshing (optional output). */
 typedef struct mg_mesh_stats {

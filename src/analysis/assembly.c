@@ -308,6 +308,11 @@ static mg_status config_overlap(const mg_eval *a, const seg_interp *si, double c
     return MG_OK;
 }
 
+mg_assembly_opts mg_assembly_opts_default(void)
+{
+    return (mg_assembly_opts){.step = 0.5, .cell = 1, .tol = 0.5, .clearance = 1};
+}
+
 mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
                             mg_assembly_report *out, mg_error *err)
 {

@@ -355,6 +355,11 @@ static mg_status check_ranges(jctx *c, mg_joint *j)
     return MG_OK;
 }
 
+mg_json_options mg_json_options_default(void)
+{
+    return (mg_json_options){.unit_mm = 30};
+}
+
 mg_status mg_json_import(const char *text, size_t len, const char *filename,
                          const mg_json_options *opt, mg_joint **out, mg_warnings *warn, mg_error *err)
 {

@@ -8,6 +8,11 @@
 #include <sys/stat.h>
 #include <time.h>
 
+mg_mesh_opts mg_mesh_opts_default(void)
+{
+    return (mg_mesh_opts){.method = MG_MESH_AUTO, .tolerance = 0.01, .max_cells = 400};
+}
+
 mg_status mg_make_dirs(const char *dir, mg_error *err)
 {
     size_t n = strlen(dir);
