@@ -9,7 +9,9 @@
 
 #include "testutil.h"
 
+#include "migumi/eval.h"
 #include "migumi/gcode.h"
+#include "migumi/mxg.h"
 #include "migumi/solid.h"
 #include "migumi/vec.h"
 
@@ -364,6 +366,39 @@ static void test_mesh_closed(void **st)
     mg_gcode_free(g);
 }
 
+/* mg_simulate_part on tests/data/gcode/block.mxg: the pocket program matches the model
+ * part (opened at r); a cylinder blank (--stock) has the closed-form volume. */
+static void test_simulate_part(void **st)
+{
+    (void)st;
+    char path[1024];
+    snprintf(path, sizeof path, "%s/tests/data/gcode/block.mxg", MG_SOURCE_DIR);
+    mg_joint *j = NULL;
+    mg_eval *ev = NULL;
+    mg_error err;
+    mg_error_clear(&err);
+    if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK || mg_eval_new(j, NAN, MG_CUTS_OPENED, 0, &ev, &err) != MG_OK)
+        fail_msg("%s", err.msg);
+    mg_gcode *g = load("square_pocket.nc");
+    mg_sim_opts o = mg_sim_opts_default();
+    o.tool_radius = R;
+    mg_sim_verdict v;
+    assert_int_equal(mg_simulate_part(&ev->parts[0], NULL, &g, &g->setup, 1, &o, &v, NULL, NULL, &err), MG_OK);
+    assert_true(mg_sim_verdict_ok(&v, 0.05));
+    assert_near(v.stock_volume, 50 * 50 * TOP, 1e-6);
+    assert_near(v.cmp.model_volume, 50 * 50 * TOP - ((30 + 2 * R) * (30 + 2 * R) - (4 - MG_PI) * R * R) * 5, 1.0);
+    mg_stock cyl;
+    assert_int_equal(mg_sim_stock_parse("cylinder=25,25,0,0,0,1,20,20", &cyl, &err), MG_OK);
+    assert_int_equal(mg_simulate_part(&ev->parts[0], &cyl, &g, &g->setup, 1, &o, &v, NULL, NULL, &err), MG_OK);
+    print_message("cylinder blank: %.3f mm^3 (closed form %.3f)\n", v.stock_volume, MG_PI * 400 * 20);
+    assert_near(v.stock_volume, MG_PI * 400 * 20, 1e-4 * MG_PI * 400 * 20);
+    assert_int_equal(mg_sim_stock_parse("cylinder=0,0,0,0,0,0,1,1", &cyl, &err), MG_ERR_INPUT);
+    assert_int_equal(mg_sim_stock_parse("box=0,0,0,1,1", &cyl, &err), MG_ERR_INPUT);
+    mg_gcode_free(g);
+    mg_eval_free(ev);
+    mg_joint_free(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -373,6 +408,7 @@ int main(void)
         cmocka_unit_test(test_gouge_located),  cmocka_unit_test(test_pocket_matches_model),
         cmocka_unit_test(test_rapid_and_plunge), cmocka_unit_test(test_threads_deterministic), cmocka_unit_test(test_mesh_closed),
         cmocka_unit_test(test_tilted_setups),
+        cmocka_unit_test(test_simulate_part),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -13,7 +13,7 @@
 /* Stock or model intervals along an axis line, clipped. */
 typedef struct part_ctx {
     const mg_eval_part *p;
-    const mg_stock *stock; /* --stock, or NULL: the part's own */
+    const mg_stock *stock; /* --stock or the part's box or cylinder; NULL: ask the evaluator */
 } part_ctx;
 
 /* A given box or cylinder stock along an axis line. */
@@ -96,7 +96,9 @@ mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcod
                            mg_sim **sim_out, mg_sim **model_out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
-    part_ctx c = {p, stock};
+    /* Boxes and cylinders are intersected here directly; other stocks by the evaluator. */
+    const mg_stock *own = &p->src->stock;
+    part_ctx c = {p, stock ? stock : (own->kind == MG_STOCK_BOX || own->kind == MG_STOCK_CYLINDER) ? own : NULL};
     mg_sim *sim = NULL, *model = NULL;
     mg_vec3 lo = p->lo, hi = p->hi;
     if (stock)
