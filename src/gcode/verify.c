@@ -14,6 +14,8 @@
 typedef struct part_ctx {
     const mg_eval_part *p;
     const mg_stock *stock; /* --stock or the part's box or cylinder; NULL: ask the evaluator */
+    const mg_stock *own;   /* the part's box or cylinder (NULL: ask the evaluator) */
+    mg_vec3 *cut_lo, *cut_hi; /* part-frame boxes of the cut prisms within the stock's box */
 } part_ctx;
 
 /* A given box or cylinder stock along an axis line. */
@@ -75,9 +77,32 @@ static mg_status stock_fn(void *ctx, mg_vec3 p0, mg_vec3 d, double t0, double t1
     return st;
 }
 
+static mg_status stock_fn(void *ctx, mg_vec3 p0, mg_vec3 d, double t0, double t1, mg_ivals *out, mg_error *err);
+
+/* Whether the axis line p0 + t d (d a unit axis) meets some cut prism's box. */
+static bool meets_a_cut(const part_ctx *c, mg_vec3 p0, mg_vec3 d)
+{
+    int k = d.x != 0 ? 0 : d.y != 0 ? 1 : 2;
+    for (size_t i = 0; i < c->p->ncuts; i++) {
+        bool in = true;
+        for (int a = 0; a < 3 && in; a++)
+            if (a != k)
+                in = mg_v3_get(p0, a) >= mg_v3_get(c->cut_lo[i], a) && mg_v3_get(p0, a) <= mg_v3_get(c->cut_hi[i], a);
+        if (in)
+            return true;
+    }
+    return false;
+}
+
 static mg_status model_fn(void *ctx, mg_vec3 p0, mg_vec3 d, double t0, double t1, mg_ivals *out, mg_error *err)
 {
     const part_ctx *c = ctx;
+    /* A line that meets no cut sees the stock alone (a part is its stock minus its cuts). */
+    if (c->cut_lo && !meets_a_cut(c, p0, d)) {
+        part_ctx own = *c;
+        own.stock = c->own; /* the model's stock is the part's, whatever the blank */
+        return stock_fn(&own, p0, d, t0, t1, out, err);
+    }
     mg_eval_scratch s;
     memset(&s, 0, sizeof s);
     mg_status st = mg_eval_part_line_local(c->p, p0, d, t0, t1, out, &s, err);
@@ -91,6 +116,44 @@ static double dist_fn(void *ctx, mg_vec3 p)
     return mg_eval_part_sdf_local(c->p, p, NULL);
 }
 
+/* Part-frame boxes of the cut prisms (shape box x [zlo, zhi], zhi clipped to the box
+ * [lo, hi]), grown by 1e-6 mm. Without memory the cull is skipped. */
+static void cut_boxes(part_ctx *c, mg_vec3 lo, mg_vec3 hi)
+{
+    size_t n = c->p->ncuts;
+    c->cut_lo = malloc((n ? n : 1) * sizeof *c->cut_lo);
+    c->cut_hi = malloc((n ? n : 1) * sizeof *c->cut_hi);
+    if (!c->cut_lo || !c->cut_hi) {
+        free(c->cut_lo);
+        free(c->cut_hi);
+        c->cut_lo = c->cut_hi = NULL;
+        return;
+    }
+    for (size_t i = 0; i < n; i++) {
+        const mg_prism *pr = &c->p->cuts[i];
+        double ztop = -INFINITY;
+        for (int q = 0; q < 8; q++) {
+            mg_vec3 b = {(q & 1) ? hi.x : lo.x, (q & 2) ? hi.y : lo.y, (q & 4) ? hi.z : lo.z};
+            ztop = fmax(ztop, mg_frame_to_local(&pr->frame, b).z);
+        }
+        mg_vec3 a = {INFINITY, INFINITY, INFINITY}, z = {-INFINITY, -INFINITY, -INFINITY};
+        double zhi = fmin(pr->zhi, ztop), zlo = pr->zlo;
+        if (pr->bbox.minx > pr->bbox.maxx || zlo > zhi) { /* removes nothing within the box */
+            c->cut_lo[i] = mg_v3(INFINITY, INFINITY, INFINITY);
+            c->cut_hi[i] = mg_v3(-INFINITY, -INFINITY, -INFINITY);
+            continue;
+        }
+        for (int q = 0; q < 8; q++) {
+            mg_vec3 w = mg_frame_to_world(&pr->frame, (q & 1) ? pr->bbox.maxx : pr->bbox.minx,
+                                          (q & 2) ? pr->bbox.maxy : pr->bbox.miny, (q & 4) ? zhi : zlo);
+            a = mg_v3_min(a, w);
+            z = mg_v3_max(z, w);
+        }
+        c->cut_lo[i] = mg_v3_sub(a, mg_v3(1e-6, 1e-6, 1e-6));
+        c->cut_hi[i] = mg_v3_add(z, mg_v3(1e-6, 1e-6, 1e-6));
+    }
+}
+
 mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcode *const *files,
                            const mg_gc_setup *setups, size_t n, const mg_sim_opts *o, mg_sim_verdict *out,
                            mg_sim **sim_out, mg_sim **model_out, mg_error *err)
@@ -98,11 +161,13 @@ mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcod
     memset(out, 0, sizeof *out);
     /* Boxes and cylinders are intersected here directly; other stocks by the evaluator. */
     const mg_stock *own = &p->src->stock;
-    part_ctx c = {p, stock ? stock : (own->kind == MG_STOCK_BOX || own->kind == MG_STOCK_CYLINDER) ? own : NULL};
+    bool simple = own->kind == MG_STOCK_BOX || own->kind == MG_STOCK_CYLINDER;
+    part_ctx c = {p, stock ? stock : simple ? own : NULL, simple ? own : NULL, NULL, NULL};
     mg_sim *sim = NULL, *model = NULL;
     mg_vec3 lo = p->lo, hi = p->hi;
     if (stock)
         mg_stock_bbox(stock, &lo, &hi);
+    cut_boxes(&c, lo, hi);
     mg_status st = mg_sim_new(lo, hi, o, stock_fn, &c, &sim, err);
     for (size_t i = 0; st == MG_OK && i < n; i++) {
         st = mg_sim_run(sim, files[i], &setups[i], &out->rep, err);
@@ -129,6 +194,8 @@ mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcod
     }
     mg_sim_free(sim);
     mg_sim_free(model);
+    free(c.cut_lo);
+    free(c.cut_hi);
     return st;
 }
 
