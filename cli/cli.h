@@ -6,6 +6,19 @@
 #include "migumi/common.h"
 #include "migumi/mxg.h"
 
+/* Documented maxima of the options whose cost grows with their value (docs/cli.md,
+ * docs/reliability.md): each bounds time and memory, and a combination past its budget is
+ * refused before any work starts. */
+#define CLI_MAX_RESOLUTION 512        /* mesh/render --resolution */
+#define CLI_MAX_IMAGE_SIDE 4096       /* render --size W or H */
+#define CLI_MAX_IMAGE_PIXELS 8388608L /* render --size W * H (4096 x 2048) */
+#define CLI_MAX_VOXELS 1024           /* check --voxels */
+#define CLI_MAX_VOXEL_SAMPLES 8       /* check --voxel-samples */
+#define CLI_VOXEL_BUDGET 1024L        /* check: voxels * voxel-samples (the voxel pass costs
+                                       * (voxels * samples)^3 sample points, here 8 x the
+                                       * default 256 * 2; memory grows as voxels^2) */
+#define CLI_MAX_ITERATIONS 100000     /* optimize/bench --iterations (400 x the default) */
+
 /* Exit codes. */
 enum { EXIT_OK_ = 0, EXIT_FAIL = 1, EXIT_USAGE = 2, EXIT_BADINPUT = 3 };
 
@@ -31,6 +44,9 @@ int cli_load_joint(const char *path, const cli_sets *sets, mg_joint **out);
 
 /* Parse a number argument strictly (whole string, finite). */
 bool cli_parse_double(const char *s, double *out);
+
+/* Parse a bit radius in [0, MG_MAX_RADIUS] mm strictly. */
+bool cli_parse_radius(const char *s, double *out);
 
 /* Parse an integer argument in [lo, hi] strictly (see cli_parse_double). */
 bool cli_parse_int(const char *s, int lo, int hi, int *out);
@@ -59,6 +75,9 @@ int cli_solid_opt(const char *cmd, int argc, char **argv, int *i, cli_solid_opts
                   const char *out_what);
 /* After parsing: FILE and -o OUT_NAME given? EXIT_OK_ or EXIT_USAGE after printing. */
 int cli_solid_opts_check(const char *cmd, const cli_solid_opts *o, const char *out_name);
+/* EXIT_USAGE (after printing) when out names the same file as in (also through a link),
+ * else EXIT_OK_. */
+int cli_check_output(const char *cmd, const char *in, const char *out);
 /* Whether state key is 0 (assembled) or one of j's assembly states. */
 bool cli_has_state(const mg_joint *j, double key);
 
@@ -78,11 +97,14 @@ int cmd_bench(int argc, char **argv);
 int cmd_gallery(int argc, char **argv);
 int cmd_validate(int argc, char **argv);
 int cmd_simulate(int argc, char **argv);
+int cmd_cam(int argc, char **argv);
+int cmd_view(int argc, char **argv);
 
 /* Per-command help text printed by `migumi help CMD` and `migumi CMD --help`. */
 extern const char *const help_info, *const help_import, *const help_export_json,
     *const help_geom, *const help_mesh, *const help_render, *const help_slice, *const help_demo,
     *const help_check, *const help_baseline, *const help_optimize, *const help_bench,
-    *const help_gallery, *const help_validate, *const help_simulate;
+    *const help_gallery, *const help_validate, *const help_simulate, *const help_cam,
+    *const help_view;
 
 #endif

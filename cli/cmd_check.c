@@ -15,7 +15,7 @@
 const char *const help_check =
     "usage: migumi check FILE [-r R] [--method design|mo|odf|dogbone|tbone] [--state K]\n"
     "                    [--tau T] [--eps E] [--voxels N] [--voxel-samples K] [--exact]\n"
-    "                    [--set NAME=VALUE]... [--json]\n"
+    "                    [--fail-on any|millable|coupled|none] [--set NAME=VALUE]... [--json]\n"
     "\n"
     "Millability and coupling of a joint at bit radius R (default: the file's tool radius).\n"
     "FILE is taken as the MXG_0 design. With --method design the file is evaluated as\n"
@@ -34,15 +34,21 @@ const char *const help_check =
     "  --state K       assembly state key (default 0, assembled)\n"
     "  --tau T         coupling threshold in mm^3 (default 135)\n"
     "  --eps E         millability threshold in mm (default 0.01)\n"
-    "  --voxels N      voxel cells across the smallest extent (default 256)\n"
+    "  --voxels N      voxel cells across the smallest extent (default 256, at most 1024;\n"
+    "                  N * K at most 1024: the cost grows as (N * K)^3)\n"
     "  --voxel-samples K  sample points per voxel and axis: K^3 stratified points give\n"
     "                  each voxel its occupied fraction (default 2); 1 = the paper's\n"
     "                  cell-centre protocol\n"
     "  --exact         (design) evaluate the cuts as written, without opening\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  --json          machine-readable output (docs/analysis.md)\n"
+    "  --fail-on W     exit 1 when the report says NOT millable (millable), not coupled\n"
+    "                  (coupled), either (any, the default) or never (none)\n"
     "  --assembly      instead: check that the assembly states take the design (r = 0)\n"
     "                  apart without any part passing through another (exit 1 if not)\n"
+    "\n"
+    "exit status: 0 the joint passes, 1 it fails the --fail-on test (or --assembly),\n"
+    "2 usage error, 3 bad input\n"
     "\n"
     "example: migumi check joints/koshikake-ari-tsugi.mxg -r 3.175 --method odf --json\n"
     "         migumi check --assembly joints/kanawa-tsugi.mxg\n";
@@ -66,6 +72,7 @@ typedef struct check_args {
     const char *file, *out;
     double radius, key, tau, eps;
     int voxels, voxel_samples;
+    bool fail_millable, fail_coupled; /* --fail-on */
     mg_method method;
     bool json, exact, have_method, assembly;
     cli_sets sets;
@@ -76,20 +83,22 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
     memset(a, 0, sizeof *a);
     a->radius = NAN;
     a->method = MG_METHOD_DESIGN;
+    a->fail_millable = a->fail_coupled = true;
     for (int i = 1; i < argc; i++) {
         const char *s = argv[i];
         const char *val = NULL;
         bool takes = !strcmp(s, "-r") || !strcmp(s, "--radius") || !strcmp(s, "--method") ||
                      !strcmp(s, "--state") || !strcmp(s, "--tau") || !strcmp(s, "--eps") ||
-                     !strcmp(s, "--voxels") || !strcmp(s, "--voxel-samples") || !strcmp(s, "--set") || !strcmp(s, "-o");
+                     !strcmp(s, "--voxels") || !strcmp(s, "--voxel-samples") || !strcmp(s, "--set") || !strcmp(s, "-o") ||
+                     !strcmp(s, "--fail-on");
         if (takes) {
             if (i + 1 >= argc)
                 return cli_usage_error(cmd, "%s needs a value", s);
             val = argv[++i];
         }
         if (!strcmp(s, "-r") || !strcmp(s, "--radius")) {
-            if (!cli_parse_double(val, &a->radius) || a->radius < 0)
-                return cli_usage_error(cmd, "bad radius '%s'", val);
+            if (!cli_parse_radius(val, &a->radius))
+                return cli_usage_error(cmd, "bad radius '%s' (it must be in [0, %g] mm)", val, MG_MAX_RADIUS);
         } else if (!strcmp(s, "--method")) {
             if (!mg_method_parse(val, &a->method))
                 return cli_usage_error(cmd, "unknown method '%s' (design, mo, odf, dogbone, tbone)", val);
@@ -104,11 +113,18 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             if (!cli_parse_double(val, &a->eps) || !(a->eps > 0))
                 return cli_usage_error(cmd, "bad --eps '%s'", val);
         } else if (!strcmp(s, "--voxels") && !baseline) {
-            if (!cli_parse_int(val, 4, 4096, &a->voxels))
-                return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..4096)", val);
+            if (!cli_parse_int(val, 4, CLI_MAX_VOXELS, &a->voxels))
+                return cli_usage_error(cmd, "bad --voxels '%s' (an integer 4..%d)", val, CLI_MAX_VOXELS);
         } else if (!strcmp(s, "--voxel-samples") && !baseline) {
-            if (!cli_parse_int(val, 1, 8, &a->voxel_samples))
-                return cli_usage_error(cmd, "bad --voxel-samples '%s' (an integer 1..8)", val);
+            if (!cli_parse_int(val, 1, CLI_MAX_VOXEL_SAMPLES, &a->voxel_samples))
+                return cli_usage_error(cmd, "bad --voxel-samples '%s' (an integer 1..%d)", val,
+                                       CLI_MAX_VOXEL_SAMPLES);
+        } else if (!strcmp(s, "--fail-on") && !baseline) {
+            bool any = !strcmp(val, "any"), mil = !strcmp(val, "millable"), cou = !strcmp(val, "coupled");
+            if (!any && !mil && !cou && strcmp(val, "none"))
+                return cli_usage_error(cmd, "--fail-on needs any, millable, coupled or none (got '%s')", val);
+            a->fail_millable = any || mil;
+            a->fail_coupled = any || cou;
         } else if (!strcmp(s, "--set")) {
             if (!cli_add_set(&a->sets, cmd, val))
                 return EXIT_USAGE;
@@ -131,11 +147,19 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
     }
     if (!a->file)
         return cli_usage_error(cmd, "missing FILE");
+    long nv = a->voxels ? a->voxels : MG_VOXELS_DEFAULT;
+    long ns = a->voxel_samples ? a->voxel_samples : MG_VOXEL_SAMPLES_DEFAULT;
+    if (nv * ns > CLI_VOXEL_BUDGET)
+        return cli_usage_error(cmd,
+                               "--voxels %ld with --voxel-samples %ld: voxels * samples = %ld, more "
+                               "than the budget of %ld (e.g. --voxels 512 --voxel-samples 2)",
+                               nv, ns, nv * ns, CLI_VOXEL_BUDGET);
     if (baseline) {
         if (!a->have_method || a->method == MG_METHOD_DESIGN)
             return cli_usage_error(cmd, "--method mo|odf|dogbone|tbone is required");
         if (!a->out)
             return cli_usage_error(cmd, "missing -o OUT.mxg");
+        return cli_check_output(cmd, a->file, a->out);
     }
     return EXIT_OK_;
 }
@@ -352,7 +376,7 @@ int cmd_check(int argc, char **argv)
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, a.key, &des, &err);
     if (!st)
         st = mg_millability(an, NAN, a.eps, &m, &err);
-    mg_coupling_opts o = {0};
+    mg_coupling_opts o = mg_coupling_opts_default();
     o.tau = a.tau;
     o.voxels = a.voxels;
     o.voxel_samples = a.voxel_samples;
@@ -367,7 +391,8 @@ int cmd_check(int argc, char **argv)
         print_json(&a, model, radius, &m, &c, secs);
     else
         print_text(&a, model, radius, &m, &c, secs);
-    rc = EXIT_OK_;
+    /* like a linter: a failed verdict is a failed run, unless --fail-on says otherwise */
+    rc = (a.fail_millable && !m.millable) || (a.fail_coupled && !c.coupled) ? EXIT_FAIL : EXIT_OK_;
 done:
     mg_mill_report_free(&m);
     mg_coupling_free(&c);

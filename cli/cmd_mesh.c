@@ -16,6 +16,9 @@ const char *const help_mesh =
     "normals) or DIR/<part>.obj (shared vertices), or all parts in DIR/<file>.3mf\n"
     "(unit=\"millimeter\"). Each part is its stock minus its cuts, each cut profile\n"
     "replaced by its opening at the bit radius (per-cut radius overrides apply).\n"
+    "Parts whose cuts are all parallel are meshed exactly (planar faces exact, arcs\n"
+    "within the tolerance); others on a grid. Each line gives the mesh volume and the\n"
+    "part's exact volume (exact sections integrated along an axis).\n"
     "\n"
     "options:\n"
     "  -r R              bit radius in mm (default: the joint's `tool radius`);\n"
@@ -61,8 +64,8 @@ int cmd_mesh(int argc, char **argv)
             if (strcmp(format, "stl") && strcmp(format, "obj") && strcmp(format, "3mf"))
                 return cli_usage_error("mesh", "unknown format '%s' (stl, obj or 3mf)", format);
         } else if (!strcmp(a, "--resolution")) {
-            if (!has || !cli_parse_int(argv[++i], 4, 2000, &resolution))
-                return cli_usage_error("mesh", "--resolution needs an integer in [4, 2000]");
+            if (!has || !cli_parse_int(argv[++i], 4, CLI_MAX_RESOLUTION, &resolution))
+                return cli_usage_error("mesh", "--resolution needs an integer in [4, %d]", CLI_MAX_RESOLUTION);
         } else if (!strcmp(a, "--tolerance")) {
             if (!has || !cli_parse_double(argv[++i], &tol) || !(tol > 0))
                 return cli_usage_error("mesh", "--tolerance needs a length > 0 in mm");
@@ -105,10 +108,14 @@ int cmd_mesh(int argc, char **argv)
         rc = cli_report(&err);
     } else {
         for (size_t i = 0; i < nfiles; i++) {
-            printf("%s  %zu triangles  %.3f mm^3  %s  %.2f s\n", files[i].path, files[i].triangles,
-                   files[i].volume, files[i].closed ? "closed" : "NOT CLOSED", files[i].seconds);
-            if (!files[i].closed)
+            double ex = files[i].exact_volume;
+            printf("%s  %zu triangles  %.3f mm^3 (exact %.3f, %+.4f %%)  %s  %.2f s\n", files[i].path,
+                   files[i].triangles, files[i].volume, ex, ex > 0 ? 100 * (files[i].volume - ex) / ex : 0.0,
+                   files[i].closed ? "closed" : "NOT CLOSED", files[i].seconds);
+            if (!files[i].closed) {
+                fprintf(stderr, "migumi mesh: %s: error: the mesh is not closed\n", files[i].path);
                 rc = EXIT_FAIL;
+            }
         }
     }
     mg_mesh_files_free(files, nfiles);

@@ -32,7 +32,7 @@ const char *const help_render =
 int cmd_render(int argc, char **argv)
 {
     bool design = false, exploded = false;
-    mg_render_opts ro = {0};
+    mg_render_opts ro = mg_render_opts_default();
     cli_solid_opts co = {.radius = NAN};
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
@@ -47,13 +47,17 @@ int cmd_render(int argc, char **argv)
         } else if (!strcmp(a, "--size")) {
             int w = 0, h = 0;
             char tail = 0;
-            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 || w > 8192 || h > 8192)
-                return cli_usage_error("render", "--size needs WxH, each in [16, 8192]");
+            if (!has || sscanf(argv[++i], "%dx%d%c", &w, &h, &tail) != 2 || w < 16 || h < 16 ||
+                w > CLI_MAX_IMAGE_SIDE || h > CLI_MAX_IMAGE_SIDE)
+                return cli_usage_error("render", "--size needs WxH, each in [16, %d]", CLI_MAX_IMAGE_SIDE);
+            if ((long)w * h > CLI_MAX_IMAGE_PIXELS)
+                return cli_usage_error("render", "--size %dx%d is %ld pixels, more than the budget of %ld",
+                                       w, h, (long)w * h, CLI_MAX_IMAGE_PIXELS);
             ro.width = w;
             ro.height = h;
         } else if (!strcmp(a, "--resolution")) {
-            if (!has || !cli_parse_int(argv[++i], 4, 2000, &ro.mesh.resolution))
-                return cli_usage_error("render", "--resolution needs an integer in [4, 2000]");
+            if (!has || !cli_parse_int(argv[++i], 4, CLI_MAX_RESOLUTION, &ro.mesh.resolution))
+                return cli_usage_error("render", "--resolution needs an integer in [4, %d]", CLI_MAX_RESOLUTION);
         } else {
             int orc = cli_solid_opt("render", argc, argv, &i, &co, "a file name");
             if (orc != EXIT_OK_)
@@ -83,7 +87,7 @@ int cmd_render(int argc, char **argv)
     mg_image im = {0};
     mg_status st = mg_eval_new(j, radius, design ? MG_CUTS_DESIGN : MG_CUTS_OPENED, key, &s, &err);
     if (st == MG_OK)
-        st = mg_render_solid(s, &ro, &im, &err);
+        st = mg_render_eval(s, &ro, &im, &err);
     if (st == MG_OK)
         st = mg_image_write_png(&im, outp, &err);
     if (st != MG_OK) {

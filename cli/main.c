@@ -32,6 +32,7 @@ static const char *const main_help =
     "  simulate FILE GCODE...  cut G-code out of the stock with dexels, compare with the part\n"
     "  bench DIR           every method on every joint: the paper's Table 1, side by side\n"
     "  gallery DIR         render every joint and write docs/joints.md\n"
+    "  view FILE           self-contained interactive HTML viewer (-o joint.html)\n"
     "  demo                run the main job on the bundled joint, write results to out/\n"
     "\n"
     "exit codes: 0 ok, 1 failure, 2 usage error, 3 bad input\n"
@@ -57,11 +58,13 @@ static const command commands[] = {
     {"check", cmd_check, &help_check},
     {"baseline", cmd_baseline, &help_baseline},
     {"optimize", cmd_optimize, &help_optimize},
+    {"cam", cmd_cam, &help_cam},
     {"validate", cmd_validate, &help_validate},
     {"simulate", cmd_simulate, &help_simulate},
     {"bench", cmd_bench, &help_bench},
     {"gallery", cmd_gallery, &help_gallery},
     {"demo", cmd_demo, &help_demo},
+    {"view", cmd_view, &help_view},
 };
 #define NCOMMANDS (sizeof commands / sizeof commands[0])
 

@@ -89,7 +89,7 @@ static mg_status fill_grid(const mg_eval *a, vgrid *g, scratch *s, mg_error *err
             for (size_t p = 0; p < a->nparts; p++) {
                 const mg_eval_part *pp = &a->parts[p];
                 /* stock (assembled: world = part frame) */
-                mg_status st = mg_prism_line(&pp->stock, p0, d, &s->w1, &s->w2, err);
+                mg_status st = mg_prism_line(&pp->stock, p0, d, &s->w1, err);
                 if (st)
                     return st;
                 if (s->w1.n == 0)

@@ -4,12 +4,16 @@
 #include "migumi/vec.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
 /* Relative tolerances of the line/prism tests (directions within this of parallel). */
 #define EV_PARALLEL_TOL 1e-13
+/* Part centres closer than this (relative to the joint) to the joint centre are not moved
+ * by an exploded view. */
+#define EV_CENTRE_TOL 1e-9
 
 mg_eval_opts mg_eval_opts_default(void)
 {
@@ -39,7 +43,7 @@ bool mg_prism_contains(const mg_prism *pr, mg_vec3 q)
         return false;
     if (!bbox2_contains(&pr->bbox, l.x, l.y))
         return false;
-    return mg_shape_contains(&pr->shape, (mg_vec2){l.x, l.y});
+    return pr->index && mg_shape_index_sdf(pr->index, (mg_vec2){l.x, l.y}, NULL) <= 0;
 }
 
 static bool line_misses_bbox(const mg_bbox2 *b, mg_vec2 p, mg_vec2 d)
@@ -60,51 +64,120 @@ static bool line_misses_bbox(const mg_bbox2 *b, mg_vec2 p, mg_vec2 d)
     return pos == 4 || neg == 4;
 }
 
-mg_status mg_prism_line(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_ivals *out, mg_ivals *tmp,
-                        mg_error *err)
+/* A line in a prism's frame: its 2D line (p2 + t d2) and the t range of the z slab. */
+typedef struct prism_line_geo {
+    mg_vec2 p2, d2;
+    double t0, t1;
+    bool empty;   /* parallel to the slab and outside it */
+    bool axial;   /* along the prism axis: one 2D point */
+} prism_line_geo;
+
+static prism_line_geo prism_geo(const mg_prism *pr, mg_vec3 p, mg_vec3 d)
 {
-    mg_ivals_clear(out);
+    prism_line_geo g = {.t0 = -INFINITY, .t1 = INFINITY};
     const mg_frame *f = &pr->frame;
     mg_vec3 q = mg_v3_sub(p, f->origin);
-    double X0 = mg_v3_dot(q, f->u), Y0 = mg_v3_dot(q, f->v), Z0 = mg_v3_dot(q, f->n);
-    double dX = mg_v3_dot(d, f->u), dY = mg_v3_dot(d, f->v), dZ = mg_v3_dot(d, f->n);
-    double dl = sqrt(mg_v3_dot(d, d));
-    double t0 = -INFINITY, t1 = INFINITY;
+    double Z0 = mg_v3_dot(q, f->n), dZ = mg_v3_dot(d, f->n), dl = mg_v3_len(d);
+    g.p2 = (mg_vec2){mg_v3_dot(q, f->u), mg_v3_dot(q, f->v)};
+    g.d2 = (mg_vec2){mg_v3_dot(d, f->u), mg_v3_dot(d, f->v)};
     if (fabs(dZ) <= EV_PARALLEL_TOL * dl) {
-        if (Z0 < pr->zlo || Z0 > pr->zhi)
-            return MG_OK;
+        g.empty = Z0 < pr->zlo || Z0 > pr->zhi;
     } else {
         double a = (pr->zlo - Z0) / dZ, b = (pr->zhi - Z0) / dZ;
-        if (a > b) {
-            double s = a;
-            a = b;
-            b = s;
-        }
-        t0 = a;
-        t1 = b;
-        if (isnan(t0))
-            t0 = -INFINITY;
-        if (isnan(t1))
-            t1 = INFINITY;
+        g.t0 = isnan(fmin(a, b)) ? -INFINITY : fmin(a, b);
+        g.t1 = isnan(fmax(a, b)) ? INFINITY : fmax(a, b);
     }
-    double d2 = sqrt(dX * dX + dY * dY);
-    if (d2 <= EV_PARALLEL_TOL * dl) {
-        if (bbox2_contains(&pr->bbox, X0, Y0) && mg_shape_contains(&pr->shape, (mg_vec2){X0, Y0}))
-            return mg_ivals_push(out, t0, t1, err);
-        return MG_OK;
+    g.axial = mg_v2_len(g.d2) <= EV_PARALLEL_TOL * dl;
+    return g;
+}
+
+/* The axial case and the quick rejections; returns true when *out is complete. */
+static bool prism_line_trivial(const mg_prism *pr, const prism_line_geo *g, mg_ivals *out, mg_status *st,
+                               mg_error *err)
+{
+    *st = MG_OK;
+    if (g->empty || !pr->index)
+        return true;
+    if (g->axial) {
+        if (bbox2_contains(&pr->bbox, g->p2.x, g->p2.y) && mg_shape_index_contains(pr->index, g->p2))
+            *st = mg_ivals_push(out, g->t0, g->t1, err);
+        return true;
     }
-    if (line_misses_bbox(&pr->bbox, (mg_vec2){X0, Y0}, (mg_vec2){dX, dY}))
-        return MG_OK;
-    mg_status st = mg_shape_line(&pr->shape, (mg_vec2){X0, Y0}, (mg_vec2){dX, dY}, tmp, err);
-    if (st)
+    return line_misses_bbox(&pr->bbox, g->p2, g->d2);
+}
+
+mg_status mg_prism_line(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_ivals *out, mg_error *err)
+{
+    mg_ivals_clear(out);
+    prism_line_geo g = prism_geo(pr, p, d);
+    mg_status st;
+    if (prism_line_trivial(pr, &g, out, &st, err))
         return st;
-    for (size_t i = 0; i < tmp->n; i++) {
-        double a = fmax(tmp->t[2 * i], t0), b = fmin(tmp->t[2 * i + 1], t1);
-        if (b > a) {
-            st = mg_ivals_push(out, a, b, err);
-            if (st)
-                return st;
-        }
+    /* the shape's intervals clipped to the prism's z slab [t0, t1] */
+    return mg_shape_index_line(pr->index, g.p2, g.d2, g.t0, g.t1, out, err);
+}
+
+/* ---------------------------------------------------------------- line cache */
+
+/* Grid queries (voxels, validation) ask many lines whose 2D line in some prism's frame is
+ * the same (a line along x moved along a prism's normal): the prism's 2D intervals,
+ * computed unclipped, are kept in a direct-mapped table keyed by the prism and the exact
+ * 2D line, and clipped to each line's slab. */
+#define EV_CACHE_SLOTS 8192
+/* The cache is made only for a scratch that has served this many prism queries: a
+ * scratch used for a few lines costs no table. */
+#define EV_CACHE_AFTER 512
+typedef struct line_entry {
+    const mg_prism *pr;
+    mg_vec2 p2, d2;
+    mg_ivals iv;
+} line_entry;
+struct mg_eval_line_cache {
+    line_entry e[EV_CACHE_SLOTS];
+};
+
+static size_t line_hash(const mg_prism *pr, const prism_line_geo *g)
+{
+    uint64_t h = (uint64_t)(uintptr_t)pr * 0x9e3779b97f4a7c15ULL;
+    const double k[4] = {g->p2.x, g->p2.y, g->d2.x, g->d2.y};
+    for (int i = 0; i < 4; i++) {
+        uint64_t b;
+        memcpy(&b, &k[i], sizeof b);
+        h = (h ^ b) * 0xff51afd7ed558ccdULL;
+        h ^= h >> 33;
+    }
+    return (size_t)(h % EV_CACHE_SLOTS);
+}
+
+static mg_status prism_line_cached(const mg_prism *pr, mg_vec3 p, mg_vec3 d, mg_eval_scratch *s, mg_ivals *out,
+                                   mg_error *err)
+{
+    mg_ivals_clear(out);
+    prism_line_geo g = prism_geo(pr, p, d);
+    mg_status st;
+    if (prism_line_trivial(pr, &g, out, &st, err))
+        return st;
+    if (!s->cache && ++s->queries <= EV_CACHE_AFTER) {
+        mg_ivals_clear(out);
+        return mg_shape_index_line(pr->index, g.p2, g.d2, g.t0, g.t1, out, err);
+    }
+    if (!s->cache && !(s->cache = calloc(1, sizeof *s->cache)))
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (line cache)");
+    line_entry *e = &s->cache->e[line_hash(pr, &g)];
+    if (e->pr != pr || e->p2.x != g.p2.x || e->p2.y != g.p2.y || e->d2.x != g.d2.x || e->d2.y != g.d2.y) {
+        mg_ivals_clear(&e->iv);
+        e->pr = NULL;
+        st = mg_shape_index_line(pr->index, g.p2, g.d2, -INFINITY, INFINITY, &e->iv, err);
+        if (st)
+            return st;
+        e->pr = pr;
+        e->p2 = g.p2;
+        e->d2 = g.d2;
+    }
+    for (size_t i = 0; i < e->iv.n; i++) {
+        double a = fmax(e->iv.t[2 * i], g.t0), b = fmin(e->iv.t[2 * i + 1], g.t1);
+        if (b >= a && (st = mg_ivals_push(out, a, b, err)))
+            return st;
     }
     return MG_OK;
 }
@@ -116,15 +189,21 @@ void mg_eval_scratch_free(mg_eval_scratch *s)
     if (!s)
         return;
     mg_ivals_free(&s->a);
-    mg_ivals_free(&s->b);
     mg_ivals_free(&s->c);
+    if (s->cache) {
+        for (size_t i = 0; i < EV_CACHE_SLOTS; i++)
+            mg_ivals_free(&s->cache->e[i].iv);
+        free(s->cache);
+        s->cache = NULL;
+    }
+    s->queries = 0;
 }
 
 mg_status mg_eval_part_line_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 d, double t0, double t1,
                                   mg_ivals *out, mg_eval_scratch *s, mg_error *err)
 {
     mg_ivals_clear(out);
-    mg_status st = mg_prism_line(&p->stock, q, d, &s->a, &s->b, err);
+    mg_status st = prism_line_cached(&p->stock, q, d, s, &s->a, err);
     if (st)
         return st;
     for (size_t i = 0; i < s->a.n; i++) {
@@ -133,7 +212,7 @@ mg_status mg_eval_part_line_local(const mg_eval_part *p, mg_vec3 q, mg_vec3 d, d
             return st;
     }
     for (size_t c = 0; c < p->ncuts && out->n > 0; c++) {
-        st = mg_prism_line(&p->cuts[c], q, d, &s->a, &s->b, err);
+        st = prism_line_cached(&p->cuts[c], q, d, s, &s->a, err);
         if (st)
             return st;
         if (s->a.n == 0)
@@ -289,7 +368,7 @@ void mg_eval_explode_offsets(const mg_eval *e, double scale, mg_vec3 *out)
     for (size_t i = 0; i < e->nparts; i++) {
         mg_vec3 d = mg_v3_sub(box_centre(&e->parts[i]), m);
         double l = mg_v3_len(d);
-        if (l < 1e-9 * (diag + 1))
+        if (l < EV_CENTRE_TOL * (diag + 1))
             continue;
         out[i] = mg_v3_scale(d, 0.3 * diag * scale / l);
     }

@@ -4,6 +4,7 @@
 #include "migumi/eval.h"
 #include "migumi/mxg.h"
 
+#include <omp.h>
 #include <stdio.h>
 #include <stdlib.h>
 
@@ -16,6 +17,8 @@ typedef struct part_ctx {
     const mg_stock *stock; /* --stock or the part's box or cylinder; NULL: ask the evaluator */
     const mg_stock *own;   /* the part's box or cylinder (NULL: ask the evaluator) */
     mg_vec3 *cut_lo, *cut_hi; /* part-frame boxes of the cut prisms within the stock's box */
+    mg_eval_scratch *scratch; /* one per OpenMP thread: the evaluator's line cache lives in it */
+    int nscratch;
 } part_ctx;
 
 /* A given box or cylinder stock along an axis line. */
@@ -66,7 +69,7 @@ static mg_status stock_fn(void *ctx, mg_vec3 p0, mg_vec3 d, double t0, double t1
     if (c->stock)
         return given_stock(c->stock, p0, d, t0, t1, out, err);
     mg_ivals raw = {0}, tmp = {0};
-    mg_status st = mg_prism_line(&c->p->stock, p0, d, &raw, &tmp, err);
+    mg_status st = mg_prism_line(&c->p->stock, p0, d, &raw, err);
     for (size_t i = 0; st == MG_OK && i < raw.n; i++) {
         double a = fmax(raw.t[2 * i], t0), b = fmin(raw.t[2 * i + 1], t1);
         if (b > a)
@@ -103,6 +106,9 @@ static mg_status model_fn(void *ctx, mg_vec3 p0, mg_vec3 d, double t0, double t1
         own.stock = c->own; /* the model's stock is the part's, whatever the blank */
         return stock_fn(&own, p0, d, t0, t1, out, err);
     }
+    int t = omp_get_thread_num();
+    if (c->scratch && t < c->nscratch)
+        return mg_eval_part_line_local(c->p, p0, d, t0, t1, out, &c->scratch[t], err);
     mg_eval_scratch s;
     memset(&s, 0, sizeof s);
     mg_status st = mg_eval_part_line_local(c->p, p0, d, t0, t1, out, &s, err);
@@ -162,12 +168,14 @@ mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcod
     /* Boxes and cylinders are intersected here directly; other stocks by the evaluator. */
     const mg_stock *own = &p->src->stock;
     bool simple = own->kind == MG_STOCK_BOX || own->kind == MG_STOCK_CYLINDER;
-    part_ctx c = {p, stock ? stock : simple ? own : NULL, simple ? own : NULL, NULL, NULL};
+    part_ctx c = {p, stock ? stock : simple ? own : NULL, simple ? own : NULL, NULL, NULL, NULL, 0};
     mg_sim *sim = NULL, *model = NULL;
     mg_vec3 lo = p->lo, hi = p->hi;
     if (stock)
         mg_stock_bbox(stock, &lo, &hi);
     cut_boxes(&c, lo, hi);
+    c.nscratch = omp_get_max_threads();
+    c.scratch = calloc((size_t)c.nscratch, sizeof *c.scratch); /* NULL: one scratch per query */
     mg_status st = mg_sim_new(lo, hi, o, stock_fn, &c, &sim, err);
     for (size_t i = 0; st == MG_OK && i < n; i++) {
         st = mg_sim_run(sim, files[i], &setups[i], &out->rep, err);
@@ -196,6 +204,9 @@ mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcod
     mg_sim_free(model);
     free(c.cut_lo);
     free(c.cut_hi);
+    for (int i = 0; c.scratch && i < c.nscratch; i++)
+        mg_eval_scratch_free(&c.scratch[i]);
+    free(c.scratch);
     return st;
 }
 

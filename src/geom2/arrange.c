@@ -2,9 +2,10 @@
  * weld end points within tolerance, group coincident pieces, classify every group
  * with a caller-supplied rule and stitch the kept, oriented pieces into loops.
  *
- * Complexity: candidate pairs come from a sort-and-sweep over bounding boxes
- * (O(n log n + k) for k overlapping pairs); welding uses a hash grid (O(n));
- * classification queries a BVH over the pieces (O(log n) each). */
+ * Complexity: candidate pairs come from a dual traversal of a BVH over the segments'
+ * boxes (O(n log n + k) for k overlapping pairs, in both directions: a tall edge meets
+ * only the boxes it overlaps); welding uses a hash grid (O(n)); classification queries
+ * a BVH over the pieces (O(log n) each). */
 #include "geom2/kernel.h"
 
 #include <math.h>
@@ -17,11 +18,6 @@ typedef struct split_rec {
     mg_vec2 p;
 } split_rec;
 
-typedef struct sweep_rec {
-    double minx;
-    size_t i;
-} sweep_rec;
-
 static int cmp_split(const void *a, const void *b)
 {
     const split_rec *x = a, *y = b;
@@ -30,14 +26,6 @@ static int cmp_split(const void *a, const void *b)
     if (x->t != y->t)
         return x->t < y->t ? -1 : 1;
     return 0;
-}
-
-static int cmp_sweep(const void *a, const void *b)
-{
-    const sweep_rec *x = a, *y = b;
-    if (x->minx != y->minx)
-        return x->minx < y->minx ? -1 : 1;
-    return x->i < y->i ? -1 : (x->i > y->i);
 }
 
 typedef struct vec_split {
@@ -64,6 +52,25 @@ static inline double dist2(mg_vec2 a, mg_vec2 b)
 {
     double dx = a.x - b.x, dy = a.y - b.y;
     return dx * dx + dy * dy;
+}
+
+/* One zeroed allocation carved into n arrays (*slot[i] gets size[i] bytes, 16-byte
+ * aligned): an arrangement's per-piece scratch in a few blocks instead of a malloc
+ * per array. Returns the block to free (NULL on failure). */
+static void *pool(size_t n, void **const slot[], const size_t size[])
+{
+    size_t total = 0;
+    for (size_t i = 0; i < n; i++)
+        total += (size[i] + 15) & ~(size_t)15;
+    unsigned char *b = calloc(1, total + 16);
+    if (!b)
+        return NULL;
+    size_t off = 0;
+    for (size_t i = 0; i < n; i++) {
+        *slot[i] = b + off;
+        off += (size[i] + 15) & ~(size_t)15;
+    }
+    return b;
 }
 
 /* ---- union-find welding on a hash grid ---- */
@@ -109,12 +116,14 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
     size_t hcap = 16;
     while (hcap < 2 * n + 16)
         hcap <<= 1;
-    uint32_t *head = malloc(hcap * sizeof *head);
-    uint32_t *next = malloc((n + 1) * sizeof *next);
-    size_t *par = malloc((n + 1) * sizeof *par);
+    uint32_t *head = NULL, *next = NULL;
+    size_t *par = NULL;
+    void **slots[] = {(void **)&head, (void **)&next, (void **)&par};
+    const size_t sizes[] = {hcap * sizeof *head, (n + 1) * sizeof *next, (n + 1) * sizeof *par};
+    void *blk = n < UINT32_MAX ? pool(3, slots, sizes) : NULL;
     mg_status st = MG_OK;
     *vpos = NULL;
-    if (!head || !next || !par || n >= UINT32_MAX) {
+    if (!blk) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -167,9 +176,7 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
             (*vpos)[vid[i]] = pts[i];
     *nv = cnt;
 done:
-    free(head);
-    free(next);
-    free(par);
+    free(blk);
     return st;
 }
 
@@ -181,8 +188,8 @@ int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag)
 
 void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
 {
-    mg_vec2 m = gseg_point(rep, 0.5);
-    mg_vec2 t = gseg_tangent(rep, 0.5);
+    mg_vec2 m = mg_seg_point(rep, 0.5);
+    mg_vec2 t = mg_seg_tangent(rep, 0.5);
     mg_vec2 n = {-t.y, t.x};
     left->x = m.x + delta * n.x;
     left->y = m.y + delta * n.y;
@@ -199,7 +206,7 @@ typedef struct dedge {
 
 static mg_vec2 dedge_tangent(const gseg *p, int rev, int at_end)
 {
-    mg_vec2 t = gseg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
+    mg_vec2 t = mg_seg_tangent(p, rev ? (at_end ? 0.0 : 1.0) : (at_end ? 1.0 : 0.0));
     if (rev) {
         t.x = -t.x;
         t.y = -t.y;
@@ -233,12 +240,12 @@ static bool can_merge(mg_vertex A, mg_vertex B, mg_vertex C, double tol, double 
         return false;
     if (hypot(C.x - A.x, C.y - A.y) <= tol)
         return false;
-    *nb = tan(sw / 4.0);
+    *nb = fmax(-1.0, fmin(1.0, tan(sw / 4.0))); /* a half turn within the slack above */
     return true;
 }
 
 /* Merge collinear lines and co-circular arcs; returns the new vertex count. */
-static size_t simplify_loop(mg_vertex *v, size_t n, double tol)
+size_t arr_simplify_loop(mg_vertex *v, size_t n, double tol)
 {
     bool changed = true;
     int guard = 0;
@@ -279,16 +286,28 @@ static mg_status emit_loop(const arr_ctx *A, const dedge *E, const size_t *path,
     mg_status st = mg_loop_init(&l, np, err);
     if (st != MG_OK)
         return st;
+    double area = 0.0, per = 0.0; /* from the pieces' cached geometry */
     for (size_t k = 0; k < np; k++) {
         const dedge *e = &E[path[k]];
         const gseg *p = &A->pieces[e->piece];
-        mg_vec2 s = e->rev ? p->b : p->a;
+        mg_vec2 s = e->rev ? p->b : p->a, t = e->rev ? p->a : p->b;
         l.v[k].x = s.x;
         l.v[k].y = s.y;
         l.v[k].bulge = e->rev ? -p->bulge : p->bulge;
+        area += 0.5 * (s.x * t.y - t.x * s.y);
+        per += mg_seg_length(p);
     }
-    l.n = simplify_loop(l.v, l.n, tol);
-    double area = mg_loop_signed_area(&l), per = mg_loop_perimeter(&l);
+    for (size_t k = 0; k < np; k++) {
+        if (mg_bulge_is_flat(l.v[k], l.v[(k + 1) % np], tol)) {
+            l.v[k].bulge = 0.0;
+            continue;
+        }
+        const gseg *p = &A->pieces[E[path[k]].piece];
+        double th = E[path[k]].rev ? -p->sweep : p->sweep;
+        if (p->arc) /* the circular segment between chord and arc */
+            area += 0.5 * p->r * p->r * (th - sin(th));
+    }
+    l.n = arr_simplify_loop(l.v, l.n, tol);
     /* loops thinner than the probe distance have no interior (docs/geometry.md §2) */
     if (l.n >= 2 && fabs(area) > 0.5 * MG_PROBE_FACTOR * tol * per && fabs(area) > 0)
         st = mg_shape_add_loop(out, &l, err);
@@ -300,13 +319,14 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
                         mg_shape *out, mg_error *err)
 {
     mg_status st = MG_OK;
-    size_t *start = calloc(nv + 1, sizeof *start);
-    size_t *adj = malloc((m + 1) * sizeof *adj);
-    size_t *fill = calloc(nv + 1, sizeof *fill);
-    unsigned char *used = calloc(m + 1, 1);
-    size_t *onpath = malloc((nv + 1) * sizeof *onpath);
-    size_t *path = malloc((m + 1) * sizeof *path);
-    if (!start || !adj || !fill || !used || !onpath || !path) {
+    size_t *start = NULL, *adj = NULL, *fill = NULL, *onpath = NULL, *path = NULL;
+    unsigned char *used = NULL;
+    void **slots[] = {(void **)&start, (void **)&adj, (void **)&fill, (void **)&used, (void **)&onpath,
+                      (void **)&path};
+    const size_t sizes[] = {(nv + 1) * sizeof *start, (m + 1) * sizeof *adj, (nv + 1) * sizeof *fill, m + 1,
+                            (nv + 1) * sizeof *onpath, (m + 1) * sizeof *path};
+    void *blk = pool(6, slots, sizes);
+    if (!blk) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
@@ -373,65 +393,66 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
             onpath[E[path[k]].from] = NONE;
     }
 done:
-    free(start);
-    free(adj);
-    free(fill);
-    free(used);
-    free(onpath);
-    free(path);
+    free(blk);
     return st;
 }
 
 /* ---- the driver ---- */
+typedef struct split_ctx {
+    const gseg *segs;
+    double tol;
+    vec_split *sp;
+} split_ctx;
+
+/* Record where segments i and j split each other; non-zero on allocation failure. */
+static int split_pair(size_t i, size_t j, void *user)
+{
+    const split_ctx *c = user;
+    const gseg *g[2] = {&c->segs[i], &c->segs[j]};
+    size_t gi[2] = {i, j};
+    double tol = c->tol;
+    mg_vec2 pt[8];
+    int np = gseg_intersect(g[0], g[1], tol, pt);
+    for (int k = 0; k < np; k++)
+        for (int q = 0; q < 2; q++) {
+            if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
+                continue;
+            double tp = gseg_param(g[q], pt[k], 2.0 * tol);
+            if (tp <= 0.0 || tp >= 1.0)
+                continue;
+            if (push_split(c->sp, gi[q], tp, pt[k]))
+                return 1;
+        }
+    return 0;
+}
+
 mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
                   bool need_index, mg_shape *out, mg_error *err)
 {
     mg_status st = MG_OK;
     vec_split sp = {0};
-    sweep_rec *sw = NULL;
     mg_vec2 *pts = NULL, *vpos = NULL;
     size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL;
     int *dirs = NULL;
     dedge *E = NULL;
     arr_ctx A = {0};
     size_t *pva = NULL, *pvb = NULL;
+    void *blk_pts = NULL, *blk_piece = NULL; /* pooled scratch (see pool) */
     if (n == 0)
         return MG_OK;
 
-    /* 1. candidate pairs by sort-and-sweep */
-    sw = malloc(n * sizeof *sw);
-    if (!sw)
-        goto nomem;
-    for (size_t i = 0; i < n; i++) {
-        sw[i].minx = segs[i].bb.minx;
-        sw[i].i = i;
+    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes */
+    {
+        bvh t = {0};
+        st = bvh_build(&t, segs, n, err);
+        if (st != MG_OK)
+            goto out;
+        split_ctx c = {segs, tol, &sp};
+        int rc = bvh_pairs(&t, tol, split_pair, &c);
+        bvh_free(&t);
+        if (rc)
+            goto nomem;
     }
-    qsort(sw, n, sizeof *sw, cmp_sweep);
-    for (size_t ii = 0; ii < n; ii++) {
-        const gseg *s = &segs[sw[ii].i];
-        for (size_t jj = ii + 1; jj < n && sw[jj].minx <= s->bb.maxx + tol; jj++) {
-            const gseg *t = &segs[sw[jj].i];
-            if (t->bb.miny > s->bb.maxy + tol || t->bb.maxy < s->bb.miny - tol)
-                continue;
-            mg_vec2 pt[8];
-            int np = gseg_intersect(s, t, tol, pt);
-            for (int k = 0; k < np; k++) {
-                const gseg *g[2] = {s, t};
-                size_t gi[2] = {sw[ii].i, sw[jj].i};
-                for (int q = 0; q < 2; q++) {
-                    if (dist2(pt[k], g[q]->a) <= tol * tol || dist2(pt[k], g[q]->b) <= tol * tol)
-                        continue;
-                    double tp = gseg_param(g[q], pt[k], 2.0 * tol);
-                    if (tp <= 0.0 || tp >= 1.0)
-                        continue;
-                    if (push_split(&sp, gi[q], tp, pt[k]))
-                        goto nomem;
-                }
-            }
-        }
-    }
-    free(sw);
-    sw = NULL;
     if (sp.n) {
         /* counting sort by segment, then insertion sort by parameter (few per segment) */
         size_t *cnt = calloc(n + 1, sizeof *cnt);
@@ -495,10 +516,12 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     sp.d = NULL;
 
     /* 3. weld end points */
-    pts = malloc(2 * A.npieces * sizeof *pts);
-    vid = malloc(2 * A.npieces * sizeof *vid);
-    if (!pts || !vid)
-        goto nomem;
+    {
+        void **slots[] = {(void **)&pts, (void **)&vid};
+        const size_t sizes[] = {2 * A.npieces * sizeof *pts, 2 * A.npieces * sizeof *vid};
+        if (!(blk_pts = pool(2, slots, sizes)))
+            goto nomem;
+    }
     for (size_t i = 0; i < A.npieces; i++) {
         pts[2 * i] = A.pieces[i].a;
         pts[2 * i + 1] = A.pieces[i].b;
@@ -507,10 +530,15 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     st = weld(pts, 2 * A.npieces, tol, vid, &vpos, &nv, err);
     if (st != MG_OK)
         goto out;
-    pva = malloc((A.npieces + 1) * sizeof *pva);
-    pvb = malloc((A.npieces + 1) * sizeof *pvb);
-    if (!pva || !pvb)
-        goto nomem;
+    {
+        size_t np1 = A.npieces + 1;
+        void **slots[] = {(void **)&pva, (void **)&pvb, (void **)&order, (void **)&group, (void **)&members,
+                          (void **)&dirs};
+        const size_t sizes[] = {np1 * sizeof *pva,   np1 * sizeof *pvb,     np1 * sizeof *order,
+                                np1 * sizeof *group, np1 * sizeof *members, np1 * sizeof *dirs};
+        if (!(blk_piece = pool(6, slots, sizes)))
+            goto nomem;
+    }
     {
         size_t m = 0;
         for (size_t i = 0; i < A.npieces; i++) {
@@ -521,7 +549,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             if (o->a.x != vpos[va].x || o->a.y != vpos[va].y || o->b.x != vpos[vb].x ||
                 o->b.y != vpos[vb].y) {
                 gseg g;
-                gseg_make(&g, vpos[va], vpos[vb], o->bulge);
+                mg_seg_make(&g, vpos[va], vpos[vb], o->bulge);
                 g.tag = o->tag;
                 A.pieces[m] = g;
             } else if (m != i) {
@@ -533,8 +561,10 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         }
         A.npieces = m;
     }
-    free(pts);
+    free(blk_pts);
+    blk_pts = NULL;
     pts = NULL;
+    vid = NULL;
     A.tol = tol;
     if (need_index) {
         st = bvh_build(&A.index, A.pieces, A.npieces, err);
@@ -543,12 +573,8 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     }
 
     /* 4. groups of coincident pieces: same end vertices, same midpoint */
-    order = malloc((A.npieces + 1) * sizeof *order);
-    group = malloc((A.npieces + 1) * sizeof *group);
-    members = malloc((A.npieces + 1) * sizeof *members);
-    dirs = malloc((A.npieces + 1) * sizeof *dirs);
     E = malloc((A.npieces + 1) * sizeof *E);
-    if (!order || !group || !members || !dirs || !E)
+    if (!E)
         goto nomem;
     {
         /* sort by (min vid, max vid) with a counting sort on min vid, then insertion
@@ -586,13 +612,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             members[nm] = pi;
             dirs[nm++] = 1;
             size_t kmax = pva[pi] < pvb[pi] ? pvb[pi] : pva[pi];
-            mg_vec2 mid = gseg_point(&A.pieces[pi], 0.5);
+            mg_vec2 mid = mg_seg_point(&A.pieces[pi], 0.5);
             for (size_t y = x + 1; y < b; y++) {
                 size_t pj = order[y];
                 size_t kj = pva[pj] < pvb[pj] ? pvb[pj] : pva[pj];
                 if (group[pj] != NONE || kj != kmax)
                     continue;
-                mg_vec2 mj = gseg_point(&A.pieces[pj], 0.5);
+                mg_vec2 mj = mg_seg_point(&A.pieces[pj], 0.5);
                 if (dist2(mid, mj) > ctol * ctol)
                     continue;
                 group[pj] = pi;
@@ -663,7 +689,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
                     if (best == NONE)
                         break;
                     gseg *pc = &A.pieces[A.npieces];
-                    gseg_make(pc, vpos[u], vpos[best], 0.0);
+                    mg_seg_make(pc, vpos[u], vpos[best], 0.0);
                     E[ne].piece = A.npieces++;
                     E[ne].rev = 0;
                     E[ne].from = u;
@@ -686,17 +712,10 @@ nomem:
     st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
 out:
     free(sp.d);
-    free(sw);
-    free(pts);
+    free(blk_pts);
     free(vpos);
-    free(vid);
-    free(order);
-    free(group);
-    free(members);
-    free(dirs);
+    free(blk_piece);
     free(E);
-    free(pva);
-    free(pvb);
     bvh_free(&A.index);
     free(A.pieces);
     return st;

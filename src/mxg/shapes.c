@@ -67,8 +67,10 @@ static mg_status leaf(mx_parser *p, const mx_args *a, const mg_vertex *v, size_t
     if (st != MG_OK)
         return st;
     for (size_t i = 0; i < n; i++)
-        if (!isfinite(v[i].x) || !isfinite(v[i].y) || !isfinite(v[i].bulge))
-            return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
+        if (!isfinite(v[i].x) || !isfinite(v[i].y) || !isfinite(v[i].bulge) ||
+            !(fabs(v[i].x) <= MG_MAX_LENGTH) || !(fabs(v[i].y) <= MG_MAX_LENGTH))
+            return mx_fail(p, a->line, a->col, "%s() coordinates exceed the limit of +-%.0f mm",
+                           a->fname, MG_MAX_LENGTH);
     mg_csg *c = mg_csg_new_loop(v, n);
     if (!c)
         return oom(p, a);
@@ -353,12 +355,44 @@ static mg_status do_boolean(mx_parser *p, mx_args *a, shape_id id, mx_value *out
     return MG_OK;
 }
 
+/* Leaf vertices of c once normalised: mg_csg_normalize writes xor(a, b) as
+ * union(a - b, b - a), which doubles both operands, so a chain of xors grows as 2^depth. */
+static double normalized_size(const mg_csg *c)
+{
+    double n = (double)c->loop.n;
+    for (size_t i = 0; i < c->nkids; i++)
+        n += normalized_size(c->kids[i]);
+    return c->kind == MG_CSG_XOR && c->nkids == 2 ? 2 * n : n;
+}
+
+mg_status mx_normalize(mx_parser *p, mg_csg **c, int line, int col)
+{
+    double n = normalized_size(*c), now = (double)mg_csg_vertex_count(*c);
+    mg_status st = MG_OK;
+    if (n > MX_MAX_PROFILE)
+        st = mx_fail(p, line, col,
+                     "profile too complex: in canonical form (each xor(a, b) becomes "
+                     "union(a - b, b - a)) it would have %.0f vertices, more than the limit of %u",
+                     n, MX_MAX_PROFILE);
+    else if (n > now)
+        st = mx_charge(p, (size_t)(n - now), line, col);
+    if (st != MG_OK) {
+        mg_csg_free(*c);
+        *c = NULL;
+        return st;
+    }
+    *c = mg_csg_normalize(*c);
+    if (!*c)
+        return mg_fail(p->err, MG_ERR_NOMEM, p->file, line, col, "out of memory");
+    return MG_OK;
+}
+
 bool mx_csg_finite(const mg_csg *c)
 {
-    if (!isfinite(c->amount))
+    if (!(fabs(c->amount) <= MG_MAX_LENGTH))
         return false;
     for (size_t i = 0; i < c->loop.n; i++)
-        if (!isfinite(c->loop.v[i].x) || !isfinite(c->loop.v[i].y))
+        if (!(fabs(c->loop.v[i].x) <= MG_MAX_LENGTH) || !(fabs(c->loop.v[i].y) <= MG_MAX_LENGTH))
             return false;
     for (size_t i = 0; i < c->nkids; i++)
         if (!mx_csg_finite(c->kids[i]))
@@ -377,7 +411,8 @@ static mg_status apply(mx_parser *p, const mx_args *a, mg_csg *c, int sdepth,
     }
     if (!mx_csg_finite(c)) {
         mg_csg_free(c);
-        return mx_fail(p, a->line, a->col, "%s() coordinates overflow", a->fname);
+        return mx_fail(p, a->line, a->col, "%s() coordinates exceed the limit of +-%.0f mm",
+                       a->fname, MG_MAX_LENGTH);
     }
     clean_zeros(c);
     memset(out, 0, sizeof *out);

@@ -14,7 +14,7 @@
  * 4. Across cell faces, the edge between two crossings whose fans both have feature
  *    vertices (QEF rank >= 2) is flipped to join the feature vertices when that makes
  *    the triangles agree better with the exact normals: sharp edges become straight. */
-#include "migumi/solid.h"
+#include "solid_internal.h"
 
 #include <math.h>
 #include <stdint.h>
@@ -651,7 +651,7 @@ static mg_status mesh_build(const mg_eval_part *part, const mg_mesh_opts *o, mg_
         if (isfinite(R) && R > 0)
             h = sqrt(8 * R * tol) / 1.5;
         else
-            h = L / 64;
+            h = L / 128; /* corners cut by rejected QEFs cost volume: 1/64 left up to 0.1 % */
         h = fmin(h, L / 32);
     }
     if (h < L / maxc)
@@ -895,7 +895,34 @@ static mg_status mesh_build(const mg_eval_part *part, const mg_mesh_opts *o, mg_
 mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mesh *out,
                              mg_mesh_stats *stats, mg_error *err)
 {
-    mg_status st = mesh_build(p, o, out, stats, err);
+    mg_mesh_method method = o ? o->method : MG_MESH_AUTO;
+    mg_status st = MG_OK;
+    mg_mesh_init(out);
+    bool done = false;
+    if (method != MG_MESH_GRID) {
+        st = solid_layers_mesh(p, o && o->tolerance > 0 ? o->tolerance : 0.01, out, &done, err);
+        if (st == MG_OK && done) {
+            mg_mesh_check chk;
+            mg_mesh_validate(out, &chk);
+            done = chk.ok;
+        }
+        if (st == MG_OK && !done && method == MG_MESH_LAYERS)
+            st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s' is not a stack of extrusions along one axis",
+                         p->src->name);
+        if (st == MG_OK && done && stats) {
+            memset(stats, 0, sizeof *stats);
+            stats->method = MG_MESH_LAYERS;
+        }
+        if (!done) {
+            mg_mesh_free(out);
+            mg_mesh_init(out);
+        }
+    }
+    if (st == MG_OK && !done) {
+        st = mesh_build(p, o, out, stats, err);
+        if (stats)
+            stats->method = MG_MESH_GRID;
+    }
     if (st == MG_OK && !(o && o->keep_grid))
         st = mg_mesh_simplify(out, err);
     if (st != MG_OK) {
@@ -911,4 +938,36 @@ mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mes
         }
     }
     return MG_OK;
+}
+
+static size_t comp_root(size_t *par, size_t x)
+{
+    while (par[x] != x)
+        x = par[x] = par[par[x]];
+    return x;
+}
+
+size_t mg_mesh_components(const mg_mesh *m)
+{
+    size_t *par = malloc((m->nv ? m->nv : 1) * sizeof *par);
+    bool *used = calloc(m->nv ? m->nv : 1, sizeof *used);
+    size_t n = 0;
+    if (par && used) {
+        for (size_t i = 0; i < m->nv; i++)
+            par[i] = i;
+        for (size_t t = 0; t < m->nt; t++) {
+            size_t a = comp_root(par, m->t[3 * t]);
+            for (int k = 1; k < 3; k++) {
+                size_t b = comp_root(par, m->t[3 * t + k]);
+                par[a > b ? a : b] = a > b ? b : a;
+                a = a > b ? b : a;
+            }
+            used[m->t[3 * t]] = true;
+        }
+        for (size_t i = 0; i < m->nv; i++)
+            n += used[i] && comp_root(par, i) == i;
+    }
+    free(par);
+    free(used);
+    return n;
 }
