@@ -25,8 +25,13 @@ for f in "$SRC"/joints/*.mxg; do
     mkdir -p "$d"
     if ! "$MIGUMI" cam "$f" --no-pictures -o "$d" >/dev/null 2>"$d/cam.err"; then
         # cuts deeper than the 1/4" bit's flutes: the long bit, as docs/cam.md says
-        "$MIGUMI" cam "$f" --tool upcut-1/4-long --no-pictures -o "$d" >/dev/null 2>"$d/cam.err"
-        check "$n: cam" 0 $?
+        if ! "$MIGUMI" cam "$f" --tool upcut-1/4-long --no-pictures -o "$d" >/dev/null 2>"$d/cam.err"; then
+            # deeper than any stock bit reaches (kanawa-tsugi's blind slots, 106 mm down the
+            # member): a refusal that names the cut, nothing to simulate
+            grep -q "error: part .* cut .*flute length" "$d/cam.err"
+            check "$n: cam refuses by name: $(head -1 "$d/cam.err")" 0 $?
+            continue
+        fi
     fi
     out=$("$MIGUMI" simulate "$f" "$d"/*.nc --resolution "$RES" --json 2>"$d/sim.err")
     rc=$?
