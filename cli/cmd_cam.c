@@ -5,6 +5,7 @@
 #include "migumi/eval.h"
 #include "migumi/solid.h"
 
+#include <limits.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,7 +15,7 @@
 const char *const help_cam =
     "usage: migumi cam FILE [-r R | --tool T]... [--post grbl|linuxcnc|opensbp] [--part P]\n"
     "                  [--state K] [--stepdown D] [--stepover F] [--climb|--conventional]\n"
-    "                  [--through-allowance A] [--safe-height H] [--no-pictures]\n"
+    "                  [--through-allowance A] [--safe-height H] [--no-pictures] [--verify]\n"
     "                  [--set NAME=VALUE]... -o DIR\n"
     "\n"
     "Plan the 3-axis milling of every part: the cuts of a part grouped by tool direction\n"
@@ -41,6 +42,9 @@ const char *const help_cam =
     "  --through-allowance A   mm a through-cut goes past the far face (default 0.5)\n"
     "  --safe-height H   mm above the zero for rapids (default 5)\n"
     "  --no-pictures     no renders (DIR/<stem>.png): the G-code and sheets only\n"
+    "  --verify          then read the written programs back with `migumi simulate` (an\n"
+    "                    independent G-code reader and dexel cutting simulation) and\n"
+    "                    exit 1 unless every part comes out as the model\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  -o DIR            output directory (created if missing)\n"
     "\n"
@@ -75,6 +79,7 @@ typedef struct cam_args {
     size_t ntools;
     const char *part;
     double stepdown, stepover;
+    bool verify;
     mg_cam_opts o;
 } cam_args;
 
@@ -98,6 +103,8 @@ static int parse_args(int argc, char **argv, cam_args *a)
             a->part = argv[++i];
         } else if (!strcmp(s, "--no-pictures")) {
             a->o.pictures = false;
+        } else if (!strcmp(s, "--verify")) {
+            a->verify = true;
         } else if (!strcmp(s, "--climb") || !strcmp(s, "--conventional")) {
             a->o.conventional = !strcmp(s, "--conventional");
         } else if (!strcmp(s, "--stepdown")) {
@@ -162,6 +169,40 @@ static void print_job(const mg_cam_job *job, const char *dir)
         fprintf(stderr, "migumi cam: warning: %s\n", job->warnings.items[i]);
 }
 
+/* `migumi simulate FILE DIR/<setup>.nc...`: the written programs read back as text by the
+ * gcode module (never cam's internals), each part against the model. */
+static int verify_job(const mg_cam_job *job, const cam_args *a)
+{
+    size_t n = job->nsetups;
+    char **argv = calloc(n + 6, sizeof *argv);
+    char *paths = calloc(n ? n : 1, PATH_MAX);
+    char rbuf[64];
+    if (!argv || !paths) {
+        free(argv);
+        free(paths);
+        fprintf(stderr, "migumi cam: out of memory\n");
+        return EXIT_FAIL;
+    }
+    int k = 0;
+    argv[k++] = "simulate";
+    argv[k++] = (char *)a->co.file;
+    for (size_t i = 0; i < n; i++) {
+        char stem[256];
+        mg_cam_setup_stem(job, &job->setups[i], stem, sizeof stem);
+        char *p = paths + i * PATH_MAX;
+        snprintf(p, PATH_MAX, "%s/%s.%s", a->co.out, stem, mg_cam_post_ext(job->opts.post));
+        argv[k++] = p;
+    }
+    snprintf(rbuf, sizeof rbuf, "%.17g", job->opts.tool.diameter / 2);
+    argv[k++] = "-r";
+    argv[k++] = rbuf;
+    fprintf(stderr, "migumi cam: verifying %zu program%s with migumi simulate\n", n, n == 1 ? "" : "s");
+    int rc = cmd_simulate(k, argv);
+    free(argv);
+    free(paths);
+    return rc;
+}
+
 int cmd_cam(int argc, char **argv)
 {
     cam_args a = {.co = {.radius = NAN}, .o = mg_cam_opts_default()};
@@ -180,6 +221,10 @@ int cmd_cam(int argc, char **argv)
     if (rc == EXIT_OK_ && a.part && (a.o.part = mg_joint_find_part(j, a.part)) < 0) {
         fprintf(stderr, "migumi cam: %s has no part '%s'\n", a.co.file, a.part);
         rc = EXIT_BADINPUT;
+    }
+    if (rc == EXIT_OK_ && a.verify && a.o.post == MG_POST_OPENSBP) {
+        fprintf(stderr, "migumi cam: --verify reads G-code: use --post grbl or linuxcnc\n");
+        rc = EXIT_USAGE;
     }
     if (rc != EXIT_OK_) {
         cli_sets_free(&a.co.sets);
@@ -206,6 +251,8 @@ int cmd_cam(int argc, char **argv)
         rc = cli_report(&err);
     } else {
         print_job(&job, a.co.out);
+        if (a.verify)
+            rc = verify_job(&job, &a);
     }
     mg_cam_job_free(&job);
     mg_eval_free(e);
