@@ -22,7 +22,7 @@ static mg_status eval(const char *src, mx_value *out, mg_error *err)
     mg_error_clear(err);
     p.file = "e";
     p.err = err;
-    mg_lex_init(&p.lx, src, strlen(src), "e");
+    mx_lex_init(&p.lx, src, strlen(src), "e");
     memset(out, 0, sizeof *out);
     mg_status s = mx_advance(&p);
     if (s == MG_OK)

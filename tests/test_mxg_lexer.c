@@ -21,12 +21,12 @@ typedef struct tk {
 static void expect_tokens(const char *src, size_t len, const tk *want, size_t n)
 {
     mg_lexer lx;
-    mg_lex_init(&lx, src, len, "t.mxg");
+    mx_lex_init(&lx, src, len, "t.mxg");
     for (size_t i = 0; i < n; i++) {
         mg_token t;
         mg_error err;
         mg_error_clear(&err);
-        assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+        assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
         if (t.kind != want[i].kind || t.line != want[i].line || t.col != want[i].col)
             fail_msg("token %zu: kind %d at %d:%d, want kind %d at %d:%d", i, t.kind, t.line,
                      t.col, want[i].kind, want[i].line, want[i].col);
@@ -72,11 +72,11 @@ static void test_numbers(void **state)
     const char *src = "12 1.5 .5 1e-3 2E+2 7. 0.000 1e-400";
     double want[] = {12, 1.5, 0.5, 1e-3, 200, 7, 0, 0};
     mg_lexer lx;
-    mg_lex_init(&lx, src, strlen(src), "t");
+    mx_lex_init(&lx, src, strlen(src), "t");
     for (size_t i = 0; i < sizeof want / sizeof want[0]; i++) {
         mg_token t;
         mg_error err;
-        assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+        assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
         assert_int_equal(t.kind, MG_TK_NUMBER);
         assert_near(t.num, want[i], 0);
     }
@@ -87,16 +87,16 @@ static void test_identifiers(void **state)
     (void)state;
     const char *src = "_a1 B_2 x9";
     mg_lexer lx;
-    mg_lex_init(&lx, src, strlen(src), "t");
+    mx_lex_init(&lx, src, strlen(src), "t");
     mg_token t;
     mg_error err;
-    assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+    assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
     assert_int_equal(t.kind, MG_TK_IDENT);
     assert_int_equal(t.len, 3);
     assert_memory_equal(t.start, "_a1", 3);
-    assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+    assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
     assert_int_equal(t.len, 3);
-    assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+    assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
     assert_memory_equal(t.start, "x9", 2);
 }
 
@@ -105,13 +105,13 @@ static void test_string_escapes(void **state)
     (void)state;
     const char *src = "\"a\\\"b\\\\c\\nd\\te\\u00e9\\u65e5 \xe6\x97\xa5\"";
     mg_lexer lx;
-    mg_lex_init(&lx, src, strlen(src), "t");
+    mx_lex_init(&lx, src, strlen(src), "t");
     mg_token t;
     mg_error err;
-    assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+    assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
     assert_int_equal(t.kind, MG_TK_STRING);
     char *v = NULL;
-    assert_int_equal(mg_lex_string_value(&lx, &t, &v, &err), MG_OK);
+    assert_int_equal(mx_lex_string_value(&lx, &t, &v, &err), MG_OK);
     assert_string_equal(v, "a\"b\\c\nd\te\xc3\xa9\xe6\x97\xa5 \xe6\x97\xa5");
     free(v);
 }
@@ -120,12 +120,12 @@ static void test_string_escapes(void **state)
 static void expect_error(const char *src, size_t len, const char *frag, int line, int col)
 {
     mg_lexer lx;
-    mg_lex_init(&lx, src, len, "bad.mxg");
+    mx_lex_init(&lx, src, len, "bad.mxg");
     mg_error err;
     mg_error_clear(&err);
     for (int guard = 0; guard < 10000; guard++) {
         mg_token t;
-        mg_status s = mg_lex_next(&lx, &t, &err);
+        mg_status s = mx_lex_next(&lx, &t, &err);
         if (s != MG_OK) {
             assert_int_equal(s, MG_ERR_INPUT);
             if (!strstr(err.msg, frag))
@@ -178,12 +178,12 @@ static void test_long_input_is_linear(void **state)
     s[n] = 'z';
     s[n + 1] = '\0';
     mg_lexer lx;
-    mg_lex_init(&lx, s, n + 1, "t");
+    mx_lex_init(&lx, s, n + 1, "t");
     mg_token t;
     mg_error err;
     size_t count = 0;
     do {
-        assert_int_equal(mg_lex_next(&lx, &t, &err), MG_OK);
+        assert_int_equal(mx_lex_next(&lx, &t, &err), MG_OK);
         count++;
         if (t.kind == MG_TK_IDENT) {
             assert_int_equal(t.line, 1);
@@ -199,15 +199,15 @@ static void test_describe(void **state)
     (void)state;
     mg_token t = {MG_TK_IDENT, "hello", 5, 1, 1, 0};
     char buf[80];
-    mg_tok_describe(&t, buf, sizeof buf);
+    mx_tok_describe(&t, buf, sizeof buf);
     assert_string_equal(buf, "'hello'");
     t.kind = MG_TK_EOF;
-    mg_tok_describe(&t, buf, sizeof buf);
+    mx_tok_describe(&t, buf, sizeof buf);
     assert_string_equal(buf, "end of file");
     t.kind = MG_TK_NUMBER;
     t.start = "12.5";
     t.len = 4;
-    mg_tok_describe(&t, buf, sizeof buf);
+    mx_tok_describe(&t, buf, sizeof buf);
     assert_string_equal(buf, "number 12.5");
 }
 

@@ -85,7 +85,7 @@ typedef struct mg_eval {
 /* Build; fails with MG_ERR_INPUT on a negative, infinite or absurd radius
  * (> MG_EVAL_MAX_RADIUS) and names the part and cut of a profile that cannot be
  * evaluated. */
-#define MG_EVAL_MAX_RADIUS 1000.0 /* mm */
+#define MG_EVAL_MAX_RADIUS MG_MAX_RADIUS /* mm (common.h) */
 mg_status mg_eval_build(const mg_joint *j, const mg_eval_opts *o, mg_eval **out, mg_error *err);
 /* The same with the common options spelt out (air_free false). */
 mg_status mg_eval_new(const mg_joint *j, double radius, mg_cut_mode mode, double key, mg_eval **out,

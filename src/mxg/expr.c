@@ -430,7 +430,7 @@ static mg_status parse_list(mx_parser *p, mx_value *out)
             s = mx_advance(p);
         } else if (p->cur.kind != MG_TK_RBRACKET) {
             char d[80];
-            mg_tok_describe(&p->cur, d, sizeof d);
+            mx_tok_describe(&p->cur, d, sizeof d);
             s = mx_fail(p, p->cur.line, p->cur.col, "expected ',' or ']' in a list, found %s", d);
         }
     }
@@ -516,7 +516,7 @@ static mg_status parse_primary(mx_parser *p, mx_value *out)
             s = mx_expr(p, out);
         if (s == MG_OK && p->cur.kind != MG_TK_RPAREN) {
             char d[80];
-            mg_tok_describe(&p->cur, d, sizeof d);
+            mx_tok_describe(&p->cur, d, sizeof d);
             s = mx_fail(p, p->cur.line, p->cur.col,
                         "expected ')' to close the '(' at %d:%d, found %s", t.line, t.col, d);
         }
@@ -537,7 +537,7 @@ static mg_status parse_primary(mx_parser *p, mx_value *out)
                                          "'japanese', 'source' and 'description')");
     default: {
         char d[80];
-        mg_tok_describe(&t, d, sizeof d);
+        mx_tok_describe(&t, d, sizeof d);
         return mx_fail(p, t.line, t.col, "expected an expression, found %s", d);
     }
     }

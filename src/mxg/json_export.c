@@ -86,7 +86,7 @@ static void put_num(ectx *x, mg_buf *b, double v)
         v = 0;
     }
     char s[48];
-    mg_fmt_double(s, sizeof s, v);
+    mx_fmt_double(s, sizeof s, v);
     mg_buf_printf(b, "%s", s);
 }
 
@@ -158,7 +158,7 @@ static void d_str(ectx *x, size_t i, const char *k, const char *s)
 {
     mg_buf *b = key(x, i, k);
     if (b)
-        mg_buf_quoted(b, s ? s : "");
+        mx_buf_quoted(b, s ? s : "");
 }
 
 /* ---- profiles ---- */
@@ -360,7 +360,7 @@ static size_t morph_profile(ectx *x, const mg_csg *c, int depth)
     if (n == NONE)
         return NONE;
     mg_buf text = {0};
-    if (mg_mxg_profile_text(c, &text, x->err) != MG_OK) {
+    if (mx_mxg_profile_text(c, &text, x->err) != MG_OK) {
         mg_buf_free(&text);
         if (x->st == MG_OK)
             x->st = x->err ? x->err->code : MG_ERR_INPUT;
@@ -370,7 +370,7 @@ static size_t morph_profile(ectx *x, const mg_csg *c, int depth)
     if (b->len)
         mg_buf_append(b, ",\n", 2);
     mg_buf_printf(b, "      \"n%04zu\": ", n + 1);
-    mg_buf_quoted(b, text.data ? text.data : "");
+    mx_buf_quoted(b, text.data ? text.data : "");
     mg_buf_free(&text);
     return n;
 }
@@ -448,9 +448,9 @@ static size_t cut(ectx *x, const mg_part *p, const mg_cut *c, int depth)
         if (b->len)
             mg_buf_append(b, ",\n", 2);
         mg_buf_printf(b, "      \"n%04zu\": {\"part\": ", l + 1);
-        mg_buf_quoted(b, p->name ? p->name : "");
+        mx_buf_quoted(b, p->name ? p->name : "");
         mg_buf_printf(b, ", \"name\": ");
-        mg_buf_quoted(b, c->name ? c->name : "");
+        mx_buf_quoted(b, c->name ? c->name : "");
         if (!isnan(c->radius)) {
             mg_buf_printf(b, ", \"radius_mm\": ");
             put_num(x, b, c->radius);
@@ -530,7 +530,7 @@ static void emit(ectx *x, const mg_joint *j, mg_buf *out)
         if (!mv[k])
             continue;
         mg_buf_printf(out, "%s\"%s\": ", first ? "" : ", ", mk[k]);
-        mg_buf_quoted(out, mv[k]);
+        mx_buf_quoted(out, mv[k]);
         first = false;
     }
     mg_buf_printf(out, "},\n    \"%s\": ", MG_JX_TOOL);
@@ -552,7 +552,7 @@ static void emit(ectx *x, const mg_joint *j, mg_buf *out)
             continue;
         mg_buf_printf(out, "%s{\"name\": ", firstp ? "" : ", ");
         firstp = false;
-        mg_buf_quoted(out, j->params[k].name ? j->params[k].name : "");
+        mx_buf_quoted(out, j->params[k].name ? j->params[k].name : "");
         mg_buf_printf(out, ", \"value\": ");
         put_num(x, out, j->params[k].value);
         mg_buf_printf(out, ", \"overridden\": %s}", j->params[k].overridden ? "true" : "false");

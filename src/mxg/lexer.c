@@ -7,7 +7,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-void mg_lex_init(mg_lexer *lx, const char *text, size_t len, const char *file)
+void mx_lex_init(mg_lexer *lx, const char *text, size_t len, const char *file)
 {
     lx->src = text ? text : "";
     lx->len = text ? len : 0;
@@ -21,7 +21,7 @@ void mg_lex_init(mg_lexer *lx, const char *text, size_t len, const char *file)
         lx->pos = 3;
 }
 
-size_t mg_utf8_seq(const unsigned char *s, size_t avail, unsigned *cp)
+size_t mx_utf8_seq(const unsigned char *s, size_t avail, unsigned *cp)
 {
     if (avail == 0)
         return 0;
@@ -103,7 +103,7 @@ static mg_status bad_char(const mg_lexer *lx, mg_error *err, const char *where)
     unsigned cp = 0;
     if (s[0] == 0)
         return lfail(lx, err, lx->line, lx->col, "NUL byte%s (is this a binary file?)", where);
-    size_t n = mg_utf8_seq(s, avail, &cp);
+    size_t n = mx_utf8_seq(s, avail, &cp);
     if (n == 0)
         return lfail(lx, err, lx->line, lx->col, "invalid UTF-8 byte 0x%02x%s", s[0], where);
     if (cp < 0x20 || cp == 0x7f)
@@ -144,7 +144,7 @@ static mg_status skip_space(mg_lexer *lx, mg_error *err)
                     continue;
                 }
                 unsigned cp = 0;
-                size_t n = mg_utf8_seq((const unsigned char *)lx->src + lx->pos, lx->len - lx->pos,
+                size_t n = mx_utf8_seq((const unsigned char *)lx->src + lx->pos, lx->len - lx->pos,
                                        &cp);
                 if (n == 0 || cp < 0x20 || cp == 0x7f)
                     return bad_char(lx, err, " in a comment");
@@ -232,7 +232,7 @@ static unsigned hexval(int c)
     return (unsigned)(c - 'A' + 10);
 }
 
-/* Validate a string token; decoding happens in mg_lex_string_value. */
+/* Validate a string token; decoding happens in mx_lex_string_value. */
 static mg_status lex_string(mg_lexer *lx, mg_token *tok, mg_error *err)
 {
     int sl = lx->line, sc = lx->col;
@@ -282,7 +282,7 @@ static mg_status lex_string(mg_lexer *lx, mg_token *tok, mg_error *err)
             continue;
         }
         unsigned cp = 0;
-        size_t n = mg_utf8_seq((const unsigned char *)lx->src + lx->pos, lx->len - lx->pos, &cp);
+        size_t n = mx_utf8_seq((const unsigned char *)lx->src + lx->pos, lx->len - lx->pos, &cp);
         if (n == 0 || cp < 0x20 || cp == 0x7f)
             return bad_char(lx, err, " in a string");
         adv(lx, n);
@@ -293,7 +293,7 @@ static mg_status lex_string(mg_lexer *lx, mg_token *tok, mg_error *err)
     return MG_OK;
 }
 
-mg_status mg_lex_next(mg_lexer *lx, mg_token *tok, mg_error *err)
+mg_status mx_lex_next(mg_lexer *lx, mg_token *tok, mg_error *err)
 {
     memset(tok, 0, sizeof *tok);
     mg_status s = skip_space(lx, err);
@@ -363,7 +363,7 @@ static size_t put_utf8(char *o, unsigned v)
     return 3;
 }
 
-mg_status mg_lex_string_value(const mg_lexer *lx, const mg_token *tok, char **out, mg_error *err)
+mg_status mx_lex_string_value(const mg_lexer *lx, const mg_token *tok, char **out, mg_error *err)
 {
     *out = NULL;
     size_t n = tok->len >= 2 ? tok->len - 2 : 0;
@@ -396,7 +396,7 @@ mg_status mg_lex_string_value(const mg_lexer *lx, const mg_token *tok, char **ou
     return MG_OK;
 }
 
-const char *mg_tok_kind_text(mg_tok_kind k)
+const char *mx_tok_kind_text(mg_tok_kind k)
 {
     switch (k) {
     case MG_TK_EOF: return "end of file";
@@ -422,7 +422,7 @@ const char *mg_tok_kind_text(mg_tok_kind k)
     return "?";
 }
 
-void mg_tok_describe(const mg_token *tok, char *buf, size_t cap)
+void mx_tok_describe(const mg_token *tok, char *buf, size_t cap)
 {
     switch (tok->kind) {
     case MG_TK_IDENT:
@@ -438,7 +438,7 @@ void mg_tok_describe(const mg_token *tok, char *buf, size_t cap)
             snprintf(buf, cap, "number %.*s", (int)tok->len, tok->start);
         break;
     default:
-        snprintf(buf, cap, "%s", mg_tok_kind_text(tok->kind));
+        snprintf(buf, cap, "%s", mx_tok_kind_text(tok->kind));
         break;
     }
 }

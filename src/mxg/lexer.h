@@ -44,15 +44,15 @@ typedef struct mg_lexer {
     const char *file; /* for error messages */
 } mg_lexer;
 
-void mg_lex_init(mg_lexer *lx, const char *text, size_t len, const char *file);
+void mx_lex_init(mg_lexer *lx, const char *text, size_t len, const char *file);
 /* Next token; on a lexical error fills err (MG_ERR_INPUT, exact line:col) and fails. */
-mg_status mg_lex_next(mg_lexer *lx, mg_token *tok, mg_error *err);
+mg_status mx_lex_next(mg_lexer *lx, mg_token *tok, mg_error *err);
 /* Decoded content of a string token (escapes resolved), malloc'd and NUL-terminated. */
-mg_status mg_lex_string_value(const mg_lexer *lx, const mg_token *tok, char **out, mg_error *err);
+mg_status mx_lex_string_value(const mg_lexer *lx, const mg_token *tok, char **out, mg_error *err);
 /* Human description for messages: "'foo'", "number 12", "string", "'{'", "end of file". */
-void mg_tok_describe(const mg_token *tok, char *buf, size_t cap);
-const char *mg_tok_kind_text(mg_tok_kind k); /* "'{'", "identifier", ... */
+void mx_tok_describe(const mg_token *tok, char *buf, size_t cap);
+const char *mx_tok_kind_text(mg_tok_kind k); /* "'{'", "identifier", ... */
 /* Length of the valid UTF-8 sequence at s (1..4), or 0 if invalid / truncated. */
-size_t mg_utf8_seq(const unsigned char *s, size_t avail, unsigned *cp);
+size_t mx_utf8_seq(const unsigned char *s, size_t avail, unsigned *cp);
 
 #endif

@@ -182,7 +182,7 @@ static mg_status lex_into(mx_parser *p, mg_token *t)
 {
     mg_error e;
     mg_error_clear(&e);
-    mg_status s = mg_lex_next(&p->lx, t, &e);
+    mg_status s = mx_lex_next(&p->lx, t, &e);
     if (s == MG_OK)
         return MG_OK;
     if (s != MG_ERR_INPUT) {
@@ -233,9 +233,9 @@ mg_status mx_expect(mx_parser *p, mg_tok_kind k, const char *what)
 {
     if (p->cur.kind != k) {
         char d[80];
-        mg_tok_describe(&p->cur, d, sizeof d);
+        mx_tok_describe(&p->cur, d, sizeof d);
         return mx_fail(p, p->cur.line, p->cur.col, "expected %s, found %s",
-                       what ? what : mg_tok_kind_text(k), d);
+                       what ? what : mx_tok_kind_text(k), d);
     }
     return mx_advance(p);
 }
@@ -370,7 +370,7 @@ mg_status mx_parse_args(mx_parser *p, mx_args *args)
             s = mx_advance(p);
         } else if (p->cur.kind != MG_TK_RPAREN) {
             char d[80];
-            mg_tok_describe(&p->cur, d, sizeof d);
+            mx_tok_describe(&p->cur, d, sizeof d);
             s = mx_fail(p, p->cur.line, p->cur.col,
                         "expected ',' or ')' in the arguments of %s(), found %s", args->fname, d);
         }

@@ -35,7 +35,7 @@ static mg_status nomem(stp *s)
 static mg_status found_err(stp *s, const char *expected)
 {
     char d[80];
-    mg_tok_describe(&s->p.cur, d, sizeof d);
+    mx_tok_describe(&s->p.cur, d, sizeof d);
     return mx_fail(&s->p, s->p.cur.line, s->p.cur.col, "expected %s, found %s", expected, d);
 }
 
@@ -284,7 +284,7 @@ static mg_status eval_override(stp *s, const mg_override *o, mx_value *out)
     char fname[96];
     snprintf(fname, sizeof fname, "--set %.80s", o->name);
     p->file = fname;
-    mg_lex_init(&p->lx, o->value, o->value ? strlen(o->value) : 0, fname);
+    mx_lex_init(&p->lx, o->value, o->value ? strlen(o->value) : 0, fname);
     p->has_nxt = false;
     mg_status st = mx_advance(p);
     if (st == MG_OK && p->cur.kind == MG_TK_EOF)
@@ -293,7 +293,7 @@ static mg_status eval_override(stp *s, const mg_override *o, mx_value *out)
         st = mx_expr(p, out);
     if (st == MG_OK && p->cur.kind != MG_TK_EOF) {
         char d[80];
-        mg_tok_describe(&p->cur, d, sizeof d);
+        mx_tok_describe(&p->cur, d, sizeof d);
         st = mx_fail(p, p->cur.line, p->cur.col, "unexpected %s after the value", d);
         mx_value_free(out);
     }
@@ -476,7 +476,7 @@ static mg_status read_string(stp *s, char **out)
 {
     if (s->p.cur.kind != MG_TK_STRING)
         return found_err(s, "a string");
-    mg_status st = mg_lex_string_value(&s->p.lx, &s->p.cur, out, s->p.err);
+    mg_status st = mx_lex_string_value(&s->p.lx, &s->p.cur, out, s->p.err);
     if (st != MG_OK)
         return st;
     return mx_advance(&s->p);
@@ -1220,7 +1220,7 @@ mg_status mg_mxg_parse(const char *text, size_t len, const char *filename,
     if (!s.j || !s.ov_used) {
         st = mg_fail(&local, MG_ERR_NOMEM, filename, 0, 0, "out of memory");
     } else {
-        mg_lex_init(&s.p.lx, text, len, filename);
+        mx_lex_init(&s.p.lx, text, len, filename);
         st = parse_file(&s);
     }
     for (size_t i = 0; i < s.p.nsyms; i++) {

@@ -14,7 +14,7 @@
 
 /* ---- shared formatting helpers (also used by json_export.c) ---- */
 
-void mg_fmt_double(char *buf, size_t cap, double v)
+void mx_fmt_double(char *buf, size_t cap, double v)
 {
     if (v == 0.0) {
         snprintf(buf, cap, "0");
@@ -56,7 +56,7 @@ void mg_fmt_double(char *buf, size_t cap, double v)
     snprintf(buf, cap, "%s", out);
 }
 
-void mg_buf_quoted(mg_buf *b, const char *s)
+void mx_buf_quoted(mg_buf *b, const char *s)
 {
     mg_buf_append(b, "\"", 1);
     for (const unsigned char *p = (const unsigned char *)s; *p; p++) {
@@ -97,7 +97,7 @@ static void wnum(wctx *w, double v)
         v = 0;
     }
     char s[48];
-    mg_fmt_double(s, sizeof s, v);
+    mx_fmt_double(s, sizeof s, v);
     mg_buf_printf(w->out, "%s", s);
 }
 
@@ -267,7 +267,7 @@ static void wprofile(wctx *w, const mg_csg *c, int ind)
     w->st = mg_fail(w->err, MG_ERR_INTERNAL, NULL, 0, 0, "cannot write .mxg: unknown CSG node kind");
 }
 
-mg_status mg_mxg_profile_text(const mg_csg *c, mg_buf *out, mg_error *err)
+mg_status mx_mxg_profile_text(const mg_csg *c, mg_buf *out, mg_error *err)
 {
     wctx w = {out, err, MG_OK};
     wprofile(&w, c, 0);
@@ -387,7 +387,7 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
             const mg_param *p = &j->params[i];
             char num[48];
             if (isfinite(p->value))
-                mg_fmt_double(num, sizeof num, p->value);
+                mx_fmt_double(num, sizeof num, p->value);
             else
                 snprintf(num, sizeof num, "(a vector)");
             char name[80];
@@ -403,11 +403,11 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
     bool any_meta = m->name || m->japanese || m->family || m->source || m->description;
     if (any_meta) {
         mg_buf_printf(out, "\njoint ");
-        mg_buf_quoted(out, m->name ? m->name : "");
+        mx_buf_quoted(out, m->name ? m->name : "");
         mg_buf_printf(out, " {\n");
         if (m->japanese) {
             mg_buf_printf(out, "  japanese ");
-            mg_buf_quoted(out, m->japanese);
+            mx_buf_quoted(out, m->japanese);
             mg_buf_printf(out, "\n");
         }
         if (m->family && *m->family) {
@@ -418,12 +418,12 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
         }
         if (m->source) {
             mg_buf_printf(out, "  source ");
-            mg_buf_quoted(out, m->source);
+            mx_buf_quoted(out, m->source);
             mg_buf_printf(out, "\n");
         }
         if (m->description) {
             mg_buf_printf(out, "  description ");
-            mg_buf_quoted(out, m->description);
+            mx_buf_quoted(out, m->description);
             mg_buf_printf(out, "\n");
         }
         mg_buf_printf(out, "}\n");
