@@ -256,7 +256,7 @@ static void test_layered_joints(void **state)
     }
     closedir(d);
     print_message("%zu parts meshed exactly and checked\n", nparts);
-    assert_true(nparts >= 80);
+    assert_true(nparts >= 75); /* 78 of the reworked dataset (#16 gave several joints cuts from three directions) */
 }
 
 /* At r = 0 (planar faces only) an exactly meshed part has no vertex that the outline
@@ -297,7 +297,7 @@ static size_t needless_vertices(const mg_mesh *m)
 static void test_minimal_planar(void **state)
 {
     (void)state;
-    const char *files[4] = {"joints/koshikake-ari-tsugi.mxg", "joints/kanawa-tsugi.mxg", "joints/ari-kata-tsugi.mxg",
+    const char *files[4] = {"joints/koshikake-ari-tsugi.mxg", "tests/data/mesh/kanawa-tsugi-v1.mxg", "joints/ari-kata-tsugi.mxg",
                             "tests/examples/square_peg.mxg"};
     for (int f = 0; f < 4; f++) {
         mg_joint *j = load(files[f]);
@@ -336,11 +336,12 @@ static void test_faces_on_surface(void **state)
     mg_joint_free(j);
 }
 
-/* kanawa-tsugi's members are one part turned 180 degrees. */
+/* kanawa-tsugi's members (the layered version of tests/data/mesh) are one part turned 180
+ * degrees. */
 static void test_mirror_parts(void **state)
 {
     (void)state;
-    mg_joint *j = load("joints/kanawa-tsugi.mxg");
+    mg_joint *j = load("tests/data/mesh/kanawa-tsugi-v1.mxg");
     mg_eval *e = NULL;
     assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
     mg_mesh_opts o = {0};
@@ -362,7 +363,7 @@ static void test_mirror_parts(void **state)
 static void test_grid_fallback(void **state)
 {
     (void)state;
-    mg_joint *j = load("joints/isuka-tsugi.mxg");
+    mg_joint *j = load("tests/data/mesh/isuka-tsugi-v1.mxg");
     mg_eval *e = NULL;
     assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
     mg_mesh_opts o = {0};
@@ -412,7 +413,8 @@ static void test_optimised(void **state)
 static void test_overlap_vs_check(void **state)
 {
     (void)state;
-    const char *files[3] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg", "joints/kanawa-tsugi.mxg"};
+    const char *files[3] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg",
+                             "tests/data/mesh/kanawa-tsugi-v1.mxg"};
     for (int f = 0; f < 3; f++) {
         mg_joint *j = load(files[f]);
         mg_eval *e = NULL, *d = NULL;
