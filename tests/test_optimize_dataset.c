@@ -154,9 +154,10 @@ static void test_dataset_optimised(void **state)
     }
     printf("optimised: millable %d/%zu, coupled %d/%zu, assembles %d/%zu, fits %d/%zu; ODF coupled %d/%zu\n",
            millable, n, ours, n, assembles, n, fits, n, odf, n);
-    /* measured 25/30 at r = 3.175 with one bit and no new end-grain setup
-     * (docs/benchmarks.md, "Fits"); the issue asks 29 */
-    assert_true(fits >= 25);
+    /* a regression floor, not the goal: measured 25/30 on the dataset before its rework
+     * (#16) and 21/30 on the reworked one (more faithful, harder joints), at r = 3.175 with
+     * one bit and no new end-grain setup; issue #14 asks 29 */
+    assert_true(fits >= 21);
     assert_int_equal(millable, (int)n);
     assert_true(ours >= odf);
     free(res);

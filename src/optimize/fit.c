@@ -222,6 +222,18 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
         else
             attempt_free(&at);
     }
+    /* New cuts on mating parts can open a gap that the plain growth would not (a thin key
+     * cut to fit two holes): without them is a candidate too. */
+    if (!st && !best.fits && !o->no_new_cuts) {
+        mg_opt_options plain = *o;
+        plain.no_new_cuts = true;
+        attempt at;
+        st = run_attempt(j, design, r, &plain, false, gap0, &at, err);
+        if (!st)
+            consider(&best, &at);
+        else
+            attempt_free(&at);
+    }
     cand *c = NULL;
     size_t nc = 0;
     if (!st && !best.fits && o->nbits)
