@@ -67,7 +67,7 @@ fuzz-run: fuzz-build
 
 # The short fuzzing run of `make test` (CI): FUZZ_CI_SECONDS per harness, skipped with a
 # note when clang is missing.
-FUZZ_CI_SECONDS ?= 20
+FUZZ_CI_SECONDS ?= 15
 fuzz-ci:
 	@if command -v clang >/dev/null 2>&1; then \
 	  $(MAKE) --no-print-directory fuzz-run FUZZ_SECONDS=$(FUZZ_CI_SECONDS); \

@@ -33,6 +33,9 @@ typedef struct attempt {
     bool relief;
 } attempt;
 
+/* mm^3: a gap above this in the best attempt makes the optimiser try without new cuts */
+#define NEW_CUT_GAP_EPS 1.0
+
 static void attempt_free(attempt *a)
 {
     mg_joint_free(a->joint);
@@ -223,8 +226,8 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
             attempt_free(&at);
     }
     /* New cuts on mating parts can open a gap that the plain growth would not (a thin key
-     * cut to fit two holes): without them is a candidate too. */
-    if (!st && !best.fits && !o->no_new_cuts) {
+     * cut to fit two holes): when the best attempt has a gap, without them is a candidate. */
+    if (!st && !best.fits && !o->no_new_cuts && best.joint && best.ev.gap > NEW_CUT_GAP_EPS) {
         mg_opt_options plain = *o;
         plain.no_new_cuts = true;
         attempt at;
