@@ -1,7 +1,7 @@
 /* cam exports for other CAM programs: DXF R12 (LINE and ARC entities, one layer per
  * shape) and SVG in millimetres. Coordinates are the setup's machine x, y in mm with
  * 6 decimals. */
-#include "migumi/cam.h"
+#include "cam_internal.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -43,7 +43,7 @@ void mg_cam_dxf(const mg_cam_layer *layers, size_t n, mg_buf *out)
     mg_buf_printf(out, "0\nENDSEC\n0\nEOF\n");
 }
 
-static void svg_escape(mg_buf *out, const char *s)
+void cam_xml_escape(mg_buf *out, const char *s)
 {
     for (; s && *s; s++) {
         if (*s == '<')
@@ -82,7 +82,7 @@ void mg_cam_svg(const mg_cam_layer *layers, size_t n, const char *title, mg_buf 
                   w, h, clean(b.minx - m), clean(-b.maxy - m), w, h);
     if (title) {
         mg_buf_printf(out, "<title>");
-        svg_escape(out, title);
+        cam_xml_escape(out, title);
         mg_buf_printf(out, "</title>\n");
     }
     /* The work zero X0 Y0. */

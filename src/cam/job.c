@@ -1,6 +1,6 @@
 /* cam jobs: the programs of the setups, the setup sheet (Markdown and HTML with inline
  * pictures) and the files of a job directory. */
-#include "migumi/cam.h"
+#include "cam_internal.h"
 #include "migumi/render.h"
 #include "migumi/solid.h"
 
@@ -201,20 +201,6 @@ void mg_cam_sheet_md(const mg_cam_job *j, mg_buf *out)
     }
 }
 
-static void html_text(mg_buf *out, const char *s)
-{
-    for (; *s; s++) {
-        if (*s == '<')
-            mg_buf_printf(out, "&lt;");
-        else if (*s == '>')
-            mg_buf_printf(out, "&gt;");
-        else if (*s == '&')
-            mg_buf_printf(out, "&amp;");
-        else
-            mg_buf_append(out, s, 1);
-    }
-}
-
 /* The Markdown sheet as HTML (headings, lists, tables, code) with each setup's picture
  * inline after its heading. */
 void mg_cam_sheet_html(const mg_cam_job *j, mg_buf *out)
@@ -248,7 +234,7 @@ void mg_cam_sheet_html(const mg_cam_job *j, mg_buf *out)
             char *cs = NULL;
             for (char *cell = strtok_r(line, "|", &cs); cell; cell = strtok_r(NULL, "|", &cs)) {
                 mg_buf_printf(out, "<td>");
-                html_text(out, cell);
+                cam_xml_escape(out, cell);
                 mg_buf_printf(out, "</td>");
             }
             mg_buf_printf(out, "</tr>\n");
@@ -260,9 +246,9 @@ void mg_cam_sheet_html(const mg_cam_job *j, mg_buf *out)
             if (mid && end) {
                 *mid = *end = '\0';
                 mg_buf_printf(out, "<p><img src=\"");
-                html_text(out, mid + 2);
+                cam_xml_escape(out, mid + 2);
                 mg_buf_printf(out, "\" alt=\"");
-                html_text(out, line + 2);
+                cam_xml_escape(out, line + 2);
                 mg_buf_printf(out, "\"></p>\n");
             }
             continue;
@@ -272,7 +258,7 @@ void mg_cam_sheet_html(const mg_cam_job *j, mg_buf *out)
             level++;
         const char *text = line + level + (level ? 1 : 0) + (li ? 2 : 0);
         mg_buf_printf(out, level ? "<h%d>" : (li ? "<li>" : "<p>"), level);
-        html_text(out, text);
+        cam_xml_escape(out, text);
         mg_buf_printf(out, level ? "</h%d>\n" : (li ? "</li>\n" : "</p>\n"), level);
         if (level == 3 && setup < j->nsetups) {
             /* Setups appear in the sheet in part order: find the next one. */
