@@ -197,7 +197,9 @@ static void test_tee_three_parts(void **state)
         assert_true(mg_slice_paths_valid(&p, 1e-6));
         assert_true(ov0 + gap0 > 1.0);
         assert_true(ov1 + gap1 <= 0.75 * (ov0 + gap0));
-        assert_int_equal(rep.rejected_steps, 0);
+        /* a rejected step now rebuilds the broken path (docs/optimize.md §1.3): a few are
+         * allowed; the unweighted loss rejects over 100 on this case */
+        assert_true(rep.rejected_steps <= 5);
         mg_slice_problem_free(&mo);
         mg_slice_problem_free(&p);
     }

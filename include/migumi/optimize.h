@@ -57,6 +57,8 @@ typedef struct mg_opt_options {
     double omega;         /* coupling-region half width (mm); 0 = 1.5 r */
     double contact;       /* design contact threshold for frozen interfaces (mm); 0.3 */
     int max_halvings;     /* topology safeguard: step halvings before a step is dropped; 8 */
+    int rebuild_every;    /* > 0: every N iterations, rebuild the paths whose removed region
+                           * wants another topology (0, default: only on a rejected step) */
     bool no_new_cuts;     /* flip stage: never add a cut to a part (default false) */
     double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2
                                * entropy above which a mill-path sample's weight ramps to 0
@@ -146,12 +148,18 @@ typedef struct mg_opt_report {
     mg_slice_terms final;    /* at the target radii, the selected iterate */
     int iterations;
     int best_iter;           /* selected iterate (iterations = the one after the last step) */
-    int rejected_steps;      /* steps dropped by the topology safeguard */
+    int rejected_steps;      /* steps the topology safeguard rejected (the broken paths were rebuilt) */
     int halvings;            /* step halvings done by the safeguard */
+    int rebuilds;            /* paths rebuilt from their removed region (rejections, new topologies) */
+    double best_violation;   /* slice V (overlap + gap, mm^2, 0.25 mm grid) of the selected iterate; NAN: none */
 } mg_opt_report;
 
-/* Run AdamW with the radius schedule from the current paths; keeps the iterate with the
- * lowest boundary loss among those at the final radius (ties: lowest total loss). */
+/* Run AdamW with the radius schedule from the current paths (docs/optimize.md §1.3): the
+ * radius advances only after accepted steps once the loss has settled; a step that breaks
+ * a path (fold, crossing) makes that path be rebuilt from the region it removes
+ * (erode(dilate(g, r) ∪ air, r), the same material inside every part), and every 25
+ * iterations a path whose region wants another topology is rebuilt too. Keeps the iterate
+ * with the lowest exact slice V among those at the final radius (ties: lowest loss). */
 mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt_report *rep,
                             mg_error *err);
 

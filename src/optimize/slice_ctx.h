@@ -42,6 +42,7 @@ typedef struct sctx {
 
 mg_status sctx_init(sctx *c, const mg_slice_problem *p, const mg_opt_options *o, mg_error *err);
 void sctx_free(sctx *c);
+mg_status sctx_layout(sctx *c); /* recompute lfirst, lbase, nvars from c->p's paths */
 void sctx_eval(sctx *c, unsigned terms, double *grad);
 double sctx_design_sdf(const sctx *c, size_t b, mg_vec2 x);
 double sctx_part_sdf(const sctx *c, size_t b, mg_vec2 x, pwit *pw);

@@ -107,6 +107,37 @@ void mg_slice_set_vars(mg_slice_problem *p, const double *x)
     }
 }
 
+/* The variable layout (first loop of every cut, first variable of every loop) from the
+ * problem's current paths; called again after a path was rebuilt with another topology. */
+mg_status sctx_layout(sctx *c)
+{
+    const mg_slice_problem *p = c->p;
+    size_t nl = 0;
+    for (size_t i = 0; i < p->ncuts; i++)
+        nl += p->cuts[i].path.n;
+    free(c->lfirst);
+    free(c->lbase);
+    c->lfirst = calloc(p->ncuts + 1, sizeof *c->lfirst);
+    c->lbase = calloc(nl + 1, sizeof *c->lbase);
+    if (!c->lfirst || !c->lbase)
+        return MG_ERR_NOMEM;
+    size_t li = 0;
+    long vb = 0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        c->lfirst[i] = li;
+        for (size_t l = 0; l < p->cuts[i].path.n; l++) {
+            if (p->cuts[i].frozen) {
+                c->lbase[li++] = -1;
+            } else {
+                c->lbase[li++] = vb;
+                vb += 3 * (long)p->cuts[i].path.loops[l].n;
+            }
+        }
+    }
+    c->nvars = (size_t)vb;
+    return MG_OK;
+}
+
 /* ---------------------------------------------------------------- context ---- */
 
 static mg_bbox2 shape_box(const mg_shape *s)
@@ -249,31 +280,13 @@ mg_status sctx_init(sctx *c, const mg_slice_problem *p, const mg_opt_options *o,
     c->omega = o->omega > 0.0 ? o->omega : 1.5 * rmax;
     c->contact = o->contact > 0.0 ? o->contact : 0.3;
     c->tol = 1e-7 * (1.0 + rmax);
-    size_t nl = 0;
-    for (size_t i = 0; i < p->ncuts; i++)
-        nl += p->cuts[i].path.n;
-    c->lfirst = calloc(p->ncuts + 1, sizeof *c->lfirst);
-    c->lbase = calloc(nl + 1, sizeof *c->lbase);
     c->rad = calloc(p->ncuts + 1, sizeof *c->rad);
-    if (!c->lfirst || !c->lbase || !c->rad) {
+    if (!c->rad || sctx_layout(c) != MG_OK) {
         sctx_free(c);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
-    size_t li = 0;
-    long vb = 0;
-    for (size_t i = 0; i < p->ncuts; i++) {
-        c->lfirst[i] = li;
+    for (size_t i = 0; i < p->ncuts; i++)
         c->rad[i] = p->cuts[i].radius;
-        for (size_t l = 0; l < p->cuts[i].path.n; l++) {
-            if (p->cuts[i].frozen) {
-                c->lbase[li++] = -1;
-            } else {
-                c->lbase[li++] = vb;
-                vb += 3 * (long)p->cuts[i].path.loops[l].n;
-            }
-        }
-    }
-    c->nvars = (size_t)vb;
 
     /* Occupancy grid: cells near the design interface of part a with another part. */
     size_t cap = 0;

@@ -174,6 +174,9 @@ out:
 
 /* ------------------------------------------------------------ safeguards ---- */
 
+#define FOLD_COS -0.99 /* a turn sharper than this (cosine, about 172 degrees) next to a */
+#define FOLD_LEN 500.0 /* segment shorter than this x min_len (0.05 r) is a fold */
+
 typedef struct piece {
     double x0, y0, x1, y1;
     size_t loop, idx; /* position in its loop's piece sequence */
@@ -225,6 +228,13 @@ static bool shape_valid(const mg_shape *s, double min_len)
                 return false;
             double len = pseg_length(a, b);
             if (!(len >= min_len) || !isfinite(len))
+                return false;
+            /* a spike (the path turning back on itself) is a fold the crossing test below
+             * can miss: its two sides are adjacent, or overlap collinearly */
+            mg_vertex c = lp->v[(i + 2) % lp->n];
+            mg_vec2 n0 = pseg_normal(a, b, 1.0), n1 = pseg_normal(b, c, 0.0);
+            if (lp->n > 2 && n0.x * n1.x + n0.y * n1.y < FOLD_COS &&
+                fmin(len, pseg_length(b, c)) < FOLD_LEN * min_len)
                 return false;
             np += a.bulge == 0.0 ? 1 : (size_t)fmax(2.0, ceil(fabs(4.0 * atan(a.bulge)) / (MG_PI / 16.0)));
         }
@@ -300,36 +310,384 @@ static bool orientations_kept(const mg_slice_problem *p, const double *sign0)
 
 /* ------------------------------------------------------------- optimiser ---- */
 
-static double sched_frac(const mg_opt_options *o, int it)
+/* ------------------------------------------------------------ rebuilds ---- */
+
+/* The air of a slice: a box well around every part and path, minus every part's fixed
+ * region (the bit may move there freely: paths may leave the stock). */
+static mg_status slice_air(const mg_slice_problem *p, mg_shape *air, mg_error *err)
 {
-    double f0 = o->r_start > 0.0 && o->r_start <= 1.0 ? o->r_start : 1.0;
-    double ramp_it = o->ramp * (double)o->iterations;
-    if (!(ramp_it >= 1.0) || (double)it >= ramp_it)
-        return 1.0;
-    return f0 + (1.0 - f0) * (double)it / ramp_it;
+    memset(air, 0, sizeof *air);
+    mg_bbox2 bb = {HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    double rmax = 0.0;
+    for (size_t a = 0; a < p->nparts; a++) {
+        mg_bbox2 q = mg_shape_bbox(&p->parts[a].fixed);
+        bb = (mg_bbox2){fmin(bb.minx, q.minx), fmin(bb.miny, q.miny), fmax(bb.maxx, q.maxx), fmax(bb.maxy, q.maxy)};
+    }
+    for (size_t i = 0; i < p->ncuts; i++) {
+        mg_bbox2 q = mg_shape_bbox(&p->cuts[i].design);
+        bb = (mg_bbox2){fmin(bb.minx, q.minx), fmin(bb.miny, q.miny), fmax(bb.maxx, q.maxx), fmax(bb.maxy, q.maxy)};
+        rmax = fmax(rmax, p->cuts[i].radius);
+    }
+    if (!(bb.maxx > bb.minx) || !(bb.maxy > bb.miny))
+        return MG_OK;
+    double m = 6.0 * rmax + 2.0;
+    mg_status st = mg_shape_rect(bb.minx - m, bb.miny - m, bb.maxx + m, bb.maxy + m, air, err);
+    for (size_t a = 0; a < p->nparts && st == MG_OK; a++)
+        if (p->parts[a].fixed.n)
+            st = mg_shape_boolean_into(air, &p->parts[a].fixed, MG_BOOL_DIFFERENCE, err);
+    if (st != MG_OK)
+        mg_shape_free(air);
+    return st;
 }
 
-static double lr_at(const mg_opt_options *o, int it)
+#define SEL_CELL 0.25      /* mm: grid of the exact V that selects the iterate */
+#define REBUILD_TOL 0.05   /* a rebuild may change the slice V by this fraction at most */
+#define CLEAN_LEN 0.05 /* x r: a rebuilt path keeps no shorter segment (they fold first) */
+
+/* Drop segments shorter than min_len (the merged segment takes the next one's bulge) and
+ * loops left with fewer than 3 vertices or no area. */
+static void clean_path(mg_shape *s, double min_len)
 {
-    double ramp_it = o->ramp * (double)o->iterations;
-    if ((double)it < ramp_it)
-        return o->lr;
-    double hold = (double)o->iterations - ramp_it;
-    double f = hold > 0.0 ? ((double)it - ramp_it) / hold : 1.0;
+    size_t o = 0;
+    for (size_t l = 0; l < s->n; l++) {
+        mg_loop *lp = &s->loops[l];
+        bool again = true;
+        while (again && lp->n >= 3) {
+            again = false;
+            for (size_t i = 0; i < lp->n && lp->n >= 3; i++) {
+                size_t k = (i + 1) % lp->n;
+                if (pseg_length(lp->v[i], lp->v[k]) >= min_len)
+                    continue;
+                lp->v[i].bulge = lp->v[k].bulge;
+                memmove(&lp->v[k], &lp->v[k + 1], (lp->n - k - 1) * sizeof *lp->v);
+                lp->n--;
+                again = true;
+            }
+        }
+        if (lp->n < 3 || !(fabs(oloop_area(lp)) > min_len * min_len)) {
+            mg_loop_free(lp);
+            continue;
+        }
+        s->loops[o++] = *lp;
+    }
+    s->n = o;
+}
+
+/* Cut i's path rebuilt at radius r from the region it removes: A = dilate(g, r) ∪ air,
+ * g' = erode(A, r) ∩ R0 with R0 the box of g and the design grown by 2 r + 0.5 (so
+ * g ⊆ g'). dilate(g', r) ⊆ A and ⊇ dilate(g, r), and air meets no part: inside every
+ * part the rebuilt path removes exactly what g did. What changes is the path itself:
+ * the kernel's erosion has no folded corner and the vertex count the region needs.
+ * out->n == 0: no usable path. */
+static mg_status rebuild_path(const mg_slice_problem *p, size_t i, double r, const mg_shape *air, mg_shape *out,
+                              mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    const mg_slice_cut *c = &p->cuts[i];
+    if (c->path.n == 0 || !(r > 0.0))
+        return MG_OK;
+    mg_shape A = {0}, E = {0}, R0 = {0}, fa = {0};
+    mg_status st = mg_shape_dilate(&c->path, r, &A, err);
+    /* the air the design cut itself reaches into (bounded: a path never creeps into the
+     * air step by step; and the loss has nothing to say about air far from the design) */
+    if (st == MG_OK && air->n && c->design.n)
+        st = mg_shape_dilate(&c->design, r, &fa, err);
+    if (st == MG_OK && fa.n)
+        st = mg_shape_boolean_into(&fa, air, MG_BOOL_INTERSECTION, err);
+    if (st == MG_OK && fa.n)
+        st = mg_shape_boolean_into(&A, &fa, MG_BOOL_UNION, err);
+    mg_shape_free(&fa);
+    if (st == MG_OK)
+        st = mg_shape_erode(&A, r, &E, err);
+    if (st == MG_OK) {
+        mg_bbox2 g = mg_shape_bbox(&c->path), d = mg_shape_bbox(&c->design);
+        double m = 2.0 * r + 0.5;
+        st = mg_shape_rect(fmin(g.minx, d.minx) - m, fmin(g.miny, d.miny) - m, fmax(g.maxx, d.maxx) + m,
+                           fmax(g.maxy, d.maxy) + m, &R0, err);
+    }
+    if (st == MG_OK && E.n)
+        st = mg_shape_boolean(&E, &R0, MG_BOOL_INTERSECTION, out, err);
+    mg_shape_free(&A);
+    mg_shape_free(&E);
+    mg_shape_free(&R0);
+    if (st != MG_OK)
+        mg_shape_free(out);
+    else
+        clean_path(out, CLEAN_LEN * r);
+    return st;
+}
+
+static size_t path_vertices(const mg_shape *s)
+{
+    size_t n = 0;
+    for (size_t l = 0; l < s->n; l++)
+        n += s->loops[l].n;
+    return n;
+}
+
+/* ------------------------------------------------------------- optimiser ---- */
+
+static double lr_hold(const mg_opt_options *o, int k, int hold)
+{
+    double f = hold > 0 ? (double)k / (double)hold : 1.0;
     if (f > 1.0)
         f = 1.0;
     double lo = o->lr_final > 0.0 ? o->lr_final : 1.0;
     return o->lr * (lo + (1.0 - lo) * 0.5 * (1.0 + cos(MG_PI * f)));
 }
 
-static bool better(const mg_slice_terms *a, const mg_slice_terms *b)
+/* AdamW state, one entry per variable; per-cut blocks are contiguous in cut order. */
+typedef struct ostate {
+    size_t n;
+    double *x, *x0, *g, *m1, *m2, *step, *trial;
+    int *tk;        /* Adam steps taken by the variable (bias correction after a reset) */
+    bool *isbulge, *fixed;
+} ostate;
+
+static void ostate_free(ostate *s)
 {
-    double tol = 1e-12 + 1e-9 * fabs(b->boundary);
-    if (a->boundary < b->boundary - tol)
-        return true;
-    if (a->boundary > b->boundary + tol)
+    free(s->x);
+    free(s->x0);
+    free(s->g);
+    free(s->m1);
+    free(s->m2);
+    free(s->step);
+    free(s->trial);
+    free(s->tk);
+    free(s->isbulge);
+    free(s->fixed);
+    memset(s, 0, sizeof *s);
+}
+
+static bool ostate_alloc(ostate *s, size_t n)
+{
+    memset(s, 0, sizeof *s);
+    s->n = n;
+    s->x = calloc(n + 1, sizeof *s->x);
+    s->x0 = calloc(n + 1, sizeof *s->x0);
+    s->g = calloc(n + 1, sizeof *s->g);
+    s->m1 = calloc(n + 1, sizeof *s->m1);
+    s->m2 = calloc(n + 1, sizeof *s->m2);
+    s->step = calloc(n + 1, sizeof *s->step);
+    s->trial = calloc(n + 1, sizeof *s->trial);
+    s->tk = calloc(n + 1, sizeof *s->tk);
+    s->isbulge = calloc(n + 1, sizeof *s->isbulge);
+    s->fixed = calloc(n + 1, sizeof *s->fixed);
+    if (!s->x || !s->x0 || !s->g || !s->m1 || !s->m2 || !s->step || !s->trial || !s->tk || !s->isbulge ||
+        !s->fixed) {
+        ostate_free(s);
         return false;
-    return a->total < b->total;
+    }
+    for (size_t k = 2; k < n; k += 3)
+        s->isbulge[k] = true;
+    return true;
+}
+
+/* off[i] = first variable of cut i (off[ncuts] = total) */
+static void var_offsets(const mg_slice_problem *p, size_t *off)
+{
+    size_t k = 0;
+    for (size_t i = 0; i < p->ncuts; i++) {
+        off[i] = k;
+        if (!p->cuts[i].frozen)
+            k += 3 * path_vertices(&p->cuts[i].path);
+    }
+    off[p->ncuts] = k;
+}
+
+/* After the paths of the cuts with reset[i] were replaced: a new state whose other cuts
+ * keep theirs (old_off: the offsets before), the replaced ones start afresh (anchor of the
+ * weight decay = their new path, no moments). */
+static bool ostate_remap(ostate *s, const mg_slice_problem *p, const size_t *old_off, const bool *reset,
+                         const bool *stuck)
+{
+    size_t nc = p->ncuts;
+    size_t *off = calloc(nc + 1, sizeof *off);
+    ostate t;
+    if (!off)
+        return false;
+    var_offsets(p, off);
+    if (!ostate_alloc(&t, off[nc])) {
+        free(off);
+        return false;
+    }
+    mg_slice_get_vars(p, t.x);
+    memcpy(t.x0, t.x, t.n * sizeof *t.x);
+    for (size_t i = 0; i < nc; i++) {
+        size_t m = off[i + 1] - off[i];
+        for (size_t k = 0; k < m; k++)
+            t.fixed[off[i] + k] = stuck[i];
+        if (reset[i] || m != old_off[i + 1] - old_off[i])
+            continue;
+        size_t a = old_off[i], b = off[i];
+        memcpy(&t.x0[b], &s->x0[a], m * sizeof *t.x0);
+        memcpy(&t.m1[b], &s->m1[a], m * sizeof *t.m1);
+        memcpy(&t.m2[b], &s->m2[a], m * sizeof *t.m2);
+        memcpy(&t.tk[b], &s->tk[a], m * sizeof *t.tk);
+    }
+    free(off);
+    ostate_free(s);
+    *s = t;
+    return true;
+}
+
+/* Rebuild the paths of the cuts marked in `which` at their current radii; with
+ * only_new_topology, a cut keeps its path when the rebuilt one has as many loops and
+ * vertices. A cut whose rebuilt path is unusable is marked stuck (held for the rest of
+ * the run). Returns how many paths were replaced, or -1 on error. */
+static int rebuild_cuts(mg_slice_problem *p, sctx *c, ostate *s, const mg_shape *air, const bool *which,
+                        bool only_new_topology, bool *stuck, mg_error *err)
+{
+    size_t nc = p->ncuts;
+    size_t *old = calloc(nc + 1, sizeof *old);
+    bool *reset = calloc(nc + 1, sizeof *reset);
+    int count = 0;
+    if (!old || !reset) {
+        free(old);
+        free(reset);
+        return -1;
+    }
+    var_offsets(p, old);
+    mg_slice_set_vars(p, s->x);
+    for (size_t i = 0; i < nc; i++) {
+        if (!which[i] || p->cuts[i].frozen || stuck[i])
+            continue;
+        mg_shape g = {0};
+        if (rebuild_path(p, i, c->rad[i], air, &g, err) != MG_OK) {
+            count = -1;
+            break;
+        }
+        bool same = g.n == p->cuts[i].path.n && path_vertices(&g) == path_vertices(&p->cuts[i].path);
+        if (only_new_topology && same) {
+            mg_shape_free(&g);
+            continue;
+        }
+        if (g.n == 0 || !shape_valid(&g, 1e-4 * c->rmax)) {
+            mg_shape_free(&g);
+            if (!only_new_topology)
+                stuck[i] = true;
+            continue;
+        }
+        /* the projection must remove what the path removed: checked on the slice's V
+         * (the optimiser's own distance), else the cut is held where it is */
+        double ov0 = 0.0, gp0 = 0.0, ov1 = 0.0, gp1 = 0.0;
+        mg_shape keep = p->cuts[i].path;
+        bool same_v = mg_slice_violation(p, SEL_CELL, &ov0, &gp0, err) == MG_OK;
+        p->cuts[i].path = g;
+        same_v = same_v && mg_slice_violation(p, SEL_CELL, &ov1, &gp1, err) == MG_OK &&
+                 fabs(ov1 - ov0) + fabs(gp1 - gp0) <= REBUILD_TOL * (1.0 + ov0 + gp0);
+        if (!same_v) {
+            p->cuts[i].path = keep;
+            mg_shape_free(&g);
+            if (!only_new_topology)
+                stuck[i] = true;
+            continue;
+        }
+        mg_shape_free(&keep);
+        reset[i] = true;
+        count++;
+    }
+    if (count > 0 && (sctx_layout(c) != MG_OK || !ostate_remap(s, p, old, reset, stuck)))
+        count = -1;
+    else if (count == 0) {
+        /* stuck marks may have changed */
+        for (size_t i = 0; i < nc; i++)
+            for (size_t k = old[i]; k < old[i + 1]; k++)
+                s->fixed[k] = stuck[i];
+    }
+    free(old);
+    free(reset);
+    return count;
+}
+
+/* Shapes of every cut's path (a saved iterate). */
+static void paths_free(mg_shape *g, size_t n)
+{
+    for (size_t i = 0; g && i < n; i++)
+        mg_shape_free(&g[i]);
+}
+
+static mg_status paths_save(const mg_slice_problem *p, mg_shape *g, mg_error *err)
+{
+    mg_status st = MG_OK;
+    for (size_t i = 0; i < p->ncuts && st == MG_OK; i++) {
+        mg_shape_free(&g[i]);
+        st = mg_shape_copy(&g[i], &p->cuts[i].path, err);
+    }
+    return st;
+}
+
+/* Orientation sign of every loop of the non-frozen paths (a step must keep them). */
+static double *loop_signs(const mg_slice_problem *p)
+{
+    size_t nl = 0;
+    for (size_t i = 0; i < p->ncuts; i++)
+        nl += p->cuts[i].path.n;
+    double *s = calloc(nl + 1, sizeof *s);
+    size_t k = 0;
+    for (size_t i = 0; s && i < p->ncuts; i++)
+        for (size_t l = 0; l < p->cuts[i].path.n; l++)
+            s[k++] = oloop_area(&p->cuts[i].path.loops[l]) >= 0.0 ? 1.0 : -1.0;
+    return s;
+}
+
+/* One AdamW step with the step-halving safeguard; false when every halving failed. */
+static bool adam_step(mg_slice_problem *p, const mg_opt_options *o, ostate *s, double lr, double min_len,
+                      const double *sign0, mg_opt_report *R)
+{
+    double lr_b = o->unit_mm > 0.0 ? 1.0 / o->unit_mm : 1.0;
+    double b1 = o->beta1, b2 = o->beta2;
+    for (size_t k = 0; k < s->n; k++) {
+        if (s->fixed[k]) {
+            s->step[k] = 0.0;
+            continue;
+        }
+        double gk = isfinite(s->g[k]) ? s->g[k] : 0.0;
+        s->m1[k] = b1 * s->m1[k] + (1.0 - b1) * gk;
+        s->m2[k] = b2 * s->m2[k] + (1.0 - b2) * gk * gk;
+        s->tk[k]++;
+        double c1 = 1.0 - pow(b1, s->tk[k]), c2 = 1.0 - pow(b2, s->tk[k]);
+        double lk = s->isbulge[k] ? lr * lr_b : lr;
+        s->step[k] = lk * ((s->m1[k] / c1) / (sqrt(s->m2[k] / c2) + o->adam_eps) + o->weight_decay * (s->x[k] - s->x0[k]));
+    }
+    double scale = 1.0;
+    for (int h = 0; h <= o->max_halvings; h++) {
+        for (size_t k = 0; k < s->n; k++)
+            s->trial[k] = s->x[k] - scale * s->step[k];
+        mg_slice_set_vars(p, s->trial);
+        if (mg_slice_paths_valid(p, min_len) && orientations_kept(p, sign0)) {
+            memcpy(s->x, s->trial, s->n * sizeof *s->x);
+            return true;
+        }
+        scale *= 0.5;
+        R->halvings++;
+    }
+    mg_slice_set_vars(p, s->x);
+    return false;
+}
+
+/* Which cuts the full step breaks (their trial path is invalid): those are rebuilt. */
+static void broken_cuts(mg_slice_problem *p, const ostate *s, double min_len, bool *which)
+{
+    for (size_t k = 0; k < s->n; k++)
+        s->trial[k] = s->x[k] - s->step[k];
+    mg_slice_set_vars(p, s->trial);
+    for (size_t i = 0; i < p->ncuts; i++)
+        which[i] = !p->cuts[i].frozen && !shape_valid(&p->cuts[i].path, min_len);
+    mg_slice_set_vars(p, s->x);
+}
+
+#define SEL_EVERY 10       /* iterations between selection candidates at the final radius */
+#define SETTLE_REL 5e-3    /* the loss has settled: it fell by less than this fraction */
+#define SETTLE_PATIENCE 3  /* ... or this many accepted steps at the current radius */
+
+/* The radius fraction u in [0, 1] of the ramp (0: start radius, 1: target). */
+static void set_radii(const mg_slice_problem *p, sctx *c, double u)
+{
+    for (size_t i = 0; i < p->ncuts; i++) {
+        double r1 = p->cuts[i].radius, r0 = p->cuts[i].start_radius;
+        c->rad[i] = r0 > 0.0 && r0 < r1 ? r0 + (r1 - r0) * u : r1;
+    }
 }
 
 mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt_report *rep,
@@ -344,117 +702,151 @@ mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "invalid optimiser options");
     mg_opt_report R;
     memset(&R, 0, sizeof R);
+    R.best_violation = NAN;
     sctx c;
     mg_status st = sctx_init(&c, p, o, err);
     if (st != MG_OK)
         return st;
-    size_t n = c.nvars, nl = 0;
-    for (size_t i = 0; i < p->ncuts; i++)
-        nl += p->cuts[i].path.n;
-    double *x = calloc(n + 1, sizeof *x), *x0 = calloc(n + 1, sizeof *x0), *g = calloc(n + 1, sizeof *g);
-    double *m1 = calloc(n + 1, sizeof *m1), *m2 = calloc(n + 1, sizeof *m2), *step = calloc(n + 1, sizeof *step);
-    double *best = calloc(n + 1, sizeof *best), *trial = calloc(n + 1, sizeof *trial);
-    double *sign0 = calloc(nl + 1, sizeof *sign0);
-    bool *isbulge = calloc(n + 1, sizeof *isbulge);
-    if (!x || !x0 || !g || !m1 || !m2 || !step || !best || !trial || !sign0 || !isbulge) {
+    size_t nc = p->ncuts;
+    ostate s;
+    memset(&s, 0, sizeof s);
+    mg_shape air = {0};
+    mg_shape *best = calloc(nc + 1, sizeof *best);
+    bool *stuck = calloc(nc + 1, sizeof *stuck), *which = calloc(nc + 1, sizeof *which);
+    double *sign0 = NULL;
+    if (!best || !stuck || !which || !ostate_alloc(&s, c.nvars)) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         goto done;
     }
-    mg_slice_get_vars(p, x);
-    memcpy(x0, x, n * sizeof *x);
-    memcpy(best, x, n * sizeof *x);
-    for (size_t k = 2; k < n; k += 3)
-        isbulge[k] = true;
-    {
-        size_t k = 0;
-        for (size_t i = 0; i < p->ncuts; i++)
-            for (size_t l = 0; l < p->cuts[i].path.n; l++)
-                sign0[k++] = oloop_area(&p->cuts[i].path.loops[l]) >= 0.0 ? 1.0 : -1.0;
+    st = slice_air(p, &air, err);
+    if (st != MG_OK)
+        goto done;
+    mg_slice_get_vars(p, s.x);
+    memcpy(s.x0, s.x, s.n * sizeof *s.x);
+    sign0 = loop_signs(p);
+    if (!sign0) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
     }
     double min_len = 1e-4 * c.rmax;
     sctx_eval(&c, MG_TERM_ALL, NULL);
     R.initial = c.t;
-    mg_slice_terms best_t;
-    bool have_best = false;
-    double lr_b = o->unit_mm > 0.0 ? 1.0 / o->unit_mm : 1.0;
+    /* Schedule (docs/optimize.md §1.3): the radius advances by du only after an accepted
+     * step once the loss has settled at the current radius, never after a rejected step;
+     * then `hold` iterations at the target radius. */
+    bool ramp = false;
+    for (size_t i = 0; i < nc; i++)
+        if (!p->cuts[i].frozen && p->cuts[i].start_radius > 0.0 && p->cuts[i].start_radius < p->cuts[i].radius)
+            ramp = true;
     int T = o->iterations;
-    for (int it = 0; it <= T; it++) {
-        double fr = sched_frac(o, it);
-        for (size_t i = 0; i < p->ncuts; i++) {
-            double r1 = p->cuts[i].radius, r0 = p->cuts[i].start_radius;
-            double f0 = o->r_start > 0.0 && o->r_start <= 1.0 ? o->r_start : 1.0;
-            if (r0 > 0.0 && r0 < r1 && f0 < 1.0) {
-                /* ramp from r0 to r1 on the schedule's clock */
-                double u = (fr - f0) / (1.0 - f0);
-                c.rad[i] = r0 + (r1 - r0) * u;
-            } else {
-                c.rad[i] = r1;
+    int ramp_it = (int)ceil(o->ramp * (double)T);
+    if (ramp_it < 1)
+        ramp_it = 1;
+    int hold = ramp ? T - ramp_it : T;
+    if (hold < 1)
+        hold = 1;
+    double u = ramp ? 0.0 : 1.0, du = 1.0 / (double)ramp_it;
+    int max_it = ramp ? hold + 3 * ramp_it : hold;
+    int at_radius = 0, held = 0;
+    double prev = HUGE_VAL, bestV = HUGE_VAL, bestL = HUGE_VAL;
+    bool have_best = false;
+    for (int it = 0;; it++) {
+        set_radii(p, &c, u);
+        bool last = held >= hold || it >= max_it;
+        sctx_eval(&c, MG_TERM_ALL, last ? NULL : s.g);
+        if (!isfinite(c.t.total))
+            break; /* numerical trouble: stop with the best iterate so far */
+        if (u >= 1.0 && (held % SEL_EVERY == 0 || last)) {
+            double ov = 0.0, gp = 0.0;
+            mg_slice_set_vars(p, s.x);
+            st = mg_slice_violation(p, SEL_CELL, &ov, &gp, err);
+            if (st != MG_OK)
+                goto done;
+            double V = ov + gp;
+            if (!have_best || V < bestV - 1e-9 || (V <= bestV + 1e-9 && c.t.total < bestL)) {
+                st = paths_save(p, best, err);
+                if (st != MG_OK)
+                    goto done;
+                bestV = V;
+                bestL = c.t.total;
+                R.best_iter = it;
+                have_best = true;
             }
-        }
-        sctx_eval(&c, MG_TERM_ALL, it < T ? g : NULL);
-        if (!isfinite(c.t.total)) {
-            /* numerical trouble: stop here with the best iterate so far */
-            break;
-        }
-        if (fr == 1.0 && (!have_best || better(&c.t, &best_t))) {
-            best_t = c.t;
-            memcpy(best, x, n * sizeof *x);
-            R.best_iter = it;
-            have_best = true;
         }
         if (o->progress)
-            o->progress(o->progress_user, "optimise", it, T, c.t.total);
-        if (it == T)
+            o->progress(o->progress_user, "optimise", it < T ? it : T - 1, T, c.t.total);
+        if (last)
             break;
-        double lr = lr_at(o, it);
-        double b1 = o->beta1, b2 = o->beta2;
-        double c1 = 1.0 - pow(b1, it + 1), c2 = 1.0 - pow(b2, it + 1);
-        for (size_t k = 0; k < n; k++) {
-            double gk = isfinite(g[k]) ? g[k] : 0.0;
-            m1[k] = b1 * m1[k] + (1.0 - b1) * gk;
-            m2[k] = b2 * m2[k] + (1.0 - b2) * gk * gk;
-            double lk = isbulge[k] ? lr * lr_b : lr;
-            step[k] = lk * ((m1[k] / c1) / (sqrt(m2[k] / c2) + o->adam_eps) + o->weight_decay * (x[k] - x0[k]));
-        }
-        double scale = 1.0;
-        bool accepted = false;
-        for (int h = 0; h <= o->max_halvings; h++) {
-            for (size_t k = 0; k < n; k++)
-                trial[k] = x[k] - scale * step[k];
-            mg_slice_set_vars(p, trial);
-            if (mg_slice_paths_valid(p, min_len) && orientations_kept(p, sign0)) {
-                accepted = true;
-                break;
-            }
-            scale *= 0.5;
-            R.halvings++;
-        }
-        if (accepted) {
-            memcpy(x, trial, n * sizeof *x);
-        } else {
-            mg_slice_set_vars(p, x);
+        double lr = u >= 1.0 ? lr_hold(o, held, hold) : o->lr;
+        bool ok = adam_step(p, o, &s, lr, min_len, sign0, &R);
+        int rebuilt = 0;
+        if (!ok) {
+            /* the step breaks a path: project the broken ones onto valid paths that remove
+             * the same material (rebuild_path), fresh optimiser state for them */
             R.rejected_steps++;
+            broken_cuts(p, &s, min_len, which);
+            rebuilt = rebuild_cuts(p, &c, &s, &air, which, false, stuck, err);
+        } else if (o->rebuild_every > 0 && (it + 1) % o->rebuild_every == 0) {
+            for (size_t i = 0; i < nc; i++)
+                which[i] = true;
+            rebuilt = rebuild_cuts(p, &c, &s, &air, which, true, stuck, err);
         }
+        if (rebuilt < 0) {
+            if (err && err->msg[0] == 0)
+                mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            st = MG_ERR_NOMEM;
+            goto done;
+        }
+        if (rebuilt > 0) {
+            R.rebuilds += rebuilt;
+            free(sign0);
+            sign0 = loop_signs(p);
+            if (!sign0) {
+                st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+                goto done;
+            }
+        }
+        if (u >= 1.0) {
+            held++;
+        } else if (ok && rebuilt == 0) {
+            at_radius++;
+            bool settled = prev - c.t.total < SETTLE_REL * fabs(prev) || at_radius >= SETTLE_PATIENCE;
+            if (settled || it >= 2 * ramp_it) {
+                u = fmin(1.0, u + du);
+                at_radius = 0;
+            }
+        }
+        prev = c.t.total;
         R.iterations = it + 1;
     }
-    mg_slice_set_vars(p, best);
-    for (size_t i = 0; i < p->ncuts; i++)
-        c.rad[i] = p->cuts[i].radius;
+    if (have_best) {
+        for (size_t i = 0; i < nc; i++) {
+            mg_shape_free(&p->cuts[i].path);
+            p->cuts[i].path = best[i];
+            best[i] = (mg_shape){0};
+        }
+        st = sctx_layout(&c);
+        if (st != MG_OK) {
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            goto done;
+        }
+        R.best_violation = bestV;
+    } else {
+        mg_slice_set_vars(p, s.x);
+    }
+    set_radii(p, &c, 1.0);
     sctx_eval(&c, MG_TERM_ALL, NULL);
     R.final = c.t;
     if (rep)
         *rep = R;
 done:
-    free(x);
-    free(x0);
-    free(g);
-    free(m1);
-    free(m2);
-    free(step);
+    ostate_free(&s);
+    paths_free(best, nc);
     free(best);
-    free(trial);
+    free(stuck);
+    free(which);
     free(sign0);
-    free(isbulge);
+    mg_shape_free(&air);
     sctx_free(&c);
     return st;
 }
