@@ -52,7 +52,7 @@ const char *const help_gallery =
     "example: migumi gallery joints -o docs/joints\n";
 
 const char *const help_bench =
-    "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours,gradient] [--jobs N]\n"
+    "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours,gradient] [--ablation] [--jobs N]\n"
     "                    [--tau T] [--voxels N] [--iterations N] [--init flip|mo|odf] [--json] [--quiet]\n"
     "\n"
     "Run every method on every DIR/*.mxg joint at bit radius R (default 3.175 mm) and\n"
@@ -61,13 +61,16 @@ const char *const help_bench =
     "slice-wise), coupled = V < T (default 135 mm^3). Baselines come from\n"
     "`migumi baseline` (design = the file as written) and are evaluated with their cuts\n"
     "milled as written; 'ours' is `migumi optimize` (default: the flip method) and\n"
-    "'gradient' the paper's gradient method (`migumi optimize --init mo`). Prints one\n"
+    "'gradient' the paper's gradient method (`migumi optimize --init odf`). Prints one\n"
     "row per joint and the summary in the form of the paper's Table 1 (%M, %C) and\n"
     "Table 2 (median V, D), with the published numbers beside ours.\n"
     "\n"
     "  -r R            bit radius in mm (default 3.175)\n"
     "  --methods LIST  comma-separated (default: design,mo,odf,dogbone,tbone,ours; 'gradient'\n"
-    "                  adds the paper's gradient method, initialised from MO: minutes)\n"
+    "                  adds the paper's gradient method, ODF initialisation at r/2: minutes;\n"
+    "                  gradient-no-ls|-no-lp|-no-locc|-no-ramp|-no-odf: its ablations)\n"
+    "  --ablation      the paper's Table 2: 'gradient' and its five ablations, median V and D\n"
+    "                  beside the paper's values\n"
     "  --jobs N        joints evaluated in parallel (default 1); output order is fixed\n"
     "  --tau T         coupling threshold (default 135 mm^3)\n"
     "  --voxels N      voxel cells across the smallest extent for the coupling's voxel\n"
@@ -574,7 +577,7 @@ static void print_bench_text(const mg_bench_row *rows, size_t n, const mg_bench_
             }
     printf("\nsummary (ours | paper; %%M, %%C over all joints, errors count as neither; medians over the\n"
            "evaluated joints; paper: Table 1 %%M, %%C_tau, Table 2 median V, D of the full method)\n");
-    printf("%-8s %5s %5s | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9s\n", "method", "runs", "errs", "%M",
+    printf("%-16s %5s %5s | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9s\n", "method", "runs", "errs", "%M",
            "paper", "%C", "paper", "%A", "%fits", "median V", "paper", "median D", "paper", "total s");
     for (int m = 0; m < MG_BENCH_COUNT; m++) {
         if (!ba->want[m])
@@ -585,7 +588,7 @@ static void print_bench_text(const mg_bench_row *rows, size_t n, const mg_bench_
         mg_bench_paper_values(m, &pm, &pc, &pv, &pd);
         char a[6][32];
         if (s.evaluated == 0) {
-            printf("%-8s %5zu %5zu | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9.2f  unavailable\n",
+            printf("%-16s %5zu %5zu | %7s %7s | %7s %7s | %7s %7s | %10s %10s | %10s %10s | %9.2f  unavailable\n",
                    mg_bench_method_name(m), s.n, s.failed, "-", "", "-", "", "-", "-", "-", "", "-", "", s.total);
             continue;
         }
@@ -595,10 +598,30 @@ static void print_bench_text(const mg_bench_row *rows, size_t n, const mg_bench_
         fmt_num(a[3], 32, pd, "%.2f");
         fmt_num(a[4], 32, s.medV, "%.2f");
         fmt_num(a[5], 32, s.medD, "%.2f");
-        printf("%-8s %5zu %5zu | %7.2f %7s | %7.2f %7s | %7.2f %7.2f | %10s %10s | %10s %10s | %9.2f\n",
+        printf("%-16s %5zu %5zu | %7.2f %7s | %7.2f %7s | %7.2f %7.2f | %10s %10s | %10s %10s | %9.2f\n",
                mg_bench_method_name(m), s.n, s.failed, 100.0 * (double)s.millable / (double)s.n, a[0],
                100.0 * (double)s.coupled / (double)s.n, a[1], 100.0 * (double)s.assembles / (double)s.n,
                100.0 * (double)s.fits / (double)s.n, a[4], a[2], a[5], a[3], s.total);
+    }
+}
+
+/* The paper's Table 2 form: median V and D of the full method and of each ablation. */
+static void print_ablation(const mg_bench_row *rows, size_t n)
+{
+    printf("\nablation (paper Table 2 form; V, D medians in mm^3 over the evaluated joints)\n");
+    printf("%-18s | %10s %10s | %10s %10s | %6s\n", "variant", "median V", "paper", "median D", "paper", "%C");
+    for (int m = MG_BENCH_GRADIENT; m <= MG_BENCH_GRAD_NO_ODF; m++) {
+        mg_bench_summary s;
+        mg_bench_summarise(rows, n, m, &s);
+        double pm, pc, pv, pd;
+        mg_bench_paper_values(m, &pm, &pc, &pv, &pd);
+        char a[4][32];
+        fmt_num(a[0], 32, s.medV, "%.2f");
+        fmt_num(a[1], 32, pv, "%.2f");
+        fmt_num(a[2], 32, s.medD, "%.2f");
+        fmt_num(a[3], 32, pd, "%.2f");
+        printf("%-18s | %10s %10s | %10s %10s | %6.2f\n", m == MG_BENCH_GRADIENT ? "full method" : mg_bench_method_name(m),
+               a[0], a[1], a[2], a[3], s.n ? 100.0 * (double)s.coupled / (double)s.n : 0.0);
     }
 }
 
@@ -699,7 +722,7 @@ int cmd_bench(int argc, char **argv)
     mg_bench_opts ba = mg_bench_opts_default();
     const char *dir = NULL;
     int jobs = 1;
-    bool json = false, quiet = false;
+    bool json = false, quiet = false, ablation = false;
     for (int i = 1; i < argc; i++) {
         const char *a = argv[i];
         bool has = i + 1 < argc;
@@ -735,6 +758,10 @@ int cmd_bench(int argc, char **argv)
                 return cli_usage_error("bench", "--bits expects a positive radius in mm");
         } else if (!strcmp(a, "--json")) {
             json = true;
+        } else if (!strcmp(a, "--ablation")) {
+            ablation = true;
+            for (int m = 0; m < MG_BENCH_COUNT; m++)
+                ba.want[m] = m >= MG_BENCH_GRADIENT && m <= MG_BENCH_GRAD_NO_ODF;
         } else {
             int rc = cli_take_arg("bench", a, &dir, "DIR");
             if (rc != EXIT_OK_)
@@ -777,6 +804,8 @@ int cmd_bench(int argc, char **argv)
         print_bench_json(rows, n, &ba);
     else {
         print_bench_text(rows, n, &ba);
+        if (ablation)
+            print_ablation(rows, n);
         printf("\nwall clock %.2f s with --jobs %d\n", wall, jobs);
     }
     free(rows);

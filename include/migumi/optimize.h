@@ -219,10 +219,17 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
 typedef enum mg_bench_method {
     MG_BENCH_DESIGN = 0, MG_BENCH_MO, MG_BENCH_ODF, MG_BENCH_DOGBONE, MG_BENCH_TBONE,
     MG_BENCH_OURS,       /* mg_joint_optimize with opts.init (flip by default) */
-    MG_BENCH_GRADIENT,   /* the paper's gradient method, from MO */
+    MG_BENCH_GRADIENT,   /* the paper's full gradient method: ODF initialisation at r_start r */
+    /* its ablations (paper Table 2): one component removed each */
+    MG_BENCH_GRAD_NO_S,    /* lambda_s = 0 */
+    MG_BENCH_GRAD_NO_P,    /* lambda_p = 0 */
+    MG_BENCH_GRAD_NO_OCC,  /* lambda_occ = 0 */
+    MG_BENCH_GRAD_NO_RAMP, /* r_start = 1: the target radius from the start */
+    MG_BENCH_GRAD_NO_ODF,  /* MO initialisation */
     MG_BENCH_COUNT
 } mg_bench_method;
-/* "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient". */
+/* "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient", "gradient-no-ls",
+ * "gradient-no-lp", "gradient-no-locc", "gradient-no-ramp", "gradient-no-odf". */
 const char *mg_bench_method_name(mg_bench_method m);
 
 typedef struct mg_bench_opts {
@@ -232,7 +239,8 @@ typedef struct mg_bench_opts {
     double bit;              /* > 0: a smaller bit 'ours' may use */
     bool want[MG_BENCH_COUNT];
 } mg_bench_opts;
-/* r = MG_DEFAULT_TOOL_RADIUS, tau default, 32 voxels, every method but 'gradient'. */
+/* r = MG_DEFAULT_TOOL_RADIUS, tau default, 32 voxels, every method but 'gradient' and its
+ * ablations. */
 mg_bench_opts mg_bench_opts_default(void);
 
 typedef struct mg_bench_cell {
@@ -260,7 +268,8 @@ typedef struct mg_bench_summary {
 } mg_bench_summary;
 /* Counts over the rows and medians of V, D over the evaluated joints, for method m. */
 void mg_bench_summarise(const mg_bench_row *rows, size_t n, mg_bench_method m, mg_bench_summary *s);
-/* The paper's %M, %C_tau (Table 1) and median V, D (Table 2) for a method; NAN = none. */
+/* The paper's %M, %C_tau (Table 1) and median V, D (Table 2, the ablation rows for the
+ * ablation methods) for a method; NAN = none. */
 void mg_bench_paper_values(mg_bench_method m, double *pm, double *pc, double *pv, double *pd);
 
 #ifdef __cplusplus

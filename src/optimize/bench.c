@@ -11,8 +11,26 @@
 #include <string.h>
 #include <time.h>
 
-static const char *const method_names[MG_BENCH_COUNT] = {"design", "mo", "odf", "dogbone", "tbone", "ours",
-                                                         "gradient"};
+static const char *const method_names[MG_BENCH_COUNT] = {
+    "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient", "gradient-no-ls", "gradient-no-lp",
+    "gradient-no-locc", "gradient-no-ramp", "gradient-no-odf"};
+
+static bool is_gradient(mg_bench_method m) { return m >= MG_BENCH_GRADIENT && m <= MG_BENCH_GRAD_NO_ODF; }
+
+/* The paper's protocol (Table 2): the full method is ODF initialisation at r_start r,
+ * every loss, the gradual radius; each ablation removes one component. */
+static mg_opt_method gradient_setup(mg_bench_method m, mg_opt_options *o)
+{
+    switch (m) {
+    case MG_BENCH_GRAD_NO_S: o->lambda_s = 0.0; break;
+    case MG_BENCH_GRAD_NO_P: o->lambda_p = 0.0; break;
+    case MG_BENCH_GRAD_NO_OCC: o->lambda_occ = 0.0; break;
+    case MG_BENCH_GRAD_NO_RAMP: o->r_start = 1.0; break;
+    case MG_BENCH_GRAD_NO_ODF: return MG_OPT_GRADIENT_MO;
+    default: break;
+    }
+    return MG_OPT_GRADIENT_ODF;
+}
 
 const char *mg_bench_method_name(mg_bench_method m)
 {
@@ -26,7 +44,7 @@ mg_bench_opts mg_bench_opts_default(void)
     o.radius = MG_DEFAULT_TOOL_RADIUS;
     o.voxels = 32; /* the voxel metrics are not reported: keep their grid coarse */
     for (int m = 0; m < MG_BENCH_COUNT; m++)
-        o.want[m] = m != MG_BENCH_GRADIENT; /* the gradient method takes minutes: asked for by name */
+        o.want[m] = !is_gradient((mg_bench_method)m); /* the gradient method takes minutes: asked for by name */
     o.init = MG_OPT_FLIP;
     return o;
 }
@@ -80,7 +98,7 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
     mg_error_clear(&err);
     mg_joint *model = NULL;
     mg_status st;
-    if (m == MG_BENCH_OURS || m == MG_BENCH_GRADIENT) {
+    if (m == MG_BENCH_OURS || is_gradient(m)) {
         mg_opt_options o;
         mg_opt_options_default(&o);
         if (ba->iterations > 0)
@@ -91,7 +109,8 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
         }
         mg_joint_opt_report rep;
         memset(&rep, 0, sizeof rep);
-        st = mg_joint_optimize(j, ba->radius, m == MG_BENCH_GRADIENT ? MG_OPT_GRADIENT_MO : ba->init, &o, &model, &rep, &err);
+        mg_opt_method how = is_gradient(m) ? gradient_setup(m, &o) : ba->init;
+        st = mg_joint_optimize(j, ba->radius, how, &o, &model, &rep, &err);
     } else {
         static const mg_method map[] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF, MG_METHOD_DOGBONE,
                                         MG_METHOD_TBONE};
@@ -206,5 +225,11 @@ void mg_bench_paper_values(mg_bench_method m, double *pm, double *pc, double *pv
         *pc = 90.62;
         *pv = 74.82;
         *pd = 456.14;
+    } else if (is_gradient(m)) {
+        /* Table 2, paper-notes §8: without L_S, L_P, L_occ, gradual r, ODF initialisation */
+        static const double tv[] = {138.23, 120.56, 83.16, 142.11, 238.64};
+        static const double td[] = {483.52, 474.60, 543.27, 488.96, 569.59};
+        *pv = tv[m - MG_BENCH_GRAD_NO_S];
+        *pd = td[m - MG_BENCH_GRAD_NO_S];
     }
 }

@@ -141,6 +141,9 @@ typedef struct gcut {
     long group;
     mg_shape design; /* eval(profile), cut frame */
     mg_shape opt;    /* optimised mill path, cut frame */
+    mg_shape seed;   /* a cut added on a mating part (seeded): its region as the flip stage
+                      * wrote it, cut frame; its design is empty (it removes nothing by design) */
+    bool seeded;
     bool done;
 } gcut;
 
@@ -324,6 +327,26 @@ done:
     if (st != MG_OK)
         mg_shape_free(out);
     return st;
+}
+
+/* A seeded cut's path in the slice: erode(seed, r0) at the schedule's start radius, whose
+ * dilation by r0 is the seed region (the flip stage writes r-open regions). */
+static mg_status seed_path(const gcut *G, const mg_frame *plane, mg_slice_cut *c, mg_error *err)
+{
+    double B[2][2];
+    mg_vec2 tb;
+    cut_to_slice(plane, &G->frame, B, &tb);
+    mg_shape sd = {0}, g = {0};
+    mg_status st = opt_shape_xform(&G->seed, B, tb, &sd, err);
+    double r0 = c->start_radius > 0.0 && c->start_radius < c->radius ? c->start_radius : c->radius;
+    if (st == MG_OK)
+        st = mg_shape_erode(&sd, r0, &g, err);
+    mg_shape_free(&sd);
+    if (st != MG_OK)
+        return st;
+    mg_shape_free(&c->path);
+    c->path = g;
+    return MG_OK;
 }
 
 static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval *abare, gcut *gc, size_t ng,
@@ -527,6 +550,9 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
         if (st == MG_OK && anyvar && nonempty >= 2) {
             st = odf ? mg_slice_init_odf(&P, o, err) : mg_slice_init_mo(&P, o, err);
             for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
+                if (!P.cuts[i].frozen && gc[gid[i]].seeded)
+                    st = seed_path(&gc[gid[i]], &plane, &P.cuts[i], err);
+            for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
                 if (!P.cuts[i].frozen && P.cuts[i].path.n == 0) {
                     /* thinner than the bit: nothing to optimise. Frozen at the path of
                      * its millable part with the bit also moving in the air around the
@@ -617,7 +643,8 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
                     gcut *G = &gc[gid[i]];
                     mg_shape_free(&G->opt);
                     if (keep_mo) {
-                        st = mg_shape_erode(&G->design, G->radius, &G->opt, err);
+                        /* a seeded cut falls back to the flip stage's region */
+                        st = mg_shape_erode(G->seeded ? &G->seed : &G->design, G->radius, &G->opt, err);
                     } else {
                         double A[2][2];
                         mg_vec2 t;
@@ -679,6 +706,43 @@ bool mg_opt_method_parse(const char *s, mg_opt_method *out)
     return false;
 }
 
+/* The design plus the cuts the flip stage adds on mating parts (opt_flip, flip.c), seeded
+ * from the residual that opening leaves: the gradient method then optimises them with the
+ * rest (docs/optimize.md §2, step 0). *out = NULL when none was added. */
+static mg_status seeded_joint(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out, mg_error *err)
+{
+    *out = NULL;
+    mg_joint *fl = mg_joint_clone(j), *aug = mg_joint_clone(j);
+    if (!fl || !aug) {
+        mg_joint_free(fl);
+        mg_joint_free(aug);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    opt_flip_report frep;
+    mg_opt_options fo = *o;
+    fo.progress = NULL;
+    mg_status st = opt_flip(j, r, &fo, false, fl, &frep, err);
+    size_t added = 0;
+    for (size_t k = 0; k < j->nparts && st == MG_OK; k++)
+        for (size_t c = j->parts[k].ncuts; c < fl->parts[k].ncuts && st == MG_OK; c++) {
+            const mg_cut *nc = &fl->parts[k].cuts[c];
+            mg_csg *prof = mg_csg_clone(nc->profile);
+            if (!prof) {
+                st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+                break;
+            }
+            st = mg_part_add_cut(&aug->parts[k], &nc->frame, nc->depth, nc->radius, nc->name, prof, err);
+            added++;
+        }
+    mg_joint_free(fl);
+    if (st != MG_OK || added == 0) {
+        mg_joint_free(aug);
+        return st;
+    }
+    *out = aug;
+    return MG_OK;
+}
+
 mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err)
 {
@@ -698,6 +762,15 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
     bool odf = method == MG_OPT_GRADIENT_ODF;
     mg_joint_opt_report R;
     memset(&R, 0, sizeof R);
+    mg_joint *seeded = NULL;
+    if (!o->no_new_cuts) {
+        mg_status s0 = seeded_joint(j, r, o, &seeded, err);
+        if (s0 != MG_OK)
+            return s0;
+    }
+    const mg_joint *j0 = j;
+    if (seeded)
+        j = seeded;
     size_t ng = 0;
     for (size_t k = 0; k < j->nparts; k++)
         ng += j->parts[k].ncuts;
@@ -716,7 +789,8 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
             gc[g].depth = cut->depth;
             gc[g].radius = mg_cut_radius(j, cut, r);
             gc[g].group = -1;
-            st = mg_csg_eval(cut->profile, &gc[g].design, err);
+            gc[g].seeded = c >= j0->parts[k].ncuts;
+            st = mg_csg_eval(cut->profile, gc[g].seeded ? &gc[g].seed : &gc[g].design, err);
         }
     long ngroups = 0;
     for (size_t a = 0; a < ng && st == MG_OK; a++) {
@@ -773,8 +847,10 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
     for (size_t a = 0; a < ng; a++) {
         mg_shape_free(&gc[a].design);
         mg_shape_free(&gc[a].opt);
+        mg_shape_free(&gc[a].seed);
     }
     free(gc);
+    mg_joint_free(seeded);
     if (st != MG_OK) {
         mg_joint_free(work);
         return st;
