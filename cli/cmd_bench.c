@@ -52,7 +52,7 @@ const char *const help_gallery =
     "example: migumi gallery joints -o docs/joints\n";
 
 const char *const help_bench =
-    "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours,gradient] [--ablation] [--jobs N]\n"
+    "usage: migumi bench DIR [-r R] [--methods design,mo,odf,dogbone,tbone,ours,gradient] [--ablation] [--refine] [--jobs N]\n"
     "                    [--tau T] [--voxels N] [--iterations N] [--init flip|mo|odf] [--json] [--quiet]\n"
     "\n"
     "Run every method on every DIR/*.mxg joint at bit radius R (default 3.175 mm) and\n"
@@ -69,6 +69,7 @@ const char *const help_bench =
     "  --methods LIST  comma-separated (default: design,mo,odf,dogbone,tbone,ours; 'gradient'\n"
     "                  adds the paper's gradient method, ODF initialisation at r/2: minutes;\n"
     "                  gradient-no-ls|-no-lp|-no-locc|-no-ramp|-no-odf: its ablations)\n"
+    "  --refine        'ours' with the gradient refinement (migumi optimize --refine)\n"
     "  --ablation      the paper's Table 2: 'gradient' and its five ablations, median V and D\n"
     "                  beside the paper's values\n"
     "  --jobs N        joints evaluated in parallel (default 1); output order is fixed\n"
@@ -758,6 +759,8 @@ int cmd_bench(int argc, char **argv)
                 return cli_usage_error("bench", "--bits expects a positive radius in mm");
         } else if (!strcmp(a, "--json")) {
             json = true;
+        } else if (!strcmp(a, "--refine")) {
+            ba.refine = true;
         } else if (!strcmp(a, "--ablation")) {
             ablation = true;
             for (int m = 0; m < MG_BENCH_COUNT; m++)

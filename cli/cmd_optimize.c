@@ -40,6 +40,8 @@ const char *const help_optimize =
     "  -o OUT.mxg          output joint (written atomically)\n"
     "  --init flip|mo|odf  method (default flip, see above)\n"
     "  --no-new-cuts       flip: never add a cut to a part\n"
+    "  --refine            flip: then the gradient losses from a result that fits, kept when\n"
+    "                      it still fits with a lower D (prints V and D before and after)\n"
     "  --bits R2,R3...     flip: smaller bits (radii in mm) a cut may get when the joint does\n"
     "                      not fit with R (default: the file's `tool radius` list after R)\n"
     "  --allow-end-grain   flip: a new cut direction may face a board's end grain (by default\n"
@@ -192,6 +194,9 @@ static void print_fit(const mg_joint *j, const mg_joint *out, double r, double c
            rep->relief ? ", relief pass" : "", rep->bit_changes ? ", smaller bit" : "");
     if (!rep->fits)
         printf("  why: %s\n", rep->fit_reason);
+    if (rep->refine_tried)
+        printf("refine: V %.2f -> %.2f mm^3, D %.2f -> %.2f mm^3 (%s)\n", rep->refine_V0, rep->refine_V1,
+               rep->refine_D0, rep->refine_D1, rep->refined ? "kept" : "not kept: it would not fit, or D is not lower");
     for (size_t k = 0; k < out->nparts; k++) {
         const mg_part *p = &out->parts[k];
         printf("  %s: %zu setup(s) (design %zu):", p->name ? p->name : "?", mg_part_setups(p),
@@ -277,6 +282,8 @@ int cmd_optimize(int argc, char **argv)
             summary = false;
         } else if (!strcmp(a, "--no-new-cuts")) {
             o.no_new_cuts = true;
+        } else if (!strcmp(a, "--refine")) {
+            o.refine = true;
         } else if (!strcmp(a, "--allow-end-grain")) {
             o.allow_end_grain = true;
         } else if (!strcmp(a, "--no-end-grain")) {

@@ -59,7 +59,10 @@ typedef struct mg_opt_options {
     int max_halvings;     /* topology safeguard: step halvings before a step is dropped; 8 */
     int rebuild_every;    /* > 0: every N iterations, rebuild the paths whose removed region
                            * wants another topology (0, default: only on a rejected step) */
-    bool no_new_cuts;     /* flip stage: never add a cut to a part (default false) */
+    bool no_new_cuts;     /* flip stage (and the gradient method's seeded cuts): never add a
+                           * cut to a part (default false) */
+    bool refine;          /* flip: then the gradient losses from the result that fits, kept
+                           * when it still fits with a lower D (default false) */
     double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2
                                * entropy above which a mill-path sample's weight ramps to 0
                                * (reached at +0.4); >= 1: off (docs/optimize.md §1.3) */
@@ -190,6 +193,10 @@ typedef struct mg_joint_opt_report {
     size_t bit_changes;        /* cuts given a smaller bit */
     size_t new_setups;         /* new cuts along a direction their part had no cut along */
     char fit_reason[320];      /* why it does not fit ("" when it fits) */
+    /* o->refine (flip): the gradient refinement of a result that fits */
+    bool refine_tried, refined; /* tried (the flip result fits); kept (still fits, lower D) */
+    double refine_V0, refine_D0, refine_V1, refine_D1; /* exact V, D: the flip result / the refined
+                                                        * candidate, kept or not (mm^3) */
 } mg_joint_opt_report;
 
 /* The optimisation methods. */
@@ -237,6 +244,7 @@ typedef struct mg_bench_opts {
     int voxels, iterations;  /* voxel grid of the metrics; AdamW iterations (0: default) */
     mg_opt_method init;      /* the method of 'ours' */
     double bit;              /* > 0: a smaller bit 'ours' may use */
+    bool refine;             /* 'ours' (flip) with the gradient refinement (o->refine) */
     bool want[MG_BENCH_COUNT];
 } mg_bench_opts;
 /* r = MG_DEFAULT_TOOL_RADIUS, tau default, 32 voxels, every method but 'gradient' and its

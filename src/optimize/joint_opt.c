@@ -29,6 +29,7 @@
 #include <string.h>
 
 #define SLICE_STEP 0.5 /* mm between slicing planes (paper-notes §13 #9) */
+#define REFINE_SLACK 10.0 /* mm^3 of V a slice set may give up in the refinement */
 
 static double dot3(mg_vec3 a, mg_vec3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
 static mg_vec3 sub3(mg_vec3 a, mg_vec3 b) { return (mg_vec3){a.x - b.x, a.y - b.y, a.z - b.z}; }
@@ -144,6 +145,7 @@ typedef struct gcut {
     mg_shape seed;   /* a cut added on a mating part (seeded): its region as the flip stage
                       * wrote it, cut frame; its design is empty (it removes nothing by design) */
     bool seeded;
+    bool has_seed;   /* the path starts from `seed` (seeded cuts; every cut with --refine) */
     bool done;
 } gcut;
 
@@ -339,6 +341,7 @@ static mg_status seed_path(const gcut *G, const mg_frame *plane, mg_slice_cut *c
     mg_shape sd = {0}, g = {0};
     mg_status st = opt_shape_xform(&G->seed, B, tb, &sd, err);
     double r0 = c->start_radius > 0.0 && c->start_radius < c->radius ? c->start_radius : c->radius;
+    c->start_radius = r0;
     if (st == MG_OK)
         st = mg_shape_erode(&sd, r0, &g, err);
     mg_shape_free(&sd);
@@ -550,7 +553,7 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
         if (st == MG_OK && anyvar && nonempty >= 2) {
             st = odf ? mg_slice_init_odf(&P, o, err) : mg_slice_init_mo(&P, o, err);
             for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
-                if (!P.cuts[i].frozen && gc[gid[i]].seeded)
+                if (!P.cuts[i].frozen && gc[gid[i]].has_seed)
                     st = seed_path(&gc[gid[i]], &plane, &P.cuts[i], err);
             for (size_t i = 0; i < P.ncuts && st == MG_OK; i++)
                 if (!P.cuts[i].frozen && P.cuts[i].path.n == 0) {
@@ -600,6 +603,10 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
                 full.r_start = 1.0;
                 if (st == MG_OK)
                     st = mg_slice_init_mo(&M, &full, err);
+                /* the baseline of a cut with a seed is its seed (the flip stage's region) */
+                for (size_t i = 0; i < M.ncuts && st == MG_OK; i++)
+                    if (!M.cuts[i].frozen && gc[gid[i]].has_seed)
+                        st = seed_path(&gc[gid[i]], &plane, &M.cuts[i], err);
                 if (st == MG_OK)
                     st = mg_slice_violation(&M, 0.1, &ov0, &gp0, err);
                 mg_slice_terms t0;
@@ -628,7 +635,11 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
                 st = mg_slice_violation(&P, 0.1, &ov1, &gp1, err);
             if (st == MG_OK) {
                 /* never worse than MO on this slice: otherwise keep the MO mill paths */
-                bool keep_mo = ov1 + gp1 > ov0 + gp0;
+                /* with the refinement the start is the flip result, which fits: a slice may
+                 * trade a little V (REFINE_SLACK mm^3 of this slice set) for design material,
+                 * the fit of the whole result is checked afterwards (flip_refine) */
+                double slack = o->refine ? REFINE_SLACK / P.weight : 0.0;
+                bool keep_mo = ov1 + gp1 > ov0 + gp0 + slack;
                 R->loss_after += keep_mo ? mo_loss : orep.final.total;
                 R->overlap_before += ov0 * P.weight;
                 R->gap_before += gp0 * P.weight;
@@ -643,8 +654,8 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
                     gcut *G = &gc[gid[i]];
                     mg_shape_free(&G->opt);
                     if (keep_mo) {
-                        /* a seeded cut falls back to the flip stage's region */
-                        st = mg_shape_erode(G->seeded ? &G->seed : &G->design, G->radius, &G->opt, err);
+                        /* a cut with a seed falls back to the flip stage's region */
+                        st = mg_shape_erode(G->has_seed ? &G->seed : &G->design, G->radius, &G->opt, err);
                     } else {
                         double A[2][2];
                         mg_vec2 t;
@@ -743,6 +754,80 @@ static mg_status seeded_joint(const mg_joint *j, double r, const mg_opt_options 
     return MG_OK;
 }
 
+static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_all, double r, bool odf,
+                              const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
+
+/* V, D (exact, as written) and the assembly check of a model against the design. */
+static mg_status fit_of(const mg_joint *model, const mg_joint *j, double r, double *V, double *D, bool *fits,
+                        mg_error *err)
+{
+    mg_eval *design = NULL;
+    mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, err);
+    mg_model_eval ev;
+    mg_coupling_opts co = mg_coupling_opts_default();
+    if (st == MG_OK)
+        st = mg_evaluate_model(model, design, r, &co, true, &ev, err);
+    mg_assembly_report as;
+    if (st == MG_OK)
+        st = mg_assembly_check(model, NULL, &as, err);
+    if (st == MG_OK) {
+        *V = ev.violation;
+        *D = ev.deviation;
+        *fits = as.ok && ev.coupled && ev.millable;
+    }
+    mg_eval_free(design);
+    return st;
+}
+
+/* --refine: the flip result that fits, then the gradient losses from it (every path starts
+ * from the flip stage's region, at the target radius) to give back design material; the
+ * refined joint is kept only when it still fits (assembles, V < tau, millable) and its D
+ * is lower. rep->refine_* hold V and D before and after. */
+static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out,
+                             mg_joint_opt_report *rep, mg_error *err)
+{
+    mg_joint_opt_report R;
+    memset(&R, 0, sizeof R);
+    mg_status st = opt_fit(j, r, o, out, &R, err);
+    if (st != MG_OK)
+        return st;
+    R.refine_V0 = R.refine_V1 = R.fit_violation;
+    R.refine_D0 = R.refine_D1 = R.fit_deviation;
+    if (R.fits) {
+        mg_opt_options ro = *o;
+        ro.r_start = 1.0; /* the flip result is made for the target radius */
+        mg_joint *g = NULL;
+        mg_joint_opt_report GR;
+        st = gradient_run(j, *out, true, r, false, &ro, &g, &GR, err);
+        double V = 0, D = 0;
+        bool fits = false;
+        if (st == MG_OK)
+            st = fit_of(g, j, r, &V, &D, &fits, err);
+        R.refine_tried = true;
+        if (st == MG_OK) {
+            R.refine_V1 = V;
+            R.refine_D1 = D;
+        }
+        if (st == MG_OK && fits && D < R.refine_D0) {
+            mg_joint_free(*out);
+            *out = g;
+            g = NULL;
+            R.refined = true;
+            R.fit_violation = V;
+            R.fit_deviation = D;
+        }
+        mg_joint_free(g);
+        if (st != MG_OK) {
+            mg_joint_free(*out);
+            *out = NULL;
+            return st;
+        }
+    }
+    if (rep)
+        *rep = R;
+    return MG_OK;
+}
+
 mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, const mg_opt_options *o,
                             mg_joint **out, mg_joint_opt_report *rep, mg_error *err)
 {
@@ -758,19 +843,32 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "unknown optimisation method %d (expected flip, mo or odf)",
                        (int)method);
     if (method == MG_OPT_FLIP)
-        return opt_fit(j, r, o, out, rep, err);
-    bool odf = method == MG_OPT_GRADIENT_ODF;
-    mg_joint_opt_report R;
-    memset(&R, 0, sizeof R);
+        return o->refine ? flip_refine(j, r, o, out, rep, err) : opt_fit(j, r, o, out, rep, err);
     mg_joint *seeded = NULL;
     if (!o->no_new_cuts) {
         mg_status s0 = seeded_joint(j, r, o, &seeded, err);
         if (s0 != MG_OK)
             return s0;
     }
-    const mg_joint *j0 = j;
-    if (seeded)
-        j = seeded;
+    mg_joint_opt_report R;
+    memset(&R, 0, sizeof R);
+    mg_status st = gradient_run(j, seeded, false, r, method == MG_OPT_GRADIENT_ODF, o, out, &R, err);
+    mg_joint_free(seeded);
+    if (st == MG_OK && rep)
+        *rep = R;
+    return st;
+}
+
+/* The gradient method on the design j0 (its cuts' profiles are the targets). s (may be
+ * NULL) is j0 with cuts added on mating parts (their paths start from their regions
+ * there); with seed_all, every cut's path starts from its region in s (the refinement). */
+static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_all, double r, bool odf,
+                              const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep, mg_error *err)
+{
+    *out = NULL;
+    const mg_joint *j = s ? s : j0;
+    mg_joint_opt_report R;
+    memset(&R, 0, sizeof R);
     size_t ng = 0;
     for (size_t k = 0; k < j->nparts; k++)
         ng += j->parts[k].ncuts;
@@ -790,7 +888,11 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
             gc[g].radius = mg_cut_radius(j, cut, r);
             gc[g].group = -1;
             gc[g].seeded = c >= j0->parts[k].ncuts;
-            st = mg_csg_eval(cut->profile, gc[g].seeded ? &gc[g].seed : &gc[g].design, err);
+            gc[g].has_seed = gc[g].seeded || (seed_all && s);
+            if (!gc[g].seeded)
+                st = mg_csg_eval(j0->parts[k].cuts[c].profile, &gc[g].design, err);
+            if (st == MG_OK && gc[g].has_seed)
+                st = mg_csg_eval(cut->profile, &gc[g].seed, err);
         }
     long ngroups = 0;
     for (size_t a = 0; a < ng && st == MG_OK; a++) {
@@ -829,8 +931,8 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
      * (air_open), or else open(profile, r_i), what MO mills */
     for (size_t a = 0; a < ng && st == MG_OK; a++) {
         mg_cut *c = &work->parts[gc[a].part].cuts[gc[a].cut];
-        if (gc[a].done || !(gc[a].radius > 0.0) || !c->profile)
-            continue;
+        if (gc[a].done || gc[a].has_seed || !(gc[a].radius > 0.0) || !c->profile)
+            continue; /* a cut with a seed keeps its region (r-open as the flip stage wrote it) */
         mg_shape P = {0};
         st = air_open(abare, &gc[a], &P, err);
         mg_csg *np = st == MG_OK && P.n ? shape_csg(&P) : NULL;
@@ -850,7 +952,6 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
         mg_shape_free(&gc[a].seed);
     }
     free(gc);
-    mg_joint_free(seeded);
     if (st != MG_OK) {
         mg_joint_free(work);
         return st;
