@@ -54,6 +54,18 @@ static void test_peg(void **state)
     mg_bench_paper_values(MG_BENCH_DOGBONE, &pm, &pc, &pv, &pd);
     assert_true(isnan(pm) && isnan(pv));
     assert_string_equal(mg_bench_method_name(MG_BENCH_GRADIENT), "gradient");
+    /* the ablations: named, not run by default, beside the paper's Table 2 rows */
+    assert_string_equal(mg_bench_method_name(MG_BENCH_GRAD_NO_S), "gradient-no-ls");
+    assert_string_equal(mg_bench_method_name(MG_BENCH_GRAD_NO_ODF), "gradient-no-odf");
+    mg_bench_opts d = mg_bench_opts_default();
+    for (int m = MG_BENCH_GRADIENT; m <= MG_BENCH_GRAD_NO_ODF; m++)
+        assert_false(d.want[m]);
+    mg_bench_paper_values(MG_BENCH_GRAD_NO_ODF, &pm, &pc, &pv, &pd);
+    assert_near(pv, 238.64, 0);
+    assert_near(pd, 569.59, 0);
+    mg_bench_paper_values(MG_BENCH_GRAD_NO_OCC, &pm, &pc, &pv, &pd);
+    assert_near(pv, 83.16, 0);
+    assert_near(pd, 543.27, 0);
 }
 
 int main(void)

@@ -808,6 +808,8 @@ mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt
         }
         if (u >= 1.0) {
             held++;
+        } else if (it + 1 >= max_it - hold) {
+            u = 1.0; /* the ramp's budget is spent: the target radius, then the hold */
         } else if (ok && rebuilt == 0) {
             at_radius++;
             bool settled = prev - c.t.total < SETTLE_REL * fabs(prev) || at_radius >= SETTLE_PATIENCE;
