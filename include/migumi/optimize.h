@@ -146,6 +146,13 @@ mg_status mg_slice_init_odf(mg_slice_problem *p, const mg_opt_options *o, mg_err
  * path cross (arcs tested through fine chords). */
 bool mg_slice_paths_valid(const mg_slice_problem *p, double min_len);
 
+/* The projection of a rejected step (docs/optimize.md §1.3): cut `cut`'s path rebuilt at
+ * radius r from the region it removes, erode(dilate(g, r) ∪ air, r) within a box around g
+ * and the design (air: outside every part, within r of the design). Inside every part
+ * dilate(out, r) removes what dilate(g, r) does; out has no segment shorter than 0.05 r.
+ * out->n == 0: no usable path. */
+mg_status mg_slice_rebuild_path(const mg_slice_problem *p, size_t cut, double r, mg_shape *out, mg_error *err);
+
 typedef struct mg_opt_report {
     mg_slice_terms initial;  /* at the target radii, before optimisation */
     mg_slice_terms final;    /* at the target radii, the selected iterate */

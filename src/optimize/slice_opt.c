@@ -417,6 +417,21 @@ static mg_status rebuild_path(const mg_slice_problem *p, size_t i, double r, con
     return st;
 }
 
+mg_status mg_slice_rebuild_path(const mg_slice_problem *p, size_t cut, double r, mg_shape *out, mg_error *err)
+{
+    memset(out, 0, sizeof *out);
+    if (cut >= p->ncuts)
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "slice cut %zu of %zu", cut, p->ncuts);
+    if (!(r > 0.0) || !isfinite(r))
+        return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "rebuild radius must be positive (got %g)", r);
+    mg_shape air = {0};
+    mg_status st = slice_air(p, &air, err);
+    if (st == MG_OK)
+        st = rebuild_path(p, cut, r, &air, out, err);
+    mg_shape_free(&air);
+    return st;
+}
+
 static size_t path_vertices(const mg_shape *s)
 {
     size_t n = 0;
