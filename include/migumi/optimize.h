@@ -57,7 +57,12 @@ typedef struct mg_opt_options {
     double omega;         /* coupling-region half width (mm); 0 = 1.5 r */
     double contact;       /* design contact threshold for frozen interfaces (mm); 0.3 */
     int max_halvings;     /* topology safeguard: step halvings before a step is dropped; 8 */
-    bool no_new_cuts;     /* flip stage: never add a cut to a part (default false) */
+    int rebuild_every;    /* > 0: every N iterations, rebuild the paths whose removed region
+                           * wants another topology (0, default: only on a rejected step) */
+    bool no_new_cuts;     /* flip stage (and the gradient method's seeded cuts): never add a
+                           * cut to a part (default false) */
+    bool refine;          /* flip: then the gradient losses from the result that fits, kept
+                           * when it still fits with a lower D (default false) */
     double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2
                                * entropy above which a mill-path sample's weight ramps to 0
                                * (reached at +0.4); >= 1: off (docs/optimize.md §1.3) */
@@ -141,17 +146,30 @@ mg_status mg_slice_init_odf(mg_slice_problem *p, const mg_opt_options *o, mg_err
  * path cross (arcs tested through fine chords). */
 bool mg_slice_paths_valid(const mg_slice_problem *p, double min_len);
 
+/* The projection of a rejected step (docs/optimize.md §1.3): cut `cut`'s path rebuilt at
+ * radius r from the region it removes, erode(dilate(g, r) ∪ air, r) within a box around g
+ * and the design (air: outside every part, within r of the design). Inside every part
+ * dilate(out, r) removes what dilate(g, r) does; out has no segment shorter than 0.05 r.
+ * out->n == 0: no usable path. */
+mg_status mg_slice_rebuild_path(const mg_slice_problem *p, size_t cut, double r, mg_shape *out, mg_error *err);
+
 typedef struct mg_opt_report {
     mg_slice_terms initial;  /* at the target radii, before optimisation */
     mg_slice_terms final;    /* at the target radii, the selected iterate */
     int iterations;
     int best_iter;           /* selected iterate (iterations = the one after the last step) */
-    int rejected_steps;      /* steps dropped by the topology safeguard */
+    int rejected_steps;      /* steps the topology safeguard rejected (the broken paths were rebuilt) */
     int halvings;            /* step halvings done by the safeguard */
+    int rebuilds;            /* paths rebuilt from their removed region (rejections, new topologies) */
+    double best_violation;   /* slice V (overlap + gap, mm^2, 0.25 mm grid) of the selected iterate; NAN: none */
 } mg_opt_report;
 
-/* Run AdamW with the radius schedule from the current paths; keeps the iterate with the
- * lowest boundary loss among those at the final radius (ties: lowest total loss). */
+/* Run AdamW with the radius schedule from the current paths (docs/optimize.md §1.3): the
+ * radius advances only after accepted steps once the loss has settled; a step that breaks
+ * a path (fold, crossing) makes that path be rebuilt from the region it removes
+ * (erode(dilate(g, r) ∪ air, r), the same material inside every part), and every 25
+ * iterations a path whose region wants another topology is rebuilt too. Keeps the iterate
+ * with the lowest exact slice V among those at the final radius (ties: lowest loss). */
 mg_status mg_slice_optimize(mg_slice_problem *p, const mg_opt_options *o, mg_opt_report *rep,
                             mg_error *err);
 
@@ -182,6 +200,10 @@ typedef struct mg_joint_opt_report {
     size_t bit_changes;        /* cuts given a smaller bit */
     size_t new_setups;         /* new cuts along a direction their part had no cut along */
     char fit_reason[320];      /* why it does not fit ("" when it fits) */
+    /* o->refine (flip): the gradient refinement of a result that fits */
+    bool refine_tried, refined; /* tried (the flip result fits); kept (still fits, lower D) */
+    double refine_V0, refine_D0, refine_V1, refine_D1; /* exact V, D: the flip result / the refined
+                                                        * candidate, kept or not (mm^3) */
 } mg_joint_opt_report;
 
 /* The optimisation methods. */
@@ -211,10 +233,17 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
 typedef enum mg_bench_method {
     MG_BENCH_DESIGN = 0, MG_BENCH_MO, MG_BENCH_ODF, MG_BENCH_DOGBONE, MG_BENCH_TBONE,
     MG_BENCH_OURS,       /* mg_joint_optimize with opts.init (flip by default) */
-    MG_BENCH_GRADIENT,   /* the paper's gradient method, from MO */
+    MG_BENCH_GRADIENT,   /* the paper's full gradient method: ODF initialisation at r_start r */
+    /* its ablations (paper Table 2): one component removed each */
+    MG_BENCH_GRAD_NO_S,    /* lambda_s = 0 */
+    MG_BENCH_GRAD_NO_P,    /* lambda_p = 0 */
+    MG_BENCH_GRAD_NO_OCC,  /* lambda_occ = 0 */
+    MG_BENCH_GRAD_NO_RAMP, /* r_start = 1: the target radius from the start */
+    MG_BENCH_GRAD_NO_ODF,  /* MO initialisation */
     MG_BENCH_COUNT
 } mg_bench_method;
-/* "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient". */
+/* "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient", "gradient-no-ls",
+ * "gradient-no-lp", "gradient-no-locc", "gradient-no-ramp", "gradient-no-odf". */
 const char *mg_bench_method_name(mg_bench_method m);
 
 typedef struct mg_bench_opts {
@@ -222,9 +251,11 @@ typedef struct mg_bench_opts {
     int voxels, iterations;  /* voxel grid of the metrics; AdamW iterations (0: default) */
     mg_opt_method init;      /* the method of 'ours' */
     double bit;              /* > 0: a smaller bit 'ours' may use */
+    bool refine;             /* 'ours' (flip) with the gradient refinement (o->refine) */
     bool want[MG_BENCH_COUNT];
 } mg_bench_opts;
-/* r = MG_DEFAULT_TOOL_RADIUS, tau default, 32 voxels, every method but 'gradient'. */
+/* r = MG_DEFAULT_TOOL_RADIUS, tau default, 32 voxels, every method but 'gradient' and its
+ * ablations. */
 mg_bench_opts mg_bench_opts_default(void);
 
 typedef struct mg_bench_cell {
@@ -252,7 +283,8 @@ typedef struct mg_bench_summary {
 } mg_bench_summary;
 /* Counts over the rows and medians of V, D over the evaluated joints, for method m. */
 void mg_bench_summarise(const mg_bench_row *rows, size_t n, mg_bench_method m, mg_bench_summary *s);
-/* The paper's %M, %C_tau (Table 1) and median V, D (Table 2) for a method; NAN = none. */
+/* The paper's %M, %C_tau (Table 1) and median V, D (Table 2, the ablation rows for the
+ * ablation methods) for a method; NAN = none. */
 void mg_bench_paper_values(mg_bench_method m, double *pm, double *pc, double *pv, double *pd);
 
 #ifdef __cplusplus
