@@ -111,12 +111,12 @@ static void sweep_joint(const char *path, const char *label, double r, mg_cut_mo
         size_t mc = mg_mesh_components(&m), pc = 0;
         mg_eval_part_components(&e->parts[i], -1, 0.5, &pc, &err);
         printf("%-36s %-6s %-9s %-6s %7zu tris %7.3f s  mesh %12.3f  exact %12.3f  %+.5f %%  %s  components %zu/%zu\n",
-               base, label, e->parts[i].src->name, st.method == MG_MESH_LAYERS ? "exact" : "grid", m.nt, t1 - t0,
+               base, label, e->parts[i].src->name, mg_mesh_method_name(st.method), m.nt, t1 - t0,
                ck.volume, exact, 100 * rel, ck.ok ? "closed" : "NOT CLOSED", mc, pc);
         sw->comp_ok += mc == pc;
         sw->parts++;
         sw->closed += ck.ok;
-        sw->layers += st.method == MG_MESH_LAYERS;
+        sw->layers += st.method != MG_MESH_GRID;
         sw->tris += m.nt;
         sw->secs += t1 - t0;
         sw->worst = fmax(sw->worst, fabs(rel));
@@ -200,7 +200,7 @@ static int write_scad(const char *path, double r, double tol, const char *dir)
         if (mg_eval_part_mesh(p, &o, &m, &st, &err) != MG_OK)
             return 1;
         printf("%s: migumi %s mesher %zu triangles %.4f s, volume %.3f mm^3\n", out,
-               st.method == MG_MESH_LAYERS ? "exact" : "grid", m.nt, now_s() - t0, mg_mesh_volume(&m));
+               mg_mesh_method_name(st.method), m.nt, now_s() - t0, mg_mesh_volume(&m));
         mg_mesh_free(&m);
     }
     mg_eval_free(e);

@@ -32,9 +32,12 @@ typedef struct mg_mesh {
 } mg_mesh;
 
 /* Which mesher: AUTO takes the exact layered construction where the part allows it
- * (every cut parallel to one axis along which the stock is a prism) and the grid mesher
- * elsewhere; LAYERS fails on other parts. */
-typedef enum mg_mesh_method { MG_MESH_AUTO = 0, MG_MESH_GRID, MG_MESH_LAYERS } mg_mesh_method;
+ * (every cut parallel to one axis along which the stock is a prism), else the exact
+ * face-by-face construction (cuts from any directions), and the grid mesher where
+ * neither gives a valid mesh; LAYERS and FACES fail where that mesher does not apply. */
+typedef enum mg_mesh_method { MG_MESH_AUTO = 0, MG_MESH_GRID, MG_MESH_LAYERS, MG_MESH_FACES } mg_mesh_method;
+/* "auto", "grid", "layers", "faces". */
+const char *mg_mesh_method_name(mg_mesh_method m);
 
 typedef struct mg_mesh_opts {
     mg_mesh_method method;

@@ -34,15 +34,6 @@ typedef struct level {
     size_t nci, capci;
 } level;
 
-typedef struct lctx {
-    const mg_eval_part *p;
-    mg_vec3 A, u, v;   /* assembled frame of the layers: point = x u + y v + h A */
-    double tol;
-    mg_mesh *m;
-    bool oom;
-} lctx;
-
-typedef struct tpt { double t; uint32_t vid; mg_vec2 p; } tpt;
 typedef struct tlist { tpt *a; size_t n, cap; } tlist;
 
 static void tl_push(lctx *c, tlist *l, double t, uint32_t vid, mg_vec2 p)
@@ -80,7 +71,7 @@ static uint32_t new_vertex(lctx *c, const level *L, mg_vec2 p)
     return (uint32_t)m->nv++;
 }
 
-static void add_tri(lctx *c, uint32_t a, uint32_t b, uint32_t d)
+void solid_add_tri(lctx *c, uint32_t a, uint32_t b, uint32_t d)
 {
     mg_mesh *m = c->m;
     if (a == b || b == d || a == d)
@@ -305,10 +296,10 @@ static void zip(lctx *c, const tlist *B, const tlist *T)
     while (i + 1 < B->n || j + 1 < T->n) {
         bool adv_b = j + 1 >= T->n || (i + 1 < B->n && B->a[i + 1].t <= T->a[j + 1].t);
         if (adv_b) {
-            add_tri(c, B->a[i].vid, B->a[i + 1].vid, T->a[j].vid);
+            solid_add_tri(c, B->a[i].vid, B->a[i + 1].vid, T->a[j].vid);
             i++;
         } else {
-            add_tri(c, B->a[i].vid, T->a[j + 1].vid, T->a[j].vid);
+            solid_add_tri(c, B->a[i].vid, T->a[j + 1].vid, T->a[j].vid);
             j++;
         }
     }
@@ -332,8 +323,6 @@ static void walls(lctx *c, const mg_shape *S, level *lo, level *hi, bool *bad)
 }
 
 /* ---------------------------------------------------------------- caps */
-
-typedef struct poly { tpt *a; size_t n, cap; double area; int parent; } poly;
 
 static void loop_polygon(lctx *c, level *L, const mg_loop *lp, poly *out)
 {
@@ -514,9 +503,9 @@ static bool ear_clip(lctx *c, const poly *P, bool flip)
         }
         if (ear) {
             if (flip)
-                add_tri(c, P->a[b].vid, P->a[cur].vid, P->a[a].vid);
+                solid_add_tri(c, P->a[b].vid, P->a[cur].vid, P->a[a].vid);
             else
-                add_tri(c, P->a[a].vid, P->a[cur].vid, P->a[b].vid);
+                solid_add_tri(c, P->a[a].vid, P->a[cur].vid, P->a[b].vid);
             nx[a] = b;
             pv[b] = a;
             left--;
@@ -534,9 +523,9 @@ static bool ear_clip(lctx *c, const poly *P, bool flip)
         size_t a = pv[cur], b = nx[cur];
         if (tri2(P->a[a].p, P->a[cur].p, P->a[b].p) > 1e-12) {
             if (flip)
-                add_tri(c, P->a[b].vid, P->a[cur].vid, P->a[a].vid);
+                solid_add_tri(c, P->a[b].vid, P->a[cur].vid, P->a[a].vid);
             else
-                add_tri(c, P->a[a].vid, P->a[cur].vid, P->a[b].vid);
+                solid_add_tri(c, P->a[a].vid, P->a[cur].vid, P->a[b].vid);
         } else {
             ok = false;
         }
@@ -546,25 +535,18 @@ static bool ear_clip(lctx *c, const poly *P, bool flip)
     return ok;
 }
 
-/* Triangulate shape s at level L; facing -A when flip. */
-static bool cap(lctx *c, level *L, const mg_shape *s, bool flip)
+/* Triangulate the loops P[0..n) of one planar face (outer loops counter-clockwise, holes
+ * clockwise, 2D points with vertex ids): holes bridged into their outer loop, then ear
+ * clipping. flip: emit reversed. */
+bool solid_cap_polys(lctx *c, poly *P, size_t n, bool flip)
 {
-    if (s->n == 0)
-        return true;
-    poly *P = calloc(s->n, sizeof *P);
-    if (!P) {
-        c->oom = true;
-        return false;
-    }
-    for (size_t l = 0; l < s->n; l++)
-        loop_polygon(c, L, &s->loops[l], &P[l]);
     bool ok = !c->oom;
     /* parent of each hole: the smallest outer loop holding one of its free vertices */
-    for (size_t h = 0; h < s->n && ok; h++) {
+    for (size_t h = 0; h < n && ok; h++) {
         if (P[h].area >= 0)
             continue;
         double best = INFINITY;
-        for (size_t o = 0; o < s->n; o++) {
+        for (size_t o = 0; o < n; o++) {
             if (P[o].area <= 0 || P[o].area >= best)
                 continue;
             for (size_t k = 0; k < P[h].n; k++) {
@@ -580,12 +562,12 @@ static bool cap(lctx *c, level *L, const mg_shape *s, bool flip)
         if (P[h].parent < 0)
             ok = false;
     }
-    for (size_t o = 0; o < s->n && ok; o++) {
+    for (size_t o = 0; o < n && ok; o++) {
         if (P[o].area <= 0)
             continue;
         /* holes of o, bridged nearest first */
         size_t nh = 0;
-        for (size_t h = 0; h < s->n; h++)
+        for (size_t h = 0; h < n; h++)
             if (P[h].parent == (int)o)
                 nh++;
         poly *H = calloc(nh ? nh : 1, sizeof *H);
@@ -595,7 +577,7 @@ static bool cap(lctx *c, level *L, const mg_shape *s, bool flip)
             break;
         }
         nh = 0;
-        for (size_t h = 0; h < s->n; h++)
+        for (size_t h = 0; h < n; h++)
             if (P[h].parent == (int)o)
                 H[nh++] = P[h];
         for (size_t h = 0; h < nh && ok; h++)
@@ -604,6 +586,22 @@ static bool cap(lctx *c, level *L, const mg_shape *s, bool flip)
         if (ok)
             ok = ear_clip(c, &P[o], flip);
     }
+    return ok && !c->oom;
+}
+
+/* Triangulate shape s at level L; facing -A when flip. */
+static bool cap(lctx *c, level *L, const mg_shape *s, bool flip)
+{
+    if (s->n == 0)
+        return true;
+    poly *P = calloc(s->n, sizeof *P);
+    if (!P) {
+        c->oom = true;
+        return false;
+    }
+    for (size_t l = 0; l < s->n; l++)
+        loop_polygon(c, L, &s->loops[l], &P[l]);
+    bool ok = !c->oom && solid_cap_polys(c, P, s->n, flip);
     for (size_t l = 0; l < s->n; l++)
         free(P[l].a);
     free(P);

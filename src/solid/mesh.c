@@ -892,31 +892,60 @@ static mg_status mesh_build(const mg_eval_part *part, const mg_mesh_opts *o, mg_
     return MG_OK;
 }
 
+const char *mg_mesh_method_name(mg_mesh_method m)
+{
+    switch (m) {
+    case MG_MESH_GRID: return "grid";
+    case MG_MESH_LAYERS: return "layers";
+    case MG_MESH_FACES: return "faces";
+    default: return "auto";
+    }
+}
+
+/* One exact mesher; *done when it produced a valid mesh (out is empty otherwise). */
+static mg_status try_exact(const mg_eval_part *p, mg_mesh_method which, double tol, mg_mesh *out, bool *done,
+                           mg_error *err)
+{
+    mg_status st = which == MG_MESH_LAYERS ? solid_layers_mesh(p, tol, out, done, err)
+                                           : solid_faces_mesh(p, tol, out, done, err);
+    if (st == MG_OK && *done) {
+        mg_mesh_check chk;
+        mg_mesh_validate(out, &chk);
+        *done = chk.ok;
+    }
+    if (!*done) {
+        mg_mesh_free(out);
+        mg_mesh_init(out);
+    }
+    return st;
+}
+
 mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mesh *out,
                              mg_mesh_stats *stats, mg_error *err)
 {
     mg_mesh_method method = o ? o->method : MG_MESH_AUTO;
+    double tol = o && o->tolerance > 0 ? o->tolerance : 0.01;
     mg_status st = MG_OK;
     mg_mesh_init(out);
     bool done = false;
-    if (method != MG_MESH_GRID) {
-        st = solid_layers_mesh(p, o && o->tolerance > 0 ? o->tolerance : 0.01, out, &done, err);
-        if (st == MG_OK && done) {
-            mg_mesh_check chk;
-            mg_mesh_validate(out, &chk);
-            done = chk.ok;
-        }
+    mg_mesh_method used = MG_MESH_GRID;
+    mg_vec3 axis;
+    if (method == MG_MESH_LAYERS || (method == MG_MESH_AUTO && solid_layers_axis(p, &axis))) {
+        st = try_exact(p, MG_MESH_LAYERS, tol, out, &done, err);
+        used = MG_MESH_LAYERS;
         if (st == MG_OK && !done && method == MG_MESH_LAYERS)
             st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s' is not a stack of extrusions along one axis",
                          p->src->name);
-        if (st == MG_OK && done && stats) {
-            memset(stats, 0, sizeof *stats);
-            stats->method = MG_MESH_LAYERS;
-        }
-        if (!done) {
-            mg_mesh_free(out);
-            mg_mesh_init(out);
-        }
+    }
+    if (st == MG_OK && !done && (method == MG_MESH_FACES || method == MG_MESH_AUTO)) {
+        st = try_exact(p, MG_MESH_FACES, tol, out, &done, err);
+        used = MG_MESH_FACES;
+        if (st == MG_OK && !done && method == MG_MESH_FACES)
+            st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s': the exact face mesher failed", p->src->name);
+    }
+    if (st == MG_OK && done && stats) {
+        memset(stats, 0, sizeof *stats);
+        stats->method = used;
     }
     if (st == MG_OK && !done) {
         st = mesh_build(p, o, out, stats, err);
