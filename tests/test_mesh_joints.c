@@ -7,12 +7,12 @@
  *    regions of consecutive sections that overlap joined; exact where every prism is
  *    parallel to the axis, else sections at the given pitch);
  *  - faces on the surface: |signed distance| <= the chord tolerance at 7 points of every
- *    triangle of an exactly meshed (layered) part;
- *  - the overlap of two parts' meshes by ray parity (vertical rays through the meshes
- *    alone) against the exact slice-wise overlap of `migumi check` (mg_coupling_compute).
- * Every joint at r = 0 and 3.175 mm for the parts meshed exactly (cheap); the grid
- * fallback on one joint, optimised joints (as written) on two; bench/mesh_bench --all
- * runs the full 30 joints x 3 variants. */
+ *    triangle, for both exact meshers (layers, faces);
+ *  - the overlap of two parts' meshes by ray parity (rays through the meshes alone)
+ *    against the exact slice-wise overlap of `migumi check` (mg_coupling_compute).
+ * Every joint at r = 0 and 3.175 mm, every part meshed exactly; the grid mesher forced on
+ * one joint, optimised joints (as written) on two; bench/mesh_bench --all runs the full
+ * 30 joints x 3 variants. */
 #include <stdarg.h>
 #include <stddef.h>
 #include <stdint.h>
@@ -169,8 +169,9 @@ static mg_joint *load(const char *rel)
     return j;
 }
 
-/* Mesh part p and check it; returns the mesh volume. methods: which meshers to accept. */
-static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_opts *o, bool want_layers,
+/* Mesh part p and check it; returns the mesh volume. want_exact: fail unless an exact
+ * mesher (layers or faces) made it; faces: check the faces' distance to the surface. */
+static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_opts *o, bool want_exact,
                          bool faces, double comp_pitch, mg_mesh *keep)
 {
     mg_mesh m;
@@ -179,10 +180,8 @@ static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_
     mg_error err;
     if (mg_eval_part_mesh(p, o, &m, &st, &err) != MG_OK)
         fail_msg("%s %s: %s", what, p->src->name, err.msg);
-    if (want_layers && st.method != MG_MESH_LAYERS) {
-        mg_mesh_free(&m);
-        return NAN;
-    }
+    if (want_exact && st.method == MG_MESH_GRID)
+        fail_msg("%s %s: meshed on the grid, not exactly", what, p->src->name);
     mg_mesh_check ck;
     mg_mesh_validate(&m, &ck);
     if (!ck.ok)
@@ -222,8 +221,8 @@ static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_
     return ck.volume;
 }
 
-/* Every joint, r = 0 and 3.175 (opened cuts): parts meshed exactly. */
-static void test_layered_joints(void **state)
+/* Every joint, r = 0 and 3.175 (opened cuts): every part meshed exactly. */
+static void test_exact_joints(void **state)
 {
     (void)state;
     char dir[1024];
@@ -247,16 +246,15 @@ static void test_layered_joints(void **state)
             char what[700];
             snprintf(what, sizeof what, "%s r=%g", de->d_name, radii[k]);
             mg_mesh_opts o = {0};
-            for (size_t i = 0; i < e->nparts; i++)
-                if (!isnan(check_part(what, &e->parts[i], &o, true, false, 0.5, NULL)))
-                    nparts++;
+            for (size_t i = 0; i < e->nparts; i++, nparts++)
+                check_part(what, &e->parts[i], &o, true, false, 0.5, NULL);
             mg_eval_free(e);
         }
         mg_joint_free(j);
     }
     closedir(d);
     print_message("%zu parts meshed exactly and checked\n", nparts);
-    assert_true(nparts >= 75); /* 78 of the reworked dataset (#16 gave several joints cuts from three directions) */
+    assert_true(nparts >= 120); /* 30 joints, 2 to 4 parts each, 2 radii */
 }
 
 /* At r = 0 (planar faces only) an exactly meshed part has no vertex that the outline
@@ -319,47 +317,71 @@ static void test_minimal_planar(void **state)
     }
 }
 
-/* Faces within the chord tolerance of the surface, at two tolerances. */
+/* Faces within the chord tolerance of the surface, at three tolerances: a layered joint
+ * and two joints with cuts from several directions (one of them oblique). */
 static void test_faces_on_surface(void **state)
 {
     (void)state;
-    mg_joint *j = load("joints/koshikake-ari-tsugi.mxg");
-    mg_eval *e = NULL;
-    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
-    const double tols[2] = {0.01, 0.002};
-    for (int k = 0; k < 2; k++) {
-        mg_mesh_opts o = {.tolerance = tols[k]};
-        for (size_t i = 0; i < e->nparts; i++)
-            assert_false(isnan(check_part("koshikake-ari-tsugi", &e->parts[i], &o, true, true, 0, NULL)));
+    const char *files[3] = {"joints/koshikake-ari-tsugi.mxg", "joints/kanawa-tsugi.mxg", "joints/shiho-ari-tsugi.mxg"};
+    const mg_mesh_method want[3] = {MG_MESH_LAYERS, MG_MESH_FACES, MG_MESH_FACES};
+    for (int f = 0; f < 3; f++) {
+        mg_joint *j = load(files[f]);
+        mg_eval *e = NULL;
+        assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+        const double tols[3] = {0.05, 0.01, 0.002};
+        for (int k = 0; k < 3; k++) {
+            mg_mesh_opts o = {.tolerance = tols[k]};
+            for (size_t i = 0; i < e->nparts; i++) {
+                check_part(files[f], &e->parts[i], &o, true, true, 0, NULL);
+                mg_mesh m;
+                mg_mesh_stats st;
+                assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
+                mg_mesh_free(&m);
+                if (e->parts[i].src->ncuts > 0 && st.method != want[f])
+                    fail_msg("%s %s: meshed by %s", files[f], e->parts[i].src->name, mg_mesh_method_name(st.method));
+            }
+        }
+        mg_eval_free(e);
+        mg_joint_free(j);
     }
-    mg_eval_free(e);
-    mg_joint_free(j);
 }
 
-/* kanawa-tsugi's members (the layered version of tests/data/mesh) are one part turned 180
- * degrees. */
+/* kanawa-tsugi's members are one part turned 180 degrees: in the layered version of
+ * tests/data/mesh and in the current one (cuts from three directions); so are
+ * shingiri-daimochi-tsugi's and daimochi-tsugi's. */
 static void test_mirror_parts(void **state)
 {
     (void)state;
-    mg_joint *j = load("tests/data/mesh/kanawa-tsugi-v1.mxg");
-    mg_eval *e = NULL;
-    assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
-    mg_mesh_opts o = {0};
-    double a = check_part("kanawa-tsugi", &e->parts[0], &o, false, false, 0.25, NULL);
-    double b = check_part("kanawa-tsugi", &e->parts[1], &o, false, false, 0.25, NULL);
-    if (!(fabs(a - b) <= 1e-4 * a))
-        fail_msg("kanawa-tsugi: left %.4f, right %.4f mm^3", a, b);
-    /* each member keeps the 2.7 mm^3 sliver at its tip (x > 13.8, y > 95.7 for left) */
-    for (size_t i = 0; i < 2; i++) {
-        size_t n = 0;
-        assert_int_equal(mg_eval_part_components(&e->parts[i], -1, 0, &n, NULL), MG_OK);
-        assert_int_equal(n, 2);
+    const char *files[4] = {"tests/data/mesh/kanawa-tsugi-v1.mxg", "joints/kanawa-tsugi.mxg",
+                            "joints/shingiri-daimochi-tsugi.mxg", "joints/daimochi-tsugi.mxg"};
+    const char *pair[4][2] = {{"left", "right"}, {"left", "right"}, {"left", "right"}, {"lower", "upper"}};
+    for (int f = 0; f < 4; f++) {
+        mg_joint *j = load(files[f]);
+        mg_eval *e = NULL;
+        assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+        mg_mesh_opts o = {0};
+        double v[2] = {NAN, NAN};
+        for (size_t i = 0; i < e->nparts; i++)
+            for (int k = 0; k < 2; k++)
+                if (!strcmp(e->parts[i].src->name, pair[f][k]))
+                    v[k] = check_part(files[f], &e->parts[i], &o, true, false, 0.25, NULL);
+        if (!(fabs(v[0] - v[1]) <= 1e-4 * v[0]))
+            fail_msg("%s: %s %.4f, %s %.4f mm^3", files[f], pair[f][0], v[0], pair[f][1], v[1]);
+        if (f == 0) {
+            /* each member keeps the 2.7 mm^3 sliver at its tip (x > 13.8, y > 95.7 for left) */
+            for (size_t i = 0; i < 2; i++) {
+                size_t n = 0;
+                assert_int_equal(mg_eval_part_components(&e->parts[i], -1, 0, &n, NULL), MG_OK);
+                assert_int_equal(n, 2);
+            }
+        }
+        mg_eval_free(e);
+        mg_joint_free(j);
     }
-    mg_eval_free(e);
-    mg_joint_free(j);
 }
 
-/* The grid mesher where cuts come from several directions (isuka-tsugi's upper part). */
+/* The meshers on isuka-tsugi (upper part: cuts from several directions): the exact face
+ * mesher by default, the grid mesher when asked for, and the same volume. */
 static void test_grid_fallback(void **state)
 {
     (void)state;
@@ -367,17 +389,24 @@ static void test_grid_fallback(void **state)
     mg_eval *e = NULL;
     assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
     mg_mesh_opts o = {0};
-    size_t grid = 0;
+    size_t faces = 0;
     for (size_t i = 0; i < e->nparts; i++) {
         mg_mesh_stats st;
         mg_mesh m;
         mg_mesh_init(&m);
         assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
         mg_mesh_free(&m);
-        grid += st.method == MG_MESH_GRID;
-        check_part("isuka-tsugi", &e->parts[i], &o, false, false, 0.25, NULL);
+        faces += st.method == MG_MESH_FACES;
+        double a = check_part("isuka-tsugi", &e->parts[i], &o, true, false, 0.25, NULL);
+        mg_mesh_opts g = {.method = MG_MESH_GRID};
+        assert_int_equal(mg_eval_part_mesh(&e->parts[i], &g, &m, &st, NULL), MG_OK);
+        mg_mesh_free(&m);
+        assert_int_equal(st.method, MG_MESH_GRID);
+        double b = check_part("isuka-tsugi (grid)", &e->parts[i], &g, false, false, 0.25, NULL);
+        if (!(fabs(a - b) <= 5e-4 * a))
+            fail_msg("isuka-tsugi %s: exact mesh %.4f, grid %.4f mm^3", e->parts[i].src->name, a, b);
     }
-    assert_int_equal(grid, 1);
+    assert_int_equal(faces, 1);
     /* forcing the layered mesher on that part is an error, not a wrong mesh */
     o.method = MG_MESH_LAYERS;
     mg_mesh m;
@@ -413,9 +442,9 @@ static void test_optimised(void **state)
 static void test_overlap_vs_check(void **state)
 {
     (void)state;
-    const char *files[3] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg",
-                             "tests/data/mesh/kanawa-tsugi-v1.mxg"};
-    for (int f = 0; f < 3; f++) {
+    const char *files[4] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg",
+                             "tests/data/mesh/kanawa-tsugi-v1.mxg", "joints/kanawa-tsugi.mxg"};
+    for (int f = 0; f < 4; f++) {
         mg_joint *j = load(files[f]);
         mg_eval *e = NULL, *d = NULL;
         mg_error err;
@@ -428,7 +457,7 @@ static void test_overlap_vs_check(void **state)
         assert_non_null(m);
         mg_mesh_opts o = {0};
         for (size_t i = 0; i < e->nparts; i++)
-            check_part(files[f], &e->parts[i], &o, false, false, 0, &m[i]);
+            check_part(files[f], &e->parts[i], &o, true, false, 0, &m[i]);
         double exact = 0, rays = 0;
         for (size_t k = 0; k < cp.npairs; k++) {
             exact += cp.pairs[k].overlap;
@@ -484,7 +513,7 @@ int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_exact_volume),
-        cmocka_unit_test(test_layered_joints),
+        cmocka_unit_test(test_exact_joints),
         cmocka_unit_test(test_faces_on_surface),
         cmocka_unit_test(test_minimal_planar),
         cmocka_unit_test(test_mirror_parts),
