@@ -421,6 +421,34 @@ static void test_grid_fallback(void **state)
     mg_joint_free(j);
 }
 
+/* The face mesher on a cylinder and boxes cut from several directions (one oblique), at
+ * three radii: exact, closed, on the surface, the model's components (4, 4, 1 for
+ * 'split': the slot and the ring cut close up at r = 3.175). */
+static void test_several_directions(void **state)
+{
+    (void)state;
+    mg_joint *j = load("tests/data/mesh/several-directions.mxg");
+    const double radii[3] = {0, 0.5, 3.175};
+    for (int k = 0; k < 3; k++) {
+        mg_eval *e = NULL;
+        assert_int_equal(mg_eval_new(j, radii[k], MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+        mg_mesh_opts o = {0};
+        for (size_t i = 0; i < e->nparts; i++) {
+            mg_mesh m;
+            mg_mesh_stats st;
+            check_part("several-directions", &e->parts[i], &o, true, true, 0.25, &m);
+            if (!strcmp(e->parts[i].src->name, "split"))
+                assert_int_equal(mg_mesh_components(&m), k < 2 ? 4 : 1);
+            mg_mesh_free(&m);
+            assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
+            assert_int_equal(st.method, MG_MESH_FACES);
+            mg_mesh_free(&m);
+        }
+        mg_eval_free(e);
+    }
+    mg_joint_free(j);
+}
+
 /* Optimised joints (migumi optimize -r 3.175), cuts milled as written. */
 static void test_optimised(void **state)
 {
@@ -518,6 +546,7 @@ int main(void)
         cmocka_unit_test(test_minimal_planar),
         cmocka_unit_test(test_mirror_parts),
         cmocka_unit_test(test_grid_fallback),
+        cmocka_unit_test(test_several_directions),
         cmocka_unit_test(test_optimised),
         cmocka_unit_test(test_overlap_vs_check),
     };
