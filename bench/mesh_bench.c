@@ -4,12 +4,14 @@
  *        mesh_bench --all JOINTS_DIR [OPT_DIR]
  *   every joint at r = 0 and 3.175 (opened cuts) and, with OPT_DIR holding the output of
  *   `migumi optimize J -r 3.175 -o OPT_DIR/<name>.mxg`, optimised (cuts as written): per
- *   part the mesher used, triangles, time, closedness, mesh vs exact volume and mesh vs
- *   model components (mg_eval_part_components, sections at most 0.5 mm apart).
+ *   part the mesher used (layers, faces or grid), triangles, CPU time, closedness, mesh vs
+ *   exact volume and mesh vs model components (mg_eval_part_components, sections at most
+ *   0.5 mm apart); parts of equal exact volume (mirror copies) compared with each other.
  *        mesh_bench --scad FILE.mxg RADIUS TOL OUTDIR
  *   writes OUTDIR/<part>.scad: the same parts as OpenSCAD CSG (stock minus the opened cut
  *   profiles linearly extruded, arcs flattened to chord error TOL) for comparing with
- *   `openscad -o part.stl part.scad`; prints this mesher's triangles and time per part.
+ *   `openscad -o part.stl part.scad`; prints this mesher's triangles and CPU time per part
+ *   at tolerance TOL / 0.6 (the same chord sagitta TOL: migumi's arcs have sagitta 0.6 T).
  * The error is max |distance bound| over 7 points per triangle (vertices, edge midpoints,
  * centroid): every vertex is on the exact surface by construction, so this measures the
  * chord error of the facets. */
@@ -79,7 +81,7 @@ static const char PEG[] =
     "  cut pocket {\n    plane origin [20, 20, 20] normal [0, 0, 1]\n    depth 10\n    profile rect([16, 16])\n  }\n}\n"
     "part peg {\n  stock box(min = [12, 12, 10], max = [28, 28, 40])\n}\n";
 
-typedef struct sweep { size_t parts, closed, layers, tris, comp_ok; double worst, secs; } sweep;
+typedef struct sweep { size_t parts, closed, layers, tris, comp_ok, pairs; double worst, secs, pair_worst; } sweep;
 
 static void sweep_joint(const char *path, const char *label, double r, mg_cut_mode mode, sweep *sw)
 {
@@ -93,13 +95,14 @@ static void sweep_joint(const char *path, const char *label, double r, mg_cut_mo
     }
     const char *base = strrchr(path, '/');
     base = base ? base + 1 : path;
+    double vm[64], vx[64];
     for (size_t i = 0; i < e->nparts; i++) {
         mg_mesh m;
         mg_mesh_stats st;
         mg_mesh_opts o = {0};
-        double t0 = now_s();
+        double t0 = cpu_s();
         mg_status ms = mg_eval_part_mesh(&e->parts[i], &o, &m, &st, &err);
-        double t1 = now_s(), exact = NAN;
+        double t1 = cpu_s(), exact = NAN;
         if (ms != MG_OK) {
             printf("%-36s %-6s %-9s mesh error: %s\n", base, label, e->parts[i].src->name, err.msg);
             continue;
@@ -110,7 +113,7 @@ static void sweep_joint(const char *path, const char *label, double r, mg_cut_mo
         double rel = (ck.volume - exact) / exact;
         size_t mc = mg_mesh_components(&m), pc = 0;
         mg_eval_part_components(&e->parts[i], -1, 0.5, &pc, &err);
-        printf("%-36s %-6s %-9s %-6s %7zu tris %7.3f s  mesh %12.3f  exact %12.3f  %+.5f %%  %s  components %zu/%zu\n",
+        printf("%-36s %-6s %-9s %-6s %7zu tris %7.3f cpu-s  mesh %12.3f  exact %12.3f  %+.5f %%  %s  components %zu/%zu\n",
                base, label, e->parts[i].src->name, mg_mesh_method_name(st.method), m.nt, t1 - t0,
                ck.volume, exact, 100 * rel, ck.ok ? "closed" : "NOT CLOSED", mc, pc);
         sw->comp_ok += mc == pc;
@@ -120,8 +123,23 @@ static void sweep_joint(const char *path, const char *label, double r, mg_cut_mo
         sw->tris += m.nt;
         sw->secs += t1 - t0;
         sw->worst = fmax(sw->worst, fabs(rel));
+        if (i < 64) {
+            vm[i] = ck.volume;
+            vx[i] = exact;
+        }
         mg_mesh_free(&m);
     }
+    /* parts of equal exact volume (mirror or rotated copies, e.g. kanawa's members):
+     * their mesh volumes should agree too */
+    for (size_t a = 0; a < e->nparts && a < 64; a++)
+        for (size_t b = a + 1; b < e->nparts && b < 64; b++)
+            if (fabs(vx[a] - vx[b]) <= 1e-7 * vx[a]) {
+                double d = fabs(vm[a] - vm[b]) / vx[a];
+                printf("%-36s %-6s %s = %s (equal exact volumes): meshes differ by %.6f %%\n", base, label,
+                       e->parts[a].src->name, e->parts[b].src->name, 100 * d);
+                sw->pairs++;
+                sw->pair_worst = fmax(sw->pair_worst, d);
+            }
     mg_eval_free(e);
     mg_joint_free(j);
 }
@@ -195,12 +213,13 @@ static int write_scad(const char *path, double r, double tol, const char *dir)
         fclose(f);
         mg_mesh m;
         mg_mesh_stats st;
-        mg_mesh_opts o = {.tolerance = tol};
-        double t0 = now_s();
+        /* the same chord sagitta: migumi's arc grid has sagitta <= 0.6 T */
+        mg_mesh_opts o = {.tolerance = tol / 0.6};
+        double t0 = cpu_s();
         if (mg_eval_part_mesh(p, &o, &m, &st, &err) != MG_OK)
             return 1;
-        printf("%s: migumi %s mesher %zu triangles %.4f s, volume %.3f mm^3\n", out,
-               mg_mesh_method_name(st.method), m.nt, now_s() - t0, mg_mesh_volume(&m));
+        printf("%s: migumi %s mesher (T = %g) %zu triangles %.4f cpu-s, volume %.3f mm^3\n", out,
+               mg_mesh_method_name(st.method), o.tolerance, m.nt, cpu_s() - t0, mg_mesh_volume(&m));
         mg_mesh_free(&m);
     }
     mg_eval_free(e);
@@ -243,9 +262,9 @@ static int sweep_all(const char *dir, const char *optdir)
     for (int v = 0; v < 3; v++)
         if (sw[v].parts)
             printf("summary %-6s: %zu parts, %zu closed, %zu with the model's components, %zu exact / %zu grid, "
-                   "%zu triangles, %.2f s, worst volume error %.5f %%\n",
+                   "%zu triangles, %.2f cpu-s, worst volume error %.5f %%, %zu equal-volume pairs within %.6f %%\n",
                    labels[v], sw[v].parts, sw[v].closed, sw[v].comp_ok, sw[v].layers, sw[v].parts - sw[v].layers,
-                   sw[v].tris, sw[v].secs, 100 * sw[v].worst);
+                   sw[v].tris, sw[v].secs, 100 * sw[v].worst, sw[v].pairs, 100 * sw[v].pair_worst);
     return 0;
 }
 

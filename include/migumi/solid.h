@@ -3,12 +3,14 @@
  *
  * Meshing (see docs/solid.md): parts that are stacks of extrusions along one axis (every
  * cut parallel to it) are meshed exactly from the evaluator's exact sections (planar
- * faces exact, arcs as chords within the tolerance). Other parts use a
- * feature-preserving surface extraction on a regular grid driven by the signed distance: vertices on grid edges at the exact
- * surface crossing, one vertex per surface patch of a cell at the solution of a
- * mass-point regularised QEF built from exact normals, fan triangulation of each patch
- * and edge flips across sharp features. The output is always a closed, consistently
- * oriented 2-manifold. */
+ * faces exact, arcs as chords within the tolerance); other parts exactly face by face
+ * (prisms made polyhedra with chords within the tolerance, each face plane's one-sided
+ * sections as exact 2D polygons). A fallback, and an option: a feature-preserving
+ * surface extraction on a regular grid driven by the signed distance (vertices on grid
+ * edges at the exact surface crossing, one vertex per surface patch of a cell at the
+ * solution of a mass-point regularised QEF built from exact normals, fan triangulation of
+ * each patch and edge flips across sharp features). The output is always a closed,
+ * consistently oriented 2-manifold. */
 #ifndef MIGUMI_SOLID_H
 #define MIGUMI_SOLID_H
 
