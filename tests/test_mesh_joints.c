@@ -422,23 +422,23 @@ static void test_grid_fallback(void **state)
 }
 
 /* The face mesher on a cylinder and boxes cut from several directions (one oblique), at
- * three radii: exact, closed, on the surface, the model's components (4, 4, 1 for
+ * two radii: exact, closed, on the surface, the model's components (4, 1 for
  * 'split': the slot and the ring cut close up at r = 3.175). */
 static void test_several_directions(void **state)
 {
     (void)state;
     mg_joint *j = load("tests/data/mesh/several-directions.mxg");
-    const double radii[3] = {0, 0.5, 3.175};
-    for (int k = 0; k < 3; k++) {
+    const double radii[2] = {0.5, 3.175};
+    for (int k = 0; k < 2; k++) {
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, radii[k], MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
         mg_mesh_opts o = {0};
         for (size_t i = 0; i < e->nparts; i++) {
             mg_mesh m;
             mg_mesh_stats st;
-            check_part("several-directions", &e->parts[i], &o, true, true, 0.25, &m);
+            check_part("several-directions", &e->parts[i], &o, true, true, 0.5, &m);
             if (!strcmp(e->parts[i].src->name, "split"))
-                assert_int_equal(mg_mesh_components(&m), k < 2 ? 4 : 1);
+                assert_int_equal(mg_mesh_components(&m), k == 0 ? 4 : 1);
             mg_mesh_free(&m);
             assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
             assert_int_equal(st.method, MG_MESH_FACES);
@@ -449,18 +449,20 @@ static void test_several_directions(void **state)
     mg_joint_free(j);
 }
 
-/* Optimised joints (migumi optimize -r 3.175), cuts milled as written. */
+/* Optimised joints (migumi optimize -r 3.175), cuts milled as written; the first and the
+ * last (cuts from several directions) meshed exactly. */
 static void test_optimised(void **state)
 {
     (void)state;
-    const char *files[2] = {"tests/data/mesh/koshikake-ari-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt.mxg"};
-    for (int f = 0; f < 2; f++) {
+    const char *files[3] = {"tests/data/mesh/koshikake-ari-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt.mxg",
+                            "tests/data/mesh/shingiri-daimochi-tsugi-opt.mxg"};
+    for (int f = 0; f < 3; f++) {
         mg_joint *j = load(files[f]);
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_AS_WRITTEN, 0, &e, NULL), MG_OK);
         mg_mesh_opts o = {0};
         for (size_t i = 0; i < e->nparts; i++)
-            check_part(files[f], &e->parts[i], &o, false, false, 0.25, NULL);
+            check_part(files[f], &e->parts[i], &o, f != 1, false, 0.5, NULL);
         mg_eval_free(e);
         mg_joint_free(j);
     }

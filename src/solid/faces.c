@@ -655,6 +655,23 @@ static size_t split_pass(fctx *f)
     return oom ? SIZE_MAX : splits;
 }
 
+/* Drop triangles of (near) zero area: three points on a line, from faces meeting at a
+ * grazing angle. The edges they leave are split like T-junctions. */
+static void drop_flat(mg_mesh *m)
+{
+    size_t k = 0;
+    for (size_t t = 0; t < m->nt; t++) {
+        const uint32_t *x = m->t + 3 * t;
+        mg_vec3 p[3];
+        for (int i = 0; i < 3; i++)
+            p[i] = (mg_vec3){m->v[3 * x[i]], m->v[3 * x[i] + 1], m->v[3 * x[i] + 2]};
+        if (!(mg_v3_len(mg_v3_cross(mg_v3_sub(p[1], p[0]), mg_v3_sub(p[2], p[0]))) > 1e-11))
+            continue;
+        memmove(m->t + 3 * k++, x, 3 * sizeof *x);
+    }
+    m->nt = k;
+}
+
 /* ---------------------------------------------------------------- driver */
 
 static mg_status part_faces(fctx *f, const fplane *pl, size_t npl, bool *bad, mg_error *err)
@@ -724,6 +741,8 @@ mg_status solid_faces_mesh(const mg_eval_part *p, double tol, mg_mesh *out, bool
         f.c.oom = true;
     if (!st && !f.c.oom)
         st = part_faces(&f, pl, npl, &bad, err);
+    if (!st && !bad && !f.c.oom)
+        drop_flat(out);
     for (int pass = 0; pass < 32 && !st && !bad && !f.c.oom; pass++) {
         size_t k = split_pass(&f);
         if (k == SIZE_MAX)
