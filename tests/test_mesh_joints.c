@@ -449,20 +449,20 @@ static void test_several_directions(void **state)
     mg_joint_free(j);
 }
 
-/* Optimised joints (migumi optimize -r 3.175), cuts milled as written; the first and the
- * last (cuts from several directions) meshed exactly. */
+/* Optimised joints (migumi optimize -r 3.175), cuts milled as written, meshed exactly (the
+ * last two have cuts from several directions). */
 static void test_optimised(void **state)
 {
     (void)state;
-    const char *files[3] = {"tests/data/mesh/koshikake-ari-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt.mxg",
-                            "tests/data/mesh/shingiri-daimochi-tsugi-opt.mxg"};
-    for (int f = 0; f < 3; f++) {
+    const char *files[4] = {"tests/data/mesh/koshikake-ari-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt.mxg",
+                            "tests/data/mesh/shingiri-daimochi-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt-3dir.mxg"};
+    for (int f = 0; f < 4; f++) {
         mg_joint *j = load(files[f]);
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_AS_WRITTEN, 0, &e, NULL), MG_OK);
         mg_mesh_opts o = {0};
         for (size_t i = 0; i < e->nparts; i++)
-            check_part(files[f], &e->parts[i], &o, f != 1, false, 0.5, NULL);
+            check_part(files[f], &e->parts[i], &o, true, false, 0.5, NULL);
         mg_eval_free(e);
         mg_joint_free(j);
     }

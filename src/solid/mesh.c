@@ -937,12 +937,16 @@ mg_status mg_eval_part_mesh(const mg_eval_part *p, const mg_mesh_opts *o, mg_mes
             st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s' is not a stack of extrusions along one axis",
                          p->src->name);
     }
-    if (st == MG_OK && !done && (method == MG_MESH_FACES || method == MG_MESH_AUTO)) {
-        st = try_exact(p, MG_MESH_FACES, tol, out, &done, err);
+    /* The face mesher's chords lie on one angular grid per circle: where chords of two
+     * tangent arcs happen to touch, the polyhedral model is not manifold. A finer grid
+     * (still within the tolerance) moves them apart. */
+    static const double retry[3] = {1, 0.9, 0.8};
+    for (int k = 0; k < 3 && st == MG_OK && !done && (method == MG_MESH_FACES || method == MG_MESH_AUTO); k++) {
+        st = try_exact(p, MG_MESH_FACES, tol * retry[k], out, &done, err);
         used = MG_MESH_FACES;
-        if (st == MG_OK && !done && method == MG_MESH_FACES)
-            st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s': the exact face mesher failed", p->src->name);
     }
+    if (st == MG_OK && !done && method == MG_MESH_FACES)
+        st = mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "part '%s': the exact face mesher failed", p->src->name);
     if (st == MG_OK && done && stats) {
         memset(stats, 0, sizeof *stats);
         stats->method = used;
