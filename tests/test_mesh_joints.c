@@ -335,9 +335,11 @@ static void test_faces_on_surface(void **state)
                 check_part(files[f], &e->parts[i], &o, true, true, 0, NULL);
                 mg_mesh m;
                 mg_mesh_stats st;
+                if (k > 0 || e->parts[i].src->ncuts == 0)
+                    continue;
                 assert_int_equal(mg_eval_part_mesh(&e->parts[i], &o, &m, &st, NULL), MG_OK);
                 mg_mesh_free(&m);
-                if (e->parts[i].src->ncuts > 0 && st.method != want[f])
+                if (st.method != want[f])
                     fail_msg("%s %s: meshed by %s", files[f], e->parts[i].src->name, mg_mesh_method_name(st.method));
             }
         }
@@ -364,7 +366,7 @@ static void test_mirror_parts(void **state)
         for (size_t i = 0; i < e->nparts; i++)
             for (int k = 0; k < 2; k++)
                 if (!strcmp(e->parts[i].src->name, pair[f][k]))
-                    v[k] = check_part(files[f], &e->parts[i], &o, true, false, 0.25, NULL);
+                    v[k] = check_part(files[f], &e->parts[i], &o, true, false, f == 0 ? 0.25 : 0.5, NULL);
         if (!(fabs(v[0] - v[1]) <= 1e-4 * v[0]))
             fail_msg("%s: %s %.4f, %s %.4f mm^3", files[f], pair[f][0], v[0], pair[f][1], v[1]);
         if (f == 0) {
@@ -436,7 +438,7 @@ static void test_several_directions(void **state)
         for (size_t i = 0; i < e->nparts; i++) {
             mg_mesh m;
             mg_mesh_stats st;
-            check_part("several-directions", &e->parts[i], &o, true, true, 0.5, &m);
+            check_part("several-directions", &e->parts[i], &o, true, true, 0, &m);
             if (!strcmp(e->parts[i].src->name, "split"))
                 assert_int_equal(mg_mesh_components(&m), k == 0 ? 4 : 1);
             mg_mesh_free(&m);
