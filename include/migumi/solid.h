@@ -3,12 +3,14 @@
  *
  * Meshing (see docs/solid.md): parts that are stacks of extrusions along one axis (every
  * cut parallel to it) are meshed exactly from the evaluator's exact sections (planar
- * faces exact, arcs as chords within the tolerance). Other parts use a
- * feature-preserving surface extraction on a regular grid driven by the signed distance: vertices on grid edges at the exact
- * surface crossing, one vertex per surface patch of a cell at the solution of a
- * mass-point regularised QEF built from exact normals, fan triangulation of each patch
- * and edge flips across sharp features. The output is always a closed, consistently
- * oriented 2-manifold. */
+ * faces exact, arcs as chords within the tolerance); other parts exactly face by face
+ * (prisms made polyhedra with chords within the tolerance, each face plane's one-sided
+ * sections as exact 2D polygons). A fallback, and an option: a feature-preserving
+ * surface extraction on a regular grid driven by the signed distance (vertices on grid
+ * edges at the exact surface crossing, one vertex per surface patch of a cell at the
+ * solution of a mass-point regularised QEF built from exact normals, fan triangulation of
+ * each patch and edge flips across sharp features). The output is always a closed,
+ * consistently oriented 2-manifold. */
 #ifndef MIGUMI_SOLID_H
 #define MIGUMI_SOLID_H
 
@@ -32,9 +34,12 @@ typedef struct mg_mesh {
 } mg_mesh;
 
 /* Which mesher: AUTO takes the exact layered construction where the part allows it
- * (every cut parallel to one axis along which the stock is a prism) and the grid mesher
- * elsewhere; LAYERS fails on other parts. */
-typedef enum mg_mesh_method { MG_MESH_AUTO = 0, MG_MESH_GRID, MG_MESH_LAYERS } mg_mesh_method;
+ * (every cut parallel to one axis along which the stock is a prism), else the exact
+ * face-by-face construction (cuts from any directions), and the grid mesher where
+ * neither gives a valid mesh; LAYERS and FACES fail where that mesher does not apply. */
+typedef enum mg_mesh_method { MG_MESH_AUTO = 0, MG_MESH_GRID, MG_MESH_LAYERS, MG_MESH_FACES } mg_mesh_method;
+/* "auto", "grid", "layers", "faces". */
+const char *mg_mesh_method_name(mg_mesh_method m);
 
 typedef struct mg_mesh_opts {
     mg_mesh_method method;
