@@ -163,8 +163,9 @@ static void test_every_joint(void **state)
             unload(&l);
             plan(de->d_name, "upcut-1/4-long", &l);
             if (l.st != MG_OK) {
-                /* deeper than any stock router bit reaches (kanawa-tsugi's blind slots are cut
-                 * 106 mm down the member from its end): still a refusal naming the cut */
+                /* deeper than any stock router bit reaches: still a refusal naming the cut
+                 * (no joint of the dataset since kanawa-tsugi's blind slots are cut from the
+                 * bottom face, issue #16; the old ones were 106 mm down the member) */
                 if (l.st != MG_ERR_INPUT || !strstr(l.err.msg, "flute length") || !strstr(l.err.msg, " cut "))
                     fail_msg("%s: %s", de->d_name, l.err.msg);
                 unreachable++;
@@ -187,7 +188,7 @@ static void test_every_joint(void **state)
     }
     closedir(d);
     assert_true(ok >= 20);
-    assert_true(unreachable <= 1);
+    assert_int_equal(unreachable, 0);
     fprintf(stderr, "%d joints planned, %d refused with the 1/4\" bit (%d of them planned with the long one)\n", ok,
             refused, refused - unreachable);
 }

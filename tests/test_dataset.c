@@ -205,38 +205,13 @@ static const mg_interlock_dir *find_dir(const mg_interlock_part *q, double x, do
     return NULL;
 }
 
-/* The finger joint is a glued box joint: each board also pulls off along the other
- * board's length, so it has exactly three free directions, its path, the other pull
- * and their diagonal. Returns the number of mismatches (printed). */
-static size_t finger_joint_free_set(const mg_joint *j, const mg_interlock_report *r)
-{
-    static const double want[2][3][3] = {{{0, 1, 0}, {-1, 0, 0}, {-1, 1, 0}}, {{0, -1, 0}, {1, 0, 0}, {1, -1, 0}}};
-    size_t bad = 0;
-    for (size_t p = 0; p < 2 && p < r->nparts; p++) {
-        const mg_interlock_part *q = &r->parts[p];
-        for (size_t k = 0; k < 3; k++) {
-            const mg_interlock_dir *d = find_dir(q, want[p][k][0], want[p][k][1], want[p][k][2]);
-            if (!d || !d->free) {
-                fprintf(stderr, "finger-joint: %s not free along (%g, %g, %g)\n", j->parts[p].name, want[p][k][0],
-                        want[p][k][1], want[p][k][2]);
-                bad++;
-            }
-        }
-        if (q->nfree != 3) {
-            fprintf(stderr, "finger-joint: %s has %zu free directions, want 3\n", j->parts[p].name, q->nfree);
-            bad++;
-        }
-    }
-    return bad;
-}
-
 static void test_dataset_locks(void **state)
 {
     (void)state;
     mg_interlock_opts o;
     mg_interlock_opts_default(&o);
     o.cell = 1.0; /* coarse rows: the whole dataset stays cheap under ASan */
-    size_t nfail = 0;
+    size_t nfail = 0, nlocks = 0;
     for (size_t i = 0; i < 30; i++) {
         char path[1200];
         snprintf(path, sizeof path, "%s/joints/%s.mxg", MG_SOURCE_DIR, joint_names[i]);
@@ -249,9 +224,8 @@ static void test_dataset_locks(void **state)
         if (st)
             fprintf(stderr, "%s: interlock: %s\n", joint_names[i], err.msg);
         assert_int_equal(st, MG_OK);
-        if (!strcmp(joint_names[i], "finger-joint")) {
-            nfail += finger_joint_free_set(j, &r);
-        } else if (!r.locks) {
+        nlocks += r.locks;
+        if (!r.locks) {
             const mg_interlock_part *q = &r.parts[r.first_unlocked];
             fprintf(stderr, "%s: does not lock: %s has %zu free direction(s)\n", joint_names[i],
                     j->parts[r.first_unlocked].name, q->nfree);
@@ -271,6 +245,7 @@ static void test_dataset_locks(void **state)
         mg_interlock_report_free(&r);
         mg_joint_free(j);
     }
+    assert_int_equal(nlocks, 30); /* the finger joint too, since it is pinned */
     assert_int_equal(nfail, 0);
 }
 

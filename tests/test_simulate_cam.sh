@@ -25,11 +25,10 @@ for f in "$SRC"/joints/*.mxg; do
     mkdir -p "$d"
     if ! "$MIGUMI" cam "$f" --no-pictures -o "$d" >/dev/null 2>"$d/cam.err"; then
         # cuts deeper than the 1/4" bit's flutes: the long bit, as docs/cam.md says
+        # every joint of the dataset is reachable with a stock bit (issue #16: kanawa-tsugi's
+        # blind slots are cut from the bottom face, no longer 106 mm down the member)
         if ! "$MIGUMI" cam "$f" --tool upcut-1/4-long --no-pictures -o "$d" >/dev/null 2>"$d/cam.err"; then
-            # deeper than any stock bit reaches (kanawa-tsugi's blind slots, 106 mm down the
-            # member): a refusal that names the cut, nothing to simulate
-            grep -q "error: part .* cut .*flute length" "$d/cam.err"
-            check "$n: cam refuses by name: $(head -1 "$d/cam.err")" 0 $?
+            check "$n: cam plans it: $(head -1 "$d/cam.err")" 0 1
             continue
         fi
     fi
