@@ -13,12 +13,13 @@
 
 const char *const help_check =
     "usage: migumi check FILE [-r R] [--method design|mo|odf|dogbone|tbone] [--state K]\n"
-    "                    [--tau T] [--eps E] [--voxels N] [--voxel-samples K] [--exact]\n"
+    "                    [--tau T] [--eps E] [--voxels N] [--voxel-samples K] [--exact] [--no-air]\n"
     "                    [--fail-on any|millable|coupled|none] [--set NAME=VALUE]... [--json]\n"
     "\n"
     "Millability and coupling of a joint at bit radius R (default: the file's tool radius).\n"
     "FILE is taken as the MXG_0 design. With --method design the file is evaluated as\n"
-    "written with the MXG_r semantics (every cut removes open(profile, r)); the other\n"
+    "written with the MXG_r semantics (every cut removes open(profile ∪ air, r) within its\n"
+    "stock: the bit may run through the air around the stock); the other\n"
     "methods first build that baseline (as `migumi baseline` does) and evaluate its cuts\n"
     "exactly as written. Reports, per cut, whether it is millable (Proposition 1.1:\n"
     "Hausdorff distance of the removed region to its opening <= E, default 0.01 mm) and\n"
@@ -39,6 +40,8 @@ const char *const help_check =
     "                  each voxel its occupied fraction (default 2); 1 = the paper's\n"
     "                  cell-centre protocol\n"
     "  --exact         (design) evaluate the cuts as written, without opening\n"
+    "  --no-air        (design) open each profile as drawn, without the air around the\n"
+    "                  stock (the paper's MO; docs/analysis.md, \"Air is free\")\n"
     "  --set NAME=VALUE  override a `param` of the file\n"
     "  --json          machine-readable output (docs/analysis.md)\n"
     "  --fail-on W     exit 1 when the report says NOT millable (millable), not coupled\n"
@@ -77,7 +80,7 @@ typedef struct check_args {
     int voxels, voxel_samples;
     bool fail_millable, fail_coupled; /* --fail-on */
     mg_method method;
-    bool json, exact, have_method, assembly, interlock;
+    bool json, exact, no_air, have_method, assembly, interlock;
     cli_sets sets;
 } check_args;
 
@@ -140,6 +143,8 @@ static int parse_args(const char *cmd, int argc, char **argv, check_args *a, boo
             a->json = true;
         } else if (!strcmp(s, "--exact") && !baseline) {
             a->exact = true;
+        } else if (!strcmp(s, "--no-air") && !baseline) {
+            a->no_air = true;
         } else if (!strcmp(s, "--assembly") && !baseline) {
             a->assembly = true;
         } else if (!strcmp(s, "--interlock") && !baseline) {
@@ -192,6 +197,7 @@ static void print_json(const check_args *a, const mg_joint *model, double radius
     json_object_set_new(root, "radius_mm", json_real(radius));
     json_object_set_new(root, "method", json_string(mg_method_name(a->method)));
     json_object_set_new(root, "exact", json_boolean(a->method != MG_METHOD_DESIGN || a->exact));
+    json_object_set_new(root, "air_free", json_boolean(a->method == MG_METHOD_DESIGN && !a->exact && !a->no_air));
     json_object_set_new(root, "state", json_real(a->key));
     json_object_set_new(root, "eps_mm", json_real(m->eps));
     json_object_set_new(root, "millable", json_boolean(m->millable));
@@ -265,7 +271,10 @@ static void print_text(const check_args *a, const mg_joint *model, double radius
                        const mg_coupling *c, double secs)
 {
     printf("%s: method %s at r = %g mm%s, state %g\n", a->file, mg_method_name(a->method), radius,
-           (a->method != MG_METHOD_DESIGN || a->exact) ? " (cuts milled as written)" : " (cuts opened)", a->key);
+           (a->method != MG_METHOD_DESIGN || a->exact) ? " (cuts milled as written)"
+           : a->no_air                                ? " (cuts opened as drawn)"
+                                                      : " (cuts opened, air free)",
+           a->key);
     printf("setups:");
     for (size_t k = 0; k < model->nparts; k++)
         printf(" %s %zu", part_name(model, k), mg_part_setups(&model->parts[k]));
@@ -432,8 +441,13 @@ int cmd_check(int argc, char **argv)
         st = mg_baseline(j, a.method, radius, &model, &err);
         mode = MG_CUTS_AS_WRITTEN;
     }
+    mg_eval_opts eo = mg_eval_opts_default();
+    eo.radius = isnan(a.radius) ? NAN : radius;
+    eo.mode = mode;
+    eo.key = a.key;
+    eo.air_free = !a.no_air;
     if (!st)
-        st = mg_eval_new(model, isnan(a.radius) ? NAN : radius, mode, a.key, &an, &err);
+        st = mg_eval_build(model, &eo, &an, &err);
     if (!st)
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, a.key, &des, &err);
     if (!st)

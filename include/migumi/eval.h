@@ -16,10 +16,11 @@
  *   MG_CUTS_DESIGN      eval(profile): every radius ignored — the design MXG_0;
  *   MG_CUTS_AS_WRITTEN  eval(profile) milled as written (baselines, optimised joints):
  *                       the radius is recorded for millability tests only.
- * With air_free (MG_CUTS_OPENED only), the bit may run through the air around the stock:
- * S = open(f ∪ A, r_c) where A is the complement of the stock's projection onto the cut
- * plane over the cut's depth range (see docs/architecture.md); outlines need not be drawn
- * past the stock by hand.
+ * With air_free (MG_CUTS_OPENED only; the default since issue #16), the bit may run
+ * through the air around the stock: S = open(f ∪ A, r_c) where A is the complement of
+ * the stock's projection onto the cut plane over the cut's depth range (docs/analysis.md,
+ * "Air is free"); outlines need not be drawn past the stock by hand. air_free = false is
+ * the paper's opening of the profile as drawn.
  *
  * Boundary convention: a part is a closed set. The stock is closed, every cut prism open,
  * so a point on a stock face or on a cut's wall or floor is inside the part.
@@ -48,7 +49,7 @@ typedef struct mg_eval_opts {
     double key;        /* assembly state placed (0 = assembled) */
     bool air_free;     /* opened cuts may run into the air around the stock */
 } mg_eval_opts;
-/* radius NAN, MG_CUTS_OPENED, key 0, air_free false. */
+/* radius NAN, MG_CUTS_OPENED, key 0, air_free true. */
 mg_eval_opts mg_eval_opts_default(void);
 
 /* A prism { frame(x, y, z) : (x, y) in shape, zlo <= z <= zhi } (zhi may be +inf), in
@@ -87,7 +88,7 @@ typedef struct mg_eval {
  * evaluated. */
 #define MG_EVAL_MAX_RADIUS MG_MAX_RADIUS /* mm (common.h) */
 mg_status mg_eval_build(const mg_joint *j, const mg_eval_opts *o, mg_eval **out, mg_error *err);
-/* The same with the common options spelt out (air_free false). */
+/* The same with the common options spelt out (air_free true, the default). */
 mg_status mg_eval_new(const mg_joint *j, double radius, mg_cut_mode mode, double key, mg_eval **out,
                       mg_error *err);
 void mg_eval_free(mg_eval *e);

@@ -17,7 +17,7 @@
 
 mg_eval_opts mg_eval_opts_default(void)
 {
-    return (mg_eval_opts){.radius = NAN, .mode = MG_CUTS_OPENED, .key = 0.0, .air_free = false};
+    return (mg_eval_opts){.radius = NAN, .mode = MG_CUTS_OPENED, .key = 0.0, .air_free = true};
 }
 
 mg_status mg_eval_check_radius(double r, const char *what, mg_error *err)
@@ -508,12 +508,16 @@ static mg_status build_stock(const mg_stock *s, mg_prism *pr, mg_error *err)
 /* open(f ∪ A, r) with A the air around the stock's projection P onto the cut plane: the
  * bit may run out past the stock edge. A is taken inside a box B that holds f and P with
  * 4 r of room, so open(f ∪ (B − P), r) differs from the unbounded opening only outside
- * B − 2 r, which holds no material. */
+ * B − 2 r, which holds no material. The result is then clipped to f: since A misses P,
+ * open(f ∪ A, r) ∩ P lies in f, so the part loses the same material, and the stored
+ * shape keeps no frame of air whose edges run along the stock's faces (two such frames
+ * and the stock section, all sharing those edges, made the exact section booleans lose
+ * the whole section of kanawa-tsugi's right member). */
 static mg_status open_air_free(const mg_eval_part *p, const mg_prism *pr, const mg_shape *f, double r,
                                mg_shape *out, mg_error *err)
 {
     double ztop, zbot;
-    mg_shape P = {0}, box = {0}, air = {0}, u = {0};
+    mg_shape P = {0}, box = {0}, air = {0}, u = {0}, o = {0};
     mg_status st = mg_eval_stock_projection(p, &pr->frame, &P, &ztop, &zbot, err);
     mg_bbox2 bf = mg_shape_bbox(f), bp = mg_shape_bbox(&P);
     double m = 4 * r + 1;
@@ -525,11 +529,14 @@ static mg_status open_air_free(const mg_eval_part *p, const mg_prism *pr, const 
     if (!st)
         st = f->n ? mg_shape_boolean(f, &air, MG_BOOL_UNION, &u, err) : mg_shape_copy(&u, &air, err);
     if (!st)
-        st = mg_shape_open(&u, r, out, err);
+        st = mg_shape_open(&u, r, &o, err);
+    if (!st)
+        st = mg_shape_boolean(&o, f, MG_BOOL_INTERSECTION, out, err);
     mg_shape_free(&P);
     mg_shape_free(&box);
     mg_shape_free(&air);
     mg_shape_free(&u);
+    mg_shape_free(&o);
     return st;
 }
 
