@@ -18,7 +18,7 @@
  *                       the radius is recorded for millability tests only.
  * With air_free (MG_CUTS_OPENED only; the default since issue #16), the bit may run
  * through the air around the stock: S = open(f ∪ A, r_c) where A is the complement of
- * the stock's projection onto the cut plane over the cut's depth range (docs/analysis.md,
+ * the stock box's projection onto the cut plane (every depth; docs/analysis.md,
  * "Air is free"); outlines need not be drawn past the stock by hand. air_free = false is
  * the paper's opening of the profile as drawn.
  *
