@@ -108,7 +108,8 @@ static mg_joint *optimise(const mg_joint *j, double r, const mg_opt_options *o, 
     mg_error_clear(&err);
     mg_joint *out = NULL;
     mg_eval *design = NULL;
-    mg_coupling_opts co = {.voxels = 8};
+    mg_coupling_opts co = mg_coupling_opts_default();
+    co.voxels = 8;
     mg_status st = mg_joint_optimize(j, r, MG_OPT_FLIP, o, &out, &fr->rep, &err);
     if (!st)
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err);

@@ -70,7 +70,8 @@ static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double 
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     at->joint->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
     mg_status st = opt_flip(src, r, o, relief, at->joint, &at->fr, err);
-    mg_coupling_opts co = {.voxels = 8}; /* the voxel figures are not used */
+    mg_coupling_opts co = mg_coupling_opts_default(); /* Omega with its margin, as check and bench */
+    co.voxels = 8;                                     /* the voxel figures are not used */
     if (!st)
         st = mg_evaluate_model(at->joint, design, r, &co, false, &at->ev, err);
     if (!st)

@@ -150,19 +150,54 @@ typedef struct grow_rule {
     double clear, relief;
 } grow_rule;
 
+/* The sampled heights of a cut with, at each, what only part k holds (U) and what it
+ * shares with the others (I), both clipped and in the cut frame (part k without the cut). */
+typedef struct layer {
+    double h;
+    mg_shape U, I;
+} layer;
+
+typedef struct layers {
+    layer *v;
+    size_t n;
+    double lo, hi; /* the heights' range */
+} layers;
+
+static void layers_free(layers *l)
+{
+    for (size_t i = 0; i < l->n; i++) {
+        mg_shape_free(&l->v[i].U);
+        mg_shape_free(&l->v[i].I);
+    }
+    free(l->v);
+    memset(l, 0, sizeof *l);
+}
+
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
-static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size_t ci, const mg_shape *clip,
-                               const grow_rule *rule, mg_shape *out, mg_shape *foot, mg_error *err)
+static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, size_t ci,
+                               const mg_shape *clip, const grow_rule *rule, mg_shape *out, mg_shape *foot,
+                               mg_shape *ovl, layers *lay, mg_error *err)
 {
     double clear = rule->clear;
     memset(out, 0, sizeof *out);
     if (foot)
         memset(foot, 0, sizeof *foot);
+    if (ovl)
+        memset(ovl, 0, sizeof *ovl);
     mg_eval_part *p = &a->parts[k];
     mg_prism *pr = &p->cuts[ci];
     hlist hl = {0};
     mg_status st = cut_heights(a, k, ci, &hl, err);
+    if (!st && lay && hl.n) {
+        lay->v = calloc(hl.n, sizeof *lay->v);
+        if (!lay->v)
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        double top, bottom;
+        mg_stock_extent(&p->src->stock, &pr->frame, &top, &bottom);
+        lay->lo = pr->zlo;
+        lay->hi = isfinite(pr->zhi) ? fmin(pr->zhi, top) : top;
+    }
     mg_shape hidden = pr->shape; /* part k without cut i */
     pr->shape = (mg_shape){0};
     mg_frame w = world_frame(p, &pr->frame);
@@ -185,14 +220,20 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
             mg_shape_free(&S);
         }
         mg_shape Rl = {0}; /* relief: k's material near this height's overlap */
-        if (!st && K.n && O.n && rule->relief > 0.0 && !design) {
+        if (!st && K.n && O.n && ((rule->relief > 0.0 && !forbid_own) || ovl)) {
             mg_shape I = {0};
             st = mg_shape_boolean(&K, &O, MG_BOOL_INTERSECTION, &I, err);
-            if (!st && I.n)
+            if (!st && I.n && rule->relief > 0.0 && !forbid_own)
                 st = mg_shape_dilate(&I, rule->relief, &Rl, err);
+            if (!st && I.n && ovl)
+                st = mg_shape_boolean_into(ovl, &I, MG_BOOL_UNION, err);
+            if (!st && I.n && lay && lay->v) {
+                lay->v[lay->n].I = I;
+                I = (mg_shape){0};
+            }
             mg_shape_free(&I);
         }
-        if (!st && K.n && O.n && clear > 0.0 && !design) {
+        if (!st && K.n && O.n && clear > 0.0 && !forbid_own) {
             /* a fit allowance: part k may also remove what lies within `clear` of the
              * others' material */
             mg_shape Od = {0};
@@ -200,7 +241,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
             mg_shape_free(&O);
             O = Od;
         }
-        if (!st && K.n && design) {
+        if (!st && K.n && forbid_own) {
             /* others' material that k's design does not hold is all k may remove */
             mg_shape D = {0};
             st = mg_eval_part_section(&design->parts[k], &pl, FLIP_FLAT, &D, err);
@@ -208,11 +249,32 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
                 st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
             mg_shape_free(&D);
         }
+        /* only material some part's design holds is unsafe: removing what no design
+         * holds (a residual in the design's air) opens no gap */
+        mg_shape Du = {0};
+        for (size_t m = 0; m < design->nparts && !st && K.n; m++) {
+            mg_shape S = {0};
+            st = mg_eval_part_section(&design->parts[m], &pl, FLIP_FLAT, &S, err);
+            if (!st && S.n)
+                st = mg_shape_boolean_into(&Du, &S, MG_BOOL_UNION, err);
+            mg_shape_free(&S);
+        }
+        if (!st && K.n && Du.n)
+            st = mg_shape_boolean_into(&K, &Du, MG_BOOL_INTERSECTION, err);
+        else if (!st)
+            mg_shape_free(&K);
+        mg_shape_free(&Du);
         if (!st && K.n)
             st = mg_shape_boolean(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
         if (!st && U.n && Rl.n)
             st = mg_shape_boolean_into(&U, &Rl, MG_BOOL_DIFFERENCE, err);
         mg_shape_free(&Rl);
+        if (!st && lay && lay->v) {
+            layer *ly = &lay->v[lay->n++];
+            ly->h = hl.h[s];
+            if (U.n)
+                st = mg_shape_copy(&ly->U, &U, err);
+        }
         if (!st && U.n)
             st = mg_shape_boolean_into(out, &U, MG_BOOL_UNION, err);
         mg_shape_free(&K);
@@ -225,6 +287,10 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, size_t k, size
         mg_shape_free(out);
         if (foot)
             mg_shape_free(foot);
+        if (ovl)
+            mg_shape_free(ovl);
+        if (lay)
+            layers_free(lay);
     }
     return st;
 }
@@ -244,7 +310,7 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, 
     mg_bbox2 b = mg_shape_bbox(W);
     mg_status st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
     if (!st)
-        st = unsafe_region(a, own ? NULL : design, k, ci, &box, rule, &U, gain ? &F : NULL, err);
+        st = unsafe_region(a, design, !own, k, ci, &box, rule, &U, gain ? &F : NULL, NULL, NULL, err);
     if (!st)
         st = mg_shape_boolean(W, &U, MG_BOOL_DIFFERENCE, &A, err);
     if (!st && A.n)
@@ -725,6 +791,190 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
     return st;
 }
 
+/* ---- relief by disks: the overlap no zero-gap growth removes ---- */
+
+#define RELIEF_MAX_DISKS 24 /* per cut */
+#define RELIEF_COST 1.0     /* a disk may remove at most this x r^2 of material only its part holds */
+#define RELIEF_BUDGET (0.9 * MG_TAU_DEFAULT) /* mm^3 of gap all relief disks may open */
+#define RELIEF_PAD 0.02     /* mm: the disk's radius over r, so that erode(C, r) keeps its centre */
+
+/* The point of R (its loops' vertices and segment midpoints) farthest outside the mill
+ * path g, with the unit direction from g to it (the SDF gradient). */
+static double farthest_point(const mg_shape *R, const mg_shape *g, mg_vec2 *q, mg_vec2 *dir)
+{
+    double best = -INFINITY;
+    for (size_t l = 0; l < R->n; l++) {
+        const mg_loop *lp = &R->loops[l];
+        for (size_t v = 0; v < lp->n; v++) {
+            const mg_vertex *a = &lp->v[v], *b = &lp->v[(v + 1) % lp->n];
+            mg_vec2 pts[2] = {{a->x, a->y}, {0.5 * (a->x + b->x), 0.5 * (a->y + b->y)}};
+            for (int t = 0; t < (a->bulge == 0.0 ? 2 : 1); t++) {
+                mg_vec2 gr;
+                double d = mg_shape_sdf(g, pts[t], &gr);
+                if (d > best) {
+                    best = d;
+                    *q = pts[t];
+                    *dir = gr;
+                }
+            }
+        }
+    }
+    return best;
+}
+
+/* Lower edge of layer i (between its height and the one below; the range's floor for
+ * the lowest), and its thickness. */
+static double layer_floor(const layers *l, size_t i)
+{
+    return i == 0 ? l->lo : 0.5 * (l->v[i - 1].h + l->v[i].h);
+}
+
+static double layer_w(const layers *l, size_t i)
+{
+    double top = i + 1 < l->n ? 0.5 * (l->v[i].h + l->v[i + 1].h) : l->hi;
+    return top - layer_floor(l, i);
+}
+
+static double area_in(const mg_shape *X, const mg_shape *S, const mg_shape *minus, mg_status *st, mg_error *err)
+{
+    if (!S->n || *st)
+        return 0.0;
+    mg_shape T = {0};
+    *st = mg_shape_boolean(X, S, MG_BOOL_INTERSECTION, &T, err);
+    if (!*st && T.n && minus->n)
+        *st = mg_shape_boolean_into(&T, minus, MG_BOOL_DIFFERENCE, err);
+    double v = !*st && T.n ? mg_shape_area(&T) : 0.0;
+    mg_shape_free(&T);
+    return v;
+}
+
+/* Where a relief disk X goes: the floor *zf (cut frame) just below the lowest layer in
+ * which X meets the overlap, and the volume of material only part k holds that a prism
+ * of X from there to the tool removes (*cost, mm^3). `done` (may be empty): what the cut
+ * already removes. */
+static mg_status disk_place(const layers *l, const mg_shape *X, const mg_shape *done, double *zf, double *cost,
+                            mg_error *err)
+{
+    mg_status st = MG_OK;
+    size_t i0 = l->n;
+    for (size_t i = 0; i < l->n && i0 == l->n && !st; i++)
+        if (area_in(X, &l->v[i].I, done, &st, err) > 1e-5)
+            i0 = i;
+    *zf = i0 < l->n ? layer_floor(l, i0) : l->hi;
+    *cost = 0.0;
+    for (size_t i = i0; i < l->n && !st; i++)
+        *cost += area_in(X, &l->v[i].U, done, &st, err) * layer_w(l, i);
+    return st;
+}
+
+/* Relief of cut L->c[ci] (one pass): the overlap P that part k still has near the cut
+ * (its window, the cut's heights) is covered by disks of radius r, each with its rim on
+ * the point of P farthest from the mill path and its centre towards the path (a dogbone:
+ * at a 90 degree corner it removes 0.57 r^2 beyond the walls, the least any r-disk
+ * holding the corner can). A disk reaches down only to the lowest layer where it meets
+ * the overlap: at the cut's floor it joins the cut, above it becomes a new prism along
+ * the same direction (same setup, named like a new cut). A disk is kept while the
+ * material only part k holds that it removes (a gap) fits in *budget (mm^3), which it
+ * then uses up. A union of r-disks and an r-open region is r-open, so every cut stays
+ * millable. *grew: some disk was kept. */
+static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_t ci, const grow_rule *rule,
+                              double *budget, bool *grew, mg_error *err)
+{
+    *grew = false;
+    fcut c = L->c[ci];
+    double r = c.r;
+    if (c.W.n == 0)
+        return MG_OK;
+    mg_bbox2 b = mg_shape_bbox(&c.W);
+    mg_shape box = {0}, U = {0}, P = {0}, g = {0}, disk0 = {0}, taken = {0};
+    layers lay = {0};
+    grow_rule r0 = {rule->clear, 0.0};
+    mg_status st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
+    if (!st)
+        st = unsafe_region(a, design, false, c.part, c.idx, &box, &r0, &U, NULL, &P, &lay, err);
+    if (!st && P.n)
+        st = mg_shape_boolean_into(&P, &c.W, MG_BOOL_INTERSECTION, err);
+    if (!st && P.n)
+        st = mg_shape_circle(r + RELIEF_PAD, &disk0, err);
+    if (!st && P.n)
+        st = mg_shape_copy(&taken, &a->parts[c.part].cuts[c.idx].shape, err);
+    for (int it = 0; it < RELIEF_MAX_DISKS && !st && P.n; it++) {
+        mg_shape R = {0}, X = {0}, N = {0};
+        st = mg_shape_boolean(&P, &taken, MG_BOOL_DIFFERENCE, &R, err);
+        bool done = st || R.n == 0 || mg_shape_area(&R) < 1e-4;
+        if (!done) {
+            mg_shape_free(&g);
+            st = taken.n ? mg_shape_erode(&taken, r, &g, err) : MG_OK;
+            done = st || g.n == 0;
+        }
+        mg_vec2 q = {0, 0}, dir = {0, 0};
+        if (!done)
+            done = !(farthest_point(&R, &g, &q, &dir) > 0.0);
+        if (!done) {
+            double A[2][2] = {{1, 0}, {0, 1}};
+            mg_vec2 ctr = {q.x - dir.x * (r - RELIEF_PAD), q.y - dir.y * (r - RELIEF_PAD)};
+            st = opt_shape_xform(&disk0, A, ctr, &X, err);
+        }
+        double zf = 0.0, cost = 0.0;
+        if (!done && !st)
+            st = disk_place(&lay, &X, &taken, &zf, &cost, err);
+        done = done || st || cost > *budget || area_in(&X, &U, &taken, &st, err) > RELIEF_COST * r * r;
+        mg_prism *pr = &a->parts[c.part].cuts[c.idx];
+        bool join = zf <= pr->zlo + 1e-6;
+        if (!done)
+            st = mg_shape_boolean(join ? &pr->shape : &taken, &X, MG_BOOL_UNION, &N, err);
+        if (!done && !st && join) {
+            mg_shape_free(&pr->shape);
+            pr->shape = N;
+            N = (mg_shape){0};
+            pr->bbox = mg_shape_bbox(&pr->shape);
+        } else if (!done && !st) {
+            /* a prism of the disk from zf: a new cut of part k along the same direction */
+            mg_eval_part *pk = &a->parts[c.part];
+            mg_frame fr = pk->cuts[c.idx].frame; /* add_prism moves the cuts */
+            double top, bot; /* the plane on the stock face the bit enters from */
+            mg_stock_extent(&pk->src->stock, &fr, &top, &bot);
+            fr.origin = mg_v3_add(fr.origin, mg_v3_scale(fr.n, top));
+            st = add_prism(pk, &fr, top - zf, err);
+            if (!st)
+                st = fpush(L, err);
+            if (!st) {
+                mg_prism *np = &pk->cuts[pk->ncuts - 1];
+                st = mg_shape_copy(&np->shape, &X, err);
+                np->bbox = mg_shape_bbox(&np->shape);
+                fcut *fc = &L->c[L->n - 1];
+                *fc = (fcut){.part = c.part, .idx = pk->ncuts - 1, .r = r, .isnew = true, .from = ci};
+                if (!st)
+                    st = mg_shape_copy(&fc->W, &X, err);
+            }
+        }
+        if (!done && !st && join)
+            st = mg_shape_boolean_into(&taken, &X, MG_BOOL_UNION, err);
+        else if (!done && !st) {
+            mg_shape_free(&taken);
+            taken = N;
+            N = (mg_shape){0};
+        }
+        if (!done && !st) {
+            *budget -= cost;
+            *grew = true;
+        }
+        mg_shape_free(&R);
+        mg_shape_free(&X);
+        mg_shape_free(&N);
+        if (done)
+            break;
+    }
+    mg_shape_free(&box);
+    mg_shape_free(&U);
+    mg_shape_free(&P);
+    mg_shape_free(&g);
+    mg_shape_free(&disk0);
+    mg_shape_free(&taken);
+    layers_free(&lay);
+    return st;
+}
+
 /* The profile a cut is written with: dilate(polyarc(erode(C)), r) = C (C is r-open). */
 static mg_status final_profile(const mg_shape *C, double r, mg_csg **out, mg_error *err)
 {
@@ -789,12 +1039,12 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
             st = run_passes(a, design, &L, 2, false, &rule, o, rep, err);
     }
     if (!st && relief) {
-        /* the overlap that no zero-gap growth removes: each cut may take its own part's
-         * material within 2 r of it (one pass), then the zero-gap rule again */
-        for (size_t i = 0; i < L.n && !st; i++) {
-            grow_rule rr = {o->clearance, 2.0 * L.c[i].r};
+        /* the overlap that no zero-gap growth removes: disks on each cut (a little gap
+         * for no overlap), then the zero-gap rule again */
+        double budget = RELIEF_BUDGET;
+        for (size_t i = 0, n = L.n; i < n && !st; i++) {
             bool grew = false;
-            st = grow_cut(a, design, &L.c[i].W, L.c[i].r, L.c[i].part, L.c[i].idx, true, &rr, &grew, NULL, err);
+            st = relief_disks(a, design, &L, i, &rule, &budget, &grew, err);
             rep->relieved += grew;
         }
         if (!st)
