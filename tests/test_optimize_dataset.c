@@ -26,7 +26,7 @@ typedef struct result {
     char msg[512];
     bool millable, coupled, odf_coupled;
     double V, gap, odf_V;
-    bool assembles, fits, rep_fits;
+    bool assembles, fits, rep_fits, relief;
     double asm_overlap;
     int end_grain_gained;   /* setups facing end grain in the output beyond the design's */
     double plane_offset;    /* new cuts: plane to stock face (mm) */
@@ -100,6 +100,7 @@ static void run_joint(const char *path, double r, result *res)
     res->asm_overlap = as.collision ? as.overlap : as.max_overlap;
     res->fits = as.ok && us.coupled;
     res->rep_fits = rep.fits;
+    res->relief = rep.relief;
     if (res->ok) {
         res->end_grain_gained = end_grain_setups(out) - end_grain_setups(j);
         res->plane_offset = new_plane_offset(j, out);
@@ -133,8 +134,9 @@ static void test_dataset_optimised(void **state)
     int ours = 0, odf = 0, millable = 0, assembles = 0, fits = 0;
     for (size_t i = 0; i < n; i++) {
         const char *base = strrchr(files[i], '/');
-        printf("%-40s %s V %10.3f gap %8.4f %s %s %s (assembly overlap %8.3f) setups %zu -> %zu | ODF V %10.3f %s\n",
+        printf("%-40s %s V %10.3f gap %8.4f%s %s %s %s (assembly overlap %8.3f) setups %zu -> %zu | ODF V %10.3f %s\n",
                base ? base + 1 : files[i], res[i].ok ? (res[i].millable ? "M" : "-") : "error", res[i].V, res[i].gap,
+               res[i].relief ? " (relief)" : "",
                res[i].coupled ? "C" : "-", res[i].assembles ? "A" : "-", res[i].fits ? "FITS" : "----",
                res[i].asm_overlap, res[i].setups_before, res[i].setups_after, res[i].odf_V,
                res[i].odf_coupled ? "C" : "-");
@@ -145,7 +147,12 @@ static void test_dataset_optimised(void **state)
         ours += res[i].coupled;
         odf += res[i].odf_coupled;
         assert_true(res[i].millable);
-        assert_true(res[i].gap < 1.0); /* slivers of the 0.5 mm height sampling only */
+        /* slivers of the 0.5 mm height sampling only; the relief pass trades a gap for the
+         * overlap, within tau */
+        if (res[i].relief)
+            assert_true(res[i].V < MG_TAU_DEFAULT);
+        else
+            assert_true(res[i].gap < 1.0);
         assert_int_equal(res[i].fits, res[i].rep_fits); /* the optimiser's verdict is the check's */
         assert_int_equal(res[i].end_grain_gained, 0);
         assert_true(res[i].plane_offset < 1e-9);
@@ -155,9 +162,10 @@ static void test_dataset_optimised(void **state)
     printf("optimised: millable %d/%zu, coupled %d/%zu, assembles %d/%zu, fits %d/%zu; ODF coupled %d/%zu\n",
            millable, n, ours, n, assembles, n, fits, n, odf, n);
     /* a regression floor, not the goal: measured 25/30 on the dataset before its rework
-     * (#16) and 21/30 on the reworked one (more faithful, harder joints), at r = 3.175 with
+     * (#16), 21/30 on the reworked one (more faithful, harder joints) and 23/30 with the
+     * relief by disks (sao-shachi-tsugi and shingiri-daimochi-tsugi), at r = 3.175 with
      * one bit and no new end-grain setup; issue #14 asks 29 */
-    assert_true(fits >= 21);
+    assert_true(fits >= 23);
     assert_int_equal(millable, (int)n);
     assert_true(ours >= odf);
     free(res);

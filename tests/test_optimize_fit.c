@@ -148,7 +148,7 @@ static void test_clearance_peg(void **state)
     mg_joint_free(j);
 }
 
-static void clearance_joint(const char *rel, bool must_fit)
+static double clearance_joint(const char *rel, bool must_fit)
 {
     mg_joint *j = load(rel);
     mg_opt_options o;
@@ -168,12 +168,25 @@ static void clearance_joint(const char *rel, bool must_fit)
     assert_true(fr.ev.gap > 0.0); /* the clearance opened somewhere */
     mg_joint_free(out);
     mg_joint_free(j);
+    return fr.ev.gap;
 }
 
+/* ari-tsugi (joints/ari-tsugi.mxg: a 30 mm section, a dovetail of neck 9, head 15 and
+ * length 15 through the depth): the cuts reach every wall of the interface, the two
+ * flanks, the head and the two shoulders (the male's cheek walls at y = 0; the female's
+ * end face there is a stock face, the male's shoulder moves). Milled, the interface
+ * turns through theta = pi/2 + atan(3/15) at each of its four corners on arcs of radius r,
+ * which shortens it by r (2 tan(theta/2) - theta) per corner: the gap is C x that
+ * perimeter x 30 mm, within 5 %. */
 static void test_clearance_ari(void **state)
 {
     (void)state;
-    clearance_joint("joints/ari-tsugi.mxg", true);
+    const double r = 3.175, c = 0.1, w = 30.0, dl = 15.0, nw = 9.0, hw = 15.0;
+    double flank = hypot(dl, 0.5 * (hw - nw)), theta = 0.5 * M_PI + atan(0.5 * (hw - nw) / dl);
+    double P = 2.0 * flank + hw + (w - nw) - 4.0 * r * (2.0 * tan(0.5 * theta) - theta);
+    double expect = P * c * w, gap = clearance_joint("joints/ari-tsugi.mxg", true);
+    printf("ari-tsugi clearance %.2f: gap %.4f, expected %.4f (interface perimeter %.4f mm)\n", c, gap, expect, P);
+    assert_true(fabs(gap - expect) <= 0.05 * expect);
 }
 
 static void test_clearance_finger(void **state)

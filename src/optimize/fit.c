@@ -3,8 +3,9 @@
  * than the check's tolerance at any step of the states, the assembled state included)
  * and have V < tau (with a clearance: no overlap). When the plain result does not fit,
  * the optimiser keeps working, in this order, until one fits:
- *   1. the relief pass (flip.c): cuts may take their own part's material within 2 r of
- *      an overlap that no zero-gap growth removes;
+ *   1. the relief pass (flip.c, relief_disks): the overlap that no zero-gap growth
+ *      removes is covered by r-disks (dogbones) with their own floors, within a gap
+ *      budget;
  *   2. smaller bits (o->bits, largest first): the cuts whose design the bit leaves most
  *      material of (area of design - open(design, r)) get the smaller bit: all of them
  *      first (when that does not fit, the bit is passed over), then one at a time, most

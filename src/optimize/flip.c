@@ -249,21 +249,6 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
                 st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
             mg_shape_free(&D);
         }
-        /* only material some part's design holds is unsafe: removing what no design
-         * holds (a residual in the design's air) opens no gap */
-        mg_shape Du = {0};
-        for (size_t m = 0; m < design->nparts && !st && K.n; m++) {
-            mg_shape S = {0};
-            st = mg_eval_part_section(&design->parts[m], &pl, FLIP_FLAT, &S, err);
-            if (!st && S.n)
-                st = mg_shape_boolean_into(&Du, &S, MG_BOOL_UNION, err);
-            mg_shape_free(&S);
-        }
-        if (!st && K.n && Du.n)
-            st = mg_shape_boolean_into(&K, &Du, MG_BOOL_INTERSECTION, err);
-        else if (!st)
-            mg_shape_free(&K);
-        mg_shape_free(&Du);
         if (!st && K.n)
             st = mg_shape_boolean(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
         if (!st && U.n && Rl.n)
@@ -794,7 +779,7 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
 /* ---- relief by disks: the overlap no zero-gap growth removes ---- */
 
 #define RELIEF_MAX_DISKS 24 /* per cut */
-#define RELIEF_COST 1.0     /* a disk may remove at most this x r^2 of material only its part holds */
+#define RELIEF_COST 1.5     /* a disk may remove at most this x r^2 of material only its part holds */
 #define RELIEF_BUDGET (0.9 * MG_TAU_DEFAULT) /* mm^3 of gap all relief disks may open */
 #define RELIEF_PAD 0.02     /* mm: the disk's radius over r, so that erode(C, r) keeps its centre */
 
@@ -918,9 +903,17 @@ static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_
         double zf = 0.0, cost = 0.0;
         if (!done && !st)
             st = disk_place(&lay, &X, &taken, &zf, &cost, err);
-        done = done || st || cost > *budget || area_in(&X, &U, &taken, &st, err) > RELIEF_COST * r * r;
+        bool reject = !done && !st && (cost > *budget || area_in(&X, &U, &taken, &st, err) > RELIEF_COST * r * r);
+        if (reject && !st) /* too dear: the overlap under this disk stays, try the next point */
+            st = mg_shape_boolean_into(&P, &X, MG_BOOL_DIFFERENCE, err);
+        done = done || st;
         mg_prism *pr = &a->parts[c.part].cuts[c.idx];
         bool join = zf <= pr->zlo + 1e-6;
+        if (reject) {
+            mg_shape_free(&R);
+            mg_shape_free(&X);
+            continue;
+        }
         if (!done)
             st = mg_shape_boolean(join ? &pr->shape : &taken, &X, MG_BOOL_UNION, &N, err);
         if (!done && !st && join) {

@@ -14,8 +14,9 @@ typedef struct opt_flip_report {
 } opt_flip_report;
 
 /* The flip-open result of the design j at radius r (per-cut radii apply); with `relief`, a
- * last pass lets each cut remove its own part's material within 2 r of an overlap that
- * remains (a little gap for no overlap). `out` must be a
+ * last pass covers the overlap that remains with r-disks on each cut (dogbones, each down
+ * to the lowest height of the overlap it takes, within a gap budget: a little gap for no
+ * overlap). `out` must be a
  * clone of j; cuts are added to mating parts unless o->no_new_cuts; progress via
  * o->progress (stage "flip pass N" / "flip new cuts"); every cut with a radius > 0 gets the profile dilate(polyarc(g), r_c), or
  * open(profile, r_c) when its mill path g is empty. Millable as written. */
