@@ -1052,8 +1052,11 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
         if (st)
             break;
         if (c->isnew) {
+            const fcut *root = &L.c[c->from]; /* a relief disk's source may be a new cut */
+            while (root->isnew)
+                root = &L.c[root->from];
             if (prof)
-                st = append_new_cut(j, a, out, c, &L.c[c->from], prof, err);
+                st = append_new_cut(j, a, out, c, root, prof, err);
             continue;
         }
         mg_cut *cut = &out->parts[c->part].cuts[c->idx];
