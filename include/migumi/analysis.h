@@ -75,6 +75,9 @@ typedef struct mg_coupling_opts {
                         * on a multi-jittered pattern, k points along each, staggered), so
                         * that it counts with its occupied fraction; 1 = the paper's
                         * cell-centre protocol; <= 0: MG_VOXEL_SAMPLES_DEFAULT; at most 8 */
+    bool voxel_per_line; /* the voxel pass's reference path: every prism queried on every
+                          * grid line (slow; the default path tabulates prisms on the grid
+                          * and gives the same counts) */
 } mg_coupling_opts;
 /* tau MG_TAU_DEFAULT, voxels MG_VOXELS_DEFAULT, margin NAN (automatic), axis 0 (chosen),
  * gauss 5, max_step 0 (extent / 32), flatten_tol MG_EVAL_FLATTEN_TOL, voxel_samples

@@ -84,6 +84,7 @@ mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
     v.np = np;
     v.npairs = npairs;
     v.k = o.voxel_samples;
+    v.per_line = o.voxel_per_line;
     out->voxel_samples = v.k;
     if (np == 0 || box_is_empty(&all)) {
         st = MG_OK;

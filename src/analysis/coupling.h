@@ -41,7 +41,35 @@ typedef struct vox_ctx {
     mg_vec3 lo;
     mg_ivals *design;   /* nlines * np: design intervals on the cell-centre lines */
     int k;              /* samples per cell and axis (k^2 sub-lines, k points along each) */
+    bool per_line;      /* every prism queried per line (the reference path, for tests) */
 } vox_ctx;
+/* ---- prism line tables on the grid (coupling_grid.c) */
+/* The lines of the voxel pass with k^2 sub-lines per cell (k = 1: the cell-centre lines)
+ * have fixed world coordinates per axis: line value f along I (or J) is cell f / k^2 at
+ * offset f % k^2. An an_grid holds, for every prism of an evaluator whose map from the
+ * world is an exact signed permutation and whose normal is across the lines, its
+ * intervals per line value, bit for bit those of a per-line query; other prisms are
+ * queried per line. */
+typedef struct an_grid an_grid;
+typedef struct an_grid_scratch {
+    mg_ivals *q;            /* per prism: the line's intervals of a queried prism */
+    size_t nq;
+    const mg_ivals **list;  /* per prism: the line's intervals (table or q) */
+    mg_ivals c;
+} an_grid_scratch;
+mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out, mg_error *err);
+void an_grid_free(an_grid *g);
+size_t an_grid_nprism(const an_grid *g);
+mg_status an_grid_scratch_init(const an_grid *g, an_grid_scratch *s, mg_error *err);
+void an_grid_scratch_free(an_grid_scratch *s);
+/* Every prism's intervals on line (fI, fJ) into s->list; key[i] (one per prism) is an id
+ * of that list (equal ids: equal lists); *keyed is false when some list has no id. */
+mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, uint32_t *key, bool *keyed,
+                       mg_error *err);
+/* Part x's intervals on the line an_grid_line last filled (stock minus cuts, clipped to
+ * the voxel pass's t range). */
+mg_status an_grid_part(const an_grid *g, size_t x, an_grid_scratch *s, mg_ivals *out, mg_error *err);
+
 /* design intervals on every cell-centre line, and the interface boxes of the pairs */
 mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err);
 mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out, int64_t *pair_ov,

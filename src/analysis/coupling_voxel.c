@@ -110,114 +110,324 @@ static mg_status line_parts(const mg_eval *a, mg_vec3 p, mg_vec3 d, double tmin,
     return MG_OK;
 }
 
+/* The counts of one sub-line: cnt[0, npairs) overlaps per pair, [npairs, 2 npairs) gaps
+ * per pair, then points in >= 2 parts, the gap and the design deviation. */
+static mg_status line_counts(const vox_ctx *v, const box3 *omega_pairs, const mg_ivals *S, const mg_ivals *T,
+                             double ci, double cj, double ph, int64_t *cnt, mg_ivals w[8], mg_error *err)
+{
+    const size_t np = v->np, npairs = v->npairs;
+    const double step = v->h / v->k, llo = mg_v3_get(v->lo, v->L);
+    const long npts = v->n[v->L] * v->k;
+    int64_t *lov = cnt, *lgap = cnt + npairs, *ltot = cnt + 2 * npairs;
+    mg_status st = MG_OK;
+    /* overlaps */
+    for (size_t x = 0; x < np && !st; x++)
+        for (size_t y = x + 1; y < np && !st; y++) {
+            st = mg_ivals_combine(&S[x], &S[y], MG_IV_INTER, &w[3], err);
+            lov[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
+        }
+    const mg_ivals *sp[64];
+    size_t nsp = np < 64 ? np : 64;
+    for (size_t x = 0; x < nsp; x++)
+        sp[x] = &S[x];
+    if (!st && np > 2)
+        st = mg_ivals_atleast2(sp, nsp, &w[3], err);
+    if (!st && np > 2)
+        ltot[0] += count_points(&w[3], llo, step, ph, npts);
+    /* unions */
+    mg_ivals_clear(&w[4]); /* US */
+    mg_ivals_clear(&w[5]); /* UT */
+    for (size_t x = 0; x < np && !st; x++) {
+        st = mg_ivals_combine(&w[4], &S[x], MG_IV_UNION, &w[3], err);
+        if (!st)
+            st = mg_ivals_copy(&w[3], &w[4], err);
+        if (!st)
+            st = mg_ivals_combine(&w[5], &T[x], MG_IV_UNION, &w[3], err);
+        if (!st)
+            st = mg_ivals_copy(&w[3], &w[5], err);
+        if (!st)
+            st = mg_ivals_combine(&S[x], &T[x], MG_IV_XOR, &w[3], err);
+        if (!st)
+            ltot[2] += count_points(&w[3], llo, step, ph, npts);
+    }
+    /* Omega on this line and gaps */
+    mg_ivals_clear(&w[6]);
+    for (size_t x = 0; x < np && !st; x++)
+        for (size_t y = x + 1; y < np && !st; y++) {
+            const box3 *b = &omega_pairs[pair_index(x, y, np)];
+            if (box_is_empty(b) || ci < mg_v3_get(b->lo, v->I) || ci > mg_v3_get(b->hi, v->I) ||
+                cj < mg_v3_get(b->lo, v->J) || cj > mg_v3_get(b->hi, v->J))
+                continue;
+            mg_ivals_clear(&w[2]);
+            st = mg_ivals_push(&w[2], mg_v3_get(b->lo, v->L), mg_v3_get(b->hi, v->L), err);
+            if (!st)
+                st = mg_ivals_combine(&w[6], &w[2], MG_IV_UNION, &w[3], err);
+            if (!st)
+                st = mg_ivals_copy(&w[3], &w[6], err);
+            /* pair gap: ((T_x u T_y) n Omega_xy) - US */
+            if (!st)
+                st = mg_ivals_combine(&T[x], &T[y], MG_IV_UNION, &w[3], err);
+            if (!st)
+                st = mg_ivals_combine(&w[3], &w[2], MG_IV_INTER, &w[7], err);
+            if (!st)
+                st = mg_ivals_combine(&w[7], &w[4], MG_IV_DIFF, &w[3], err);
+            if (!st)
+                lgap[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
+        }
+    if (!st && w[6].n > 0) {
+        st = mg_ivals_combine(&w[5], &w[6], MG_IV_INTER, &w[7], err);
+        if (!st)
+            st = mg_ivals_combine(&w[7], &w[4], MG_IV_DIFF, &w[3], err);
+        if (!st)
+            ltot[1] += count_points(&w[3], llo, step, ph, npts);
+    }
+    return st;
+}
+
+/* ---- counts of lines with equal prism lists, per thread */
+
+typedef struct memo {
+    size_t K, F, cap, n, mask;
+    uint32_t *keys;
+    int64_t *vals;
+    uint32_t *slot; /* entry + 1; 0: free */
+} memo;
+
+/* Memory of one thread's table, at most. */
+#define VOX_MEMO_BYTES ((size_t)48 << 20)
+
+static void memo_init(memo *m, size_t K, size_t F)
+{
+    memset(m, 0, sizeof *m);
+    m->K = K;
+    m->F = F;
+    size_t per = K * sizeof *m->keys + F * sizeof *m->vals + 2 * sizeof *m->slot;
+    size_t cap = VOX_MEMO_BYTES / per, nslot = 1024;
+    while (nslot < 2 * cap && nslot < ((size_t)1 << 30))
+        nslot *= 2;
+    cap = nslot / 2;
+    m->keys = malloc(cap * K * sizeof *m->keys);
+    m->vals = malloc(cap * F * sizeof *m->vals);
+    m->slot = calloc(nslot, sizeof *m->slot);
+    if (!m->keys || !m->vals || !m->slot) { /* no table: every line is computed */
+        free(m->keys);
+        free(m->vals);
+        free(m->slot);
+        memset(m, 0, sizeof *m);
+        return;
+    }
+    m->cap = cap;
+    m->mask = nslot - 1;
+}
+
+static void memo_free(memo *m)
+{
+    free(m->keys);
+    free(m->vals);
+    free(m->slot);
+    memset(m, 0, sizeof *m);
+}
+
+static size_t memo_hash(const uint32_t *k, size_t K)
+{
+    uint64_t h = 0x9e3779b97f4a7c15ULL;
+    for (size_t i = 0; i < K; i++) {
+        h = (h ^ k[i]) * 0xff51afd7ed558ccdULL;
+        h ^= h >> 32;
+    }
+    return (size_t)h;
+}
+
+/* The slot of key: its entry's or the free one where it goes. */
+static uint32_t *memo_slot(const memo *m, const uint32_t *key)
+{
+    size_t s = memo_hash(key, m->K) & m->mask;
+    for (;;) {
+        uint32_t e = m->slot[s];
+        if (e == 0 || memcmp(&m->keys[(size_t)(e - 1) * m->K], key, m->K * sizeof *key) == 0)
+            return &m->slot[s];
+        s = (s + 1) & m->mask;
+    }
+}
+
+static void memo_put(memo *m, uint32_t *slot, const uint32_t *key, const int64_t *vals)
+{
+    if (m->n >= m->cap)
+        return;
+    memcpy(&m->keys[m->n * m->K], key, m->K * sizeof *key);
+    memcpy(&m->vals[m->n * m->F], vals, m->F * sizeof *vals);
+    *slot = (uint32_t)(++m->n);
+}
+
+/* ---- the pass */
+
+typedef struct vox_thread {
+    mg_ivals *S, *T, w[8];
+    mg_eval_scratch sc;
+    an_grid_scratch ga, gd;
+    uint32_t *key;
+    int64_t *cnt, *acc; /* this line's counts; the thread's sums */
+    memo m;
+} vox_thread;
+
+static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga, const an_grid *gd,
+                             mg_error *err)
+{
+    memset(t, 0, sizeof *t);
+    size_t F = 2 * v->npairs + 3;
+    t->S = calloc(v->np ? v->np : 1, sizeof *t->S);
+    t->T = calloc(v->np ? v->np : 1, sizeof *t->T);
+    t->cnt = calloc(F, sizeof *t->cnt);
+    t->acc = calloc(F, sizeof *t->acc);
+    if (!t->S || !t->T || !t->cnt || !t->acc)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
+    if (!ga)
+        return MG_OK;
+    size_t K = 3 + an_grid_nprism(ga) + an_grid_nprism(gd);
+    t->key = calloc(K, sizeof *t->key);
+    if (!t->key)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
+    mg_status st = an_grid_scratch_init(ga, &t->ga, err);
+    if (!st)
+        st = an_grid_scratch_init(gd, &t->gd, err);
+    if (!st && v->npairs <= 64)
+        memo_init(&t->m, K, F);
+    return st;
+}
+
+static void thread_free(vox_thread *t, size_t np)
+{
+    for (size_t x = 0; t->S && x < np; x++)
+        mg_ivals_free(&t->S[x]);
+    for (size_t x = 0; t->T && x < np; x++)
+        mg_ivals_free(&t->T[x]);
+    free(t->S);
+    free(t->T);
+    for (int q = 0; q < 8; q++)
+        mg_ivals_free(&t->w[q]);
+    mg_eval_scratch_free(&t->sc);
+    an_grid_scratch_free(&t->ga);
+    an_grid_scratch_free(&t->gd);
+    free(t->key);
+    free(t->cnt);
+    free(t->acc);
+    memo_free(&t->m);
+}
+
+/* Reference path: every prism of every part queried on the line. */
+static mg_status sub_line_queried(const vox_ctx *v, const box3 *omega, long li, int sub, vox_thread *t,
+                                  mg_error *err)
+{
+    const long nj = v->n[v->J];
+    long i = li / nj, j = li % nj;
+    const int k = v->k;
+    mg_vec3 d = axis_vec(v->L);
+    double tmin = mg_v3_get(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
+    double oi, oj, ph;
+    sub_offsets(k, sub, &oi, &oj, &ph);
+    mg_vec3 p = sub_origin(v, i, j, oi, oj);
+    mg_status st = line_parts(v->a, p, d, tmin, tmax, t->S, &t->sc, err);
+    const mg_ivals *T = &v->design[(size_t)li * v->np];
+    if (!st && k > 1) {
+        st = line_parts(v->d, p, d, tmin, tmax, t->T, &t->sc, err);
+        T = t->T;
+    }
+    memset(t->cnt, 0, (2 * v->npairs + 3) * sizeof *t->cnt);
+    if (!st)
+        st = line_counts(v, omega, t->S, T, mg_v3_get(p, v->I), mg_v3_get(p, v->J), ph, t->cnt, t->w, err);
+    return st;
+}
+
+/* Table path: the prisms' lists from the grid tables; lines whose lists and Omega are
+ * those of a line seen before (same sub-line offsets) take its counts. */
+static mg_status sub_line_tabled(const vox_ctx *v, const an_grid *ga, const an_grid *gd, const box3 *omega,
+                                 long li, int sub, vox_thread *t, mg_error *err)
+{
+    const long nj = v->n[v->J];
+    long i = li / nj, j = li % nj;
+    const int k = v->k, nsub = k * k;
+    int a = sub / k, b = sub % k;
+    long fI = i * nsub + a * k + b, fJ = j * nsub + b * k + a;
+    double oi, oj, ph;
+    sub_offsets(k, sub, &oi, &oj, &ph);
+    mg_vec3 p = sub_origin(v, i, j, oi, oj);
+    double ci = mg_v3_get(p, v->I), cj = mg_v3_get(p, v->J);
+    size_t na = an_grid_nprism(ga), F = 2 * v->npairs + 3;
+    bool ka, kd;
+    mg_status st = an_grid_line(ga, fI, fJ, &t->ga, t->key + 3, &ka, err);
+    if (!st)
+        st = an_grid_line(gd, fI, fJ, &t->gd, t->key + 3 + na, &kd, err);
+    if (st)
+        return st;
+    uint32_t *slot = NULL;
+    if (ka && kd && t->m.cap) {
+        uint64_t om = 0;
+        for (size_t q = 0; q < v->npairs; q++) {
+            const box3 *bx = &omega[q];
+            if (!(box_is_empty(bx) || ci < mg_v3_get(bx->lo, v->I) || ci > mg_v3_get(bx->hi, v->I) ||
+                  cj < mg_v3_get(bx->lo, v->J) || cj > mg_v3_get(bx->hi, v->J)))
+                om |= (uint64_t)1 << q;
+        }
+        t->key[0] = (uint32_t)sub;
+        t->key[1] = (uint32_t)om;
+        t->key[2] = (uint32_t)(om >> 32);
+        slot = memo_slot(&t->m, t->key);
+        if (*slot) {
+            memcpy(t->cnt, &t->m.vals[(size_t)(*slot - 1) * F], F * sizeof *t->cnt);
+            return MG_OK;
+        }
+    }
+    for (size_t x = 0; x < v->np && !st; x++) {
+        st = an_grid_part(ga, x, &t->ga, &t->S[x], err);
+        if (!st)
+            st = an_grid_part(gd, x, &t->gd, &t->T[x], err);
+    }
+    memset(t->cnt, 0, F * sizeof *t->cnt);
+    if (!st)
+        st = line_counts(v, omega, t->S, t->T, ci, cj, ph, t->cnt, t->w, err);
+    if (!st && slot)
+        memo_put(&t->m, slot, t->key, t->cnt);
+    return st;
+}
+
 mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out, int64_t *pair_ov,
                            int64_t *pair_gap, int64_t *tot, mg_error *err)
 {
-    const long ni = v->n[v->I], nj = v->n[v->J];
-    const long nl = ni * nj;
-    const size_t np = v->np, npairs = v->npairs;
-    const int k = v->k, nsub = v->k * v->k;
-    const double step = v->h / k, llo = mg_v3_get(v->lo, v->L);
-    const long npts = v->n[v->L] * k;
-    mg_vec3 d = axis_vec(v->L);
-    double tmin = mg_v3_get(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
+    const long nl = v->n[v->I] * v->n[v->J];
+    const size_t npairs = v->npairs;
+    const int nsub = v->k * v->k;
+    an_grid *ga = NULL, *gd = NULL;
     mg_status gst = MG_OK;
+    if (!v->per_line) {
+        gst = an_grid_build(v, v->a, v->k, &ga, err);
+        if (!gst)
+            gst = an_grid_build(v, v->d, v->k, &gd, err);
+        if (gst) {
+            an_grid_free(ga);
+            return gst;
+        }
+    }
     mg_error gerr;
     memset(&gerr, 0, sizeof gerr);
     long gline = -1;
     (void)out;
 #pragma omp parallel
     {
-        mg_ivals *S = calloc(np, sizeof *S);
-        mg_ivals *Tsub = k > 1 ? calloc(np, sizeof *Tsub) : NULL; /* design on a sub-line */
-        mg_ivals w[8];
-        memset(w, 0, sizeof w);
-        mg_eval_scratch sc = {0};
-        int64_t *lov = calloc(npairs + 1, sizeof *lov), *lgap = calloc(npairs + 1, sizeof *lgap);
-        int64_t ltot[3] = {0, 0, 0}; /* overlap, gap, deviation */
+        vox_thread t;
         mg_error lerr;
         memset(&lerr, 0, sizeof lerr);
-        mg_status lst = (S && lov && lgap && (k == 1 || Tsub)) ? MG_OK : MG_ERR_NOMEM;
+        mg_status lst = thread_init(&t, v, ga, gd, &lerr);
         long lline = -1;
 #pragma omp for schedule(dynamic, 16)
         for (long li = 0; li < nl; li++) {
             if (lst)
                 continue;
-            long i = li / nj, j = li % nj;
             mg_status st = MG_OK;
             for (int sub = 0; sub < nsub && !st; sub++) {
-                double oi, oj, ph;
-                sub_offsets(k, sub, &oi, &oj, &ph);
-                mg_vec3 p = sub_origin(v, i, j, oi, oj);
-                st = line_parts(v->a, p, d, tmin, tmax, S, &sc, &lerr);
-                const mg_ivals *T = &v->design[(size_t)li * np];
-                if (!st && k > 1) {
-                    st = line_parts(v->d, p, d, tmin, tmax, Tsub, &sc, &lerr);
-                    T = Tsub;
-                }
-                /* overlaps */
-                for (size_t x = 0; x < np && !st; x++)
-                    for (size_t y = x + 1; y < np && !st; y++) {
-                        st = mg_ivals_combine(&S[x], &S[y], MG_IV_INTER, &w[3], &lerr);
-                        lov[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
-                    }
-                const mg_ivals *sp[64];
-                size_t nsp = np < 64 ? np : 64;
-                for (size_t x = 0; x < nsp; x++)
-                    sp[x] = &S[x];
-                if (!st && np > 2)
-                    st = mg_ivals_atleast2(sp, nsp, &w[3], &lerr);
-                if (!st && np > 2)
-                    ltot[0] += count_points(&w[3], llo, step, ph, npts);
-                /* unions */
-                mg_ivals_clear(&w[4]); /* US */
-                mg_ivals_clear(&w[5]); /* UT */
-                for (size_t x = 0; x < np && !st; x++) {
-                    st = mg_ivals_combine(&w[4], &S[x], MG_IV_UNION, &w[3], &lerr);
-                    if (!st)
-                        st = mg_ivals_copy(&w[3], &w[4], &lerr);
-                    if (!st)
-                        st = mg_ivals_combine(&w[5], &T[x], MG_IV_UNION, &w[3], &lerr);
-                    if (!st)
-                        st = mg_ivals_copy(&w[3], &w[5], &lerr);
-                    if (!st)
-                        st = mg_ivals_combine(&S[x], &T[x], MG_IV_XOR, &w[3], &lerr);
-                    if (!st)
-                        ltot[2] += count_points(&w[3], llo, step, ph, npts);
-                }
-                /* Omega on this line and gaps */
-                double ci = mg_v3_get(p, v->I), cj = mg_v3_get(p, v->J);
-                mg_ivals_clear(&w[6]);
-                for (size_t x = 0; x < np && !st; x++)
-                    for (size_t y = x + 1; y < np && !st; y++) {
-                        const box3 *b = &omega_pairs[pair_index(x, y, np)];
-                        if (box_is_empty(b) || ci < mg_v3_get(b->lo, v->I) || ci > mg_v3_get(b->hi, v->I) ||
-                            cj < mg_v3_get(b->lo, v->J) || cj > mg_v3_get(b->hi, v->J))
-                            continue;
-                        mg_ivals om = {0};
-                        st = mg_ivals_push(&om, mg_v3_get(b->lo, v->L), mg_v3_get(b->hi, v->L), &lerr);
-                        if (!st)
-                            st = mg_ivals_combine(&w[6], &om, MG_IV_UNION, &w[3], &lerr);
-                        if (!st)
-                            st = mg_ivals_copy(&w[3], &w[6], &lerr);
-                        /* pair gap: ((T_x u T_y) n Omega_xy) - US */
-                        if (!st)
-                            st = mg_ivals_combine(&T[x], &T[y], MG_IV_UNION, &w[3], &lerr);
-                        if (!st)
-                            st = mg_ivals_combine(&w[3], &om, MG_IV_INTER, &w[7], &lerr);
-                        if (!st)
-                            st = mg_ivals_combine(&w[7], &w[4], MG_IV_DIFF, &w[3], &lerr);
-                        if (!st)
-                            lgap[pair_index(x, y, np)] += count_points(&w[3], llo, step, ph, npts);
-                        mg_ivals_free(&om);
-                    }
-                if (!st && w[6].n > 0) {
-                    st = mg_ivals_combine(&w[5], &w[6], MG_IV_INTER, &w[7], &lerr);
-                    if (!st)
-                        st = mg_ivals_combine(&w[7], &w[4], MG_IV_DIFF, &w[3], &lerr);
-                    if (!st)
-                        ltot[1] += count_points(&w[3], llo, step, ph, npts);
-                }
+                st = ga ? sub_line_tabled(v, ga, gd, omega_pairs, li, sub, &t, &lerr)
+                        : sub_line_queried(v, omega_pairs, li, sub, &t, &lerr);
+                for (size_t q = 0; q < 2 * npairs + 3 && !st; q++)
+                    t.acc[q] += t.cnt[q];
             }
             if (st) {
                 lst = st;
@@ -231,28 +441,17 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
                 gline = lline;
                 gerr = lerr;
             }
-            if (lov && lgap)
-                for (size_t q = 0; q < npairs; q++) {
-                    pair_ov[q] += lov[q];
-                    pair_gap[q] += lgap[q];
-                }
-            for (int q = 0; q < 3; q++)
-                tot[q] += ltot[q];
+            for (size_t q = 0; t.acc && q < npairs; q++) {
+                pair_ov[q] += t.acc[q];
+                pair_gap[q] += t.acc[npairs + q];
+            }
+            for (int q = 0; t.acc && q < 3; q++)
+                tot[q] += t.acc[2 * npairs + (size_t)q];
         }
-        if (S)
-            for (size_t x = 0; x < np; x++)
-                mg_ivals_free(&S[x]);
-        free(S);
-        if (Tsub)
-            for (size_t x = 0; x < np; x++)
-                mg_ivals_free(&Tsub[x]);
-        free(Tsub);
-        for (int q = 0; q < 8; q++)
-            mg_ivals_free(&w[q]);
-        mg_eval_scratch_free(&sc);
-        free(lov);
-        free(lgap);
+        thread_free(&t, v->np);
     }
+    an_grid_free(ga);
+    an_grid_free(gd);
     if (gst) {
         if (err)
             *err = gerr;
@@ -270,22 +469,38 @@ mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
     const size_t np = v->np;
     mg_vec3 d = axis_vec(v->L);
     double tmin = mg_v3_get(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
-    mg_status gst = MG_OK;
+    an_grid *g = NULL;
+    mg_status gst = v->per_line ? MG_OK : an_grid_build(v, v->d, 1, &g, err);
+    if (gst)
+        return gst;
     mg_error gerr;
     memset(&gerr, 0, sizeof gerr);
 #pragma omp parallel
     {
         mg_eval_scratch sc = {0};
+        an_grid_scratch gs;
         mg_error lerr;
         memset(&lerr, 0, sizeof lerr);
-        mg_status lst = MG_OK;
+        memset(&gs, 0, sizeof gs);
+        mg_status lst = g ? an_grid_scratch_init(g, &gs, &lerr) : MG_OK;
+        uint32_t *key = g ? calloc(an_grid_nprism(g) + 1, sizeof *key) : NULL;
+        if (!lst && g && !key)
+            lst = mg_fail(&lerr, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
 #pragma omp for schedule(dynamic, 64)
         for (long li = 0; li < nl; li++) {
             if (lst)
                 continue;
             long i = li / nj, j = li % nj;
+            mg_ivals *T = &v->design[(size_t)li * np];
+            if (g) {
+                bool keyed;
+                lst = an_grid_line(g, i, j, &gs, key, &keyed, &lerr);
+                for (size_t x = 0; x < np && !lst; x++)
+                    lst = an_grid_part(g, x, &gs, &T[x], &lerr);
+                continue;
+            }
             mg_vec3 p = line_origin(v, i, j);
-            lst = line_parts(v->d, p, d, tmin, tmax, &v->design[(size_t)li * np], &sc, &lerr);
+            lst = line_parts(v->d, p, d, tmin, tmax, T, &sc, &lerr);
         }
 #pragma omp critical(mg_an_voxel_design)
         {
@@ -295,7 +510,10 @@ mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
             }
         }
         mg_eval_scratch_free(&sc);
+        an_grid_scratch_free(&gs);
+        free(key);
     }
+    an_grid_free(g);
     if (gst) {
         if (err)
             *err = gerr;

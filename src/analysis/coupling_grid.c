@@ -1,0 +1,323 @@
+/* Coupling metrics, voxel pass: the line intervals of every prism tabulated on the grid.
+ *
+ * Every grid line runs along the world axis L at fixed world coordinates (cI, cJ) taken
+ * from a fixed set of values per axis (the sub-line offsets of every cell). When a
+ * prism's frame and its part's placement map the world axes onto the prism's axes by a
+ * signed permutation whose entries are exactly 0 and +-1, every local coordinate of a
+ * line is computed by the same floating-point operations from one world coordinate:
+ * then for a "side" prism (its normal across the lines) the line's 2D line in the profile
+ * depends only on the world coordinate along the profile (w), and whether the line lies
+ * in the prism's depth range only on the other one. The 2D intervals are computed once
+ * per value of w, by the same call (mg_prism_line) the per-line path makes, so every line
+ * gets bit for bit the intervals it would get from a query of its own. Other prisms
+ * (along the lines, oblique, placed by a general rotation) are asked per line as before.
+ * See coupling.h. */
+#include "coupling.h"
+
+#include <stdlib.h>
+#include <string.h>
+
+enum { GP_SIDE, GP_QUERY };
+
+typedef struct gprism {
+    const mg_eval_part *pt;
+    const mg_prism *pr;
+    int kind;
+    int w;              /* side: 0 = the lists follow the I coordinate, 1 = J */
+    uint32_t *id;       /* side: list (in the pool) per value along w; 0 = empty */
+    unsigned char *in;  /* side: the line lies in the depth range, per value along the other axis */
+    bool axial;         /* query: along the lines with an exact map (one constant interval or none) */
+} gprism;
+
+struct an_grid {
+    size_t np, nprism;
+    size_t *first;      /* np + 1 */
+    gprism *p;
+    mg_ivals *pool;     /* pool[0]: empty */
+    size_t npool, cappool;
+    long n[2];
+    double *c[2];       /* world coordinates of the line values along I and J */
+    int ax[2];          /* the world axes I and J */
+    int L;
+    double tmin, tmax;
+};
+
+static bool unit_entry(double x) { return x == 0.0 || x == 1.0 || x == -1.0; }
+
+/* Is the map world -> prism local of part pt an exact signed permutation? */
+static bool exact_map(const mg_eval_part *pt, const mg_prism *pr)
+{
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            if (!unit_entry(pt->inv.rot[i][k]))
+                return false;
+    const mg_vec3 *ax[3] = {&pr->frame.u, &pr->frame.v, &pr->frame.n};
+    for (int i = 0; i < 3; i++)
+        for (int k = 0; k < 3; k++)
+            if (!unit_entry(mg_v3_get(*ax[i], k)))
+                return false;
+    return true;
+}
+
+/* The local coordinate (0 = x, 1 = y, 2 = z) world axis a maps to. */
+static int local_of(const mg_eval_part *pt, const mg_prism *pr, int a)
+{
+    mg_vec3 r = mg_xform_rotate(&pt->inv, axis_vec(a));
+    if (mg_v3_dot(r, pr->frame.u) != 0)
+        return 0;
+    if (mg_v3_dot(r, pr->frame.v) != 0)
+        return 1;
+    return 2;
+}
+
+static mg_vec3 world_point(const an_grid *g, double cI, double cJ)
+{
+    mg_vec3 p = {0, 0, 0};
+    mg_v3_set(&p, g->ax[0], cI);
+    mg_v3_set(&p, g->ax[1], cJ);
+    return p;
+}
+
+static mg_status pool_add(an_grid *g, const mg_ivals *s, uint32_t *id, mg_error *err)
+{
+    if (s->n == 0) {
+        *id = 0;
+        return MG_OK;
+    }
+    if (g->npool == g->cappool) {
+        size_t nc = g->cappool ? 2 * g->cappool : 64;
+        mg_ivals *np = realloc(g->pool, nc * sizeof *np);
+        if (!np || nc > UINT32_MAX)
+            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+        memset(np + g->cappool, 0, (nc - g->cappool) * sizeof *np);
+        g->pool = np;
+        g->cappool = nc;
+    }
+    mg_status st = mg_ivals_copy(s, &g->pool[g->npool], err);
+    if (st)
+        return st;
+    *id = (uint32_t)g->npool++;
+    return MG_OK;
+}
+
+static bool ivals_equal(const mg_ivals *a, const mg_ivals *b)
+{
+    return a->n == b->n && (a->n == 0 || memcmp(a->t, b->t, 2 * a->n * sizeof *a->t) == 0);
+}
+
+/* Lists of a side prism for every value along w; equal lists of neighbouring values
+ * (the same cell offset one cell back, or the value before) share an id. */
+static mg_status side_tables(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
+{
+    int w = gp->w, o = 1 - w;
+    mg_prism open = *gp->pr; /* the 2D intervals without the depth range */
+    open.zlo = -INFINITY;
+    open.zhi = INFINITY;
+    mg_vec3 dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
+    gp->id = calloc((size_t)g->n[w], sizeof *gp->id);
+    gp->in = calloc((size_t)g->n[o], sizeof *gp->in);
+    if (!gp->id || !gp->in)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    for (long f = 0; f < g->n[w]; f++) {
+        double cw = g->c[w][f], co = g->c[o][0];
+        mg_vec3 p = w == 0 ? world_point(g, cw, co) : world_point(g, co, cw);
+        mg_vec3 q = mg_xform_apply(&gp->pt->inv, p);
+        mg_status st = mg_prism_line(&open, q, dl, tmp, err);
+        if (st)
+            return st;
+        long back[2] = {f - 1, f - stride};
+        bool found = false;
+        for (int b = 0; b < 2 && !found; b++)
+            if (back[b] >= 0 && ivals_equal(&g->pool[gp->id[back[b]]], tmp)) {
+                gp->id[f] = gp->id[back[b]];
+                found = true;
+            }
+        if (!found && (st = pool_add(g, tmp, &gp->id[f], err)))
+            return st;
+    }
+    for (long f = 0; f < g->n[o]; f++) {
+        double co = g->c[o][f], cw = g->c[w][0];
+        mg_vec3 p = w == 0 ? world_point(g, cw, co) : world_point(g, co, cw);
+        mg_vec3 q = mg_xform_apply(&gp->pt->inv, p);
+        /* as the per-line query decides it (eval.c, prism_geo: a line across the normal) */
+        double Z0 = mg_v3_dot(mg_v3_sub(q, gp->pr->frame.origin), gp->pr->frame.n);
+        gp->in[f] = gp->pr->index && !(Z0 < gp->pr->zlo || Z0 > gp->pr->zhi);
+    }
+    return MG_OK;
+}
+
+static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
+{
+    gp->kind = GP_QUERY;
+    if (!gp->pr->index || !exact_map(gp->pt, gp->pr))
+        return MG_OK;
+    int lL = local_of(gp->pt, gp->pr, g->L), lI = local_of(gp->pt, gp->pr, g->ax[0]);
+    if (lL == 2) {
+        gp->axial = true;
+        return MG_OK;
+    }
+    gp->kind = GP_SIDE;
+    gp->w = lI == 2 ? 1 : 0; /* the transverse axis that stays in the profile plane */
+    return side_tables(g, gp, stride, tmp, err);
+}
+
+void an_grid_free(an_grid *g)
+{
+    if (!g)
+        return;
+    for (size_t i = 0; i < g->nprism; i++) {
+        free(g->p[i].id);
+        free(g->p[i].in);
+    }
+    for (size_t i = 0; i < g->npool; i++)
+        mg_ivals_free(&g->pool[i]);
+    free(g->pool);
+    free(g->p);
+    free(g->first);
+    free(g->c[0]);
+    free(g->c[1]);
+    free(g);
+}
+
+/* Line values along I and J: cell i, offset o of k^2 (the sub-line offsets of
+ * coupling_voxel.c, computed by the same expression). */
+static double *axis_values(const vox_ctx *v, int axis, int k, long *n)
+{
+    int nsub = k * k;
+    *n = v->n[axis] * nsub;
+    double *c = malloc((size_t)*n * sizeof *c);
+    if (!c)
+        return NULL;
+    for (long f = 0; f < *n; f++) {
+        long i = f / nsub;
+        int o = (int)(f % nsub);
+        double oi = ((double)o + 0.5) / nsub;
+        c[f] = mg_v3_get(v->lo, axis) + ((double)i + oi) * v->h;
+    }
+    return c;
+}
+
+mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out, mg_error *err)
+{
+    *out = NULL;
+    an_grid *g = calloc(1, sizeof *g);
+    if (!g)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    g->np = e->nparts;
+    g->L = v->L;
+    g->ax[0] = v->I;
+    g->ax[1] = v->J;
+    g->tmin = mg_v3_get(v->lo, v->L) - v->h;
+    g->tmax = g->tmin + v->h * (double)(v->n[v->L] + 2);
+    g->c[0] = axis_values(v, v->I, k, &g->n[0]);
+    g->c[1] = axis_values(v, v->J, k, &g->n[1]);
+    g->first = calloc(g->np + 1, sizeof *g->first);
+    size_t np = 0;
+    for (size_t x = 0; x < e->nparts; x++)
+        np += 1 + e->parts[x].ncuts;
+    g->p = calloc(np ? np : 1, sizeof *g->p);
+    mg_ivals tmp = {0};
+    mg_status st = MG_OK;
+    if (!g->c[0] || !g->c[1] || !g->first || !g->p)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    if (!st && !(g->pool = calloc(64, sizeof *g->pool)))
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    g->cappool = g->pool ? 64 : 0;
+    g->npool = 1; /* pool[0]: the empty list */
+    for (size_t x = 0; x < e->nparts && !st; x++) {
+        const mg_eval_part *pt = &e->parts[x];
+        g->first[x] = g->nprism;
+        for (size_t c = 0; c <= pt->ncuts && !st; c++) {
+            gprism *gp = &g->p[g->nprism++];
+            gp->pt = pt;
+            gp->pr = c == 0 ? &pt->stock : &pt->cuts[c - 1];
+            st = classify(g, gp, (long)k * k, &tmp, err);
+        }
+    }
+    g->first[e->nparts] = g->nprism;
+    mg_ivals_free(&tmp);
+    if (st) {
+        an_grid_free(g);
+        return st;
+    }
+    *out = g;
+    return MG_OK;
+}
+
+size_t an_grid_nprism(const an_grid *g) { return g->nprism; }
+
+mg_status an_grid_scratch_init(const an_grid *g, an_grid_scratch *s, mg_error *err)
+{
+    memset(s, 0, sizeof *s);
+    s->q = calloc(g->nprism ? g->nprism : 1, sizeof *s->q);
+    s->list = calloc(g->nprism ? g->nprism : 1, sizeof *s->list);
+    if (!s->q || !s->list) {
+        an_grid_scratch_free(s);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    }
+    return MG_OK;
+}
+
+void an_grid_scratch_free(an_grid_scratch *s)
+{
+    if (s->q)
+        for (size_t i = 0; i < s->nq; i++)
+            mg_ivals_free(&s->q[i]);
+    free(s->q);
+    free(s->list);
+    mg_ivals_free(&s->c);
+    memset(s, 0, sizeof *s);
+}
+
+mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, uint32_t *key, bool *keyed,
+                       mg_error *err)
+{
+    mg_vec3 p = world_point(g, g->c[0][fI], g->c[1][fJ]);
+    mg_vec3 d = axis_vec(g->L);
+    long f[2] = {fI, fJ};
+    *keyed = true;
+    s->nq = g->nprism;
+    for (size_t i = 0; i < g->nprism; i++) {
+        const gprism *gp = &g->p[i];
+        if (gp->kind == GP_SIDE) {
+            uint32_t id = gp->in[f[1 - gp->w]] ? gp->id[f[gp->w]] : 0;
+            key[i] = id;
+            s->list[i] = &g->pool[id];
+            continue;
+        }
+        mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), dl = mg_xform_rotate(&gp->pt->inv, d);
+        mg_status st = mg_prism_line(gp->pr, q, dl, &s->q[i], err);
+        if (st)
+            return st;
+        s->list[i] = &s->q[i];
+        key[i] = s->q[i].n > 0;
+        if (s->q[i].n > 0 && !gp->axial)
+            *keyed = false;
+    }
+    return MG_OK;
+}
+
+/* The part's intervals from its prisms' lists, as mg_eval_part_line_local makes them. */
+mg_status an_grid_part(const an_grid *g, size_t x, an_grid_scratch *s, mg_ivals *out, mg_error *err)
+{
+    mg_ivals_clear(out);
+    size_t a = g->first[x], b = g->first[x + 1];
+    const mg_ivals *st0 = s->list[a];
+    mg_status st;
+    for (size_t i = 0; i < st0->n; i++) {
+        double lo = fmax(st0->t[2 * i], g->tmin), hi = fmin(st0->t[2 * i + 1], g->tmax);
+        if (hi > lo && (st = mg_ivals_push(out, lo, hi, err)))
+            return st;
+    }
+    for (size_t c = a + 1; c < b && out->n > 0; c++) {
+        if (s->list[c]->n == 0)
+            continue;
+        st = mg_ivals_combine(out, s->list[c], MG_IV_DIFF, &s->c, err);
+        if (st)
+            return st;
+        mg_ivals t = *out;
+        *out = s->c;
+        s->c = t;
+    }
+    return MG_OK;
+}
