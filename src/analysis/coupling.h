@@ -70,6 +70,29 @@ mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, u
  * the voxel pass's t range). */
 mg_status an_grid_part(const an_grid *g, size_t x, an_grid_scratch *s, mg_ivals *out, mg_error *err);
 
+/* End points of the intervals on a line, for a sweep over all of them: part `part`
+ * (numbered from the caller's base), its stock (clipped as an_grid_part clips it) or a
+ * cut, +1 where an interval starts and -1 where it ends. */
+typedef struct an_event {
+    double t;
+    uint32_t part;
+    int16_t delta;
+    int16_t stock;
+} an_event;
+typedef struct an_events {
+    an_event *e, *tmp;
+    size_t n, cap;
+    size_t *run, nrun, caprun; /* starts of the sorted runs */
+} an_events;
+/* Append the events of every part of the line an_grid_line last filled (parts numbered
+ * from base); cuts of a part whose clipped stock is empty are left out. */
+mg_status an_grid_events(const an_grid *g, const an_grid_scratch *s, uint32_t base, an_events *ev, mg_error *err);
+mg_status an_events_add(an_events *ev, const mg_ivals *iv, uint32_t part, int stock, double lo, double hi,
+                        mg_error *err);
+/* Sort the events by t (merging the runs). */
+mg_status an_events_sort(an_events *ev, mg_error *err);
+void an_events_free(an_events *ev);
+
 /* design intervals on every cell-centre line, and the interface boxes of the pairs */
 mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err);
 mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out, int64_t *pair_ov,

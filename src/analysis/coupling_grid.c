@@ -321,3 +321,108 @@ mg_status an_grid_part(const an_grid *g, size_t x, an_grid_scratch *s, mg_ivals 
     }
     return MG_OK;
 }
+
+/* ---- events for the one-sweep counts */
+
+static mg_status events_reserve(an_events *ev, size_t n, mg_error *err)
+{
+    if (n <= ev->cap)
+        return MG_OK;
+    size_t nc = ev->cap ? ev->cap : 64;
+    while (nc < n)
+        nc *= 2;
+    an_event *e = realloc(ev->e, nc * sizeof *e);
+    if (e)
+        ev->e = e;
+    an_event *t = e ? realloc(ev->tmp, nc * sizeof *t) : NULL;
+    if (!e || !t)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel events)");
+    ev->tmp = t;
+    ev->cap = nc;
+    return MG_OK;
+}
+
+/* One run: iv's intervals clipped to [lo, hi] (kept when longer than zero, as
+ * an_grid_part keeps the stock's; lo = -inf, hi = inf: as they are). */
+mg_status an_events_add(an_events *ev, const mg_ivals *iv, uint32_t part, int stock, double lo, double hi,
+                        mg_error *err)
+{
+    if (iv->n == 0)
+        return MG_OK;
+    mg_status st = events_reserve(ev, ev->n + 2 * iv->n, err);
+    if (st)
+        return st;
+    if (ev->nrun == ev->caprun) {
+        size_t nc = ev->caprun ? 2 * ev->caprun : 32;
+        size_t *r = realloc(ev->run, nc * sizeof *r);
+        if (!r)
+            return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel events)");
+        ev->run = r;
+        ev->caprun = nc;
+    }
+    size_t n0 = ev->n;
+    for (size_t i = 0; i < iv->n; i++) {
+        double a = iv->t[2 * i], b = iv->t[2 * i + 1];
+        if (stock) {
+            a = fmax(a, lo);
+            b = fmin(b, hi);
+            if (!(b > a))
+                continue;
+        }
+        ev->e[ev->n++] = (an_event){a, part, 1, (int16_t)stock};
+        ev->e[ev->n++] = (an_event){b, part, -1, (int16_t)stock};
+    }
+    if (ev->n > n0)
+        ev->run[ev->nrun++] = n0;
+    return MG_OK;
+}
+
+mg_status an_grid_events(const an_grid *g, const an_grid_scratch *s, uint32_t base, an_events *ev, mg_error *err)
+{
+    for (size_t x = 0; x < g->np; x++) {
+        size_t a = g->first[x], b = g->first[x + 1], n0 = ev->n;
+        mg_status st = an_events_add(ev, s->list[a], base + (uint32_t)x, 1, g->tmin, g->tmax, err);
+        if (st)
+            return st;
+        if (ev->n == n0)
+            continue; /* no stock on the line: the cuts do not matter */
+        for (size_t c = a + 1; c < b; c++)
+            if ((st = an_events_add(ev, s->list[c], base + (uint32_t)x, 0, 0, 0, err)))
+                return st;
+    }
+    return MG_OK;
+}
+
+/* Bottom-up merge of the sorted runs (stable; equal t may come in any order, the sweep
+ * takes all events at one t together). */
+mg_status an_events_sort(an_events *ev, mg_error *err)
+{
+    (void)err;
+    while (ev->nrun > 1) {
+        size_t w = 0, nr = 0;
+        for (size_t r = 0; r < ev->nrun; r += 2) {
+            size_t a = ev->run[r], am = r + 1 < ev->nrun ? ev->run[r + 1] : ev->n;
+            size_t bm = r + 2 < ev->nrun ? ev->run[r + 2] : ev->n, b = am;
+            ev->run[nr++] = w;
+            while (a < am && b < bm)
+                ev->tmp[w++] = ev->e[b].t < ev->e[a].t ? ev->e[b++] : ev->e[a++];
+            while (a < am)
+                ev->tmp[w++] = ev->e[a++];
+            while (b < bm)
+                ev->tmp[w++] = ev->e[b++];
+        }
+        an_event *t = ev->e;
+        ev->e = ev->tmp;
+        ev->tmp = t;
+        ev->nrun = nr;
+    }
+    return MG_OK;
+}
+
+void an_events_free(an_events *ev)
+{
+    free(ev->e);
+    free(ev->tmp);
+    free(ev->run);
+    memset(ev, 0, sizeof *ev);
+}

@@ -47,21 +47,24 @@ static mg_vec3 sub_origin(const vox_ctx *v, long i, long j, double oi, double oj
  * same face computed from two shapes (a profile and its opening, or two mating parts)
  * must not be decided two ways when the lattice hits it. phase 0.5, step h: the cell
  * centres. */
-static int64_t count_points(const mg_ivals *s, double lo, double step, double phase, long n)
+static int64_t count_one(double a0, double b0, double lo, double step, double phase, long n)
 {
     const double eps = 1e-6;
+    double a = (a0 - lo) / step - phase + eps, b = (b0 - lo) / step - phase - eps;
+    if (!(b >= a))
+        return 0;
+    if (b < 0 || a > (double)(n - 1))
+        return 0;
+    long k0 = a <= 0 ? 0 : (long)ceil(a);
+    long k1 = b >= (double)(n - 1) ? n - 1 : (long)floor(b);
+    return k1 >= k0 ? k1 - k0 + 1 : 0;
+}
+
+static int64_t count_points(const mg_ivals *s, double lo, double step, double phase, long n)
+{
     int64_t c = 0;
-    for (size_t i = 0; i < s->n; i++) {
-        double a = (s->t[2 * i] - lo) / step - phase + eps, b = (s->t[2 * i + 1] - lo) / step - phase - eps;
-        if (!(b >= a))
-            continue;
-        if (b < 0 || a > (double)(n - 1))
-            continue;
-        long k0 = a <= 0 ? 0 : (long)ceil(a);
-        long k1 = b >= (double)(n - 1) ? n - 1 : (long)floor(b);
-        if (k1 >= k0)
-            c += k1 - k0 + 1;
-    }
+    for (size_t i = 0; i < s->n; i++)
+        c += count_one(s->t[2 * i], s->t[2 * i + 1], lo, step, phase, n);
     return c;
 }
 
@@ -184,6 +187,103 @@ static mg_status line_counts(const vox_ctx *v, const box3 *omega_pairs, const mg
     return st;
 }
 
+/* The same counts in one sweep over the end points of every prism's intervals (model
+ * parts 0..np-1, design parts np..2np-1, then the Omega boxes): every set line_counts
+ * forms by pairwise combinations is, as mg_ivals_combine makes it, the closure of the
+ * open pieces between consecutive distinct end points where a predicate of the parts'
+ * memberships holds, merged into maximal runs; the sweep evaluates the predicates on
+ * every piece and counts each maximal run as count_points does. Bits of the predicate
+ * mask: [0, npairs) overlap of a pair, [npairs, 2 npairs) gap of a pair, 2 npairs: in
+ * >= 2 parts (np > 2), 2 npairs + 1: the gap, then one deviation bit per part. */
+static size_t sweep_bits(size_t np, size_t npairs) { return 2 * npairs + 2 + np; }
+
+static uint64_t predicates(size_t np, size_t npairs, uint64_t S, uint64_t T, uint64_t om)
+{
+    uint64_t f = 0;
+    bool US = S != 0;
+    for (size_t x = 0, q = 0; x < np; x++)
+        for (size_t y = x + 1; y < np; y++, q++) {
+            if ((S >> x) & (S >> y) & 1)
+                f |= (uint64_t)1 << q;
+            if (!US && ((om >> q) & 1) && (((T >> x) | (T >> y)) & 1))
+                f |= (uint64_t)1 << (npairs + q);
+        }
+    if (np > 2 && (S & (S - 1)))
+        f |= (uint64_t)1 << (2 * npairs);
+    if (T && om && !US)
+        f |= (uint64_t)1 << (2 * npairs + 1);
+    return f | ((S ^ T) << (2 * npairs + 2));
+}
+
+static mg_status sweep_counts(const vox_ctx *v, an_events *ev, int *depth, double ph, int64_t *cnt, mg_error *err)
+{
+    const size_t np = v->np, npairs = v->npairs;
+    const double step = v->h / v->k, llo = mg_v3_get(v->lo, v->L);
+    const long npts = v->n[v->L] * v->k;
+    mg_status st = an_events_sort(ev, err);
+    if (st)
+        return st;
+    /* depth: stock and cut cover counts of the 2 np parts, then the Omega boxes */
+    int *sd = depth, *cd = depth + 2 * np, *od = depth + 4 * np;
+    memset(depth, 0, (4 * np + npairs) * sizeof *depth);
+    uint64_t S = 0, T = 0, om = 0, fm = 0;
+    double start[64];
+    const an_event *e = ev->e;
+    for (size_t i = 0; i < ev->n;) {
+        double t = e[i].t;
+        for (; i < ev->n && e[i].t == t; i++) {
+            uint32_t p = e[i].part;
+            if (e[i].stock == 2) {
+                od[p] += e[i].delta;
+                om = od[p] > 0 ? om | ((uint64_t)1 << p) : om & ~((uint64_t)1 << p);
+                continue;
+            }
+            if (e[i].stock)
+                sd[p] += e[i].delta;
+            else
+                cd[p] += e[i].delta;
+            bool in = sd[p] > 0 && cd[p] == 0;
+            uint64_t *m = p < np ? &S : &T;
+            uint64_t b = (uint64_t)1 << (p < np ? p : p - np);
+            *m = in ? *m | b : *m & ~b;
+        }
+        uint64_t nf = predicates(np, npairs, S, T, om), ch = nf ^ fm;
+        while (ch) {
+            int b = __builtin_ctzll(ch);
+            ch &= ch - 1;
+            if ((nf >> b) & 1) {
+                start[b] = t;
+                continue;
+            }
+            size_t slot = (size_t)b < 2 * npairs + 2 ? (size_t)b : 2 * npairs + 2;
+            cnt[slot] += count_one(start[b], t, llo, step, ph, npts);
+        }
+        fm = nf;
+    }
+    return MG_OK;
+}
+
+/* Omega of the line: one run per pair whose box holds the line (as line_counts). */
+static mg_status omega_events(const vox_ctx *v, const box3 *omega_pairs, double ci, double cj, an_events *ev,
+                              mg_error *err)
+{
+    for (size_t q = 0; q < v->npairs; q++) {
+        const box3 *b = &omega_pairs[q];
+        if (box_is_empty(b) || ci < mg_v3_get(b->lo, v->I) || ci > mg_v3_get(b->hi, v->I) ||
+            cj < mg_v3_get(b->lo, v->J) || cj > mg_v3_get(b->hi, v->J))
+            continue;
+        double lo = mg_v3_get(b->lo, v->L), hi = mg_v3_get(b->hi, v->L);
+        if (!(hi >= lo))
+            continue;
+        mg_ivals one = {(double[2]){lo, hi}, 1, 1};
+        mg_status st = an_events_add(ev, &one, (uint32_t)q, 0, 0, 0, err);
+        if (st)
+            return st;
+        ev->e[ev->n - 2].stock = ev->e[ev->n - 1].stock = 2;
+    }
+    return MG_OK;
+}
+
 /* ---- counts of lines with equal prism lists, per thread */
 
 typedef struct memo {
@@ -268,6 +368,8 @@ typedef struct vox_thread {
     uint32_t *key;
     int64_t *cnt, *acc; /* this line's counts; the thread's sums */
     memo m;
+    an_events ev;
+    int *depth;
 } vox_thread;
 
 static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga, const an_grid *gd,
@@ -279,7 +381,8 @@ static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga,
     t->T = calloc(v->np ? v->np : 1, sizeof *t->T);
     t->cnt = calloc(F, sizeof *t->cnt);
     t->acc = calloc(F, sizeof *t->acc);
-    if (!t->S || !t->T || !t->cnt || !t->acc)
+    t->depth = calloc(4 * v->np + v->npairs + 1, sizeof *t->depth);
+    if (!t->S || !t->T || !t->cnt || !t->acc || !t->depth)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
     if (!ga)
         return MG_OK;
@@ -312,6 +415,8 @@ static void thread_free(vox_thread *t, size_t np)
     free(t->cnt);
     free(t->acc);
     memo_free(&t->m);
+    an_events_free(&t->ev);
+    free(t->depth);
 }
 
 /* Reference path: every prism of every part queried on the line. */
@@ -377,14 +482,25 @@ static mg_status sub_line_tabled(const vox_ctx *v, const an_grid *ga, const an_g
             return MG_OK;
         }
     }
-    for (size_t x = 0; x < v->np && !st; x++) {
-        st = an_grid_part(ga, x, &t->ga, &t->S[x], err);
-        if (!st)
-            st = an_grid_part(gd, x, &t->gd, &t->T[x], err);
-    }
     memset(t->cnt, 0, F * sizeof *t->cnt);
-    if (!st)
-        st = line_counts(v, omega, t->S, t->T, ci, cj, ph, t->cnt, t->w, err);
+    if (sweep_bits(v->np, v->npairs) <= 64) {
+        t->ev.n = t->ev.nrun = 0;
+        st = an_grid_events(ga, &t->ga, 0, &t->ev, err);
+        if (!st)
+            st = an_grid_events(gd, &t->gd, (uint32_t)v->np, &t->ev, err);
+        if (!st)
+            st = omega_events(v, omega, ci, cj, &t->ev, err);
+        if (!st)
+            st = sweep_counts(v, &t->ev, t->depth, ph, t->cnt, err);
+    } else {
+        for (size_t x = 0; x < v->np && !st; x++) {
+            st = an_grid_part(ga, x, &t->ga, &t->S[x], err);
+            if (!st)
+                st = an_grid_part(gd, x, &t->gd, &t->T[x], err);
+        }
+        if (!st)
+            st = line_counts(v, omega, t->S, t->T, ci, cj, ph, t->cnt, t->w, err);
+    }
     if (!st && slot)
         memo_put(&t->m, slot, t->key, t->cnt);
     return st;
