@@ -145,8 +145,8 @@ mg_status mg_coupling_compute(const mg_eval *a, const mg_eval *design,
     v.J = (v.L + 2) % 3;
     out->voxel_cell = v.h;
     nlines = (size_t)(v.n[v.I] * v.n[v.J]);
-    v.design = calloc(nlines * np, sizeof *v.design);
-    if (!v.design) {
+    v.design = v.per_line ? calloc(nlines * np, sizeof *v.design) : NULL; /* the tables need none */
+    if (v.per_line && !v.design) {
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel grid)");
         goto done;
     }

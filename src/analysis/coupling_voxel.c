@@ -4,6 +4,7 @@
 
 #include <stdlib.h>
 #include <string.h>
+#include <stdio.h>
 
 #ifdef _OPENMP
 #include <omp.h>
@@ -564,6 +565,7 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
             for (int q = 0; t.acc && q < 3; q++)
                 tot[q] += t.acc[2 * npairs + (size_t)q];
         }
+        if (getenv("MG_T")) fprintf(stderr, "memo entries %zu cap %zu\n", t.m.n, t.m.cap);
         thread_free(&t, v->np);
     }
     an_grid_free(ga);
@@ -577,46 +579,120 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
     return gst;
 }
 
+/* Contacts of line (i, j) with itself and its next neighbours along I (Ui, or NULL) and
+ * J (Uj, or NULL). */
+static void line_contacts(const vox_ctx *v, const mg_ivals *T, const mg_ivals *Ui, const mg_ivals *Uj, long i,
+                          long j, box3 *iface)
+{
+    const size_t np = v->np;
+    mg_vec3 p = line_origin(v, i, j);
+    double ci = mg_v3_get(p, v->I), cj = mg_v3_get(p, v->J);
+    for (size_t x = 0; x < np; x++)
+        for (size_t y = x + 1; y < np; y++) {
+            box3 *b = &iface[pair_index(x, y, np)];
+            contacts(v, &T[x], &T[y], true, ci, cj, b);
+            if (Ui) {
+                contacts(v, &T[x], &Ui[y], false, ci + 0.5 * v->h, cj, b);
+                contacts(v, &Ui[x], &T[y], false, ci + 0.5 * v->h, cj, b);
+            }
+            if (Uj) {
+                contacts(v, &T[x], &Uj[y], false, ci, cj + 0.5 * v->h, b);
+                contacts(v, &Uj[x], &T[y], false, ci, cj + 0.5 * v->h, b);
+            }
+        }
+}
+
+/* Design intervals of row i (all j) from the tables; a line whose prism lists are those
+ * of the line before copies its intervals. */
+static mg_status design_row(const vox_ctx *v, const an_grid *g, long i, an_grid_scratch *gs, uint32_t *key[2],
+                            mg_ivals *row, mg_error *err)
+{
+    const long nj = v->n[v->J];
+    const size_t np = v->np, K = an_grid_nprism(g);
+    for (long j = 0; j < nj; j++) {
+        bool keyed;
+        uint32_t *kc = key[j & 1], *kp = key[(j & 1) ^ 1];
+        mg_status st = an_grid_line(g, i, j, gs, kc, &keyed, err);
+        if (st)
+            return st;
+        mg_ivals *T = &row[(size_t)j * np];
+        if (j > 0 && keyed && kp[K] && memcmp(kc, kp, K * sizeof *kc) == 0) {
+            for (size_t x = 0; x < np && !st; x++)
+                st = mg_ivals_copy(&T[(long)x - (long)np], &T[x], err);
+        } else {
+            for (size_t x = 0; x < np && !st; x++)
+                st = an_grid_part(g, x, gs, &T[x], err);
+        }
+        kc[K] = keyed;
+        if (st)
+            return st;
+    }
+    return MG_OK;
+}
+
+/* The interface boxes from the tables, row by row (two rows of intervals held). */
+static mg_status design_tabled(vox_ctx *v, box3 *iface, mg_error *err)
+{
+    const long ni = v->n[v->I], nj = v->n[v->J];
+    const size_t np = v->np;
+    an_grid *g = NULL;
+    mg_status st = an_grid_build(v, v->d, 1, &g, err);
+    if (st)
+        return st;
+    size_t K = an_grid_nprism(g);
+    an_grid_scratch gs;
+    mg_ivals *rows = calloc(2 * (size_t)nj * (np ? np : 1), sizeof *rows);
+    uint32_t *key[2] = {calloc(K + 1, sizeof(uint32_t)), calloc(K + 1, sizeof(uint32_t))};
+    st = an_grid_scratch_init(g, &gs, err);
+    if (!st && (!rows || !key[0] || !key[1]))
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
+    mg_ivals *row[2] = {rows, rows ? rows + (size_t)nj * np : NULL};
+    if (!st)
+        st = design_row(v, g, 0, &gs, key, row[0], err);
+    for (long i = 0; i < ni && !st; i++) {
+        mg_ivals *cur = row[i & 1], *nxt = row[(i & 1) ^ 1];
+        if (i + 1 < ni)
+            st = design_row(v, g, i + 1, &gs, key, nxt, err);
+        for (long j = 0; j < nj && !st; j++)
+            line_contacts(v, &cur[(size_t)j * np], i + 1 < ni ? &nxt[(size_t)j * np] : NULL,
+                          j + 1 < nj ? &cur[(size_t)(j + 1) * np] : NULL, i, j, iface);
+    }
+    for (size_t q = 0; rows && q < 2 * (size_t)nj * np; q++)
+        mg_ivals_free(&rows[q]);
+    free(rows);
+    free(key[0]);
+    free(key[1]);
+    an_grid_scratch_free(&gs);
+    an_grid_free(g);
+    return st;
+}
+
 /* Design intervals of every line and the interface boxes of every pair. */
 mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
 {
+    if (!v->per_line)
+        return design_tabled(v, iface, err);
     const long ni = v->n[v->I], nj = v->n[v->J];
     const long nl = ni * nj;
     const size_t np = v->np;
     mg_vec3 d = axis_vec(v->L);
     double tmin = mg_v3_get(v->lo, v->L) - v->h, tmax = tmin + v->h * (double)(v->n[v->L] + 2);
-    an_grid *g = NULL;
-    mg_status gst = v->per_line ? MG_OK : an_grid_build(v, v->d, 1, &g, err);
-    if (gst)
-        return gst;
+    mg_status gst = MG_OK;
     mg_error gerr;
     memset(&gerr, 0, sizeof gerr);
 #pragma omp parallel
     {
         mg_eval_scratch sc = {0};
-        an_grid_scratch gs;
         mg_error lerr;
         memset(&lerr, 0, sizeof lerr);
-        memset(&gs, 0, sizeof gs);
-        mg_status lst = g ? an_grid_scratch_init(g, &gs, &lerr) : MG_OK;
-        uint32_t *key = g ? calloc(an_grid_nprism(g) + 1, sizeof *key) : NULL;
-        if (!lst && g && !key)
-            lst = mg_fail(&lerr, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
+        mg_status lst = MG_OK;
 #pragma omp for schedule(dynamic, 64)
         for (long li = 0; li < nl; li++) {
             if (lst)
                 continue;
             long i = li / nj, j = li % nj;
-            mg_ivals *T = &v->design[(size_t)li * np];
-            if (g) {
-                bool keyed;
-                lst = an_grid_line(g, i, j, &gs, key, &keyed, &lerr);
-                for (size_t x = 0; x < np && !lst; x++)
-                    lst = an_grid_part(g, x, &gs, &T[x], &lerr);
-                continue;
-            }
             mg_vec3 p = line_origin(v, i, j);
-            lst = line_parts(v->d, p, d, tmin, tmax, T, &sc, &lerr);
+            lst = line_parts(v->d, p, d, tmin, tmax, &v->design[(size_t)li * np], &sc, &lerr);
         }
 #pragma omp critical(mg_an_voxel_design)
         {
@@ -626,10 +702,7 @@ mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
             }
         }
         mg_eval_scratch_free(&sc);
-        an_grid_scratch_free(&gs);
-        free(key);
     }
-    an_grid_free(g);
     if (gst) {
         if (err)
             *err = gerr;
@@ -637,25 +710,9 @@ mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
     }
     /* interfaces: sequential, deterministic */
     for (long i = 0; i < ni; i++)
-        for (long j = 0; j < nj; j++) {
-            const mg_ivals *T = &v->design[(size_t)(i * nj + j) * np];
-            mg_vec3 p = line_origin(v, i, j);
-            double ci = mg_v3_get(p, v->I), cj = mg_v3_get(p, v->J);
-            for (size_t x = 0; x < np; x++)
-                for (size_t y = x + 1; y < np; y++) {
-                    box3 *b = &iface[pair_index(x, y, np)];
-                    contacts(v, &T[x], &T[y], true, ci, cj, b);
-                    if (i + 1 < ni) {
-                        const mg_ivals *U = &v->design[(size_t)((i + 1) * nj + j) * np];
-                        contacts(v, &T[x], &U[y], false, ci + 0.5 * v->h, cj, b);
-                        contacts(v, &U[x], &T[y], false, ci + 0.5 * v->h, cj, b);
-                    }
-                    if (j + 1 < nj) {
-                        const mg_ivals *U = &v->design[(size_t)(i * nj + j + 1) * np];
-                        contacts(v, &T[x], &U[y], false, ci, cj + 0.5 * v->h, b);
-                        contacts(v, &U[x], &T[y], false, ci, cj + 0.5 * v->h, b);
-                    }
-                }
-        }
+        for (long j = 0; j < nj; j++)
+            line_contacts(v, &v->design[(size_t)(i * nj + j) * np],
+                          i + 1 < ni ? &v->design[(size_t)((i + 1) * nj + j) * np] : NULL,
+                          j + 1 < nj ? &v->design[(size_t)(i * nj + j + 1) * np] : NULL, i, j, iface);
     return MG_OK;
 }
