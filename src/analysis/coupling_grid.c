@@ -269,30 +269,98 @@ void an_grid_scratch_free(an_grid_scratch *s)
     memset(s, 0, sizeof *s);
 }
 
+/* A range of t that holds every interval of the line q + t dl (|dl| = 1) in the prism
+ * (part frame): its depth range and its profile's box. The queries' own clipping uses
+ * the box widened by 2e-9 times the shape's scale; the margin here, 1e-6 (1 + scale) mm,
+ * holds that and the round-off of this computation many times over (slabs the line
+ * crosses at less than 1e-3 are not used: no bound from them). */
+static void prism_range(const mg_prism *pr, mg_vec3 q, mg_vec3 dl, double *lo, double *hi)
+{
+    mg_vec3 l = mg_frame_to_local(&pr->frame, q);
+    double o[3] = {l.x, l.y, l.z};
+    double dd[3] = {mg_v3_dot(dl, pr->frame.u), mg_v3_dot(dl, pr->frame.v), mg_v3_dot(dl, pr->frame.n)};
+    double S = fmax(fmax(fabs(pr->bbox.minx), fabs(pr->bbox.maxx)), fmax(fabs(pr->bbox.miny), fabs(pr->bbox.maxy)));
+    S = fmax(S, fmax(fmax(fabs(o[0]), fabs(o[1])), fabs(o[2])));
+    if (isfinite(pr->zlo))
+        S = fmax(S, fabs(pr->zlo));
+    const double m = 1e-6 * (1 + S);
+    double c0[3] = {pr->bbox.minx - m, pr->bbox.miny - m, pr->zlo - m};
+    double c1[3] = {pr->bbox.maxx + m, pr->bbox.maxy + m, pr->zhi + m};
+    double a = -INFINITY, b = INFINITY;
+    for (int k = 0; k < 3; k++) {
+        if (fabs(dd[k]) < 1e-3)
+            continue;
+        double u = (c0[k] - o[k]) / dd[k], w = (c1[k] - o[k]) / dd[k];
+        a = fmax(a, fmin(u, w));
+        b = fmin(b, fmax(u, w));
+    }
+    *lo = a - m;
+    *hi = b + m;
+}
+
+/* One prism's list on the line into s->list[i] and its id into key[i]. */
+static mg_status prism_list(const an_grid *g, size_t i, mg_vec3 p, const long f[2], an_grid_scratch *s,
+                            uint32_t *key, bool *keyed, mg_error *err)
+{
+    const gprism *gp = &g->p[i];
+    if (gp->kind == GP_SIDE) {
+        uint32_t id = gp->in[f[1 - gp->w]] ? gp->id[f[gp->w]] : 0;
+        key[i] = id;
+        s->list[i] = &g->pool[id];
+        return MG_OK;
+    }
+    mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
+    mg_status st = mg_prism_line(gp->pr, q, dl, &s->q[i], err);
+    if (st)
+        return st;
+    s->list[i] = &s->q[i];
+    key[i] = s->q[i].n > 0;
+    if (s->q[i].n > 0 && !gp->axial)
+        *keyed = false;
+    return MG_OK;
+}
+
 mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, uint32_t *key, bool *keyed,
                        mg_error *err)
 {
     mg_vec3 p = world_point(g, g->c[0][fI], g->c[1][fJ]);
-    mg_vec3 d = axis_vec(g->L);
     long f[2] = {fI, fJ};
     *keyed = true;
     s->nq = g->nprism;
-    for (size_t i = 0; i < g->nprism; i++) {
-        const gprism *gp = &g->p[i];
-        if (gp->kind == GP_SIDE) {
-            uint32_t id = gp->in[f[1 - gp->w]] ? gp->id[f[gp->w]] : 0;
-            key[i] = id;
-            s->list[i] = &g->pool[id];
-            continue;
-        }
-        mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), dl = mg_xform_rotate(&gp->pt->inv, d);
-        mg_status st = mg_prism_line(gp->pr, q, dl, &s->q[i], err);
+    for (size_t x = 0; x < g->np; x++) {
+        size_t a = g->first[x], b = g->first[x + 1];
+        mg_status st = prism_list(g, a, p, f, s, key, keyed, err);
         if (st)
             return st;
-        s->list[i] = &s->q[i];
-        key[i] = s->q[i].n > 0;
-        if (s->q[i].n > 0 && !gp->axial)
-            *keyed = false;
+        /* the span of the stock's clipped intervals: a cut outside it changes nothing
+         * (a difference with intervals that at most touch leaves the part as it is),
+         * so it counts as empty, and so do all cuts of a part with no stock here */
+        const mg_ivals *sl = s->list[a];
+        double s0 = INFINITY, s1 = -INFINITY;
+        for (size_t k = 0; k < sl->n; k++) {
+            double lo = fmax(sl->t[2 * k], g->tmin), hi = fmin(sl->t[2 * k + 1], g->tmax);
+            if (hi > lo) {
+                s0 = fmin(s0, lo);
+                s1 = fmax(s1, hi);
+            }
+        }
+        for (size_t c = a + 1; c < b; c++) {
+            const gprism *gp = &g->p[c];
+            bool skip = !(s1 > s0);
+            if (!skip && gp->kind != GP_SIDE) {
+                double lo, hi;
+                prism_range(gp->pr, mg_xform_apply(&gp->pt->inv, p), mg_xform_rotate(&gp->pt->inv, axis_vec(g->L)),
+                            &lo, &hi);
+                skip = !(hi > s0 && lo < s1);
+            }
+            if (skip) {
+                key[c] = 0;
+                s->list[c] = &g->pool[0];
+                continue;
+            }
+            if ((st = prism_list(g, c, p, f, s, key, keyed, err)))
+                return st;
+        }
     }
     return MG_OK;
 }
