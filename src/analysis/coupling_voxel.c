@@ -294,16 +294,20 @@ typedef struct memo {
     uint32_t *slot; /* entry + 1; 0: free */
 } memo;
 
-/* Memory of one thread's table, at most. */
-#define VOX_MEMO_BYTES ((size_t)48 << 20)
+/* Memory of the threads' tables together, at most (a full table only costs misses). */
+#define VOX_MEMO_BYTES ((size_t)96 << 20)
 
 static void memo_init(memo *m, size_t K, size_t F)
 {
+    size_t nthreads = 1;
+#ifdef _OPENMP
+    nthreads = (size_t)omp_get_num_threads();
+#endif
     memset(m, 0, sizeof *m);
     m->K = K;
     m->F = F;
     size_t per = K * sizeof *m->keys + F * sizeof *m->vals + 2 * sizeof *m->slot;
-    size_t cap = VOX_MEMO_BYTES / per, nslot = 1024;
+    size_t cap = VOX_MEMO_BYTES / nthreads / per, nslot = 1024;
     while (nslot < 2 * cap && nslot < ((size_t)1 << 30))
         nslot *= 2;
     cap = nslot / 2;
