@@ -308,7 +308,7 @@ static void memo_init(memo *m, size_t K, size_t F)
     m->F = F;
     size_t per = K * sizeof *m->keys + F * sizeof *m->vals + 2 * sizeof *m->slot;
     size_t cap = VOX_MEMO_BYTES / nthreads / per, nslot = 1024;
-    while (nslot < 2 * cap && nslot < ((size_t)1 << 30))
+    while (2 * nslot <= 2 * cap && nslot < ((size_t)1 << 30))
         nslot *= 2;
     cap = nslot / 2;
     m->keys = malloc(cap * K * sizeof *m->keys);
