@@ -181,9 +181,9 @@ done:
 }
 
 /* ---- classification helpers ---- */
-int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag)
+void arr_parity2(const arr_ctx *A, const mg_vec2 p[2], int axis, int out[2][2])
 {
-    return bvh_parity(&A->index, p, axis, tag);
+    pgrid_parity2(&A->parity, p, axis, out);
 }
 
 void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
@@ -567,7 +567,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     vid = NULL;
     A.tol = tol;
     if (need_index) {
-        st = bvh_build(&A.index, A.pieces, A.npieces, err);
+        st = pgrid_build(&A.parity, A.pieces, A.npieces, err);
         if (st != MG_OK)
             goto out;
     }
@@ -716,7 +716,7 @@ out:
     free(vpos);
     free(blk_piece);
     free(E);
-    bvh_free(&A.index);
+    pgrid_free(&A.parity);
     free(A.pieces);
     return st;
 }

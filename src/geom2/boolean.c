@@ -36,15 +36,13 @@ static int bool_classify(const arr_ctx *A, const gseg *rep, const size_t *member
     mg_vec2 L, R;
     int axis;
     arr_probes(rep, u->delta, &L, &R, &axis);
-    int inl, inr;
-    if (u->nops == 1) {
-        inl = arr_parity(A, L, axis, 0);
-        inr = arr_parity(A, R, axis, 0);
-    } else {
-        int la = arr_parity(A, L, axis, 0), lb = arr_parity(A, L, axis, 1);
-        int ra = arr_parity(A, R, axis, 0), rb = arr_parity(A, R, axis, 1);
-        inl = bool_eval(u->op, la, lb);
-        inr = bool_eval(u->op, ra, rb);
+    const mg_vec2 pt[2] = {L, R};
+    int in[2][2]; /* [side][operand] */
+    arr_parity2(A, pt, axis, in);
+    int inl = in[0][0], inr = in[1][0];
+    if (u->nops != 1) {
+        inl = bool_eval(u->op, in[0][0], in[0][1]);
+        inr = bool_eval(u->op, in[1][0], in[1][1]);
     }
     if (inl && !inr)
         return 1;

@@ -105,6 +105,22 @@ mg_status line_query(const line_src *src, mg_vec2 p, mg_vec2 d, double t0, doubl
 /* Signed distance to a valid shape's segments (even-odd sign; negative inside). */
 double bvh_sdf(const bvh *t, mg_vec2 p, mg_vec2 *grad);
 
+/* ---- ray parity by bands (parity.c): bvh_parity's answers without a tree walk ---- */
+typedef struct pg_box { double lo, hi, alo, ahi; } pg_box; /* across the band, along the rays */
+typedef struct pgrid {
+    const gseg *segs;
+    size_t n;
+    mg_bbox2 bb;                /* of all segments: where the rays end */
+    int32_t nb[2];              /* bands across x (k = 0) and across y (k = 1) */
+    double lo[2], inv[2];       /* band of c: floor((c - lo[k]) * inv[k]), clamped */
+    int32_t *start[2], *items[2]; /* per band: segment indices items[start[b] .. start[b + 1]) */
+    pg_box *boxes[2];             /* and their boxes */
+} pgrid;
+mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
+void pgrid_free(pgrid *g);
+/* out[q][t] = bvh_parity(tree over segs, p[q], axis, t) for q, t in {0, 1}. */
+void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2]);
+
 /* ---- arrangement ---- */
 /* Classification of one group of coincident pieces. rep is the representative
  * piece; members[] are the pieces of the group with dir[k] = +1 when oriented like
@@ -117,7 +133,7 @@ typedef int (*arr_classify_fn)(const arr_ctx *A, const gseg *rep, const size_t *
 struct arr_ctx {
     gseg *pieces;
     size_t npieces;
-    bvh index; /* over pieces (built only when arr_run is asked for it) */
+    pgrid parity; /* over pieces (built only when arr_run is asked for it) */
     double tol;
 };
 
@@ -125,8 +141,9 @@ struct arr_ctx {
  * each group and stitch the kept pieces into loops (appended to out). */
 mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, void *user,
                   bool need_index, mg_shape *out, mg_error *err);
-/* Even-odd parity of point p with respect to the pieces tagged tag. */
-int arr_parity(const arr_ctx *A, mg_vec2 p, int axis, int tag);
+/* Even-odd parity of points p[0], p[1] with respect to the pieces tagged 0 and those
+ * tagged 1: out[q][tag]. */
+void arr_parity2(const arr_ctx *A, const mg_vec2 p[2], int axis, int out[2][2]);
 /* Side probe points of a piece at distance delta: left and right of its midpoint;
  * *axis gets the ray axis to use (the one most transversal to the piece). */
 void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);

@@ -1,0 +1,165 @@
+/* Ray-parity queries of an arrangement's pieces by bands: the pieces sorted into bands
+ * across x (for rays along y) and across y (for rays along x). A query scans the one
+ * band its point lies in. gseg_ray_cross rejects, by the same tests a tree would make,
+ * every segment whose box the ray misses, so the count over any superset of the
+ * segments the ray can meet is the count over all of them: these queries give exactly
+ * bvh_parity's answers, with no tree walk. */
+#include "geom2/kernel.h"
+
+#include <math.h>
+#include <stdbool.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define PG_MAX_BANDS 4096
+#define PG_ENTRIES_PER_SEG 12 /* fewer bands when long segments would span too many */
+
+/* Band of coordinate c across axis k: monotone in c (a subtraction, a product by a
+ * positive factor, a clamp), so a segment is filed in every band a point of its range
+ * can fall in. */
+static int32_t band_of(const pgrid *g, int k, double c)
+{
+    double f = (c - g->lo[k]) * g->inv[k];
+    if (!(f > 0))
+        return 0;
+    if (f >= (double)g->nb[k])
+        return g->nb[k] - 1;
+    return (int32_t)f;
+}
+
+static double seg_lo(const gseg *s, int k) { return k ? s->bb.miny : s->bb.minx; }
+static double seg_hi(const gseg *s, int k) { return k ? s->bb.maxy : s->bb.maxx; }
+
+static size_t count_entries(const pgrid *g, int k)
+{
+    size_t tot = 0;
+    for (size_t i = 0; i < g->n; i++)
+        tot += (size_t)(band_of(g, k, seg_hi(&g->segs[i], k)) - band_of(g, k, seg_lo(&g->segs[i], k)) + 1);
+    return tot;
+}
+
+static mg_status build_axis(pgrid *g, int k, mg_error *err)
+{
+    double lo = k ? g->bb.miny : g->bb.minx, hi = k ? g->bb.maxy : g->bb.maxx;
+    size_t want = g->n / 2 + 1;
+    int32_t nb = (int32_t)(want < PG_MAX_BANDS ? want : PG_MAX_BANDS);
+    size_t tot;
+    for (;;) {
+        g->nb[k] = nb;
+        g->lo[k] = lo;
+        g->inv[k] = hi > lo ? (double)nb / (hi - lo) : 0.0;
+        tot = count_entries(g, k);
+        if (nb == 1 || tot <= PG_ENTRIES_PER_SEG * g->n)
+            break;
+        nb /= 2;
+    }
+    g->start[k] = calloc((size_t)nb + 1, sizeof *g->start[k]);
+    g->items[k] = malloc((tot ? tot : 1) * sizeof *g->items[k]);
+    g->boxes[k] = malloc((tot ? tot : 1) * sizeof *g->boxes[k]);
+    if (!g->start[k] || !g->items[k] || !g->boxes[k])
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t i = 0; i < g->n; i++)
+        for (int32_t b = band_of(g, k, seg_lo(&g->segs[i], k)); b <= band_of(g, k, seg_hi(&g->segs[i], k)); b++)
+            g->start[k][b + 1]++;
+    for (int32_t b = 0; b < nb; b++)
+        g->start[k][b + 1] += g->start[k][b];
+    int32_t *fill = malloc((size_t)nb * sizeof *fill);
+    if (!fill)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    memcpy(fill, g->start[k], (size_t)nb * sizeof *fill);
+    for (size_t i = 0; i < g->n; i++) {
+        const gseg *s = &g->segs[i];
+        for (int32_t b = band_of(g, k, seg_lo(s, k)); b <= band_of(g, k, seg_hi(s, k)); b++) {
+            /* the box in band order: across the band, then along the rays */
+            g->boxes[k][fill[b]] = (pg_box){seg_lo(s, k), seg_hi(s, k), seg_lo(s, !k), seg_hi(s, !k)};
+            g->items[k][fill[b]++] = (int32_t)i;
+        }
+    }
+    free(fill);
+    return MG_OK;
+}
+
+mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
+{
+    memset(g, 0, sizeof *g);
+    g->segs = segs;
+    g->n = n;
+    if (n == 0)
+        return MG_OK;
+    if (n > (size_t)INT32_MAX / PG_ENTRIES_PER_SEG)
+        return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments (%zu)", n);
+    mg_bbox2 bb = {INFINITY, INFINITY, -INFINITY, -INFINITY};
+    for (size_t i = 0; i < n; i++) { /* the box a tree's root would have */
+        const mg_bbox2 *b = &segs[i].bb;
+        bb.minx = b->minx < bb.minx ? b->minx : bb.minx;
+        bb.miny = b->miny < bb.miny ? b->miny : bb.miny;
+        bb.maxx = b->maxx > bb.maxx ? b->maxx : bb.maxx;
+        bb.maxy = b->maxy > bb.maxy ? b->maxy : bb.maxy;
+    }
+    g->bb = bb;
+    mg_status st = build_axis(g, 0, err);
+    if (st == MG_OK)
+        st = build_axis(g, 1, err);
+    if (st != MG_OK)
+        pgrid_free(g);
+    return st;
+}
+
+void pgrid_free(pgrid *g)
+{
+    for (int k = 0; k < 2; k++) {
+        free(g->start[k]);
+        free(g->items[k]);
+        free(g->boxes[k]);
+    }
+    memset(g, 0, sizeof *g);
+}
+
+/* The ray direction as bvh_parity picks it (0: +x, 1: +y, 2: -x, 3: -y): along axis,
+ * toward the nearer side of the box of all segments; axis < 0: the nearest of four. */
+static int ray_dir(const pgrid *g, mg_vec2 p, int axis)
+{
+    const mg_bbox2 *rb = &g->bb;
+    double ex[4] = {rb->maxx - p.x, rb->maxy - p.y, p.x - rb->minx, p.y - rb->miny};
+    if (axis < 0) {
+        axis = 0;
+        for (int k = 1; k < 4; k++)
+            if (ex[k] < ex[axis])
+                axis = k;
+    } else {
+        axis &= 1;
+        if (ex[axis + 2] < ex[axis])
+            axis += 2;
+    }
+    return axis;
+}
+
+/* Crossings of the ray from p with the segments of p's band, per tag 0 and 1. */
+static void band_counts(const pgrid *g, mg_vec2 p, int axis, int cnt[2])
+{
+    int d = ray_dir(g, p, axis);
+    int k = (d & 1) ? 0 : 1; /* a ray along y scans the bands across x */
+    double c = k ? p.y : p.x, a = k ? p.x : p.y; /* across the bands, along the ray */
+    int32_t b = band_of(g, k, c);
+    bool up = d < 2;
+    for (int32_t i = g->start[k][b]; i < g->start[k][b + 1]; i++) {
+        /* gseg_ray_cross's own first tests, made here on the band's copy of the box */
+        const pg_box *x = &g->boxes[k][i];
+        if (c < x->lo || c > x->hi || (up ? x->ahi <= a : x->alo >= a))
+            continue;
+        const gseg *s = &g->segs[g->items[k][i]];
+        if (s->tag == 0 || s->tag == 1)
+            cnt[s->tag] += gseg_ray_cross(s, p, d);
+    }
+}
+
+void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2])
+{
+    for (int q = 0; q < 2; q++) {
+        int cnt[2] = {0, 0};
+        if (g->n)
+            band_counts(g, p[q], axis, cnt);
+        out[q][0] = cnt[0] & 1;
+        out[q][1] = cnt[1] & 1;
+    }
+}
