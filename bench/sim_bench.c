@@ -4,8 +4,10 @@
  *            a synthetic joint: two 30 x 30 x 70 mm parts, each milled in three setups
  *            (+Z pocket, +X slot, a 45-degree pocket) with 1.5 mm step-downs, 40 %
  *            step-over offset loops and helical entries, as CAM writes them
- *        sim_bench [--resolution H] [--threads N] JOINT.mxg GCODE...
- *            real programs (e.g. migumi cam's): migumi simulate's work, timed per part
+ *        sim_bench [--resolution H] [--threads N] [--exact] JOINT.mxg GCODE...
+ *            real programs (e.g. migumi cam's): migumi simulate's work, timed per part,
+ *            against the model as migumi simulate builds it (opened at r, air free; with
+ *            --exact the profiles as written, for optimised joints)
  * Prints one line per part and a total; times are wall-clock (and CPU) seconds. */
 #include "migumi/eval.h"
 #include "migumi/gcode.h"
@@ -130,12 +132,17 @@ static int synthetic(const mg_sim_opts *o)
 
 /* ---- real programs ---- */
 
-static int real(const mg_sim_opts *o0, const char *joint, char **files, int n)
+static int real(const mg_sim_opts *o0, bool exact, const char *joint, char **files, int n)
 {
     mg_joint *j = NULL;
     mg_eval *ev = NULL;
     mg_error err;
-    if (mg_mxg_load(joint, NULL, 0, &j, &err) != MG_OK || mg_eval_new(j, NAN, MG_CUTS_AS_WRITTEN, 0, &ev, &err)) {
+    /* The model as `migumi simulate` builds it: opened at r with the air free, or with
+     * --exact (optimised joints) the profiles as written. */
+    mg_eval_opts eo = mg_eval_opts_default();
+    eo.mode = exact ? MG_CUTS_AS_WRITTEN : MG_CUTS_OPENED;
+    eo.air_free = !exact;
+    if (mg_mxg_load(joint, NULL, 0, &j, &err) != MG_OK || mg_eval_build(j, &eo, &ev, &err) != MG_OK) {
         fprintf(stderr, "sim_bench: %s: %s\n", joint, err.msg);
         return 1;
     }
@@ -154,7 +161,7 @@ static int real(const mg_sim_opts *o0, const char *joint, char **files, int n)
             return 1;
         }
     }
-    double total = 0;
+    double total = 0, total_cpu = 0;
     size_t pairs = 0;
     for (size_t p = 0; p < j->nparts; p++) {
         mg_gcode *pg[256];
@@ -175,15 +182,17 @@ static int real(const mg_sim_opts *o0, const char *joint, char **files, int n)
             fprintf(stderr, "sim_bench: %s\n", err.msg);
             return 1;
         }
-        double t = now_s() - t0;
+        double t = now_s() - t0, cpu = cpu_s() - c0;
         printf("part %s: %zu programs, %zu moves, %zu dexel-moves: %.3f s (cpu %.3f s), max gouge %.4f, "
                "leftover %.4f mm, volume %+.4f%%\n", j->parts[p].name, m, v.rep.moves, v.rep.dexel_moves, t,
-               cpu_s() - c0, v.cmp.max_gouge, v.cmp.max_leftover, 100 * v.volume_error);
+               cpu, v.cmp.max_gouge, v.cmp.max_leftover, 100 * v.volume_error);
         total += t;
+        total_cpu += cpu;
         pairs += v.rep.dexel_moves;
     }
-    printf("joint %s at %.3g mm, %d threads: %.3f s, %.3f s per million dexel-moves\n", joint, o0->resolution,
-           omp_get_max_threads(), total, total / (1e-6 * (double)(pairs ? pairs : 1)));
+    printf("joint %s at %.3g mm, %d threads: %.3f s (cpu %.3f s), %zu dexel-moves, cpu %.3f s per million "
+           "dexel-moves\n", joint, o0->resolution, omp_get_max_threads(), total, total_cpu, pairs,
+           total_cpu / (1e-6 * (double)(pairs ? pairs : 1)));
     for (int i = 0; i < n; i++)
         mg_gcode_free(g[i]);
     free(g);
@@ -198,18 +207,21 @@ int main(int argc, char **argv)
 {
     mg_sim_opts o = mg_sim_opts_default();
     o.tool_radius = R;
+    bool exact = false;
     int i = 1;
     for (; i < argc && argv[i][0] == '-'; i++) {
         if (!strcmp(argv[i], "--resolution") && i + 1 < argc)
             o.resolution = atof(argv[++i]);
         else if (!strcmp(argv[i], "--threads") && i + 1 < argc)
             omp_set_num_threads(atoi(argv[++i]));
+        else if (!strcmp(argv[i], "--exact"))
+            exact = true;
         else {
-            fprintf(stderr, "usage: sim_bench [--resolution H] [--threads N] [JOINT.mxg GCODE...]\n");
+            fprintf(stderr, "usage: sim_bench [--resolution H] [--threads N] [--exact] [JOINT.mxg GCODE...]\n");
             return 2;
         }
     }
     if (i < argc)
-        return argc - i < 2 ? 2 : real(&o, argv[i], argv + i + 1, argc - i - 1);
+        return argc - i < 2 ? 2 : real(&o, exact, argv[i], argv + i + 1, argc - i - 1);
     return synthetic(&o);
 }

@@ -127,12 +127,77 @@ static void test_oblique(void **st)
     compare(2, 1500);
 }
 
+/* Whether t lies in one of n spans. */
+static bool in_spans(const gc_span *sp, int n, double t)
+{
+    for (int i = 0; i < n; i++)
+        if (t >= sp[i].a && t <= sp[i].b)
+            return true;
+    return false;
+}
+
+/* Level arcs under oblique lines (solved in closed form as a prism over the arc's planar
+ * region) against the union of 4000 chords of the arc, each solved as a segment: sampled
+ * along the line, the two may differ only within the chords' sagitta of a span's end. */
+static void test_level_arc_oblique(void **st)
+{
+    (void)st;
+    mg_rng g = {777u};
+    int hits = 0, n = 600;
+    for (int it = 0; it < n; it++) {
+        mg_gc_move m = {.arc = true, .plane = MG_GC_XY};
+        m.radius = mg_rng_uniform(&g, 0.5, 6);
+        m.c = mg_v3(mg_rng_uniform(&g, -2, 2), mg_rng_uniform(&g, -2, 2), mg_rng_uniform(&g, -3, 3));
+        m.a0 = mg_rng_uniform(&g, -MG_PI, MG_PI);
+        m.sweep = mg_rng_uniform(&g, 0, 1) < 0.15 ? 2 * MG_PI : mg_rng_uniform(&g, -6, 6);
+        m.a = mg_gc_move_point(&m, 0);
+        m.b = mg_gc_move_point(&m, 1);
+        double r = mg_rng_uniform(&g, 0.5, 4);
+        mg_vec3 P = rnd_vec(&g, 8), D = rnd_vec(&g, 1);
+        if (fabs(D.z) < 1e-2 || hypot(D.x, D.y) < 1e-2)
+            continue;
+        D = mg_v3_scale(D, 1 / mg_v3_len(D));
+        gc_sweep sw;
+        gc_sweep_init(&sw, &m, r);
+        gc_span sp[64];
+        int ns = gc_sweep_line(&sw, P, D, -20, 20, NULL, sp, 64);
+        assert_true(ns >= 0);
+        enum { NC = 4000, NT = 2001 };
+        static gc_span ch[NC];
+        int nc = 0;
+        mg_vec3 q0 = m.a;
+        for (int i = 1; i <= NC; i++) {
+            mg_vec3 q1 = mg_gc_move_point(&m, (double)i / NC);
+            double a, b;
+            if (gc_sweep_segment(q0, q1, r, P, D, -20, 20, &a, &b))
+                ch[nc++] = (gc_span){a, b};
+            q0 = q1;
+        }
+        /* sagitta of 4000 chords, seen along a line at any angle to the walls */
+        double tol = 2e-3 / fmin(fabs(D.z), hypot(D.x, D.y));
+        for (int i = 0; i < NT; i++) {
+            double t = -20 + 40.0 * i / (NT - 1);
+            bool got = in_spans(sp, ns, t), want = in_spans(ch, nc, t);
+            if (got == want)
+                continue;
+            bool near = in_spans(sp, ns, t - tol) != got || in_spans(sp, ns, t + tol) != got;
+            if (!near)
+                fail_msg("case %d at t = %.6f: closed form %d, chords %d (R %g sweep %g r %g)", it, t, got, want,
+                         m.radius, m.sweep, r);
+        }
+        hits += ns > 0;
+    }
+    print_message("level arcs: %d of %d oblique lines hit\n", hits, n);
+    assert_true(hits > n / 10);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_along),
         cmocka_unit_test(test_across),
         cmocka_unit_test(test_oblique),
+        cmocka_unit_test(test_level_arc_oblique),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -5,6 +5,11 @@
 #include "migumi/gcode.h"
 #include "migumi/vec.h"
 
+/* min and max without fmin/fmax's NaN rules, which keep gcc from inlining them in the
+ * sweep's inner loops (every operand there is finite or an infinity). */
+static inline double gc_min(double a, double b) { return a < b ? a : b; }
+static inline double gc_max(double a, double b) { return a > b ? a : b; }
+
 /* A dexel ray's material: sorted disjoint closed intervals [iv[2i], iv[2i+1]]. */
 typedef struct gc_ray {
     double *iv;
@@ -35,6 +40,20 @@ static inline double gc_cell_center(const struct mg_sim *s, int axis, int i)
     return mg_v3_get(s->lo, axis) + ((double)i + 0.5) * s->h[axis];
 }
 
+/* Whether a ray has material inside (a, b). */
+static inline bool gc_ray_meets(const gc_ray *r, double a, double b)
+{
+    for (int i = 0; i < r->n; i++)
+        if (r->iv[2 * i + 1] > a && r->iv[2 * i] < b)
+            return true;
+    return false;
+}
+
+/* mg_sim_new; without stock_volume the stock's volume is not measured (NAN), for dexels
+ * that only hold a model. */
+mg_status gc_sim_new(mg_vec3 lo, mg_vec3 hi, const mg_sim_opts *o, mg_sim_stock_fn stock, void *ctx,
+                     bool stock_volume, mg_sim **out, mg_error *err);
+
 /* Subtract [a, b] from a ray; returns the length removed (or -1 on allocation failure). */
 double gc_ray_subtract(gc_ray *r, double a, double b);
 /* Material length of a ray inside [a, b]. */
@@ -44,17 +63,30 @@ double gc_ray_overlap(const gc_ray *r, double a, double b);
  * tool (flat end at the tool point, unbounded toward +z) along a move; t in [t0, t1].
  * Pushes at most a few intervals into out (unsorted; possibly overlapping). */
 typedef struct gc_span { double a, b; } gc_span;
+#define GC_ARC_WEDGES 2
+typedef struct gc_arc_trig {
+    double lo, hi;      /* angle range */
+    int nw;             /* wedges (0: a full turn) */
+    double end[2][2];   /* cos, sin of lo and hi */
+    double wedge[GC_ARC_WEDGES + 1][2]; /* cos, sin of the wedge boundaries */
+} gc_arc_trig;
 typedef struct gc_sweep {
     const mg_gc_move *m;
     double r;
+    double top;         /* highest tool point: lines across the tool above it see the whole move */
+    gc_arc_trig trig;   /* arcs: the whole arc's angles */
     mg_vec3 *chord;   /* flattened arc points (NULL when solved in closed form) */
     size_t nchord;
     double *box;      /* per block of GC_CHORD_BLOCK chords: x0 x1 y0 y1 (grown by r), z0 */
 } gc_sweep;
 #define GC_CHORD_BLOCK 16
-int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out, int cap);
-/* Flatten an arc for rays that are neither along nor across its axis; false on no memory. */
-bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r);
+/* mat: the ray's material, or NULL; where given, spans that cannot meet it may be left out. */
+int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
+                  int cap);
+/* A move's sweep (no chords yet); then gc_sweep_prepare flattens an arc for rays that are
+ * neither along nor across its axis (false on no memory). */
+void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r);
+bool gc_sweep_prepare(gc_sweep *sw);
 void gc_sweep_release(gc_sweep *sw);
 /* One straight move's interval (the swept volume is convex): fast paths for lines along
  * and across the tool, else the general (t, s) region solver (exposed for tests). */

@@ -155,6 +155,12 @@ static mg_status init_rays(mg_sim *s, int k, mg_sim_stock_fn stock, void *ctx, m
 mg_status mg_sim_new(mg_vec3 lo, mg_vec3 hi, const mg_sim_opts *o, mg_sim_stock_fn stock, void *ctx,
                      mg_sim **out, mg_error *err)
 {
+    return gc_sim_new(lo, hi, o, stock, ctx, true, out, err);
+}
+
+mg_status gc_sim_new(mg_vec3 lo, mg_vec3 hi, const mg_sim_opts *o, mg_sim_stock_fn stock, void *ctx,
+                     bool stock_volume, mg_sim **out, mg_error *err)
+{
     *out = NULL;
     if (!(o->resolution > 0) || !isfinite(o->resolution))
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "resolution must be a positive number of mm");
@@ -193,7 +199,7 @@ mg_status mg_sim_new(mg_vec3 lo, mg_vec3 hi, const mg_sim_opts *o, mg_sim_stock_
         mg_sim_free(s);
         return st;
     }
-    s->stock_volume = mg_sim_volume(s);
+    s->stock_volume = stock_volume ? mg_sim_volume(s) : NAN;
     *out = s;
     return MG_OK;
 }

@@ -16,6 +16,7 @@
 typedef struct move_box {
     bool live;          /* reaches the box at all */
     mg_vec3 lo, hi;     /* part frame, clipped to the simulation box */
+    mg_vec3 mlo, mhi;   /* machine frame, unclipped: what the tool can touch */
 } move_box;
 
 typedef struct hit {
@@ -57,11 +58,13 @@ static move_box move_bounds(const run_ctx *c, const mg_gc_move *m, double r)
             mg_v3_set(&hi, a, mg_v3_get(m->c, a) + m->radius);
         }
     }
-    move_box b = {false, {0, 0, 0}, {0, 0, 0}};
+    move_box b = {false, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
     if (lo.z > c->ztop)
         return b;
     lo.x -= r, lo.y -= r, hi.x += r, hi.y += r;
     hi.z = c->ztop;
+    b.mlo = lo;
+    b.mhi = hi;
     mg_vec3 plo = {INFINITY, INFINITY, INFINITY}, phi = {-INFINITY, -INFINITY, -INFINITY};
     for (int k = 0; k < 8; k++) {
         mg_vec3 q = {(k & 1) ? hi.x : lo.x, (k & 2) ? hi.y : lo.y, (k & 4) ? hi.z : lo.z};
@@ -135,6 +138,64 @@ static bool bin_moves(const run_ctx *c, int k, tiles *T)
     return true;
 }
 
+/* Rays across the tool above a move's top see the whole move, so their intervals depend
+ * on their machine xy alone. Where one of the tile's axes is the machine's z, the rays of
+ * one column (the other axis's index fixed) share their xy, and one solve serves them
+ * all: lat names the axis that stays fixed in a column (0: A, 1: B, -1: no sharing). */
+#define COL_SPANS 8
+typedef struct column { int n; gc_span sp[COL_SPANS]; } column; /* n < 0: not solved yet */
+
+static int shared_axis(const mg_gc_setup *su, int k, mg_vec3 D)
+{
+    if (fabs(D.z) >= 1e-12)
+        return -1;
+    for (int w = 0; w < 2; w++) {
+        int ax = w ? gc_axis_a(k) : gc_axis_b(k);
+        mg_vec3 e = mg_gc_setup_dir_to_machine(su, (mg_vec3){ax == 0, ax == 1, ax == 2});
+        if (e.x == 0 && e.y == 0)
+            return w; /* z along B: columns fix A (0); z along A: columns fix B (1) */
+    }
+    return -1;
+}
+
+/* Whether the line P + t D, t in [*ta, *tb], meets the box [lo, hi] (iD = 1 / D, per
+ * component; infinite where D's is 0), and where: a cheap exact cull before the oblique
+ * solvers. */
+static bool line_meets(mg_vec3 P, mg_vec3 iD, double *ta, double *tb, mg_vec3 lo, mg_vec3 hi)
+{
+    double t0 = *ta, t1 = *tb;
+    double p[3] = {P.x, P.y, P.z}, d[3] = {iD.x, iD.y, iD.z}, l[3] = {lo.x, lo.y, lo.z}, u[3] = {hi.x, hi.y, hi.z};
+    for (int a = 0; a < 3; a++) {
+        if (isinf(d[a])) {
+            if (p[a] < l[a] || p[a] > u[a])
+                return false;
+            continue;
+        }
+        double x = (l[a] - p[a]) * d[a], y = (u[a] - p[a]) * d[a];
+        t0 = gc_max(t0, gc_min(x, y));
+        t1 = gc_min(t1, gc_max(x, y));
+    }
+    *ta = t0;
+    *tb = t1;
+    return t0 <= t1;
+}
+
+/* Subtract spans from a ray; the most removed and where. False on no memory. */
+static bool cut_ray(gc_ray *ray, const gc_span *sp, int n, double *removed, double *mid)
+{
+    *removed = 0;
+    *mid = 0;
+    for (int e = 0; e < n; e++) {
+        double got = gc_ray_subtract(ray, sp[e].a, sp[e].b);
+        if (got < 0)
+            return false;
+        if (got > *removed)
+            *mid = 0.5 * (sp[e].a + sp[e].b);
+        *removed += got;
+    }
+    return true;
+}
+
 /* One tile of axis k: its moves in program order over its rays. Returns pairs solved,
  * or SIZE_MAX on failure. */
 static size_t run_tile(run_ctx *c, int k, const tiles *T, size_t t, hit *local)
@@ -143,12 +204,19 @@ static size_t run_tile(run_ctx *c, int k, const tiles *T, size_t t, hit *local)
     int A = gc_axis_a(k), B = gc_axis_b(k);
     int ti = (int)(t % (size_t)T->ta), tj = (int)(t / (size_t)T->ta);
     mg_vec3 D = mg_gc_setup_dir_to_machine(c->su, (mg_vec3){k == 0, k == 1, k == 2});
+    mg_vec3 dA = mg_v3_scale(mg_gc_setup_dir_to_machine(c->su, (mg_vec3){A == 0, A == 1, A == 2}), s->h[A]);
+    int lat = shared_axis(c->su, k, D);
+    bool oblique = fabs(D.z) >= 1e-12 && (fabs(D.x) >= 1e-12 || fabs(D.y) >= 1e-12);
+    mg_vec3 iD = {fabs(D.x) < 1e-15 ? INFINITY : 1 / D.x, fabs(D.y) < 1e-15 ? INFINITY : 1 / D.y,
+                  fabs(D.z) < 1e-15 ? INFINITY : 1 / D.z};
     double t0 = mg_v3_get(s->lo, k), t1 = mg_v3_get(s->hi, k);
     gc_span sp[MAX_SPANS];
+    column col[TILE];
     size_t pairs = 0;
     for (size_t q = T->start[t]; q < T->start[t + 1]; q++) {
         size_t m = T->list[q];
         const move_box *b = &c->box[m];
+        const gc_sweep *sw = &c->sw[m];
         int i0, i1, j0, j1;
         cell_range(s, A, mg_v3_get(b->lo, A), mg_v3_get(b->hi, A), &i0, &i1);
         cell_range(s, B, mg_v3_get(b->lo, B), mg_v3_get(b->hi, B), &j0, &j1);
@@ -157,37 +225,54 @@ static size_t run_tile(run_ctx *c, int k, const tiles *T, size_t t, hit *local)
         i1 = i1 < ti * TILE + TILE - 1 ? i1 : ti * TILE + TILE - 1;
         j1 = j1 < tj * TILE + TILE - 1 ? j1 : tj * TILE + TILE - 1;
         double ka = mg_v3_get(b->lo, k), kb = mg_v3_get(b->hi, k);
+        for (int e = 0; e < TILE; e++)
+            col[e].n = -1;
         hit h = {0, 0, {0, 0, 0}};
-        for (int j = j0; j <= j1; j++)
+        for (int j = j0; j <= j1; j++) {
+            mg_vec3 base = {0, 0, 0};
+            mg_v3_set(&base, A, gc_cell_center(s, A, i0));
+            mg_v3_set(&base, B, gc_cell_center(s, B, j));
+            mg_vec3 Pj = mg_gc_setup_to_machine(c->su, base);
             for (int i = i0; i <= i1; i++) {
                 size_t id = gc_ray_index(s, k, i, j);
                 gc_ray *ray = &s->rays[k][id];
                 if (ray->n == 0 || ray->iv[0] >= kb || ray->iv[2 * ray->n - 1] <= ka)
                     continue;
-                mg_vec3 base = {0, 0, 0};
-                mg_v3_set(&base, A, gc_cell_center(s, A, i));
-                mg_v3_set(&base, B, gc_cell_center(s, B, j));
-                mg_vec3 P = mg_gc_setup_to_machine(c->su, base);
-                int n = gc_sweep_line(&c->sw[m], P, D, t0, t1, sp, MAX_SPANS);
+                mg_vec3 P = mg_v3_add(Pj, mg_v3_scale(dA, (double)(i - i0)));
                 pairs++;
-                if (n < 0)
-                    return SIZE_MAX;
-                double removed = 0, mid = 0;
-                for (int e = 0; e < n; e++) {
-                    double got = gc_ray_subtract(ray, sp[e].a, sp[e].b);
-                    if (got < 0)
+                /* No material where the tool can be along this ray: nothing to solve. */
+                double ta = t0, tb = t1;
+                if (oblique ? !line_meets(P, iD, &ta, &tb, b->mlo, b->mhi) || !gc_ray_meets(ray, ta, tb)
+                            : !gc_ray_meets(ray, ka, kb))
+                    continue;
+                const gc_span *use = sp;
+                int n;
+                column *cl = lat >= 0 && P.z >= sw->top ? &col[lat == 0 ? i - i0 : j - j0] : NULL;
+                if (cl && cl->n >= 0) {
+                    use = cl->sp;
+                    n = cl->n;
+                } else {
+                    /* a column's spans serve other rays: not culled by this one's material */
+                    n = gc_sweep_line(sw, P, D, t0, t1, cl ? NULL : ray, sp, MAX_SPANS);
+                    if (n < 0)
                         return SIZE_MAX;
-                    if (got > removed)
-                        mid = 0.5 * (sp[e].a + sp[e].b);
-                    removed += got;
+                    if (cl && n <= COL_SPANS) {
+                        cl->n = n;
+                        memcpy(cl->sp, sp, (size_t)n * sizeof *sp);
+                    }
                 }
+                double removed, mid;
+                if (!cut_ray(ray, use, n, &removed, &mid))
+                    return SIZE_MAX;
                 if (removed > h.len) {
                     h.len = removed;
                     h.ray = (size_t)k * 100000000u + id;
+                    mg_v3_set(&base, A, gc_cell_center(s, A, i));
                     h.at = base;
                     mg_v3_set(&h.at, k, mid);
                 }
             }
+        }
         if (h.len > HIT_EPS) {
             hit *L = &local[m];
             if (h.len > L->len || (h.len == L->len && h.ray < L->ray))
@@ -323,9 +408,10 @@ static mg_status prepare(run_ctx *c, mg_error *err)
     for (size_t i = 0; i < g->nmoves; i++) {
         const mg_gc_move *m = &g->moves[i];
         c->box[i] = move_bounds(c, m, r);
-        bool chords = m->arc && c->box[i].live && (oblique || m->plane != MG_GC_XY);
-        c->sw[i] = (gc_sweep){m, r, NULL, 0, NULL};
-        if (chords && !gc_sweep_prepare(&c->sw[i], m, r))
+        bool level = fabs(m->b.z - m->a.z) < 1e-12; /* solved in closed form for any line */
+        bool chords = m->arc && c->box[i].live && ((oblique && !level) || m->plane != MG_GC_XY);
+        gc_sweep_init(&c->sw[i], m, r);
+        if (chords && !gc_sweep_prepare(&c->sw[i]))
             return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     return MG_OK;

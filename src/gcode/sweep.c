@@ -20,6 +20,10 @@
 #include <math.h>
 #include <stdlib.h>
 
+/* sqrt(x^2 + y^2): coordinates are bounded (|x| <= 1e5 mm), so hypot's care against
+ * overflow is not needed here, and it is slow. */
+static inline double gc_norm2(double x, double y) { return sqrt(x * x + y * y); }
+
 typedef struct lin { double a, b, c; } lin; /* a t + b s + c >= 0, (a, b) unit */
 
 typedef struct region {
@@ -32,7 +36,7 @@ typedef struct region {
 
 static bool add_lin(region *g, double a, double b, double c)
 {
-    double n = hypot(a, b);
+    double n = gc_norm2(a, b);
     if (n < 1e-300)
         return c >= -g->tol; /* constant constraint: keep going only if it holds */
     g->l[g->nl++] = (lin){a / n, b / n, c / n};
@@ -132,15 +136,15 @@ static void candidates(const region *g, ext *e)
 static bool capsule_line(double ax, double ay, double bx, double by, double r, mg_vec3 P, mg_vec3 D, double *tlo,
                          double *thi)
 {
-    double dl = hypot(D.x, D.y), dx = D.x / dl, dy = D.y / dl, lo = INFINITY, hi = -INFINITY, a, b;
+    double dl = gc_norm2(D.x, D.y), dx = D.x / dl, dy = D.y / dl, lo = INFINITY, hi = -INFINITY, a, b;
     for (int e = 0; e < 2; e++) {
         double qx = P.x - (e ? bx : ax), qy = P.y - (e ? by : ay), x0, x1;
         if (roots(1.0, qx * dx + qy * dy, qx * qx + qy * qy - r * r, &x0, &x1) > 0) {
-            lo = fmin(lo, fmin(x0, x1));
-            hi = fmax(hi, fmax(x0, x1));
+            lo = gc_min(lo, gc_min(x0, x1));
+            hi = gc_max(hi, gc_max(x0, x1));
         }
     }
-    double wx = bx - ax, wy = by - ay, L = hypot(wx, wy);
+    double wx = bx - ax, wy = by - ay, L = gc_norm2(wx, wy);
     if (L > 1e-12) {
         wx /= L, wy /= L;
         /* along: 0 <= (q - a).w <= L; across: |cross(w, q - a)| <= r */
@@ -149,19 +153,19 @@ static bool capsule_line(double ax, double ay, double bx, double by, double r, m
         a = -INFINITY, b = INFINITY;
         if (fabs(f1) > 1e-15) {
             double u = -f0 / f1, v = (L - f0) / f1;
-            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
+            a = gc_max(a, gc_min(u, v)), b = gc_min(b, gc_max(u, v));
         } else if (f0 < 0 || f0 > L) {
             b = -INFINITY;
         }
         if (fabs(g1) > 1e-15) {
             double u = (-r - g0) / g1, v = (r - g0) / g1;
-            a = fmax(a, fmin(u, v)), b = fmin(b, fmax(u, v));
+            a = gc_max(a, gc_min(u, v)), b = gc_min(b, gc_max(u, v));
         } else if (fabs(g0) > r) {
             b = -INFINITY;
         }
         if (a <= b) {
-            lo = fmin(lo, a);
-            hi = fmax(hi, b);
+            lo = gc_min(lo, a);
+            hi = gc_max(hi, b);
         }
     }
     *tlo = lo / dl;
@@ -183,14 +187,14 @@ static bool segment_along(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, 
         double x0, x1;
         if (roots(ww, -(ux * wx + uy * wy), ux * ux + uy * uy - r * r, &x0, &x1) == 0)
             return false;
-        s0 = fmax(0.0, fmin(x0, x1));
-        s1 = fmin(1.0, fmax(x0, x1));
+        s0 = gc_max(0.0, gc_min(x0, x1));
+        s1 = gc_min(1.0, gc_max(x0, x1));
         if (s1 < s0)
             return false;
     }
-    double zmin = fmin(A.z + s0 * (B.z - A.z), A.z + s1 * (B.z - A.z)), tz = (zmin - P.z) / D.z;
-    *ta = D.z > 0 ? fmax(tz, t0) : t0;
-    *tb = D.z > 0 ? t1 : fmin(tz, t1);
+    double zmin = gc_min(A.z + s0 * (B.z - A.z), A.z + s1 * (B.z - A.z)), tz = (zmin - P.z) / D.z;
+    *ta = D.z > 0 ? gc_max(tz, t0) : t0;
+    *tb = D.z > 0 ? t1 : gc_min(tz, t1);
     return *tb > *ta;
 }
 
@@ -206,9 +210,9 @@ static bool segment_across(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D,
     } else {
         double f = (P.z - A.z) / dz;
         if (dz > 0)
-            s1 = fmin(1.0, f);
+            s1 = gc_min(1.0, f);
         else
-            s0 = fmax(0.0, f);
+            s0 = gc_max(0.0, f);
         if (s1 < s0)
             return false;
     }
@@ -216,9 +220,28 @@ static bool segment_across(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D,
     double bx = A.x + s1 * (B.x - A.x), by = A.y + s1 * (B.y - A.y), lo, hi;
     if (!capsule_line(ax, ay, bx, by, r, P, D, &lo, &hi))
         return false;
-    *ta = fmax(lo, t0);
-    *tb = fmin(hi, t1);
+    *ta = gc_max(lo, t0);
+    *tb = gc_min(hi, t1);
     return *tb > *ta;
+}
+
+/* Fast path, a level move or a plunge under a line oblique to the tool: the swept volume
+ * is then the prism of the move's capsule above its lowest point, and the line meets it
+ * where its xy shadow crosses the capsule and it runs above that point. */
+static bool segment_prism(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                          double *tb)
+{
+    double lo, hi;
+    if (!capsule_line(A.x, A.y, B.x, B.y, r, P, D, &lo, &hi))
+        return false;
+    double a = gc_max(lo, t0), b = gc_min(hi, t1), tz = (gc_min(A.z, B.z) - P.z) / D.z;
+    if (D.z > 0)
+        a = gc_max(a, tz);
+    else
+        b = gc_min(b, tz);
+    *ta = a;
+    *tb = b;
+    return b > a;
 }
 
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
@@ -228,6 +251,8 @@ bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, doub
         return segment_along(A, B, r, P, D, t0, t1, ta, tb);
     if (fabs(D.z) < 1e-12)
         return segment_across(A, B, r, P, D, t0, t1, ta, tb);
+    if (fabs(B.z - A.z) < 1e-12 || (fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12))
+        return segment_prism(A, B, r, P, D, t0, t1, ta, tb);
     return gc_sweep_segment_general(A, B, r, P, D, t0, t1, ta, tb);
 }
 
@@ -237,11 +262,11 @@ bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3
     /* Necessary: the line's xy shadow crosses the move's capsule, and reaches above the
      * move's lowest point there. Most misses end here. */
     double clo, chi;
-    if (hypot(D.x, D.y) > 1e-9) {
+    if (gc_norm2(D.x, D.y) > 1e-9) {
         if (!capsule_line(A.x, A.y, B.x, B.y, r, P, D, &clo, &chi))
             return false;
-        clo = fmax(clo, t0), chi = fmin(chi, t1);
-        if (clo > chi || fmax(P.z + clo * D.z, P.z + chi * D.z) < fmin(A.z, B.z) - 1e-9)
+        clo = gc_max(clo, t0), chi = gc_min(chi, t1);
+        if (clo > chi || gc_max(P.z + clo * D.z, P.z + chi * D.z) < gc_min(A.z, B.z) - 1e-9)
             return false;
     }
     region g = {.nl = 0, .quad = true, .r2 = r * r};
@@ -265,23 +290,23 @@ bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3
         /* A plunge: the wall bounds t alone. */
         if (roots(vv, g.U[0] * g.V[0] + g.U[1] * g.V[1], uu - g.r2, &x0, &x1) == 0)
             return false;
-        add_lin(&g, 1, 0, -fmin(x0, x1));
-        add_lin(&g, -1, 0, fmax(x0, x1));
+        add_lin(&g, 1, 0, -gc_min(x0, x1));
+        add_lin(&g, -1, 0, gc_max(x0, x1));
         g.quad = false;
     } else if (vv < 1e-20) {
         /* A line along the tool: the wall bounds s alone. */
         if (roots(ww, -(g.U[0] * g.W[0] + g.U[1] * g.W[1]), uu - g.r2, &x0, &x1) == 0)
             return false;
-        add_lin(&g, 0, 1, -fmin(x0, x1));
-        add_lin(&g, 0, -1, fmax(x0, x1));
+        add_lin(&g, 0, 1, -gc_min(x0, x1));
+        add_lin(&g, 0, -1, gc_max(x0, x1));
         g.quad = false;
     }
     ext e = {0, 0, false};
     candidates(&g, &e);
     if (!e.any)
         return false;
-    *ta = fmax(e.lo, t0);
-    *tb = fmin(e.hi, t1);
+    *ta = gc_max(e.lo, t0);
+    *tb = gc_min(e.hi, t1);
     return *tb > *ta;
 }
 
@@ -294,34 +319,34 @@ static double arc_z(const mg_gc_move *m, double th)
 
 static void arc_range(const mg_gc_move *m, double *lo, double *hi)
 {
-    *lo = fmin(m->a0, m->a0 + m->sweep);
-    *hi = fmax(m->a0, m->a0 + m->sweep);
+    *lo = gc_min(m->a0, m->a0 + m->sweep);
+    *hi = gc_max(m->a0, m->a0 + m->sweep);
 }
 
 /* A line along the tool (D = +-z) at (P.x, P.y). */
 static int arc_vertical(const mg_gc_move *m, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out)
 {
-    double dx = P.x - m->c.x, dy = P.y - m->c.y, rho = hypot(dx, dy), R = m->radius;
+    double dx = P.x - m->c.x, dy = P.y - m->c.y, rho = gc_norm2(dx, dy), R = m->radius;
     double lo, hi;
     arc_range(m, &lo, &hi);
     double zmin = INFINITY;
     if (rho + R <= r) {
-        zmin = fmin(arc_z(m, lo), arc_z(m, hi));
+        zmin = gc_min(arc_z(m, lo), arc_z(m, hi));
     } else {
         if (fabs(rho - R) > r)
             return 0;
         double k = (rho * rho + R * R - r * r) / (2 * rho * R);
-        double al = acos(fmax(-1.0, fmin(1.0, k))), ph = atan2(dy, dx);
+        double al = acos(gc_max(-1.0, gc_min(1.0, k))), ph = atan2(dy, dx);
         for (int w = -2; w <= 2; w++) {
-            double a = fmax(ph - al + 2 * MG_PI * w, lo), b = fmin(ph + al + 2 * MG_PI * w, hi);
+            double a = gc_max(ph - al + 2 * MG_PI * w, lo), b = gc_min(ph + al + 2 * MG_PI * w, hi);
             if (a <= b)
-                zmin = fmin(zmin, fmin(arc_z(m, a), arc_z(m, b)));
+                zmin = gc_min(zmin, gc_min(arc_z(m, a), arc_z(m, b)));
         }
         if (!isfinite(zmin))
             return 0;
     }
     double tz = (zmin - P.z) / D.z;
-    gc_span s = D.z > 0 ? (gc_span){fmax(tz, t0), t1} : (gc_span){t0, fmin(tz, t1)};
+    gc_span s = D.z > 0 ? (gc_span){gc_max(tz, t0), t1} : (gc_span){t0, gc_min(tz, t1)};
     if (s.b <= s.a)
         return 0;
     out[0] = s;
@@ -335,8 +360,8 @@ static bool line_disk(double px, double py, double dx, double dy, double cx, dou
     double qx = px - cx, qy = py - cy, x0, x1;
     if (roots(1.0, qx * dx + qy * dy, qx * qx + qy * qy - R * R, &x0, &x1) == 0)
         return false;
-    *a = fmin(x0, x1);
-    *b = fmax(x0, x1);
+    *a = gc_min(x0, x1);
+    *b = gc_max(x0, x1);
     return true;
 }
 
@@ -352,47 +377,73 @@ static void line_half(double px, double py, double dx, double dy, double cx, dou
     }
     double t = -f0 / f1;
     if (f1 > 0)
-        *a = fmax(*a, t);
+        *a = gc_max(*a, t);
     else
-        *b = fmin(*b, t);
+        *b = gc_min(*b, t);
 }
 
 static int push(gc_span *out, int n, int cap, double a, double b, double t0, double t1)
 {
-    a = fmax(a, t0);
-    b = fmin(b, t1);
+    a = gc_max(a, t0);
+    b = gc_min(b, t1);
     if (b > a && n < cap)
         out[n++] = (gc_span){a, b};
     return n;
 }
 
-/* A line across the tool, at height P.z. */
-static int arc_horizontal(const mg_gc_move *m, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out,
-                          int cap)
+/* The angles an arc's swept region is bounded by over [lo, hi]: its ends, and the
+ * boundaries of the wedges (each under a half turn) it is split into. */
+static void arc_trig(double lo, double hi, gc_arc_trig *t)
 {
-    double z = P.z, za = m->a.z, zb = m->b.z, f0 = 0, f1 = 1;
+    t->lo = lo;
+    t->hi = hi;
+    t->end[0][0] = cos(lo), t->end[0][1] = sin(lo);
+    t->end[1][0] = cos(hi), t->end[1][1] = sin(hi);
+    double width = hi - lo;
+    int nw = width >= 2 * MG_PI - 1e-12 ? 0 : (int)ceil(width / MG_PI - 1e-12);
+    if (nw < 1 && width < 2 * MG_PI - 1e-12)
+        nw = 1;
+    if (nw > GC_ARC_WEDGES)
+        nw = GC_ARC_WEDGES; /* not reached: an arc turns at most once */
+    t->nw = nw;
+    for (int w = 0; w <= nw && nw > 0; w++) {
+        double al = lo + width * w / nw;
+        t->wedge[w][0] = cos(al), t->wedge[w][1] = sin(al);
+    }
+}
+
+/* A line across the tool, at height P.z. */
+static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out, int cap)
+{
+    const mg_gc_move *m = sw->m;
+    double r = sw->r, z = P.z, za = m->a.z, zb = m->b.z, f0 = 0, f1 = 1;
     if (fabs(zb - za) < 1e-12) {
         if (za > z)
             return 0;
     } else {
         double f = (z - za) / (zb - za);
         if (zb > za)
-            f1 = fmin(1.0, f);
+            f1 = gc_min(1.0, f);
         else
-            f0 = fmax(0.0, f);
+            f0 = gc_max(0.0, f);
         if (f1 < f0)
             return 0;
     }
     double tha = m->a0 + f0 * m->sweep, thb = m->a0 + f1 * m->sweep;
-    double lo = fmin(tha, thb), hi = fmax(tha, thb), R = m->radius, cx = m->c.x, cy = m->c.y;
-    double dl = hypot(D.x, D.y), dx = D.x / dl, dy = D.y / dl;
+    double lo = gc_min(tha, thb), hi = gc_max(tha, thb), R = m->radius, cx = m->c.x, cy = m->c.y;
+    /* Above the arc (the usual case) the whole arc counts: its angles' trig is the move's. */
+    gc_arc_trig part;
+    const gc_arc_trig *T = &sw->trig;
+    if (lo != T->lo || hi != T->hi) {
+        arc_trig(lo, hi, &part);
+        T = &part;
+    }
+    double dl = gc_norm2(D.x, D.y), dx = D.x / dl, dy = D.y / dl;
     int n = 0;
     double a, b;
-    for (int e = 0; e < 2; e++) {
-        double th = e ? hi : lo;
-        if (line_disk(P.x, P.y, dx, dy, cx + R * cos(th), cy + R * sin(th), r, &a, &b))
+    for (int e = 0; e < 2; e++)
+        if (line_disk(P.x, P.y, dx, dy, cx + R * T->end[e][0], cy + R * T->end[e][1], r, &a, &b))
             n = push(out, n, cap, a / dl, b / dl, t0, t1);
-    }
     double oa, ob;
     if (!line_disk(P.x, P.y, dx, dy, cx, cy, R + r, &oa, &ob))
         return n;
@@ -405,38 +456,45 @@ static int arc_horizontal(const mg_gc_move *m, double r, mg_vec3 P, mg_vec3 D, d
         pa[1][1] = ob;
         np = 2;
     }
-    double width = hi - lo;
-    int nw = width >= 2 * MG_PI - 1e-12 ? 0 : (int)ceil(width / MG_PI - 1e-12);
-    if (nw < 1 && width < 2 * MG_PI - 1e-12)
-        nw = 1;
     for (int p = 0; p < np; p++) {
-        if (nw == 0) {
+        if (T->nw == 0) {
             n = push(out, n, cap, pa[p][0] / dl, pa[p][1] / dl, t0, t1);
             continue;
         }
-        for (int w = 0; w < nw; w++) {
-            double al = lo + width * w / nw, be = lo + width * (w + 1) / nw;
+        for (int w = 0; w < T->nw; w++) {
             a = pa[p][0], b = pa[p][1];
-            line_half(P.x, P.y, dx, dy, cx, cy, cos(al), sin(al), 1.0, &a, &b);
-            line_half(P.x, P.y, dx, dy, cx, cy, cos(be), sin(be), -1.0, &a, &b);
+            line_half(P.x, P.y, dx, dy, cx, cy, T->wedge[w][0], T->wedge[w][1], 1.0, &a, &b);
+            line_half(P.x, P.y, dx, dy, cx, cy, T->wedge[w + 1][0], T->wedge[w + 1][1], -1.0, &a, &b);
             n = push(out, n, cap, a / dl, b / dl, t0, t1);
         }
     }
     return n;
 }
 
-bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r)
+void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r)
 {
     sw->m = m;
     sw->r = r;
     sw->chord = NULL;
     sw->nchord = 0;
     sw->box = NULL;
+    sw->top = gc_max(m->a.z, m->b.z);
+    if (m->arc) {
+        double lo, hi;
+        arc_range(m, &lo, &hi);
+        arc_trig(lo, hi, &sw->trig);
+    }
+}
+
+bool gc_sweep_prepare(gc_sweep *sw)
+{
+    const mg_gc_move *m = sw->m;
+    double r = sw->r;
     if (!m->arc)
         return true;
     double R = m->radius, c = 1.0 - MG_SIM_CHORD_SAG / R;
     double step = c > -1.0 ? 2.0 * acos(c) : MG_PI;
-    size_t n = (size_t)ceil(fabs(m->sweep) / fmax(step, 1e-6));
+    size_t n = (size_t)ceil(fabs(m->sweep) / gc_max(step, 1e-6));
     if (n < 2)
         n = 2;
     if (n > 4096)
@@ -444,8 +502,10 @@ bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r)
     sw->chord = malloc((n + 1) * sizeof *sw->chord);
     if (!sw->chord)
         return false;
-    for (size_t i = 0; i <= n; i++)
+    for (size_t i = 0; i <= n; i++) {
         sw->chord[i] = mg_gc_move_point(m, (double)i / (double)n);
+        sw->top = gc_max(sw->top, sw->chord[i].z);
+    }
     sw->nchord = n + 1;
     size_t nb = (n + GC_CHORD_BLOCK - 1) / GC_CHORD_BLOCK;
     sw->box = malloc(nb * 5 * sizeof *sw->box);
@@ -457,9 +517,9 @@ bool gc_sweep_prepare(gc_sweep *sw, const mg_gc_move *m, double r)
         x[1] = x[3] = -INFINITY;
         for (size_t i = b * GC_CHORD_BLOCK; i <= (b + 1) * GC_CHORD_BLOCK && i <= n; i++) {
             mg_vec3 q = sw->chord[i];
-            x[0] = fmin(x[0], q.x - r), x[1] = fmax(x[1], q.x + r);
-            x[2] = fmin(x[2], q.y - r), x[3] = fmax(x[3], q.y + r);
-            x[4] = fmin(x[4], q.z);
+            x[0] = gc_min(x[0], q.x - r), x[1] = gc_max(x[1], q.x + r);
+            x[2] = gc_min(x[2], q.y - r), x[3] = gc_max(x[3], q.y + r);
+            x[4] = gc_min(x[4], q.z);
         }
     }
     return true;
@@ -478,10 +538,10 @@ static bool line_meets_box(mg_vec3 P, mg_vec3 D, double t0, double t1, const dou
             continue;
         }
         double u = (lo - p[k]) / d[k], v = (hi - p[k]) / d[k];
-        a = fmax(a, fmin(u, v));
-        b = fmin(b, fmax(u, v));
+        a = gc_max(a, gc_min(u, v));
+        b = gc_min(b, gc_max(u, v));
     }
-    return a <= b && fmax(P.z + a * D.z, P.z + b * D.z) >= x[4] - 1e-9;
+    return a <= b && gc_max(P.z + a * D.z, P.z + b * D.z) >= x[4] - 1e-9;
 }
 
 void gc_sweep_release(gc_sweep *sw)
@@ -493,17 +553,44 @@ void gc_sweep_release(gc_sweep *sw)
     sw->nchord = 0;
 }
 
-int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out, int cap)
+/* A segment on a ray with material mat (NULL: any). Under an oblique line a ramp needs
+ * the general solver; first the prism of its capsule above its lowest point, which holds
+ * its swept volume, is met in closed form, and where the ray has no material there the
+ * move cannot cut it. Most rays above a ramp's depth were cleared by earlier levels. */
+static bool segment_on(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
+                       const gc_ray *mat, double *ta, double *tb)
+{
+    bool oblique = (fabs(D.x) >= 1e-12 || fabs(D.y) >= 1e-12) && fabs(D.z) >= 1e-12;
+    if (mat && oblique) {
+        double lo, hi;
+        if (!segment_prism(A, B, r, P, D, t0, t1, &lo, &hi) || !gc_ray_meets(mat, lo, hi))
+            return false;
+    }
+    return gc_sweep_segment(A, B, r, P, D, t0, t1, ta, tb);
+}
+
+int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
+                  int cap)
 {
     const mg_gc_move *m = sw->m;
     double a, b;
     if (!m->arc)
-        return gc_sweep_segment(m->a, m->b, sw->r, P, D, t0, t1, &a, &b) ? (out[0] = (gc_span){a, b}, 1) : 0;
+        return segment_on(m->a, m->b, sw->r, P, D, t0, t1, mat, &a, &b) ? (out[0] = (gc_span){a, b}, 1) : 0;
     if (m->plane == MG_GC_XY) {
         if (fabs(D.x) < 1e-12 && fabs(D.y) < 1e-12)
             return arc_vertical(m, sw->r, P, D, t0, t1, out);
         if (fabs(D.z) < 1e-12)
-            return arc_horizontal(m, sw->r, P, D, t0, t1, out, cap);
+            return arc_horizontal(sw, P, D, t0, t1, out, cap);
+        if (fabs(m->b.z - m->a.z) < 1e-12) {
+            /* A level arc under an oblique line: the prism of its planar region above
+             * it, met where the line's shadow crosses that region above the arc. */
+            double tz = (gc_min(m->a.z, m->b.z) - P.z) / D.z;
+            double a0 = D.z > 0 ? gc_max(t0, tz) : t0, a1 = D.z > 0 ? t1 : gc_min(t1, tz);
+            if (a1 <= a0)
+                return 0;
+            mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)};
+            return arc_horizontal(sw, Q, D, a0, a1, out, cap);
+        }
     }
     /* Chords; consecutive intervals usually overlap and are merged. */
     int n = 0;
@@ -512,11 +599,11 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
             i += GC_CHORD_BLOCK - 1;
             continue;
         }
-        if (!gc_sweep_segment(sw->chord[i], sw->chord[i + 1], sw->r, P, D, t0, t1, &a, &b))
+        if (!segment_on(sw->chord[i], sw->chord[i + 1], sw->r, P, D, t0, t1, mat, &a, &b))
             continue;
         if (n > 0 && a <= out[n - 1].b && b >= out[n - 1].a) {
-            out[n - 1].a = fmin(out[n - 1].a, a);
-            out[n - 1].b = fmax(out[n - 1].b, b);
+            out[n - 1].a = gc_min(out[n - 1].a, a);
+            out[n - 1].b = gc_max(out[n - 1].b, b);
         } else if (n < cap) {
             out[n++] = (gc_span){a, b};
         } else {

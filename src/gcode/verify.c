@@ -182,7 +182,7 @@ mg_status mg_simulate_part(const mg_eval_part *p, const mg_stock *stock, mg_gcod
         out->tool_radius = isfinite(setups[i].tool_radius) ? setups[i].tool_radius : o->tool_radius;
     }
     if (st == MG_OK)
-        st = mg_sim_new(lo, hi, o, model_fn, &c, &model, err);
+        st = gc_sim_new(lo, hi, o, model_fn, &c, false, &model, err); /* its volume comes from the comparison */
     if (st == MG_OK)
         st = mg_sim_compare_model(sim, model, dist_fn, &c, &out->cmp, err);
     if (st == MG_OK) {
