@@ -5,7 +5,9 @@
 # joint its parts' dexel-moves, the process's CPU seconds (/usr/bin/time, user + system:
 # reading, stock and model dexels, sweep, volumes and comparison) and CPU seconds per
 # million dexel-moves. Run it under nice on a shared machine; figures: docs/benchmarks.md.
-# usage: bench/sim_joints.sh [BUILD_DIR] [RES] [THREADS] [SIM_BENCH]
+# usage: [JOINTS="name ..."] bench/sim_joints.sh [BUILD_DIR] [RES] [THREADS] [SIM_BENCH]
+# (JOINTS: only these joints of joints/; SIM_BENCH: another sim_bench binary, e.g. an
+# older build's, for a before/after comparison on the same programs)
 set -u
 BUILD=${1:-build}
 RES=${2:-0.1}
@@ -18,6 +20,7 @@ total=0
 worst=0
 for f in joints/*.mxg; do
     n=$(basename "$f" .mxg)
+    [ -z "${JOINTS:-}" ] || [[ " $JOINTS " == *" $n "* ]] || continue
     d="$W/$n"
     mkdir -p "$d"
     if ! "$BUILD/migumi" cam "$f" --no-pictures -o "$d" >/dev/null 2>&1 &&
@@ -28,7 +31,7 @@ for f in joints/*.mxg; do
     /usr/bin/time -f '%U %S' -o "$d/time" "$BENCH" --threads "$THREADS" --resolution "$RES" "$f" "$d"/*.nc \
         >"$d/out" 2>&1 || { printf "%-34s sim_bench failed: %s\n" "$n" "$(tail -1 "$d/out")"; continue; }
     cpu=$(awk '{ printf "%.2f", $1 + $2 }' "$d/time")
-    parts=$(grep -c '^part ' "$d/out")
+    parts=$(grep -c '^part .* programs, ' "$d/out")
     pairs=$(sed -n 's/.* \([0-9]*\) dexel-moves, cpu.*/\1/p' "$d/out")
     printf "%-34s %6d %12d %8.2f %10.3f\n" "$n" "$parts" "$pairs" "$cpu" "$(echo "$cpu / ($pairs / 1000000)" | bc -l)"
     total=$(echo "$total + $cpu" | bc -l)

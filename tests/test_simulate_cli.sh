@@ -125,6 +125,18 @@ check "mesh and diff" 0 $?
 sz=$(stat -c %s "$WORK/m.stl")
 [ $(((sz - 84) % 50)) -eq 0 ] && pass=$((pass + 1)) || { echo "FAIL: STL size $sz"; fails=$((fails + 1)); }
 
+# ---- migumi cam --verify: the written programs read back by simulate ----
+if "$MIGUMI" help cam >/dev/null 2>&1; then
+    out=$("$MIGUMI" cam "$SRC/joints/ari-kata-tsugi.mxg" --no-pictures --verify -o "$WORK/cam" 2>"$WORK/cam.err")
+    check "cam --verify" 0 $?
+    contains "cam --verify simulates" "$(cat "$WORK/cam.err")" "verifying 6 programs with migumi simulate"
+    n=$(echo "$out" | grep -c "OK: the part comes out as the model")
+    check "cam --verify: every part OK (4 parts)" 4 "$n"
+    "$MIGUMI" cam "$SRC/joints/ari-kata-tsugi.mxg" --no-pictures --verify --post opensbp -o "$WORK/cam2" \
+        >/dev/null 2>"$WORK/cam2.err"
+    check "cam --verify refuses OpenSBP" 2 $?
+fi
+
 # ---- usage ----
 "$MIGUMI" simulate "$J" >/dev/null 2>&1
 check "no gcode" 2 $?
