@@ -32,7 +32,7 @@ for f in joints/*.mxg; do
         >"$d/out" 2>&1 || { printf "%-34s sim_bench failed: %s\n" "$n" "$(tail -1 "$d/out")"; continue; }
     cpu=$(awk '{ printf "%.2f", $1 + $2 }' "$d/time")
     parts=$(grep -c '^part .* programs, ' "$d/out")
-    pairs=$(sed -n 's/.* \([0-9]*\) dexel-moves, cpu.*/\1/p' "$d/out")
+    pairs=$(sed -n 's/^part .* moves, \([0-9]*\) dexel-moves:.*/\1/p' "$d/out" | awk '{ s += $1 } END { print s + 0 }')
     printf "%-34s %6d %12d %8.2f %10.3f\n" "$n" "$parts" "$pairs" "$cpu" "$(echo "$cpu / ($pairs / 1000000)" | bc -l)"
     total=$(echo "$total + $cpu" | bc -l)
     worst=$(echo "if ($cpu > $worst) $cpu else $worst" | bc -l)
