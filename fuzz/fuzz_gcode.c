@@ -1,6 +1,9 @@
 /* libFuzzer harness: arbitrary bytes as G-code. Every input must either parse or fail
  * with MG_ERR_INPUT and a located, non-empty message; never crash, leak or hang. What
- * parses is swept through a small dexel block, which must neither fail nor gain material. */
+ * parses is swept through a small dexel block, which must neither fail nor gain material.
+ * The seeds in fuzz/seeds/gcode/ cut into that block (the test programs' setups put
+ * their moves outside it).
+ * fuzz-seeds: fuzz/seeds/gcode/*.nc tests/data/gcode/good/*.nc tests/data/gcode/bad/*.nc */
 #include "migumi/gcode.h"
 
 #include <math.h>
