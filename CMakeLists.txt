@@ -137,6 +137,15 @@ target_link_libraries(migumi PRIVATE migumi_static)
 find_package(GEOS 3.10 CONFIG QUIET)
 
 if(MIGUMI_FUZZ)
+  # libFuzzer's comparison tracing (trace-cmp) helps it match the constants a reader
+  # compares input bytes with; in the geometry modules it only compares counts and
+  # indices, and it took half of fuzz_pipeline's time. Kept in the readers (common,
+  # mxg, gcode).
+  foreach(m ${MG_MODULE_LIST})
+    if(NOT m MATCHES "^(common|mxg|gcode)$")
+      target_compile_options(mg_${m} PRIVATE -fno-sanitize-coverage=trace-cmp)
+    endif()
+  endforeach()
   file(GLOB MG_FUZZ_SRC CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/fuzz/fuzz_*.c)
   foreach(src ${MG_FUZZ_SRC})
     get_filename_component(name ${src} NAME_WE)

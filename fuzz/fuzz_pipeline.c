@@ -43,18 +43,16 @@ static void expect_reason(mg_status st, const mg_error *err)
         abort();
 }
 
-static void run_solid(const mg_joint *j, double r)
+/* Each part meshed on a coarse grid; a mesh that comes out must have a finite volume. */
+static void run_mesh(const mg_eval *s)
 {
     mg_error err;
     mg_error_clear(&err);
-    mg_eval *s = NULL;
-    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0, &s, &err);
-    expect_reason(st, &err);
-    for (size_t i = 0; st == MG_OK && i < s->nparts; i++) {
+    for (size_t i = 0; i < s->nparts; i++) {
         mg_mesh m;
         mg_mesh_init(&m);
         mg_mesh_opts o = {.resolution = 12, .max_cells = 24};
-        st = mg_eval_part_mesh(&s->parts[i], &o, &m, NULL, &err);
+        mg_status st = mg_eval_part_mesh(&s->parts[i], &o, &m, NULL, &err);
         expect_reason(st, &err);
         if (st == MG_OK && m.nt > 0) {
             mg_mesh_check ck;
@@ -64,19 +62,17 @@ static void run_solid(const mg_joint *j, double r)
         }
         mg_mesh_free(&m);
     }
-    mg_eval_free(s);
 }
 
-static void run_check(const mg_joint *j, double r)
+/* Millability of the milled joint, and its coupling with the design on 8 voxels. */
+static void run_check(const mg_joint *j, const mg_eval *an)
 {
     mg_error err;
     mg_error_clear(&err);
-    mg_eval *an = NULL, *des = NULL;
+    mg_eval *des = NULL;
     mg_mill_report m = {0};
     mg_coupling c = {0};
-    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0, &an, &err);
-    if (st == MG_OK)
-        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &des, &err);
+    mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &des, &err);
     if (st == MG_OK)
         st = mg_millability(an, NAN, 0.01, &m, &err);
     mg_coupling_opts o = {.voxels = 8, .voxel_samples = 1, .skip_exact = true};
@@ -87,8 +83,22 @@ static void run_check(const mg_joint *j, double r)
         abort();
     mg_coupling_free(&c);
     mg_mill_report_free(&m);
-    mg_eval_free(an);
     mg_eval_free(des);
+}
+
+/* One evaluation at the bit radius serves the meshes and the check. */
+static void run_pipeline(const mg_joint *j, double r)
+{
+    mg_error err;
+    mg_error_clear(&err);
+    mg_eval *an = NULL;
+    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0, &an, &err);
+    expect_reason(st, &err);
+    if (st == MG_OK) {
+        run_mesh(an);
+        run_check(j, an);
+    }
+    mg_eval_free(an);
 }
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
@@ -102,8 +112,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
         return 0;
     if (small_joint(j)) {
         double r = j->tool_radius > 0 && j->tool_radius <= 10 ? j->tool_radius : 3.175;
-        run_solid(j, r);
-        run_check(j, r);
+        run_pipeline(j, r);
     }
     mg_joint_free(j);
     return 0;
