@@ -34,8 +34,9 @@ bench: deps
 
 # libFuzzer harnesses: every fuzz/fuzz_*.c (by glob), each run FUZZ_SECONDS on a corpus
 # seeded from repository files only: the files its "fuzz-seeds:" comment names (default:
-# the .mxg files). Crashes, leaks, timeouts (FUZZ_TIMEOUT s per input, wall clock, so loose
-# for loaded machines) and memory past FUZZ_RSS_MB fail the target; reproducers go to
+# the .mxg files), with the extra libFuzzer options its "fuzz-flags:" comment names.
+# Crashes, leaks, timeouts (FUZZ_TIMEOUT s per input, wall clock, so loose for loaded
+# machines) and memory past FUZZ_RSS_MB fail the target; reproducers go to
 # build-fuzz/artifacts/.
 FUZZ_SECONDS ?= 60
 FUZZ_TIMEOUT ?= 30
@@ -55,12 +56,13 @@ fuzz-run: fuzz-build
 	@set -e; for f in $(FUZZERS); do \
 	  seeds=$$(sed -n 's/.*fuzz-seeds: *//p' fuzz/$$f.c | head -n 1); \
 	  [ -n "$$seeds" ] || seeds="$(FUZZ_DEFAULT_SEEDS)"; \
+	  flags=$$(sed -n 's/.*fuzz-flags: *//p' fuzz/$$f.c | head -n 1); \
 	  rm -rf $(FUZZ_BUILD)/corpus/$$f && mkdir -p $(FUZZ_BUILD)/corpus/$$f; \
 	  for g in $$seeds; do for x in $$g; do [ -f "$$x" ] && cp "$$x" $(FUZZ_BUILD)/corpus/$$f/; done; done; \
 	  echo "fuzz: $$f for $(FUZZ_SECONDS) s on $$(ls $(FUZZ_BUILD)/corpus/$$f | wc -l) seeds"; \
 	  ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 OMP_NUM_THREADS=1 \
 	  ./$(FUZZ_BUILD)/$$f -max_total_time=$(FUZZ_SECONDS) -timeout=$(FUZZ_TIMEOUT) -rss_limit_mb=$(FUZZ_RSS_MB) \
-	    -max_len=65536 -print_final_stats=1 -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$f- \
+	    -max_len=65536 -print_final_stats=1 $$flags -artifact_prefix=$(FUZZ_BUILD)/artifacts/$$f- \
 	    $(FUZZ_BUILD)/corpus/$$f 2>$(FUZZ_BUILD)/$$f.log || { tail -n 60 $(FUZZ_BUILD)/$$f.log; exit 1; }; \
 	  grep -E '^stat::number_of_executed_units|^stat::peak_rss_mb' $(FUZZ_BUILD)/$$f.log | tr '\n' ' '; echo; \
 	done

@@ -1,9 +1,15 @@
 /* libFuzzer harness: the whole pipeline on small inputs. Bytes as .mxg text; what parses
  * (and is small: at most 4 parts, 12 cuts, 400 profile vertices, extents within 1 m) is
- * evaluated at the bit radius, each part meshed on a coarse grid and checked closed, and
- * millability and coupling computed on a coarse voxel grid. Every stage must succeed or
+ * evaluated once at the bit radius, each part meshed on a coarse grid (a mesh that comes
+ * out must have a finite volume), and millability and coupling computed on a coarse voxel
+ * grid. Every stage must succeed or
  * fail with a message; none may crash, leak or run past libFuzzer's -timeout / -rss_limit_mb
  * (make fuzz passes both).
+ * Its inputs reach some 45 000 coverage features, and libFuzzer 14's entropic schedule
+ * (the default) then spends three quarters of the time updating feature frequencies:
+ * 4 ms per execution against 1.1 ms with the classic schedule, so make fuzz runs this
+ * harness with that one.
+ * fuzz-flags: -entropic=0
  * fuzz-seeds: joints/*.mxg tests/examples/*.mxg tests/data/reliability/*.mxg */
 #include "migumi/analysis.h"
 #include "migumi/mxg.h"
