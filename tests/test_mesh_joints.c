@@ -322,7 +322,10 @@ static void test_minimal_planar(void **state)
 static void test_faces_on_surface(void **state)
 {
     (void)state;
-    const char *files[3] = {"joints/koshikake-ari-tsugi.mxg", "joints/kanawa-tsugi.mxg", "joints/shiho-ari-tsugi.mxg"};
+    /* (today's kanawa-tsugi is cut from the faces only, so the optimised kanawa of the
+     * three-direction rework stands for the joints cut from several directions) */
+    const char *files[3] = {"joints/koshikake-ari-tsugi.mxg", "tests/data/mesh/kanawa-tsugi-opt-3dir.mxg",
+                            "joints/shiho-ari-tsugi.mxg"};
     const mg_mesh_method want[3] = {MG_MESH_LAYERS, MG_MESH_FACES, MG_MESH_FACES};
     for (int f = 0; f < 3; f++) {
         mg_joint *j = load(files[f]);
@@ -360,7 +363,12 @@ static void test_mirror_parts(void **state)
     for (int f = 0; f < 4; f++) {
         mg_joint *j = load(files[f]);
         mg_eval *e = NULL;
-        assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
+        /* the v1 file's 2.7 mm^3 tip sliver is material the bit cannot reach from inside
+         * the cut as drawn; from the air (the default) it can, so it is read without air */
+        mg_eval_opts eo = mg_eval_opts_default();
+        eo.radius = 3.175;
+        eo.air_free = f != 0;
+        assert_int_equal(mg_eval_build(j, &eo, &e, NULL), MG_OK);
         mg_mesh_opts o = {0};
         double v[2] = {NAN, NAN};
         for (size_t i = 0; i < e->nparts; i++)

@@ -99,7 +99,9 @@ for d in 0.05 0.2 0.4 0.8; do
 done
 left=$(find "$TMP/w" -name '*.tmp*' | head -3)
 [ -z "$left" ]; check "no temporary left after kill -9 ($left)" 0 $?
-out=$(trap '' XFSZ; ulimit -f 8; "$MIGUMI" mesh "$J" -r 3.175 -o "$TMP/w/full" 2>&1); check "full disk: mesh fails" 1 $?
+# the limit must be under one part's STL: the exact meshers write ari-tsugi's parts in
+# about 7.5 KiB each, so 2 KiB (ulimit counts KiB blocks)
+out=$(trap '' XFSZ; ulimit -f 2; "$MIGUMI" mesh "$J" -r 3.175 -o "$TMP/w/full" 2>&1); check "full disk: mesh fails" 1 $?
 contains "full disk: says what failed" "$out" "cannot write"
 left=$(find "$TMP/w" -name '*.tmp*' | head -3)
 [ -z "$left" ]; check "no temporary left after a full disk ($left)" 0 $?
