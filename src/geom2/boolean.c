@@ -26,16 +26,28 @@ static int bool_eval(mg_boolop op, int a, int b)
     return 0;
 }
 
+/* Near-tangent rule (#20): a piece may run within 2 delta of a piece it does not
+ * coincide with (an arc leaving a line tangentially, two arcs almost touching): a probe
+ * at delta would land beyond that piece, on the wrong side of it, and the piece would be
+ * classified from a region it does not bound (a kanawa-tsugi tab 3 mm from a face
+ * lost its whole section). The probe then sits at half the clearance c of the midpoint,
+ * inside the disc of radius c that no other piece enters, but never nearer than tol:
+ * below that the two pieces are the same curve within tolerance. */
+static double probe_distance(const arr_ctx *A, const gseg *rep, const size_t *members, size_t nmem,
+                             double delta)
+{
+    double c = pgrid_clearance(&A->parity, mg_seg_point(rep, 0.5), 2 * delta, members, nmem);
+    return c >= 2 * delta ? delta : fmax(0.5 * c, A->tol);
+}
+
 static int bool_classify(const arr_ctx *A, const gseg *rep, const size_t *members, const int *dir,
                          size_t nmem, void *user)
 {
-    (void)members;
     (void)dir;
-    (void)nmem;
     const bool_user *u = user;
     mg_vec2 L, R;
     int axis;
-    arr_probes(rep, u->delta, &L, &R, &axis);
+    arr_probes(rep, probe_distance(A, rep, members, nmem, u->delta), &L, &R, &axis);
     const mg_vec2 pt[2] = {L, R};
     int in[2][2]; /* [side][operand] */
     arr_parity2(A, pt, axis, in);

@@ -120,6 +120,9 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
 void pgrid_free(pgrid *g);
 /* out[q][t] = bvh_parity(tree over segs, p[q], axis, t) for q, t in {0, 1}. */
 void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2]);
+/* Distance from p to the nearest segment other than skip[0 .. nskip), or r when none
+ * is closer than r. */
+double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, size_t nskip);
 
 /* ---- arrangement ---- */
 /* Classification of one group of coincident pieces. rep is the representative

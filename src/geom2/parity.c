@@ -163,3 +163,27 @@ void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2])
         out[q][1] = cnt[1] & 1;
     }
 }
+
+double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, size_t nskip)
+{
+    double best = r;
+    if (g->n == 0)
+        return best;
+    /* the bands across x that a point within r of p can be filed in */
+    int32_t b0 = band_of(g, 0, p.x - r), b1 = band_of(g, 0, p.x + r);
+    for (int32_t b = b0; b <= b1; b++)
+        for (int32_t i = g->start[0][b]; i < g->start[0][b + 1]; i++) {
+            const pg_box *x = &g->boxes[0][i];
+            if (p.x < x->lo - best || p.x > x->hi + best || p.y < x->alo - best || p.y > x->ahi + best)
+                continue;
+            size_t id = (size_t)g->items[0][i], k = 0;
+            while (k < nskip && skip[k] != id)
+                k++;
+            if (k < nskip)
+                continue;
+            double dd = mg_seg_nearest(&g->segs[id], p, NULL);
+            if (dd < best)
+                best = dd;
+        }
+    return best;
+}
