@@ -186,10 +186,10 @@ void arr_parity2(const arr_ctx *A, const mg_vec2 p[2], int axis, int out[2][2])
     pgrid_parity2(&A->parity, p, axis, out);
 }
 
-void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
+void arr_probes(const gseg *rep, double at, double delta, mg_vec2 *left, mg_vec2 *right, int *axis)
 {
-    mg_vec2 m = mg_seg_point(rep, 0.5);
-    mg_vec2 t = mg_seg_tangent(rep, 0.5);
+    mg_vec2 m = mg_seg_point(rep, at);
+    mg_vec2 t = mg_seg_tangent(rep, at);
     mg_vec2 n = {-t.y, t.x};
     left->x = m.x + delta * n.x;
     left->y = m.y + delta * n.y;

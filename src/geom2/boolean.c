@@ -27,17 +27,30 @@ static int bool_eval(mg_boolop op, int a, int b)
 }
 
 /* Near-tangent rule (#20): a piece may run within 2 delta of a piece it does not
- * coincide with (an arc leaving a line tangentially, two arcs almost touching): a probe
- * at delta would land beyond that piece, on the wrong side of it, and the piece would be
- * classified from a region it does not bound (a kanawa-tsugi tab 3 mm from a face
- * lost its whole section). The probe then sits at half the clearance c of the midpoint,
- * inside the disc of radius c that no other piece enters, but never nearer than tol:
- * below that the two pieces are the same curve within tolerance. */
-static double probe_distance(const arr_ctx *A, const gseg *rep, const size_t *members, size_t nmem,
-                             double delta)
+ * coincide with (an arc leaving a line tangentially, two arcs almost touching), and a
+ * probe at delta would then land beyond that piece, on its other side: the piece was
+ * classified from a region it does not bound and the result lost whole loops (a
+ * kanawa-tsugi tab 3 mm from a face lost its section). Such a piece bounds a sliver
+ * that widens toward one of its ends (it would have been split and grouped with the
+ * other piece if the ends were within tol of it), so the probe goes where the
+ * clearance c is largest among a few points of the piece and sits at c / 2, inside the
+ * disc of radius c that no other piece enters (floored at tol / 100, 1e4 roundings
+ * away from the curve). */
+static double probe_place(const arr_ctx *A, const gseg *rep, const size_t *members, size_t nmem, double delta,
+                          double *t)
 {
-    double c = pgrid_clearance(&A->parity, mg_seg_point(rep, 0.5), 2 * delta, members, nmem);
-    return c >= 2 * delta ? delta : fmax(0.5 * c, A->tol);
+    static const double ts[] = {0.5, 0.75, 0.25, 0.875, 0.125, 0.96875, 0.03125};
+    double best = -1;
+    for (size_t k = 0; k < sizeof ts / sizeof *ts; k++) {
+        double c = pgrid_clearance(&A->parity, mg_seg_point(rep, ts[k]), 2 * delta, members, nmem);
+        if (c > best) {
+            best = c;
+            *t = ts[k];
+        }
+        if (c >= 2 * delta)
+            return delta;
+    }
+    return fmax(0.5 * best, 0.01 * A->tol);
 }
 
 static int bool_classify(const arr_ctx *A, const gseg *rep, const size_t *members, const int *dir,
@@ -47,7 +60,8 @@ static int bool_classify(const arr_ctx *A, const gseg *rep, const size_t *member
     const bool_user *u = user;
     mg_vec2 L, R;
     int axis;
-    arr_probes(rep, probe_distance(A, rep, members, nmem, u->delta), &L, &R, &axis);
+    double t = 0.5, delta = probe_place(A, rep, members, nmem, u->delta, &t);
+    arr_probes(rep, t, delta, &L, &R, &axis);
     const mg_vec2 pt[2] = {L, R};
     int in[2][2]; /* [side][operand] */
     arr_parity2(A, pt, axis, in);

@@ -147,9 +147,10 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
 /* Even-odd parity of points p[0], p[1] with respect to the pieces tagged 0 and those
  * tagged 1: out[q][tag]. */
 void arr_parity2(const arr_ctx *A, const mg_vec2 p[2], int axis, int out[2][2]);
-/* Side probe points of a piece at distance delta: left and right of its midpoint;
- * *axis gets the ray axis to use (the one most transversal to the piece). */
-void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);
+/* Side probe points of a piece at distance delta: left and right of its point at
+ * parameter at (0.5: the midpoint); *axis gets the ray axis to use (the one most
+ * transversal to the piece). */
+void arr_probes(const gseg *rep, double at, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);
 
 /* Merge collinear lines and co-circular arcs of a stitched loop; returns the new
  * vertex count. */
