@@ -10,7 +10,8 @@
  *    concave fillet of radius r tangent to x = 12 at y = e - r (area r^2 (1 - pi / 4));
  *    B = [5, 12] x [-9, 0] with its corner (12, 0) rounded by r, tangent to x = 12 at
  *    y = -r. B n A is B above y = -8, so every operation's area follows from
- *    |A|, |B| and |A n B|. */
+ *    |A|, |B| and |A n B|;
+ *  - the joint itself: exact slice-wise and voxel violation agree. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -20,7 +21,9 @@
 #include "testutil.h"
 #include "geomtest.h"
 
+#include "migumi/analysis.h"
 #include "migumi/geom2.h"
+#include "migumi/mxg.h"
 
 #include <jansson.h>
 #include <math.h>
@@ -260,11 +263,47 @@ static void test_family(void **state)
     assert_int_equal(failures, 0);
 }
 
+/* The joint the bug was found on: its exact slice-wise violation V lost whole regions
+ * of both members' sections (V 31549 mm^3, voxel 799). Exact and voxel V agree as in
+ * test_analysis_joints.c: within 4 % or one voxel volume per mm of violation boundary. */
+static void test_kanawa_exact_matches_voxel(void **state)
+{
+    (void)state;
+    char buf[1024];
+    const char *path = mg_test_path(buf, sizeof buf, MG_SOURCE_DIR "/tests/data/geom", "kanawa-near-tangent.mxg");
+    mg_joint *j = NULL;
+    mg_error err;
+    memset(&err, 0, sizeof err);
+    mg_eval *a = NULL, *dz = NULL;
+    mg_coupling c;
+    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
+    if (!st)
+        st = mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &a, &err);
+    if (!st)
+        st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &dz, &err);
+    mg_coupling_opts o = mg_coupling_opts_default();
+    if (!st)
+        st = mg_coupling_compute(a, dz, &o, &c, &err);
+    if (st)
+        fprintf(stderr, "%s: %s\n", path, err.msg);
+    assert_int_equal(st, MG_OK);
+    double h = c.voxel_cell, allow = fmax(0.04 * fmax(c.violation, c.voxel_violation), h * h * c.violation_area);
+    fprintf(stderr, "kanawa-near-tangent: V %.3f (gap %.3f), voxel %.3f (gap %.3f), allow %.3f\n", c.violation,
+            c.gap, c.voxel_violation, c.voxel_gap, allow);
+    bool ok = fabs(c.violation - c.voxel_violation) <= allow;
+    mg_coupling_free(&c);
+    mg_eval_free(a);
+    mg_eval_free(dz);
+    mg_joint_free(j);
+    assert_true(ok);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
         cmocka_unit_test(test_repro_files),
         cmocka_unit_test(test_family),
+        cmocka_unit_test(test_kanawa_exact_matches_voxel),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
