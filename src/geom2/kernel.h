@@ -13,8 +13,7 @@
  * magnitude / extent of the operation's input (and |d| for offsets), floored at
  * MG_TOL_MIN_SCALE. Points closer than tol are the same point; side probes sit at
  * MG_PROBE_FACTOR * tol from a curve (nearer where another piece is near: boolean.c);
- * features thinner than that are treated as
- * having no interior. */
+ * features thinner than that are treated as having no interior. */
 #define MG_TOL_REL 1e-9
 #define MG_TOL_MIN_SCALE 1e-6
 #define MG_PROBE_FACTOR 8.0
