@@ -12,8 +12,8 @@
  * One scale-aware tolerance: tol = MG_TOL_REL * S, S = the largest coordinate
  * magnitude / extent of the operation's input (and |d| for offsets), floored at
  * MG_TOL_MIN_SCALE. Points closer than tol are the same point; side probes sit at
- * MG_PROBE_FACTOR * tol from a curve; features thinner than that are treated as
- * having no interior. */
+ * MG_PROBE_FACTOR * tol from a curve (nearer where another piece is near: boolean.c);
+ * features thinner than that are treated as having no interior. */
 #define MG_TOL_REL 1e-9
 #define MG_TOL_MIN_SCALE 1e-6
 #define MG_PROBE_FACTOR 8.0
@@ -120,6 +120,9 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
 void pgrid_free(pgrid *g);
 /* out[q][t] = bvh_parity(tree over segs, p[q], axis, t) for q, t in {0, 1}. */
 void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2]);
+/* Distance from p to the nearest segment other than skip[0 .. nskip), or r when none
+ * is closer than r. */
+double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, size_t nskip);
 
 /* ---- arrangement ---- */
 /* Classification of one group of coincident pieces. rep is the representative
@@ -144,9 +147,10 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
 /* Even-odd parity of points p[0], p[1] with respect to the pieces tagged 0 and those
  * tagged 1: out[q][tag]. */
 void arr_parity2(const arr_ctx *A, const mg_vec2 p[2], int axis, int out[2][2]);
-/* Side probe points of a piece at distance delta: left and right of its midpoint;
- * *axis gets the ray axis to use (the one most transversal to the piece). */
-void arr_probes(const gseg *rep, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);
+/* Side probe points of a piece at distance delta: left and right of its point at
+ * parameter at (0.5: the midpoint); *axis gets the ray axis to use (the one most
+ * transversal to the piece). */
+void arr_probes(const gseg *rep, double at, double delta, mg_vec2 *left, mg_vec2 *right, int *axis);
 
 /* Merge collinear lines and co-circular arcs of a stitched loop; returns the new
  * vertex count. */
