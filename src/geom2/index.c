@@ -202,11 +202,8 @@ int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)
     return bvh_parity_skip(t, p, axis, tag, -1);
 }
 
-int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop)
+int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis)
 {
-    if (t->nnodes == 0)
-        return 0;
-    const mg_bbox2 *rb = &t->nodes[0].bb;
     double ex[4] = {rb->maxx - p.x, rb->maxy - p.y, p.x - rb->minx, p.y - rb->miny};
     if (axis < 0) {
         axis = 0;
@@ -218,6 +215,14 @@ int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop)
         if (ex[axis + 2] < ex[axis])
             axis += 2;
     }
+    return axis;
+}
+
+int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop)
+{
+    if (t->nnodes == 0)
+        return 0;
+    axis = parity_ray_dir(&t->nodes[0].bb, p, axis);
     int cnt = 0;
     int32_t stack[128];
     int sp = 0;

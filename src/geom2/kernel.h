@@ -87,6 +87,9 @@ int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag);
  * none). */
 bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop);
 int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop);
+/* The parity ray's direction from p (0: +x, 1: +y, 2: -x, 3: -y): along `axis` (0 or 1)
+ * toward the nearer side of the box rb, or for axis < 0 toward the nearest of its four. */
+int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis);
 /* Every pair i < j of segments whose boxes overlap within pad, by a dual traversal of
  * the tree (O(n log n + k)); fn returns non-zero to stop (that value is returned). */
 typedef int (*bvh_pair_fn)(size_t i, size_t j, void *user);

@@ -115,29 +115,10 @@ void pgrid_free(pgrid *g)
     memset(g, 0, sizeof *g);
 }
 
-/* The ray direction as bvh_parity picks it (0: +x, 1: +y, 2: -x, 3: -y): along axis,
- * toward the nearer side of the box of all segments; axis < 0: the nearest of four. */
-static int ray_dir(const pgrid *g, mg_vec2 p, int axis)
-{
-    const mg_bbox2 *rb = &g->bb;
-    double ex[4] = {rb->maxx - p.x, rb->maxy - p.y, p.x - rb->minx, p.y - rb->miny};
-    if (axis < 0) {
-        axis = 0;
-        for (int k = 1; k < 4; k++)
-            if (ex[k] < ex[axis])
-                axis = k;
-    } else {
-        axis &= 1;
-        if (ex[axis + 2] < ex[axis])
-            axis += 2;
-    }
-    return axis;
-}
-
 /* Crossings of the ray from p with the segments of p's band, per tag 0 and 1. */
 static void band_counts(const pgrid *g, mg_vec2 p, int axis, int cnt[2])
 {
-    int d = ray_dir(g, p, axis);
+    int d = parity_ray_dir(&g->bb, p, axis); /* as bvh_parity picks it */
     int k = (d & 1) ? 0 : 1; /* a ray along y scans the bands across x */
     double c = k ? p.y : p.x, a = k ? p.x : p.y; /* across the bands, along the ray */
     int32_t b = band_of(g, k, c);
