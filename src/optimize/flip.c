@@ -142,12 +142,10 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
 }
 
 /* What a growth may remove beyond the zero-gap rule: `clear` > 0, what lies within it of
- * the others' material (a fit allowance); `relief` > 0, the part's own material within
- * it of an overlap that remains at the same height (a relief: a little gap for no
- * overlap; a column is freed only where every height of it is near an overlap or holds
- * nothing of the part's own). */
+ * the others' material (a fit allowance). The relief of overlap that remains is not a
+ * growth rule but relief_disks below. */
 typedef struct grow_rule {
-    double clear, relief;
+    double clear;
 } grow_rule;
 
 /* The sampled heights of a cut with, at each, what only part k holds (U) and what it
@@ -219,13 +217,10 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
                 st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
         }
-        mg_shape Rl = {0}; /* relief: k's material near this height's overlap */
-        if (!st && K.n && O.n && ((rule->relief > 0.0 && !forbid_own) || ovl)) {
+        if (!st && K.n && O.n && ovl) {
             mg_shape I = {0};
             st = mg_shape_boolean(&K, &O, MG_BOOL_INTERSECTION, &I, err);
-            if (!st && I.n && rule->relief > 0.0 && !forbid_own)
-                st = mg_shape_dilate(&I, rule->relief, &Rl, err);
-            if (!st && I.n && ovl)
+            if (!st && I.n)
                 st = mg_shape_boolean_into(ovl, &I, MG_BOOL_UNION, err);
             if (!st && I.n && lay && lay->v) {
                 lay->v[lay->n].I = I;
@@ -251,9 +246,6 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
         }
         if (!st && K.n)
             st = mg_shape_boolean(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
-        if (!st && U.n && Rl.n)
-            st = mg_shape_boolean_into(&U, &Rl, MG_BOOL_DIFFERENCE, err);
-        mg_shape_free(&Rl);
         if (!st && lay && lay->v) {
             layer *ly = &lay->v[lay->n++];
             ly->h = hl.h[s];
@@ -765,7 +757,7 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
             }
             if (!st && !kept) {
                 /* only for overlap: a clearance alone never adds a setup */
-                grow_rule r0 = {0.0, rule->relief};
+                grow_rule r0 = {0.0};
                 mg_bbox2 rb = mg_shape_bbox(&R);
                 st = other_dirs(a, design, L, i, &src, &wi, depth, &rb, rarea, m, &r0, o, rep, err);
             }
@@ -873,7 +865,7 @@ static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_
     mg_bbox2 b = mg_shape_bbox(&c.W);
     mg_shape box = {0}, U = {0}, P = {0}, g = {0}, disk0 = {0}, taken = {0};
     layers lay = {0};
-    grow_rule r0 = {rule->clear, 0.0};
+    grow_rule r0 = *rule;
     mg_status st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
     if (!st)
         st = unsafe_region(a, design, false, c.part, c.idx, &box, &r0, &U, NULL, &P, &lay, err);
@@ -1023,7 +1015,7 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
             st = mg_shape_dilate(f, 2.0 * rc, &fc->W, err);
         }
     size_t norig = L.n;
-    grow_rule rule = {o->clearance, 0.0};
+    grow_rule rule = {o->clearance};
     if (!st)
         st = run_passes(a, design, &L, FLIP_PASSES, true, &rule, o, rep, err);
     if (!st && allow_new) {
