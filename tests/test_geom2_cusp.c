@@ -27,7 +27,6 @@
 
 #include "migumi/geom2.h"
 
-#include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -57,8 +56,6 @@ static void report(bool ok, const mg_shape *in, const char *fmt, ...)
 typedef struct xform {
     double c, s, k, tx, ty;
 } xform;
-
-static const xform ID = {1, 0, 1, 0, 0};
 
 static void add_loop_x(mg_shape *S, const mg_vertex *v, size_t n, const xform *X)
 {
@@ -125,39 +122,13 @@ static double op_area(const mg_shape *S, int op, double par, bool *ok, size_t *n
 }
 
 /* ---- the repro files ---- */
-static void load(const char *name, mg_shape *S)
-{
-    char buf[1024];
-    const char *path = mg_test_path(buf, sizeof buf, MG_SOURCE_DIR "/tests/data/geom", name);
-    json_error_t je;
-    json_t *root = json_load_file(path, 0, &je);
-    if (!root)
-        fprintf(stderr, "%s:%d:%d: %s\n", path, je.line, je.column, je.text);
-    assert_non_null(root);
-    json_t *loops = json_object_get(root, "loops"), *lj, *vj;
-    size_t li, vi;
-    json_array_foreach(loops, li, lj)
-    {
-        mg_vertex v[64] = {{0, 0, 0}};
-        size_t n = json_array_size(lj);
-        assert_true(n <= 64);
-        json_array_foreach(lj, vi, vj)
-        {
-            v[vi].x = json_number_value(json_array_get(vj, 0));
-            v[vi].y = json_number_value(json_array_get(vj, 1));
-            v[vi].bulge = json_number_value(json_array_get(vj, 2));
-        }
-        add_loop_x(S, v, n, &ID);
-    }
-    json_decref(root);
-}
 
 static double dist(mg_vertex a, mg_vertex b) { return hypot(a.x - b.x, a.y - b.y); }
 
 static void expect_file(const char *name, int op, double par, double want)
 {
     mg_shape S = {NULL, 0};
-    load(name, &S);
+    mg_test_load_geom_json(name, &S);
     bool ok;
     double got = op_area(&S, op, par, &ok, NULL);
     fprintf(stderr, "%s: area %.12g, expected %.12g\n", name, got, want);
@@ -211,7 +182,7 @@ static void test_repro_files(void **state)
     /* A3: H of two 28.48 mm blocks, neck 2r - 6e-9 wide; open by r = 6 */
     {
         mg_shape S = {NULL, 0};
-        load("A3_open_H_neck_2r_minus_eps.json", &S);
+        mg_test_load_geom_json("A3_open_H_neck_2r_minus_eps.json", &S);
         const mg_vertex *v = S.loops[0].v;
         double sx = v[1].x - v[0].x, sy = v[11].y - v[0].y, w = 0.5 * (v[9].y - v[2].y), r = 6;
         bool ok;
@@ -224,7 +195,7 @@ static void test_repro_files(void **state)
     /* A4: a rotated rectangle with a horn hole (w x h, radius R read from the file) */
     {
         mg_shape S = {NULL, 0};
-        load("A4_erode_crack_tip_grows.json", &S);
+        mg_test_load_geom_json("A4_erode_crack_tip_grows.json", &S);
         const mg_vertex *o = S.loops[0].v, *hv = S.loops[1].v;
         double W = dist(o[0], o[1]), H = dist(o[1], o[2]);
         double w = dist(hv[6], hv[0]), h = dist(hv[0], hv[1]), R = dist(hv[2], hv[3]) / sqrt(2.0);
@@ -237,7 +208,7 @@ static void test_repro_files(void **state)
     expect_file("B1_near_straight_arc_empty.json", 2, 0, 100.0);
     {
         mg_shape S = {NULL, 0};
-        load("B2_near_straight_arc_distorted.json", &S);
+        mg_test_load_geom_json("B2_near_straight_arc_distorted.json", &S);
         const mg_vertex *v = S.loops[0].v;
         double s = 0;
         for (size_t i = 0; i < 4; i++)

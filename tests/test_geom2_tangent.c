@@ -25,7 +25,6 @@
 #include "migumi/geom2.h"
 #include "migumi/mxg.h"
 
-#include <jansson.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -58,32 +57,6 @@ static void report(bool ok, const mg_shape *a, const mg_shape *b, const char *fm
     mg_test_print_shape(stderr, b);
 }
 
-static void load(const char *name, mg_shape *S)
-{
-    char buf[1024];
-    const char *path = mg_test_path(buf, sizeof buf, MG_SOURCE_DIR "/tests/data/geom", name);
-    json_error_t je;
-    json_t *root = json_load_file(path, 0, &je);
-    if (!root)
-        fprintf(stderr, "%s:%d:%d: %s\n", path, je.line, je.column, je.text);
-    assert_non_null(root);
-    json_t *loops = json_object_get(root, "loops"), *lj, *vj;
-    size_t li, vi;
-    json_array_foreach(loops, li, lj)
-    {
-        mg_loop l;
-        assert_int_equal(mg_loop_init(&l, json_array_size(lj), NULL), MG_OK);
-        json_array_foreach(lj, vi, vj)
-        {
-            l.v[vi].x = json_number_value(json_array_get(vj, 0));
-            l.v[vi].y = json_number_value(json_array_get(vj, 1));
-            l.v[vi].bulge = json_number_value(json_array_get(vj, 2));
-        }
-        assert_int_equal(mg_shape_add_loop(S, &l, NULL), MG_OK);
-        mg_loop_free(&l);
-    }
-    json_decref(root);
-}
 
 /* ---- the scanline oracle ---- */
 
@@ -184,8 +157,8 @@ static void test_repro_files(void **state)
     (void)state;
     failures = 0;
     mg_shape A = {NULL, 0}, B = {NULL, 0};
-    load("C1_kanawa_section_stock_minus_lap.json", &A);
-    load("C1_kanawa_section_tab.json", &B);
+    mg_test_load_geom_json("C1_kanawa_section_stock_minus_lap.json", &A);
+    mg_test_load_geom_json("C1_kanawa_section_tab.json", &B);
     for (int o = 0; o < 4; o++) {
         bool valid;
         double got = op_area(&A, &B, OPS[o], &valid), want = scan_area(&A, &B, OPS[o], 20000);

@@ -6,6 +6,9 @@
 
 #include "testutil.h"
 #include "migumi/common.h"
+#include "migumi/geom2.h"
+
+#include <jansson.h>
 
 #include <math.h>
 #include <stdio.h>
@@ -86,4 +89,31 @@ int mg_test_run(const char *cmd, char **out)
     else
         free(buf);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+void mg_test_load_geom_json(const char *name, mg_shape *S)
+{
+    char buf[1024];
+    const char *path = mg_test_path(buf, sizeof buf, MG_SOURCE_DIR "/tests/data/geom", name);
+    json_error_t je;
+    json_t *root = json_load_file(path, 0, &je);
+    if (!root)
+        fprintf(stderr, "%s:%d:%d: %s\n", path, je.line, je.column, je.text);
+    assert_non_null(root);
+    json_t *loops = json_object_get(root, "loops"), *lj, *vj;
+    size_t li, vi;
+    json_array_foreach(loops, li, lj)
+    {
+        mg_loop l;
+        assert_int_equal(mg_loop_init(&l, json_array_size(lj), NULL), MG_OK);
+        json_array_foreach(lj, vi, vj)
+        {
+            l.v[vi].x = json_number_value(json_array_get(vj, 0));
+            l.v[vi].y = json_number_value(json_array_get(vj, 1));
+            l.v[vi].bulge = json_number_value(json_array_get(vj, 2));
+        }
+        assert_int_equal(mg_shape_add_loop(S, &l, NULL), MG_OK);
+        mg_loop_free(&l);
+    }
+    json_decref(root);
 }

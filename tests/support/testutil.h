@@ -28,4 +28,9 @@ const char *mg_test_path(char *buf, size_t cap, const char *dir, const char *nam
 /* Run a shell command, capture stdout+stderr into *out (malloc'd), return exit status. */
 int mg_test_run(const char *cmd, char **out);
 
+/* Append the loops of a `migumi geom` JSON shape file (tests/data/geom/NAME) to *S;
+ * a file that does not parse fails the test with its line and column. */
+struct mg_shape;
+void mg_test_load_geom_json(const char *name, struct mg_shape *S);
+
 #endif
