@@ -772,7 +772,7 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
 
 #define RELIEF_MAX_DISKS 24 /* per cut */
 #define RELIEF_COST 1.5     /* a disk may remove at most this x r^2 of material only its part holds */
-#define RELIEF_BUDGET (0.9 * MG_TAU_DEFAULT) /* mm^3 of gap all relief disks may open */
+#define RELIEF_BUDGET (0.99 * MG_TAU_DEFAULT) /* mm^3 of gap all relief disks may open; the exact V decides the fit */
 #define RELIEF_PAD 0.02     /* mm: the disk's radius over r, so that erode(C, r) keeps its centre */
 
 /* The point of R (its loops' vertices and segment midpoints) farthest outside the mill
