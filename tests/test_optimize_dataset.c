@@ -163,8 +163,9 @@ static void test_dataset_optimised(void **state)
            millable, n, ours, n, assembles, n, fits, n, odf, n);
     /* a regression floor, not the goal: measured 25/30 on the dataset before its rework
      * (#16), 21/30 on the reworked one (more faithful, harder joints) and 23/30 with the
-     * relief by disks (sao-shachi-tsugi and shingiri-daimochi-tsugi), at r = 3.175 with
-     * one bit and no new end-grain setup; issue #14 asks 29 */
+     * relief by disks (shingiri-daimochi-tsugi; sao-shachi-tsugi needed it until its
+     * wedge keys, which fit without), at r = 3.175 with one bit and no new end-grain
+     * setup; issue #14 asks 29 */
     assert_true(fits >= 23);
     assert_int_equal(millable, (int)n);
     assert_true(ours >= odf);
