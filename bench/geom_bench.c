@@ -6,6 +6,10 @@
  *   usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]
  *          geom_bench --scaling [--max N]      (families at 1k, 10k, 100k vertices)
  *          geom_bench --one FAMILY N [--geos]  (one opening, for /usr/bin/time -v)
+ *          geom_bench --hash                   (bit-exact fingerprints of the results of
+ *                                               open / erode / dilate / close on every
+ *                                               profile and family at 1k and 10k: a
+ *                                               speed change must not move them)
  *
  * Profiles (millimetres, r = 3.175 mm, a 1/4" bit):
  *   joint    a dovetail pocket with a neck and an entry channel (12 segments); exact
@@ -503,6 +507,63 @@ static int run_one(const char *fam, size_t n, bool geos)
     return t == t ? 0 : 1;
 }
 
+/* FNV-1a over the bytes of every vertex of s (loop count and sizes included). */
+static uint64_t shape_hash(const mg_shape *s)
+{
+    uint64_t h = 0xcbf29ce484222325ULL;
+    size_t sizes[2] = {s->n, 0};
+    for (size_t i = 0; i <= s->n; i++) {
+        if (i > 0) {
+            sizes[1] = s->loops[i - 1].n;
+            const unsigned char *p = (const unsigned char *)s->loops[i - 1].v;
+            for (size_t k = 0; k < sizes[1] * sizeof(mg_vertex); k++)
+                h = (h ^ p[k]) * 0x100000001b3ULL;
+        }
+        const unsigned char *q = (const unsigned char *)sizes;
+        for (size_t k = 0; k < sizeof sizes; k++)
+            h = (h ^ q[k]) * 0x100000001b3ULL;
+    }
+    return h;
+}
+
+static int run_hash(void)
+{
+    static double (*const makers[])(mg_shape *) = {joint_profile, star_profile, comb_profile, rounded_profile};
+    static const char *const names[] = {"joint", "star", "comb", "rounded"};
+    static const char *const fams[] = {"star", "polyarc", "comb"};
+    static const size_t sizes[] = {1000, 10000};
+    static mg_status (*const ops[])(const mg_shape *, double, mg_shape *, mg_error *) = {
+        mg_shape_open, mg_shape_erode, mg_shape_dilate, mg_shape_close};
+    int rc = 0;
+    for (size_t k = 0; k < 4 + 3 * 2; k++) {
+        mg_shape s = {NULL, 0};
+        char name[32];
+        if (k < 4) {
+            rng_state = 0x6d6967756d69ULL;
+            makers[k](&s);
+            snprintf(name, sizeof name, "%s", names[k]);
+        } else {
+            make_family(fams[(k - 4) / 2], sizes[(k - 4) % 2], &s);
+            snprintf(name, sizeof name, "%s-%zu", fams[(k - 4) / 2], sizes[(k - 4) % 2]);
+        }
+        printf("%-14s", name);
+        for (int o = 0; o < 4; o++) {
+            mg_shape out = {NULL, 0};
+            mg_error err;
+            if (ops[o](&s, BIT_R, &out, &err) != MG_OK) {
+                printf(" failed");
+                rc = 1;
+                continue;
+            }
+            printf(" %016llx", (unsigned long long)shape_hash(&out));
+            mg_shape_free(&out);
+        }
+        printf("\n");
+        mg_shape_free(&s);
+    }
+    return rc;
+}
+
 int main(int argc, char **argv)
 {
     double min_time = 0.5;
@@ -521,6 +582,8 @@ int main(int argc, char **argv)
             one_n = (size_t)strtoul(argv[++i], NULL, 10);
         } else if (!strcmp(argv[i], "--geos"))
             geos_one = true;
+        else if (!strcmp(argv[i], "--hash"))
+            return run_hash();
         else if (!strcmp(argv[i], "--quick"))
             min_time = 0.05;
         else if (!strcmp(argv[i], "--profile") && i + 1 < argc)
@@ -530,7 +593,8 @@ int main(int argc, char **argv)
         else {
             fprintf(stderr, "usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]\n"
                             "       geom_bench --scaling [--max N]\n"
-                            "       geom_bench --one star|polyarc|comb N [--geos]\n");
+                            "       geom_bench --one star|polyarc|comb N [--geos]\n"
+                            "       geom_bench --hash\n");
             return 2;
         }
     }

@@ -54,15 +54,16 @@ static inline double dist2(mg_vec2 a, mg_vec2 b)
     return dx * dx + dy * dy;
 }
 
-/* One zeroed allocation carved into n arrays (*slot[i] gets size[i] bytes, 16-byte
- * aligned): an arrangement's per-piece scratch in a few blocks instead of a malloc
- * per array. Returns the block to free (NULL on failure). */
+/* One allocation carved into n arrays (*slot[i] gets size[i] bytes, 16-byte aligned,
+ * not zeroed: the callers write every array before reading it, or clear it): an
+ * arrangement's per-piece scratch in a few blocks instead of a malloc per array.
+ * Returns the block to free (NULL on failure). */
 static void *pool(size_t n, void **const slot[], const size_t size[])
 {
     size_t total = 0;
     for (size_t i = 0; i < n; i++)
         total += (size[i] + 15) & ~(size_t)15;
-    unsigned char *b = calloc(1, total + 16);
+    unsigned char *b = malloc(total + 16);
     if (!b)
         return NULL;
     size_t off = 0;
@@ -114,7 +115,8 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
 {
     double h = 64.0 * tol;
     size_t hcap = 16;
-    while (hcap < 2 * n + 16)
+    /* the points mostly come in coincident pairs: about n / 2 cells are filled */
+    while (hcap < n + n / 2 + 16)
         hcap <<= 1;
     uint32_t *head = NULL, *next = NULL;
     size_t *par = NULL;
@@ -331,6 +333,9 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
         goto done;
     }
     const size_t NONE = (size_t)-1;
+    memset(start, 0, (nv + 1) * sizeof *start);
+    memset(fill, 0, (nv + 1) * sizeof *fill);
+    memset(used, 0, m + 1);
     for (size_t i = 0; i < m; i++)
         start[E[i].from + 1]++;
     for (size_t v = 0; v < nv; v++)

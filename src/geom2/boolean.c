@@ -353,7 +353,7 @@ static int loop_depth(const mg_shape *s, size_t i, double tol)
 /* Segments of a shape with every loop oriented by its nesting depth (outer CCW, holes
  * CW), assuming the loops do not cross. The depth parities come from ray crossings in a
  * tree over all segments (O(n log n) in all). */
-mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n, size_t *cap,
+mg_status shape_oriented_segs(const mg_shape *s, int tag, double S, gseg **out, size_t *n, size_t *cap,
                               bvh *tree, mg_error *err)
 {
     if (tree)
@@ -382,7 +382,7 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n,
     size_t ng = *n - n0;
     st = bvh_build(&t, g, ng, err);
     if (st == MG_OK)
-        (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * g2_scale_of_loops(s->loops, s->n), s->n, odd);
+        (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * S, s->n, odd);
     /* per segment: its index after the reversals below (the tree is kept for the
      * caller: reversing a loop permutes its segments but keeps every node's set) */
     size_t *map = tree && st == MG_OK ? malloc((ng + 1) * sizeof *map) : NULL;

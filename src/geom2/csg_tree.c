@@ -232,9 +232,10 @@ mg_bbox2 mg_loop_bbox(const mg_loop *l)
         if (!mg_seg_arc(a, b, &arc))
             continue;
         static const double dirs[4][2] = {{1, 0}, {0, 1}, {-1, 0}, {0, -1}};
+        /* atan2 of dirs[q]: correctly rounded, so these exact doubles */
+        static const double angs[4] = {0.0, 0.5 * MG_PI, MG_PI, -0.5 * MG_PI};
         for (int q = 0; q < 4; q++) {
-            double ang = atan2(dirs[q][1], dirs[q][0]);
-            if (angle_on_arc(ang, arc.a0, arc.sweep))
+            if (angle_on_arc(angs[q], arc.a0, arc.sweep))
                 bbox_add(&bb, arc.c.x + arc.r * dirs[q][0], arc.c.y + arc.r * dirs[q][1]);
         }
     }

@@ -12,17 +12,18 @@ static inline double centre(const gseg *s, int axis)
     return axis ? 0.5 * (s->bb.miny + s->bb.maxy) : 0.5 * (s->bb.minx + s->bb.maxx);
 }
 
-/* Quickselect: order idx[lo..hi) so that element k is in place by centre(axis). */
-static void select_k(int32_t *idx, const gseg *segs, int32_t lo, int32_t hi, int32_t k, int axis)
+/* Quickselect: order idx[lo..hi) so that element k is in place by its centre cen[2 i +
+ * axis] (centre() of segment i, computed once per build). */
+static void select_k(int32_t *idx, const double *cen, int32_t lo, int32_t hi, int32_t k, int axis)
 {
     while (hi - lo > 1) {
         int32_t mid = lo + (hi - lo) / 2;
-        double pv = centre(&segs[idx[mid]], axis);
+        double pv = cen[2 * idx[mid] + axis];
         int32_t i = lo, j = hi - 1;
         while (i <= j) {
-            while (centre(&segs[idx[i]], axis) < pv)
+            while (cen[2 * idx[i] + axis] < pv)
                 i++;
-            while (centre(&segs[idx[j]], axis) > pv)
+            while (cen[2 * idx[j] + axis] > pv)
                 j--;
             if (i <= j) {
                 int32_t t = idx[i];
@@ -55,7 +56,7 @@ static mg_bbox2 bb_of(const bvh *t, int32_t start, int32_t count)
     return bb;
 }
 
-static int32_t build_rec(bvh *t, int32_t start, int32_t count)
+static int32_t build_rec(bvh *t, const double *cen, int32_t start, int32_t count)
 {
     int32_t id = (int32_t)t->nnodes++;
     bvh_node *nd = &t->nodes[id];
@@ -67,9 +68,9 @@ static int32_t build_rec(bvh *t, int32_t start, int32_t count)
         return id;
     int axis = (nd->bb.maxy - nd->bb.miny) > (nd->bb.maxx - nd->bb.minx);
     int32_t half = count / 2;
-    select_k(t->idx, t->segs, start, start + count, start + half, axis);
-    int32_t l = build_rec(t, start, half);
-    int32_t r = build_rec(t, start + half, count - half);
+    select_k(t->idx, cen, start, start + count, start + half, axis);
+    int32_t l = build_rec(t, cen, start, half);
+    int32_t r = build_rec(t, cen, start + half, count - half);
     t->nodes[id].left = l;
     t->nodes[id].right = r;
     return id;
@@ -88,13 +89,19 @@ mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err)
         return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments");
     t->idx = malloc(n * sizeof *t->idx);
     t->nodes = malloc(2 * n * sizeof *t->nodes);
-    if (!t->idx || !t->nodes) {
+    double *cen = malloc(2 * n * sizeof *cen);
+    if (!t->idx || !t->nodes || !cen) {
+        free(cen);
         bvh_free(t);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
-    for (size_t i = 0; i < n; i++)
+    for (size_t i = 0; i < n; i++) {
         t->idx[i] = (int32_t)i;
-    build_rec(t, 0, (int32_t)n);
+        cen[2 * i] = centre(&segs[i], 0);
+        cen[2 * i + 1] = centre(&segs[i], 1);
+    }
+    build_rec(t, cen, 0, (int32_t)n);
+    free(cen);
     return MG_OK;
 }
 

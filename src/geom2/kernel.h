@@ -166,9 +166,10 @@ bool loops_depth_parity(const gseg *g, size_t ng, const bvh *t, double tol, size
                         unsigned char *odd);
 
 /* Segments of a shape with every loop re-oriented by its nesting depth (outer CCW,
- * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. With
- * tree non-NULL, *tree gets a BVH over the new segments (*out + the old *n). */
-mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n, size_t *cap,
+ * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. S is
+ * g2_scale_of_loops of the shape (the caller has it). With tree non-NULL, *tree gets a
+ * BVH over the new segments (*out + the old *n). */
+mg_status shape_oriented_segs(const mg_shape *s, int tag, double S, gseg **out, size_t *n, size_t *cap,
                               bvh *tree, mg_error *err);
 
 /* CSG evaluation to a bounded shape or the complement of one (*neg). */

@@ -146,10 +146,11 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
     gseg *g = NULL, *raw = NULL;
     size_t ng = 0, cap = 0, nr = 0, rcap = 0;
     bvh orig = {0};
-    mg_status st = shape_oriented_segs(s, 0, &g, &ng, &cap, &orig, err);
+    double S0 = g2_scale_of_loops(s->loops, s->n);
+    mg_status st = shape_oriented_segs(s, 0, S0, &g, &ng, &cap, &orig, err);
     if (st != MG_OK || ng == 0)
         goto done;
-    double S = fmax(g2_scale_of_loops(s->loops, s->n), fabs(d));
+    double S = fmax(S0, fabs(d));
     double tol = MG_TOL_REL * S;
     rcap = 2 * ng + 16;
     raw = malloc(rcap * sizeof *raw);

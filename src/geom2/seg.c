@@ -437,8 +437,12 @@ int gseg_intersect(const gseg *s, const gseg *t, double tol, mg_vec2 out[8])
     mg_vec2 ends[4] = {s->a, s->b, t->a, t->b};
     for (int k = 0; k < 4; k++) {
         const gseg *o = k < 2 ? t : s;
-        if (near_box(&o->bb, ends[k], tol) && mg_seg_nearest(o, ends[k], NULL) <= tol)
-            n = add_pt(out, n, ends[k], tol);
+        mg_vec2 e = ends[k];
+        /* an end point shared exactly with a line (adjacent segments) is at distance 0
+         * from it: mg_seg_nearest would say so */
+        bool shared = !o->arc && ((e.x == o->a.x && e.y == o->a.y) || (e.x == o->b.x && e.y == o->b.y));
+        if (shared || (near_box(&o->bb, e, tol) && mg_seg_nearest(o, e, NULL) <= tol))
+            n = add_pt(out, n, e, tol);
     }
     if (!s->arc && !t->arc) {
         mg_vec2 r = vsub(s->b, s->a), q = vsub(t->b, t->a);
