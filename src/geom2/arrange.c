@@ -133,6 +133,14 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
     memset(head, 0xff, hcap * sizeof *head);
     for (size_t i = 0; i < n; i++) {
         par[i] = i;
+        if (i > 0 && pts[i].x == pts[i - 1].x && pts[i].y == pts[i - 1].y) {
+            /* the end of one piece and the start of the next, bit for bit: every point
+             * within tol of this one is within tol of i - 1 (already probed, or
+             * reached through it later), so joining i - 1's cluster is the whole
+             * work, and i need not be filed */
+            uf_union(par, i, i - 1);
+            continue;
+        }
         int64_t ix = (int64_t)floor(pts[i].x / h), iy = (int64_t)floor(pts[i].y / h);
         double fx = pts[i].x - (double)ix * h, fy = pts[i].y - (double)iy * h;
         int64_t dx0 = fx < tol ? -1 : 0, dx1 = h - fx < tol ? 1 : 0;

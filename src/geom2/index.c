@@ -176,6 +176,11 @@ bool bvh_any_within(const bvh *t, mg_vec2 p, double r)
 
 bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
 {
+    return bvh_within_witness(t, p, r, skip_loop, NULL);
+}
+
+bool bvh_within_witness(const bvh *t, mg_vec2 p, double r, int skip_loop, size_t *wit)
+{
     if (t->nnodes == 0)
         return false;
     double r2 = r * r;
@@ -191,8 +196,11 @@ bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
                 const gseg *s = &t->segs[t->idx[i]];
                 if (bb_dist2(&s->bb, p) >= r2 || (skip_loop >= 0 && s->loop == skip_loop))
                     continue;
-                if (mg_seg_nearest(s, p, NULL) < r)
+                if (mg_seg_nearest(s, p, NULL) < r) {
+                    if (wit)
+                        *wit = (size_t)t->idx[i];
                     return true;
+                }
             }
             continue;
         }
@@ -202,6 +210,14 @@ bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
         stack[sp++] = nd->right;
     }
     return false;
+}
+
+bool bvh_seg_within(const bvh *t, size_t i, mg_vec2 p, double r)
+{
+    if (i >= t->nsegs)
+        return false;
+    const gseg *s = &t->segs[i];
+    return bb_dist2(&s->bb, p) < r * r && mg_seg_nearest(s, p, NULL) < r;
 }
 
 int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)

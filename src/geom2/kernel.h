@@ -87,6 +87,11 @@ int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag);
  * none). */
 bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop);
 int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop);
+/* bvh_any_within_skip that also gives, when true, a segment closer than r (*wit). */
+bool bvh_within_witness(const bvh *t, mg_vec2 p, double r, int skip_loop, size_t *wit);
+/* Is segment i closer than r to p by the very test bvh_any_within makes of it? (When
+ * true, bvh_any_within(t, p, r) is true: its walk reaches every box within r.) */
+bool bvh_seg_within(const bvh *t, size_t i, mg_vec2 p, double r);
 /* The parity ray's direction from p (0: +x, 1: +y, 2: -x, 3: -y): along `axis` (0 or 1)
  * toward the nearer side of the box rb, or for axis < 0 toward the nearest of its four. */
 int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis);

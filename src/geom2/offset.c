@@ -12,12 +12,14 @@
 #include "geom2/kernel.h"
 
 #include <math.h>
+#include <stdint.h>
 #include <stdlib.h>
 #include <string.h>
 
 typedef struct off_user {
     const bvh *orig;
     double d, eps;
+    size_t wit; /* the original segment that dropped the last piece (SIZE_MAX: none) */
 } off_user;
 
 static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members, const int *dir,
@@ -25,11 +27,16 @@ static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members
 {
     (void)A;
     (void)members;
-    const off_user *u = user;
+    off_user *u = user;
     mg_vec2 m = mg_seg_point(rep, 0.5);
     /* valid iff no original segment is closer than |d| - eps and m is on the offset
-     * side (outside for d > 0, inside for d < 0) */
-    if (bvh_any_within(u->orig, m, fabs(u->d) - u->eps))
+     * side (outside for d > 0, inside for d < 0). Pieces come in order along the raw
+     * curves: the segment that dropped the last one often drops this one too, and
+     * testing it first gives the tree walk's answer (bvh_seg_within). */
+    double rr = fabs(u->d) - u->eps;
+    if (u->wit != SIZE_MAX && bvh_seg_within(u->orig, u->wit, m, rr))
+        return 0;
+    if (bvh_within_witness(u->orig, m, rr, -1, &u->wit))
         return 0;
     bool inside = bvh_parity(u->orig, m, -1, -1) != 0;
     if (inside != (u->d < 0))
@@ -167,7 +174,7 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
             goto done;
         i = j;
     }
-    off_user u = {&orig, d, MG_PROBE_FACTOR * tol};
+    off_user u = {&orig, d, MG_PROBE_FACTOR * tol, SIZE_MAX};
     st = arr_run(raw, nr, tol, off_classify, &u, false, &res, err);
 done:
     bvh_free(&orig);
