@@ -380,9 +380,13 @@ mg_status shape_oriented_segs(const mg_shape *s, int tag, double S, gseg **out, 
     *n = m;
     gseg *g = *out + n0;
     size_t ng = *n - n0;
-    st = bvh_build(&t, g, ng, err);
-    if (st == MG_OK)
-        (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * S, s->n, odd);
+    /* one loop is at depth 0: no tree needed unless the caller wants it */
+    bool one_loop = ng == 0 || g[0].loop == g[ng - 1].loop;
+    if (tree || !one_loop) {
+        st = bvh_build(&t, g, ng, err);
+        if (st == MG_OK)
+            (void)loops_depth_parity(g, ng, &t, MG_TOL_REL * S, s->n, odd);
+    }
     /* per segment: its index after the reversals below (the tree is kept for the
      * caller: reversing a loop permutes its segments but keeps every node's set) */
     size_t *map = tree && st == MG_OK ? malloc((ng + 1) * sizeof *map) : NULL;

@@ -212,11 +212,8 @@ bool bvh_within_witness(const bvh *t, mg_vec2 p, double r, int skip_loop, size_t
     return false;
 }
 
-bool bvh_seg_within(const bvh *t, size_t i, mg_vec2 p, double r)
+bool gseg_within(const gseg *s, mg_vec2 p, double r)
 {
-    if (i >= t->nsegs)
-        return false;
-    const gseg *s = &t->segs[i];
     return bb_dist2(&s->bb, p) < r * r && mg_seg_nearest(s, p, NULL) < r;
 }
 

@@ -89,9 +89,10 @@ bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop);
 int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop);
 /* bvh_any_within_skip that also gives, when true, a segment closer than r (*wit). */
 bool bvh_within_witness(const bvh *t, mg_vec2 p, double r, int skip_loop, size_t *wit);
-/* Is segment i closer than r to p by the very test bvh_any_within makes of it? (When
- * true, bvh_any_within(t, p, r) is true: its walk reaches every box within r.) */
-bool bvh_seg_within(const bvh *t, size_t i, mg_vec2 p, double r);
+/* Is the segment closer than r to p by the very test bvh_any_within makes of each
+ * segment? (When true, bvh_any_within over a set holding it is true: the walk reaches
+ * every box within r.) */
+bool gseg_within(const gseg *s, mg_vec2 p, double r);
 /* The parity ray's direction from p (0: +x, 1: +y, 2: -x, 3: -y): along `axis` (0 or 1)
  * toward the nearer side of the box rb, or for axis < 0 toward the nearest of its four. */
 int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis);
@@ -128,6 +129,12 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
 void pgrid_free(pgrid *g);
 /* out[q][t] = bvh_parity(tree over segs, p[q], axis, t) for q, t in {0, 1}. */
 void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2]);
+/* bvh_parity(tree over segs, p, axis, -1) and bvh_within_witness(tree, p, r, -1, wit):
+ * the same answers from the bands. */
+int pgrid_parity(const pgrid *g, mg_vec2 p, int axis);
+bool pgrid_any_within(const pgrid *g, mg_vec2 p, double r, size_t *wit);
+/* Are the bands so full (many long or stacked segments) that a tree walk is cheaper? */
+bool pgrid_crowded(const pgrid *g);
 /* Distance from p to the nearest segment other than skip[0 .. nskip), or r when none
  * is closer than r. */
 double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, size_t nskip);

@@ -16,8 +16,12 @@
 #include <stdlib.h>
 #include <string.h>
 
+/* The original shape's segments, indexed by bands (pg) or, where the bands are
+ * crowded, by a tree: the two give the same answers. */
 typedef struct off_user {
-    const bvh *orig;
+    const gseg *segs;
+    const pgrid *pg; /* NULL: use tree */
+    const bvh *tree;
     double d, eps;
     size_t wit; /* the original segment that dropped the last piece (SIZE_MAX: none) */
 } off_user;
@@ -32,13 +36,13 @@ static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members
     /* valid iff no original segment is closer than |d| - eps and m is on the offset
      * side (outside for d > 0, inside for d < 0). Pieces come in order along the raw
      * curves: the segment that dropped the last one often drops this one too, and
-     * testing it first gives the tree walk's answer (bvh_seg_within). */
+     * testing it first gives the full query's answer (gseg_within). */
     double rr = fabs(u->d) - u->eps;
-    if (u->wit != SIZE_MAX && bvh_seg_within(u->orig, u->wit, m, rr))
+    if (u->wit != SIZE_MAX && gseg_within(&u->segs[u->wit], m, rr))
         return 0;
-    if (bvh_within_witness(u->orig, m, rr, -1, &u->wit))
+    if (u->pg ? pgrid_any_within(u->pg, m, rr, &u->wit) : bvh_within_witness(u->tree, m, rr, -1, &u->wit))
         return 0;
-    bool inside = bvh_parity(u->orig, m, -1, -1) != 0;
+    bool inside = (u->pg ? pgrid_parity(u->pg, m, -1) : bvh_parity(u->tree, m, -1, -1)) != 0;
     if (inside != (u->d < 0))
         return 0;
     int net = 0;
@@ -153,10 +157,20 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
     gseg *g = NULL, *raw = NULL;
     size_t ng = 0, cap = 0, nr = 0, rcap = 0;
     bvh orig = {0};
+    pgrid pg = {0};
+    bool use_pg = false;
     double S0 = g2_scale_of_loops(s->loops, s->n);
-    mg_status st = shape_oriented_segs(s, 0, S0, &g, &ng, &cap, &orig, err);
+    mg_status st = shape_oriented_segs(s, 0, S0, &g, &ng, &cap, NULL, err);
     if (st != MG_OK || ng == 0)
         goto done;
+    if ((st = pgrid_build(&pg, g, ng, err)) != MG_OK)
+        goto done;
+    use_pg = !pgrid_crowded(&pg);
+    if (!use_pg) {
+        pgrid_free(&pg);
+        if ((st = bvh_build(&orig, g, ng, err)) != MG_OK)
+            goto done;
+    }
     double S = fmax(S0, fabs(d));
     double tol = MG_TOL_REL * S;
     rcap = 2 * ng + 16;
@@ -174,10 +188,11 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
             goto done;
         i = j;
     }
-    off_user u = {&orig, d, MG_PROBE_FACTOR * tol, SIZE_MAX};
+    off_user u = {g, use_pg ? &pg : NULL, &orig, d, MG_PROBE_FACTOR * tol, SIZE_MAX};
     st = arr_run(raw, nr, tol, off_classify, &u, false, &res, err);
 done:
     bvh_free(&orig);
+    pgrid_free(&pg);
     free(g);
     free(raw);
     if (st != MG_OK)

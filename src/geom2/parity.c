@@ -168,3 +168,55 @@ double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, 
         }
     return best;
 }
+
+/* bvh_parity(tree over segs, p, axis, -1): the crossings of every segment of p's band. */
+int pgrid_parity(const pgrid *g, mg_vec2 p, int axis)
+{
+    if (g->n == 0)
+        return 0;
+    int d = parity_ray_dir(&g->bb, p, axis);
+    int k = (d & 1) ? 0 : 1;
+    double c = k ? p.y : p.x, a = k ? p.x : p.y;
+    int32_t b = band_of(g, k, c);
+    bool up = d < 2;
+    int cnt = 0;
+    for (int32_t i = g->start[k][b]; i < g->start[k][b + 1]; i++) {
+        const pg_box *x = &g->boxes[k][i];
+        if (c < x->lo || c > x->hi || (up ? x->ahi <= a : x->alo >= a))
+            continue;
+        cnt += gseg_ray_cross(&g->segs[g->items[k][i]], p, d);
+    }
+    return cnt & 1;
+}
+
+/* bvh_any_within's answer: a segment whose box is closer than r (bb_dist2 < r^2) and
+ * that is itself closer than r. Such a box overlaps (p.x - r, p.x + r), so it is filed
+ * in a band from band_of(p.x - r) to band_of(p.x + r) (band_of is monotone). */
+bool pgrid_any_within(const pgrid *g, mg_vec2 p, double r, size_t *wit)
+{
+    if (g->n == 0)
+        return false;
+    double r2 = r * r;
+    int32_t b0 = band_of(g, 0, p.x - r), b1 = band_of(g, 0, p.x + r);
+    for (int32_t b = b0; b <= b1; b++)
+        for (int32_t i = g->start[0][b]; i < g->start[0][b + 1]; i++) {
+            const pg_box *x = &g->boxes[0][i]; /* minx, maxx, miny, maxy */
+            double dx = p.x < x->lo ? x->lo - p.x : (p.x > x->hi ? p.x - x->hi : 0.0);
+            double dy = p.y < x->alo ? x->alo - p.y : (p.y > x->ahi ? p.y - x->ahi : 0.0);
+            if (dx * dx + dy * dy >= r2)
+                continue;
+            size_t id = (size_t)g->items[0][i];
+            if (mg_seg_nearest(&g->segs[id], p, NULL) < r) {
+                if (wit)
+                    *wit = id;
+                return true;
+            }
+        }
+    return false;
+}
+
+bool pgrid_crowded(const pgrid *g)
+{
+    /* bands hold on average this many entries: beyond it a tree walk is cheaper */
+    return g->n > 0 && g->start[0][g->nb[0]] > 64 * (int32_t)g->nb[0];
+}
