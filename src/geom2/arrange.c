@@ -12,6 +12,8 @@
 #include <stdlib.h>
 #include <string.h>
 
+#define ARR_FEW 32 /* up to this many segments, candidate pairs without a tree */
+
 typedef struct split_rec {
     size_t seg;
     double t;
@@ -25,6 +27,12 @@ static int cmp_split(const void *a, const void *b)
         return x->seg < y->seg ? -1 : 1;
     if (x->t != y->t)
         return x->t < y->t ? -1 : 1;
+    /* equal parameters: by the point, so that the order of the candidate pairs (of
+     * the broad phase) never shows in the pieces */
+    if (x->p.x != y->p.x)
+        return x->p.x < y->p.x ? -1 : 1;
+    if (x->p.y != y->p.y)
+        return x->p.y < y->p.y ? -1 : 1;
     return 0;
 }
 
@@ -454,8 +462,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     if (n == 0)
         return MG_OK;
 
-    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes */
-    {
+    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes (for a
+     * few segments, every pair: no tree to build) */
+    if (n <= ARR_FEW) {
+        split_ctx c = {segs, tol, &sp};
+        if (seg_pairs_all(segs, n, tol, split_pair, &c))
+            goto nomem;
+    } else {
         bvh t = {0};
         st = bvh_build(&t, segs, n, err);
         if (st != MG_OK)

@@ -317,6 +317,19 @@ static int pairs_rec(const bvh *t, int32_t x, int32_t y, double pad, bvh_pair_fn
     return pairs_rec(t, sp->right, other, pad, fn, user);
 }
 
+int seg_pairs_all(const gseg *segs, size_t n, double pad, bvh_pair_fn fn, void *user)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++) {
+            if (!bb_overlap(&segs[i].bb, &segs[j].bb, pad))
+                continue;
+            int rc = fn(i, j, user);
+            if (rc)
+                return rc;
+        }
+    return 0;
+}
+
 int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user)
 {
     if (t->nnodes == 0)

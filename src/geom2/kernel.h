@@ -100,6 +100,8 @@ int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis);
  * the tree (O(n log n + k)); fn returns non-zero to stop (that value is returned). */
 typedef int (*bvh_pair_fn)(size_t i, size_t j, void *user);
 int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user);
+/* The same pairs by testing all n (n - 1) / 2 of them (for small n: no tree). */
+int seg_pairs_all(const gseg *segs, size_t n, double pad, bvh_pair_fn fn, void *user);
 /* Line intervals (mg_shape_index_line) over segments, culled by tree if non-NULL, else
  * by a linear scan (for a one-off query: no tree to build). */
 typedef struct line_src {
