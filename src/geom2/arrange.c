@@ -380,11 +380,21 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
                 /* the path now ends at cur again */
             }
             const dedge *last = &E[path[np - 1]];
-            const gseg *lp = &A->pieces[last->piece];
-            mg_vec2 tin = dedge_tangent(lp, last->rev, 1);
-            size_t best = NONE;
+            size_t best = NONE, nfree = 0;
+            for (size_t k = start[cur]; k < start[cur + 1] && nfree < 2; k++)
+                if (!used[adj[k]]) {
+                    best = adj[k];
+                    nfree++;
+                }
+            /* one way on: it is the best whatever its angle (a finite atan2 beats
+             * -INFINITY); else the leftmost turn */
+            mg_vec2 tin = {0.0, 0.0};
+            if (nfree > 1) {
+                tin = dedge_tangent(&A->pieces[last->piece], last->rev, 1);
+                best = NONE;
+            }
             double bth = -INFINITY, bk = -INFINITY;
-            for (size_t k = start[cur]; k < start[cur + 1]; k++) {
+            for (size_t k = start[cur]; nfree > 1 && k < start[cur + 1]; k++) {
                 size_t ei = adj[k];
                 if (used[ei])
                     continue;
