@@ -126,6 +126,7 @@ typedef struct pgrid {
     double lo[2], inv[2];       /* band of c: floor((c - lo[k]) * inv[k]), clamped */
     int32_t *start[2], *items[2]; /* per band: segment indices items[start[b] .. start[b + 1]) */
     pg_box *boxes[2];             /* and their boxes */
+    void *blk[2];                 /* the one allocation holding start, items, boxes */
 } pgrid;
 mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
 void pgrid_free(pgrid *g);

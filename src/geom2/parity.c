@@ -53,19 +53,22 @@ static mg_status build_axis(pgrid *g, int k, mg_error *err)
             break;
         nb /= 2;
     }
-    g->start[k] = calloc((size_t)nb + 1, sizeof *g->start[k]);
-    g->items[k] = malloc((tot ? tot : 1) * sizeof *g->items[k]);
-    g->boxes[k] = malloc((tot ? tot : 1) * sizeof *g->boxes[k]);
-    if (!g->start[k] || !g->items[k] || !g->boxes[k])
+    /* one block: boxes, then band starts, items and the fill cursors */
+    size_t nt = tot ? tot : 1;
+    unsigned char *blk = malloc(nt * sizeof(pg_box) + (2 * (size_t)nb + 1 + nt) * sizeof(int32_t));
+    if (!blk)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    g->blk[k] = blk;
+    g->boxes[k] = (pg_box *)blk;
+    g->start[k] = (int32_t *)(blk + nt * sizeof(pg_box));
+    g->items[k] = g->start[k] + nb + 1;
+    int32_t *fill = g->items[k] + nt;
+    memset(g->start[k], 0, ((size_t)nb + 1) * sizeof *g->start[k]);
     for (size_t i = 0; i < g->n; i++)
         for (int32_t b = band_of(g, k, seg_lo(&g->segs[i], k)); b <= band_of(g, k, seg_hi(&g->segs[i], k)); b++)
             g->start[k][b + 1]++;
     for (int32_t b = 0; b < nb; b++)
         g->start[k][b + 1] += g->start[k][b];
-    int32_t *fill = malloc((size_t)nb * sizeof *fill);
-    if (!fill)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     memcpy(fill, g->start[k], (size_t)nb * sizeof *fill);
     for (size_t i = 0; i < g->n; i++) {
         const gseg *s = &g->segs[i];
@@ -75,7 +78,6 @@ static mg_status build_axis(pgrid *g, int k, mg_error *err)
             g->items[k][fill[b]++] = (int32_t)i;
         }
     }
-    free(fill);
     return MG_OK;
 }
 
@@ -107,11 +109,8 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
 
 void pgrid_free(pgrid *g)
 {
-    for (int k = 0; k < 2; k++) {
-        free(g->start[k]);
-        free(g->items[k]);
-        free(g->boxes[k]);
-    }
+    for (int k = 0; k < 2; k++)
+        free(g->blk[k]);
     memset(g, 0, sizeof *g);
 }
 
