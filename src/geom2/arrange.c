@@ -463,9 +463,9 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     mg_status st = MG_OK;
     vec_split sp = {0};
     mg_vec2 *pts = NULL, *vpos = NULL;
-    size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL;
-    int *dirs = NULL;
-    dedge *E = NULL;
+    size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL, *vcnt = NULL;
+    int *dirs = NULL, *bal = NULL;
+    dedge *E = NULL, *E_own = NULL;
     arr_ctx A = {0};
     size_t *pva = NULL, *pvb = NULL;
     void *blk_pts = NULL, *blk_piece = NULL; /* pooled scratch (see pool) */
@@ -568,11 +568,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         goto out;
     {
         size_t np1 = A.npieces + 1;
-        void **slots[] = {(void **)&pva, (void **)&pvb, (void **)&order, (void **)&group, (void **)&members,
-                          (void **)&dirs};
-        const size_t sizes[] = {np1 * sizeof *pva,   np1 * sizeof *pvb,     np1 * sizeof *order,
-                                np1 * sizeof *group, np1 * sizeof *members, np1 * sizeof *dirs};
-        if (!(blk_piece = pool(6, slots, sizes)))
+        void **slots[] = {(void **)&pva,     (void **)&pvb,  (void **)&order,   (void **)&group,
+                          (void **)&members, (void **)&dirs, (void **)&E,       (void **)&vcnt,
+                          (void **)&bal};
+        const size_t sizes[] = {np1 * sizeof *pva,     np1 * sizeof *pvb,  np1 * sizeof *order,
+                                np1 * sizeof *group,   np1 * sizeof *members, np1 * sizeof *dirs,
+                                np1 * sizeof *E,       (nv + 1) * sizeof *vcnt, (nv + 1) * sizeof *bal};
+        if (!(blk_piece = pool(9, slots, sizes)))
             goto nomem;
     }
     {
@@ -609,15 +611,11 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     }
 
     /* 4. groups of coincident pieces: same end vertices, same midpoint */
-    E = malloc((A.npieces + 1) * sizeof *E);
-    if (!E)
-        goto nomem;
     {
         /* sort by (min vid, max vid) with a counting sort on min vid, then insertion
          * inside buckets (buckets are tiny) */
-        size_t *cnt = calloc(nv + 1, sizeof *cnt);
-        if (!cnt)
-            goto nomem;
+        size_t *cnt = vcnt;
+        memset(cnt, 0, (nv + 1) * sizeof *cnt);
         for (size_t i = 0; i < A.npieces; i++)
             cnt[(pva[i] < pvb[i] ? pva[i] : pvb[i]) + 1]++;
         for (size_t v = 0; v < nv; v++)
@@ -626,7 +624,6 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             size_t key = pva[i] < pvb[i] ? pva[i] : pvb[i];
             order[cnt[key]++] = i;
         }
-        free(cnt);
     }
     const size_t NONE = (size_t)-1;
     for (size_t i = 0; i < A.npieces; i++)
@@ -678,9 +675,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
      * out-edges. Connect each such vertex to the nearest vertex with the opposite
      * surplus by a straight piece, if it is within MG_REPAIR_FACTOR tol. */
     {
-        int *bal = calloc(nv + 1, sizeof *bal);
-        if (!bal)
-            goto nomem;
+        memset(bal, 0, (nv + 1) * sizeof *bal);
         for (size_t i = 0; i < ne; i++) {
             bal[E[i].from]++;
             bal[E[i].to]--;
@@ -695,19 +690,17 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         if (nneg && npos && nneg + npos <= 4096) {
             double rr = MG_REPAIR_FACTOR * tol;
             gseg *np2 = realloc(A.pieces, (A.npieces + nneg + 1) * sizeof *np2);
-            dedge *E2 = np2 ? realloc(E, (ne + nneg + 1) * sizeof *E2) : NULL;
             if (np2)
                 A.pieces = np2;
-            if (!np2 || !E2) {
-                free(bal);
+            /* E lives in the piece block: the longer list gets its own allocation */
+            E_own = np2 ? malloc((ne + nneg + 1) * sizeof *E_own) : NULL;
+            if (!E_own)
                 goto nomem;
-            }
-            E = E2;
+            memcpy(E_own, E, ne * sizeof *E);
+            E = E_own;
             size_t *posv = malloc((npos + 1) * sizeof *posv), kp = 0;
-            if (!posv) {
-                free(bal);
+            if (!posv)
                 goto nomem;
-            }
             for (size_t v = 0; v < nv; v++)
                 if (bal[v] > 0)
                     posv[kp++] = v;
@@ -737,7 +730,6 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             }
             free(posv);
         }
-        free(bal);
     }
 
     /* 6. stitch */
@@ -751,7 +743,7 @@ out:
     free(blk_pts);
     free(vpos);
     free(blk_piece);
-    free(E);
+    free(E_own);
     pgrid_free(&A.parity);
     free(A.pieces);
     return st;
