@@ -129,6 +129,9 @@ typedef struct pgrid {
     void *blk[2];                 /* the one allocation holding start, items, boxes */
 } pgrid;
 mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
+/* With at most about per_seg (1 .. 12) entries per segment and axis (fewer, wider
+ * bands: less memory, longer scans; the answers are the same). */
+mg_status pgrid_build_sized(pgrid *g, const gseg *segs, size_t n, size_t per_seg, mg_error *err);
 void pgrid_free(pgrid *g);
 /* out[q][t] = bvh_parity(tree over segs, p[q], axis, t) for q, t in {0, 1}. */
 void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2]);

@@ -26,6 +26,12 @@ typedef struct off_user {
     size_t wit; /* the original segment that dropped the last piece (SIZE_MAX: none) */
 } off_user;
 
+/* Band entries per original segment: the filter's queries are near the curve, few
+ * per segment; a smaller index is cheaper to build and to page in. */
+#ifndef OFF_BAND_ENTRIES
+#define OFF_BAND_ENTRIES 4
+#endif
+
 static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members, const int *dir,
                         size_t nmem, void *user)
 {
@@ -163,7 +169,7 @@ mg_status mg_shape_offset(const mg_shape *s, double d, mg_shape *out, mg_error *
     mg_status st = shape_oriented_segs(s, 0, S0, &g, &ng, &cap, NULL, err);
     if (st != MG_OK || ng == 0)
         goto done;
-    if ((st = pgrid_build(&pg, g, ng, err)) != MG_OK)
+    if ((st = pgrid_build_sized(&pg, g, ng, OFF_BAND_ENTRIES, err)) != MG_OK)
         goto done;
     use_pg = !pgrid_crowded(&pg);
     if (!use_pg) {

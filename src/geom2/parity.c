@@ -38,7 +38,7 @@ static size_t count_entries(const pgrid *g, int k)
     return tot;
 }
 
-static mg_status build_axis(pgrid *g, int k, mg_error *err)
+static mg_status build_axis(pgrid *g, int k, size_t per_seg, mg_error *err)
 {
     double lo = k ? g->bb.miny : g->bb.minx, hi = k ? g->bb.maxy : g->bb.maxx;
     size_t want = g->n / 2 + 1;
@@ -49,7 +49,7 @@ static mg_status build_axis(pgrid *g, int k, mg_error *err)
         g->lo[k] = lo;
         g->inv[k] = hi > lo ? (double)nb / (hi - lo) : 0.0;
         tot = count_entries(g, k);
-        if (nb == 1 || tot <= PG_ENTRIES_PER_SEG * g->n)
+        if (nb == 1 || tot <= per_seg * g->n)
             break;
         nb /= 2;
     }
@@ -83,6 +83,11 @@ static mg_status build_axis(pgrid *g, int k, mg_error *err)
 
 mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
 {
+    return pgrid_build_sized(g, segs, n, PG_ENTRIES_PER_SEG, err);
+}
+
+mg_status pgrid_build_sized(pgrid *g, const gseg *segs, size_t n, size_t per_seg, mg_error *err)
+{
     memset(g, 0, sizeof *g);
     g->segs = segs;
     g->n = n;
@@ -99,9 +104,9 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
         bb.maxy = b->maxy > bb.maxy ? b->maxy : bb.maxy;
     }
     g->bb = bb;
-    mg_status st = build_axis(g, 0, err);
+    mg_status st = build_axis(g, 0, per_seg, err);
     if (st == MG_OK)
-        st = build_axis(g, 1, err);
+        st = build_axis(g, 1, per_seg, err);
     if (st != MG_OK)
         pgrid_free(g);
     return st;
