@@ -3,9 +3,10 @@
  * with a caller-supplied rule and stitch the kept, oriented pieces into loops.
  *
  * Complexity: candidate pairs come from a dual traversal of a BVH over the segments'
- * boxes (O(n log n + k) for k overlapping pairs, in both directions: a tall edge meets
- * only the boxes it overlaps); welding uses a hash grid (O(n)); classification queries
- * a BVH over the pieces (O(log n) each). */
+ * boxes, built in O(n) over the chains' own order (O(n log n + k) traversal for k
+ * overlapping pairs when the chains are spatially coherent, in both directions: a
+ * tall edge meets only the boxes it overlaps); welding uses a hash grid (O(n));
+ * classification queries bands over the pieces (pgrid, parity.c). */
 #include "geom2/kernel.h"
 
 #include <math.h>
@@ -473,14 +474,17 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         return MG_OK;
 
     /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes (for a
-     * few segments, every pair: no tree to build) */
+     * few segments, every pair: no tree to build). The segments come as closed chains
+     * (loops, raw offset curves), so the tree keeps their order instead of sorting: a
+     * node of consecutive, connected segments is no wider than their boxes together,
+     * and the pairs found are the same (the order they come in does not matter) */
     if (n <= ARR_FEW) {
         split_ctx c = {segs, tol, &sp};
         if (seg_pairs_all(segs, n, tol, split_pair, &c))
             goto nomem;
     } else {
         bvh t = {0};
-        st = bvh_build(&t, segs, n, err);
+        st = bvh_build_seq(&t, segs, n, err);
         if (st != MG_OK)
             goto out;
         split_ctx c = {segs, tol, &sp};

@@ -105,6 +105,55 @@ mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err)
     return MG_OK;
 }
 
+/* Nodes over idx[start .. start + count) in the given order, halved by count; a node's
+ * box is the union of its children's. */
+static int32_t build_seq_rec(bvh *t, int32_t start, int32_t count)
+{
+    int32_t id = (int32_t)t->nnodes++;
+    bvh_node *nd = &t->nodes[id];
+    nd->start = start;
+    nd->count = count;
+    nd->left = nd->right = -1;
+    if (count <= BVH_LEAF) {
+        nd->bb = bb_of(t, start, count);
+        return id;
+    }
+    int32_t half = count / 2;
+    int32_t l = build_seq_rec(t, start, half);
+    int32_t r = build_seq_rec(t, start + half, count - half);
+    const mg_bbox2 *a = &t->nodes[l].bb, *b = &t->nodes[r].bb;
+    mg_bbox2 u = {a->minx < b->minx ? a->minx : b->minx, a->miny < b->miny ? a->miny : b->miny,
+                  a->maxx > b->maxx ? a->maxx : b->maxx, a->maxy > b->maxy ? a->maxy : b->maxy};
+    nd = &t->nodes[id];
+    nd->bb = u;
+    nd->left = l;
+    nd->right = r;
+    return id;
+}
+
+mg_status bvh_build_seq(bvh *t, const gseg *segs, size_t n, mg_error *err)
+{
+    t->segs = segs;
+    t->nsegs = n;
+    t->idx = NULL;
+    t->nodes = NULL;
+    t->nnodes = 0;
+    if (n == 0)
+        return MG_OK;
+    if (n > (size_t)INT32_MAX / 4)
+        return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments");
+    t->idx = malloc(n * sizeof *t->idx);
+    t->nodes = malloc(2 * n * sizeof *t->nodes);
+    if (!t->idx || !t->nodes) {
+        bvh_free(t);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    for (size_t i = 0; i < n; i++)
+        t->idx[i] = (int32_t)i;
+    build_seq_rec(t, 0, (int32_t)n);
+    return MG_OK;
+}
+
 void bvh_free(bvh *t)
 {
     free(t->idx);

@@ -74,6 +74,9 @@ typedef struct bvh {
 } bvh;
 
 mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err);
+/* A tree over the segments in their own order (no sorting, O(n)): for sequences that
+ * are already spatially coherent, such as loops, where only the pairs matter. */
+mg_status bvh_build_seq(bvh *t, const gseg *segs, size_t n, mg_error *err);
 void bvh_free(bvh *t);
 /* Nearest segment distance (INFINITY if empty); closest point and segment index. */
 double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg);
