@@ -28,9 +28,7 @@ typedef struct off_user {
 
 /* Band entries per original segment: the filter's queries are near the curve, few
  * per segment; a smaller index is cheaper to build and to page in. */
-#ifndef OFF_BAND_ENTRIES
 #define OFF_BAND_ENTRIES 4
-#endif
 
 static int off_classify(const arr_ctx *A, const gseg *rep, const size_t *members, const int *dir,
                         size_t nmem, void *user)
