@@ -3,14 +3,17 @@
  * with a caller-supplied rule and stitch the kept, oriented pieces into loops.
  *
  * Complexity: candidate pairs come from a dual traversal of a BVH over the segments'
- * boxes (O(n log n + k) for k overlapping pairs, in both directions: a tall edge meets
- * only the boxes it overlaps); welding uses a hash grid (O(n)); classification queries
- * a BVH over the pieces (O(log n) each). */
+ * boxes, built in O(n) over the chains' own order (O(n log n + k) traversal for k
+ * overlapping pairs when the chains are spatially coherent, in both directions: a
+ * tall edge meets only the boxes it overlaps); welding uses a hash grid (O(n));
+ * classification queries bands over the pieces (pgrid, parity.c). */
 #include "geom2/kernel.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
+
+#define ARR_FEW 32 /* up to this many segments, candidate pairs without a tree */
 
 typedef struct split_rec {
     size_t seg;
@@ -25,6 +28,12 @@ static int cmp_split(const void *a, const void *b)
         return x->seg < y->seg ? -1 : 1;
     if (x->t != y->t)
         return x->t < y->t ? -1 : 1;
+    /* equal parameters: by the point, so that the order of the candidate pairs (of
+     * the broad phase) never shows in the pieces */
+    if (x->p.x != y->p.x)
+        return x->p.x < y->p.x ? -1 : 1;
+    if (x->p.y != y->p.y)
+        return x->p.y < y->p.y ? -1 : 1;
     return 0;
 }
 
@@ -54,15 +63,16 @@ static inline double dist2(mg_vec2 a, mg_vec2 b)
     return dx * dx + dy * dy;
 }
 
-/* One zeroed allocation carved into n arrays (*slot[i] gets size[i] bytes, 16-byte
- * aligned): an arrangement's per-piece scratch in a few blocks instead of a malloc
- * per array. Returns the block to free (NULL on failure). */
+/* One allocation carved into n arrays (*slot[i] gets size[i] bytes, 16-byte aligned,
+ * not zeroed: the callers write every array before reading it, or clear it): an
+ * arrangement's per-piece scratch in a few blocks instead of a malloc per array.
+ * Returns the block to free (NULL on failure). */
 static void *pool(size_t n, void **const slot[], const size_t size[])
 {
     size_t total = 0;
     for (size_t i = 0; i < n; i++)
         total += (size[i] + 15) & ~(size_t)15;
-    unsigned char *b = calloc(1, total + 16);
+    unsigned char *b = malloc(total + 16);
     if (!b)
         return NULL;
     size_t off = 0;
@@ -114,7 +124,8 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
 {
     double h = 64.0 * tol;
     size_t hcap = 16;
-    while (hcap < 2 * n + 16)
+    /* the points mostly come in coincident pairs: about n / 2 cells are filled */
+    while (hcap < n + n / 2 + 16)
         hcap <<= 1;
     uint32_t *head = NULL, *next = NULL;
     size_t *par = NULL;
@@ -131,6 +142,14 @@ static mg_status weld(const mg_vec2 *pts, size_t n, double tol, size_t *vid, mg_
     memset(head, 0xff, hcap * sizeof *head);
     for (size_t i = 0; i < n; i++) {
         par[i] = i;
+        if (i > 0 && pts[i].x == pts[i - 1].x && pts[i].y == pts[i - 1].y) {
+            /* the end of one piece and the start of the next, bit for bit: every point
+             * within tol of this one is within tol of i - 1 (already probed, or
+             * reached through it later), so joining i - 1's cluster is the whole
+             * work, and i need not be filed */
+            uf_union(par, i, i - 1);
+            continue;
+        }
         int64_t ix = (int64_t)floor(pts[i].x / h), iy = (int64_t)floor(pts[i].y / h);
         double fx = pts[i].x - (double)ix * h, fy = pts[i].y - (double)iy * h;
         int64_t dx0 = fx < tol ? -1 : 0, dx1 = h - fx < tol ? 1 : 0;
@@ -331,6 +350,9 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
         goto done;
     }
     const size_t NONE = (size_t)-1;
+    memset(start, 0, (nv + 1) * sizeof *start);
+    memset(fill, 0, (nv + 1) * sizeof *fill);
+    memset(used, 0, m + 1);
     for (size_t i = 0; i < m; i++)
         start[E[i].from + 1]++;
     for (size_t v = 0; v < nv; v++)
@@ -359,11 +381,21 @@ static mg_status stitch(const arr_ctx *A, const dedge *E, size_t m, size_t nv, d
                 /* the path now ends at cur again */
             }
             const dedge *last = &E[path[np - 1]];
-            const gseg *lp = &A->pieces[last->piece];
-            mg_vec2 tin = dedge_tangent(lp, last->rev, 1);
-            size_t best = NONE;
+            size_t best = NONE, nfree = 0;
+            for (size_t k = start[cur]; k < start[cur + 1] && nfree < 2; k++)
+                if (!used[adj[k]]) {
+                    best = adj[k];
+                    nfree++;
+                }
+            /* one way on: it is the best whatever its angle (a finite atan2 beats
+             * -INFINITY); else the leftmost turn */
+            mg_vec2 tin = {0.0, 0.0};
+            if (nfree > 1) {
+                tin = dedge_tangent(&A->pieces[last->piece], last->rev, 1);
+                best = NONE;
+            }
             double bth = -INFINITY, bk = -INFINITY;
-            for (size_t k = start[cur]; k < start[cur + 1]; k++) {
+            for (size_t k = start[cur]; nfree > 1 && k < start[cur + 1]; k++) {
                 size_t ei = adj[k];
                 if (used[ei])
                     continue;
@@ -432,19 +464,27 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     mg_status st = MG_OK;
     vec_split sp = {0};
     mg_vec2 *pts = NULL, *vpos = NULL;
-    size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL;
-    int *dirs = NULL;
-    dedge *E = NULL;
+    size_t *vid = NULL, *order = NULL, *group = NULL, *members = NULL, *vcnt = NULL;
+    int *dirs = NULL, *bal = NULL;
+    dedge *E = NULL, *E_own = NULL;
     arr_ctx A = {0};
     size_t *pva = NULL, *pvb = NULL;
     void *blk_pts = NULL, *blk_piece = NULL; /* pooled scratch (see pool) */
     if (n == 0)
         return MG_OK;
 
-    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes */
-    {
+    /* 1. candidate pairs: a dual traversal of a BVH over the segments' boxes (for a
+     * few segments, every pair: no tree to build). The segments come as closed chains
+     * (loops, raw offset curves), so the tree keeps their order instead of sorting: a
+     * node of consecutive, connected segments is no wider than their boxes together,
+     * and the pairs found are the same (the order they come in does not matter) */
+    if (n <= ARR_FEW) {
+        split_ctx c = {segs, tol, &sp};
+        if (seg_pairs_all(segs, n, tol, split_pair, &c))
+            goto nomem;
+    } else {
         bvh t = {0};
-        st = bvh_build(&t, segs, n, err);
+        st = bvh_build_seq(&t, segs, n, err);
         if (st != MG_OK)
             goto out;
         split_ctx c = {segs, tol, &sp};
@@ -532,11 +572,13 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         goto out;
     {
         size_t np1 = A.npieces + 1;
-        void **slots[] = {(void **)&pva, (void **)&pvb, (void **)&order, (void **)&group, (void **)&members,
-                          (void **)&dirs};
-        const size_t sizes[] = {np1 * sizeof *pva,   np1 * sizeof *pvb,     np1 * sizeof *order,
-                                np1 * sizeof *group, np1 * sizeof *members, np1 * sizeof *dirs};
-        if (!(blk_piece = pool(6, slots, sizes)))
+        void **slots[] = {(void **)&pva,     (void **)&pvb,  (void **)&order,   (void **)&group,
+                          (void **)&members, (void **)&dirs, (void **)&E,       (void **)&vcnt,
+                          (void **)&bal};
+        const size_t sizes[] = {np1 * sizeof *pva,     np1 * sizeof *pvb,  np1 * sizeof *order,
+                                np1 * sizeof *group,   np1 * sizeof *members, np1 * sizeof *dirs,
+                                np1 * sizeof *E,       (nv + 1) * sizeof *vcnt, (nv + 1) * sizeof *bal};
+        if (!(blk_piece = pool(9, slots, sizes)))
             goto nomem;
     }
     {
@@ -573,15 +615,11 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
     }
 
     /* 4. groups of coincident pieces: same end vertices, same midpoint */
-    E = malloc((A.npieces + 1) * sizeof *E);
-    if (!E)
-        goto nomem;
     {
         /* sort by (min vid, max vid) with a counting sort on min vid, then insertion
          * inside buckets (buckets are tiny) */
-        size_t *cnt = calloc(nv + 1, sizeof *cnt);
-        if (!cnt)
-            goto nomem;
+        size_t *cnt = vcnt;
+        memset(cnt, 0, (nv + 1) * sizeof *cnt);
         for (size_t i = 0; i < A.npieces; i++)
             cnt[(pva[i] < pvb[i] ? pva[i] : pvb[i]) + 1]++;
         for (size_t v = 0; v < nv; v++)
@@ -590,7 +628,6 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             size_t key = pva[i] < pvb[i] ? pva[i] : pvb[i];
             order[cnt[key]++] = i;
         }
-        free(cnt);
     }
     const size_t NONE = (size_t)-1;
     for (size_t i = 0; i < A.npieces; i++)
@@ -642,9 +679,7 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
      * out-edges. Connect each such vertex to the nearest vertex with the opposite
      * surplus by a straight piece, if it is within MG_REPAIR_FACTOR tol. */
     {
-        int *bal = calloc(nv + 1, sizeof *bal);
-        if (!bal)
-            goto nomem;
+        memset(bal, 0, (nv + 1) * sizeof *bal);
         for (size_t i = 0; i < ne; i++) {
             bal[E[i].from]++;
             bal[E[i].to]--;
@@ -659,19 +694,17 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
         if (nneg && npos && nneg + npos <= 4096) {
             double rr = MG_REPAIR_FACTOR * tol;
             gseg *np2 = realloc(A.pieces, (A.npieces + nneg + 1) * sizeof *np2);
-            dedge *E2 = np2 ? realloc(E, (ne + nneg + 1) * sizeof *E2) : NULL;
             if (np2)
                 A.pieces = np2;
-            if (!np2 || !E2) {
-                free(bal);
+            /* E lives in the piece block: the longer list gets its own allocation */
+            E_own = np2 ? malloc((ne + nneg + 1) * sizeof *E_own) : NULL;
+            if (!E_own)
                 goto nomem;
-            }
-            E = E2;
+            memcpy(E_own, E, ne * sizeof *E);
+            E = E_own;
             size_t *posv = malloc((npos + 1) * sizeof *posv), kp = 0;
-            if (!posv) {
-                free(bal);
+            if (!posv)
                 goto nomem;
-            }
             for (size_t v = 0; v < nv; v++)
                 if (bal[v] > 0)
                     posv[kp++] = v;
@@ -701,7 +734,6 @@ mg_status arr_run(const gseg *segs, size_t n, double tol, arr_classify_fn fn, vo
             }
             free(posv);
         }
-        free(bal);
     }
 
     /* 6. stitch */
@@ -715,7 +747,7 @@ out:
     free(blk_pts);
     free(vpos);
     free(blk_piece);
-    free(E);
+    free(E_own);
     pgrid_free(&A.parity);
     free(A.pieces);
     return st;

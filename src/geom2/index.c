@@ -12,17 +12,18 @@ static inline double centre(const gseg *s, int axis)
     return axis ? 0.5 * (s->bb.miny + s->bb.maxy) : 0.5 * (s->bb.minx + s->bb.maxx);
 }
 
-/* Quickselect: order idx[lo..hi) so that element k is in place by centre(axis). */
-static void select_k(int32_t *idx, const gseg *segs, int32_t lo, int32_t hi, int32_t k, int axis)
+/* Quickselect: order idx[lo..hi) so that element k is in place by its centre cen[2 i +
+ * axis] (centre() of segment i, computed once per build). */
+static void select_k(int32_t *idx, const double *cen, int32_t lo, int32_t hi, int32_t k, int axis)
 {
     while (hi - lo > 1) {
         int32_t mid = lo + (hi - lo) / 2;
-        double pv = centre(&segs[idx[mid]], axis);
+        double pv = cen[2 * idx[mid] + axis];
         int32_t i = lo, j = hi - 1;
         while (i <= j) {
-            while (centre(&segs[idx[i]], axis) < pv)
+            while (cen[2 * idx[i] + axis] < pv)
                 i++;
-            while (centre(&segs[idx[j]], axis) > pv)
+            while (cen[2 * idx[j] + axis] > pv)
                 j--;
             if (i <= j) {
                 int32_t t = idx[i];
@@ -55,7 +56,7 @@ static mg_bbox2 bb_of(const bvh *t, int32_t start, int32_t count)
     return bb;
 }
 
-static int32_t build_rec(bvh *t, int32_t start, int32_t count)
+static int32_t build_rec(bvh *t, const double *cen, int32_t start, int32_t count)
 {
     int32_t id = (int32_t)t->nnodes++;
     bvh_node *nd = &t->nodes[id];
@@ -67,9 +68,9 @@ static int32_t build_rec(bvh *t, int32_t start, int32_t count)
         return id;
     int axis = (nd->bb.maxy - nd->bb.miny) > (nd->bb.maxx - nd->bb.minx);
     int32_t half = count / 2;
-    select_k(t->idx, t->segs, start, start + count, start + half, axis);
-    int32_t l = build_rec(t, start, half);
-    int32_t r = build_rec(t, start + half, count - half);
+    select_k(t->idx, cen, start, start + count, start + half, axis);
+    int32_t l = build_rec(t, cen, start, half);
+    int32_t r = build_rec(t, cen, start + half, count - half);
     t->nodes[id].left = l;
     t->nodes[id].right = r;
     return id;
@@ -88,13 +89,68 @@ mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err)
         return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments");
     t->idx = malloc(n * sizeof *t->idx);
     t->nodes = malloc(2 * n * sizeof *t->nodes);
+    double *cen = malloc(2 * n * sizeof *cen);
+    if (!t->idx || !t->nodes || !cen) {
+        free(cen);
+        bvh_free(t);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    for (size_t i = 0; i < n; i++) {
+        t->idx[i] = (int32_t)i;
+        cen[2 * i] = centre(&segs[i], 0);
+        cen[2 * i + 1] = centre(&segs[i], 1);
+    }
+    build_rec(t, cen, 0, (int32_t)n);
+    free(cen);
+    return MG_OK;
+}
+
+/* Nodes over idx[start .. start + count) in the given order, halved by count; a node's
+ * box is the union of its children's. */
+static int32_t build_seq_rec(bvh *t, int32_t start, int32_t count)
+{
+    int32_t id = (int32_t)t->nnodes++;
+    bvh_node *nd = &t->nodes[id];
+    nd->start = start;
+    nd->count = count;
+    nd->left = nd->right = -1;
+    if (count <= BVH_LEAF) {
+        nd->bb = bb_of(t, start, count);
+        return id;
+    }
+    int32_t half = count / 2;
+    int32_t l = build_seq_rec(t, start, half);
+    int32_t r = build_seq_rec(t, start + half, count - half);
+    const mg_bbox2 *a = &t->nodes[l].bb, *b = &t->nodes[r].bb;
+    mg_bbox2 u = {a->minx < b->minx ? a->minx : b->minx, a->miny < b->miny ? a->miny : b->miny,
+                  a->maxx > b->maxx ? a->maxx : b->maxx, a->maxy > b->maxy ? a->maxy : b->maxy};
+    nd = &t->nodes[id];
+    nd->bb = u;
+    nd->left = l;
+    nd->right = r;
+    return id;
+}
+
+mg_status bvh_build_seq(bvh *t, const gseg *segs, size_t n, mg_error *err)
+{
+    t->segs = segs;
+    t->nsegs = n;
+    t->idx = NULL;
+    t->nodes = NULL;
+    t->nnodes = 0;
+    if (n == 0)
+        return MG_OK;
+    if (n > (size_t)INT32_MAX / 4)
+        return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments");
+    t->idx = malloc(n * sizeof *t->idx);
+    t->nodes = malloc(2 * n * sizeof *t->nodes);
     if (!t->idx || !t->nodes) {
         bvh_free(t);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     for (size_t i = 0; i < n; i++)
         t->idx[i] = (int32_t)i;
-    build_rec(t, 0, (int32_t)n);
+    build_seq_rec(t, 0, (int32_t)n);
     return MG_OK;
 }
 
@@ -169,6 +225,11 @@ bool bvh_any_within(const bvh *t, mg_vec2 p, double r)
 
 bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
 {
+    return bvh_within_witness(t, p, r, skip_loop, NULL);
+}
+
+bool bvh_within_witness(const bvh *t, mg_vec2 p, double r, int skip_loop, size_t *wit)
+{
     if (t->nnodes == 0)
         return false;
     double r2 = r * r;
@@ -184,8 +245,11 @@ bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
                 const gseg *s = &t->segs[t->idx[i]];
                 if (bb_dist2(&s->bb, p) >= r2 || (skip_loop >= 0 && s->loop == skip_loop))
                     continue;
-                if (mg_seg_nearest(s, p, NULL) < r)
+                if (mg_seg_nearest(s, p, NULL) < r) {
+                    if (wit)
+                        *wit = (size_t)t->idx[i];
                     return true;
+                }
             }
             continue;
         }
@@ -195,6 +259,11 @@ bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop)
         stack[sp++] = nd->right;
     }
     return false;
+}
+
+bool gseg_within(const gseg *s, mg_vec2 p, double r)
+{
+    return bb_dist2(&s->bb, p) < r * r && mg_seg_nearest(s, p, NULL) < r;
 }
 
 int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag)
@@ -295,6 +364,19 @@ static int pairs_rec(const bvh *t, int32_t x, int32_t y, double pad, bvh_pair_fn
     if ((rc = pairs_rec(t, sp->left, other, pad, fn, user)) != 0)
         return rc;
     return pairs_rec(t, sp->right, other, pad, fn, user);
+}
+
+int seg_pairs_all(const gseg *segs, size_t n, double pad, bvh_pair_fn fn, void *user)
+{
+    for (size_t i = 0; i < n; i++)
+        for (size_t j = i + 1; j < n; j++) {
+            if (!bb_overlap(&segs[i].bb, &segs[j].bb, pad))
+                continue;
+            int rc = fn(i, j, user);
+            if (rc)
+                return rc;
+        }
+    return 0;
 }
 
 int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user)

@@ -74,6 +74,9 @@ typedef struct bvh {
 } bvh;
 
 mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err);
+/* A tree over the segments in their own order (no sorting, O(n)): for sequences that
+ * are already spatially coherent, such as loops, where only the pairs matter. */
+mg_status bvh_build_seq(bvh *t, const gseg *segs, size_t n, mg_error *err);
 void bvh_free(bvh *t);
 /* Nearest segment distance (INFINITY if empty); closest point and segment index. */
 double bvh_nearest(const bvh *t, mg_vec2 p, mg_vec2 *q, size_t *seg);
@@ -87,6 +90,12 @@ int bvh_parity(const bvh *t, mg_vec2 p, int axis, int tag);
  * none). */
 bool bvh_any_within_skip(const bvh *t, mg_vec2 p, double r, int skip_loop);
 int bvh_parity_skip(const bvh *t, mg_vec2 p, int axis, int tag, int skip_loop);
+/* bvh_any_within_skip that also gives, when true, a segment closer than r (*wit). */
+bool bvh_within_witness(const bvh *t, mg_vec2 p, double r, int skip_loop, size_t *wit);
+/* Is the segment closer than r to p by the very test bvh_any_within makes of each
+ * segment? (When true, bvh_any_within over a set holding it is true: the walk reaches
+ * every box within r.) */
+bool gseg_within(const gseg *s, mg_vec2 p, double r);
 /* The parity ray's direction from p (0: +x, 1: +y, 2: -x, 3: -y): along `axis` (0 or 1)
  * toward the nearer side of the box rb, or for axis < 0 toward the nearest of its four. */
 int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis);
@@ -94,6 +103,8 @@ int parity_ray_dir(const mg_bbox2 *rb, mg_vec2 p, int axis);
  * the tree (O(n log n + k)); fn returns non-zero to stop (that value is returned). */
 typedef int (*bvh_pair_fn)(size_t i, size_t j, void *user);
 int bvh_pairs(const bvh *t, double pad, bvh_pair_fn fn, void *user);
+/* The same pairs by testing all n (n - 1) / 2 of them (for small n: no tree). */
+int seg_pairs_all(const gseg *segs, size_t n, double pad, bvh_pair_fn fn, void *user);
 /* Line intervals (mg_shape_index_line) over segments, culled by tree if non-NULL, else
  * by a linear scan (for a one-off query: no tree to build). */
 typedef struct line_src {
@@ -118,11 +129,21 @@ typedef struct pgrid {
     double lo[2], inv[2];       /* band of c: floor((c - lo[k]) * inv[k]), clamped */
     int32_t *start[2], *items[2]; /* per band: segment indices items[start[b] .. start[b + 1]) */
     pg_box *boxes[2];             /* and their boxes */
+    void *blk[2];                 /* the one allocation holding start, items, boxes */
 } pgrid;
 mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err);
+/* With at most about per_seg (1 .. 12) entries per segment and axis (fewer, wider
+ * bands: less memory, longer scans; the answers are the same). */
+mg_status pgrid_build_sized(pgrid *g, const gseg *segs, size_t n, size_t per_seg, mg_error *err);
 void pgrid_free(pgrid *g);
 /* out[q][t] = bvh_parity(tree over segs, p[q], axis, t) for q, t in {0, 1}. */
 void pgrid_parity2(const pgrid *g, const mg_vec2 p[2], int axis, int out[2][2]);
+/* bvh_parity(tree over segs, p, axis, -1) and bvh_within_witness(tree, p, r, -1, wit):
+ * the same answers from the bands. */
+int pgrid_parity(const pgrid *g, mg_vec2 p, int axis);
+bool pgrid_any_within(const pgrid *g, mg_vec2 p, double r, size_t *wit);
+/* Are the bands so full (many long or stacked segments) that a tree walk is cheaper? */
+bool pgrid_crowded(const pgrid *g);
 /* Distance from p to the nearest segment other than skip[0 .. nskip), or r when none
  * is closer than r. */
 double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, size_t nskip);
@@ -166,9 +187,10 @@ bool loops_depth_parity(const gseg *g, size_t ng, const bvh *t, double tol, size
                         unsigned char *odd);
 
 /* Segments of a shape with every loop re-oriented by its nesting depth (outer CCW,
- * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. With
- * tree non-NULL, *tree gets a BVH over the new segments (*out + the old *n). */
-mg_status shape_oriented_segs(const mg_shape *s, int tag, gseg **out, size_t *n, size_t *cap,
+ * holes CW; for hand-built shapes without crossings); gseg.loop = loop index. S is
+ * g2_scale_of_loops of the shape (the caller has it). With tree non-NULL, *tree gets a
+ * BVH over the new segments (*out + the old *n). */
+mg_status shape_oriented_segs(const mg_shape *s, int tag, double S, gseg **out, size_t *n, size_t *cap,
                               bvh *tree, mg_error *err);
 
 /* CSG evaluation to a bounded shape or the complement of one (*neg). */

@@ -38,7 +38,7 @@ static size_t count_entries(const pgrid *g, int k)
     return tot;
 }
 
-static mg_status build_axis(pgrid *g, int k, mg_error *err)
+static mg_status build_axis(pgrid *g, int k, size_t per_seg, mg_error *err)
 {
     double lo = k ? g->bb.miny : g->bb.minx, hi = k ? g->bb.maxy : g->bb.maxx;
     size_t want = g->n / 2 + 1;
@@ -49,23 +49,26 @@ static mg_status build_axis(pgrid *g, int k, mg_error *err)
         g->lo[k] = lo;
         g->inv[k] = hi > lo ? (double)nb / (hi - lo) : 0.0;
         tot = count_entries(g, k);
-        if (nb == 1 || tot <= PG_ENTRIES_PER_SEG * g->n)
+        if (nb == 1 || tot <= per_seg * g->n)
             break;
         nb /= 2;
     }
-    g->start[k] = calloc((size_t)nb + 1, sizeof *g->start[k]);
-    g->items[k] = malloc((tot ? tot : 1) * sizeof *g->items[k]);
-    g->boxes[k] = malloc((tot ? tot : 1) * sizeof *g->boxes[k]);
-    if (!g->start[k] || !g->items[k] || !g->boxes[k])
+    /* one block: boxes, then band starts, items and the fill cursors */
+    size_t nt = tot ? tot : 1;
+    unsigned char *blk = malloc(nt * sizeof(pg_box) + (2 * (size_t)nb + 1 + nt) * sizeof(int32_t));
+    if (!blk)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    g->blk[k] = blk;
+    g->boxes[k] = (pg_box *)blk;
+    g->start[k] = (int32_t *)(blk + nt * sizeof(pg_box));
+    g->items[k] = g->start[k] + nb + 1;
+    int32_t *fill = g->items[k] + nt;
+    memset(g->start[k], 0, ((size_t)nb + 1) * sizeof *g->start[k]);
     for (size_t i = 0; i < g->n; i++)
         for (int32_t b = band_of(g, k, seg_lo(&g->segs[i], k)); b <= band_of(g, k, seg_hi(&g->segs[i], k)); b++)
             g->start[k][b + 1]++;
     for (int32_t b = 0; b < nb; b++)
         g->start[k][b + 1] += g->start[k][b];
-    int32_t *fill = malloc((size_t)nb * sizeof *fill);
-    if (!fill)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     memcpy(fill, g->start[k], (size_t)nb * sizeof *fill);
     for (size_t i = 0; i < g->n; i++) {
         const gseg *s = &g->segs[i];
@@ -75,11 +78,15 @@ static mg_status build_axis(pgrid *g, int k, mg_error *err)
             g->items[k][fill[b]++] = (int32_t)i;
         }
     }
-    free(fill);
     return MG_OK;
 }
 
 mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
+{
+    return pgrid_build_sized(g, segs, n, PG_ENTRIES_PER_SEG, err);
+}
+
+mg_status pgrid_build_sized(pgrid *g, const gseg *segs, size_t n, size_t per_seg, mg_error *err)
 {
     memset(g, 0, sizeof *g);
     g->segs = segs;
@@ -97,9 +104,9 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
         bb.maxy = b->maxy > bb.maxy ? b->maxy : bb.maxy;
     }
     g->bb = bb;
-    mg_status st = build_axis(g, 0, err);
+    mg_status st = build_axis(g, 0, per_seg, err);
     if (st == MG_OK)
-        st = build_axis(g, 1, err);
+        st = build_axis(g, 1, per_seg, err);
     if (st != MG_OK)
         pgrid_free(g);
     return st;
@@ -107,11 +114,8 @@ mg_status pgrid_build(pgrid *g, const gseg *segs, size_t n, mg_error *err)
 
 void pgrid_free(pgrid *g)
 {
-    for (int k = 0; k < 2; k++) {
-        free(g->start[k]);
-        free(g->items[k]);
-        free(g->boxes[k]);
-    }
+    for (int k = 0; k < 2; k++)
+        free(g->blk[k]);
     memset(g, 0, sizeof *g);
 }
 
@@ -167,4 +171,56 @@ double pgrid_clearance(const pgrid *g, mg_vec2 p, double r, const size_t *skip, 
                 best = dd;
         }
     return best;
+}
+
+/* bvh_parity(tree over segs, p, axis, -1): the crossings of every segment of p's band. */
+int pgrid_parity(const pgrid *g, mg_vec2 p, int axis)
+{
+    if (g->n == 0)
+        return 0;
+    int d = parity_ray_dir(&g->bb, p, axis);
+    int k = (d & 1) ? 0 : 1;
+    double c = k ? p.y : p.x, a = k ? p.x : p.y;
+    int32_t b = band_of(g, k, c);
+    bool up = d < 2;
+    int cnt = 0;
+    for (int32_t i = g->start[k][b]; i < g->start[k][b + 1]; i++) {
+        const pg_box *x = &g->boxes[k][i];
+        if (c < x->lo || c > x->hi || (up ? x->ahi <= a : x->alo >= a))
+            continue;
+        cnt += gseg_ray_cross(&g->segs[g->items[k][i]], p, d);
+    }
+    return cnt & 1;
+}
+
+/* bvh_any_within's answer: a segment whose box is closer than r (bb_dist2 < r^2) and
+ * that is itself closer than r. Such a box overlaps (p.x - r, p.x + r), so it is filed
+ * in a band from band_of(p.x - r) to band_of(p.x + r) (band_of is monotone). */
+bool pgrid_any_within(const pgrid *g, mg_vec2 p, double r, size_t *wit)
+{
+    if (g->n == 0)
+        return false;
+    double r2 = r * r;
+    int32_t b0 = band_of(g, 0, p.x - r), b1 = band_of(g, 0, p.x + r);
+    for (int32_t b = b0; b <= b1; b++)
+        for (int32_t i = g->start[0][b]; i < g->start[0][b + 1]; i++) {
+            const pg_box *x = &g->boxes[0][i]; /* minx, maxx, miny, maxy */
+            double dx = p.x < x->lo ? x->lo - p.x : (p.x > x->hi ? p.x - x->hi : 0.0);
+            double dy = p.y < x->alo ? x->alo - p.y : (p.y > x->ahi ? p.y - x->ahi : 0.0);
+            if (dx * dx + dy * dy >= r2)
+                continue;
+            size_t id = (size_t)g->items[0][i];
+            if (mg_seg_nearest(&g->segs[id], p, NULL) < r) {
+                if (wit)
+                    *wit = id;
+                return true;
+            }
+        }
+    return false;
+}
+
+bool pgrid_crowded(const pgrid *g)
+{
+    /* bands hold on average this many entries: beyond it a tree walk is cheaper */
+    return g->n > 0 && g->start[0][g->nb[0]] > 64 * (int32_t)g->nb[0];
 }
