@@ -28,6 +28,9 @@
 #include <stdlib.h>
 #include <string.h>
 #include <time.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 
 #ifdef MG_HAVE_GEOS
 #include <geos_c.h>
@@ -572,6 +575,7 @@ int main(int argc, char **argv)
     size_t nmax = 100000;
     const char *one = NULL;
     size_t one_n = 0;
+    bool malloc_default = false;
     for (int i = 1; i < argc; i++) {
         if (!strcmp(argv[i], "--scaling"))
             scaling = true;
@@ -584,6 +588,8 @@ int main(int argc, char **argv)
             geos_one = true;
         else if (!strcmp(argv[i], "--hash"))
             return run_hash();
+        else if (!strcmp(argv[i], "--malloc-default"))
+            malloc_default = true;
         else if (!strcmp(argv[i], "--quick"))
             min_time = 0.05;
         else if (!strcmp(argv[i], "--profile") && i + 1 < argc)
@@ -591,13 +597,24 @@ int main(int argc, char **argv)
         else if (!strcmp(argv[i], "--reps") && i + 1 < argc)
             fixed_reps = (size_t)strtoul(argv[++i], NULL, 10);
         else {
-            fprintf(stderr, "usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N]\n"
+            fprintf(stderr, "usage: geom_bench [--quick] [--profile joint|star|comb|rounded] [--reps N] [--malloc-default]\n"
                             "       geom_bench --scaling [--max N]\n"
                             "       geom_bench --one star|polyarc|comb N [--geos]\n"
                             "       geom_bench --hash\n");
             return 2;
         }
     }
+    /* as migumi's CLI does (cli/main.c, keep_freed_memory): freed scratch stays in the
+     * process for the next call; --malloc-default measures glibc's defaults. GEOS runs in
+     * the same process under the same setting. */
+#if defined(__GLIBC__)
+    if (!malloc_default) {
+        mallopt(M_MMAP_THRESHOLD, 32 << 20);
+        mallopt(M_TRIM_THRESHOLD, 256 << 20);
+    }
+#else
+    (void)malloc_default;
+#endif
 #ifdef MG_HAVE_GEOS
     ctx = GEOS_init_r();
 #endif

@@ -2,6 +2,9 @@
 #include "cli.h"
 
 #include <math.h>
+#if defined(__GLIBC__)
+#include <malloc.h>
+#endif
 #include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -188,8 +191,22 @@ static int print_help(const char *name)
     return EXIT_OK_;
 }
 
+/* The kernel allocates a few MiB of scratch per offset and frees it when the call
+ * returns. By default glibc hands such blocks back to the system and faults them in
+ * again on the next call: a quarter of the CPU time of a 2 000-edge opening went to
+ * page faults (docs/benchmarks.md, geom2). Keeping freed memory is the application's
+ * choice, so it is made here, not in the library. */
+static void keep_freed_memory(void)
+{
+#if defined(__GLIBC__)
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, 256 << 20);
+#endif
+}
+
 int main(int argc, char **argv)
 {
+    keep_freed_memory();
     if (argc < 2) {
         fputs(main_help, stderr);
         return EXIT_USAGE;
