@@ -58,11 +58,13 @@ static bool better(const attempt *a, const attempt *b)
     return a->ev.violation < b->ev.violation - 1e-9;
 }
 
-/* Run the flip stage on src (the design with its bits assigned) and evaluate the result.
- * With a clearance, the gap is the requested fit up to gap0 (the plain attempt's gap,
- * INFINITY for the plain attempt itself) plus tau: a relief that opens more does not fit. */
-static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double r, const mg_opt_options *o,
-                             bool relief, double gap0, attempt *at, mg_error *err)
+/* Evaluate the flip state fs (grown from src, the design with its bits assigned), after
+ * its relief pass with `relief` (the plain attempt's state, continued: the relief pass
+ * follows the same growth). With a clearance, the gap is the requested fit up to gap0
+ * (the plain attempt's gap, INFINITY for the plain attempt itself) plus tau: a relief
+ * that opens more does not fit. */
+static mg_status run_attempt(opt_flip_state *fs, const mg_joint *src, const mg_eval *design, double r,
+                             const mg_opt_options *o, bool relief, double gap0, attempt *at, mg_error *err)
 {
     memset(at, 0, sizeof *at);
     at->relief = relief;
@@ -70,7 +72,9 @@ static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double 
     if (!at->joint)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     at->joint->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
-    mg_status st = opt_flip(src, r, o, relief, at->joint, &at->fr, err);
+    mg_status st = relief ? opt_flip_relieve(fs, o, err) : MG_OK;
+    if (!st)
+        st = opt_flip_write(fs, at->joint, &at->fr, err);
     mg_coupling_opts co = mg_coupling_opts_default(); /* Omega with its margin, as check and bench */
     co.voxels = 8;                                     /* the voxel figures are not used */
     if (!st)
@@ -80,6 +84,45 @@ static mg_status run_attempt(const mg_joint *src, const mg_eval *design, double 
     if (!st)
         at->fits = at->as.ok && (o->clearance > 0.0 ? at->ev.overlap < FIT_OVERLAP_EPS && at->ev.gap < gap0 + MG_TAU_DEFAULT
                                                     : at->ev.coupled);
+    return st;
+}
+
+/* Keep `at` as the best so far (or drop it). */
+static void consider(attempt *best, attempt *at)
+{
+    if (better(at, best)) {
+        attempt_free(best);
+        *best = *at;
+        memset(at, 0, sizeof *at);
+    } else {
+        attempt_free(at);
+    }
+}
+
+/* The plain attempt on src, then (while none fits) the relief pass continuing it; the
+ * better into *best. *gap_plain (may be NULL; then no progress lines): gets the plain
+ * attempt's gap, which then bounds the relief's. */
+static mg_status plain_and_relief(const mg_joint *src, const mg_eval *design, double r, const mg_opt_options *o,
+                                  double gap0, double *gap_plain, size_t bit_changes, attempt *best, mg_error *err)
+{
+    opt_flip_state *fs = NULL;
+    if (o->progress && gap_plain)
+        o->progress(o->progress_user, "fit: flip", 0, 1, 0.0);
+    mg_status st = opt_flip_grow(src, r, o, &fs, err);
+    for (int relief = 0; relief < 2 && !st && !best->fits; relief++) {
+        if (o->progress && gap_plain && relief)
+            o->progress(o->progress_user, "fit: relief pass", 0, 1, 0.0);
+        attempt at;
+        st = run_attempt(fs, src, design, r, o, relief != 0, gap0, &at, err);
+        at.bit_changes = bit_changes;
+        if (!st && !relief && gap_plain)
+            *gap_plain = gap0 = at.ev.gap;
+        if (!st)
+            consider(best, &at);
+        else
+            attempt_free(&at);
+    }
+    opt_flip_state_free(fs);
     return st;
 }
 
@@ -172,18 +215,6 @@ static void fill_report(const attempt *at, double r, const mg_opt_options *o, mg
                  at->ev.violation, MG_TAU_DEFAULT);
 }
 
-/* Keep `at` as the best so far (or drop it). */
-static void consider(attempt *best, attempt *at)
-{
-    if (better(at, best)) {
-        attempt_free(best);
-        *best = *at;
-        memset(at, 0, sizeof *at);
-    } else {
-        attempt_free(at);
-    }
-}
-
 /* Attempts with the k first candidates on bit b: plain, then with the relief pass. */
 static mg_status try_bits(const mg_joint *j, const mg_eval *design, double r, const mg_opt_options *o, double b,
                           const cand *c, size_t k, double gap0, attempt *best, mg_error *err)
@@ -193,16 +224,7 @@ static mg_status try_bits(const mg_joint *j, const mg_eval *design, double r, co
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     for (size_t q = 0; q < k; q++)
         src->parts[c[q].part].cuts[c[q].cut].radius = b;
-    mg_status st = MG_OK;
-    for (int relief = 0; relief < 2 && !st && !best->fits; relief++) {
-        attempt at;
-        st = run_attempt(src, design, r, o, relief != 0, gap0, &at, err);
-        at.bit_changes = k;
-        if (!st)
-            consider(best, &at);
-        else
-            attempt_free(&at);
-    }
+    mg_status st = plain_and_relief(src, design, r, o, gap0, NULL, k, best, err);
     mg_joint_free(src);
     return st;
 }
@@ -215,25 +237,19 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
     mg_status st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
     attempt best = {0};
     double gap0 = INFINITY;
-    for (int relief = 0; relief < 2 && !st && !best.fits; relief++) {
-        if (o->progress)
-            o->progress(o->progress_user, relief ? "fit: relief pass" : "fit: flip", 0, 1, 0.0);
-        attempt at;
-        st = run_attempt(j, design, r, o, relief != 0, gap0, &at, err);
-        if (!st && !relief)
-            gap0 = at.ev.gap;
-        if (!st)
-            consider(&best, &at);
-        else
-            attempt_free(&at);
-    }
+    if (!st)
+        st = plain_and_relief(j, design, r, o, gap0, &gap0, 0, &best, err);
     /* New cuts on mating parts can open a gap that the plain growth would not (a thin key
      * cut to fit two holes): when the best attempt has a gap, without them is a candidate. */
     if (!st && !best.fits && !o->no_new_cuts && best.joint && best.ev.gap > NEW_CUT_GAP_EPS) {
         mg_opt_options plain = *o;
         plain.no_new_cuts = true;
-        attempt at;
-        st = run_attempt(j, design, r, &plain, false, gap0, &at, err);
+        opt_flip_state *fs = NULL;
+        attempt at = {0};
+        st = opt_flip_grow(j, r, &plain, &fs, err);
+        if (!st)
+            st = run_attempt(fs, j, design, r, &plain, false, gap0, &at, err);
+        opt_flip_state_free(fs);
         if (!st)
             consider(&best, &at);
         else

@@ -146,6 +146,7 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
  * growth rule but relief_disks below. */
 typedef struct grow_rule {
     double clear;
+    opt_sec_cache *sections; /* memo of the sections (may be NULL) */
 } grow_rule;
 
 /* The sampled heights of a cut with, at each, what only part k holds (U) and what it
@@ -203,7 +204,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
         mg_frame pl = w;
         pl.origin = mg_v3_add(w.origin, mg_v3_scale(w.n, hl.h[s]));
         mg_shape K = {0}, O = {0}, U = {0};
-        st = mg_eval_part_section(&a->parts[k], &pl, FLIP_FLAT, &K, err);
+        st = opt_section(rule->sections, &a->parts[k], &pl, FLIP_FLAT, &K, err);
         if (!st && K.n)
             st = mg_shape_boolean_into(&K, clip, MG_BOOL_INTERSECTION, err);
         if (!st && K.n && foot)
@@ -212,7 +213,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
             if (m == k)
                 continue;
             mg_shape S = {0};
-            st = mg_eval_part_section(&a->parts[m], &pl, FLIP_FLAT, &S, err);
+            st = opt_section(rule->sections, &a->parts[m], &pl, FLIP_FLAT, &S, err);
             if (!st && S.n)
                 st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
             mg_shape_free(&S);
@@ -239,7 +240,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
         if (!st && K.n && forbid_own) {
             /* others' material that k's design does not hold is all k may remove */
             mg_shape D = {0};
-            st = mg_eval_part_section(&design->parts[k], &pl, FLIP_FLAT, &D, err);
+            st = opt_section(rule->sections, &design->parts[k], &pl, FLIP_FLAT, &D, err);
             if (!st && D.n && O.n)
                 st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
             mg_shape_free(&D);
@@ -757,7 +758,8 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
             }
             if (!st && !kept) {
                 /* only for overlap: a clearance alone never adds a setup */
-                grow_rule r0 = {0.0};
+                grow_rule r0 = *rule;
+                r0.clear = 0.0;
                 mg_bbox2 rb = mg_shape_bbox(&R);
                 st = other_dirs(a, design, L, i, &src, &wi, depth, &rb, rarea, m, &r0, o, rep, err);
             }
@@ -989,66 +991,118 @@ static mg_status append_new_cut(const mg_joint *j, const mg_eval *a, mg_joint *o
     return mg_part_add_cut(p, &pr->frame, -pr->zlo, radius, name, prof, err);
 }
 
-mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
-                   mg_error *err)
+/* The stage's working state between its steps (flip.h): the joint being grown and the
+ * cuts it works on, so that the relief pass continues the plain result instead of
+ * growing it again from MO. */
+struct opt_flip_state {
+    const mg_joint *j;
+    mg_eval *a, *design;
+    flist L;
+    grow_rule rule;
+    opt_flip_report rep;
+};
+
+void opt_flip_state_free(opt_flip_state *s)
 {
-    bool allow_new = !o->no_new_cuts;
-    memset(rep, 0, sizeof *rep);
-    mg_eval *a = NULL, *design = NULL;
-    flist L = {0};
-    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &a, err); /* cuts = open(f_i, r_i): MO */
+    if (!s)
+        return;
+    for (size_t i = 0; i < s->L.n; i++)
+        mg_shape_free(&s->L.c[i].W);
+    free(s->L.c);
+    mg_eval_free(s->a);
+    mg_eval_free(s->design);
+    if (getenv("MG_SEC_STATS")) {
+        size_t h, m;
+        opt_sec_cache_stats(s->rule.sections, &h, &m);
+        fprintf(stderr, "sections: %zu hits %zu misses\n", h, m);
+    }
+    opt_sec_cache_free(s->rule.sections);
+    free(s);
+}
+
+mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, opt_flip_state **out, mg_error *err)
+{
+    *out = NULL;
+    opt_flip_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    s->j = j;
+    s->rule = (grow_rule){o->clearance, opt_sec_cache_new()};
+    if (!s->rule.sections) {
+        free(s);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    flist *L = &s->L;
+    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &s->a, err); /* cuts = open(f_i, r_i): MO */
     if (!st)
-        st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
+        st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &s->design, err);
     for (size_t k = 0; k < j->nparts && !st; k++)
         for (size_t c = 0; c < j->parts[k].ncuts && !st; c++) {
             double rc = mg_cut_radius(j, &j->parts[k].cuts[c], r);
-            const mg_shape *f = &design->parts[k].cuts[c].shape;
+            const mg_shape *f = &s->design->parts[k].cuts[c].shape;
             if (!(rc > 0.0) || f->n == 0)
                 continue;
-            st = fpush(&L, err);
+            st = fpush(L, err);
             if (st)
                 break;
-            fcut *fc = &L.c[L.n - 1];
+            fcut *fc = &L->c[L->n - 1];
             fc->part = k;
             fc->idx = c;
             fc->r = rc;
             st = mg_shape_dilate(f, 2.0 * rc, &fc->W, err);
         }
-    size_t norig = L.n;
-    grow_rule rule = {o->clearance};
+    size_t norig = L->n;
     if (!st)
-        st = run_passes(a, design, &L, FLIP_PASSES, true, &rule, o, rep, err);
-    if (!st && allow_new) {
-        st = new_cuts(a, design, &L, norig, &rule, o, rep, err);
-        if (!st && L.n > norig)
-            st = run_passes(a, design, &L, 2, false, &rule, o, rep, err);
+        st = run_passes(s->a, s->design, L, FLIP_PASSES, true, &s->rule, o, &s->rep, err);
+    if (!st && !o->no_new_cuts) {
+        st = new_cuts(s->a, s->design, L, norig, &s->rule, o, &s->rep, err);
+        if (!st && L->n > norig)
+            st = run_passes(s->a, s->design, L, 2, false, &s->rule, o, &s->rep, err);
     }
-    if (!st && relief) {
-        /* the overlap that no zero-gap growth removes: disks on each cut (a little gap
-         * for no overlap), then the zero-gap rule again */
-        double budget = RELIEF_BUDGET;
-        for (size_t i = 0, n = L.n; i < n && !st; i++) {
-            bool grew = false;
-            st = relief_disks(a, design, &L, i, &rule, &budget, &grew, err);
-            rep->relieved += grew;
-        }
-        if (!st)
-            st = run_passes(a, design, &L, 1, false, &rule, o, rep, err);
+    if (st) {
+        opt_flip_state_free(s);
+        return st;
     }
+    *out = s;
+    return MG_OK;
+}
+
+mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error *err)
+{
+    /* the overlap that no zero-gap growth removes: disks on each cut (a little gap for
+     * no overlap), then the zero-gap rule again */
+    double budget = RELIEF_BUDGET;
+    mg_status st = MG_OK;
+    for (size_t i = 0, n = s->L.n; i < n && !st; i++) {
+        bool grew = false;
+        st = relief_disks(s->a, s->design, &s->L, i, &s->rule, &budget, &grew, err);
+        s->rep.relieved += grew;
+    }
+    if (!st)
+        st = run_passes(s->a, s->design, &s->L, 1, false, &s->rule, o, &s->rep, err);
+    return st;
+}
+
+mg_status opt_flip_write(const opt_flip_state *s, mg_joint *out, opt_flip_report *rep, mg_error *err)
+{
+    const flist *L = &s->L;
+    const mg_eval *a = s->a;
+    *rep = s->rep;
     /* write every cut back as dilate(erode(C), r) (or open(profile, r) when nothing is
      * millable: it removes nothing), then the new cuts */
-    for (size_t i = 0; i < L.n && !st; i++) {
-        const fcut *c = &L.c[i];
+    mg_status st = MG_OK;
+    for (size_t i = 0; i < L->n && !st; i++) {
+        const fcut *c = &L->c[i];
         mg_csg *prof = NULL;
         st = final_profile(&a->parts[c->part].cuts[c->idx].shape, c->r, &prof, err);
         if (st)
             break;
         if (c->isnew) {
-            const fcut *root = &L.c[c->from]; /* a relief disk's source may be a new cut */
+            const fcut *root = &L->c[c->from]; /* a relief disk's source may be a new cut */
             while (root->isnew)
-                root = &L.c[root->from];
+                root = &L->c[root->from];
             if (prof)
-                st = append_new_cut(j, a, out, c, root, prof, err);
+                st = append_new_cut(s->j, a, out, c, root, prof, err);
             continue;
         }
         mg_cut *cut = &out->parts[c->part].cuts[c->idx];
@@ -1059,10 +1113,19 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
             st = mg_cut_wrap_open(cut, c->r, err);
         }
     }
-    for (size_t i = 0; i < L.n; i++)
-        mg_shape_free(&L.c[i].W);
-    free(L.c);
-    mg_eval_free(a);
-    mg_eval_free(design);
+    return st;
+}
+
+mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
+                   mg_error *err)
+{
+    memset(rep, 0, sizeof *rep);
+    opt_flip_state *s = NULL;
+    mg_status st = opt_flip_grow(j, r, o, &s, err);
+    if (!st && relief)
+        st = opt_flip_relieve(s, o, err);
+    if (!st)
+        st = opt_flip_write(s, out, rep, err);
+    opt_flip_state_free(s);
     return st;
 }

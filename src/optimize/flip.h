@@ -23,6 +23,27 @@ typedef struct opt_flip_report {
 mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
                    mg_error *err);
 
+/* The same in steps, so that the relief pass continues the plain result (fit.c):
+ * opt_flip_grow runs the passes and the new cuts on j (which must outlive the state),
+ * opt_flip_relieve the relief pass on that state, opt_flip_write writes the state's
+ * cuts into out (a clone of j) with the report so far; it may be called before and
+ * after opt_flip_relieve. opt_flip = grow, relieve (with `relief`), write. */
+typedef struct opt_flip_state opt_flip_state;
+mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, opt_flip_state **out, mg_error *err);
+mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error *err);
+mg_status opt_flip_write(const opt_flip_state *s, mg_joint *out, opt_flip_report *rep, mg_error *err);
+void opt_flip_state_free(opt_flip_state *s);
+
+/* A memo of mg_eval_part_section (flip_cache.c): opt_section returns a copy of the
+ * section made earlier from the same prisms and plane (exactly the same shape), or
+ * makes it; c NULL: no memo. */
+typedef struct opt_sec_cache opt_sec_cache;
+opt_sec_cache *opt_sec_cache_new(void); /* NULL: out of memory */
+void opt_sec_cache_free(opt_sec_cache *c);
+mg_status opt_section(opt_sec_cache *c, const mg_eval_part *p, const mg_frame *plane, double tol, mg_shape *out,
+                      mg_error *err);
+void opt_sec_cache_stats(const opt_sec_cache *c, size_t *hits, size_t *misses);
+
 /* The flip-open result that fits (fit.c): plain, with the relief pass, then with the
  * smaller bits of o->bits; the best attempt with its report (rep may be NULL). */
 mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep,
