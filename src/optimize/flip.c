@@ -172,13 +172,97 @@ static void layers_free(layers *l)
     memset(l, 0, sizeof *l);
 }
 
+/* One height of an unsafe region: in the plane pl, K = part k's section clipped to
+ * `clip`, I = K n (the others' sections) when want_I, U = what only part k holds (see
+ * unsafe_region). */
+static mg_status layer_eval(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+                            const grow_rule *rule, bool want_I, const mg_frame *pl, mg_shape *K, mg_shape *I,
+                            mg_shape *U, mg_error *err)
+{
+    mg_shape O = {0};
+    mg_status st = opt_section(rule->sections, &a->parts[k], pl, FLIP_FLAT, K, err);
+    if (!st && K->n)
+        st = mg_shape_boolean_into(K, clip, MG_BOOL_INTERSECTION, err);
+    for (size_t m = 0; m < a->nparts && !st && K->n; m++) {
+        if (m == k)
+            continue;
+        mg_shape S = {0};
+        st = opt_section(rule->sections, &a->parts[m], pl, FLIP_FLAT, &S, err);
+        if (!st && S.n)
+            st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
+        mg_shape_free(&S);
+    }
+    if (!st && K->n && O.n && want_I)
+        st = mg_shape_boolean(K, &O, MG_BOOL_INTERSECTION, I, err);
+    if (!st && K->n && O.n && rule->clear > 0.0 && !forbid_own) {
+        /* a fit allowance: part k may also remove what lies within `clear` of the
+         * others' material */
+        mg_shape Od = {0};
+        st = mg_shape_dilate(&O, rule->clear, &Od, err);
+        mg_shape_free(&O);
+        O = Od;
+    }
+    if (!st && K->n && forbid_own) {
+        /* others' material that k's design does not hold is all k may remove */
+        mg_shape D = {0};
+        st = opt_section(rule->sections, &design->parts[k], pl, FLIP_FLAT, &D, err);
+        if (!st && D.n && O.n)
+            st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
+        mg_shape_free(&D);
+    }
+    if (!st && K->n)
+        st = mg_shape_boolean(K, &O, MG_BOOL_DIFFERENCE, U, err);
+    mg_shape_free(&O);
+    return st;
+}
+
+/* The digest of everything layer_eval depends on but the plane. */
+static opt_digest layer_key(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+                            const grow_rule *rule, bool want_I)
+{
+    opt_digest d = opt_digest_start(2);
+    opt_digest_word(&d, k);
+    opt_digest_word(&d, (uint64_t)forbid_own << 1 | (uint64_t)want_I);
+    opt_digest_double(&d, rule->clear);
+    opt_digest_shape(&d, clip);
+    for (size_t m = 0; m < a->nparts; m++)
+        opt_digest_part(&d, &a->parts[m]);
+    if (forbid_own)
+        opt_digest_part(&d, &design->parts[k]);
+    return d;
+}
+
+/* layer_eval through the memo (rule->sections): the same parts, clip and plane give
+ * the same three shapes. */
+static mg_status layer_memo(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+                            const grow_rule *rule, bool want_I, opt_digest base, const mg_frame *pl, mg_shape *K,
+                            mg_shape *I, mg_shape *U, mg_error *err)
+{
+    opt_digest key = base;
+    opt_digest_frame(&key, pl);
+    const mg_shape *hit = opt_memo_get(rule->sections, key);
+    if (hit) {
+        mg_status st = mg_shape_copy(K, &hit[0], err);
+        if (!st)
+            st = mg_shape_copy(I, &hit[1], err);
+        if (!st)
+            st = mg_shape_copy(U, &hit[2], err);
+        return st;
+    }
+    mg_status st = layer_eval(a, design, forbid_own, k, clip, rule, want_I, pl, K, I, U, err);
+    if (!st) {
+        const mg_shape v[OPT_MEMO_SHAPES] = {*K, *I, *U};
+        opt_memo_put(rule->sections, key, v);
+    }
+    return st;
+}
+
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
 static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, size_t ci,
                                const mg_shape *clip, const grow_rule *rule, mg_shape *out, mg_shape *foot,
                                mg_shape *ovl, layers *lay, mg_error *err)
 {
-    double clear = rule->clear;
     memset(out, 0, sizeof *out);
     if (foot)
         memset(foot, 0, sizeof *foot);
@@ -200,63 +284,28 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
     mg_shape hidden = pr->shape; /* part k without cut i */
     pr->shape = (mg_shape){0};
     mg_frame w = world_frame(p, &pr->frame);
+    opt_digest base = layer_key(a, design, forbid_own, k, clip, rule, ovl != NULL);
     for (size_t s = 0; s < hl.n && !st; s++) {
         mg_frame pl = w;
         pl.origin = mg_v3_add(w.origin, mg_v3_scale(w.n, hl.h[s]));
-        mg_shape K = {0}, O = {0}, U = {0};
-        st = opt_section(rule->sections, &a->parts[k], &pl, FLIP_FLAT, &K, err);
-        if (!st && K.n)
-            st = mg_shape_boolean_into(&K, clip, MG_BOOL_INTERSECTION, err);
+        mg_shape K = {0}, I = {0}, U = {0};
+        st = layer_memo(a, design, forbid_own, k, clip, rule, ovl != NULL, base, &pl, &K, &I, &U, err);
         if (!st && K.n && foot)
             st = mg_shape_boolean_into(foot, &K, MG_BOOL_UNION, err);
-        for (size_t m = 0; m < a->nparts && !st && K.n; m++) {
-            if (m == k)
-                continue;
-            mg_shape S = {0};
-            st = opt_section(rule->sections, &a->parts[m], &pl, FLIP_FLAT, &S, err);
-            if (!st && S.n)
-                st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
-            mg_shape_free(&S);
-        }
-        if (!st && K.n && O.n && ovl) {
-            mg_shape I = {0};
-            st = mg_shape_boolean(&K, &O, MG_BOOL_INTERSECTION, &I, err);
-            if (!st && I.n)
-                st = mg_shape_boolean_into(ovl, &I, MG_BOOL_UNION, err);
-            if (!st && I.n && lay && lay->v) {
-                lay->v[lay->n].I = I;
-                I = (mg_shape){0};
-            }
-            mg_shape_free(&I);
-        }
-        if (!st && K.n && O.n && clear > 0.0 && !forbid_own) {
-            /* a fit allowance: part k may also remove what lies within `clear` of the
-             * others' material */
-            mg_shape Od = {0};
-            st = mg_shape_dilate(&O, clear, &Od, err);
-            mg_shape_free(&O);
-            O = Od;
-        }
-        if (!st && K.n && forbid_own) {
-            /* others' material that k's design does not hold is all k may remove */
-            mg_shape D = {0};
-            st = opt_section(rule->sections, &design->parts[k], &pl, FLIP_FLAT, &D, err);
-            if (!st && D.n && O.n)
-                st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
-            mg_shape_free(&D);
-        }
-        if (!st && K.n)
-            st = mg_shape_boolean(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
+        if (!st && I.n && ovl)
+            st = mg_shape_boolean_into(ovl, &I, MG_BOOL_UNION, err);
         if (!st && lay && lay->v) {
             layer *ly = &lay->v[lay->n++];
             ly->h = hl.h[s];
+            ly->I = I;
+            I = (mg_shape){0};
             if (U.n)
                 st = mg_shape_copy(&ly->U, &U, err);
         }
         if (!st && U.n)
             st = mg_shape_boolean_into(out, &U, MG_BOOL_UNION, err);
         mg_shape_free(&K);
-        mg_shape_free(&O);
+        mg_shape_free(&I);
         mg_shape_free(&U);
     }
     pr->shape = hidden;

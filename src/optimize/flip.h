@@ -5,6 +5,8 @@
 #include "migumi/analysis.h"
 #include "migumi/optimize.h"
 
+#include <stdint.h>
+
 typedef struct opt_flip_report {
     int passes;    /* Gauss-Seidel passes run */
     size_t grown;  /* cut updates that grew a cut */
@@ -34,15 +36,30 @@ mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error 
 mg_status opt_flip_write(const opt_flip_state *s, mg_joint *out, opt_flip_report *rep, mg_error *err);
 void opt_flip_state_free(opt_flip_state *s);
 
-/* A memo of mg_eval_part_section (flip_cache.c): opt_section returns a copy of the
- * section made earlier from the same prisms and plane (exactly the same shape), or
- * makes it; c NULL: no memo. */
+/* A memo for the flip stage (flip_cache.c): results keyed by a 128-bit digest of exactly
+ * the inputs they are a pure function of, so a hit is a copy of the very shapes computed
+ * before. opt_section is mg_eval_part_section through the memo; opt_memo_get/put hold
+ * OPT_MEMO_SHAPES shapes per key (get: NULL on a miss; the shapes stay the memo's until
+ * the next put). c NULL: no memo. */
+#define OPT_MEMO_SHAPES 3
 typedef struct opt_sec_cache opt_sec_cache;
+typedef struct opt_digest {
+    uint64_t a, b;
+} opt_digest;
 opt_sec_cache *opt_sec_cache_new(void); /* NULL: out of memory */
 void opt_sec_cache_free(opt_sec_cache *c);
 mg_status opt_section(opt_sec_cache *c, const mg_eval_part *p, const mg_frame *plane, double tol, mg_shape *out,
                       mg_error *err);
+const mg_shape *opt_memo_get(opt_sec_cache *c, opt_digest key);
+void opt_memo_put(opt_sec_cache *c, opt_digest key, const mg_shape *v);
 void opt_sec_cache_stats(const opt_sec_cache *c, size_t *hits, size_t *misses);
+opt_digest opt_digest_start(uint64_t tag);
+void opt_digest_word(opt_digest *d, uint64_t w);
+void opt_digest_double(opt_digest *d, double x);
+void opt_digest_frame(opt_digest *d, const mg_frame *f);
+void opt_digest_shape(opt_digest *d, const mg_shape *s);
+void opt_digest_prism(opt_digest *d, const mg_prism *pr);
+void opt_digest_part(opt_digest *d, const mg_eval_part *p); /* placement, box and prisms (empty ones skipped) */
 
 /* The flip-open result that fits (fit.c): plain, with the relief pass, then with the
  * smaller bits of o->bits; the best attempt with its report (rep may be NULL). */

@@ -20,7 +20,7 @@
 
 typedef struct sec_entry {
     uint64_t k1, k2;
-    mg_shape shape;
+    mg_shape shape[OPT_MEMO_SHAPES];
     struct sec_entry *next;
 } sec_entry;
 
@@ -30,10 +30,7 @@ struct opt_sec_cache {
     size_t hits, misses;
 };
 
-/* two independent 64-bit digests over a stream of 64-bit words */
-typedef struct digest {
-    uint64_t a, b;
-} digest;
+typedef opt_digest digest;
 
 static uint64_t mix64(uint64_t x)
 {
@@ -45,43 +42,48 @@ static uint64_t mix64(uint64_t x)
     return x;
 }
 
-static void dg_word(digest *d, uint64_t w)
+void opt_digest_word(opt_digest *d, uint64_t w)
 {
     d->a = mix64(d->a ^ w) + 0x9e3779b97f4a7c15ULL;
     d->b = (d->b ^ mix64(w + 0x632be59bd9b4e019ULL)) * 0x100000001b3ULL;
 }
 
-static void dg_double(digest *d, double x)
+void opt_digest_double(opt_digest *d, double x)
 {
     uint64_t w;
     memcpy(&w, &x, sizeof w);
-    dg_word(d, w);
+    opt_digest_word(d, w);
 }
 
 static void dg_doubles(digest *d, const double *x, size_t n)
 {
     for (size_t i = 0; i < n; i++)
-        dg_double(d, x[i]);
+        opt_digest_double(d, x[i]);
 }
 
-static void dg_frame(digest *d, const mg_frame *f)
+void opt_digest_frame(opt_digest *d, const mg_frame *f)
 {
     const double v[12] = {f->origin.x, f->origin.y, f->origin.z, f->u.x, f->u.y, f->u.z,
                           f->v.x,      f->v.y,      f->v.z,      f->n.x, f->n.y, f->n.z};
     dg_doubles(d, v, 12);
 }
 
-static void dg_prism(digest *d, const mg_prism *pr)
+void opt_digest_prism(opt_digest *d, const mg_prism *pr)
 {
     if (pr->shape.n == 0)
         return;
-    dg_frame(d, &pr->frame);
-    dg_double(d, pr->zlo);
-    dg_double(d, pr->zhi);
-    dg_word(d, pr->shape.n);
-    for (size_t l = 0; l < pr->shape.n; l++) {
-        const mg_loop *lp = &pr->shape.loops[l];
-        dg_word(d, lp->n);
+    opt_digest_frame(d, &pr->frame);
+    opt_digest_double(d, pr->zlo);
+    opt_digest_double(d, pr->zhi);
+    opt_digest_shape(d, &pr->shape);
+}
+
+void opt_digest_shape(opt_digest *d, const mg_shape *s)
+{
+    opt_digest_word(d, s->n);
+    for (size_t l = 0; l < s->n; l++) {
+        const mg_loop *lp = &s->loops[l];
+        opt_digest_word(d, lp->n);
         for (size_t i = 0; i < lp->n; i++) {
             const double v[3] = {lp->v[i].x, lp->v[i].y, lp->v[i].bulge};
             dg_doubles(d, v, 3);
@@ -89,21 +91,33 @@ static void dg_prism(digest *d, const mg_prism *pr)
     }
 }
 
+opt_digest opt_digest_start(uint64_t tag)
+{
+    opt_digest d = {0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL};
+    opt_digest_word(&d, tag);
+    return d;
+}
+
+void opt_digest_part(opt_digest *d, const mg_eval_part *p)
+{
+    for (int i = 0; i < 3; i++)
+        dg_doubles(d, p->inv.rot[i], 3);
+    const double t[3] = {p->inv.t.x, p->inv.t.y, p->inv.t.z};
+    dg_doubles(d, t, 3);
+    const double box[6] = {p->lo.x, p->lo.y, p->lo.z, p->hi.x, p->hi.y, p->hi.z};
+    dg_doubles(d, box, 6);
+    opt_digest_prism(d, &p->stock);
+    opt_digest_word(d, 0xffffffffffffffffULL); /* the stock apart from the cuts */
+    for (size_t c = 0; c < p->ncuts; c++)
+        opt_digest_prism(d, &p->cuts[c]);
+}
+
 static digest section_key(const mg_eval_part *p, const mg_frame *plane, double tol)
 {
-    digest d = {0x243f6a8885a308d3ULL, 0x13198a2e03707344ULL};
-    dg_frame(&d, plane);
-    dg_double(&d, tol);
-    for (int i = 0; i < 3; i++)
-        dg_doubles(&d, p->inv.rot[i], 3);
-    const double t[3] = {p->inv.t.x, p->inv.t.y, p->inv.t.z};
-    dg_doubles(&d, t, 3);
-    const double box[6] = {p->lo.x, p->lo.y, p->lo.z, p->hi.x, p->hi.y, p->hi.z};
-    dg_doubles(&d, box, 6);
-    dg_prism(&d, &p->stock);
-    dg_word(&d, 0xffffffffffffffffULL); /* the stock apart from the cuts */
-    for (size_t c = 0; c < p->ncuts; c++)
-        dg_prism(&d, &p->cuts[c]);
+    digest d = opt_digest_start(1);
+    opt_digest_frame(&d, plane);
+    opt_digest_double(&d, tol);
+    opt_digest_part(&d, p);
     return d;
 }
 
@@ -114,7 +128,8 @@ static void cache_clear(opt_sec_cache *c)
     for (size_t b = 0; b < OPT_SEC_CACHE_BUCKETS; b++) {
         for (sec_entry *e = c->bucket[b], *nx; e; e = nx) {
             nx = e->next;
-            mg_shape_free(&e->shape);
+            for (int k = 0; k < OPT_MEMO_SHAPES; k++)
+                mg_shape_free(&e->shape[k]);
             free(e);
         }
         c->bucket[b] = NULL;
@@ -138,6 +153,51 @@ static size_t shape_verts(const mg_shape *s)
     return n;
 }
 
+const mg_shape *opt_memo_get(opt_sec_cache *c, opt_digest key)
+{
+    if (!c)
+        return NULL;
+    for (sec_entry *e = c->bucket[key.a & (OPT_SEC_CACHE_BUCKETS - 1)]; e; e = e->next)
+        if (e->k1 == key.a && e->k2 == key.b) {
+            c->hits++;
+            return e->shape;
+        }
+    c->misses++;
+    return NULL;
+}
+
+void opt_memo_put(opt_sec_cache *c, opt_digest key, const mg_shape *v)
+{
+    if (!c)
+        return;
+    size_t nv = 0;
+    for (int k = 0; k < OPT_MEMO_SHAPES; k++)
+        nv += shape_verts(&v[k]) + 1;
+    if (c->verts + nv > OPT_SEC_CACHE_VERTS) {
+        cache_clear(c);
+        if (nv > OPT_SEC_CACHE_VERTS)
+            return;
+    }
+    sec_entry *e = calloc(1, sizeof *e);
+    if (!e)
+        return; /* a memo that cannot grow only costs time */
+    for (int k = 0; k < OPT_MEMO_SHAPES; k++) {
+        mg_error err;
+        if (v[k].n && mg_shape_copy(&e->shape[k], &v[k], &err) != MG_OK) {
+            for (int q = 0; q < OPT_MEMO_SHAPES; q++)
+                mg_shape_free(&e->shape[q]);
+            free(e);
+            return;
+        }
+    }
+    e->k1 = key.a;
+    e->k2 = key.b;
+    sec_entry **slot = &c->bucket[key.a & (OPT_SEC_CACHE_BUCKETS - 1)];
+    e->next = *slot;
+    *slot = e;
+    c->verts += nv;
+}
+
 mg_status opt_section(opt_sec_cache *c, const mg_eval_part *p, const mg_frame *plane, double tol, mg_shape *out,
                       mg_error *err)
 {
@@ -145,36 +205,15 @@ mg_status opt_section(opt_sec_cache *c, const mg_eval_part *p, const mg_frame *p
         return mg_eval_part_section(p, plane, tol, out, err);
     memset(out, 0, sizeof *out);
     digest d = section_key(p, plane, tol);
-    sec_entry **slot = &c->bucket[d.a & (OPT_SEC_CACHE_BUCKETS - 1)];
-    for (sec_entry *e = *slot; e; e = e->next)
-        if (e->k1 == d.a && e->k2 == d.b) {
-            c->hits++;
-            return mg_shape_copy(out, &e->shape, err);
-        }
-    c->misses++;
+    const mg_shape *hit = opt_memo_get(c, d);
+    if (hit)
+        return mg_shape_copy(out, &hit[0], err);
     mg_status st = mg_eval_part_section(p, plane, tol, out, err);
-    if (st)
-        return st;
-    size_t nv = shape_verts(out);
-    if (c->verts + nv > OPT_SEC_CACHE_VERTS) {
-        cache_clear(c);
-        if (nv > OPT_SEC_CACHE_VERTS)
-            return MG_OK;
+    if (!st) {
+        mg_shape v[OPT_MEMO_SHAPES] = {*out};
+        opt_memo_put(c, d, v);
     }
-    sec_entry *e = calloc(1, sizeof *e);
-    if (!e)
-        return MG_OK; /* a memo that cannot grow only costs time */
-    if (mg_shape_copy(&e->shape, out, err) != MG_OK) {
-        free(e);
-        mg_error_clear(err);
-        return MG_OK;
-    }
-    e->k1 = d.a;
-    e->k2 = d.b;
-    e->next = *slot;
-    *slot = e;
-    c->verts += nv;
-    return MG_OK;
+    return st;
 }
 
 void opt_sec_cache_stats(const opt_sec_cache *c, size_t *hits, size_t *misses)
