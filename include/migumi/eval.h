@@ -33,6 +33,9 @@
 #include "migumi/geom2.h"
 #include "migumi/mxg.h"
 
+#include <stdbool.h>
+#include <stdint.h>
+
 #ifdef __cplusplus
 extern "C" {
 #endif
@@ -71,6 +74,7 @@ typedef struct mg_eval_part {
     double *radius;      /* the bit radius of each cut (0 in design mode) */
     mg_xform place, inv; /* world = place(assembled) in the state placed */
     mg_vec3 lo, hi;      /* stock bounding box, assembled frame */
+    struct mg_memo *memo; /* sections through this memo (NULL: none; mg_eval_set_memo) */
 } mg_eval_part;
 
 typedef struct mg_eval {
@@ -138,6 +142,38 @@ mg_status mg_prism_line(const mg_prism *pr, mg_vec3 q, mg_vec3 d, mg_ivals *out,
 #define MG_EVAL_FLATTEN_TOL 1e-3 /* mm */
 mg_status mg_eval_part_section(const mg_eval_part *p, const mg_frame *plane, double flatten_tol,
                                mg_shape *out, mg_error *err);
+/* The same, never through the part's memo. */
+mg_status mg_eval_part_section_direct(const mg_eval_part *p, const mg_frame *plane, double flatten_tol,
+                                      mg_shape *out, mg_error *err);
+
+/* A memo of exact results keyed by a 128-bit digest of their inputs (src/eval/memo.c):
+ * sections of the parts of the evals it is set on (mg_eval_set_memo; evals of different
+ * joints may share one, the key is the part's content, not its identity) and the
+ * caller's own (MG_MEMO_SHAPES shapes per key). A hit is a copy of the very shapes
+ * stored, so results do not change; lookups and inserts are safe from parallel threads.
+ * The memo starts again empty when its entries would hold more than max_vertices. */
+#define MG_MEMO_SHAPES 3
+typedef struct mg_memo mg_memo;
+typedef struct mg_digest {
+    uint64_t a, b;
+} mg_digest;
+mg_memo *mg_memo_new(size_t max_vertices); /* NULL: out of memory */
+void mg_memo_free(mg_memo *m);
+/* The memo of every part of e (borrowed: it must outlive e's use; NULL: none). */
+void mg_eval_set_memo(mg_eval *e, mg_memo *m);
+mg_memo *mg_eval_memo(const mg_eval *e); /* the memo of e's parts (NULL: none) */
+/* true on a hit: out gets copies (*st: the copy's status); false: out empty. */
+bool mg_memo_get(mg_memo *m, mg_digest key, mg_shape out[MG_MEMO_SHAPES], mg_status *st, mg_error *err);
+void mg_memo_put(mg_memo *m, mg_digest key, const mg_shape v[MG_MEMO_SHAPES]);
+void mg_memo_stats(const mg_memo *m, size_t *hits, size_t *misses);
+/* Digests: start with a tag (distinct per kind of result), then feed the inputs. */
+mg_digest mg_digest_start(uint64_t tag);
+void mg_digest_word(mg_digest *d, uint64_t w);
+void mg_digest_double(mg_digest *d, double x);
+void mg_digest_frame(mg_digest *d, const mg_frame *f);
+void mg_digest_shape(mg_digest *d, const mg_shape *s);
+void mg_digest_prism(mg_digest *d, const mg_prism *pr); /* nothing for an empty prism */
+void mg_digest_part(mg_digest *d, const mg_eval_part *p); /* placement, box and prisms */
 
 /* World bounding box of the placed stock, its centre, the smallest arc radius on any
  * profile boundary (INFINITY when none). */

@@ -12,6 +12,7 @@ mg_status mg_evaluate_model(const mg_joint *model, const mg_eval *design, double
     mg_mill_report mr = {0};
     mg_coupling cp = {0};
     mg_status st = mg_eval_new(model, r, MG_CUTS_AS_WRITTEN, 0, &an, err);
+    mg_eval_set_memo(an, mg_eval_memo(design)); /* the design's memo serves the model too */
     if (!st && mill)
         st = mg_millability(an, NAN, 0, &mr, err); /* each cut at its own bit (r unless it names one) */
     if (!st)

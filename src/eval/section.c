@@ -159,8 +159,8 @@ static bound2 plane_bound(const mg_eval_part *p, const mg_frame *P)
     return b;
 }
 
-mg_status mg_eval_part_section(const mg_eval_part *p, const mg_frame *plane, double flatten_tol,
-                               mg_shape *out, mg_error *err)
+mg_status mg_eval_part_section_direct(const mg_eval_part *p, const mg_frame *plane, double flatten_tol,
+                                      mg_shape *out, mg_error *err)
 {
     memset(out, 0, sizeof *out);
     if (!(flatten_tol > 0))

@@ -11,6 +11,8 @@
 #include <string.h>
 #include <time.h>
 
+#define BENCH_MEMO_VERTS ((size_t)4 << 20) /* vertices of sections the memo holds (about 100 MB) */
+
 static const char *const method_names[MG_BENCH_COUNT] = {
     "design", "mo", "odf", "dogbone", "tbone", "ours", "gradient", "gradient-no-ls", "gradient-no-lp",
     "gradient-no-locc", "gradient-no-ramp", "gradient-no-odf"};
@@ -98,6 +100,7 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
     mg_error_clear(&err);
     mg_joint *model = NULL;
     mg_status st;
+    int assembles = -1; /* known from the optimiser's own check: 0 or 1 */
     if (m == MG_BENCH_OURS || is_gradient(m)) {
         mg_opt_options o;
         mg_opt_options_default(&o);
@@ -112,6 +115,9 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
         o.refine = m == MG_BENCH_OURS && ba->refine;
         mg_opt_method how = is_gradient(m) ? gradient_setup(m, &o) : ba->init;
         st = mg_joint_optimize(j, ba->radius, how, &o, &model, &rep, &err);
+        /* the flip method checked the assembly of the very model it returns */
+        if (!st && how == MG_OPT_FLIP && !o.refine && rep.fit_checked)
+            assembles = rep.assembles;
     } else {
         static const mg_method map[] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF, MG_METHOD_DOGBONE,
                                         MG_METHOD_TBONE};
@@ -135,7 +141,10 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
         c->V = ev.violation;
         c->D = ev.deviation;
         mg_assembly_report as;
-        if (mg_assembly_check(model, NULL, &as, &err) == MG_OK) {
+        if (assembles >= 0) {
+            c->assembles = assembles != 0;
+            c->fits = c->assembles && ev.coupled;
+        } else if (mg_assembly_check(model, NULL, &as, &err) == MG_OK) {
             c->assembles = as.ok;
             c->fits = as.ok && ev.coupled;
         }
@@ -152,9 +161,14 @@ void mg_bench_joint_file(const char *path, const mg_bench_opts *ba, mg_bench_row
     mg_error_clear(&err);
     mg_joint *j = NULL;
     mg_eval *design = NULL;
+    mg_memo *memo = NULL;
     mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
     if (!st)
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err);
+    /* the methods' evaluations slice the same design (and often the same parts) at
+     * mostly the same heights: one memo of sections for all of them */
+    if (!st && (memo = mg_memo_new(BENCH_MEMO_VERTS)) != NULL)
+        mg_eval_set_memo(design, memo);
     for (int m = 0; m < MG_BENCH_COUNT; m++) {
         mg_bench_cell *c = &row->m[m];
         c->run = ba->want[m];
@@ -167,6 +181,7 @@ void mg_bench_joint_file(const char *path, const mg_bench_opts *ba, mg_bench_row
         bench_method(j, design, (mg_bench_method)m, ba, c);
     }
     mg_eval_free(design);
+    mg_memo_free(memo);
     mg_joint_free(j);
 }
 

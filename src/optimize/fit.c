@@ -108,7 +108,7 @@ static mg_status plain_and_relief(const mg_joint *src, const mg_eval *design, do
     opt_flip_state *fs = NULL;
     if (o->progress && gap_plain)
         o->progress(o->progress_user, "fit: flip", 0, 1, 0.0);
-    mg_status st = opt_flip_grow(src, r, o, &fs, err);
+    mg_status st = opt_flip_grow(src, r, o, mg_eval_memo(design), &fs, err);
     for (int relief = 0; relief < 2 && !st && !best->fits; relief++) {
         if (o->progress && gap_plain && relief)
             o->progress(o->progress_user, "fit: relief pass", 0, 1, 0.0);
@@ -235,6 +235,11 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
     *out = NULL;
     mg_eval *design = NULL;
     mg_status st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
+    /* one memo for the flip states, the design and the evaluations of every attempt */
+    mg_memo *memo = st ? NULL : mg_memo_new(FLIP_MEMO_VERTS);
+    if (!st && !memo)
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    mg_eval_set_memo(design, memo);
     attempt best = {0};
     double gap0 = INFINITY;
     if (!st)
@@ -246,7 +251,7 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
         plain.no_new_cuts = true;
         opt_flip_state *fs = NULL;
         attempt at = {0};
-        st = opt_flip_grow(j, r, &plain, &fs, err);
+        st = opt_flip_grow(j, r, &plain, mg_eval_memo(design), &fs, err);
         if (!st)
             st = run_attempt(fs, j, design, r, &plain, false, gap0, &at, err);
         opt_flip_state_free(fs);
@@ -309,6 +314,12 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
     free(bits);
     free(c);
     mg_eval_free(design);
+    if (getenv("MG_SEC_STATS")) {
+        size_t h, m;
+        mg_memo_stats(memo, &h, &m);
+        fprintf(stderr, "fit memo: %zu hits %zu misses\n", h, m);
+    }
+    mg_memo_free(memo);
     if (st) {
         attempt_free(&best);
         return st;

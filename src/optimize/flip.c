@@ -146,7 +146,7 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
  * growth rule but relief_disks below. */
 typedef struct grow_rule {
     double clear;
-    opt_sec_cache *sections; /* memo of the sections (may be NULL) */
+    mg_memo *memo; /* of the sections (set on the evals) and the layers; may be NULL */
 } grow_rule;
 
 /* The sampled heights of a cut with, at each, what only part k holds (U) and what it
@@ -180,14 +180,14 @@ static mg_status layer_eval(const mg_eval *a, const mg_eval *design, bool forbid
                             mg_shape *U, mg_error *err)
 {
     mg_shape O = {0};
-    mg_status st = opt_section(rule->sections, &a->parts[k], pl, FLIP_FLAT, K, err);
+    mg_status st = mg_eval_part_section(&a->parts[k], pl, FLIP_FLAT, K, err);
     if (!st && K->n)
         st = mg_shape_boolean_into(K, clip, MG_BOOL_INTERSECTION, err);
     for (size_t m = 0; m < a->nparts && !st && K->n; m++) {
         if (m == k)
             continue;
         mg_shape S = {0};
-        st = opt_section(rule->sections, &a->parts[m], pl, FLIP_FLAT, &S, err);
+        st = mg_eval_part_section(&a->parts[m], pl, FLIP_FLAT, &S, err);
         if (!st && S.n)
             st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
         mg_shape_free(&S);
@@ -205,7 +205,7 @@ static mg_status layer_eval(const mg_eval *a, const mg_eval *design, bool forbid
     if (!st && K->n && forbid_own) {
         /* others' material that k's design does not hold is all k may remove */
         mg_shape D = {0};
-        st = opt_section(rule->sections, &design->parts[k], pl, FLIP_FLAT, &D, err);
+        st = mg_eval_part_section(&design->parts[k], pl, FLIP_FLAT, &D, err);
         if (!st && D.n && O.n)
             st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
         mg_shape_free(&D);
@@ -217,42 +217,43 @@ static mg_status layer_eval(const mg_eval *a, const mg_eval *design, bool forbid
 }
 
 /* The digest of everything layer_eval depends on but the plane. */
-static opt_digest layer_key(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+static mg_digest layer_key(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
                             const grow_rule *rule, bool want_I)
 {
-    opt_digest d = opt_digest_start(2);
-    opt_digest_word(&d, k);
-    opt_digest_word(&d, (uint64_t)forbid_own << 1 | (uint64_t)want_I);
-    opt_digest_double(&d, rule->clear);
-    opt_digest_shape(&d, clip);
+    mg_digest d = mg_digest_start(2);
+    mg_digest_word(&d, k);
+    mg_digest_word(&d, (uint64_t)forbid_own << 1 | (uint64_t)want_I);
+    mg_digest_double(&d, rule->clear);
+    mg_digest_shape(&d, clip);
     for (size_t m = 0; m < a->nparts; m++)
-        opt_digest_part(&d, &a->parts[m]);
+        mg_digest_part(&d, &a->parts[m]);
     if (forbid_own)
-        opt_digest_part(&d, &design->parts[k]);
+        mg_digest_part(&d, &design->parts[k]);
     return d;
 }
 
 /* layer_eval through the memo (rule->sections): the same parts, clip and plane give
  * the same three shapes. */
 static mg_status layer_memo(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
-                            const grow_rule *rule, bool want_I, opt_digest base, const mg_frame *pl, mg_shape *K,
+                            const grow_rule *rule, bool want_I, mg_digest base, const mg_frame *pl, mg_shape *K,
                             mg_shape *I, mg_shape *U, mg_error *err)
 {
-    opt_digest key = base;
-    opt_digest_frame(&key, pl);
-    const mg_shape *hit = opt_memo_get(rule->sections, key);
-    if (hit) {
-        mg_status st = mg_shape_copy(K, &hit[0], err);
-        if (!st)
-            st = mg_shape_copy(I, &hit[1], err);
-        if (!st)
-            st = mg_shape_copy(U, &hit[2], err);
+    mg_digest key = base;
+    mg_digest_frame(&key, pl);
+    mg_shape v[MG_MEMO_SHAPES];
+    mg_status st;
+    if (mg_memo_get(rule->memo, key, v, &st, err)) {
+        *K = v[0];
+        *I = v[1];
+        *U = v[2];
         return st;
     }
-    mg_status st = layer_eval(a, design, forbid_own, k, clip, rule, want_I, pl, K, I, U, err);
+    st = layer_eval(a, design, forbid_own, k, clip, rule, want_I, pl, K, I, U, err);
     if (!st) {
-        const mg_shape v[OPT_MEMO_SHAPES] = {*K, *I, *U};
-        opt_memo_put(rule->sections, key, v);
+        v[0] = *K;
+        v[1] = *I;
+        v[2] = *U;
+        mg_memo_put(rule->memo, key, v);
     }
     return st;
 }
@@ -284,7 +285,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
     mg_shape hidden = pr->shape; /* part k without cut i */
     pr->shape = (mg_shape){0};
     mg_frame w = world_frame(p, &pr->frame);
-    opt_digest base = layer_key(a, design, forbid_own, k, clip, rule, ovl != NULL);
+    mg_digest base = layer_key(a, design, forbid_own, k, clip, rule, ovl != NULL);
     for (size_t s = 0; s < hl.n && !st; s++) {
         mg_frame pl = w;
         pl.origin = mg_v3_add(w.origin, mg_v3_scale(w.n, hl.h[s]));
@@ -1048,6 +1049,7 @@ struct opt_flip_state {
     mg_eval *a, *design;
     flist L;
     grow_rule rule;
+    bool own_memo;
     opt_flip_report rep;
 };
 
@@ -1062,22 +1064,25 @@ void opt_flip_state_free(opt_flip_state *s)
     mg_eval_free(s->design);
     if (getenv("MG_SEC_STATS")) {
         size_t h, m;
-        opt_sec_cache_stats(s->rule.sections, &h, &m);
+        mg_memo_stats(s->rule.memo, &h, &m);
         fprintf(stderr, "sections: %zu hits %zu misses\n", h, m);
     }
-    opt_sec_cache_free(s->rule.sections);
+    if (s->own_memo)
+        mg_memo_free(s->rule.memo);
     free(s);
 }
 
-mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, opt_flip_state **out, mg_error *err)
+mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg_memo *memo, opt_flip_state **out,
+                        mg_error *err)
 {
     *out = NULL;
     opt_flip_state *s = calloc(1, sizeof *s);
     if (!s)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     s->j = j;
-    s->rule = (grow_rule){o->clearance, opt_sec_cache_new()};
-    if (!s->rule.sections) {
+    s->own_memo = memo == NULL;
+    s->rule = (grow_rule){o->clearance, memo ? memo : mg_memo_new(FLIP_MEMO_VERTS)};
+    if (!s->rule.memo) {
         free(s);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
@@ -1085,6 +1090,8 @@ mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, op
     mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &s->a, err); /* cuts = open(f_i, r_i): MO */
     if (!st)
         st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &s->design, err);
+    mg_eval_set_memo(s->a, s->rule.memo);
+    mg_eval_set_memo(s->design, s->rule.memo);
     for (size_t k = 0; k < j->nparts && !st; k++)
         for (size_t c = 0; c < j->parts[k].ncuts && !st; c++) {
             double rc = mg_cut_radius(j, &j->parts[k].cuts[c], r);
@@ -1170,7 +1177,7 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
 {
     memset(rep, 0, sizeof *rep);
     opt_flip_state *s = NULL;
-    mg_status st = opt_flip_grow(j, r, o, &s, err);
+    mg_status st = opt_flip_grow(j, r, o, NULL, &s, err);
     if (!st && relief)
         st = opt_flip_relieve(s, o, err);
     if (!st)

@@ -5,8 +5,6 @@
 #include "migumi/analysis.h"
 #include "migumi/optimize.h"
 
-#include <stdint.h>
-
 typedef struct opt_flip_report {
     int passes;    /* Gauss-Seidel passes run */
     size_t grown;  /* cut updates that grew a cut */
@@ -29,37 +27,15 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
  * opt_flip_grow runs the passes and the new cuts on j (which must outlive the state),
  * opt_flip_relieve the relief pass on that state, opt_flip_write writes the state's
  * cuts into out (a clone of j) with the report so far; it may be called before and
- * after opt_flip_relieve. opt_flip = grow, relieve (with `relief`), write. */
+ * after opt_flip_relieve. opt_flip = grow, relieve (with `relief`), write. memo (may be
+ * NULL: the state makes its own): sections and layers through it. */
+#define FLIP_MEMO_VERTS ((size_t)4 << 20) /* vertices a memo of the stage holds (about 100 MB) */
 typedef struct opt_flip_state opt_flip_state;
-mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, opt_flip_state **out, mg_error *err);
+mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg_memo *memo, opt_flip_state **out,
+                        mg_error *err);
 mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error *err);
 mg_status opt_flip_write(const opt_flip_state *s, mg_joint *out, opt_flip_report *rep, mg_error *err);
 void opt_flip_state_free(opt_flip_state *s);
-
-/* A memo for the flip stage (flip_cache.c): results keyed by a 128-bit digest of exactly
- * the inputs they are a pure function of, so a hit is a copy of the very shapes computed
- * before. opt_section is mg_eval_part_section through the memo; opt_memo_get/put hold
- * OPT_MEMO_SHAPES shapes per key (get: NULL on a miss; the shapes stay the memo's until
- * the next put). c NULL: no memo. */
-#define OPT_MEMO_SHAPES 3
-typedef struct opt_sec_cache opt_sec_cache;
-typedef struct opt_digest {
-    uint64_t a, b;
-} opt_digest;
-opt_sec_cache *opt_sec_cache_new(void); /* NULL: out of memory */
-void opt_sec_cache_free(opt_sec_cache *c);
-mg_status opt_section(opt_sec_cache *c, const mg_eval_part *p, const mg_frame *plane, double tol, mg_shape *out,
-                      mg_error *err);
-const mg_shape *opt_memo_get(opt_sec_cache *c, opt_digest key);
-void opt_memo_put(opt_sec_cache *c, opt_digest key, const mg_shape *v);
-void opt_sec_cache_stats(const opt_sec_cache *c, size_t *hits, size_t *misses);
-opt_digest opt_digest_start(uint64_t tag);
-void opt_digest_word(opt_digest *d, uint64_t w);
-void opt_digest_double(opt_digest *d, double x);
-void opt_digest_frame(opt_digest *d, const mg_frame *f);
-void opt_digest_shape(opt_digest *d, const mg_shape *s);
-void opt_digest_prism(opt_digest *d, const mg_prism *pr);
-void opt_digest_part(opt_digest *d, const mg_eval_part *p); /* placement, box and prisms (empty ones skipped) */
 
 /* The flip-open result that fits (fit.c): plain, with the relief pass, then with the
  * smaller bits of o->bits; the best attempt with its report (rep may be NULL). */
