@@ -12,6 +12,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 const char *const help_validate =
     "usage: migumi validate FILE... [--cell H] [--step S] [--no-assembly] [--json]\n"
@@ -99,6 +100,34 @@ static void stem_of(const char *path, char *buf, size_t cap)
     char *dot = strrchr(buf, '.');
     if (dot && dot != buf)
         *dot = 0;
+}
+
+/* Joints in the order the workers take them: the largest files first (a rough cost: the
+ * longest joints must not start last and leave one core idle at the end); ties in file
+ * order. The rows keep the file order. */
+typedef struct job {
+    long idx;
+    long long size;
+} job;
+
+static int job_cmp(const void *pa, const void *pb)
+{
+    const job *a = pa, *b = pb;
+    if (a->size != b->size)
+        return a->size > b->size ? -1 : 1;
+    return (a->idx > b->idx) - (a->idx < b->idx);
+}
+
+static job *job_order(char **files, size_t n)
+{
+    job *o = calloc(n ? n : 1, sizeof *o);
+    for (size_t i = 0; o && i < n; i++) {
+        struct stat sb;
+        o[i] = (job){(long)i, stat(files[i], &sb) == 0 ? (long long)sb.st_size : 0};
+    }
+    if (o)
+        qsort(o, n, sizeof *o, job_cmp);
+    return o;
 }
 
 static bool is_dir(const char *path)
@@ -785,14 +814,18 @@ int cmd_bench(int argc, char **argv)
         return EXIT_BADINPUT;
     }
     mg_bench_row *rows = calloc(n, sizeof *rows);
-    if (!rows) {
+    job *order = job_order(files, n);
+    if (!rows || !order) {
+        free(rows);
+        free(order);
         mg_free_joint_files(files, n);
         return EXIT_FAIL;
     }
     double t0 = omp_get_wtime();
     long nl = (long)n;
 #pragma omp parallel for schedule(dynamic, 1) num_threads(jobs)
-    for (long i = 0; i < nl; i++) {
+    for (long q = 0; q < nl; q++) {
+        long i = order[q].idx;
         mg_bench_joint_file(files[i], &ba, &rows[i]);
         if (!quiet) {
             double secs = 0;
@@ -812,6 +845,7 @@ int cmd_bench(int argc, char **argv)
         printf("\nwall clock %.2f s with --jobs %d\n", wall, jobs);
     }
     free(rows);
+    free(order);
     mg_free_joint_files(files, n);
     return EXIT_OK_;
 }
