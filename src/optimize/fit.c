@@ -314,11 +314,6 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
     free(bits);
     free(c);
     mg_eval_free(design);
-    if (getenv("MG_SEC_STATS")) {
-        size_t h, m;
-        mg_memo_stats(memo, &h, &m);
-        fprintf(stderr, "fit memo: %zu hits %zu misses\n", h, m);
-    }
     mg_memo_free(memo);
     if (st) {
         attempt_free(&best);

@@ -1062,11 +1062,6 @@ void opt_flip_state_free(opt_flip_state *s)
     free(s->L.c);
     mg_eval_free(s->a);
     mg_eval_free(s->design);
-    if (getenv("MG_SEC_STATS")) {
-        size_t h, m;
-        mg_memo_stats(s->rule.memo, &h, &m);
-        fprintf(stderr, "sections: %zu hits %zu misses\n", h, m);
-    }
     if (s->own_memo)
         mg_memo_free(s->rule.memo);
     free(s);
