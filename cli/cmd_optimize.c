@@ -96,6 +96,8 @@ static void on_progress(void *user, const char *stage, int iter, int total, doub
     fflush(stderr);
 }
 
+#define SUMMARY_MEMO_VERTS ((size_t)4 << 20) /* vertices of sections the summary's memo holds */
+
 /* design / MO / ODF / optimised, side by side (stdout). */
 static int print_summary(const mg_joint *j, const mg_joint *opt, double r, double clearance, bool fits)
 {
@@ -104,6 +106,10 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r, doubl
     mg_eval *design = NULL;
     if (mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err) != MG_OK)
         return cli_report(&err);
+    /* the four evaluations slice the same design at mostly the same heights (exact: a
+     * memo hit is the very section computed before; none without memory) */
+    mg_memo *memo = mg_memo_new(SUMMARY_MEMO_VERTS);
+    mg_eval_set_memo(design, memo);
     static const char *const names[4] = {"design", "mo", "odf", "optimised"};
     static const mg_method meth[3] = {MG_METHOD_DESIGN, MG_METHOD_MO, MG_METHOD_ODF};
     printf("%-10s %12s %12s %12s %12s  %-8s %-7s\n", "method", "overlap", "gap", "V", "D", "millable", "coupled");
@@ -138,6 +144,7 @@ static int print_summary(const mg_joint *j, const mg_joint *opt, double r, doubl
         printf("(fit C: the requested clearance of %g mm: no overlap, assembles; its gap is not a violation)\n",
                clearance);
     mg_eval_free(design);
+    mg_memo_free(memo);
     return rc;
 }
 
