@@ -146,6 +146,7 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
  * growth rule but relief_disks below. */
 typedef struct grow_rule {
     double clear;
+    mg_memo *memo; /* of the sections (set on the evals) and the layers; may be NULL */
 } grow_rule;
 
 /* The sampled heights of a cut with, at each, what only part k holds (U) and what it
@@ -171,13 +172,98 @@ static void layers_free(layers *l)
     memset(l, 0, sizeof *l);
 }
 
+/* One height of an unsafe region: in the plane pl, K = part k's section clipped to
+ * `clip`, I = K n (the others' sections) when want_I, U = what only part k holds (see
+ * unsafe_region). */
+static mg_status layer_eval(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+                            const grow_rule *rule, bool want_I, const mg_frame *pl, mg_shape *K, mg_shape *I,
+                            mg_shape *U, mg_error *err)
+{
+    mg_shape O = {0};
+    mg_status st = mg_eval_part_section(&a->parts[k], pl, FLIP_FLAT, K, err);
+    if (!st && K->n)
+        st = mg_shape_boolean_into(K, clip, MG_BOOL_INTERSECTION, err);
+    for (size_t m = 0; m < a->nparts && !st && K->n; m++) {
+        if (m == k)
+            continue;
+        mg_shape S = {0};
+        st = mg_eval_part_section(&a->parts[m], pl, FLIP_FLAT, &S, err);
+        if (!st && S.n)
+            st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
+        mg_shape_free(&S);
+    }
+    if (!st && K->n && O.n && want_I)
+        st = mg_shape_boolean(K, &O, MG_BOOL_INTERSECTION, I, err);
+    if (!st && K->n && O.n && rule->clear > 0.0 && !forbid_own) {
+        /* a fit allowance: part k may also remove what lies within `clear` of the
+         * others' material */
+        mg_shape Od = {0};
+        st = mg_shape_dilate(&O, rule->clear, &Od, err);
+        mg_shape_free(&O);
+        O = Od;
+    }
+    if (!st && K->n && forbid_own) {
+        /* others' material that k's design does not hold is all k may remove */
+        mg_shape D = {0};
+        st = mg_eval_part_section(&design->parts[k], pl, FLIP_FLAT, &D, err);
+        if (!st && D.n && O.n)
+            st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
+        mg_shape_free(&D);
+    }
+    if (!st && K->n)
+        st = mg_shape_boolean(K, &O, MG_BOOL_DIFFERENCE, U, err);
+    mg_shape_free(&O);
+    return st;
+}
+
+/* The digest of everything layer_eval depends on but the plane. */
+static mg_digest layer_key(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+                            const grow_rule *rule, bool want_I)
+{
+    mg_digest d = mg_digest_start(2);
+    mg_digest_word(&d, k);
+    mg_digest_word(&d, (uint64_t)forbid_own << 1 | (uint64_t)want_I);
+    mg_digest_double(&d, rule->clear);
+    mg_digest_shape(&d, clip);
+    for (size_t m = 0; m < a->nparts; m++)
+        mg_digest_part(&d, &a->parts[m]);
+    if (forbid_own)
+        mg_digest_part(&d, &design->parts[k]);
+    return d;
+}
+
+/* layer_eval through the memo (rule->sections): the same parts, clip and plane give
+ * the same three shapes. */
+static mg_status layer_memo(const mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, const mg_shape *clip,
+                            const grow_rule *rule, bool want_I, mg_digest base, const mg_frame *pl, mg_shape *K,
+                            mg_shape *I, mg_shape *U, mg_error *err)
+{
+    mg_digest key = base;
+    mg_digest_frame(&key, pl);
+    mg_shape v[MG_MEMO_SHAPES];
+    mg_status st;
+    if (mg_memo_get(rule->memo, key, v, &st, err)) {
+        *K = v[0];
+        *I = v[1];
+        *U = v[2];
+        return st;
+    }
+    st = layer_eval(a, design, forbid_own, k, clip, rule, want_I, pl, K, I, U, err);
+    if (!st) {
+        v[0] = *K;
+        v[1] = *I;
+        v[2] = *U;
+        mg_memo_put(rule->memo, key, v);
+    }
+    return st;
+}
+
 /* Unsafe region of cut ci of part k (cut frame coordinates), clipped to the box `clip`.
  * `design` (may be NULL): also forbid part k's design material. */
 static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_own, size_t k, size_t ci,
                                const mg_shape *clip, const grow_rule *rule, mg_shape *out, mg_shape *foot,
                                mg_shape *ovl, layers *lay, mg_error *err)
 {
-    double clear = rule->clear;
     memset(out, 0, sizeof *out);
     if (foot)
         memset(foot, 0, sizeof *foot);
@@ -199,63 +285,28 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
     mg_shape hidden = pr->shape; /* part k without cut i */
     pr->shape = (mg_shape){0};
     mg_frame w = world_frame(p, &pr->frame);
+    mg_digest base = layer_key(a, design, forbid_own, k, clip, rule, ovl != NULL);
     for (size_t s = 0; s < hl.n && !st; s++) {
         mg_frame pl = w;
         pl.origin = mg_v3_add(w.origin, mg_v3_scale(w.n, hl.h[s]));
-        mg_shape K = {0}, O = {0}, U = {0};
-        st = mg_eval_part_section(&a->parts[k], &pl, FLIP_FLAT, &K, err);
-        if (!st && K.n)
-            st = mg_shape_boolean_into(&K, clip, MG_BOOL_INTERSECTION, err);
+        mg_shape K = {0}, I = {0}, U = {0};
+        st = layer_memo(a, design, forbid_own, k, clip, rule, ovl != NULL, base, &pl, &K, &I, &U, err);
         if (!st && K.n && foot)
             st = mg_shape_boolean_into(foot, &K, MG_BOOL_UNION, err);
-        for (size_t m = 0; m < a->nparts && !st && K.n; m++) {
-            if (m == k)
-                continue;
-            mg_shape S = {0};
-            st = mg_eval_part_section(&a->parts[m], &pl, FLIP_FLAT, &S, err);
-            if (!st && S.n)
-                st = mg_shape_boolean_into(&O, &S, MG_BOOL_UNION, err);
-            mg_shape_free(&S);
-        }
-        if (!st && K.n && O.n && ovl) {
-            mg_shape I = {0};
-            st = mg_shape_boolean(&K, &O, MG_BOOL_INTERSECTION, &I, err);
-            if (!st && I.n)
-                st = mg_shape_boolean_into(ovl, &I, MG_BOOL_UNION, err);
-            if (!st && I.n && lay && lay->v) {
-                lay->v[lay->n].I = I;
-                I = (mg_shape){0};
-            }
-            mg_shape_free(&I);
-        }
-        if (!st && K.n && O.n && clear > 0.0 && !forbid_own) {
-            /* a fit allowance: part k may also remove what lies within `clear` of the
-             * others' material */
-            mg_shape Od = {0};
-            st = mg_shape_dilate(&O, clear, &Od, err);
-            mg_shape_free(&O);
-            O = Od;
-        }
-        if (!st && K.n && forbid_own) {
-            /* others' material that k's design does not hold is all k may remove */
-            mg_shape D = {0};
-            st = mg_eval_part_section(&design->parts[k], &pl, FLIP_FLAT, &D, err);
-            if (!st && D.n && O.n)
-                st = mg_shape_boolean_into(&O, &D, MG_BOOL_DIFFERENCE, err);
-            mg_shape_free(&D);
-        }
-        if (!st && K.n)
-            st = mg_shape_boolean(&K, &O, MG_BOOL_DIFFERENCE, &U, err);
+        if (!st && I.n && ovl)
+            st = mg_shape_boolean_into(ovl, &I, MG_BOOL_UNION, err);
         if (!st && lay && lay->v) {
             layer *ly = &lay->v[lay->n++];
             ly->h = hl.h[s];
+            ly->I = I;
+            I = (mg_shape){0};
             if (U.n)
                 st = mg_shape_copy(&ly->U, &U, err);
         }
         if (!st && U.n)
             st = mg_shape_boolean_into(out, &U, MG_BOOL_UNION, err);
         mg_shape_free(&K);
-        mg_shape_free(&O);
+        mg_shape_free(&I);
         mg_shape_free(&U);
     }
     pr->shape = hidden;
@@ -757,7 +808,8 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
             }
             if (!st && !kept) {
                 /* only for overlap: a clearance alone never adds a setup */
-                grow_rule r0 = {0.0};
+                grow_rule r0 = *rule;
+                r0.clear = 0.0;
                 mg_bbox2 rb = mg_shape_bbox(&R);
                 st = other_dirs(a, design, L, i, &src, &wi, depth, &rb, rarea, m, &r0, o, rep, err);
             }
@@ -989,66 +1041,119 @@ static mg_status append_new_cut(const mg_joint *j, const mg_eval *a, mg_joint *o
     return mg_part_add_cut(p, &pr->frame, -pr->zlo, radius, name, prof, err);
 }
 
-mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
-                   mg_error *err)
+/* The stage's working state between its steps (flip.h): the joint being grown and the
+ * cuts it works on, so that the relief pass continues the plain result instead of
+ * growing it again from MO. */
+struct opt_flip_state {
+    const mg_joint *j;
+    mg_eval *a, *design;
+    flist L;
+    grow_rule rule;
+    bool own_memo;
+    opt_flip_report rep;
+};
+
+void opt_flip_state_free(opt_flip_state *s)
 {
-    bool allow_new = !o->no_new_cuts;
-    memset(rep, 0, sizeof *rep);
-    mg_eval *a = NULL, *design = NULL;
-    flist L = {0};
-    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &a, err); /* cuts = open(f_i, r_i): MO */
+    if (!s)
+        return;
+    for (size_t i = 0; i < s->L.n; i++)
+        mg_shape_free(&s->L.c[i].W);
+    free(s->L.c);
+    mg_eval_free(s->a);
+    mg_eval_free(s->design);
+    if (s->own_memo)
+        mg_memo_free(s->rule.memo);
+    free(s);
+}
+
+mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg_memo *memo, opt_flip_state **out,
+                        mg_error *err)
+{
+    *out = NULL;
+    opt_flip_state *s = calloc(1, sizeof *s);
+    if (!s)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    s->j = j;
+    s->own_memo = memo == NULL;
+    s->rule = (grow_rule){o->clearance, memo ? memo : mg_memo_new(FLIP_MEMO_VERTS)};
+    if (!s->rule.memo) {
+        free(s);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    flist *L = &s->L;
+    mg_status st = mg_eval_new(j, r, MG_CUTS_OPENED, 0.0, &s->a, err); /* cuts = open(f_i, r_i): MO */
     if (!st)
-        st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &design, err);
+        st = mg_eval_new(j, 0.0, MG_CUTS_DESIGN, 0.0, &s->design, err);
+    mg_eval_set_memo(s->a, s->rule.memo);
+    mg_eval_set_memo(s->design, s->rule.memo);
     for (size_t k = 0; k < j->nparts && !st; k++)
         for (size_t c = 0; c < j->parts[k].ncuts && !st; c++) {
             double rc = mg_cut_radius(j, &j->parts[k].cuts[c], r);
-            const mg_shape *f = &design->parts[k].cuts[c].shape;
+            const mg_shape *f = &s->design->parts[k].cuts[c].shape;
             if (!(rc > 0.0) || f->n == 0)
                 continue;
-            st = fpush(&L, err);
+            st = fpush(L, err);
             if (st)
                 break;
-            fcut *fc = &L.c[L.n - 1];
+            fcut *fc = &L->c[L->n - 1];
             fc->part = k;
             fc->idx = c;
             fc->r = rc;
             st = mg_shape_dilate(f, 2.0 * rc, &fc->W, err);
         }
-    size_t norig = L.n;
-    grow_rule rule = {o->clearance};
+    size_t norig = L->n;
     if (!st)
-        st = run_passes(a, design, &L, FLIP_PASSES, true, &rule, o, rep, err);
-    if (!st && allow_new) {
-        st = new_cuts(a, design, &L, norig, &rule, o, rep, err);
-        if (!st && L.n > norig)
-            st = run_passes(a, design, &L, 2, false, &rule, o, rep, err);
+        st = run_passes(s->a, s->design, L, FLIP_PASSES, true, &s->rule, o, &s->rep, err);
+    if (!st && !o->no_new_cuts) {
+        st = new_cuts(s->a, s->design, L, norig, &s->rule, o, &s->rep, err);
+        if (!st && L->n > norig)
+            st = run_passes(s->a, s->design, L, 2, false, &s->rule, o, &s->rep, err);
     }
-    if (!st && relief) {
-        /* the overlap that no zero-gap growth removes: disks on each cut (a little gap
-         * for no overlap), then the zero-gap rule again */
-        double budget = RELIEF_BUDGET;
-        for (size_t i = 0, n = L.n; i < n && !st; i++) {
-            bool grew = false;
-            st = relief_disks(a, design, &L, i, &rule, &budget, &grew, err);
-            rep->relieved += grew;
-        }
-        if (!st)
-            st = run_passes(a, design, &L, 1, false, &rule, o, rep, err);
+    if (st) {
+        opt_flip_state_free(s);
+        return st;
     }
+    *out = s;
+    return MG_OK;
+}
+
+mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error *err)
+{
+    /* the overlap that no zero-gap growth removes: disks on each cut (a little gap for
+     * no overlap), then the zero-gap rule again */
+    double budget = RELIEF_BUDGET;
+    mg_status st = MG_OK;
+    for (size_t i = 0, n = s->L.n; i < n && !st; i++) {
+        bool grew = false;
+        st = relief_disks(s->a, s->design, &s->L, i, &s->rule, &budget, &grew, err);
+        s->rep.relieved += grew;
+    }
+    if (!st)
+        st = run_passes(s->a, s->design, &s->L, 1, false, &s->rule, o, &s->rep, err);
+    return st;
+}
+
+mg_status opt_flip_write(const opt_flip_state *s, mg_joint *out, opt_flip_report *rep, mg_error *err)
+{
+    const flist *L = &s->L;
+    const mg_eval *a = s->a;
+    *rep = s->rep;
     /* write every cut back as dilate(erode(C), r) (or open(profile, r) when nothing is
      * millable: it removes nothing), then the new cuts */
-    for (size_t i = 0; i < L.n && !st; i++) {
-        const fcut *c = &L.c[i];
+    mg_status st = MG_OK;
+    for (size_t i = 0; i < L->n && !st; i++) {
+        const fcut *c = &L->c[i];
         mg_csg *prof = NULL;
         st = final_profile(&a->parts[c->part].cuts[c->idx].shape, c->r, &prof, err);
         if (st)
             break;
         if (c->isnew) {
-            const fcut *root = &L.c[c->from]; /* a relief disk's source may be a new cut */
+            const fcut *root = &L->c[c->from]; /* a relief disk's source may be a new cut */
             while (root->isnew)
-                root = &L.c[root->from];
+                root = &L->c[root->from];
             if (prof)
-                st = append_new_cut(j, a, out, c, root, prof, err);
+                st = append_new_cut(s->j, a, out, c, root, prof, err);
             continue;
         }
         mg_cut *cut = &out->parts[c->part].cuts[c->idx];
@@ -1059,10 +1164,19 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
             st = mg_cut_wrap_open(cut, c->r, err);
         }
     }
-    for (size_t i = 0; i < L.n; i++)
-        mg_shape_free(&L.c[i].W);
-    free(L.c);
-    mg_eval_free(a);
-    mg_eval_free(design);
+    return st;
+}
+
+mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool relief, mg_joint *out, opt_flip_report *rep,
+                   mg_error *err)
+{
+    memset(rep, 0, sizeof *rep);
+    opt_flip_state *s = NULL;
+    mg_status st = opt_flip_grow(j, r, o, NULL, &s, err);
+    if (!st && relief)
+        st = opt_flip_relieve(s, o, err);
+    if (!st)
+        st = opt_flip_write(s, out, rep, err);
+    opt_flip_state_free(s);
     return st;
 }
