@@ -51,11 +51,13 @@ typedef struct vox_ctx {
  * intervals per line value, bit for bit those of a per-line query; other prisms are
  * queried per line. */
 typedef struct an_grid an_grid;
+typedef struct an_line_memo an_line_memo;
 typedef struct an_grid_scratch {
     mg_ivals *q;            /* per prism: the line's intervals of a queried prism */
     size_t nq;
-    const mg_ivals **list;  /* per prism: the line's intervals (table or q) */
+    const mg_ivals **list;  /* per prism: the line's intervals (table, memo or q) */
     mg_ivals c;
+    an_line_memo *lm;       /* lists of planar prisms by their 2D line (NULL: none) */
 } an_grid_scratch;
 mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out, mg_error *err);
 void an_grid_free(an_grid *g);

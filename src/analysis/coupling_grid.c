@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { GP_SIDE, GP_QUERY };
+enum { GP_SIDE, GP_QUERY, GP_PLANAR };
 
 typedef struct gprism {
     const mg_eval_part *pt;
@@ -27,6 +27,7 @@ typedef struct gprism {
     uint32_t *id;       /* side: list (in the pool) per value along w; 0 = empty */
     unsigned char *in;  /* side: the line lies in the depth range, per value along the other axis */
     bool axial;         /* query: along the lines with an exact map (one constant interval or none) */
+    mg_vec3 dl;         /* planar: the line direction in the part frame (the same for every line) */
 } gprism;
 
 struct an_grid {
@@ -146,11 +147,27 @@ static mg_status side_tables(an_grid *g, gprism *gp, long stride, mg_ivals *tmp,
     return MG_OK;
 }
 
+/* A prism whose profile plane holds the lines' direction exactly (no rounding in dZ) and
+ * that is not along them: planar (see an_line_memo). */
+static bool planar(gprism *gp, int L)
+{
+    gp->dl = mg_xform_rotate(&gp->pt->inv, axis_vec(L));
+    const mg_frame *f = &gp->pr->frame;
+    double len = mg_v3_len(gp->dl);
+    mg_vec2 d2 = {mg_v3_dot(gp->dl, f->u), mg_v3_dot(gp->dl, f->v)};
+    return mg_v3_dot(gp->dl, f->n) == 0.0 && len > 0 && mg_v2_len(d2) > 1e-6 * len;
+}
+
 static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
 {
     gp->kind = GP_QUERY;
-    if (!gp->pr->index || !exact_map(gp->pt, gp->pr))
+    if (!gp->pr->index)
         return MG_OK;
+    if (!exact_map(gp->pt, gp->pr)) {
+        if (planar(gp, g->L))
+            gp->kind = GP_PLANAR;
+        return MG_OK;
+    }
     int lL = local_of(gp->pt, gp->pr, g->L), lI = local_of(gp->pt, gp->pr, g->ax[0]);
     if (lL == 2) {
         gp->axial = true;
@@ -246,12 +263,109 @@ mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out
 
 size_t an_grid_nprism(const an_grid *g) { return g->nprism; }
 
+/* ---- planar prisms: lists by the exact 2D line
+ *
+ * For a line whose direction lies in a prism's profile plane with dZ exactly 0,
+ * mg_prism_line (src/eval/eval.c, prism_geo) decides the depth range for the whole line
+ * from Z0, and the intervals are otherwise a function of the 2D line (p2, d2) alone (the
+ * slab is [-inf, inf]). d2 is the same on every line of the grid, so lines whose p2 has
+ * the same bits get the same list: each thread keeps the lists it computed, keyed by the
+ * prism and p2's bits, and the per-line work is Z0, p2 and a lookup. Oblique cuts (the
+ * 45 degree joints) with lines along the stock's long axis are of this kind: many lines
+ * share p2 (the lattice steps along the diagonal), and a full memo only costs queries. */
+#define LM_ENTRIES ((size_t)1 << 17)  /* lists per thread */
+#define LM_CHUNK ((size_t)1 << 16)    /* doubles per data chunk */
+#define LM_CHUNKS 64                  /* data chunks per thread, at most (32 MiB) */
+
+typedef struct lm_slot {
+    uint64_t x, y;
+    uint32_t prism, entry; /* entry + 1; 0: free */
+} lm_slot;
+
+struct an_line_memo {
+    lm_slot *slot;         /* 2 LM_ENTRIES */
+    mg_ivals *ent;         /* LM_ENTRIES views into the chunks (never moved) */
+    size_t n;
+    double *chunk[LM_CHUNKS];
+    size_t nchunk, used;   /* doubles used in the last chunk */
+};
+
+static void line_memo_free(an_line_memo *m)
+{
+    if (!m)
+        return;
+    for (size_t c = 0; c < m->nchunk; c++)
+        free(m->chunk[c]);
+    free(m->slot);
+    free(m->ent);
+    free(m);
+}
+
+static an_line_memo *line_memo_new(void)
+{
+    an_line_memo *m = calloc(1, sizeof *m);
+    if (!m)
+        return NULL;
+    m->slot = calloc(2 * LM_ENTRIES, sizeof *m->slot);
+    m->ent = calloc(LM_ENTRIES, sizeof *m->ent);
+    if (!m->slot || !m->ent) {
+        line_memo_free(m);
+        return NULL;
+    }
+    return m;
+}
+
+static uint64_t bits_of(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+/* The slot of (prism, x, y): its entry's or the free one where it goes. */
+static lm_slot *line_memo_slot(an_line_memo *m, uint32_t prism, uint64_t x, uint64_t y)
+{
+    uint64_t h = (x ^ ((uint64_t)prism << 40)) * 0x9e3779b97f4a7c15ULL;
+    h = (h ^ (h >> 29) ^ y) * 0xff51afd7ed558ccdULL;
+    h ^= h >> 32;
+    size_t mask = 2 * LM_ENTRIES - 1;
+    for (size_t s = (size_t)h & mask;; s = (s + 1) & mask) {
+        lm_slot *e = &m->slot[s];
+        if (e->entry == 0 || (e->x == x && e->y == y && e->prism == prism))
+            return e;
+    }
+}
+
+/* Keep a copy of iv under slot e; false when the memo is full. */
+static bool line_memo_put(an_line_memo *m, lm_slot *e, uint32_t prism, uint64_t x, uint64_t y, const mg_ivals *iv)
+{
+    size_t need = 2 * iv->n;
+    if (m->n == LM_ENTRIES || need > LM_CHUNK)
+        return false;
+    if (need > 0 && (m->nchunk == 0 || m->used + need > LM_CHUNK)) {
+        if (m->nchunk == LM_CHUNKS || !(m->chunk[m->nchunk] = malloc(LM_CHUNK * sizeof(double))))
+            return false;
+        m->nchunk++;
+        m->used = 0;
+    }
+    double *t = need ? m->chunk[m->nchunk - 1] + m->used : NULL;
+    if (need)
+        memcpy(t, iv->t, need * sizeof *t);
+    m->used += need;
+    m->ent[m->n] = (mg_ivals){t, iv->n, iv->n};
+    *e = (lm_slot){x, y, prism, (uint32_t)++m->n};
+    return true;
+}
+
 mg_status an_grid_scratch_init(const an_grid *g, an_grid_scratch *s, mg_error *err)
 {
     memset(s, 0, sizeof *s);
     s->q = calloc(g->nprism ? g->nprism : 1, sizeof *s->q);
     s->list = calloc(g->nprism ? g->nprism : 1, sizeof *s->list);
-    if (!s->q || !s->list) {
+    bool planars = false;
+    for (size_t i = 0; i < g->nprism; i++)
+        planars = planars || g->p[i].kind == GP_PLANAR;
+    if (!s->q || !s->list || (planars && !(s->lm = line_memo_new()))) {
         an_grid_scratch_free(s);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
     }
@@ -266,6 +380,7 @@ void an_grid_scratch_free(an_grid_scratch *s)
     free(s->q);
     free(s->list);
     mg_ivals_free(&s->c);
+    line_memo_free(s->lm);
     memset(s, 0, sizeof *s);
 }
 
@@ -298,6 +413,39 @@ static void prism_range(const mg_prism *pr, mg_vec3 q, mg_vec3 dl, double *lo, d
     *hi = b + m;
 }
 
+/* A planar prism's list on the line: Z0 and p2 as prism_geo computes them (the same
+ * operations on the same point), then the memo; a list not in it is queried (and kept
+ * when there is room). Ids: the memo entry + 1 (equal ids, equal lists). */
+static mg_status planar_list(const an_grid *g, size_t i, mg_vec3 p, an_grid_scratch *s, uint32_t *key,
+                             bool *keyed, mg_error *err)
+{
+    const gprism *gp = &g->p[i];
+    const mg_prism *pr = gp->pr;
+    mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), r = mg_v3_sub(q, pr->frame.origin);
+    double Z0 = mg_v3_dot(r, pr->frame.n);
+    key[i] = 0;
+    s->list[i] = &g->pool[0];
+    if (Z0 < pr->zlo || Z0 > pr->zhi)
+        return MG_OK;
+    uint64_t x = bits_of(mg_v3_dot(r, pr->frame.u)), y = bits_of(mg_v3_dot(r, pr->frame.v));
+    lm_slot *e = line_memo_slot(s->lm, (uint32_t)i, x, y);
+    if (e->entry == 0) {
+        mg_status st = mg_prism_line(pr, q, gp->dl, &s->q[i], err);
+        if (st)
+            return st;
+        if (!line_memo_put(s->lm, e, (uint32_t)i, x, y, &s->q[i])) {
+            s->list[i] = &s->q[i];
+            key[i] = s->q[i].n > 0;
+            if (s->q[i].n > 0)
+                *keyed = false;
+            return MG_OK;
+        }
+    }
+    s->list[i] = &s->lm->ent[e->entry - 1];
+    key[i] = s->list[i]->n > 0 ? e->entry : 0;
+    return MG_OK;
+}
+
 /* One prism's list on the line into s->list[i] and its id into key[i]. */
 static mg_status prism_list(const an_grid *g, size_t i, mg_vec3 p, const long f[2], an_grid_scratch *s,
                             uint32_t *key, bool *keyed, mg_error *err)
@@ -309,6 +457,8 @@ static mg_status prism_list(const an_grid *g, size_t i, mg_vec3 p, const long f[
         s->list[i] = &g->pool[id];
         return MG_OK;
     }
+    if (gp->kind == GP_PLANAR)
+        return planar_list(g, i, p, s, key, keyed, err);
     mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
     mg_status st = mg_prism_line(gp->pr, q, dl, &s->q[i], err);
     if (st)
