@@ -27,7 +27,9 @@ typedef struct gprism {
     uint32_t *id;       /* side: list (in the pool) per value along w; 0 = empty */
     unsigned char *in;  /* side: the line lies in the depth range, per value along the other axis */
     bool axial;         /* query: along the lines with an exact map (one constant interval or none) */
-    mg_vec3 dl;         /* planar: the line direction in the part frame (the same for every line) */
+    mg_vec3 dl;         /* the line direction in the part frame (the same for every line) */
+    double lc[3][3];    /* not side: the line's origin in the prism's frame, lc[0] cI + lc[1] cJ + lc[2] */
+    double dd[3];       /* not side: the line's direction in the prism's frame */
 } gprism;
 
 struct an_grid {
@@ -149,22 +151,40 @@ static mg_status side_tables(an_grid *g, gprism *gp, long stride, mg_ivals *tmp,
 
 /* A prism whose profile plane holds the lines' direction exactly (no rounding in dZ) and
  * that is not along them: planar (see an_line_memo). */
-static bool planar(gprism *gp, int L)
+static bool planar(const gprism *gp)
 {
-    gp->dl = mg_xform_rotate(&gp->pt->inv, axis_vec(L));
     const mg_frame *f = &gp->pr->frame;
     double len = mg_v3_len(gp->dl);
     mg_vec2 d2 = {mg_v3_dot(gp->dl, f->u), mg_v3_dot(gp->dl, f->v)};
     return mg_v3_dot(gp->dl, f->n) == 0.0 && len > 0 && mg_v2_len(d2) > 1e-6 * len;
 }
 
+/* The map from a line's coordinates (cI, cJ) to its origin and direction in the prism's
+ * frame, for the culling of cuts (prism_range). */
+static void line_map(const an_grid *g, gprism *gp)
+{
+    const mg_frame *f = &gp->pr->frame;
+    const mg_vec3 ax[3] = {f->u, f->v, f->n};
+    mg_vec3 o = mg_v3_sub(mg_xform_apply(&gp->pt->inv, (mg_vec3){0, 0, 0}), f->origin);
+    mg_vec3 eI = mg_xform_rotate(&gp->pt->inv, axis_vec(g->ax[0]));
+    mg_vec3 eJ = mg_xform_rotate(&gp->pt->inv, axis_vec(g->ax[1]));
+    mg_vec3 dl = gp->dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
+    for (int k = 0; k < 3; k++) {
+        gp->lc[0][k] = mg_v3_dot(eI, ax[k]);
+        gp->lc[1][k] = mg_v3_dot(eJ, ax[k]);
+        gp->lc[2][k] = mg_v3_dot(o, ax[k]);
+        gp->dd[k] = mg_v3_dot(dl, ax[k]);
+    }
+}
+
 static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
 {
+    line_map(g, gp);
     gp->kind = GP_QUERY;
     if (!gp->pr->index)
         return MG_OK;
     if (!exact_map(gp->pt, gp->pr)) {
-        if (planar(gp, g->L))
+        if (planar(gp))
             gp->kind = GP_PLANAR;
         return MG_OK;
     }
@@ -384,30 +404,35 @@ void an_grid_scratch_free(an_grid_scratch *s)
     memset(s, 0, sizeof *s);
 }
 
-/* A range of t that holds every interval of the line q + t dl (|dl| = 1) in the prism
- * (part frame): its depth range and its profile's box. The queries' own clipping uses
- * the box widened by 2e-9 times the shape's scale; the margin here, 1e-6 (1 + scale) mm,
- * holds that and the round-off of this computation many times over (slabs the line
- * crosses at less than 1e-3 are not used: no bound from them). */
-static void prism_range(const mg_prism *pr, mg_vec3 q, mg_vec3 dl, double *lo, double *hi)
+static double dmax(double a, double b) { return a > b ? a : b; }
+static double dmin(double a, double b) { return a < b ? a : b; }
+
+/* A range of t that holds every interval of line (cI, cJ) in the prism: its depth range
+ * and its profile's box. The queries' own clipping uses the box widened by 2e-9 times
+ * the shape's scale; the margin here, 1e-6 (1 + scale) mm, holds that and the round-off
+ * of this computation many times over (slabs the line crosses at less than 1e-3 are not
+ * used: no bound from them). Only a cull: a cut whose range misses the stock's span
+ * changes no interval of its part. */
+static void prism_range(const gprism *gp, double cI, double cJ, double *lo, double *hi)
 {
-    mg_vec3 l = mg_frame_to_local(&pr->frame, q);
-    double o[3] = {l.x, l.y, l.z};
-    double dd[3] = {mg_v3_dot(dl, pr->frame.u), mg_v3_dot(dl, pr->frame.v), mg_v3_dot(dl, pr->frame.n)};
-    double S = fmax(fmax(fabs(pr->bbox.minx), fabs(pr->bbox.maxx)), fmax(fabs(pr->bbox.miny), fabs(pr->bbox.maxy)));
-    S = fmax(S, fmax(fmax(fabs(o[0]), fabs(o[1])), fabs(o[2])));
+    const mg_prism *pr = gp->pr;
+    double o[3];
+    for (int k = 0; k < 3; k++)
+        o[k] = gp->lc[0][k] * cI + gp->lc[1][k] * cJ + gp->lc[2][k];
+    double S = dmax(dmax(fabs(pr->bbox.minx), fabs(pr->bbox.maxx)), dmax(fabs(pr->bbox.miny), fabs(pr->bbox.maxy)));
+    S = dmax(S, dmax(dmax(fabs(o[0]), fabs(o[1])), fabs(o[2])));
     if (isfinite(pr->zlo))
-        S = fmax(S, fabs(pr->zlo));
+        S = dmax(S, fabs(pr->zlo));
     const double m = 1e-6 * (1 + S);
     double c0[3] = {pr->bbox.minx - m, pr->bbox.miny - m, pr->zlo - m};
     double c1[3] = {pr->bbox.maxx + m, pr->bbox.maxy + m, pr->zhi + m};
     double a = -INFINITY, b = INFINITY;
     for (int k = 0; k < 3; k++) {
-        if (fabs(dd[k]) < 1e-3)
+        if (fabs(gp->dd[k]) < 1e-3)
             continue;
-        double u = (c0[k] - o[k]) / dd[k], w = (c1[k] - o[k]) / dd[k];
-        a = fmax(a, fmin(u, w));
-        b = fmin(b, fmax(u, w));
+        double u = (c0[k] - o[k]) / gp->dd[k], w = (c1[k] - o[k]) / gp->dd[k];
+        a = dmax(a, dmin(u, w));
+        b = dmin(b, dmax(u, w));
     }
     *lo = a - m;
     *hi = b + m;
@@ -459,8 +484,7 @@ static mg_status prism_list(const an_grid *g, size_t i, mg_vec3 p, const long f[
     }
     if (gp->kind == GP_PLANAR)
         return planar_list(g, i, p, s, key, keyed, err);
-    mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
-    mg_status st = mg_prism_line(gp->pr, q, dl, &s->q[i], err);
+    mg_status st = mg_prism_line(gp->pr, mg_xform_apply(&gp->pt->inv, p), gp->dl, &s->q[i], err);
     if (st)
         return st;
     s->list[i] = &s->q[i];
@@ -499,8 +523,7 @@ mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, u
             bool skip = !(s1 > s0);
             if (!skip && gp->kind != GP_SIDE) {
                 double lo, hi;
-                prism_range(gp->pr, mg_xform_apply(&gp->pt->inv, p), mg_xform_rotate(&gp->pt->inv, axis_vec(g->L)),
-                            &lo, &hi);
+                prism_range(gp, g->c[0][fI], g->c[1][fJ], &lo, &hi);
                 skip = !(hi > s0 && lo < s1);
             }
             if (skip) {

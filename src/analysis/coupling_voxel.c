@@ -4,14 +4,10 @@
 
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-
-
-
 
 static mg_vec3 line_origin(const vox_ctx *v, long i, long j)
 {
@@ -569,7 +565,6 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
             for (int q = 0; t.acc && q < 3; q++)
                 tot[q] += t.acc[2 * npairs + (size_t)q];
         }
-        if (getenv("MG_T")) fprintf(stderr, "memo entries %zu cap %zu\n", t.m.n, t.m.cap);
         thread_free(&t, v->np);
     }
     an_grid_free(ga);
