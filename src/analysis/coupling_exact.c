@@ -35,6 +35,7 @@ static mg_status exact_slice(const mg_eval *a, const mg_eval *d, int A, double w
                              const box3 *omega_pairs, size_t npairs, double ftol, slice_res *r)
 {
     const size_t np = a->nparts;
+    const bool two = np == 2;
     mg_frame P;
     plane_frame(A, w, &P);
     mg_error *err = &r->err;
@@ -76,17 +77,25 @@ static mg_status exact_slice(const mg_eval *a, const mg_eval *d, int A, double w
             mg_shape om;
             st = omega_rect(&omega_pairs[k], A, w, &om, err);
             if (!st && om.n > 0) {
-                st = an_bool_acc(&OM, &om, MG_BOOL_UNION, err);
-                /* pair gap */
-                if (!st)
+                if (!two)
+                    st = an_bool_acc(&OM, &om, MG_BOOL_UNION, err);
+                /* pair gap; with two parts T_x u T_y is UT, made by the same call on a copy of
+                 * T_x, so it is taken from there */
+                if (!st && !two)
                     st = an_bool(&T[x], &T[y], MG_BOOL_UNION, &tmp, err);
                 if (!st)
-                    st = an_bool(&tmp, &om, MG_BOOL_INTERSECTION, &tmp2, err);
+                    st = an_bool(two ? &UT : &tmp, &om, MG_BOOL_INTERSECTION, &tmp2, err);
                 mg_shape_free(&tmp);
                 if (!st)
                     st = an_bool(&tmp2, &US, MG_BOOL_DIFFERENCE, &tmp, err);
                 if (!st)
                     r->pgap[k] = mg_shape_area(&tmp);
+                /* with two parts OM is a copy of om: the whole gap is this pair's, the
+                 * same calls on the same shapes */
+                if (!st && two) {
+                    r->gap = r->pgap[k];
+                    r->bnd += mg_shape_perimeter(&tmp);
+                }
                 mg_shape_free(&tmp);
                 mg_shape_free(&tmp2);
             }
