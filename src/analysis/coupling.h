@@ -68,6 +68,13 @@ void an_grid_scratch_free(an_grid_scratch *s);
  * of that list (equal ids: equal lists); *keyed is false when some list has no id. */
 mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, uint32_t *key, bool *keyed,
                        mg_error *err);
+/* Every prism a side prism? */
+bool an_grid_all_side(const an_grid *g);
+/* When every prism is a side prism: the row signature of line value fI along I, one
+ * entry per prism (its list id for prisms whose lists follow I, its depth test for those
+ * whose lists follow J), so that the lists of line (fI, fJ) are a function of the
+ * signature and fJ; false otherwise. */
+bool an_grid_row_sig(const an_grid *g, long fI, uint32_t *sig);
 /* Part x's intervals on the line an_grid_line last filled (stock minus cuts, clipped to
  * the voxel pass's t range). */
 mg_status an_grid_part(const an_grid *g, size_t x, an_grid_scratch *s, mg_ivals *out, mg_error *err);

@@ -283,6 +283,25 @@ mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out
 
 size_t an_grid_nprism(const an_grid *g) { return g->nprism; }
 
+bool an_grid_all_side(const an_grid *g)
+{
+    for (size_t i = 0; i < g->nprism; i++)
+        if (g->p[i].kind != GP_SIDE)
+            return false;
+    return true;
+}
+
+bool an_grid_row_sig(const an_grid *g, long fI, uint32_t *sig)
+{
+    for (size_t i = 0; i < g->nprism; i++) {
+        const gprism *gp = &g->p[i];
+        if (gp->kind != GP_SIDE)
+            return false;
+        sig[i] = gp->w == 0 ? gp->id[fI] : gp->in[fI];
+    }
+    return true;
+}
+
 /* ---- planar prisms: lists by the exact 2D line
  *
  * For a line whose direction lies in a prism's profile plane with dZ exactly 0,

@@ -292,8 +292,10 @@ typedef struct memo {
 
 /* Memory of the threads' tables together, at most (a full table only costs misses). */
 #define VOX_MEMO_BYTES ((size_t)96 << 20)
+/* and of their tables of rows (a row per cell row and sub-line offset: a few thousand) */
+#define VOX_ROW_MEMO_BYTES ((size_t)4 << 20)
 
-static void memo_init(memo *m, size_t K, size_t F)
+static void memo_init(memo *m, size_t K, size_t F, size_t bytes)
 {
     size_t nthreads = 1;
 #ifdef _OPENMP
@@ -303,7 +305,7 @@ static void memo_init(memo *m, size_t K, size_t F)
     m->K = K;
     m->F = F;
     size_t per = K * sizeof *m->keys + F * sizeof *m->vals + 2 * sizeof *m->slot;
-    size_t cap = VOX_MEMO_BYTES / nthreads / per, nslot = 1024;
+    size_t cap = bytes / nthreads / per, nslot = 1024;
     while (2 * nslot <= 2 * cap && nslot < ((size_t)1 << 30))
         nslot *= 2;
     cap = nslot / 2;
@@ -369,6 +371,9 @@ typedef struct vox_thread {
     uint32_t *key;
     int64_t *cnt, *acc; /* this line's counts; the thread's sums */
     memo m;
+    uint32_t *sig;      /* a row's signature (the memo key of rows) */
+    int64_t *row;       /* a row's counts */
+    memo rows;
     an_events ev;
     int *depth;
 } vox_thread;
@@ -395,7 +400,9 @@ static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga,
     if (!st)
         st = an_grid_scratch_init(gd, &t->gd, err);
     if (!st && v->npairs <= 64)
-        memo_init(&t->m, K, F);
+        memo_init(&t->m, K, F, VOX_MEMO_BYTES);
+    if (!st && v->npairs <= 64 && (t->sig = calloc(K, sizeof *t->sig)) && (t->row = calloc(F, sizeof *t->row)))
+        memo_init(&t->rows, K, F, VOX_ROW_MEMO_BYTES);
     return st;
 }
 
@@ -416,6 +423,9 @@ static void thread_free(vox_thread *t, size_t np)
     free(t->cnt);
     free(t->acc);
     memo_free(&t->m);
+    free(t->sig);
+    free(t->row);
+    memo_free(&t->rows);
     an_events_free(&t->ev);
     free(t->depth);
 }
@@ -507,6 +517,68 @@ static mg_status sub_line_tabled(const vox_ctx *v, const an_grid *ga, const an_g
     return st;
 }
 
+/* The key of a row of sub-lines (cell row i, offset sub, every j) when every prism of
+ * both grids is a side prism: the offset, the pairs whose Omega box holds the row's I
+ * coordinate and the prisms' row signatures (an_grid_row_sig). Every line of the row has
+ * lists, Omega and sample offsets that are functions of this key and j, so rows with
+ * equal keys have equal counts. */
+static bool row_key(const vox_ctx *v, const an_grid *ga, const an_grid *gd, const box3 *omega, long i, int sub,
+                    uint32_t *key)
+{
+    const int k = v->k;
+    int a = sub / k, b = sub % k;
+    long fI = i * k * k + a * k + b;
+    double oi, oj, ph;
+    sub_offsets(k, sub, &oi, &oj, &ph);
+    double ci = mg_v3_get(sub_origin(v, i, 0, oi, oj), v->I);
+    uint64_t om = 0;
+    for (size_t q = 0; q < v->npairs; q++) {
+        const box3 *bx = &omega[q];
+        if (!(box_is_empty(bx) || ci < mg_v3_get(bx->lo, v->I) || ci > mg_v3_get(bx->hi, v->I)))
+            om |= (uint64_t)1 << q;
+    }
+    key[0] = (uint32_t)sub;
+    key[1] = (uint32_t)om;
+    key[2] = (uint32_t)(om >> 32);
+    return an_grid_row_sig(ga, fI, key + 3) && an_grid_row_sig(gd, fI, key + 3 + an_grid_nprism(ga));
+}
+
+/* The counts of cell row i, every sub-line, into t->acc: rows seen before (same key)
+ * take their counts; *bad gets the first line that failed. */
+static mg_status row_counts(const vox_ctx *v, const an_grid *ga, const an_grid *gd, const box3 *omega, long i,
+                            vox_thread *t, long *bad, mg_error *err)
+{
+    const long nj = v->n[v->J];
+    const size_t F = 2 * v->npairs + 3;
+    for (int sub = 0; sub < v->k * v->k; sub++) {
+        uint32_t *slot = NULL;
+        if (t->rows.cap && row_key(v, ga, gd, omega, i, sub, t->sig)) {
+            slot = memo_slot(&t->rows, t->sig);
+            if (*slot) {
+                const int64_t *r = &t->rows.vals[(size_t)(*slot - 1) * F];
+                for (size_t q = 0; q < F; q++)
+                    t->acc[q] += r[q];
+                continue;
+            }
+        }
+        memset(t->row, 0, F * sizeof *t->row);
+        for (long j = 0; j < nj; j++) {
+            mg_status st = sub_line_tabled(v, ga, gd, omega, i * nj + j, sub, t, err);
+            if (st) {
+                *bad = i * nj + j;
+                return st;
+            }
+            for (size_t q = 0; q < F; q++)
+                t->row[q] += t->cnt[q];
+        }
+        for (size_t q = 0; q < F; q++)
+            t->acc[q] += t->row[q];
+        if (slot)
+            memo_put(&t->rows, slot, t->sig, t->row);
+    }
+    return MG_OK;
+}
+
 mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out, int64_t *pair_ov,
                            int64_t *pair_gap, int64_t *tot, mg_error *err)
 {
@@ -528,6 +600,8 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
     memset(&gerr, 0, sizeof gerr);
     long gline = -1;
     (void)out;
+    /* rows as a whole where every prism is a side prism */
+    const bool by_rows = ga && an_grid_all_side(ga) && an_grid_all_side(gd);
 #pragma omp parallel
     {
         vox_thread t;
@@ -535,6 +609,12 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
         memset(&lerr, 0, sizeof lerr);
         mg_status lst = thread_init(&t, v, ga, gd, &lerr);
         long lline = -1;
+        if (by_rows) {
+#pragma omp for schedule(dynamic, 1)
+            for (long i = 0; i < v->n[v->I]; i++)
+                if (!lst)
+                    lst = row_counts(v, ga, gd, omega_pairs, i, &t, &lline, &lerr);
+        } else {
 #pragma omp for schedule(dynamic, 16)
         for (long li = 0; li < nl; li++) {
             if (lst)
@@ -550,6 +630,7 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
                 lst = st;
                 lline = li;
             }
+        }
         }
 #pragma omp critical(mg_an_voxel_merge)
         {
