@@ -68,12 +68,12 @@ void an_grid_scratch_free(an_grid_scratch *s);
  * of that list (equal ids: equal lists); *keyed is false when some list has no id. */
 mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, uint32_t *key, bool *keyed,
                        mg_error *err);
-/* Every prism a side prism? */
-bool an_grid_all_side(const an_grid *g);
-/* When every prism is a side prism: the row signature of line value fI along I, one
- * entry per prism (its list id for prisms whose lists follow I, its depth test for those
- * whose lists follow J), so that the lists of line (fI, fJ) are a function of the
- * signature and fJ; false otherwise. */
+/* Every prism a side prism or axial (along the lines with an exact map)? */
+bool an_grid_rows(const an_grid *g);
+/* The row signature of line value fI along I, one entry per prism (a side prism: its
+ * list id when its lists follow I, its depth test when they follow J; an axial prism: 0,
+ * only where the row misses its profile's box), such that the lists of line (fI, fJ) are
+ * a function of the signature and fJ; false where there is none. */
 bool an_grid_row_sig(const an_grid *g, long fI, uint32_t *sig);
 /* Part x's intervals on the line an_grid_line last filled (stock minus cuts, clipped to
  * the voxel pass's t range). */

@@ -27,6 +27,7 @@ typedef struct gprism {
     uint32_t *id;       /* side: list (in the pool) per value along w; 0 = empty */
     unsigned char *in;  /* side: the line lies in the depth range, per value along the other axis */
     bool axial;         /* query: along the lines with an exact map (one constant interval or none) */
+    unsigned char *rowin; /* axial: the row's coordinate lies in the profile's box, per value along I */
     mg_vec3 dl;         /* the line direction in the part frame (the same for every line) */
     double lc[3][3];    /* not side: the line's origin in the prism's frame, lc[0] cI + lc[1] cJ + lc[2] */
     double dd[3];       /* not side: the line's direction in the prism's frame */
@@ -177,6 +178,26 @@ static void line_map(const an_grid *g, gprism *gp)
     }
 }
 
+/* An axial prism's 2D point has one coordinate (lI: 0 = x, 1 = y) from the line's I
+ * value alone (an exact map: the same operations give the same bits whatever J is); a
+ * row whose value lies outside the profile's box has no interval on any of its lines, as
+ * mg_prism_line decides it (prism_line_trivial: the box test first). */
+static mg_status axial_rows(const an_grid *g, gprism *gp, int lI, mg_error *err)
+{
+    if (lI == 2)
+        return MG_OK; /* cannot be: I lies across the axis */
+    gp->rowin = calloc((size_t)g->n[0], sizeof *gp->rowin);
+    if (!gp->rowin)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    const mg_prism *pr = gp->pr;
+    for (long f = 0; f < g->n[0]; f++) {
+        mg_vec3 q = mg_v3_sub(mg_xform_apply(&gp->pt->inv, world_point(g, g->c[0][f], g->c[1][0])), pr->frame.origin);
+        double x = mg_v3_dot(q, lI == 0 ? pr->frame.u : pr->frame.v);
+        gp->rowin[f] = lI == 0 ? x >= pr->bbox.minx && x <= pr->bbox.maxx : x >= pr->bbox.miny && x <= pr->bbox.maxy;
+    }
+    return MG_OK;
+}
+
 static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
 {
     line_map(g, gp);
@@ -191,7 +212,7 @@ static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg
     int lL = local_of(gp->pt, gp->pr, g->L), lI = local_of(gp->pt, gp->pr, g->ax[0]);
     if (lL == 2) {
         gp->axial = true;
-        return MG_OK;
+        return axial_rows(g, gp, lI, err);
     }
     gp->kind = GP_SIDE;
     gp->w = lI == 2 ? 1 : 0; /* the transverse axis that stays in the profile plane */
@@ -205,6 +226,7 @@ void an_grid_free(an_grid *g)
     for (size_t i = 0; i < g->nprism; i++) {
         free(g->p[i].id);
         free(g->p[i].in);
+        free(g->p[i].rowin);
     }
     for (size_t i = 0; i < g->npool; i++)
         mg_ivals_free(&g->pool[i]);
@@ -283,10 +305,12 @@ mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out
 
 size_t an_grid_nprism(const an_grid *g) { return g->nprism; }
 
-bool an_grid_all_side(const an_grid *g)
+static bool row_kind(const gprism *gp) { return gp->kind == GP_SIDE || gp->rowin; }
+
+bool an_grid_rows(const an_grid *g)
 {
     for (size_t i = 0; i < g->nprism; i++)
-        if (g->p[i].kind != GP_SIDE)
+        if (!row_kind(&g->p[i]))
             return false;
     return true;
 }
@@ -295,9 +319,9 @@ bool an_grid_row_sig(const an_grid *g, long fI, uint32_t *sig)
 {
     for (size_t i = 0; i < g->nprism; i++) {
         const gprism *gp = &g->p[i];
-        if (gp->kind != GP_SIDE)
-            return false;
-        sig[i] = gp->w == 0 ? gp->id[fI] : gp->in[fI];
+        if (!row_kind(gp) || (gp->kind != GP_SIDE && gp->rowin[fI]))
+            return false; /* an axial prism that may be met on this row */
+        sig[i] = gp->kind != GP_SIDE ? 0 : gp->w == 0 ? gp->id[fI] : gp->in[fI];
     }
     return true;
 }

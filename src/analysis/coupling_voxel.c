@@ -517,8 +517,8 @@ static mg_status sub_line_tabled(const vox_ctx *v, const an_grid *ga, const an_g
     return st;
 }
 
-/* The key of a row of sub-lines (cell row i, offset sub, every j) when every prism of
- * both grids is a side prism: the offset, the pairs whose Omega box holds the row's I
+/* The key of a row of sub-lines (cell row i, offset sub, every j) where both grids have
+ * row signatures: the offset, the pairs whose Omega box holds the row's I
  * coordinate and the prisms' row signatures (an_grid_row_sig). Every line of the row has
  * lists, Omega and sample offsets that are functions of this key and j, so rows with
  * equal keys have equal counts. */
@@ -600,8 +600,8 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
     memset(&gerr, 0, sizeof gerr);
     long gline = -1;
     (void)out;
-    /* rows as a whole where every prism is a side prism */
-    const bool by_rows = ga && an_grid_all_side(ga) && an_grid_all_side(gd);
+    /* rows as a whole where every prism is a side or axial prism */
+    const bool by_rows = ga && an_grid_rows(ga) && an_grid_rows(gd);
 #pragma omp parallel
     {
         vox_thread t;
