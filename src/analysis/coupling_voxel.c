@@ -659,10 +659,10 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
     return gst;
 }
 
-/* Contacts of line (i, j) with itself and its next neighbours along I (Ui, or NULL) and
- * J (Uj, or NULL). */
+/* Contacts of line (i, j) with itself and its next neighbour along J (Uj, or NULL) into
+ * iface, with its next neighbour along I (Ui, or NULL) into inext. */
 static void line_contacts(const vox_ctx *v, const mg_ivals *T, const mg_ivals *Ui, const mg_ivals *Uj, long i,
-                          long j, box3 *iface)
+                          long j, box3 *iface, box3 *inext)
 {
     const size_t np = v->np;
     mg_vec3 p = line_origin(v, i, j);
@@ -672,8 +672,9 @@ static void line_contacts(const vox_ctx *v, const mg_ivals *T, const mg_ivals *U
             box3 *b = &iface[pair_index(x, y, np)];
             contacts(v, &T[x], &T[y], true, ci, cj, b);
             if (Ui) {
-                contacts(v, &T[x], &Ui[y], false, ci + 0.5 * v->h, cj, b);
-                contacts(v, &Ui[x], &T[y], false, ci + 0.5 * v->h, cj, b);
+                box3 *bn = &inext[pair_index(x, y, np)];
+                contacts(v, &T[x], &Ui[y], false, ci + 0.5 * v->h, cj, bn);
+                contacts(v, &Ui[x], &T[y], false, ci + 0.5 * v->h, cj, bn);
             }
             if (Uj) {
                 contacts(v, &T[x], &Uj[y], false, ci, cj + 0.5 * v->h, b);
@@ -710,11 +711,57 @@ static mg_status design_row(const vox_ctx *v, const an_grid *g, long i, an_grid_
     return MG_OK;
 }
 
-/* The interface boxes from the tables, row by row (two rows of intervals held). */
+/* Row signatures of the design grid (k = 1: line value i is row i): K entries per row,
+ * and whether the row has one. */
+static mg_status design_sigs(const vox_ctx *v, const an_grid *g, uint32_t **sig, bool **ok, mg_error *err)
+{
+    const long ni = v->n[v->I];
+    const size_t K = an_grid_nprism(g);
+    *sig = calloc((size_t)ni * (K ? K : 1), sizeof **sig);
+    *ok = calloc((size_t)ni, sizeof **ok);
+    if (!*sig || !*ok)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
+    for (long i = 0; i < ni && an_grid_rows(g); i++)
+        (*ok)[i] = an_grid_row_sig(g, i, *sig + (size_t)i * K);
+    return MG_OK;
+}
+
+static bool same_rows(const uint32_t *sig, const bool *ok, size_t K, long a, long b)
+{
+    return ok[a] && ok[b] && memcmp(sig + (size_t)a * K, sig + (size_t)b * K, K * sizeof *sig) == 0;
+}
+
+/* Row i's contacts into rb (within the row) and rn (with row i + 1): from the intervals,
+ * or, when rows i - 1, i and i + 1 have one signature (the same intervals as functions of
+ * j), row i - 1's boxes at row i's I coordinate (the other coordinates are the same
+ * values; a box is the min and max of its points, so that is what the points give). */
+static void row_contacts(const vox_ctx *v, mg_ivals *cur, mg_ivals *nxt, long i, bool again, box3 *rb, box3 *rn)
+{
+    const long nj = v->n[v->J];
+    const size_t np = v->np;
+    if (again) {
+        double ci = mg_v3_get(line_origin(v, i, 0), v->I), cn = ci + 0.5 * v->h;
+        for (size_t q = 0; q < v->npairs; q++) {
+            if (!box_is_empty(&rb[q]))
+                mg_v3_set(&rb[q].lo, v->I, ci), mg_v3_set(&rb[q].hi, v->I, ci);
+            if (!box_is_empty(&rn[q]))
+                mg_v3_set(&rn[q].lo, v->I, cn), mg_v3_set(&rn[q].hi, v->I, cn);
+        }
+        return;
+    }
+    for (size_t q = 0; q < v->npairs; q++)
+        rb[q] = rn[q] = box_empty();
+    for (long j = 0; j < nj; j++)
+        line_contacts(v, &cur[(size_t)j * np], nxt ? &nxt[(size_t)j * np] : NULL,
+                      j + 1 < nj ? &cur[(size_t)(j + 1) * np] : NULL, i, j, rb, rn);
+}
+
+/* The interface boxes from the tables, row by row (two rows of intervals held); a row
+ * with the signature of the row before shares its intervals. */
 static mg_status design_tabled(vox_ctx *v, box3 *iface, mg_error *err)
 {
     const long ni = v->n[v->I], nj = v->n[v->J];
-    const size_t np = v->np;
+    const size_t np = v->np, npairs = v->npairs;
     an_grid *g = NULL;
     mg_status st = an_grid_build(v, v->d, 1, &g, err);
     if (st)
@@ -723,25 +770,44 @@ static mg_status design_tabled(vox_ctx *v, box3 *iface, mg_error *err)
     an_grid_scratch gs;
     mg_ivals *rows = calloc(2 * (size_t)nj * (np ? np : 1), sizeof *rows);
     uint32_t *key[2] = {calloc(K + 1, sizeof(uint32_t)), calloc(K + 1, sizeof(uint32_t))};
+    box3 *rb = calloc(2 * (npairs ? npairs : 1), sizeof *rb), *rn = rb ? rb + (npairs ? npairs : 1) : NULL;
+    uint32_t *sig = NULL;
+    bool *ok = NULL;
     st = an_grid_scratch_init(g, &gs, err);
-    if (!st && (!rows || !key[0] || !key[1]))
+    if (!st && (!rows || !key[0] || !key[1] || !rb))
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
-    mg_ivals *row[2] = {rows, rows ? rows + (size_t)nj * np : NULL};
     if (!st)
-        st = design_row(v, g, 0, &gs, key, row[0], err);
+        st = design_sigs(v, g, &sig, &ok, err);
+    mg_ivals *buf[2] = {rows, rows ? rows + (size_t)nj * np : NULL};
+    mg_ivals *cur = buf[0];
+    if (!st)
+        st = design_row(v, g, 0, &gs, key, cur, err);
     for (long i = 0; i < ni && !st; i++) {
-        mg_ivals *cur = row[i & 1], *nxt = row[(i & 1) ^ 1];
-        if (i + 1 < ni)
+        mg_ivals *nxt = NULL;
+        if (i + 1 < ni && same_rows(sig, ok, K, i, i + 1))
+            nxt = cur;
+        else if (i + 1 < ni) {
+            nxt = cur == buf[0] ? buf[1] : buf[0];
             st = design_row(v, g, i + 1, &gs, key, nxt, err);
-        for (long j = 0; j < nj && !st; j++)
-            line_contacts(v, &cur[(size_t)j * np], i + 1 < ni ? &nxt[(size_t)j * np] : NULL,
-                          j + 1 < nj ? &cur[(size_t)(j + 1) * np] : NULL, i, j, iface);
+        }
+        bool again = i > 0 && i + 1 < ni && same_rows(sig, ok, K, i - 1, i) && same_rows(sig, ok, K, i, i + 1);
+        if (!st) {
+            row_contacts(v, cur, nxt, i, again, rb, rn);
+            for (size_t q = 0; q < npairs; q++) {
+                box_merge(&iface[q], &rb[q]);
+                box_merge(&iface[q], &rn[q]);
+            }
+        }
+        cur = nxt;
     }
     for (size_t q = 0; rows && q < 2 * (size_t)nj * np; q++)
         mg_ivals_free(&rows[q]);
     free(rows);
     free(key[0]);
     free(key[1]);
+    free(rb);
+    free(sig);
+    free(ok);
     an_grid_scratch_free(&gs);
     an_grid_free(g);
     return st;
@@ -793,6 +859,6 @@ mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
         for (long j = 0; j < nj; j++)
             line_contacts(v, &v->design[(size_t)(i * nj + j) * np],
                           i + 1 < ni ? &v->design[(size_t)((i + 1) * nj + j) * np] : NULL,
-                          j + 1 < nj ? &v->design[(size_t)(i * nj + j + 1) * np] : NULL, i, j, iface);
+                          j + 1 < nj ? &v->design[(size_t)(i * nj + j + 1) * np] : NULL, i, j, iface, iface);
     return MG_OK;
 }
