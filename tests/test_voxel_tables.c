@@ -50,10 +50,14 @@ static double same_counts(const char *what, const mg_joint *j, double r, double 
     voxels(j, r, key, n, k, false, &tab);
     bool same = ref.voxel_overlap == tab.voxel_overlap && ref.voxel_gap == tab.voxel_gap &&
                 ref.voxel_deviation == tab.voxel_deviation && ref.npairs == tab.npairs;
+    /* the interface boxes too (Omega, from the design intervals row by row) */
     for (size_t p = 0; same && p < ref.npairs; p++)
         same = ref.pairs[p].voxel_overlap == tab.pairs[p].voxel_overlap &&
                ref.pairs[p].voxel_gap == tab.pairs[p].voxel_gap &&
-               ref.pairs[p].mating == tab.pairs[p].mating;
+               ref.pairs[p].mating == tab.pairs[p].mating &&
+               (!ref.pairs[p].mating ||
+                (memcmp(&ref.pairs[p].omega_lo, &tab.pairs[p].omega_lo, sizeof ref.pairs[p].omega_lo) == 0 &&
+                 memcmp(&ref.pairs[p].omega_hi, &tab.pairs[p].omega_hi, sizeof ref.pairs[p].omega_hi) == 0));
     if (!same)
         fprintf(stderr, "%s (r %g, state %g, N %d, k %d): per line overlap %.9g gap %.9g deviation %.9g, "
                         "tabulated %.9g %.9g %.9g\n",
@@ -120,15 +124,27 @@ static double urand(unsigned *s, double lo, double hi)
 }
 
 /* A block with a pocket, a peg in it, and by turns a cut along the long axis, an oblique
- * chamfer and a side slot; the block is B x B x H, H the longest extent half the time. */
+ * chamfer and a side slot; the block is B x B x H, H the longest extent half the time.
+ * Variants 12 on: H short (lines along x) and by turns a chamfer whose plane holds x (the
+ * planar memo) and a pocket from the x face (an axial cut that some rows miss). */
 static char *peg_text(unsigned *s, int variant)
 {
     double B = variant % 3 == 0 ? 25.6 : urand(s, 20, 34);  /* 25.6: walls on cell boundaries */
-    double H = variant % 2 ? urand(s, 40, 70) : urand(s, 14, 22);
+    double H = variant % 2 && variant < 12 ? urand(s, 40, 70) : urand(s, 14, 22);
     double a = variant % 3 == 0 ? 10.4 : urand(s, 6, 14), b = urand(s, 6, 14);
     double cx = urand(s, -3, 3), cy = urand(s, -3, 3), dp = urand(s, 5, H - 4);
     char extra[512] = "";
-    if (variant % 4 == 1)
+    if (variant >= 12 && variant % 2 == 0) /* lines along x in the chamfer's plane: planar */
+        snprintf(extra, sizeof extra,
+                 "  cut chamfer { plane origin [0, %.6f, %.6f] normal [0, 1, 1]; depth %.6f; "
+                 "profile rect(size = [60, %.6f]) }\n",
+                 B / 2, H, urand(s, 1, 4), 2 * B);
+    else if (variant >= 12) /* a pocket along the lines (x): axial, in some rows only */
+        snprintf(extra, sizeof extra,
+                 "  cut xslot { plane origin [%.6f, 0, %.6f] normal [1, 0, 0]; depth %.6f; "
+                 "profile rect(min = [%.6f, -2], max = [%.6f, 2]) }\n",
+                 B / 2, H / 2, urand(s, 3, 9), urand(s, -6, -2), urand(s, 2, 6));
+    else if (variant % 4 == 1)
         snprintf(extra, sizeof extra,
                  "  cut endslot { plane origin [0, %.6f, %.6f] normal [0, 1, 0]; depth %.6f; "
                  "profile rect(min = [-4, %.6f], max = [4, %.6f]) }\n",
@@ -164,7 +180,7 @@ static void test_random_pegs(void **state)
 {
     (void)state;
     unsigned s = 20261217u;
-    for (int v = 0; v < 12; v++) {
+    for (int v = 0; v < 18; v++) {
         char *t = peg_text(&s, v);
         mg_joint *j = parse(t);
         free(t);
