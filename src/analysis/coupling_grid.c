@@ -31,6 +31,8 @@ typedef struct gprism {
     mg_vec3 dl;         /* the line direction in the part frame (the same for every line) */
     double lc[3][3];    /* not side: the line's origin in the prism's frame, lc[0] cI + lc[1] cJ + lc[2] */
     double dd[3];       /* not side: the line's direction in the prism's frame */
+    mg_bbox2 *lbox;     /* query (not axial), two loops or more: the loops' boxes, widened */
+    size_t nlbox;
 } gprism;
 
 struct an_grid {
@@ -198,6 +200,53 @@ static mg_status axial_rows(const an_grid *g, gprism *gp, int lI, mg_error *err)
     return MG_OK;
 }
 
+/* A queried prism whose profile has several loops: their boxes, widened by 1e-6 (1 + S)
+ * (S: the largest coordinate; the queries' own tolerance is 2e-9 times a scale of at most
+ * 2 S). A 2D line that misses every one has no interval (no segment near it, and its one
+ * piece is outside), so the query can be left out there (the tenon band between the two
+ * bands of an oblique groove). */
+static mg_status loop_boxes(gprism *gp, mg_error *err)
+{
+    const mg_shape *sh = &gp->pr->shape;
+    if (sh->n < 2)
+        return MG_OK;
+    const mg_bbox2 *b = &gp->pr->bbox;
+    double S = fmax(fmax(fabs(b->minx), fabs(b->maxx)), fmax(fabs(b->miny), fabs(b->maxy)));
+    double m = 1e-6 * (1 + S);
+    if (!(gp->lbox = malloc(sh->n * sizeof *gp->lbox)))
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    for (size_t i = 0; i < sh->n; i++) {
+        mg_bbox2 l = mg_loop_bbox(&sh->loops[i]);
+        if (l.minx > l.maxx)
+            continue;
+        gp->lbox[gp->nlbox++] = (mg_bbox2){l.minx - m, l.miny - m, l.maxx + m, l.maxy + m};
+    }
+    return MG_OK;
+}
+
+/* Does line (cI, cJ) miss every widened loop box (all four corners strictly on one side)? */
+static bool misses_loops(const gprism *gp, double cI, double cJ)
+{
+    if (!gp->lbox)
+        return false;
+    double ox = gp->lc[0][0] * cI + gp->lc[1][0] * cJ + gp->lc[2][0];
+    double oy = gp->lc[0][1] * cI + gp->lc[1][1] * cJ + gp->lc[2][1];
+    double dx = gp->dd[0], dy = gp->dd[1];
+    for (size_t i = 0; i < gp->nlbox; i++) {
+        const mg_bbox2 *b = &gp->lbox[i];
+        double cx[4] = {b->minx, b->maxx, b->maxx, b->minx}, cy[4] = {b->miny, b->miny, b->maxy, b->maxy};
+        int pos = 0, neg = 0;
+        for (int k = 0; k < 4; k++) {
+            double sg = (cx[k] - ox) * dy - (cy[k] - oy) * dx;
+            pos += sg > 0;
+            neg += sg < 0;
+        }
+        if (pos != 4 && neg != 4)
+            return false;
+    }
+    return true;
+}
+
 static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
 {
     line_map(g, gp);
@@ -207,7 +256,7 @@ static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg
     if (!exact_map(gp->pt, gp->pr)) {
         if (planar(gp))
             gp->kind = GP_PLANAR;
-        return MG_OK;
+        return gp->kind == GP_QUERY ? loop_boxes(gp, err) : MG_OK;
     }
     int lL = local_of(gp->pt, gp->pr, g->L), lI = local_of(gp->pt, gp->pr, g->ax[0]);
     if (lL == 2) {
@@ -227,6 +276,7 @@ void an_grid_free(an_grid *g)
         free(g->p[i].id);
         free(g->p[i].in);
         free(g->p[i].rowin);
+        free(g->p[i].lbox);
     }
     for (size_t i = 0; i < g->npool; i++)
         mg_ivals_free(&g->pool[i]);
@@ -527,6 +577,11 @@ static mg_status prism_list(const an_grid *g, size_t i, mg_vec3 p, const long f[
     }
     if (gp->kind == GP_PLANAR)
         return planar_list(g, i, p, s, key, keyed, err);
+    if (misses_loops(gp, g->c[0][f[0]], g->c[1][f[1]])) {
+        key[i] = 0;
+        s->list[i] = &g->pool[0];
+        return MG_OK;
+    }
     mg_status st = mg_prism_line(gp->pr, mg_xform_apply(&gp->pt->inv, p), gp->dl, &s->q[i], err);
     if (st)
         return st;
