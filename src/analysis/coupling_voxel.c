@@ -387,8 +387,9 @@ static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga,
     t->T = calloc(v->np ? v->np : 1, sizeof *t->T);
     t->cnt = calloc(F, sizeof *t->cnt);
     t->acc = calloc(F, sizeof *t->acc);
+    t->row = calloc(F, sizeof *t->row);
     t->depth = calloc(4 * v->np + v->npairs + 1, sizeof *t->depth);
-    if (!t->S || !t->T || !t->cnt || !t->acc || !t->depth)
+    if (!t->S || !t->T || !t->cnt || !t->acc || !t->row || !t->depth)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
     if (!ga)
         return MG_OK;
@@ -401,8 +402,8 @@ static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga,
         st = an_grid_scratch_init(gd, &t->gd, err);
     if (!st && v->npairs <= 64)
         memo_init(&t->m, K, F, VOX_MEMO_BYTES);
-    if (!st && v->npairs <= 64 && (t->sig = calloc(K, sizeof *t->sig)) && (t->row = calloc(F, sizeof *t->row)))
-        memo_init(&t->rows, K, F, VOX_ROW_MEMO_BYTES);
+    if (!st && v->npairs <= 64 && (t->sig = calloc(K, sizeof *t->sig)))
+        memo_init(&t->rows, K, F, VOX_ROW_MEMO_BYTES); /* no table: every row is computed */
     return st;
 }
 
