@@ -396,7 +396,8 @@ typedef struct lm_slot {
 } lm_slot;
 
 struct an_line_memo {
-    lm_slot *slot;         /* 2 LM_ENTRIES */
+    lm_slot *slot;         /* nslot (a power of 2, at least twice n), at most 2 LM_ENTRIES */
+    size_t nslot;
     mg_ivals *ent;         /* LM_ENTRIES views into the chunks (never moved) */
     size_t n;
     double *chunk[LM_CHUNKS];
@@ -419,7 +420,8 @@ static an_line_memo *line_memo_new(void)
     an_line_memo *m = calloc(1, sizeof *m);
     if (!m)
         return NULL;
-    m->slot = calloc(2 * LM_ENTRIES, sizeof *m->slot);
+    m->nslot = 1024;
+    m->slot = calloc(m->nslot, sizeof *m->slot);
     m->ent = calloc(LM_ENTRIES, sizeof *m->ent);
     if (!m->slot || !m->ent) {
         line_memo_free(m);
@@ -441,7 +443,7 @@ static lm_slot *line_memo_slot(an_line_memo *m, uint32_t prism, uint64_t x, uint
     uint64_t h = (x ^ ((uint64_t)prism << 40)) * 0x9e3779b97f4a7c15ULL;
     h = (h ^ (h >> 29) ^ y) * 0xff51afd7ed558ccdULL;
     h ^= h >> 32;
-    size_t mask = 2 * LM_ENTRIES - 1;
+    size_t mask = m->nslot - 1;
     for (size_t s = (size_t)h & mask;; s = (s + 1) & mask) {
         lm_slot *e = &m->slot[s];
         if (e->entry == 0 || (e->x == x && e->y == y && e->prism == prism))
@@ -449,15 +451,39 @@ static lm_slot *line_memo_slot(an_line_memo *m, uint32_t prism, uint64_t x, uint
     }
 }
 
-/* Keep a copy of iv under slot e; false when the memo is full. */
-static bool line_memo_put(an_line_memo *m, lm_slot *e, uint32_t prism, uint64_t x, uint64_t y, const mg_ivals *iv)
+/* Twice the slots (false when there is no memory: the memo stays as it is). */
+static bool line_memo_grow(an_line_memo *m)
+{
+    lm_slot *old = m->slot;
+    size_t n = m->nslot;
+    if (!(m->slot = calloc(2 * n, sizeof *m->slot))) {
+        m->slot = old;
+        return false;
+    }
+    m->nslot = 2 * n;
+    for (size_t i = 0; i < n; i++)
+        if (old[i].entry)
+            *line_memo_slot(m, old[i].prism, old[i].x, old[i].y) = old[i];
+    free(old);
+    return true;
+}
+
+/* Keep a copy of iv under slot e (of prism, x, y); its entry + 1, 0 when the memo is
+ * full (e is not used after a return). */
+static uint32_t line_memo_put(an_line_memo *m, lm_slot *e, uint32_t prism, uint64_t x, uint64_t y,
+                              const mg_ivals *iv)
 {
     size_t need = 2 * iv->n;
     if (m->n == LM_ENTRIES || need > LM_CHUNK)
-        return false;
+        return 0;
+    if (2 * (m->n + 1) > m->nslot) {
+        if (!line_memo_grow(m))
+            return 0;
+        e = line_memo_slot(m, prism, x, y);
+    }
     if (need > 0 && (m->nchunk == 0 || m->used + need > LM_CHUNK)) {
         if (m->nchunk == LM_CHUNKS || !(m->chunk[m->nchunk] = malloc(LM_CHUNK * sizeof(double))))
-            return false;
+            return 0;
         m->nchunk++;
         m->used = 0;
     }
@@ -467,7 +493,7 @@ static bool line_memo_put(an_line_memo *m, lm_slot *e, uint32_t prism, uint64_t 
     m->used += need;
     m->ent[m->n] = (mg_ivals){t, iv->n, iv->n};
     *e = (lm_slot){x, y, prism, (uint32_t)++m->n};
-    return true;
+    return e->entry;
 }
 
 mg_status an_grid_scratch_init(const an_grid *g, an_grid_scratch *s, mg_error *err)
@@ -547,11 +573,12 @@ static mg_status planar_list(const an_grid *g, size_t i, mg_vec3 p, an_grid_scra
         return MG_OK;
     uint64_t x = bits_of(mg_v3_dot(r, pr->frame.u)), y = bits_of(mg_v3_dot(r, pr->frame.v));
     lm_slot *e = line_memo_slot(s->lm, (uint32_t)i, x, y);
-    if (e->entry == 0) {
+    uint32_t id = e->entry;
+    if (id == 0) {
         mg_status st = mg_prism_line(pr, q, gp->dl, &s->q[i], err);
         if (st)
             return st;
-        if (!line_memo_put(s->lm, e, (uint32_t)i, x, y, &s->q[i])) {
+        if (!(id = line_memo_put(s->lm, e, (uint32_t)i, x, y, &s->q[i]))) {
             s->list[i] = &s->q[i];
             key[i] = s->q[i].n > 0;
             if (s->q[i].n > 0)
@@ -559,8 +586,8 @@ static mg_status planar_list(const an_grid *g, size_t i, mg_vec3 p, an_grid_scra
             return MG_OK;
         }
     }
-    s->list[i] = &s->lm->ent[e->entry - 1];
-    key[i] = s->list[i]->n > 0 ? e->entry : 0;
+    s->list[i] = &s->lm->ent[id - 1];
+    key[i] = s->list[i]->n > 0 ? id : 0;
     return MG_OK;
 }
 
