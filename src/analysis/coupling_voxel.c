@@ -722,7 +722,8 @@ static mg_status design_sigs(const vox_ctx *v, const an_grid *g, uint32_t **sig,
     *ok = calloc((size_t)ni, sizeof **ok);
     if (!*sig || !*ok)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
-    for (long i = 0; i < ni && an_grid_rows(g); i++)
+    const bool rows = an_grid_rows(g);
+    for (long i = 0; i < ni && rows; i++)
         (*ok)[i] = an_grid_row_sig(g, i, *sig + (size_t)i * K);
     return MG_OK;
 }
