@@ -51,11 +51,13 @@ typedef struct vox_ctx {
  * intervals per line value, bit for bit those of a per-line query; other prisms are
  * queried per line. */
 typedef struct an_grid an_grid;
+typedef struct an_line_memo an_line_memo;
 typedef struct an_grid_scratch {
     mg_ivals *q;            /* per prism: the line's intervals of a queried prism */
     size_t nq;
-    const mg_ivals **list;  /* per prism: the line's intervals (table or q) */
+    const mg_ivals **list;  /* per prism: the line's intervals (table, memo or q) */
     mg_ivals c;
+    an_line_memo *lm;       /* lists of planar prisms by their 2D line (NULL: none) */
 } an_grid_scratch;
 mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out, mg_error *err);
 void an_grid_free(an_grid *g);
@@ -66,6 +68,13 @@ void an_grid_scratch_free(an_grid_scratch *s);
  * of that list (equal ids: equal lists); *keyed is false when some list has no id. */
 mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, uint32_t *key, bool *keyed,
                        mg_error *err);
+/* Every prism a side prism or axial (along the lines with an exact map)? */
+bool an_grid_rows(const an_grid *g);
+/* The row signature of line value fI along I, one entry per prism (a side prism: its
+ * list id when its lists follow I, its depth test when they follow J; an axial prism: 0,
+ * only where the row misses its profile's box), such that the lists of line (fI, fJ) are
+ * a function of the signature and fJ; false where there is none. */
+bool an_grid_row_sig(const an_grid *g, long fI, uint32_t *sig);
 /* Part x's intervals on the line an_grid_line last filled (stock minus cuts, clipped to
  * the voxel pass's t range). */
 mg_status an_grid_part(const an_grid *g, size_t x, an_grid_scratch *s, mg_ivals *out, mg_error *err);

@@ -17,7 +17,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-enum { GP_SIDE, GP_QUERY };
+enum { GP_SIDE, GP_QUERY, GP_PLANAR };
 
 typedef struct gprism {
     const mg_eval_part *pt;
@@ -27,6 +27,12 @@ typedef struct gprism {
     uint32_t *id;       /* side: list (in the pool) per value along w; 0 = empty */
     unsigned char *in;  /* side: the line lies in the depth range, per value along the other axis */
     bool axial;         /* query: along the lines with an exact map (one constant interval or none) */
+    unsigned char *rowin; /* axial: the row's coordinate lies in the profile's box, per value along I */
+    mg_vec3 dl;         /* the line direction in the part frame (the same for every line) */
+    double lc[3][3];    /* not side: the line's origin in the prism's frame, lc[0] cI + lc[1] cJ + lc[2] */
+    double dd[3];       /* not side: the line's direction in the prism's frame */
+    mg_bbox2 *lbox;     /* query (not axial), two loops or more: the loops' boxes, widened */
+    size_t nlbox;
 } gprism;
 
 struct an_grid {
@@ -146,15 +152,116 @@ static mg_status side_tables(an_grid *g, gprism *gp, long stride, mg_ivals *tmp,
     return MG_OK;
 }
 
+/* A prism whose profile plane holds the lines' direction exactly (no rounding in dZ) and
+ * that is not along them: planar (see an_line_memo). */
+static bool planar(const gprism *gp)
+{
+    const mg_frame *f = &gp->pr->frame;
+    double len = mg_v3_len(gp->dl);
+    mg_vec2 d2 = {mg_v3_dot(gp->dl, f->u), mg_v3_dot(gp->dl, f->v)};
+    return mg_v3_dot(gp->dl, f->n) == 0.0 && len > 0 && mg_v2_len(d2) > 1e-6 * len;
+}
+
+/* The map from a line's coordinates (cI, cJ) to its origin and direction in the prism's
+ * frame, for the culling of cuts (prism_range). */
+static void line_map(const an_grid *g, gprism *gp)
+{
+    const mg_frame *f = &gp->pr->frame;
+    const mg_vec3 ax[3] = {f->u, f->v, f->n};
+    mg_vec3 o = mg_v3_sub(mg_xform_apply(&gp->pt->inv, (mg_vec3){0, 0, 0}), f->origin);
+    mg_vec3 eI = mg_xform_rotate(&gp->pt->inv, axis_vec(g->ax[0]));
+    mg_vec3 eJ = mg_xform_rotate(&gp->pt->inv, axis_vec(g->ax[1]));
+    mg_vec3 dl = gp->dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
+    for (int k = 0; k < 3; k++) {
+        gp->lc[0][k] = mg_v3_dot(eI, ax[k]);
+        gp->lc[1][k] = mg_v3_dot(eJ, ax[k]);
+        gp->lc[2][k] = mg_v3_dot(o, ax[k]);
+        gp->dd[k] = mg_v3_dot(dl, ax[k]);
+    }
+}
+
+/* An axial prism's 2D point has one coordinate (lI: 0 = x, 1 = y) from the line's I
+ * value alone (an exact map: the same operations give the same bits whatever J is); a
+ * row whose value lies outside the profile's box has no interval on any of its lines, as
+ * mg_prism_line decides it (prism_line_trivial: the box test first). */
+static mg_status axial_rows(const an_grid *g, gprism *gp, int lI, mg_error *err)
+{
+    if (lI == 2)
+        return MG_OK; /* cannot be: I lies across the axis */
+    gp->rowin = calloc((size_t)g->n[0], sizeof *gp->rowin);
+    if (!gp->rowin)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    const mg_prism *pr = gp->pr;
+    for (long f = 0; f < g->n[0]; f++) {
+        mg_vec3 q = mg_v3_sub(mg_xform_apply(&gp->pt->inv, world_point(g, g->c[0][f], g->c[1][0])), pr->frame.origin);
+        double x = mg_v3_dot(q, lI == 0 ? pr->frame.u : pr->frame.v);
+        gp->rowin[f] = lI == 0 ? x >= pr->bbox.minx && x <= pr->bbox.maxx : x >= pr->bbox.miny && x <= pr->bbox.maxy;
+    }
+    return MG_OK;
+}
+
+/* A queried prism whose profile has several loops: their boxes, widened by 1e-6 (1 + S)
+ * (S: the largest coordinate; the queries' own tolerance is 2e-9 times a scale of at most
+ * 2 S). A 2D line that misses every one has no interval (no segment near it, and its one
+ * piece is outside), so the query can be left out there (the tenon band between the two
+ * bands of an oblique groove). */
+static mg_status loop_boxes(gprism *gp, mg_error *err)
+{
+    const mg_shape *sh = &gp->pr->shape;
+    if (sh->n < 2)
+        return MG_OK;
+    const mg_bbox2 *b = &gp->pr->bbox;
+    double S = fmax(fmax(fabs(b->minx), fabs(b->maxx)), fmax(fabs(b->miny), fabs(b->maxy)));
+    double m = 1e-6 * (1 + S);
+    if (!(gp->lbox = malloc(sh->n * sizeof *gp->lbox)))
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
+    for (size_t i = 0; i < sh->n; i++) {
+        mg_bbox2 l = mg_loop_bbox(&sh->loops[i]);
+        if (l.minx > l.maxx)
+            continue;
+        gp->lbox[gp->nlbox++] = (mg_bbox2){l.minx - m, l.miny - m, l.maxx + m, l.maxy + m};
+    }
+    return MG_OK;
+}
+
+/* Does line (cI, cJ) miss every widened loop box (all four corners strictly on one side)? */
+static bool misses_loops(const gprism *gp, double cI, double cJ)
+{
+    if (!gp->lbox)
+        return false;
+    double ox = gp->lc[0][0] * cI + gp->lc[1][0] * cJ + gp->lc[2][0];
+    double oy = gp->lc[0][1] * cI + gp->lc[1][1] * cJ + gp->lc[2][1];
+    double dx = gp->dd[0], dy = gp->dd[1];
+    for (size_t i = 0; i < gp->nlbox; i++) {
+        const mg_bbox2 *b = &gp->lbox[i];
+        double cx[4] = {b->minx, b->maxx, b->maxx, b->minx}, cy[4] = {b->miny, b->miny, b->maxy, b->maxy};
+        int pos = 0, neg = 0;
+        for (int k = 0; k < 4; k++) {
+            double sg = (cx[k] - ox) * dy - (cy[k] - oy) * dx;
+            pos += sg > 0;
+            neg += sg < 0;
+        }
+        if (pos != 4 && neg != 4)
+            return false;
+    }
+    return true;
+}
+
 static mg_status classify(an_grid *g, gprism *gp, long stride, mg_ivals *tmp, mg_error *err)
 {
+    line_map(g, gp);
     gp->kind = GP_QUERY;
-    if (!gp->pr->index || !exact_map(gp->pt, gp->pr))
+    if (!gp->pr->index)
         return MG_OK;
+    if (!exact_map(gp->pt, gp->pr)) {
+        if (planar(gp))
+            gp->kind = GP_PLANAR;
+        return gp->kind == GP_QUERY ? loop_boxes(gp, err) : MG_OK;
+    }
     int lL = local_of(gp->pt, gp->pr, g->L), lI = local_of(gp->pt, gp->pr, g->ax[0]);
     if (lL == 2) {
         gp->axial = true;
-        return MG_OK;
+        return axial_rows(g, gp, lI, err);
     }
     gp->kind = GP_SIDE;
     gp->w = lI == 2 ? 1 : 0; /* the transverse axis that stays in the profile plane */
@@ -168,6 +275,8 @@ void an_grid_free(an_grid *g)
     for (size_t i = 0; i < g->nprism; i++) {
         free(g->p[i].id);
         free(g->p[i].in);
+        free(g->p[i].rowin);
+        free(g->p[i].lbox);
     }
     for (size_t i = 0; i < g->npool; i++)
         mg_ivals_free(&g->pool[i]);
@@ -246,12 +355,156 @@ mg_status an_grid_build(const vox_ctx *v, const mg_eval *e, int k, an_grid **out
 
 size_t an_grid_nprism(const an_grid *g) { return g->nprism; }
 
+static bool row_kind(const gprism *gp) { return gp->kind == GP_SIDE || gp->rowin; }
+
+bool an_grid_rows(const an_grid *g)
+{
+    for (size_t i = 0; i < g->nprism; i++)
+        if (!row_kind(&g->p[i]))
+            return false;
+    return true;
+}
+
+bool an_grid_row_sig(const an_grid *g, long fI, uint32_t *sig)
+{
+    for (size_t i = 0; i < g->nprism; i++) {
+        const gprism *gp = &g->p[i];
+        if (!row_kind(gp) || (gp->kind != GP_SIDE && gp->rowin[fI]))
+            return false; /* an axial prism that may be met on this row */
+        sig[i] = gp->kind != GP_SIDE ? 0 : gp->w == 0 ? gp->id[fI] : gp->in[fI];
+    }
+    return true;
+}
+
+/* ---- planar prisms: lists by the exact 2D line
+ *
+ * For a line whose direction lies in a prism's profile plane with dZ exactly 0,
+ * mg_prism_line (src/eval/eval.c, prism_geo) decides the depth range for the whole line
+ * from Z0, and the intervals are otherwise a function of the 2D line (p2, d2) alone (the
+ * slab is [-inf, inf]). d2 is the same on every line of the grid, so lines whose p2 has
+ * the same bits get the same list: each thread keeps the lists it computed, keyed by the
+ * prism and p2's bits, and the per-line work is Z0, p2 and a lookup. Oblique cuts (the
+ * 45 degree joints) with lines along the stock's long axis are of this kind: many lines
+ * share p2 (the lattice steps along the diagonal), and a full memo only costs queries. */
+#define LM_ENTRIES ((size_t)1 << 17)  /* lists per thread */
+#define LM_CHUNK ((size_t)1 << 16)    /* doubles per data chunk */
+#define LM_CHUNKS 64                  /* data chunks per thread, at most (32 MiB) */
+
+typedef struct lm_slot {
+    uint64_t x, y;
+    uint32_t prism, entry; /* entry + 1; 0: free */
+} lm_slot;
+
+struct an_line_memo {
+    lm_slot *slot;         /* nslot (a power of 2, at least twice n), at most 2 LM_ENTRIES */
+    size_t nslot;
+    mg_ivals *ent;         /* LM_ENTRIES views into the chunks (never moved) */
+    size_t n;
+    double *chunk[LM_CHUNKS];
+    size_t nchunk, used;   /* doubles used in the last chunk */
+};
+
+static void line_memo_free(an_line_memo *m)
+{
+    if (!m)
+        return;
+    for (size_t c = 0; c < m->nchunk; c++)
+        free(m->chunk[c]);
+    free(m->slot);
+    free(m->ent);
+    free(m);
+}
+
+static an_line_memo *line_memo_new(void)
+{
+    an_line_memo *m = calloc(1, sizeof *m);
+    if (!m)
+        return NULL;
+    m->nslot = 1024;
+    m->slot = calloc(m->nslot, sizeof *m->slot);
+    m->ent = calloc(LM_ENTRIES, sizeof *m->ent);
+    if (!m->slot || !m->ent) {
+        line_memo_free(m);
+        return NULL;
+    }
+    return m;
+}
+
+static uint64_t bits_of(double x)
+{
+    uint64_t b;
+    memcpy(&b, &x, sizeof b);
+    return b;
+}
+
+/* The slot of (prism, x, y): its entry's or the free one where it goes. */
+static lm_slot *line_memo_slot(an_line_memo *m, uint32_t prism, uint64_t x, uint64_t y)
+{
+    uint64_t h = (x ^ ((uint64_t)prism << 40)) * 0x9e3779b97f4a7c15ULL;
+    h = (h ^ (h >> 29) ^ y) * 0xff51afd7ed558ccdULL;
+    h ^= h >> 32;
+    size_t mask = m->nslot - 1;
+    for (size_t s = (size_t)h & mask;; s = (s + 1) & mask) {
+        lm_slot *e = &m->slot[s];
+        if (e->entry == 0 || (e->x == x && e->y == y && e->prism == prism))
+            return e;
+    }
+}
+
+/* Twice the slots (false when there is no memory: the memo stays as it is). */
+static bool line_memo_grow(an_line_memo *m)
+{
+    lm_slot *old = m->slot;
+    size_t n = m->nslot;
+    if (!(m->slot = calloc(2 * n, sizeof *m->slot))) {
+        m->slot = old;
+        return false;
+    }
+    m->nslot = 2 * n;
+    for (size_t i = 0; i < n; i++)
+        if (old[i].entry)
+            *line_memo_slot(m, old[i].prism, old[i].x, old[i].y) = old[i];
+    free(old);
+    return true;
+}
+
+/* Keep a copy of iv under slot e (of prism, x, y); its entry + 1, 0 when the memo is
+ * full (e is not used after a return). */
+static uint32_t line_memo_put(an_line_memo *m, lm_slot *e, uint32_t prism, uint64_t x, uint64_t y,
+                              const mg_ivals *iv)
+{
+    size_t need = 2 * iv->n;
+    if (m->n == LM_ENTRIES || need > LM_CHUNK)
+        return 0;
+    if (2 * (m->n + 1) > m->nslot) {
+        if (!line_memo_grow(m))
+            return 0;
+        e = line_memo_slot(m, prism, x, y);
+    }
+    if (need > 0 && (m->nchunk == 0 || m->used + need > LM_CHUNK)) {
+        if (m->nchunk == LM_CHUNKS || !(m->chunk[m->nchunk] = malloc(LM_CHUNK * sizeof(double))))
+            return 0;
+        m->nchunk++;
+        m->used = 0;
+    }
+    double *t = need ? m->chunk[m->nchunk - 1] + m->used : NULL;
+    if (need)
+        memcpy(t, iv->t, need * sizeof *t);
+    m->used += need;
+    m->ent[m->n] = (mg_ivals){t, iv->n, iv->n};
+    *e = (lm_slot){x, y, prism, (uint32_t)++m->n};
+    return e->entry;
+}
+
 mg_status an_grid_scratch_init(const an_grid *g, an_grid_scratch *s, mg_error *err)
 {
     memset(s, 0, sizeof *s);
     s->q = calloc(g->nprism ? g->nprism : 1, sizeof *s->q);
     s->list = calloc(g->nprism ? g->nprism : 1, sizeof *s->list);
-    if (!s->q || !s->list) {
+    bool planars = false;
+    for (size_t i = 0; i < g->nprism; i++)
+        planars = planars || g->p[i].kind == GP_PLANAR;
+    if (!s->q || !s->list || (planars && !(s->lm = line_memo_new()))) {
         an_grid_scratch_free(s);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel tables)");
     }
@@ -266,36 +519,76 @@ void an_grid_scratch_free(an_grid_scratch *s)
     free(s->q);
     free(s->list);
     mg_ivals_free(&s->c);
+    line_memo_free(s->lm);
     memset(s, 0, sizeof *s);
 }
 
-/* A range of t that holds every interval of the line q + t dl (|dl| = 1) in the prism
- * (part frame): its depth range and its profile's box. The queries' own clipping uses
- * the box widened by 2e-9 times the shape's scale; the margin here, 1e-6 (1 + scale) mm,
- * holds that and the round-off of this computation many times over (slabs the line
- * crosses at less than 1e-3 are not used: no bound from them). */
-static void prism_range(const mg_prism *pr, mg_vec3 q, mg_vec3 dl, double *lo, double *hi)
+static double dmax(double a, double b) { return a > b ? a : b; }
+static double dmin(double a, double b) { return a < b ? a : b; }
+
+/* A range of t that holds every interval of line (cI, cJ) in the prism: its depth range
+ * and its profile's box. The queries' own clipping uses the box widened by 2e-9 times
+ * the shape's scale; the margin here, 1e-6 (1 + scale) mm, holds that and the round-off
+ * of this computation many times over (slabs the line crosses at less than 1e-3 are not
+ * used: no bound from them). Only a cull: a cut whose range misses the stock's span
+ * changes no interval of its part. */
+static void prism_range(const gprism *gp, double cI, double cJ, double *lo, double *hi)
 {
-    mg_vec3 l = mg_frame_to_local(&pr->frame, q);
-    double o[3] = {l.x, l.y, l.z};
-    double dd[3] = {mg_v3_dot(dl, pr->frame.u), mg_v3_dot(dl, pr->frame.v), mg_v3_dot(dl, pr->frame.n)};
-    double S = fmax(fmax(fabs(pr->bbox.minx), fabs(pr->bbox.maxx)), fmax(fabs(pr->bbox.miny), fabs(pr->bbox.maxy)));
-    S = fmax(S, fmax(fmax(fabs(o[0]), fabs(o[1])), fabs(o[2])));
+    const mg_prism *pr = gp->pr;
+    double o[3];
+    for (int k = 0; k < 3; k++)
+        o[k] = gp->lc[0][k] * cI + gp->lc[1][k] * cJ + gp->lc[2][k];
+    double S = dmax(dmax(fabs(pr->bbox.minx), fabs(pr->bbox.maxx)), dmax(fabs(pr->bbox.miny), fabs(pr->bbox.maxy)));
+    S = dmax(S, dmax(dmax(fabs(o[0]), fabs(o[1])), fabs(o[2])));
     if (isfinite(pr->zlo))
-        S = fmax(S, fabs(pr->zlo));
+        S = dmax(S, fabs(pr->zlo));
     const double m = 1e-6 * (1 + S);
     double c0[3] = {pr->bbox.minx - m, pr->bbox.miny - m, pr->zlo - m};
     double c1[3] = {pr->bbox.maxx + m, pr->bbox.maxy + m, pr->zhi + m};
     double a = -INFINITY, b = INFINITY;
     for (int k = 0; k < 3; k++) {
-        if (fabs(dd[k]) < 1e-3)
+        if (fabs(gp->dd[k]) < 1e-3)
             continue;
-        double u = (c0[k] - o[k]) / dd[k], w = (c1[k] - o[k]) / dd[k];
-        a = fmax(a, fmin(u, w));
-        b = fmin(b, fmax(u, w));
+        double u = (c0[k] - o[k]) / gp->dd[k], w = (c1[k] - o[k]) / gp->dd[k];
+        a = dmax(a, dmin(u, w));
+        b = dmin(b, dmax(u, w));
     }
     *lo = a - m;
     *hi = b + m;
+}
+
+/* A planar prism's list on the line: Z0 and p2 as prism_geo computes them (the same
+ * operations on the same point), then the memo; a list not in it is queried (and kept
+ * when there is room). Ids: the memo entry + 1 (equal ids, equal lists). */
+static mg_status planar_list(const an_grid *g, size_t i, mg_vec3 p, an_grid_scratch *s, uint32_t *key,
+                             bool *keyed, mg_error *err)
+{
+    const gprism *gp = &g->p[i];
+    const mg_prism *pr = gp->pr;
+    mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), r = mg_v3_sub(q, pr->frame.origin);
+    double Z0 = mg_v3_dot(r, pr->frame.n);
+    key[i] = 0;
+    s->list[i] = &g->pool[0];
+    if (Z0 < pr->zlo || Z0 > pr->zhi)
+        return MG_OK;
+    uint64_t x = bits_of(mg_v3_dot(r, pr->frame.u)), y = bits_of(mg_v3_dot(r, pr->frame.v));
+    lm_slot *e = line_memo_slot(s->lm, (uint32_t)i, x, y);
+    uint32_t id = e->entry;
+    if (id == 0) {
+        mg_status st = mg_prism_line(pr, q, gp->dl, &s->q[i], err);
+        if (st)
+            return st;
+        if (!(id = line_memo_put(s->lm, e, (uint32_t)i, x, y, &s->q[i]))) {
+            s->list[i] = &s->q[i];
+            key[i] = s->q[i].n > 0;
+            if (s->q[i].n > 0)
+                *keyed = false;
+            return MG_OK;
+        }
+    }
+    s->list[i] = &s->lm->ent[id - 1];
+    key[i] = s->list[i]->n > 0 ? id : 0;
+    return MG_OK;
 }
 
 /* One prism's list on the line into s->list[i] and its id into key[i]. */
@@ -309,8 +602,14 @@ static mg_status prism_list(const an_grid *g, size_t i, mg_vec3 p, const long f[
         s->list[i] = &g->pool[id];
         return MG_OK;
     }
-    mg_vec3 q = mg_xform_apply(&gp->pt->inv, p), dl = mg_xform_rotate(&gp->pt->inv, axis_vec(g->L));
-    mg_status st = mg_prism_line(gp->pr, q, dl, &s->q[i], err);
+    if (gp->kind == GP_PLANAR)
+        return planar_list(g, i, p, s, key, keyed, err);
+    if (misses_loops(gp, g->c[0][f[0]], g->c[1][f[1]])) {
+        key[i] = 0;
+        s->list[i] = &g->pool[0];
+        return MG_OK;
+    }
+    mg_status st = mg_prism_line(gp->pr, mg_xform_apply(&gp->pt->inv, p), gp->dl, &s->q[i], err);
     if (st)
         return st;
     s->list[i] = &s->q[i];
@@ -349,8 +648,7 @@ mg_status an_grid_line(const an_grid *g, long fI, long fJ, an_grid_scratch *s, u
             bool skip = !(s1 > s0);
             if (!skip && gp->kind != GP_SIDE) {
                 double lo, hi;
-                prism_range(gp->pr, mg_xform_apply(&gp->pt->inv, p), mg_xform_rotate(&gp->pt->inv, axis_vec(g->L)),
-                            &lo, &hi);
+                prism_range(gp, g->c[0][fI], g->c[1][fJ], &lo, &hi);
                 skip = !(hi > s0 && lo < s1);
             }
             if (skip) {

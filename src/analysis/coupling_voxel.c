@@ -4,14 +4,10 @@
 
 #include <stdlib.h>
 #include <string.h>
-#include <stdio.h>
 
 #ifdef _OPENMP
 #include <omp.h>
 #endif
-
-
-
 
 static mg_vec3 line_origin(const vox_ctx *v, long i, long j)
 {
@@ -296,8 +292,10 @@ typedef struct memo {
 
 /* Memory of the threads' tables together, at most (a full table only costs misses). */
 #define VOX_MEMO_BYTES ((size_t)96 << 20)
+/* and of their tables of rows (a row per cell row and sub-line offset: a few thousand) */
+#define VOX_ROW_MEMO_BYTES ((size_t)4 << 20)
 
-static void memo_init(memo *m, size_t K, size_t F)
+static void memo_init(memo *m, size_t K, size_t F, size_t bytes)
 {
     size_t nthreads = 1;
 #ifdef _OPENMP
@@ -307,7 +305,7 @@ static void memo_init(memo *m, size_t K, size_t F)
     m->K = K;
     m->F = F;
     size_t per = K * sizeof *m->keys + F * sizeof *m->vals + 2 * sizeof *m->slot;
-    size_t cap = VOX_MEMO_BYTES / nthreads / per, nslot = 1024;
+    size_t cap = bytes / nthreads / per, nslot = 1024;
     while (2 * nslot <= 2 * cap && nslot < ((size_t)1 << 30))
         nslot *= 2;
     cap = nslot / 2;
@@ -373,6 +371,9 @@ typedef struct vox_thread {
     uint32_t *key;
     int64_t *cnt, *acc; /* this line's counts; the thread's sums */
     memo m;
+    uint32_t *sig;      /* a row's signature (the memo key of rows) */
+    int64_t *row;       /* a row's counts */
+    memo rows;
     an_events ev;
     int *depth;
 } vox_thread;
@@ -386,8 +387,9 @@ static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga,
     t->T = calloc(v->np ? v->np : 1, sizeof *t->T);
     t->cnt = calloc(F, sizeof *t->cnt);
     t->acc = calloc(F, sizeof *t->acc);
+    t->row = calloc(F, sizeof *t->row);
     t->depth = calloc(4 * v->np + v->npairs + 1, sizeof *t->depth);
-    if (!t->S || !t->T || !t->cnt || !t->acc || !t->depth)
+    if (!t->S || !t->T || !t->cnt || !t->acc || !t->row || !t->depth)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
     if (!ga)
         return MG_OK;
@@ -399,7 +401,9 @@ static mg_status thread_init(vox_thread *t, const vox_ctx *v, const an_grid *ga,
     if (!st)
         st = an_grid_scratch_init(gd, &t->gd, err);
     if (!st && v->npairs <= 64)
-        memo_init(&t->m, K, F);
+        memo_init(&t->m, K, F, VOX_MEMO_BYTES);
+    if (!st && v->npairs <= 64 && (t->sig = calloc(K, sizeof *t->sig)))
+        memo_init(&t->rows, K, F, VOX_ROW_MEMO_BYTES); /* no table: every row is computed */
     return st;
 }
 
@@ -420,6 +424,9 @@ static void thread_free(vox_thread *t, size_t np)
     free(t->cnt);
     free(t->acc);
     memo_free(&t->m);
+    free(t->sig);
+    free(t->row);
+    memo_free(&t->rows);
     an_events_free(&t->ev);
     free(t->depth);
 }
@@ -511,6 +518,68 @@ static mg_status sub_line_tabled(const vox_ctx *v, const an_grid *ga, const an_g
     return st;
 }
 
+/* The key of a row of sub-lines (cell row i, offset sub, every j) where both grids have
+ * row signatures: the offset, the pairs whose Omega box holds the row's I
+ * coordinate and the prisms' row signatures (an_grid_row_sig). Every line of the row has
+ * lists, Omega and sample offsets that are functions of this key and j, so rows with
+ * equal keys have equal counts. */
+static bool row_key(const vox_ctx *v, const an_grid *ga, const an_grid *gd, const box3 *omega, long i, int sub,
+                    uint32_t *key)
+{
+    const int k = v->k;
+    int a = sub / k, b = sub % k;
+    long fI = i * k * k + a * k + b;
+    double oi, oj, ph;
+    sub_offsets(k, sub, &oi, &oj, &ph);
+    double ci = mg_v3_get(sub_origin(v, i, 0, oi, oj), v->I);
+    uint64_t om = 0;
+    for (size_t q = 0; q < v->npairs; q++) {
+        const box3 *bx = &omega[q];
+        if (!(box_is_empty(bx) || ci < mg_v3_get(bx->lo, v->I) || ci > mg_v3_get(bx->hi, v->I)))
+            om |= (uint64_t)1 << q;
+    }
+    key[0] = (uint32_t)sub;
+    key[1] = (uint32_t)om;
+    key[2] = (uint32_t)(om >> 32);
+    return an_grid_row_sig(ga, fI, key + 3) && an_grid_row_sig(gd, fI, key + 3 + an_grid_nprism(ga));
+}
+
+/* The counts of cell row i, every sub-line, into t->acc: rows seen before (same key)
+ * take their counts; *bad gets the first line that failed. */
+static mg_status row_counts(const vox_ctx *v, const an_grid *ga, const an_grid *gd, const box3 *omega, long i,
+                            vox_thread *t, long *bad, mg_error *err)
+{
+    const long nj = v->n[v->J];
+    const size_t F = 2 * v->npairs + 3;
+    for (int sub = 0; sub < v->k * v->k; sub++) {
+        uint32_t *slot = NULL;
+        if (t->rows.cap && row_key(v, ga, gd, omega, i, sub, t->sig)) {
+            slot = memo_slot(&t->rows, t->sig);
+            if (*slot) {
+                const int64_t *r = &t->rows.vals[(size_t)(*slot - 1) * F];
+                for (size_t q = 0; q < F; q++)
+                    t->acc[q] += r[q];
+                continue;
+            }
+        }
+        memset(t->row, 0, F * sizeof *t->row);
+        for (long j = 0; j < nj; j++) {
+            mg_status st = sub_line_tabled(v, ga, gd, omega, i * nj + j, sub, t, err);
+            if (st) {
+                *bad = i * nj + j;
+                return st;
+            }
+            for (size_t q = 0; q < F; q++)
+                t->row[q] += t->cnt[q];
+        }
+        for (size_t q = 0; q < F; q++)
+            t->acc[q] += t->row[q];
+        if (slot)
+            memo_put(&t->rows, slot, t->sig, t->row);
+    }
+    return MG_OK;
+}
+
 mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out, int64_t *pair_ov,
                            int64_t *pair_gap, int64_t *tot, mg_error *err)
 {
@@ -532,6 +601,8 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
     memset(&gerr, 0, sizeof gerr);
     long gline = -1;
     (void)out;
+    /* rows as a whole where every prism is a side or axial prism */
+    const bool by_rows = ga && an_grid_rows(ga) && an_grid_rows(gd);
 #pragma omp parallel
     {
         vox_thread t;
@@ -539,6 +610,12 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
         memset(&lerr, 0, sizeof lerr);
         mg_status lst = thread_init(&t, v, ga, gd, &lerr);
         long lline = -1;
+        if (by_rows) {
+#pragma omp for schedule(dynamic, 1)
+            for (long i = 0; i < v->n[v->I]; i++)
+                if (!lst)
+                    lst = row_counts(v, ga, gd, omega_pairs, i, &t, &lline, &lerr);
+        } else {
 #pragma omp for schedule(dynamic, 16)
         for (long li = 0; li < nl; li++) {
             if (lst)
@@ -555,6 +632,7 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
                 lline = li;
             }
         }
+        }
 #pragma omp critical(mg_an_voxel_merge)
         {
             if (lst && (gst == MG_OK || lline < gline)) {
@@ -569,7 +647,6 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
             for (int q = 0; t.acc && q < 3; q++)
                 tot[q] += t.acc[2 * npairs + (size_t)q];
         }
-        if (getenv("MG_T")) fprintf(stderr, "memo entries %zu cap %zu\n", t.m.n, t.m.cap);
         thread_free(&t, v->np);
     }
     an_grid_free(ga);
@@ -583,10 +660,10 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
     return gst;
 }
 
-/* Contacts of line (i, j) with itself and its next neighbours along I (Ui, or NULL) and
- * J (Uj, or NULL). */
+/* Contacts of line (i, j) with itself and its next neighbour along J (Uj, or NULL) into
+ * iface, with its next neighbour along I (Ui, or NULL) into inext. */
 static void line_contacts(const vox_ctx *v, const mg_ivals *T, const mg_ivals *Ui, const mg_ivals *Uj, long i,
-                          long j, box3 *iface)
+                          long j, box3 *iface, box3 *inext)
 {
     const size_t np = v->np;
     mg_vec3 p = line_origin(v, i, j);
@@ -596,8 +673,9 @@ static void line_contacts(const vox_ctx *v, const mg_ivals *T, const mg_ivals *U
             box3 *b = &iface[pair_index(x, y, np)];
             contacts(v, &T[x], &T[y], true, ci, cj, b);
             if (Ui) {
-                contacts(v, &T[x], &Ui[y], false, ci + 0.5 * v->h, cj, b);
-                contacts(v, &Ui[x], &T[y], false, ci + 0.5 * v->h, cj, b);
+                box3 *bn = &inext[pair_index(x, y, np)];
+                contacts(v, &T[x], &Ui[y], false, ci + 0.5 * v->h, cj, bn);
+                contacts(v, &Ui[x], &T[y], false, ci + 0.5 * v->h, cj, bn);
             }
             if (Uj) {
                 contacts(v, &T[x], &Uj[y], false, ci, cj + 0.5 * v->h, b);
@@ -634,11 +712,58 @@ static mg_status design_row(const vox_ctx *v, const an_grid *g, long i, an_grid_
     return MG_OK;
 }
 
-/* The interface boxes from the tables, row by row (two rows of intervals held). */
+/* Row signatures of the design grid (k = 1: line value i is row i): K entries per row,
+ * and whether the row has one. */
+static mg_status design_sigs(const vox_ctx *v, const an_grid *g, uint32_t **sig, bool **ok, mg_error *err)
+{
+    const long ni = v->n[v->I];
+    const size_t K = an_grid_nprism(g);
+    *sig = calloc((size_t)ni * (K ? K : 1), sizeof **sig);
+    *ok = calloc((size_t)ni, sizeof **ok);
+    if (!*sig || !*ok)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
+    const bool rows = an_grid_rows(g);
+    for (long i = 0; i < ni && rows; i++)
+        (*ok)[i] = an_grid_row_sig(g, i, *sig + (size_t)i * K);
+    return MG_OK;
+}
+
+static bool same_rows(const uint32_t *sig, const bool *ok, size_t K, long a, long b)
+{
+    return ok[a] && ok[b] && memcmp(sig + (size_t)a * K, sig + (size_t)b * K, K * sizeof *sig) == 0;
+}
+
+/* Row i's contacts into rb (within the row) and rn (with row i + 1): from the intervals,
+ * or, when rows i - 1, i and i + 1 have one signature (the same intervals as functions of
+ * j), row i - 1's boxes at row i's I coordinate (the other coordinates are the same
+ * values; a box is the min and max of its points, so that is what the points give). */
+static void row_contacts(const vox_ctx *v, mg_ivals *cur, mg_ivals *nxt, long i, bool again, box3 *rb, box3 *rn)
+{
+    const long nj = v->n[v->J];
+    const size_t np = v->np;
+    if (again) {
+        double ci = mg_v3_get(line_origin(v, i, 0), v->I), cn = ci + 0.5 * v->h;
+        for (size_t q = 0; q < v->npairs; q++) {
+            if (!box_is_empty(&rb[q]))
+                mg_v3_set(&rb[q].lo, v->I, ci), mg_v3_set(&rb[q].hi, v->I, ci);
+            if (!box_is_empty(&rn[q]))
+                mg_v3_set(&rn[q].lo, v->I, cn), mg_v3_set(&rn[q].hi, v->I, cn);
+        }
+        return;
+    }
+    for (size_t q = 0; q < v->npairs; q++)
+        rb[q] = rn[q] = box_empty();
+    for (long j = 0; j < nj; j++)
+        line_contacts(v, &cur[(size_t)j * np], nxt ? &nxt[(size_t)j * np] : NULL,
+                      j + 1 < nj ? &cur[(size_t)(j + 1) * np] : NULL, i, j, rb, rn);
+}
+
+/* The interface boxes from the tables, row by row (two rows of intervals held); a row
+ * with the signature of the row before shares its intervals. */
 static mg_status design_tabled(vox_ctx *v, box3 *iface, mg_error *err)
 {
     const long ni = v->n[v->I], nj = v->n[v->J];
-    const size_t np = v->np;
+    const size_t np = v->np, npairs = v->npairs;
     an_grid *g = NULL;
     mg_status st = an_grid_build(v, v->d, 1, &g, err);
     if (st)
@@ -647,25 +772,44 @@ static mg_status design_tabled(vox_ctx *v, box3 *iface, mg_error *err)
     an_grid_scratch gs;
     mg_ivals *rows = calloc(2 * (size_t)nj * (np ? np : 1), sizeof *rows);
     uint32_t *key[2] = {calloc(K + 1, sizeof(uint32_t)), calloc(K + 1, sizeof(uint32_t))};
+    box3 *rb = calloc(2 * (npairs ? npairs : 1), sizeof *rb), *rn = rb ? rb + (npairs ? npairs : 1) : NULL;
+    uint32_t *sig = NULL;
+    bool *ok = NULL;
     st = an_grid_scratch_init(g, &gs, err);
-    if (!st && (!rows || !key[0] || !key[1]))
+    if (!st && (!rows || !key[0] || !key[1] || !rb))
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory (voxel metrics)");
-    mg_ivals *row[2] = {rows, rows ? rows + (size_t)nj * np : NULL};
     if (!st)
-        st = design_row(v, g, 0, &gs, key, row[0], err);
+        st = design_sigs(v, g, &sig, &ok, err);
+    mg_ivals *buf[2] = {rows, rows ? rows + (size_t)nj * np : NULL};
+    mg_ivals *cur = buf[0];
+    if (!st)
+        st = design_row(v, g, 0, &gs, key, cur, err);
     for (long i = 0; i < ni && !st; i++) {
-        mg_ivals *cur = row[i & 1], *nxt = row[(i & 1) ^ 1];
-        if (i + 1 < ni)
+        mg_ivals *nxt = NULL;
+        if (i + 1 < ni && same_rows(sig, ok, K, i, i + 1))
+            nxt = cur;
+        else if (i + 1 < ni) {
+            nxt = cur == buf[0] ? buf[1] : buf[0];
             st = design_row(v, g, i + 1, &gs, key, nxt, err);
-        for (long j = 0; j < nj && !st; j++)
-            line_contacts(v, &cur[(size_t)j * np], i + 1 < ni ? &nxt[(size_t)j * np] : NULL,
-                          j + 1 < nj ? &cur[(size_t)(j + 1) * np] : NULL, i, j, iface);
+        }
+        bool again = i > 0 && i + 1 < ni && same_rows(sig, ok, K, i - 1, i) && same_rows(sig, ok, K, i, i + 1);
+        if (!st) {
+            row_contacts(v, cur, nxt, i, again, rb, rn);
+            for (size_t q = 0; q < npairs; q++) {
+                box_merge(&iface[q], &rb[q]);
+                box_merge(&iface[q], &rn[q]);
+            }
+        }
+        cur = nxt;
     }
     for (size_t q = 0; rows && q < 2 * (size_t)nj * np; q++)
         mg_ivals_free(&rows[q]);
     free(rows);
     free(key[0]);
     free(key[1]);
+    free(rb);
+    free(sig);
+    free(ok);
     an_grid_scratch_free(&gs);
     an_grid_free(g);
     return st;
@@ -717,6 +861,6 @@ mg_status an_voxel_design(vox_ctx *v, box3 *iface, mg_error *err)
         for (long j = 0; j < nj; j++)
             line_contacts(v, &v->design[(size_t)(i * nj + j) * np],
                           i + 1 < ni ? &v->design[(size_t)((i + 1) * nj + j) * np] : NULL,
-                          j + 1 < nj ? &v->design[(size_t)(i * nj + j + 1) * np] : NULL, i, j, iface);
+                          j + 1 < nj ? &v->design[(size_t)(i * nj + j + 1) * np] : NULL, i, j, iface, iface);
     return MG_OK;
 }
