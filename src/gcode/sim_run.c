@@ -180,6 +180,53 @@ static bool line_meets(mg_vec3 P, mg_vec3 iD, double *ta, double *tb, mg_vec3 lo
     return t0 <= t1;
 }
 
+/* The rays of a row, P0 + x dA (x real, in cells), whose lines P + t D with t in [t0, t1]
+ * meet the box [lo, hi]: x in [*xa, *xb] (empty when *xa > *xb). Per axis the line is
+ * inside the box's slab for t between two bounds linear in x (or, where the line keeps
+ * that coordinate, for x in an interval); it meets the box where every lower bound is
+ * under every upper one. Widened by a cell against rounding: the rays in it are still
+ * tested one by one, so this only saves visiting rays that cannot meet the move. */
+static void row_meets(mg_vec3 P0, mg_vec3 dA, mg_vec3 D, double t0, double t1, mg_vec3 lo, mg_vec3 hi,
+                      double *xa, double *xb)
+{
+    double al[4] = {t0}, au[4] = {t1}, be[4] = {0}, x0 = -INFINITY, x1 = INFINITY;
+    int n = 1;
+    for (int m = 0; m < 3; m++) {
+        double p = mg_v3_get(P0, m), d = mg_v3_get(D, m), e = mg_v3_get(dA, m);
+        double l = mg_v3_get(lo, m) - p, u = mg_v3_get(hi, m) - p;
+        if (fabs(d) < 1e-15) { /* as line_meets: the line keeps p + x e */
+            if (fabs(e) < 1e-12) {
+                if (l > 1e-9 || u < -1e-9)
+                    x0 = INFINITY;
+                continue;
+            }
+            x0 = gc_max(x0, gc_min(l / e, u / e));
+            x1 = gc_min(x1, gc_max(l / e, u / e));
+            continue;
+        }
+        al[n] = gc_min(l / d, u / d);
+        au[n] = gc_max(l / d, u / d);
+        be[n++] = -e / d;
+    }
+    for (int p = 0; p < n; p++)
+        for (int q = 0; q < n; q++) {
+            /* al[p] + be[p] x <= au[q] + be[q] x */
+            double c = be[p] - be[q], rhs = au[q] - al[p];
+            if (p == q)
+                continue;
+            if (fabs(c) < 1e-6) {
+                if (rhs < -1e-4)
+                    x0 = INFINITY;
+            } else if (c > 0) {
+                x1 = gc_min(x1, rhs / c);
+            } else {
+                x0 = gc_max(x0, rhs / c);
+            }
+        }
+    *xa = x0 - 1;
+    *xb = x1 + 1;
+}
+
 /* Subtract spans from a ray; the most removed and where. False on no memory. */
 static bool cut_ray(gc_ray *ray, const gc_span *sp, int n, double *removed, double *mid)
 {
@@ -233,7 +280,12 @@ static size_t run_tile(run_ctx *c, int k, const tiles *T, size_t t, hit *local)
             mg_v3_set(&base, A, gc_cell_center(s, A, i0));
             mg_v3_set(&base, B, gc_cell_center(s, B, j));
             mg_vec3 Pj = mg_gc_setup_to_machine(c->su, base);
-            for (int i = i0; i <= i1; i++) {
+            double xa, xb;
+            row_meets(Pj, dA, D, t0, t1, b->mlo, b->mhi, &xa, &xb);
+            if (!(xa <= xb) || xb < 0 || xa > (double)(i1 - i0))
+                continue;
+            int ia = xa > 0 ? i0 + (int)ceil(xa) : i0, ib = xb < (double)(i1 - i0) ? i0 + (int)floor(xb) : i1;
+            for (int i = ia; i <= ib; i++) {
                 size_t id = gc_ray_index(s, k, i, j);
                 gc_ray *ray = &s->rays[k][id];
                 if (ray->n == 0 || ray->iv[0] >= kb || ray->iv[2 * ray->n - 1] <= ka)

@@ -412,8 +412,10 @@ static void arc_trig(double lo, double hi, gc_arc_trig *t)
     }
 }
 
-/* A line across the tool, at height P.z. */
-static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out, int cap)
+/* A line across the tool, at height P.z. With mat (the line's material) given, no spans
+ * where the line has no material within R + r of the centre: they could cut nothing. */
+static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat,
+                          gc_span *out, int cap)
 {
     const mg_gc_move *m = sw->m;
     double r = sw->r, z = P.z, za = m->a.z, zb = m->b.z, f0 = 0, f1 = 1;
@@ -429,8 +431,15 @@ static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, d
         if (f1 < f0)
             return 0;
     }
+    double R = m->radius, cx = m->c.x, cy = m->c.y, dl = gc_norm2(D.x, D.y), dx = D.x / dl, dy = D.y / dl;
+    /* everything lies within R + r of the centre */
+    double oa, ob;
+    if (!line_disk(P.x, P.y, dx, dy, cx, cy, R + r, &oa, &ob))
+        return 0;
+    if (mat && !gc_ray_meets(mat, gc_max(oa / dl, t0), gc_min(ob / dl, t1)))
+        return 0;
     double tha = m->a0 + f0 * m->sweep, thb = m->a0 + f1 * m->sweep;
-    double lo = gc_min(tha, thb), hi = gc_max(tha, thb), R = m->radius, cx = m->c.x, cy = m->c.y;
+    double lo = gc_min(tha, thb), hi = gc_max(tha, thb);
     /* Above the arc (the usual case) the whole arc counts: its angles' trig is the move's. */
     gc_arc_trig part;
     const gc_arc_trig *T = &sw->trig;
@@ -438,15 +447,11 @@ static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, d
         arc_trig(lo, hi, &part);
         T = &part;
     }
-    double dl = gc_norm2(D.x, D.y), dx = D.x / dl, dy = D.y / dl;
     int n = 0;
     double a, b;
     for (int e = 0; e < 2; e++)
         if (line_disk(P.x, P.y, dx, dy, cx + R * T->end[e][0], cy + R * T->end[e][1], r, &a, &b))
             n = push(out, n, cap, a / dl, b / dl, t0, t1);
-    double oa, ob;
-    if (!line_disk(P.x, P.y, dx, dy, cx, cy, R + r, &oa, &ob))
-        return n;
     double pa[2][2] = {{oa, ob}, {0, 0}};
     int np = 1;
     double ia, ib;
@@ -565,6 +570,11 @@ static bool segment_on(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, dou
         double lo, hi;
         if (!segment_prism(A, B, r, P, D, t0, t1, &lo, &hi) || !gc_ray_meets(mat, lo, hi))
             return false;
+        if (fabs(B.z - A.z) < 1e-12 || (fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12)) {
+            *ta = lo; /* the prism is the swept volume (gc_sweep_segment's own answer) */
+            *tb = hi;
+            return true;
+        }
     }
     return gc_sweep_segment(A, B, r, P, D, t0, t1, ta, tb);
 }
@@ -580,16 +590,25 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
         if (fabs(D.x) < 1e-12 && fabs(D.y) < 1e-12)
             return arc_vertical(m, sw->r, P, D, t0, t1, out);
         if (fabs(D.z) < 1e-12)
-            return arc_horizontal(sw, P, D, t0, t1, out, cap);
-        if (fabs(m->b.z - m->a.z) < 1e-12) {
-            /* A level arc under an oblique line: the prism of its planar region above
-             * it, met where the line's shadow crosses that region above the arc. */
-            double tz = (gc_min(m->a.z, m->b.z) - P.z) / D.z;
-            double a0 = D.z > 0 ? gc_max(t0, tz) : t0, a1 = D.z > 0 ? t1 : gc_min(t1, tz);
-            if (a1 <= a0)
+            return arc_horizontal(sw, P, D, t0, t1, mat, out, cap);
+        /* Under an oblique line: the prism of the arc's planar region above its lowest
+         * point, met where the line's shadow crosses that region above that point. It is
+         * a level arc's swept volume, and holds a helix's. */
+        double tz = (gc_min(m->a.z, m->b.z) - P.z) / D.z;
+        double a0 = D.z > 0 ? gc_max(t0, tz) : t0, a1 = D.z > 0 ? t1 : gc_min(t1, tz);
+        if (a1 <= a0)
+            return 0;
+        mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)};
+        if (fabs(m->b.z - m->a.z) < 1e-12)
+            return arc_horizontal(sw, Q, D, a0, a1, mat, out, cap);
+        if (mat) {
+            gc_span pr[8];
+            int np = arc_horizontal(sw, Q, D, a0, a1, mat, pr, 8);
+            bool any = false;
+            for (int i = 0; i < np && !any; i++)
+                any = gc_ray_meets(mat, pr[i].a, pr[i].b);
+            if (!any)
                 return 0;
-            mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)};
-            return arc_horizontal(sw, Q, D, a0, a1, out, cap);
         }
     }
     /* Chords; consecutive intervals usually overlap and are merged. */
