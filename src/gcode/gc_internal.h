@@ -88,6 +88,15 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
 void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r);
 bool gc_sweep_prepare(gc_sweep *sw);
 void gc_sweep_release(gc_sweep *sw);
+/* For lines oblique to the tool: the move's swept volume lies in the prism of a planar
+ * region (the capsule of a straight move, the region within r of an XY arc) above its
+ * lowest point, and is that prism for level moves, plunges and level XY arcs
+ * (gc_sweep_is_prism). gc_sweep_shadow gives the spans of P + t D (t unbounded) whose xy
+ * shadow lies in that region: at most cap (6 do); -1 where there is no such region
+ * (G18/G19 arcs: gc_sweep_has_shadow is false). */
+bool gc_sweep_has_shadow(const gc_sweep *sw);
+bool gc_sweep_is_prism(const gc_sweep *sw);
+int gc_sweep_shadow(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, gc_span *out, int cap);
 /* One straight move's interval (the swept volume is convex): fast paths for lines along
  * and across the tool, else the general (t, s) region solver (exposed for tests). */
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,

@@ -243,92 +243,251 @@ static bool cut_ray(gc_ray *ray, const gc_span *sp, int n, double *removed, doub
     return true;
 }
 
-/* One tile of axis k: its moves in program order over its rays. Returns pairs solved,
- * or SIZE_MAX on failure. */
-static size_t run_tile(run_ctx *c, int k, const tiles *T, size_t t, hit *local)
+/* A tile's rays and what its moves share: the geometry of axis k in the machine frame. */
+typedef struct tile_geo {
+    int k, A, B;
+    mg_vec3 D, iD, dA, dB; /* ray direction (and its inverse), steps of a cell along A and B */
+    double t0, t1;         /* the rays' extent */
+    int lat;               /* across the bit: the axis fixed along a shared column (shared_axis) */
+    bool oblique;          /* neither along nor across the bit */
+    int sax;               /* oblique: the axis (0: A, 1: B) along which rays share their xy shadow, or -1 */
+    double lam;            /* along it, the shadow's parameter shift per cell */
+} tile_geo;
+
+/* Oblique rays one cell apart along an axis whose machine step is parallel to the ray's
+ * own xy direction lie in one vertical plane: their xy shadows are one line, met by a
+ * move's planar region at the same places, shifted in t by lam per cell. Setups tilted
+ * about one part axis (45-degree jigs) have such an axis for both oblique directions. */
+static int shadow_axis(const tile_geo *G, double *lam)
 {
-    mg_sim *s = c->s;
-    int A = gc_axis_a(k), B = gc_axis_b(k);
-    int ti = (int)(t % (size_t)T->ta), tj = (int)(t / (size_t)T->ta);
-    mg_vec3 D = mg_gc_setup_dir_to_machine(c->su, (mg_vec3){k == 0, k == 1, k == 2});
-    mg_vec3 dA = mg_v3_scale(mg_gc_setup_dir_to_machine(c->su, (mg_vec3){A == 0, A == 1, A == 2}), s->h[A]);
-    int lat = shared_axis(c->su, k, D);
-    bool oblique = fabs(D.z) >= 1e-12 && (fabs(D.x) >= 1e-12 || fabs(D.y) >= 1e-12);
-    mg_vec3 iD = {fabs(D.x) < 1e-15 ? INFINITY : 1 / D.x, fabs(D.y) < 1e-15 ? INFINITY : 1 / D.y,
-                  fabs(D.z) < 1e-15 ? INFINITY : 1 / D.z};
-    double t0 = mg_v3_get(s->lo, k), t1 = mg_v3_get(s->hi, k);
+    double dd = G->D.x * G->D.x + G->D.y * G->D.y;
+    for (int w = 0; w < 2 && G->oblique; w++) {
+        mg_vec3 e = w ? G->dB : G->dA;
+        double cr = e.x * G->D.y - e.y * G->D.x, el = sqrt(e.x * e.x + e.y * e.y);
+        if (fabs(cr) <= 1e-12 * el * sqrt(dd)) {
+            *lam = (e.x * G->D.x + e.y * G->D.y) / dd;
+            return w;
+        }
+    }
+    return -1;
+}
+
+static tile_geo tile_geometry(const run_ctx *c, int k)
+{
+    const mg_sim *s = c->s;
+    tile_geo G = {.k = k, .A = gc_axis_a(k), .B = gc_axis_b(k), .sax = -1, .lam = 0};
+    G.D = mg_gc_setup_dir_to_machine(c->su, (mg_vec3){k == 0, k == 1, k == 2});
+    G.dA = mg_v3_scale(mg_gc_setup_dir_to_machine(c->su, (mg_vec3){G.A == 0, G.A == 1, G.A == 2}), s->h[G.A]);
+    G.dB = mg_v3_scale(mg_gc_setup_dir_to_machine(c->su, (mg_vec3){G.B == 0, G.B == 1, G.B == 2}), s->h[G.B]);
+    G.iD = (mg_vec3){fabs(G.D.x) < 1e-15 ? INFINITY : 1 / G.D.x, fabs(G.D.y) < 1e-15 ? INFINITY : 1 / G.D.y,
+                     fabs(G.D.z) < 1e-15 ? INFINITY : 1 / G.D.z};
+    G.t0 = mg_v3_get(s->lo, k);
+    G.t1 = mg_v3_get(s->hi, k);
+    G.lat = shared_axis(c->su, k, G.D);
+    G.oblique = fabs(G.D.z) >= 1e-12 && (fabs(G.D.x) >= 1e-12 || fabs(G.D.y) >= 1e-12);
+    G.sax = shadow_axis(&G, &G.lam);
+    return G;
+}
+
+/* One move over the rays of a tile: its ray ranges, its material bounds along the ray,
+ * and the ray that lost most to it. */
+typedef struct move_pass {
+    size_t m;
+    const gc_sweep *sw;
+    const move_box *b;
+    int i0, i1, j0, j1;
+    double ka, kb;
+    hit h;
+    size_t pairs;
+} move_pass;
+
+/* Cut ray (i, j) by n spans; keeps the move's largest removal (ties: lowest ray id). */
+static bool take(const run_ctx *c, const tile_geo *G, move_pass *mp, int i, int j, const gc_span *sp, int n)
+{
+    const mg_sim *s = c->s;
+    size_t id = gc_ray_index(s, G->k, i, j);
+    double removed, mid;
+    if (!cut_ray(&s->rays[G->k][id], sp, n, &removed, &mid))
+        return false;
+    size_t rid = (size_t)G->k * 100000000u + id;
+    if (removed > mp->h.len || (removed == mp->h.len && removed > 0 && rid < mp->h.ray)) {
+        mp->h.len = removed;
+        mp->h.ray = rid;
+        mg_vec3 at = {0, 0, 0};
+        mg_v3_set(&at, G->A, gc_cell_center(s, G->A, i));
+        mg_v3_set(&at, G->B, gc_cell_center(s, G->B, j));
+        mg_v3_set(&at, G->k, mid);
+        mp->h.at = at;
+    }
+    return true;
+}
+
+/* Whether a ray has material inside the move's extent along it (else it is not counted). */
+static gc_ray *ray_in_reach(const run_ctx *c, const tile_geo *G, const move_pass *mp, int i, int j)
+{
+    gc_ray *ray = &c->s->rays[G->k][gc_ray_index(c->s, G->k, i, j)];
+    if (ray->n == 0 || ray->iv[0] >= mp->kb || ray->iv[2 * ray->n - 1] <= mp->ka)
+        return NULL;
+    return ray;
+}
+
+/* The machine point of cell (i, j)'s ray at parameter 0. */
+static mg_vec3 ray_origin(const run_ctx *c, const tile_geo *G, int i, int j)
+{
+    mg_vec3 base = {0, 0, 0};
+    mg_v3_set(&base, G->A, gc_cell_center(c->s, G->A, i));
+    mg_v3_set(&base, G->B, gc_cell_center(c->s, G->B, j));
+    return mg_gc_setup_to_machine(c->su, base);
+}
+
+/* The cells x0 + x (x in [0, n]) of a line of rays P0 + x step that can meet the box. */
+static bool line_range(const tile_geo *G, const move_pass *mp, mg_vec3 P0, mg_vec3 step, int x0, int x1, int *xa,
+                       int *xb)
+{
+    double a, b;
+    row_meets(P0, step, G->D, G->t0, G->t1, mp->b->mlo, mp->b->mhi, &a, &b);
+    if (!(a <= b) || b < 0 || a > (double)(x1 - x0))
+        return false;
+    *xa = a > 0 ? x0 + (int)ceil(a) : x0;
+    *xb = b < (double)(x1 - x0) ? x0 + (int)floor(b) : x1;
+    return true;
+}
+
+/* Rays one by one: the broad phase (material inside the move's box; across the bit, one
+ * solve per column above the move), then the move's spans. */
+static bool pass_rays(const run_ctx *c, const tile_geo *G, move_pass *mp)
+{
+    const gc_sweep *sw = mp->sw;
     gc_span sp[MAX_SPANS];
     column col[TILE];
-    size_t pairs = 0;
-    for (size_t q = T->start[t]; q < T->start[t + 1]; q++) {
-        size_t m = T->list[q];
-        const move_box *b = &c->box[m];
-        const gc_sweep *sw = &c->sw[m];
-        int i0, i1, j0, j1;
-        cell_range(s, A, mg_v3_get(b->lo, A), mg_v3_get(b->hi, A), &i0, &i1);
-        cell_range(s, B, mg_v3_get(b->lo, B), mg_v3_get(b->hi, B), &j0, &j1);
-        i0 = i0 > ti * TILE ? i0 : ti * TILE;
-        j0 = j0 > tj * TILE ? j0 : tj * TILE;
-        i1 = i1 < ti * TILE + TILE - 1 ? i1 : ti * TILE + TILE - 1;
-        j1 = j1 < tj * TILE + TILE - 1 ? j1 : tj * TILE + TILE - 1;
-        double ka = mg_v3_get(b->lo, k), kb = mg_v3_get(b->hi, k);
-        for (int e = 0; e < TILE; e++)
-            col[e].n = -1;
-        hit h = {0, 0, {0, 0, 0}};
-        for (int j = j0; j <= j1; j++) {
-            mg_vec3 base = {0, 0, 0};
-            mg_v3_set(&base, A, gc_cell_center(s, A, i0));
-            mg_v3_set(&base, B, gc_cell_center(s, B, j));
-            mg_vec3 Pj = mg_gc_setup_to_machine(c->su, base);
-            double xa, xb;
-            row_meets(Pj, dA, D, t0, t1, b->mlo, b->mhi, &xa, &xb);
-            if (!(xa <= xb) || xb < 0 || xa > (double)(i1 - i0))
+    for (int e = 0; e < TILE; e++)
+        col[e].n = -1;
+    for (int j = mp->j0; j <= mp->j1; j++) {
+        mg_vec3 Pj = ray_origin(c, G, mp->i0, j);
+        int ia, ib;
+        if (!line_range(G, mp, Pj, G->dA, mp->i0, mp->i1, &ia, &ib))
+            continue;
+        for (int i = ia; i <= ib; i++) {
+            gc_ray *ray = ray_in_reach(c, G, mp, i, j);
+            if (!ray)
                 continue;
-            int ia = xa > 0 ? i0 + (int)ceil(xa) : i0, ib = xb < (double)(i1 - i0) ? i0 + (int)floor(xb) : i1;
-            for (int i = ia; i <= ib; i++) {
-                size_t id = gc_ray_index(s, k, i, j);
-                gc_ray *ray = &s->rays[k][id];
-                if (ray->n == 0 || ray->iv[0] >= kb || ray->iv[2 * ray->n - 1] <= ka)
-                    continue;
-                mg_vec3 P = mg_v3_add(Pj, mg_v3_scale(dA, (double)(i - i0)));
-                pairs++;
-                /* No material where the tool can be along this ray: nothing to solve. */
-                double ta = t0, tb = t1;
-                if (oblique ? !line_meets(P, iD, &ta, &tb, b->mlo, b->mhi) || !gc_ray_meets(ray, ta, tb)
-                            : !gc_ray_meets(ray, ka, kb))
-                    continue;
-                const gc_span *use = sp;
-                int n;
-                column *cl = lat >= 0 && P.z >= sw->top ? &col[lat == 0 ? i - i0 : j - j0] : NULL;
-                if (cl && cl->n >= 0) {
-                    use = cl->sp;
-                    n = cl->n;
-                } else {
-                    /* a column's spans serve other rays: not culled by this one's material */
-                    n = gc_sweep_line(sw, P, D, t0, t1, cl ? NULL : ray, sp, MAX_SPANS);
-                    if (n < 0)
-                        return SIZE_MAX;
-                    if (cl && n <= COL_SPANS) {
-                        cl->n = n;
-                        memcpy(cl->sp, sp, (size_t)n * sizeof *sp);
-                    }
-                }
-                double removed, mid;
-                if (!cut_ray(ray, use, n, &removed, &mid))
-                    return SIZE_MAX;
-                if (removed > h.len) {
-                    h.len = removed;
-                    h.ray = (size_t)k * 100000000u + id;
-                    mg_v3_set(&base, A, gc_cell_center(s, A, i));
-                    h.at = base;
-                    mg_v3_set(&h.at, k, mid);
+            mg_vec3 P = mg_v3_add(Pj, mg_v3_scale(G->dA, (double)(i - mp->i0)));
+            mp->pairs++;
+            /* No material where the tool can be along this ray: nothing to solve. */
+            double ta = G->t0, tb = G->t1;
+            if (G->oblique ? !line_meets(P, G->iD, &ta, &tb, mp->b->mlo, mp->b->mhi) || !gc_ray_meets(ray, ta, tb)
+                           : !gc_ray_meets(ray, mp->ka, mp->kb))
+                continue;
+            const gc_span *use = sp;
+            int n;
+            column *cl = G->lat >= 0 && P.z >= sw->top ? &col[G->lat == 0 ? i - mp->i0 : j - mp->j0] : NULL;
+            if (cl && cl->n >= 0) {
+                use = cl->sp;
+                n = cl->n;
+            } else {
+                /* a column's spans serve other rays: not culled by this one's material */
+                n = gc_sweep_line(sw, P, G->D, G->t0, G->t1, cl ? NULL : ray, sp, MAX_SPANS);
+                if (n < 0)
+                    return false;
+                if (cl && n <= COL_SPANS) {
+                    cl->n = n;
+                    memcpy(cl->sp, sp, (size_t)n * sizeof *sp);
                 }
             }
+            if (!take(c, G, mp, i, j, use, n))
+                return false;
         }
-        if (h.len > HIT_EPS) {
-            hit *L = &local[m];
-            if (h.len > L->len || (h.len == L->len && h.ray < L->ray))
-                *L = h;
+    }
+    return true;
+}
+
+/* Oblique rays sharing their shadow (shadow_axis): per line of them, the move's planar
+ * region is met once (gc_sweep_shadow); each ray then takes those spans shifted, above
+ * the move's lowest point. That is the swept volume of a level move or a plunge; for a
+ * ramp or a helix it holds it, and a ray with material there is solved on its own. */
+static bool pass_shadows(const run_ctx *c, const tile_geo *G, move_pass *mp)
+{
+    const gc_sweep *sw = mp->sw;
+    const mg_gc_move *m = sw->m;
+    bool exact = gc_sweep_is_prism(sw);
+    double zmin = gc_min(m->a.z, m->b.z);
+    int o0 = G->sax ? mp->i0 : mp->j0, o1 = G->sax ? mp->i1 : mp->j1;
+    int x0 = G->sax ? mp->j0 : mp->i0, x1 = G->sax ? mp->j1 : mp->i1;
+    mg_vec3 step = G->sax ? G->dB : G->dA;
+    gc_span sh[COL_SPANS], sp[MAX_SPANS];
+    for (int o = o0; o <= o1; o++) {
+        mg_vec3 P0 = G->sax ? ray_origin(c, G, o, x0) : ray_origin(c, G, x0, o);
+        int xa, xb;
+        if (!line_range(G, mp, P0, step, x0, x1, &xa, &xb))
+            continue;
+        int ns = -2; /* not met yet */
+        for (int x = xa; x <= xb; x++) {
+            int i = G->sax ? o : x, j = G->sax ? x : o;
+            gc_ray *ray = ray_in_reach(c, G, mp, i, j);
+            if (!ray)
+                continue;
+            mp->pairs++;
+            if (ns == -2)
+                ns = gc_sweep_shadow(sw, P0, G->D, sh, COL_SPANS);
+            if (ns <= 0)
+                break; /* the line's shadow misses the move: so does every ray on it */
+            double d = (double)(x - x0), shift = G->lam * d, z = P0.z + d * step.z;
+            double lo = G->t0, hi = G->t1, tz = (zmin - z) / G->D.z;
+            if (G->D.z > 0)
+                lo = gc_max(lo, tz);
+            else
+                hi = gc_min(hi, tz);
+            int n = 0;
+            bool any = false;
+            for (int e = 0; e < ns; e++) {
+                double a = gc_max(sh[e].a - shift, lo), b = gc_min(sh[e].b - shift, hi);
+                if (b > a) {
+                    sp[n++] = (gc_span){a, b};
+                    any = any || gc_ray_meets(ray, a, b);
+                }
+            }
+            if (!any)
+                continue;
+            if (!exact) {
+                mg_vec3 P = mg_v3_add(P0, mg_v3_scale(step, d));
+                n = gc_sweep_line(sw, P, G->D, G->t0, G->t1, ray, sp, MAX_SPANS);
+                if (n < 0)
+                    return false;
+            }
+            if (!take(c, G, mp, i, j, sp, n))
+                return false;
+        }
+    }
+    return true;
+}
+
+/* One tile of axis k: its moves in program order over its rays. Returns pairs solved,
+ * or SIZE_MAX on failure. */
+static size_t run_tile(run_ctx *c, const tile_geo *G, const tiles *T, size_t t, hit *local)
+{
+    const mg_sim *s = c->s;
+    int ti = (int)(t % (size_t)T->ta), tj = (int)(t / (size_t)T->ta);
+    size_t pairs = 0;
+    for (size_t q = T->start[t]; q < T->start[t + 1]; q++) {
+        move_pass mp = {.m = T->list[q], .h = {0, 0, {0, 0, 0}}, .pairs = 0};
+        mp.b = &c->box[mp.m];
+        mp.sw = &c->sw[mp.m];
+        cell_range(s, G->A, mg_v3_get(mp.b->lo, G->A), mg_v3_get(mp.b->hi, G->A), &mp.i0, &mp.i1);
+        cell_range(s, G->B, mg_v3_get(mp.b->lo, G->B), mg_v3_get(mp.b->hi, G->B), &mp.j0, &mp.j1);
+        mp.i0 = mp.i0 > ti * TILE ? mp.i0 : ti * TILE;
+        mp.j0 = mp.j0 > tj * TILE ? mp.j0 : tj * TILE;
+        mp.i1 = mp.i1 < ti * TILE + TILE - 1 ? mp.i1 : ti * TILE + TILE - 1;
+        mp.j1 = mp.j1 < tj * TILE + TILE - 1 ? mp.j1 : tj * TILE + TILE - 1;
+        mp.ka = mg_v3_get(mp.b->lo, G->k);
+        mp.kb = mg_v3_get(mp.b->hi, G->k);
+        bool shadows = G->sax >= 0 && gc_sweep_has_shadow(mp.sw);
+        if (!(shadows ? pass_shadows(c, G, &mp) : pass_rays(c, G, &mp)))
+            return SIZE_MAX;
+        pairs += mp.pairs;
+        if (mp.h.len > HIT_EPS) {
+            hit *L = &local[mp.m];
+            if (mp.h.len > L->len || (mp.h.len == L->len && mp.h.ray < L->ray))
+                *L = mp.h;
         }
     }
     return pairs;
@@ -351,6 +510,7 @@ static mg_status run_axis(run_ctx *c, int k, size_t *pairs, mg_error *err)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory binning moves");
     }
     long nt = (long)T.ta * T.tb;
+    tile_geo G = tile_geometry(c, k);
     size_t nm = c->g->nmoves, total = 0;
     bool failed = false;
 #pragma omp parallel num_threads(c->s->o.threads > 0 ? c->s->o.threads : omp_get_max_threads())
@@ -362,7 +522,7 @@ static mg_status run_axis(run_ctx *c, int k, size_t *pairs, mg_error *err)
         for (long t = 0; t < nt; t++) {
             if (bad)
                 continue;
-            size_t p = run_tile(c, k, &T, (size_t)t, local);
+            size_t p = run_tile(c, &G, &T, (size_t)t, local);
             if (p == SIZE_MAX)
                 bad = true;
             else

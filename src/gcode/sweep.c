@@ -476,6 +476,36 @@ static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, d
     return n;
 }
 
+bool gc_sweep_has_shadow(const gc_sweep *sw)
+{
+    return !sw->m->arc || sw->m->plane == MG_GC_XY;
+}
+
+bool gc_sweep_is_prism(const gc_sweep *sw)
+{
+    const mg_gc_move *m = sw->m;
+    mg_vec3 A = m->a, B = m->b;
+    if (fabs(B.z - A.z) < 1e-12)
+        return !m->arc || m->plane == MG_GC_XY;
+    return !m->arc && fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12;
+}
+
+int gc_sweep_shadow(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, gc_span *out, int cap)
+{
+    const mg_gc_move *m = sw->m;
+    if (!m->arc) {
+        double lo, hi;
+        if (!capsule_line(m->a.x, m->a.y, m->b.x, m->b.y, sw->r, P, D, &lo, &hi))
+            return 0;
+        out[0] = (gc_span){lo, hi};
+        return 1;
+    }
+    if (m->plane != MG_GC_XY)
+        return -1;
+    mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)}; /* above the arc: all of it */
+    return arc_horizontal(sw, Q, D, -INFINITY, INFINITY, NULL, out, cap);
+}
+
 void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r)
 {
     sw->m = m;
