@@ -127,6 +127,61 @@ static void test_oblique(void **st)
     compare(2, 1500);
 }
 
+/* Ramps under oblique lines, the closed form (gc_sweep_ramp) against the general (t, s)
+ * region solver, on random ramps and lines, half of them aimed at the swept volume's
+ * boundary (a point on the tool's wall or flat end at a random position, jittered). */
+static void test_ramp_oblique(void **st)
+{
+    (void)st;
+    mg_rng g = {4242u};
+    int hits = 0, n = 200000;
+    double worst = 0;
+    for (int it = 0; it < n; it++) {
+        mg_vec3 A = rnd_vec(&g, 5), B = rnd_vec(&g, 5);
+        if (mg_rng_uniform(&g, 0, 1) < 0.3)
+            B.z = A.z + mg_rng_uniform(&g, -0.5, 0.5); /* shallow ramps, as CAM writes them */
+        double r = mg_rng_uniform(&g, 0.5, 4);
+        mg_vec3 D = rnd_vec(&g, 1);
+        double l = mg_v3_len(D);
+        if (l < 1e-3 || fabs(D.z) < 1e-3 * l || hypot(D.x, D.y) < 1e-3 * l)
+            continue;
+        D = mg_v3_scale(D, 1 / l);
+        mg_vec3 P = rnd_vec(&g, 8);
+        if (it % 2) {
+            double s = mg_rng_uniform(&g, 0, 1), th = mg_rng_uniform(&g, 0, 2 * MG_PI);
+            mg_vec3 c = mg_v3_add(A, mg_v3_scale(mg_v3_sub(B, A), s));
+            double up = mg_rng_uniform(&g, 0, 1) < 0.5 ? 0 : mg_rng_uniform(&g, 0, 3);
+            double rr = up > 0 ? r : r * sqrt(mg_rng_uniform(&g, 0, 1));
+            P = mg_v3_add(c, mg_v3(rr * cos(th), rr * sin(th), up));
+            P = mg_v3_add(P, mg_v3_scale(rnd_vec(&g, 1), pow(10, mg_rng_uniform(&g, -9, -1))));
+            P = mg_v3_sub(P, mg_v3_scale(D, mg_rng_uniform(&g, -5, 5)));
+        }
+        double t0 = -20, t1 = 20, a = 0, b = 0, ga = 0, gb = 0;
+        bool got = gc_sweep_ramp(A, B, r, P, D, t0, t1, &a, &b);
+        bool gen = gc_sweep_segment_general(A, B, r, P, D, t0, t1, &ga, &gb);
+        if (got != gen) {
+            /* only where the interval is a sliver at the tolerance of either solver */
+            double len = got ? b - a : gb - ga;
+            if (len > 1e-6)
+                fail_msg("case %d: ramp %d [%.12f, %.12f], general %d [%.12f, %.12f]; A %.17g %.17g %.17g "
+                         "B %.17g %.17g %.17g r %.17g P %.17g %.17g %.17g D %.17g %.17g %.17g",
+                         it, got, a, b, gen, ga, gb, A.x, A.y, A.z, B.x, B.y, B.z, r, P.x, P.y, P.z, D.x, D.y, D.z);
+            continue;
+        }
+        if (!got)
+            continue;
+        double e = fmax(fabs(a - ga), fabs(b - gb));
+        worst = fmax(worst, e);
+        if (e > 1e-7)
+            fail_msg("case %d: ramp [%.12f, %.12f], general [%.12f, %.12f]; A %.17g %.17g %.17g B %.17g %.17g %.17g "
+                     "r %.17g P %.17g %.17g %.17g D %.17g %.17g %.17g",
+                     it, a, b, ga, gb, A.x, A.y, A.z, B.x, B.y, B.z, r, P.x, P.y, P.z, D.x, D.y, D.z);
+        hits++;
+    }
+    print_message("ramps: %d of %d oblique lines hit, largest difference %.3g mm\n", hits, n, worst);
+    assert_true(hits > n / 4);
+}
+
 /* Whether t lies in one of n spans. */
 static bool in_spans(const gc_span *sp, int n, double t)
 {
@@ -198,6 +253,7 @@ int main(void)
         cmocka_unit_test(test_across),
         cmocka_unit_test(test_oblique),
         cmocka_unit_test(test_level_arc_oblique),
+        cmocka_unit_test(test_ramp_oblique),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

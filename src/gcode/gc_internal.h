@@ -101,6 +101,9 @@ int gc_sweep_shadow(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, gc_span *out, int 
  * and across the tool, else the general (t, s) region solver (exposed for tests). */
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                               double *ta, double *tb);
+/* A ramp (neither level nor a plunge) under a line oblique to the tool, in closed form. */
+bool gc_sweep_ramp(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                   double *tb);
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb);
 

@@ -244,6 +244,102 @@ static bool segment_prism(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, 
     return b > a;
 }
 
+/* A ramp under a line oblique to the tool, in closed form. Tool position s in [0, 1];
+ * along the line's xy shadow (unit e, normal n, speed v = |D_xy|) the tool's centre lies
+ * at alpha(s) and beta(s) off it, both linear in s. For D.z > 0 the line is inside the
+ * tool at s for t in [max(lo(s), tz(s)), hi(s)], lo, hi = (alpha -+ w) / v with
+ * w = sqrt(r^2 - beta^2), and tz(s) (linear) where it rises past the flat end. The
+ * positions that cut, F, are where hi >= tz: an interval (hi - tz is concave), whose ends
+ * are among the ends of |beta| <= r and the crossings hi = tz (roots of one quadratic).
+ * The interval's top is the concave hi's largest value over F, at its stationary point
+ * clamped to F; its bottom the convex max(lo, tz)'s smallest, at F's ends, lo's clamped
+ * stationary point or a crossing lo = tz (the same quadratic's other roots). */
+typedef struct ramp {
+    double a0, a1, b0, b1, z0, z1, v, r;
+} ramp;
+
+static double ramp_w(const ramp *q, double s)
+{
+    double b = q->b0 + q->b1 * s;
+    return sqrt(gc_max(0.0, q->r * q->r - b * b));
+}
+static double ramp_hi(const ramp *q, double s) { return (q->a0 + q->a1 * s + ramp_w(q, s)) / q->v; }
+static double ramp_low(const ramp *q, double s)
+{
+    return gc_max((q->a0 + q->a1 * s - ramp_w(q, s)) / q->v, q->z0 + q->z1 * s);
+}
+
+static double clamp(double x, double a, double b) { return x < a ? a : (x > b ? b : x); }
+
+static bool ramp_rising(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                        double *tb)
+{
+    double v = gc_norm2(D.x, D.y), ex = D.x / v, ey = D.y / v;
+    double ux = A.x - P.x, uy = A.y - P.y, wx = B.x - A.x, wy = B.y - A.y;
+    ramp q = {ex * ux + ey * uy, ex * wx + ey * wy, ex * uy - ey * ux, ex * wy - ey * wx,
+              (A.z - P.z) / D.z, (B.z - A.z) / D.z, v, r};
+    double tol = 1e-9 * (1.0 + fabs(t0) + fabs(t1) + fabs(P.x) + fabs(P.y) + fabs(P.z));
+    /* |beta| <= r */
+    double e0 = 0, e1 = 1;
+    if (fabs(q.b1) < 1e-15) {
+        if (fabs(q.b0) > r)
+            return false;
+    } else {
+        double u = (-r - q.b0) / q.b1, w = (r - q.b0) / q.b1;
+        e0 = gc_max(0.0, gc_min(u, w));
+        e1 = gc_min(1.0, gc_max(u, w));
+        if (e1 < e0)
+            return false;
+    }
+    /* crossings w = +-gamma, gamma = v tz - alpha: beta^2 + gamma^2 = r^2 */
+    double g0 = v * q.z0 - q.a0, g1 = v * q.z1 - q.a1, c[8];
+    int nc = 0;
+    c[nc++] = e0;
+    c[nc++] = e1;
+    double x0, x1, qa = q.b1 * q.b1 + g1 * g1;
+    if (qa > 1e-24) {
+        int nr = roots(qa, q.b0 * q.b1 + g0 * g1, q.b0 * q.b0 + g0 * g0 - r * r, &x0, &x1);
+        if (nr > 0 && x0 > e0 && x0 < e1)
+            c[nc++] = x0;
+        if (nr > 1 && x1 > e0 && x1 < e1)
+            c[nc++] = x1;
+    }
+    /* F: the hull of the candidates that cut */
+    double fa = INFINITY, fb = -INFINITY;
+    for (int i = 0; i < nc; i++)
+        if (ramp_hi(&q, c[i]) >= q.z0 + q.z1 * c[i] - tol) {
+            fa = gc_min(fa, c[i]);
+            fb = gc_max(fb, c[i]);
+        }
+    if (fa > fb)
+        return false;
+    double hi = gc_max(ramp_hi(&q, fa), ramp_hi(&q, fb)), lo = gc_min(ramp_low(&q, fa), ramp_low(&q, fb));
+    if (fabs(q.b1) >= 1e-15) {
+        double L = gc_norm2(q.a1, q.b1), bs = r * q.a1 * (q.b1 > 0 ? 1.0 : -1.0) / L;
+        hi = gc_max(hi, ramp_hi(&q, clamp((bs - q.b0) / q.b1, fa, fb)));
+        lo = gc_min(lo, ramp_low(&q, clamp((-bs - q.b0) / q.b1, fa, fb)));
+    }
+    for (int i = 2; i < nc; i++)
+        if (c[i] >= fa && c[i] <= fb)
+            lo = gc_min(lo, ramp_low(&q, c[i]));
+    *ta = gc_max(lo, t0);
+    *tb = gc_min(hi, t1);
+    return *tb > *ta;
+}
+
+bool gc_sweep_ramp(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                   double *tb)
+{
+    if (D.z > 0)
+        return ramp_rising(A, B, r, P, D, t0, t1, ta, tb);
+    double a, b;
+    if (!ramp_rising(A, B, r, P, mg_v3_scale(D, -1.0), -t1, -t0, &a, &b))
+        return false;
+    *ta = -b;
+    *tb = -a;
+    return true;
+}
+
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb)
 {
@@ -253,7 +349,7 @@ bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, doub
         return segment_across(A, B, r, P, D, t0, t1, ta, tb);
     if (fabs(B.z - A.z) < 1e-12 || (fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12))
         return segment_prism(A, B, r, P, D, t0, t1, ta, tb);
-    return gc_sweep_segment_general(A, B, r, P, D, t0, t1, ta, tb);
+    return gc_sweep_ramp(A, B, r, P, D, t0, t1, ta, tb);
 }
 
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
