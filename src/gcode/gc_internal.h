@@ -83,6 +83,9 @@ typedef struct gc_sweep {
 /* mat: the ray's material, or NULL; where given, spans that cannot meet it may be left out. */
 int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
                   int cap);
+/* An arc's spans from its chords (gc_sweep_prepare made them). */
+int gc_sweep_chords(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
+                    int cap);
 /* A move's sweep (no chords yet); then gc_sweep_prepare flattens an arc for rays that are
  * neither along nor across its axis (false on no memory). */
 void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r);

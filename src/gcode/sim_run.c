@@ -401,6 +401,31 @@ static bool pass_rays(const run_ctx *c, const tile_geo *G, move_pass *mp)
     return true;
 }
 
+/* A ramp or a helix sweeps a volume between the prisms of its planar region above its
+ * lowest and above its highest point. Where a ray has no material between the two, both
+ * cut it alike: the spans of the upper prism (their count), else -1 (to be solved). */
+static int between_prisms(const tile_geo *G, const gc_sweep *sw, const gc_ray *ray, const gc_span *sh, int ns,
+                          double shift, double z, gc_span *sp)
+{
+    const mg_gc_move *m = sw->m;
+    double za = (gc_min(m->a.z, m->b.z) - z) / G->D.z, zb = (gc_max(m->a.z, m->b.z) - z) / G->D.z;
+    double ba = gc_min(za, zb), bb = gc_max(za, zb), lo = G->t0, hi = G->t1;
+    for (int e = 0; e < ns; e++)
+        if (gc_ray_meets(ray, gc_max(sh[e].a - shift, ba), gc_min(sh[e].b - shift, bb)))
+            return -1;
+    if (G->D.z > 0)
+        lo = gc_max(lo, zb);
+    else
+        hi = gc_min(hi, zb);
+    int n = 0;
+    for (int e = 0; e < ns; e++) {
+        double a = gc_max(sh[e].a - shift, lo), b = gc_min(sh[e].b - shift, hi);
+        if (b > a)
+            sp[n++] = (gc_span){a, b};
+    }
+    return n;
+}
+
 /* Oblique rays sharing their shadow (shadow_axis): per line of them, the move's planar
  * region is met once (gc_sweep_shadow); each ray then takes those spans shifted, above
  * the move's lowest point. That is the swept volume of a level move or a plunge; for a
@@ -448,9 +473,13 @@ static bool pass_shadows(const run_ctx *c, const tile_geo *G, move_pass *mp)
             }
             if (!any)
                 continue;
-            if (!exact) {
+            if (!exact && (n = between_prisms(G, sw, ray, sh, ns, shift, z, sp)) < 0) {
                 mg_vec3 P = mg_v3_add(P0, mg_v3_scale(step, d));
-                n = gc_sweep_line(sw, P, G->D, G->t0, G->t1, ray, sp, MAX_SPANS);
+                double a, b;
+                if (!m->arc)
+                    n = gc_sweep_segment(m->a, m->b, sw->r, P, G->D, G->t0, G->t1, &a, &b) ? (sp[0] = (gc_span){a, b}, 1) : 0;
+                else
+                    n = gc_sweep_chords(sw, P, G->D, G->t0, G->t1, ray, sp, MAX_SPANS);
                 if (n < 0)
                     return false;
             }

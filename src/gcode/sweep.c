@@ -737,7 +737,14 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
                 return 0;
         }
     }
-    /* Chords; consecutive intervals usually overlap and are merged. */
+    return gc_sweep_chords(sw, P, D, t0, t1, mat, out, cap);
+}
+
+int gc_sweep_chords(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
+                    int cap)
+{
+    /* Consecutive intervals usually overlap and are merged. */
+    double a, b;
     int n = 0;
     for (size_t i = 0; i + 1 < sw->nchord; i++) {
         if (i % GC_CHORD_BLOCK == 0 && !line_meets_box(P, D, t0, t1, sw->box + 5 * (i / GC_CHORD_BLOCK))) {
