@@ -402,21 +402,23 @@ static bool pass_rays(const run_ctx *c, const tile_geo *G, move_pass *mp)
 }
 
 /* A ramp or a helix sweeps a volume between the prisms of its planar region above its
- * lowest and above its highest point. Where a ray has no material between the two, both
- * cut it alike: the spans of the upper prism (their count), else -1 (to be solved). */
-static int between_prisms(const tile_geo *G, const gc_sweep *sw, const gc_ray *ray, const gc_span *sh, int ns,
-                          double shift, double z, gc_span *sp)
+ * lowest and above its highest point, and all of the upper one. On a ray: the band of t
+ * between the two (sorted), and the upper prism's spans (their count). */
+static void prism_band(const tile_geo *G, const mg_gc_move *m, double z, double *ba, double *bb)
 {
-    const mg_gc_move *m = sw->m;
     double za = (gc_min(m->a.z, m->b.z) - z) / G->D.z, zb = (gc_max(m->a.z, m->b.z) - z) / G->D.z;
-    double ba = gc_min(za, zb), bb = gc_max(za, zb), lo = G->t0, hi = G->t1;
-    for (int e = 0; e < ns; e++)
-        if (gc_ray_meets(ray, gc_max(sh[e].a - shift, ba), gc_min(sh[e].b - shift, bb)))
-            return -1;
+    *ba = gc_max(G->t0, gc_min(za, zb));
+    *bb = gc_min(G->t1, gc_max(za, zb));
+}
+
+static int upper_prism(const tile_geo *G, const mg_gc_move *m, const gc_span *sh, int ns, double shift, double z,
+                       gc_span *sp)
+{
+    double tz = (gc_max(m->a.z, m->b.z) - z) / G->D.z, lo = G->t0, hi = G->t1;
     if (G->D.z > 0)
-        lo = gc_max(lo, zb);
+        lo = gc_max(lo, tz);
     else
-        hi = gc_min(hi, zb);
+        hi = gc_min(hi, tz);
     int n = 0;
     for (int e = 0; e < ns; e++) {
         double a = gc_max(sh[e].a - shift, lo), b = gc_min(sh[e].b - shift, hi);
@@ -424,6 +426,27 @@ static int between_prisms(const tile_geo *G, const gc_sweep *sw, const gc_ray *r
             sp[n++] = (gc_span){a, b};
     }
     return n;
+}
+
+/* A ramp's or a helix's spans on a ray with material in its lower prism: where the ray
+ * has none in the band, the upper prism's; else a ramp is solved, and a helix is its
+ * upper prism and its chords in the band. The count, or -1 on overflow. */
+static int ramp_spans(const tile_geo *G, const gc_sweep *sw, const gc_ray *ray, mg_vec3 P, const gc_span *sh,
+                      int ns, double shift, gc_span *sp)
+{
+    const mg_gc_move *m = sw->m;
+    double ba, bb, a, b;
+    prism_band(G, m, P.z, &ba, &bb);
+    bool band = false;
+    for (int e = 0; e < ns && !band; e++)
+        band = gc_ray_meets(ray, gc_max(sh[e].a - shift, ba), gc_min(sh[e].b - shift, bb));
+    if (band && !m->arc)
+        return gc_sweep_segment(m->a, m->b, sw->r, P, G->D, G->t0, G->t1, &a, &b) ? (sp[0] = (gc_span){a, b}, 1) : 0;
+    int n = upper_prism(G, m, sh, ns, shift, P.z, sp);
+    if (!band || bb <= ba)
+        return n;
+    int nc = gc_sweep_chords(sw, P, G->D, ba, bb, ray, sp + n, MAX_SPANS - n);
+    return nc < 0 ? -1 : n + nc;
 }
 
 /* Oblique rays sharing their shadow (shadow_axis): per line of them, the move's planar
@@ -473,16 +496,8 @@ static bool pass_shadows(const run_ctx *c, const tile_geo *G, move_pass *mp)
             }
             if (!any)
                 continue;
-            if (!exact && (n = between_prisms(G, sw, ray, sh, ns, shift, z, sp)) < 0) {
-                mg_vec3 P = mg_v3_add(P0, mg_v3_scale(step, d));
-                double a, b;
-                if (!m->arc)
-                    n = gc_sweep_segment(m->a, m->b, sw->r, P, G->D, G->t0, G->t1, &a, &b) ? (sp[0] = (gc_span){a, b}, 1) : 0;
-                else
-                    n = gc_sweep_chords(sw, P, G->D, G->t0, G->t1, ray, sp, MAX_SPANS);
-                if (n < 0)
-                    return false;
-            }
+            if (!exact && (n = ramp_spans(G, sw, ray, mg_v3_add(P0, mg_v3_scale(step, d)), sh, ns, shift, sp)) < 0)
+                return false;
             if (!take(c, G, mp, i, j, sp, n))
                 return false;
         }

@@ -701,6 +701,14 @@ static bool segment_on(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, dou
             *tb = hi;
             return true;
         }
+        /* A ramp sweeps all of the prism above its highest point: where the ray has no
+         * material below that (and above the lowest point), that part alone cuts alike. */
+        double tu = (gc_max(A.z, B.z) - P.z) / D.z;
+        if (!gc_ray_meets(mat, D.z > 0 ? lo : gc_max(lo, tu), D.z > 0 ? gc_min(hi, tu) : hi)) {
+            *ta = D.z > 0 ? gc_max(lo, tu) : lo;
+            *tb = D.z > 0 ? hi : gc_min(hi, tu);
+            return *tb > *ta;
+        }
     }
     return gc_sweep_segment(A, B, r, P, D, t0, t1, ta, tb);
 }
@@ -736,6 +744,16 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
             if (!any)
                 return 0;
         }
+        /* A helix: above its highest point the line meets the prism over its region, all
+         * of which the helix sweeps; between its lowest and highest points, its chords. */
+        double th = (gc_max(m->a.z, m->b.z) - P.z) / D.z;
+        double u0 = D.z > 0 ? gc_max(t0, th) : t0, u1 = D.z > 0 ? t1 : gc_min(t1, th);
+        int n = u1 > u0 ? arc_horizontal(sw, Q, D, u0, u1, mat, out, cap) : 0;
+        double b0 = gc_max(t0, gc_min(tz, th)), b1 = gc_min(t1, gc_max(tz, th));
+        if (b1 <= b0)
+            return n;
+        int nc = gc_sweep_chords(sw, P, D, b0, b1, mat, out + n, cap - n);
+        return nc < 0 ? -1 : n + nc;
     }
     return gc_sweep_chords(sw, P, D, t0, t1, mat, out, cap);
 }
