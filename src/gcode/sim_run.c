@@ -445,7 +445,8 @@ static int ramp_spans(const tile_geo *G, const gc_sweep *sw, const gc_ray *ray, 
     int n = upper_prism(G, m, sh, ns, shift, P.z, sp);
     if (!band || bb <= ba)
         return n;
-    int nc = gc_sweep_chords(sw, P, G->D, ba, bb, ray, sp + n, MAX_SPANS - n);
+    /* most chords meet the band's material: solved without their own prism's cull */
+    int nc = gc_sweep_chords(sw, P, G->D, ba, bb, NULL, sp + n, MAX_SPANS - n);
     return nc < 0 ? -1 : n + nc;
 }
 
