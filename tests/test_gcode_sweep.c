@@ -194,10 +194,9 @@ static bool in_spans(const gc_span *sp, int n, double t)
 /* Level arcs under oblique lines (solved in closed form as a prism over the arc's planar
  * region) against the union of 4000 chords of the arc, each solved as a segment: sampled
  * along the line, the two may differ only within the chords' sagitta of a span's end. */
-static void test_level_arc_oblique(void **st)
+static void arc_oblique(bool helix)
 {
-    (void)st;
-    mg_rng g = {777u};
+    mg_rng g = {helix ? 778u : 777u};
     int hits = 0, n = 600;
     for (int it = 0; it < n; it++) {
         mg_gc_move m = {.arc = true, .plane = MG_GC_XY};
@@ -207,6 +206,8 @@ static void test_level_arc_oblique(void **st)
         m.sweep = mg_rng_uniform(&g, 0, 1) < 0.15 ? 2 * MG_PI : mg_rng_uniform(&g, -6, 6);
         m.a = mg_gc_move_point(&m, 0);
         m.b = mg_gc_move_point(&m, 1);
+        if (helix) /* CAM's ramps descend a little per arc; some more */
+            m.b.z = m.a.z - (mg_rng_uniform(&g, 0, 1) < 0.5 ? mg_rng_uniform(&g, 0.01, 0.2) : mg_rng_uniform(&g, 0.2, 3));
         double r = mg_rng_uniform(&g, 0.5, 4);
         mg_vec3 P = rnd_vec(&g, 8), D = rnd_vec(&g, 1);
         if (fabs(D.z) < 1e-2 || hypot(D.x, D.y) < 1e-2)
@@ -214,8 +215,10 @@ static void test_level_arc_oblique(void **st)
         D = mg_v3_scale(D, 1 / mg_v3_len(D));
         gc_sweep sw;
         gc_sweep_init(&sw, &m, r);
+        assert_true(gc_sweep_prepare(&sw));
         gc_span sp[64];
         int ns = gc_sweep_line(&sw, P, D, -20, 20, NULL, sp, 64);
+        gc_sweep_release(&sw);
         assert_true(ns >= 0);
         enum { NC = 4000, NT = 2001 };
         static gc_span ch[NC];
@@ -242,8 +245,22 @@ static void test_level_arc_oblique(void **st)
         }
         hits += ns > 0;
     }
-    print_message("level arcs: %d of %d oblique lines hit\n", hits, n);
+    print_message("%s: %d of %d oblique lines hit\n", helix ? "helices" : "level arcs", hits, n);
     assert_true(hits > n / 10);
+}
+
+static void test_level_arc_oblique(void **st)
+{
+    (void)st;
+    arc_oblique(false);
+}
+
+/* Helices under oblique lines: the exact prism above the helix's highest point and its
+ * 1 um chords below, against the union of 4000 chords. */
+static void test_helix_oblique(void **st)
+{
+    (void)st;
+    arc_oblique(true);
 }
 
 int main(void)
@@ -253,6 +270,7 @@ int main(void)
         cmocka_unit_test(test_across),
         cmocka_unit_test(test_oblique),
         cmocka_unit_test(test_level_arc_oblique),
+        cmocka_unit_test(test_helix_oblique),
         cmocka_unit_test(test_ramp_oblique),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
