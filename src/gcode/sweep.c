@@ -304,24 +304,25 @@ static bool ramp_rising(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, do
         if (nr > 1 && x1 > e0 && x1 < e1)
             c[nc++] = x1;
     }
-    /* F: the hull of the candidates that cut */
-    double fa = INFINITY, fb = -INFINITY;
-    for (int i = 0; i < nc; i++)
-        if (ramp_hi(&q, c[i]) >= q.z0 + q.z1 * c[i] - tol) {
-            fa = gc_min(fa, c[i]);
-            fb = gc_max(fb, c[i]);
-        }
+    /* F: the hull of the candidates that cut; each of them is a point of F, so the
+     * extremes over them bound the interval too */
+    double fa = INFINITY, fb = -INFINITY, hi = -INFINITY, lo = INFINITY;
+    for (int i = 0; i < nc; i++) {
+        double w = ramp_w(&q, c[i]), al = q.a0 + q.a1 * c[i], h = (al + w) / v, tz = q.z0 + q.z1 * c[i];
+        if (h < tz - tol)
+            continue;
+        fa = gc_min(fa, c[i]);
+        fb = gc_max(fb, c[i]);
+        hi = gc_max(hi, h);
+        lo = gc_min(lo, gc_max((al - w) / v, tz));
+    }
     if (fa > fb)
         return false;
-    double hi = gc_max(ramp_hi(&q, fa), ramp_hi(&q, fb)), lo = gc_min(ramp_low(&q, fa), ramp_low(&q, fb));
     if (fabs(q.b1) >= 1e-15) {
         double L = gc_norm2(q.a1, q.b1), bs = r * q.a1 * (q.b1 > 0 ? 1.0 : -1.0) / L;
         hi = gc_max(hi, ramp_hi(&q, clamp((bs - q.b0) / q.b1, fa, fb)));
         lo = gc_min(lo, ramp_low(&q, clamp((-bs - q.b0) / q.b1, fa, fb)));
     }
-    for (int i = 2; i < nc; i++)
-        if (c[i] >= fa && c[i] <= fb)
-            lo = gc_min(lo, ramp_low(&q, c[i]));
     *ta = gc_max(lo, t0);
     *tb = gc_min(hi, t1);
     return *tb > *ta;
