@@ -9,7 +9,7 @@
 #include <stdio.h>
 #include <string.h>
 
-#define TILE 32
+#define TILE 64
 #define HIT_EPS 1e-4 /* mm of material along a ray before a move counts as cutting */
 #define MAX_SPANS 64
 
