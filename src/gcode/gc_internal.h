@@ -100,8 +100,9 @@ void gc_sweep_release(gc_sweep *sw);
 bool gc_sweep_has_shadow(const gc_sweep *sw);
 bool gc_sweep_is_prism(const gc_sweep *sw);
 int gc_sweep_shadow(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, gc_span *out, int cap);
-/* One straight move's interval (the swept volume is convex): fast paths for lines along
- * and across the tool, else the general (t, s) region solver (exposed for tests). */
+/* One straight move's interval (the swept volume is convex): closed forms for lines
+ * along and across the tool, and for oblique lines over level moves, plunges and ramps.
+ * The general (t, s) region solver handles any case; the tests use it as a reference. */
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                               double *ta, double *tb);
 /* A ramp (neither level nor a plunge) under a line oblique to the tool, in closed form. */

@@ -9,12 +9,16 @@
  * s form a convex region of the (t, s) plane bounded by lines (s in [0, 1], t in
  * [t0, t1], the flat end) and one quadratic (the cylinder wall); the interval's ends are
  * the extreme t over it, found among the region's corners and the quadratic's points of
- * vertical tangent.
+ * vertical tangent (gc_sweep_segment_general, the tests' reference). Each kind of line
+ * has a closed form: along or across the tool, and oblique over a level move or a plunge
+ * (a prism) or a ramp (gc_sweep_ramp).
  *
  * Arcs in the plane across the tool (G17 in the setup frame): a line along the tool sees
  * the lowest tool point among the arc angles within r of it; a line across the tool, at
  * height z, meets the planar region within r of the part of the arc below z (an annular
- * sector and two end disks). Other arcs are flattened into chords (MG_SIM_CHORD_SAG). */
+ * sector and two end disks). Under an oblique line a level arc is a prism over that
+ * region; a helix is that prism above its highest point and chords (MG_SIM_CHORD_SAG)
+ * below. G18/G19 arcs are flattened into chords. */
 #include "gc_internal.h"
 
 #include <math.h>
