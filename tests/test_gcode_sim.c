@@ -137,12 +137,13 @@ static void test_g18_arc(void **st)
 }
 
 /* The circle pocket on a face tilted 10 degrees about X (rays along Y and Z oblique to
- * the bit: the general line solver and chorded arcs) and turned 30 degrees about the bit
- * (rays across it at an angle): a cylinder of radius 15 + r with its axis 4 mm deep
- * under the top plane, cut off by it: pi (15 + r)^2 4 either way. */
-static double tilted_removed(double tilt, double turn)
+ * the bit, in vertical planes that share their shadows: prisms, ramps, helices) and
+ * turned 30 degrees about the bit (rays across it at an angle; with both, oblique rays
+ * solved one by one): a cylinder of radius 15 + r with its axis 4 mm deep under the top
+ * plane, cut off by it: pi (15 + r)^2 4 either way. */
+static double tilted_removed(const char *name, double tilt, double turn)
 {
-    mg_gcode *g = load("circle_ij.nc");
+    mg_gcode *g = load(name);
     mg_gc_setup su = g->setup;
     double ct = cos(tilt), st = sin(tilt), cz = cos(turn), sz = sin(turn);
     mg_vec3 u0 = mg_v3(1, 0, 0), v0 = mg_v3(0, ct, st);
@@ -171,11 +172,26 @@ static void test_tilted_setups(void **st)
 {
     (void)st;
     double expect = MG_PI * (15 + R) * (15 + R) * 4.0;
-    double a = tilted_removed(10 * MG_PI / 180, 0), b = tilted_removed(0, 30 * MG_PI / 180),
-           c = tilted_removed(10 * MG_PI / 180, 30 * MG_PI / 180);
+    double a = tilted_removed("circle_ij.nc", 10 * MG_PI / 180, 0),
+           b = tilted_removed("circle_ij.nc", 0, 30 * MG_PI / 180),
+           c = tilted_removed("circle_ij.nc", 10 * MG_PI / 180, 30 * MG_PI / 180);
     print_message("tilted: %.3f, turned: %.3f, both: %.3f, closed form %.3f\n", a, b, c, expect);
     assert_near(a, expect, 0.002 * expect);
     assert_near(b, expect, 0.002 * expect);
+    assert_near(c, expect, 0.002 * expect);
+}
+
+/* The same pocket entered by a ramp and a helix (circle_helix.nc), which stay inside it:
+ * the same volume, flat and on the tilted faces. */
+static void test_tilted_ramp_helix(void **st)
+{
+    (void)st;
+    double expect = MG_PI * (15 + R) * (15 + R) * 4.0;
+    check_removed("circle_helix.nc", expect);
+    double a = tilted_removed("circle_helix.nc", 10 * MG_PI / 180, 0),
+           c = tilted_removed("circle_helix.nc", 10 * MG_PI / 180, 30 * MG_PI / 180);
+    print_message("ramp and helix: tilted %.3f, tilted and turned %.3f, closed form %.3f\n", a, c, expect);
+    assert_near(a, expect, 0.002 * expect);
     assert_near(c, expect, 0.002 * expect);
 }
 
@@ -406,7 +422,8 @@ int main(void)
         cmocka_unit_test(test_circle_r),       cmocka_unit_test(test_g91_slot),
         cmocka_unit_test(test_g20_slot),       cmocka_unit_test(test_g18_arc),
         cmocka_unit_test(test_gouge_located),  cmocka_unit_test(test_pocket_matches_model),
-        cmocka_unit_test(test_rapid_and_plunge), cmocka_unit_test(test_threads_deterministic), cmocka_unit_test(test_mesh_closed),
+        cmocka_unit_test(test_rapid_and_plunge), cmocka_unit_test(test_threads_deterministic),
+        cmocka_unit_test(test_tilted_ramp_helix), cmocka_unit_test(test_mesh_closed),
         cmocka_unit_test(test_tilted_setups),
         cmocka_unit_test(test_simulate_part),
     };
