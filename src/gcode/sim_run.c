@@ -546,28 +546,64 @@ static void merge_hits(hit *into, const hit *from, size_t n)
             into[m] = from[m];
 }
 
-static mg_status run_axis(run_ctx *c, int k, size_t *pairs, mg_error *err)
+/* A tile of one axis and its moves: the three axes' tiles run in one parallel loop,
+ * the most moves first, so that no long tile is left for the end. Tiles are
+ * independent, so the order changes no result. */
+typedef struct job {
+    int k;
+    size_t t, cost;
+} job;
+
+static int job_cmp(const void *pa, const void *pb)
 {
-    tiles T = {0, 0, NULL, NULL};
-    if (!bin_moves(c, k, &T)) {
-        free(T.start);
-        free(T.list);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory binning moves");
+    const job *a = pa, *b = pb;
+    if (a->cost != b->cost)
+        return a->cost > b->cost ? -1 : 1;
+    if (a->k != b->k)
+        return a->k < b->k ? -1 : 1;
+    return a->t < b->t ? -1 : (a->t > b->t);
+}
+
+static job *make_jobs(const tiles *T, size_t *nj)
+{
+    size_t n = 0;
+    for (int k = 0; k < 3; k++)
+        n += (size_t)T[k].ta * (size_t)T[k].tb;
+    job *J = malloc((n ? n : 1) * sizeof *J);
+    if (!J)
+        return NULL;
+    size_t q = 0;
+    for (int k = 0; k < 3; k++)
+        for (size_t t = 0; t < (size_t)T[k].ta * (size_t)T[k].tb; t++)
+            J[q++] = (job){k, t, T[k].start[t + 1] - T[k].start[t]};
+    qsort(J, n, sizeof *J, job_cmp);
+    *nj = n;
+    return J;
+}
+
+static mg_status run_axes(run_ctx *c, size_t *pairs, mg_error *err)
+{
+    tiles T[3] = {{0, 0, NULL, NULL}, {0, 0, NULL, NULL}, {0, 0, NULL, NULL}};
+    tile_geo G[3];
+    bool ok = true;
+    for (int k = 0; k < 3; k++) {
+        ok = ok && bin_moves(c, k, &T[k]);
+        G[k] = tile_geometry(c, k);
     }
-    long nt = (long)T.ta * T.tb;
-    tile_geo G = tile_geometry(c, k);
-    size_t nm = c->g->nmoves, total = 0;
-    bool failed = false;
+    size_t nj = 0, nm = c->g->nmoves, total = 0;
+    job *J = ok ? make_jobs(T, &nj) : NULL;
+    bool failed = J == NULL;
+    long njobs = failed ? 0 : (long)nj;
 #pragma omp parallel num_threads(c->s->o.threads > 0 ? c->s->o.threads : omp_get_max_threads())
     {
         hit *local = calloc(nm ? nm : 1, sizeof *local);
         size_t mine = 0;
         bool bad = local == NULL;
 #pragma omp for schedule(dynamic, 1)
-        for (long t = 0; t < nt; t++) {
+        for (long q = 0; q < njobs; q++) {
             if (bad)
                 continue;
-            size_t p = run_tile(c, &G, &T, (size_t)t, local);
+            size_t p = run_tile(c, &G[J[q].k], &T[J[q].k], J[q].t, local);
             if (p == SIZE_MAX)
                 bad = true;
             else
@@ -583,8 +619,11 @@ static mg_status run_axis(run_ctx *c, int k, size_t *pairs, mg_error *err)
         }
         free(local);
     }
-    free(T.start);
-    free(T.list);
+    for (int k = 0; k < 3; k++) {
+        free(T[k].start);
+        free(T[k].list);
+    }
+    free(J);
     *pairs += total;
     if (failed)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory in the dexel sweep");
@@ -694,8 +733,8 @@ mg_status mg_sim_run(mg_sim *s, const mg_gcode *g, const mg_gc_setup *setup, mg_
         return mg_fail(err, MG_ERR_INPUT, g->filename, 0, 0, "tool radius must be in (0, 1000] mm");
     mg_status st = prepare(&c, err);
     size_t pairs = 0;
-    for (int k = 0; k < 3 && st == MG_OK; k++)
-        st = run_axis(&c, k, &pairs, err);
+    if (st == MG_OK)
+        st = run_axes(&c, &pairs, err);
     if (st == MG_OK) {
         rep->dexel_moves += pairs;
         judge(&c, rep);
