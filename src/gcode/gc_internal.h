@@ -83,15 +83,31 @@ typedef struct gc_sweep {
 /* mat: the ray's material, or NULL; where given, spans that cannot meet it may be left out. */
 int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
                   int cap);
+/* An arc's spans from its chords (gc_sweep_prepare made them). */
+int gc_sweep_chords(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
+                    int cap);
 /* A move's sweep (no chords yet); then gc_sweep_prepare flattens an arc for rays that are
  * neither along nor across its axis (false on no memory). */
 void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r);
 bool gc_sweep_prepare(gc_sweep *sw);
 void gc_sweep_release(gc_sweep *sw);
-/* One straight move's interval (the swept volume is convex): fast paths for lines along
- * and across the tool, else the general (t, s) region solver (exposed for tests). */
+/* For lines oblique to the tool: the move's swept volume lies in the prism of a planar
+ * region (the capsule of a straight move, the region within r of an XY arc) above its
+ * lowest point, and is that prism for level moves, plunges and level XY arcs
+ * (gc_sweep_is_prism). gc_sweep_shadow gives the spans of P + t D (t unbounded) whose xy
+ * shadow lies in that region: at most cap (6 do); -1 where there is no such region
+ * (G18/G19 arcs: gc_sweep_has_shadow is false). */
+bool gc_sweep_has_shadow(const gc_sweep *sw);
+bool gc_sweep_is_prism(const gc_sweep *sw);
+int gc_sweep_shadow(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, gc_span *out, int cap);
+/* One straight move's interval (the swept volume is convex): closed forms for lines
+ * along and across the tool, and for oblique lines over level moves, plunges and ramps.
+ * The general (t, s) region solver handles any case; the tests use it as a reference. */
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                               double *ta, double *tb);
+/* A ramp (neither level nor a plunge) under a line oblique to the tool, in closed form. */
+bool gc_sweep_ramp(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                   double *tb);
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb);
 

@@ -9,12 +9,16 @@
  * s form a convex region of the (t, s) plane bounded by lines (s in [0, 1], t in
  * [t0, t1], the flat end) and one quadratic (the cylinder wall); the interval's ends are
  * the extreme t over it, found among the region's corners and the quadratic's points of
- * vertical tangent.
+ * vertical tangent (gc_sweep_segment_general, the tests' reference). Each kind of line
+ * has a closed form: along or across the tool, and oblique over a level move or a plunge
+ * (a prism) or a ramp (gc_sweep_ramp).
  *
  * Arcs in the plane across the tool (G17 in the setup frame): a line along the tool sees
  * the lowest tool point among the arc angles within r of it; a line across the tool, at
  * height z, meets the planar region within r of the part of the arc below z (an annular
- * sector and two end disks). Other arcs are flattened into chords (MG_SIM_CHORD_SAG). */
+ * sector and two end disks). Under an oblique line a level arc is a prism over that
+ * region; a helix is that prism above its highest point and chords (MG_SIM_CHORD_SAG)
+ * below. G18/G19 arcs are flattened into chords. */
 #include "gc_internal.h"
 
 #include <math.h>
@@ -244,6 +248,103 @@ static bool segment_prism(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, 
     return b > a;
 }
 
+/* A ramp under a line oblique to the tool, in closed form. Tool position s in [0, 1];
+ * along the line's xy shadow (unit e, normal n, speed v = |D_xy|) the tool's centre lies
+ * at alpha(s) and beta(s) off it, both linear in s. For D.z > 0 the line is inside the
+ * tool at s for t in [max(lo(s), tz(s)), hi(s)], lo, hi = (alpha -+ w) / v with
+ * w = sqrt(r^2 - beta^2), and tz(s) (linear) where it rises past the flat end. The
+ * positions that cut, F, are where hi >= tz: an interval (hi - tz is concave), whose ends
+ * are among the ends of |beta| <= r and the crossings hi = tz (roots of one quadratic).
+ * The interval's top is the concave hi's largest value over F, at its stationary point
+ * clamped to F; its bottom the convex max(lo, tz)'s smallest, at F's ends, lo's clamped
+ * stationary point or a crossing lo = tz (the same quadratic's other roots). */
+typedef struct ramp {
+    double a0, a1, b0, b1, z0, z1, v, r;
+} ramp;
+
+static double ramp_w(const ramp *q, double s)
+{
+    double b = q->b0 + q->b1 * s;
+    return sqrt(gc_max(0.0, q->r * q->r - b * b));
+}
+static double ramp_hi(const ramp *q, double s) { return (q->a0 + q->a1 * s + ramp_w(q, s)) / q->v; }
+static double ramp_low(const ramp *q, double s)
+{
+    return gc_max((q->a0 + q->a1 * s - ramp_w(q, s)) / q->v, q->z0 + q->z1 * s);
+}
+
+static double clamp(double x, double a, double b) { return x < a ? a : (x > b ? b : x); }
+
+static bool ramp_rising(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                        double *tb)
+{
+    double v = gc_norm2(D.x, D.y), ex = D.x / v, ey = D.y / v;
+    double ux = A.x - P.x, uy = A.y - P.y, wx = B.x - A.x, wy = B.y - A.y;
+    ramp q = {ex * ux + ey * uy, ex * wx + ey * wy, ex * uy - ey * ux, ex * wy - ey * wx,
+              (A.z - P.z) / D.z, (B.z - A.z) / D.z, v, r};
+    double tol = 1e-9 * (1.0 + fabs(t0) + fabs(t1) + fabs(P.x) + fabs(P.y) + fabs(P.z));
+    /* |beta| <= r */
+    double e0 = 0, e1 = 1;
+    if (fabs(q.b1) < 1e-15) {
+        if (fabs(q.b0) > r)
+            return false;
+    } else {
+        double u = (-r - q.b0) / q.b1, w = (r - q.b0) / q.b1;
+        e0 = gc_max(0.0, gc_min(u, w));
+        e1 = gc_min(1.0, gc_max(u, w));
+        if (e1 < e0)
+            return false;
+    }
+    /* crossings w = +-gamma, gamma = v tz - alpha: beta^2 + gamma^2 = r^2 */
+    double g0 = v * q.z0 - q.a0, g1 = v * q.z1 - q.a1, c[8];
+    int nc = 0;
+    c[nc++] = e0;
+    c[nc++] = e1;
+    double x0, x1, qa = q.b1 * q.b1 + g1 * g1;
+    if (qa > 1e-24) {
+        int nr = roots(qa, q.b0 * q.b1 + g0 * g1, q.b0 * q.b0 + g0 * g0 - r * r, &x0, &x1);
+        if (nr > 0 && x0 > e0 && x0 < e1)
+            c[nc++] = x0;
+        if (nr > 1 && x1 > e0 && x1 < e1)
+            c[nc++] = x1;
+    }
+    /* F: the hull of the candidates that cut; each of them is a point of F, so the
+     * extremes over them bound the interval too */
+    double fa = INFINITY, fb = -INFINITY, hi = -INFINITY, lo = INFINITY;
+    for (int i = 0; i < nc; i++) {
+        double w = ramp_w(&q, c[i]), al = q.a0 + q.a1 * c[i], h = (al + w) / v, tz = q.z0 + q.z1 * c[i];
+        if (h < tz - tol)
+            continue;
+        fa = gc_min(fa, c[i]);
+        fb = gc_max(fb, c[i]);
+        hi = gc_max(hi, h);
+        lo = gc_min(lo, gc_max((al - w) / v, tz));
+    }
+    if (fa > fb)
+        return false;
+    if (fabs(q.b1) >= 1e-15) {
+        double L = gc_norm2(q.a1, q.b1), bs = r * q.a1 * (q.b1 > 0 ? 1.0 : -1.0) / L;
+        hi = gc_max(hi, ramp_hi(&q, clamp((bs - q.b0) / q.b1, fa, fb)));
+        lo = gc_min(lo, ramp_low(&q, clamp((-bs - q.b0) / q.b1, fa, fb)));
+    }
+    *ta = gc_max(lo, t0);
+    *tb = gc_min(hi, t1);
+    return *tb > *ta;
+}
+
+bool gc_sweep_ramp(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1, double *ta,
+                   double *tb)
+{
+    if (D.z > 0)
+        return ramp_rising(A, B, r, P, D, t0, t1, ta, tb);
+    double a, b;
+    if (!ramp_rising(A, B, r, P, mg_v3_scale(D, -1.0), -t1, -t0, &a, &b))
+        return false;
+    *ta = -b;
+    *tb = -a;
+    return true;
+}
+
 bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
                       double *ta, double *tb)
 {
@@ -253,7 +354,7 @@ bool gc_sweep_segment(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, doub
         return segment_across(A, B, r, P, D, t0, t1, ta, tb);
     if (fabs(B.z - A.z) < 1e-12 || (fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12))
         return segment_prism(A, B, r, P, D, t0, t1, ta, tb);
-    return gc_sweep_segment_general(A, B, r, P, D, t0, t1, ta, tb);
+    return gc_sweep_ramp(A, B, r, P, D, t0, t1, ta, tb);
 }
 
 bool gc_sweep_segment_general(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, double t0, double t1,
@@ -412,8 +513,10 @@ static void arc_trig(double lo, double hi, gc_arc_trig *t)
     }
 }
 
-/* A line across the tool, at height P.z. */
-static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, gc_span *out, int cap)
+/* A line across the tool, at height P.z. With mat (the line's material) given, no spans
+ * where the line has no material within R + r of the centre: they could cut nothing. */
+static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat,
+                          gc_span *out, int cap)
 {
     const mg_gc_move *m = sw->m;
     double r = sw->r, z = P.z, za = m->a.z, zb = m->b.z, f0 = 0, f1 = 1;
@@ -429,8 +532,15 @@ static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, d
         if (f1 < f0)
             return 0;
     }
+    double R = m->radius, cx = m->c.x, cy = m->c.y, dl = gc_norm2(D.x, D.y), dx = D.x / dl, dy = D.y / dl;
+    /* everything lies within R + r of the centre */
+    double oa, ob;
+    if (!line_disk(P.x, P.y, dx, dy, cx, cy, R + r, &oa, &ob))
+        return 0;
+    if (mat && !gc_ray_meets(mat, gc_max(oa / dl, t0), gc_min(ob / dl, t1)))
+        return 0;
     double tha = m->a0 + f0 * m->sweep, thb = m->a0 + f1 * m->sweep;
-    double lo = gc_min(tha, thb), hi = gc_max(tha, thb), R = m->radius, cx = m->c.x, cy = m->c.y;
+    double lo = gc_min(tha, thb), hi = gc_max(tha, thb);
     /* Above the arc (the usual case) the whole arc counts: its angles' trig is the move's. */
     gc_arc_trig part;
     const gc_arc_trig *T = &sw->trig;
@@ -438,15 +548,11 @@ static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, d
         arc_trig(lo, hi, &part);
         T = &part;
     }
-    double dl = gc_norm2(D.x, D.y), dx = D.x / dl, dy = D.y / dl;
     int n = 0;
     double a, b;
     for (int e = 0; e < 2; e++)
         if (line_disk(P.x, P.y, dx, dy, cx + R * T->end[e][0], cy + R * T->end[e][1], r, &a, &b))
             n = push(out, n, cap, a / dl, b / dl, t0, t1);
-    double oa, ob;
-    if (!line_disk(P.x, P.y, dx, dy, cx, cy, R + r, &oa, &ob))
-        return n;
     double pa[2][2] = {{oa, ob}, {0, 0}};
     int np = 1;
     double ia, ib;
@@ -469,6 +575,36 @@ static int arc_horizontal(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, d
         }
     }
     return n;
+}
+
+bool gc_sweep_has_shadow(const gc_sweep *sw)
+{
+    return !sw->m->arc || sw->m->plane == MG_GC_XY;
+}
+
+bool gc_sweep_is_prism(const gc_sweep *sw)
+{
+    const mg_gc_move *m = sw->m;
+    mg_vec3 A = m->a, B = m->b;
+    if (fabs(B.z - A.z) < 1e-12)
+        return !m->arc || m->plane == MG_GC_XY;
+    return !m->arc && fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12;
+}
+
+int gc_sweep_shadow(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, gc_span *out, int cap)
+{
+    const mg_gc_move *m = sw->m;
+    if (!m->arc) {
+        double lo, hi;
+        if (!capsule_line(m->a.x, m->a.y, m->b.x, m->b.y, sw->r, P, D, &lo, &hi))
+            return 0;
+        out[0] = (gc_span){lo, hi};
+        return 1;
+    }
+    if (m->plane != MG_GC_XY)
+        return -1;
+    mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)}; /* above the arc: all of it */
+    return arc_horizontal(sw, Q, D, -INFINITY, INFINITY, NULL, out, cap);
 }
 
 void gc_sweep_init(gc_sweep *sw, const mg_gc_move *m, double r)
@@ -565,6 +701,19 @@ static bool segment_on(mg_vec3 A, mg_vec3 B, double r, mg_vec3 P, mg_vec3 D, dou
         double lo, hi;
         if (!segment_prism(A, B, r, P, D, t0, t1, &lo, &hi) || !gc_ray_meets(mat, lo, hi))
             return false;
+        if (fabs(B.z - A.z) < 1e-12 || (fabs(B.x - A.x) < 1e-12 && fabs(B.y - A.y) < 1e-12)) {
+            *ta = lo; /* the prism is the swept volume (gc_sweep_segment's own answer) */
+            *tb = hi;
+            return true;
+        }
+        /* A ramp sweeps all of the prism above its highest point: where the ray has no
+         * material below that (and above the lowest point), that part alone cuts alike. */
+        double tu = (gc_max(A.z, B.z) - P.z) / D.z;
+        if (!gc_ray_meets(mat, D.z > 0 ? lo : gc_max(lo, tu), D.z > 0 ? gc_min(hi, tu) : hi)) {
+            *ta = D.z > 0 ? gc_max(lo, tu) : lo;
+            *tb = D.z > 0 ? hi : gc_min(hi, tu);
+            return *tb > *ta;
+        }
     }
     return gc_sweep_segment(A, B, r, P, D, t0, t1, ta, tb);
 }
@@ -580,19 +729,45 @@ int gc_sweep_line(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1
         if (fabs(D.x) < 1e-12 && fabs(D.y) < 1e-12)
             return arc_vertical(m, sw->r, P, D, t0, t1, out);
         if (fabs(D.z) < 1e-12)
-            return arc_horizontal(sw, P, D, t0, t1, out, cap);
-        if (fabs(m->b.z - m->a.z) < 1e-12) {
-            /* A level arc under an oblique line: the prism of its planar region above
-             * it, met where the line's shadow crosses that region above the arc. */
-            double tz = (gc_min(m->a.z, m->b.z) - P.z) / D.z;
-            double a0 = D.z > 0 ? gc_max(t0, tz) : t0, a1 = D.z > 0 ? t1 : gc_min(t1, tz);
-            if (a1 <= a0)
+            return arc_horizontal(sw, P, D, t0, t1, mat, out, cap);
+        /* Under an oblique line: the prism of the arc's planar region above its lowest
+         * point, met where the line's shadow crosses that region above that point. It is
+         * a level arc's swept volume, and holds a helix's. */
+        double tz = (gc_min(m->a.z, m->b.z) - P.z) / D.z;
+        double a0 = D.z > 0 ? gc_max(t0, tz) : t0, a1 = D.z > 0 ? t1 : gc_min(t1, tz);
+        if (a1 <= a0)
+            return 0;
+        mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)};
+        if (fabs(m->b.z - m->a.z) < 1e-12)
+            return arc_horizontal(sw, Q, D, a0, a1, mat, out, cap);
+        if (mat) {
+            gc_span pr[8];
+            int np = arc_horizontal(sw, Q, D, a0, a1, mat, pr, 8);
+            bool any = false;
+            for (int i = 0; i < np && !any; i++)
+                any = gc_ray_meets(mat, pr[i].a, pr[i].b);
+            if (!any)
                 return 0;
-            mg_vec3 Q = {P.x, P.y, gc_max(m->a.z, m->b.z)};
-            return arc_horizontal(sw, Q, D, a0, a1, out, cap);
         }
+        /* A helix: above its highest point the line meets the prism over its region, all
+         * of which the helix sweeps; between its lowest and highest points, its chords. */
+        double th = (gc_max(m->a.z, m->b.z) - P.z) / D.z;
+        double u0 = D.z > 0 ? gc_max(t0, th) : t0, u1 = D.z > 0 ? t1 : gc_min(t1, th);
+        int n = u1 > u0 ? arc_horizontal(sw, Q, D, u0, u1, mat, out, cap) : 0;
+        double b0 = gc_max(t0, gc_min(tz, th)), b1 = gc_min(t1, gc_max(tz, th));
+        if (b1 <= b0)
+            return n;
+        int nc = gc_sweep_chords(sw, P, D, b0, b1, mat, out + n, cap - n);
+        return nc < 0 ? -1 : n + nc;
     }
-    /* Chords; consecutive intervals usually overlap and are merged. */
+    return gc_sweep_chords(sw, P, D, t0, t1, mat, out, cap);
+}
+
+int gc_sweep_chords(const gc_sweep *sw, mg_vec3 P, mg_vec3 D, double t0, double t1, const gc_ray *mat, gc_span *out,
+                    int cap)
+{
+    /* Consecutive intervals usually overlap and are merged. */
+    double a, b;
     int n = 0;
     for (size_t i = 0; i + 1 < sw->nchord; i++) {
         if (i % GC_CHORD_BLOCK == 0 && !line_meets_box(P, D, t0, t1, sw->box + 5 * (i / GC_CHORD_BLOCK))) {
