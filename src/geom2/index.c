@@ -76,27 +76,43 @@ static int32_t build_rec(bvh *t, const double *cen, int32_t start, int32_t count
     return id;
 }
 
-mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err)
+/* The tree's arrays for n segments, idx the identity; *empty when n is 0 (nothing to
+ * build). */
+static mg_status bvh_alloc(bvh *t, const gseg *segs, size_t n, bool *empty, mg_error *err)
 {
     t->segs = segs;
     t->nsegs = n;
     t->idx = NULL;
     t->nodes = NULL;
     t->nnodes = 0;
+    *empty = n == 0;
     if (n == 0)
         return MG_OK;
     if (n > (size_t)INT32_MAX / 4)
         return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments");
     t->idx = malloc(n * sizeof *t->idx);
     t->nodes = malloc(2 * n * sizeof *t->nodes);
+    if (!t->idx || !t->nodes) {
+        bvh_free(t);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    for (size_t i = 0; i < n; i++)
+        t->idx[i] = (int32_t)i;
+    return MG_OK;
+}
+
+mg_status bvh_build(bvh *t, const gseg *segs, size_t n, mg_error *err)
+{
+    bool empty;
+    mg_status st = bvh_alloc(t, segs, n, &empty, err);
+    if (st || empty)
+        return st;
     double *cen = malloc(2 * n * sizeof *cen);
-    if (!t->idx || !t->nodes || !cen) {
-        free(cen);
+    if (!cen) {
         bvh_free(t);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     }
     for (size_t i = 0; i < n; i++) {
-        t->idx[i] = (int32_t)i;
         cen[2 * i] = centre(&segs[i], 0);
         cen[2 * i + 1] = centre(&segs[i], 1);
     }
@@ -133,23 +149,10 @@ static int32_t build_seq_rec(bvh *t, int32_t start, int32_t count)
 
 mg_status bvh_build_seq(bvh *t, const gseg *segs, size_t n, mg_error *err)
 {
-    t->segs = segs;
-    t->nsegs = n;
-    t->idx = NULL;
-    t->nodes = NULL;
-    t->nnodes = 0;
-    if (n == 0)
-        return MG_OK;
-    if (n > (size_t)INT32_MAX / 4)
-        return mg_fail(err, MG_ERR_UNSUPPORTED, NULL, 0, 0, "too many segments");
-    t->idx = malloc(n * sizeof *t->idx);
-    t->nodes = malloc(2 * n * sizeof *t->nodes);
-    if (!t->idx || !t->nodes) {
-        bvh_free(t);
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    }
-    for (size_t i = 0; i < n; i++)
-        t->idx[i] = (int32_t)i;
+    bool empty;
+    mg_status st = bvh_alloc(t, segs, n, &empty, err);
+    if (st || empty)
+        return st;
     build_seq_rec(t, 0, (int32_t)n);
     return MG_OK;
 }
