@@ -186,6 +186,9 @@ static bool parse_bits(const char *s, double *bits, size_t *n)
 static void print_fit(const mg_joint *j, const mg_joint *out, double r, double clearance,
                       const mg_joint_opt_report *rep)
 {
+    if (rep->guard_checked)
+        printf("joint guard: V gradient %.2f, MO %.2f -> %.2f mm^3 (%zu cut(s) on MO, %zu added cut(s) dropped)\n",
+               rep->guard_V_gradient, rep->guard_V_mo, rep->guard_V, rep->guard_mo_cuts, rep->guard_dropped);
     if (!rep->fit_checked)
         return;
     printf("fit: %s (assembles %s, overlap %.2f, gap %.2f, V %.2f, D %.2f mm^3%s%s)\n",
@@ -366,8 +369,7 @@ int cmd_optimize(int argc, char **argv)
                 "violation (overlap + gap, mm^3) %.3f -> %.3f; wrote %s\n",
                 rep.nslices, rep.nslices_kept_mo, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
-    if (method == MG_OPT_FLIP)
-        print_fit(j, out, r, o.clearance, &rep);
+    print_fit(j, out, r, o.clearance, &rep);
     if (summary) {
         fflush(stderr);
         int src = print_summary(j, out, r, method == MG_OPT_FLIP ? o.clearance : 0.0, rep.fits);
@@ -389,6 +391,13 @@ int cmd_optimize(int argc, char **argv)
             json_object_set_new(root, "flip_passes", json_integer(rep.flip_passes));
             json_object_set_new(root, "flip_cut_updates", json_integer((json_int_t)rep.flip_grown));
             json_object_set_new(root, "flip_new_cuts", json_integer((json_int_t)rep.flip_new_cuts));
+            if (rep.guard_checked) {
+                json_object_set_new(root, "guard_V_gradient_mm3", json_real(rep.guard_V_gradient));
+                json_object_set_new(root, "guard_V_mo_mm3", json_real(rep.guard_V_mo));
+                json_object_set_new(root, "guard_V_mm3", json_real(rep.guard_V));
+                json_object_set_new(root, "guard_mo_cuts", json_integer((json_int_t)rep.guard_mo_cuts));
+                json_object_set_new(root, "guard_dropped_cuts", json_integer((json_int_t)rep.guard_dropped));
+            }
             if (rep.fit_checked) {
                 json_object_set_new(root, "assembles", json_boolean(rep.assembles));
                 json_object_set_new(root, "fits", json_boolean(rep.fits));

@@ -63,6 +63,8 @@ typedef struct mg_opt_options {
                            * cut to a part (default false) */
     bool refine;          /* flip: then the gradient losses from the result that fits, kept
                            * when it still fits with a lower D (default false) */
+    bool no_joint_guard;  /* mo/odf: skip the joint-level guard (the per-cut choice between
+                           * the gradient result and MO by the exact 3D V; default false) */
     double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2
                                * entropy above which a mill-path sample's weight ramps to 0
                                * (reached at +0.4); >= 1: off (docs/optimize.md §1.3) */
@@ -204,6 +206,12 @@ typedef struct mg_joint_opt_report {
     bool refine_tried, refined; /* tried (the flip result fits); kept (still fits, lower D) */
     double refine_V0, refine_D0, refine_V1, refine_D1; /* exact V, D: the flip result / the refined
                                                         * candidate, kept or not (mm^3) */
+    /* mo/odf: the joint-level guard (docs/optimize.md §2 step 9) */
+    bool guard_checked;
+    double guard_V_gradient, guard_V_mo, guard_V; /* exact 3D V (mm^3): the slice stage's result,
+                                                   * MO, the guarded result (<= both) */
+    size_t guard_mo_cuts;      /* design cuts that took their MO profile */
+    size_t guard_dropped;      /* added (seeded) cuts dropped */
 } mg_joint_opt_report;
 
 /* The optimisation methods. */

@@ -21,6 +21,7 @@
  * results as fixed. */
 #include "migumi/analysis.h"
 #include "optimize/flip.h"
+#include "optimize/joint_guard.h"
 #include "optimize/slice_ctx.h"
 
 #include <math.h>
@@ -854,6 +855,13 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
     memset(&R, 0, sizeof R);
     mg_status st = gradient_run(j, seeded, false, r, method == MG_OPT_GRADIENT_ODF, o, out, &R, err);
     mg_joint_free(seeded);
+    /* never worse than MO on the joint: the exact 3D V decides, per cut (joint_guard.c) */
+    if (st == MG_OK && !o->no_joint_guard)
+        st = opt_joint_guard(j, r, out, &R, err);
+    if (st != MG_OK) {
+        mg_joint_free(*out);
+        *out = NULL;
+    }
     if (st == MG_OK && rep)
         *rep = R;
     return st;

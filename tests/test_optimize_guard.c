@@ -1,0 +1,160 @@
+/* The joint-level guard of the gradient method (src/optimize/joint_guard.c): whatever the
+ * slice stage gives, the joint's exact 3D V (as bench measures it) is at most MO's.
+ *  - a joint where the gradient method beats MO (the square peg): the guard keeps the
+ *    gradient result, V well below MO's;
+ *  - a model worse than MO (MO with the pocket dilated by 1 mm: a gap all round): the
+ *    guard gives MO's V back;
+ *  - a mixed model (the peg's cut from the flip result, which matches MO's pocket, with
+ *    the dilated pocket): the guard takes the good cut and MO's pocket, lower than both
+ *    the model and MO.
+ * MO's V is measured independently (mg_baseline + mg_evaluate_model). */
+#include <setjmp.h>
+#include <stdarg.h>
+#include <stddef.h>
+#include <stdint.h>
+#include <cmocka.h>
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "migumi/analysis.h"
+#include "migumi/optimize.h"
+#include "optimize/joint_guard.h"
+#include "testutil.h"
+
+#define R 3.175
+
+static mg_joint *load_peg(void)
+{
+    char path[1024];
+    mg_test_path(path, sizeof path, MG_SOURCE_DIR, "tests/examples/square_peg.mxg");
+    mg_joint *j = NULL;
+    mg_error err;
+    assert_ok(mg_mxg_load(path, NULL, 0, &j, &err), &err);
+    return j;
+}
+
+/* V of a model against the design, as bench measures it */
+static double violation(const mg_joint *model, const mg_joint *design_joint)
+{
+    mg_error err;
+    mg_eval *design = NULL;
+    assert_ok(mg_eval_new(design_joint, 0, MG_CUTS_DESIGN, 0, &design, &err), &err);
+    mg_coupling_opts co = mg_coupling_opts_default();
+    co.voxels = OPT_GUARD_VOXELS;
+    mg_model_eval ev;
+    assert_ok(mg_evaluate_model(model, design, R, &co, true, &ev, &err), &err);
+    assert_true(ev.millable);
+    mg_eval_free(design);
+    return ev.violation;
+}
+
+static double mo_violation(const mg_joint *j)
+{
+    mg_error err;
+    mg_joint *mo = NULL;
+    assert_ok(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), &err);
+    double V = violation(mo, j);
+    mg_joint_free(mo);
+    return V;
+}
+
+/* cut c of part k in m, dilated by d (a gap of width d opens around it) */
+static void dilate_cut(mg_joint *m, size_t k, size_t c, double d)
+{
+    mg_csg *n = mg_csg_new(MG_CSG_DILATE);
+    assert_non_null(n);
+    n->amount = d;
+    mg_error err;
+    assert_ok(mg_csg_add_kid(n, m->parts[k].cuts[c].profile, &err), &err);
+    m->parts[k].cuts[c].profile = n;
+}
+
+static void test_guard_gradient_better(void **state)
+{
+    (void)state;
+    mg_joint *j = load_peg();
+    mg_opt_options o;
+    mg_opt_options_default(&o);
+    mg_joint *out = NULL;
+    mg_joint_opt_report rep;
+    mg_error err;
+    assert_ok(mg_joint_optimize(j, R, MG_OPT_GRADIENT_ODF, &o, &out, &rep, &err), &err);
+    double Vmo = mo_violation(j), V = violation(out, j);
+    printf("square peg: V gradient %.2f, MO %.2f (independent %.2f), guarded %.2f (independent %.2f)\n",
+           rep.guard_V_gradient, rep.guard_V_mo, Vmo, rep.guard_V, V);
+    assert_true(rep.guard_checked);
+    assert_near(rep.guard_V_mo, Vmo, 1e-6);
+    assert_near(rep.guard_V, V, 1e-6);
+    assert_true(rep.guard_V_gradient < 0.5 * Vmo); /* the case: the gradient method wins */
+    assert_true(V <= rep.guard_V_gradient + 1e-6);
+    assert_true(V <= Vmo);
+    mg_joint_free(out);
+    mg_joint_free(j);
+}
+
+static void test_guard_gradient_worse(void **state)
+{
+    (void)state;
+    mg_joint *j = load_peg();
+    mg_error err;
+    mg_joint *bad = NULL;
+    assert_ok(mg_baseline(j, MG_METHOD_MO, R, &bad, &err), &err);
+    dilate_cut(bad, 0, 0, 1.0);
+    double Vbad = violation(bad, j), Vmo = mo_violation(j);
+    mg_joint_opt_report rep;
+    memset(&rep, 0, sizeof rep);
+    assert_ok(opt_joint_guard(j, R, &bad, &rep, &err), &err);
+    double V = violation(bad, j);
+    printf("dilated pocket: V model %.2f, MO %.2f, guarded %.2f (%zu cut(s) on MO)\n", Vbad, Vmo, V,
+           rep.guard_mo_cuts);
+    assert_true(Vbad > Vmo + 100.0); /* the case: the model is worse than MO */
+    assert_near(rep.guard_V_gradient, Vbad, 1e-6);
+    assert_true(V <= Vmo + 1e-6);
+    assert_near(V, rep.guard_V, 1e-6);
+    assert_true(rep.guard_mo_cuts >= 1);
+    mg_joint_free(bad);
+    mg_joint_free(j);
+}
+
+static void test_guard_per_cut(void **state)
+{
+    (void)state;
+    mg_joint *j = load_peg();
+    mg_error err;
+    mg_joint *mixed = NULL;
+    assert_ok(mg_joint_optimize(j, R, MG_OPT_FLIP, NULL, &mixed, NULL, &err), &err);
+    assert_int_equal(mixed->parts[0].ncuts, 1);
+    /* the flip result's pocket, replaced by MO's pocket dilated by 1 mm */
+    mg_joint *mo = NULL;
+    assert_ok(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), &err);
+    mg_csg_free(mixed->parts[0].cuts[0].profile);
+    mixed->parts[0].cuts[0].profile = mg_csg_clone(mo->parts[0].cuts[0].profile);
+    dilate_cut(mixed, 0, 0, 1.0);
+    double Vmixed = violation(mixed, j), Vmo = mo_violation(j);
+    mg_joint_opt_report rep;
+    memset(&rep, 0, sizeof rep);
+    assert_ok(opt_joint_guard(j, R, &mixed, &rep, &err), &err);
+    double V = violation(mixed, j);
+    printf("good peg, dilated pocket: V model %.2f, MO %.2f, guarded %.2f (%zu cut(s) on MO)\n", Vmixed, Vmo, V,
+           rep.guard_mo_cuts);
+    assert_true(Vmixed > Vmo);
+    /* the pocket from MO, the peg from the model: the peg's rounded edges match MO's
+     * pocket, so V is far below MO's (the flip result's peg fits MO's pocket exactly) */
+    assert_int_equal(rep.guard_mo_cuts, 1);
+    assert_true(V < 0.1 * Vmo);
+    mg_joint_free(mo);
+    mg_joint_free(mixed);
+    mg_joint_free(j);
+}
+
+int main(void)
+{
+    const struct CMUnitTest tests[] = {
+        cmocka_unit_test(test_guard_gradient_better),
+        cmocka_unit_test(test_guard_gradient_worse),
+        cmocka_unit_test(test_guard_per_cut),
+    };
+    return cmocka_run_group_tests(tests, NULL, NULL);
+}
