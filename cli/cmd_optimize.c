@@ -32,7 +32,9 @@ const char *const help_optimize =
     "                  from R/2, initialised from MO or ODF.\n"
     "flip checks its result: it must assemble (`check --assembly` on the output) and have\n"
     "V < tau (with --clearance: no overlap); when it does not, it tries a relief pass and the\n"
-    "smaller bits, and says why it cannot fit.\n"
+    "smaller bits, and says why it cannot fit. The interlock check (`check --interlock`) then\n"
+    "runs on the design and on the result: when the design locks and the milled result does\n"
+    "not (a hook smaller than the bit, rounded away), it says which part is free, and where.\n"
     "A summary table then compares design / MO / ODF / the result on V (overlap + gap), D\n"
     "(deviation from the design), millable and coupled.\n"
     "\n"
@@ -220,6 +222,39 @@ static void print_fit(const mg_joint *j, const mg_joint *out, double r, double c
     }
 }
 
+/* Whether the result still locks where the design does (stdout): a feature smaller than
+ * the bit can be rounded away while the fit stays tight, and the joint then comes apart
+ * in a direction the design blocked. */
+static void print_interlock(const mg_joint *j, const mg_joint *out)
+{
+    if (j->nstates == 0)
+        return;
+    mg_error err;
+    mg_error_clear(&err);
+    mg_interlock_report dr = {0}, orp = {0};
+    if (mg_interlock_check(j, 0.0, NULL, &dr, &err) != MG_OK || mg_interlock_check(out, 0.0, NULL, &orp, &err) != MG_OK) {
+        printf("interlock: not checked (%s)\n", err.msg);
+    } else if (!dr.locks) {
+        printf("interlock: the design does not lock at state 0 either (migumi check --interlock)\n");
+    } else if (orp.locks) {
+        printf("interlock: the result locks at state 0, as the design does\n");
+    } else {
+        const mg_interlock_part *p = &orp.parts[orp.first_unlocked];
+        const char *name = out->parts[orp.first_unlocked].name;
+        mg_vec3 d = {0, 0, 0};
+        for (size_t k = 0; k < p->ndirs; k++)
+            if (p->dirs[k].free && !p->dirs[k].path && !p->dirs[k].reverse) {
+                d = p->dirs[k].d;
+                break;
+            }
+        printf("interlock: DOES NOT LOCK at state 0 (the design does): %s is free along (%.3f, %.3f, %.3f); "
+               "a feature the bit rounds away held it (migumi check --interlock on the output)\n",
+               name ? name : "?", d.x, d.y, d.z);
+    }
+    mg_interlock_report_free(&dr);
+    mg_interlock_report_free(&orp);
+}
+
 int cmd_optimize(int argc, char **argv)
 {
     const char *in = NULL, *outp = NULL, *report = NULL;
@@ -377,6 +412,8 @@ int cmd_optimize(int argc, char **argv)
                 rep.nslices, rep.nslices_kept_mo, rep.ncuts_optimised, secs, rep.overlap_before + rep.gap_before,
                 rep.overlap_after + rep.gap_after, outp);
     print_fit(j, out, r, o.clearance, &rep);
+    if (rep.fit_checked)
+        print_interlock(j, out);
     if (summary) {
         fflush(stderr);
         int src = print_summary(j, out, r, method == MG_OPT_FLIP ? o.clearance : 0.0, rep.fits);

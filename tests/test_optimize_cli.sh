@@ -17,6 +17,19 @@ contains "peg fits" "$out" "fit: yes"
 contains "peg setups per part" "$out" "peg: 1 setup(s) (design 1)"
 out=$("$EXE" check --assembly "$T/peg.mxg" 2>&1); check "optimised peg assembles" 0 $?
 
+# the interlock verdict on the result agrees with `check --interlock` on the written file
+for jn in ari-tsugi okkake-daisen-tsugi; do
+    out=$("$EXE" optimize "$SRC/joints/$jn.mxg" -r 3.175 -o "$T/$jn.mxg" --quiet --no-summary 2>&1)
+    check "optimize $jn" 0 $?
+    "$EXE" check --interlock "$T/$jn.mxg" >/dev/null 2>&1
+    if [ $? -eq 0 ]; then
+        contains "$jn: optimize says the result locks" "$out" "interlock: the result locks at state 0"
+    else
+        contains "$jn: optimize says the result does not lock" "$out" "interlock: DOES NOT LOCK at state 0 (the design does):"
+        contains "$jn: and names a free direction" "$out" "is free along ("
+    fi
+done
+
 out=$("$EXE" optimize "$SRC/tests/examples/square_peg.mxg" -o "$T/pegc.mxg" --quiet --clearance 0.1 2>&1)
 check "optimize --clearance" 0 $?
 contains "clearance is the requested fit" "$out" "fit: yes, the requested clearance"
