@@ -137,6 +137,8 @@ double mg_loop_perimeter(const mg_loop *l);
 double mg_shape_area(const mg_shape *s);
 double mg_shape_perimeter(const mg_shape *s);
 mg_bbox2 mg_shape_bbox(const mg_shape *s);
+/* Number of vertices over all loops. */
+size_t mg_shape_vertex_count(const mg_shape *s);
 
 /* Exact signed distance to the boundary of s (negative inside), and its gradient. */
 double mg_shape_sdf(const mg_shape *s, mg_vec2 p, mg_vec2 *grad);

@@ -158,14 +158,6 @@ void mg_memo_free(mg_memo *c)
     free(c);
 }
 
-static size_t shape_verts(const mg_shape *s)
-{
-    size_t n = 0;
-    for (size_t l = 0; l < s->n; l++)
-        n += s->loops[l].n;
-    return n;
-}
-
 static memo_entry *find(mg_memo *c, mg_digest key)
 {
     for (memo_entry *e = c->bucket[key.a & (MEMO_BUCKETS - 1)]; e; e = e->next)
@@ -202,7 +194,7 @@ void mg_memo_put(mg_memo *c, mg_digest key, const mg_shape v[MG_MEMO_SHAPES])
         return;
     size_t nv = 0;
     for (int k = 0; k < MG_MEMO_SHAPES; k++)
-        nv += shape_verts(&v[k]) + 1;
+        nv += mg_shape_vertex_count(&v[k]) + 1;
     if (nv > c->max_verts)
         return;
     memo_entry *e = calloc(1, sizeof *e);

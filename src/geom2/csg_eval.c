@@ -34,14 +34,6 @@ typedef struct budget {
     size_t work;
 } budget;
 
-static size_t shape_vertices(const mg_shape *s)
-{
-    size_t n = 0;
-    for (size_t i = 0; i < s->n; i++)
-        n += s->loops[i].n;
-    return n;
-}
-
 static mg_status over_budget(const mg_csg *c, const char *what, double n, double limit, mg_error *err)
 {
     return mg_fail(err, MG_ERR_INPUT, NULL, c ? c->line : 0, c ? c->col : 0,
@@ -52,7 +44,7 @@ static mg_status over_budget(const mg_csg *c, const char *what, double n, double
 /* Before a boolean of a and b: the worst case of its output and the work so far. */
 static mg_status budget_before(budget *b, const mg_csg *c, const mg_shape *x, const mg_shape *y, mg_error *err)
 {
-    double na = (double)shape_vertices(x), nb = (double)shape_vertices(y);
+    double na = (double)mg_shape_vertex_count(x), nb = (double)mg_shape_vertex_count(y);
     double est = na + nb + 2.0 * na * nb;
     if (est > CSG_MAX_ESTIMATE && na + nb > CSG_MAX_VERTICES / 4)
         return over_budget(c, "worst-case size of the result", est, CSG_MAX_ESTIMATE, err);
@@ -65,7 +57,7 @@ static mg_status budget_before(budget *b, const mg_csg *c, const mg_shape *x, co
 /* After an operation: its result within the vertex limit. */
 static mg_status budget_after(budget *b, const mg_csg *c, const mg_shape *r, mg_error *err)
 {
-    size_t n = shape_vertices(r);
+    size_t n = mg_shape_vertex_count(r);
     b->work += n;
     if (n > CSG_MAX_VERTICES)
         return over_budget(c, "size of the result", (double)n, (double)CSG_MAX_VERTICES, err);

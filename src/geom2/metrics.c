@@ -50,6 +50,14 @@ double mg_shape_perimeter(const mg_shape *s)
     return P;
 }
 
+size_t mg_shape_vertex_count(const mg_shape *s)
+{
+    size_t n = 0;
+    for (size_t i = 0; i < s->n; i++)
+        n += s->loops[i].n;
+    return n;
+}
+
 mg_bbox2 mg_shape_bbox(const mg_shape *s)
 {
     mg_bbox2 bb = {INFINITY, INFINITY, -INFINITY, -INFINITY};

@@ -432,14 +432,6 @@ mg_status mg_slice_rebuild_path(const mg_slice_problem *p, size_t cut, double r,
     return st;
 }
 
-static size_t path_vertices(const mg_shape *s)
-{
-    size_t n = 0;
-    for (size_t l = 0; l < s->n; l++)
-        n += s->loops[l].n;
-    return n;
-}
-
 /* ------------------------------------------------------------- optimiser ---- */
 
 static double lr_hold(const mg_opt_options *o, int k, int hold)
@@ -505,7 +497,7 @@ static void var_offsets(const mg_slice_problem *p, size_t *off)
     for (size_t i = 0; i < p->ncuts; i++) {
         off[i] = k;
         if (!p->cuts[i].frozen)
-            k += 3 * path_vertices(&p->cuts[i].path);
+            k += 3 * mg_shape_vertex_count(&p->cuts[i].path);
     }
     off[p->ncuts] = k;
 }
@@ -572,7 +564,7 @@ static int rebuild_cuts(mg_slice_problem *p, sctx *c, ostate *s, const mg_shape 
             count = -1;
             break;
         }
-        bool same = g.n == p->cuts[i].path.n && path_vertices(&g) == path_vertices(&p->cuts[i].path);
+        bool same = g.n == p->cuts[i].path.n && mg_shape_vertex_count(&g) == mg_shape_vertex_count(&p->cuts[i].path);
         if (only_new_topology && same) {
             mg_shape_free(&g);
             continue;

@@ -223,14 +223,6 @@ static size_t side_crossings(const mg_shape *s, mg_vec2 o, mg_vec2 d, mg_vec2 w,
     return k;
 }
 
-static size_t shape_vertices(const mg_shape *s)
-{
-    size_t n = 0;
-    for (size_t l = 0; l < s->n; l++)
-        n += s->loops[l].n;
-    return n;
-}
-
 static mg_status add_polygon(mg_shape *out, const mg_vec2 *q, size_t n, mg_error *err)
 {
     mg_shape r;
@@ -287,7 +279,7 @@ static mg_status prism_side_section(const pprism *q, const mg_frame *P, const bo
         double pxv = -ey, pyv = ex;
         mg_vec2 D = {A[0][0] * pxv + A[0][1] * pyv, A[1][0] * pxv + A[1][1] * pyv};
         mg_vec2 w = {side * mg_v3_dot(P->n, q->u), side * mg_v3_dot(P->n, q->v)};
-        double *ts = malloc((shape_vertices(&q->s) + 1) * sizeof *ts);
+        double *ts = malloc((mg_shape_vertex_count(&q->s) + 1) * sizeof *ts);
         if (!ts)
             return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
         size_t k = side_crossings(&q->s, (mg_vec2){b[0], b[1]}, D, w, ts);
