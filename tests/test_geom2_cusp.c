@@ -53,23 +53,6 @@ static void report(bool ok, const mg_shape *in, const char *fmt, ...)
 }
 
 /* ---- construction: a transform (rotation, scale, translation) applied to vertices ---- */
-typedef struct xform {
-    double c, s, k, tx, ty;
-} xform;
-
-static void add_loop_x(mg_shape *S, const mg_vertex *v, size_t n, const xform *X)
-{
-    mg_loop l;
-    assert_int_equal(mg_loop_init(&l, n, NULL), MG_OK);
-    for (size_t i = 0; i < n; i++) {
-        l.v[i].x = X->k * (X->c * v[i].x - X->s * v[i].y) + X->tx;
-        l.v[i].y = X->k * (X->s * v[i].x + X->c * v[i].y) + X->ty;
-        l.v[i].bulge = v[i].bulge;
-    }
-    assert_int_equal(mg_shape_add_loop(S, &l, NULL), MG_OK);
-    mg_loop_free(&l);
-}
-
 static void reverse(mg_vertex *v, size_t n)
 {
     /* reverse the vertex order; the bulge of segment i moves to the new segment */
@@ -234,11 +217,11 @@ static void test_repro_files(void **state)
 static double U(mg_rng *g, double lo, double hi) { return mg_rng_uniform(g, lo, hi); }
 static double logU(mg_rng *g, double lo, double hi) { return exp(U(g, log(lo), log(hi))); }
 
-static xform random_xform(mg_rng *g, double *k)
+static mg_test_xform random_xform(mg_rng *g, double *k)
 {
     double th = U(g, 0, 2 * PI);
     *k = logU(g, 0.01, 1e4);
-    xform X = {cos(th), sin(th), *k, U(g, -3, 3) * *k, U(g, -3, 3) * *k};
+    mg_test_xform X = {cos(th), sin(th), *k, U(g, -3, 3) * *k, U(g, -3, 3) * *k};
     return X;
 }
 
@@ -252,7 +235,7 @@ static double random_eps(mg_rng *g, double scale)
 static void horn_case(mg_rng *g, bool as_hole)
 {
     double k;
-    xform X = random_xform(g, &k);
+    mg_test_xform X = random_xform(g, &k);
     double w = U(g, 4, 20), R = U(g, 0.5, 3), h = 2 * R + U(g, 1, 10), y0 = U(g, 0, h - 2 * R);
     double scale = (w + 2 * R + 6) * k + fabs(X.tx) + fabs(X.ty);
     double eps = random_eps(g, scale) / k;
@@ -266,7 +249,7 @@ static void horn_case(mg_rng *g, bool as_hole)
         /* the horn as a hole (clockwise) in a rectangle with margin m > 2 d */
         double m = 2 * d + U(g, 0.5, 3);
         mg_vertex o[4] = {{-m, -m, 0}, {w + 2 * R + m, -m, 0}, {w + 2 * R + m, h + m, 0}, {-m, h + m, 0}};
-        add_loop_x(&S, o, 4, &X);
+        mg_test_add_loop_x(&S, o, 4, &X);
         reverse(v, n);
         double W = (w + 2 * R + 2 * m) * k, H = (h + 2 * m) * k;
         want = (W - 2 * dk) * (H - 2 * dk) - (A + P * dk + PI * dk * dk);
@@ -274,7 +257,7 @@ static void horn_case(mg_rng *g, bool as_hole)
     } else {
         want = A + P * dk + PI * dk * dk;
     }
-    add_loop_x(&S, v, n, &X);
+    mg_test_add_loop_x(&S, v, n, &X);
     bool ok;
     size_t nl;
     double got = op_area(&S, 0, dk, &ok, &nl);
@@ -286,7 +269,7 @@ static void horn_case(mg_rng *g, bool as_hole)
 static void h_neck_case(mg_rng *g)
 {
     double k;
-    xform X = random_xform(g, &k);
+    mg_test_xform X = random_xform(g, &k);
     double r = U(g, 1, 5), sx = U(g, 2.2, 4) * r, sy = U(g, 4.5, 6) * r, L = U(g, 2.5, 5) * r;
     double scale = (2 * sx + L) * k + fabs(X.tx) + fabs(X.ty);
     double eps = logU(g, 1e-14, 1e-7) * scale / k; /* neck narrower than 2 r by eps */
@@ -296,7 +279,7 @@ static void h_neck_case(mg_rng *g)
                        {x2, 0, 0},      {x3, 0, 0},      {x3, sy, 0},     {x2, sy, 0},
                        {x2, yc + w, 0}, {x1, yc + w, 0}, {x1, sy, 0},     {0, sy, 0}};
     mg_shape S = {NULL, 0};
-    add_loop_x(&S, v, 12, &X);
+    mg_test_add_loop_x(&S, v, 12, &X);
     bool ok;
     size_t nl;
     double got = op_area(&S, 1, r * k, &ok, &nl);
@@ -310,7 +293,7 @@ static void h_neck_case(mg_rng *g)
 static void flat_arc_case(mg_rng *g, bool convex)
 {
     double k;
-    xform X = random_xform(g, &k);
+    mg_test_xform X = random_xform(g, &k);
     size_t n = 3 + (size_t)U(g, 0, 10);
     mg_vertex v[16] = {{0, 0, 0}};
     double a0 = U(g, 0, 2 * PI);
@@ -323,7 +306,7 @@ static void flat_arc_case(mg_rng *g, bool convex)
         v[i].bulge = U(g, 0, 1) < 0.6 ? (U(g, 0, 1) < 0.5 ? -b : b) : 0.0;
     }
     mg_shape S = {NULL, 0};
-    add_loop_x(&S, v, n, &X);
+    mg_test_add_loop_x(&S, v, n, &X);
     const mg_loop *l = &S.loops[0];
     double A = 0, P = 0, seg = 0;
     for (size_t i = 0; i < n; i++) {

@@ -172,30 +172,13 @@ static void test_repro_files(void **state)
 }
 
 /* ---- the family ---- */
-typedef struct xform {
-    double c, s, k, tx, ty;
-} xform;
-
-static void add_loop_x(mg_shape *S, const mg_vertex *v, size_t n, const xform *X)
-{
-    mg_loop l;
-    assert_int_equal(mg_loop_init(&l, n, NULL), MG_OK);
-    for (size_t i = 0; i < n; i++) {
-        l.v[i].x = X->k * (X->c * v[i].x - X->s * v[i].y) + X->tx;
-        l.v[i].y = X->k * (X->s * v[i].x + X->c * v[i].y) + X->ty;
-        l.v[i].bulge = v[i].bulge;
-    }
-    assert_int_equal(mg_shape_add_loop(S, &l, NULL), MG_OK);
-    mg_loop_free(&l);
-}
-
-static void build_pair(double r, double e, const xform *X, mg_shape *A, mg_shape *B)
+static void build_pair(double r, double e, const mg_test_xform *X, mg_shape *A, mg_shape *B)
 {
     const double q = tan(PI / 8); /* a quarter turn */
     const mg_vertex va[] = {{0, -8, 0}, {12, -8, 0}, {12, e - r, -q}, {12 + r, e, 0}, {20, e, 0}, {20, 10, 0}, {0, 10, 0}};
     const mg_vertex vb[] = {{5, -9, 0}, {12, -9, 0}, {12, -r, q}, {12 - r, 0, 0}, {5, 0, 0}};
-    add_loop_x(A, va, sizeof va / sizeof *va, X);
-    add_loop_x(B, vb, sizeof vb / sizeof *vb, X);
+    mg_test_add_loop_x(A, va, sizeof va / sizeof *va, X);
+    mg_test_add_loop_x(B, vb, sizeof vb / sizeof *vb, X);
 }
 
 static void test_family(void **state)
@@ -215,7 +198,7 @@ static void test_family(void **state)
                         seed = seed * 6364136223846793005ULL + 1442695040888963407ULL;
                         double ang = rot == 0 ? 0 : 2 * PI * (double)(seed >> 11) / 9007199254740992.0;
                         double t = k * (double)((seed >> 20) % 1000) / 10.0;
-                        xform X = {cos(ang), sin(ang), k, t, -0.5 * t};
+                        mg_test_xform X = {cos(ang), sin(ang), k, t, -0.5 * t};
                         mg_shape A = {NULL, 0}, B = {NULL, 0};
                         build_pair(r, e, &X, &A, &B);
                         double fil = r * r * (1 - PI / 4);

@@ -117,3 +117,16 @@ void mg_test_load_geom_json(const char *name, mg_shape *S)
     }
     json_decref(root);
 }
+
+void mg_test_add_loop_x(mg_shape *S, const mg_vertex *v, size_t n, const mg_test_xform *X)
+{
+    mg_loop l;
+    assert_int_equal(mg_loop_init(&l, n, NULL), MG_OK);
+    for (size_t i = 0; i < n; i++) {
+        l.v[i].x = X->k * (X->c * v[i].x - X->s * v[i].y) + X->tx;
+        l.v[i].y = X->k * (X->s * v[i].x + X->c * v[i].y) + X->ty;
+        l.v[i].bulge = v[i].bulge;
+    }
+    assert_int_equal(mg_shape_add_loop(S, &l, NULL), MG_OK);
+    mg_loop_free(&l);
+}

@@ -33,4 +33,13 @@ int mg_test_run(const char *cmd, char **out);
 struct mg_shape;
 void mg_test_load_geom_json(const char *name, struct mg_shape *S);
 
+/* A similarity of the plane: p -> k R(c, s) p + (tx, ty), R the rotation with cosine c
+ * and sine s. mg_test_add_loop_x appends the loop v[0 .. n) so transformed to *S (bulges
+ * unchanged: a similarity keeps arcs and their sense). */
+typedef struct mg_test_xform {
+    double c, s, k, tx, ty;
+} mg_test_xform;
+struct mg_vertex;
+void mg_test_add_loop_x(struct mg_shape *S, const struct mg_vertex *v, size_t n, const mg_test_xform *X);
+
 #endif
