@@ -41,10 +41,7 @@
 static uint64_t rng_state = 0x6d6967756d69ULL;
 static double urand(double lo, double hi)
 {
-    uint64_t z = (rng_state += 0x9e3779b97f4a7c15ULL);
-    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
-    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
-    z ^= z >> 31;
+    uint64_t z = mg_mix64(rng_state += 0x9e3779b97f4a7c15ULL);
     return lo + (hi - lo) * ((double)(z >> 11) * (1.0 / 9007199254740992.0));
 }
 

@@ -6,10 +6,22 @@
 
 #include <stddef.h>
 #include <stdbool.h>
+#include <stdint.h>
 
 #ifdef __cplusplus
 extern "C" {
 #endif
+
+/* The SplitMix64 finaliser: a bijective mix of a 64-bit word, for hash keys and digests. */
+static inline uint64_t mg_mix64(uint64_t x)
+{
+    x ^= x >> 30;
+    x *= 0xbf58476d1ce4e5b9ULL;
+    x ^= x >> 27;
+    x *= 0x94d049bb133111ebULL;
+    x ^= x >> 31;
+    return x;
+}
 
 typedef enum mg_status {
     MG_OK = 0,

@@ -34,20 +34,10 @@ struct mg_memo {
 
 typedef mg_digest digest;
 
-static uint64_t mix64(uint64_t x)
-{
-    x ^= x >> 30;
-    x *= 0xbf58476d1ce4e5b9ULL;
-    x ^= x >> 27;
-    x *= 0x94d049bb133111ebULL;
-    x ^= x >> 31;
-    return x;
-}
-
 void mg_digest_word(mg_digest *d, uint64_t w)
 {
-    d->a = mix64(d->a ^ w) + 0x9e3779b97f4a7c15ULL;
-    d->b = (d->b ^ mix64(w + 0x632be59bd9b4e019ULL)) * 0x100000001b3ULL;
+    d->a = mg_mix64(d->a ^ w) + 0x9e3779b97f4a7c15ULL;
+    d->b = (d->b ^ mg_mix64(w + 0x632be59bd9b4e019ULL)) * 0x100000001b3ULL;
 }
 
 void mg_digest_double(mg_digest *d, double x)

@@ -107,13 +107,7 @@ static void uf_union(size_t *par, size_t a, size_t b)
 
 static uint64_t cell_hash(int64_t ix, int64_t iy)
 {
-    uint64_t h = (uint64_t)ix * 0x9e3779b97f4a7c15ULL + (uint64_t)iy;
-    h ^= h >> 30;
-    h *= 0xbf58476d1ce4e5b9ULL;
-    h ^= h >> 27;
-    h *= 0x94d049bb133111ebULL;
-    h ^= h >> 31;
-    return h;
+    return mg_mix64((uint64_t)ix * 0x9e3779b97f4a7c15ULL + (uint64_t)iy);
 }
 
 /* Weld points within tol: vid[i] in [0, *nv), rep coordinates in *vpos. A hash grid
