@@ -23,10 +23,10 @@
 /* bit-for-bit equality of two shapes, with a message naming the first difference */
 static mg_eval *load_eval(const char *name, double r, mg_cut_mode mode, mg_joint **j)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/joints/%s", MG_SOURCE_DIR, name);
+    char rel[256];
+    snprintf(rel, sizeof rel, "joints/%s", name);
+    *j = mg_test_load_joint(rel);
     mg_error err;
-    assert_ok(mg_mxg_load(path, NULL, 0, j, &err), &err);
     mg_eval *e = NULL;
     assert_ok(mg_eval_new(*j, r, mode, 0.0, &e, &err), &err);
     return e;

@@ -38,12 +38,9 @@ static bool same_shape(const mg_shape *a, const mg_shape *b)
 
 static mg_joint *load_joint(const char *name)
 {
-    char path[1024];
-    snprintf(path, sizeof path, "%s/joints/%s", MG_SOURCE_DIR, name);
-    mg_error err;
-    mg_joint *j = NULL;
-    assert_ok(mg_mxg_load(path, NULL, 0, &j, &err), &err);
-    return j;
+    char rel[256];
+    snprintf(rel, sizeof rel, "joints/%s", name);
+    return mg_test_load_joint(rel);
 }
 
 #define NH 160

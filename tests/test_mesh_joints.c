@@ -158,17 +158,6 @@ static double mesh_overlap(const mg_mesh *A0, const mg_mesh *B0, int axis, doubl
 
 /* ---------------------------------------------------------------- checks */
 
-static mg_joint *load(const char *rel)
-{
-    char path[1024];
-    snprintf(path, sizeof path, "%s/%s", MG_SOURCE_DIR, rel);
-    mg_joint *j = NULL;
-    mg_error err;
-    if (mg_mxg_load(path, NULL, 0, &j, &err) != MG_OK)
-        fail_msg("%s: %s", path, err.msg);
-    return j;
-}
-
 /* Mesh part p and check it; returns the mesh volume. want_exact: fail unless an exact
  * mesher (layers or faces) made it; faces: check the faces' distance to the surface. */
 static double check_part(const char *what, const mg_eval_part *p, const mg_mesh_opts *o, bool want_exact,
@@ -237,7 +226,7 @@ static void test_exact_joints(void **state)
             continue;
         char rel[600];
         snprintf(rel, sizeof rel, "joints/%s", de->d_name);
-        mg_joint *j = load(rel);
+        mg_joint *j = mg_test_load_joint(rel);
         const double radii[2] = {0, 3.175};
         for (int k = 0; k < 2; k++) {
             mg_eval *e = NULL;
@@ -298,7 +287,7 @@ static void test_minimal_planar(void **state)
     const char *files[4] = {"joints/koshikake-ari-tsugi.mxg", "tests/data/mesh/kanawa-tsugi-v1.mxg", "joints/ari-kata-tsugi.mxg",
                             "tests/examples/square_peg.mxg"};
     for (int f = 0; f < 4; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, 0, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
         for (size_t i = 0; i < e->nparts; i++) {
@@ -328,7 +317,7 @@ static void test_faces_on_surface(void **state)
                             "joints/shiho-ari-tsugi.mxg"};
     const mg_mesh_method want[3] = {MG_MESH_LAYERS, MG_MESH_FACES, MG_MESH_FACES};
     for (int f = 0; f < 3; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
         const double tols[3] = {0.05, 0.01, 0.002};
@@ -361,7 +350,7 @@ static void test_mirror_parts(void **state)
                             "joints/shingiri-daimochi-tsugi.mxg", "joints/daimochi-tsugi.mxg"};
     const char *pair[4][2] = {{"left", "right"}, {"left", "right"}, {"left", "right"}, {"lower", "upper"}};
     for (int f = 0; f < 4; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_eval *e = NULL;
         /* the v1 file's 2.7 mm^3 tip sliver is material the bit cannot reach from inside
          * the cut as drawn; from the air (the default) it can, so it is read without air */
@@ -395,7 +384,7 @@ static void test_mirror_parts(void **state)
 static void test_grid_fallback(void **state)
 {
     (void)state;
-    mg_joint *j = load("tests/data/mesh/isuka-tsugi-v1.mxg");
+    mg_joint *j = mg_test_load_joint("tests/data/mesh/isuka-tsugi-v1.mxg");
     mg_eval *e = NULL;
     assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
     mg_mesh_opts o = {0};
@@ -437,7 +426,7 @@ static void test_grid_fallback(void **state)
 static void test_several_directions(void **state)
 {
     (void)state;
-    mg_joint *j = load("tests/data/mesh/several-directions.mxg");
+    mg_joint *j = mg_test_load_joint("tests/data/mesh/several-directions.mxg");
     const double radii[2] = {0.5, 3.175};
     for (int k = 0; k < 2; k++) {
         mg_eval *e = NULL;
@@ -467,7 +456,7 @@ static void test_optimised(void **state)
     const char *files[4] = {"tests/data/mesh/koshikake-ari-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt.mxg",
                             "tests/data/mesh/shingiri-daimochi-tsugi-opt.mxg", "tests/data/mesh/kanawa-tsugi-opt-3dir.mxg"};
     for (int f = 0; f < 4; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_AS_WRITTEN, 0, &e, NULL), MG_OK);
         mg_mesh_opts o = {0};
@@ -485,7 +474,7 @@ static void test_overlap_vs_check(void **state)
     const char *files[4] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg",
                              "tests/data/mesh/kanawa-tsugi-v1.mxg", "joints/kanawa-tsugi.mxg"};
     for (int f = 0; f < 4; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_eval *e = NULL, *d = NULL;
         mg_error err;
         assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, &err), MG_OK);
@@ -525,7 +514,7 @@ static void test_exact_volume(void **state)
     (void)state;
     const char *files[3] = {"tests/examples/square_peg.mxg", "joints/koshikake-ari-tsugi.mxg", "joints/noge-tsugi.mxg"};
     for (int f = 0; f < 3; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_eval *e = NULL;
         assert_int_equal(mg_eval_new(j, 3.175, MG_CUTS_OPENED, 0, &e, NULL), MG_OK);
         for (size_t i = 0; i < e->nparts; i++) {

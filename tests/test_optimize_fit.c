@@ -26,20 +26,6 @@
 #include "migumi/optimize.h"
 #include "testutil.h"
 
-static mg_joint *load(const char *rel)
-{
-    char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
-    mg_joint *j = NULL;
-    mg_error err;
-    mg_error_clear(&err);
-    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
-    if (st != MG_OK)
-        fprintf(stderr, "%s: %s\n", rel, err.msg);
-    assert_int_equal(st, MG_OK);
-    return j;
-}
-
 static mg_joint *parse(const char *src, mg_status want, const char *msg_part)
 {
     mg_joint *j = NULL;
@@ -129,7 +115,7 @@ static void test_clearance_peg(void **state)
 {
     (void)state;
     const double r = 3.175, c = 0.1, a = 12.0, L = 15.0;
-    mg_joint *j = load("tests/examples/square_peg.mxg");
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_opt_options o;
     mg_opt_options_default(&o);
     o.clearance = c;
@@ -151,7 +137,7 @@ static void test_clearance_peg(void **state)
 
 static double clearance_joint(const char *rel, bool must_fit)
 {
-    mg_joint *j = load(rel);
+    mg_joint *j = mg_test_load_joint(rel);
     mg_opt_options o;
     mg_opt_options_default(&o);
     o.clearance = 0.1;
@@ -203,7 +189,7 @@ static void test_clearance_finger(void **state)
 static void test_setups_ari(void **state)
 {
     (void)state;
-    mg_joint *j = load("joints/ari-tsugi.mxg");
+    mg_joint *j = mg_test_load_joint("joints/ari-tsugi.mxg");
     fitres fr;
     mg_joint *out = optimise(j, 3.175, NULL, &fr);
     for (size_t k = 0; k < out->nparts; k++) {

@@ -29,16 +29,6 @@
 
 #define R 3.175
 
-static mg_joint *load_peg(void)
-{
-    char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, "tests/examples/square_peg.mxg");
-    mg_joint *j = NULL;
-    mg_error err;
-    assert_ok(mg_mxg_load(path, NULL, 0, &j, &err), &err);
-    return j;
-}
-
 /* V of a model against the design, as bench measures it */
 static double violation(const mg_joint *model, const mg_joint *design_joint)
 {
@@ -78,7 +68,7 @@ static void dilate_cut(mg_joint *m, size_t k, size_t c, double d)
 static void test_guard_gradient_better(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_opt_options o;
     mg_opt_options_default(&o);
     mg_joint *out = NULL;
@@ -104,7 +94,7 @@ static void test_guard_gradient_better(void **state)
 static void test_guard_odf_model(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_error err;
     mg_joint *odf = NULL, *bad = NULL;
     assert_ok(mg_baseline(j, MG_METHOD_ODF, R, &odf, &err), &err);
@@ -151,7 +141,7 @@ static void slice_stage(const mg_joint *j, mg_opt_method m, mg_joint_opt_report 
 static void test_slice_guard_baselines(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_joint_opt_report ro, rm;
     slice_stage(j, MG_OPT_GRADIENT_ODF, &ro);
     slice_stage(j, MG_OPT_GRADIENT_MO, &rm);
@@ -174,7 +164,7 @@ static void test_slice_guard_baselines(void **state)
 static void test_guard_gradient_worse(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_error err;
     mg_joint *bad = NULL;
     assert_ok(mg_baseline(j, MG_METHOD_MO, R, &bad, &err), &err);
@@ -198,7 +188,7 @@ static void test_guard_gradient_worse(void **state)
 static void test_guard_per_cut(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_error err;
     mg_joint *mixed = NULL;
     assert_ok(mg_joint_optimize(j, R, MG_OPT_FLIP, NULL, &mixed, NULL, &err), &err);

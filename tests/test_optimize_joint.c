@@ -103,22 +103,6 @@ static void test_joint_tenon(void **state)
     mg_joint_free(j);
 }
 
-static mg_joint *load(const char *rel)
-{
-    char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
-    mg_joint *j = NULL;
-    mg_error err;
-    mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
-    if (st != MG_OK) {
-        char line[2048];
-        mg_error_format(&err, line, sizeof line);
-        printf("%s\n", line);
-    }
-    assert_int_equal(st, MG_OK);
-    return j;
-}
-
 /* Regression: the key of kine-kata-tsugi (its form before issue #16, kept as
  * tests/data/kine-kata-thin-rim.mxg) is cut from a 2 mm rim (thinner than 2r), so its
  * cut is frozen and was written as its raw design profile, whose concave waist corners a
@@ -126,7 +110,7 @@ static mg_joint *load(const char *rel)
 static void test_joint_millable(void **state)
 {
     (void)state;
-    mg_joint *j = load("tests/data/kine-kata-thin-rim.mxg");
+    mg_joint *j = mg_test_load_joint("tests/data/kine-kata-thin-rim.mxg");
     mg_error err;
     mg_opt_options o;
     mg_opt_options_default(&o);
@@ -194,7 +178,7 @@ static eval baseline_eval(const mg_joint *j, mg_method m, double r)
 static void flip_case(const char *rel, double *D_out)
 {
     const double r = 3.175;
-    mg_joint *j = load(rel);
+    mg_joint *j = mg_test_load_joint(rel);
     mg_joint *out = NULL;
     mg_joint_opt_report rep;
     mg_error err;
@@ -248,7 +232,7 @@ static void test_flip_new_cut(void **state)
 {
     (void)state;
     const double r = 3.175;
-    mg_joint *j = load("joints/ken-tome-hozo-tsugi.mxg");
+    mg_joint *j = mg_test_load_joint("joints/ken-tome-hozo-tsugi.mxg");
     mg_opt_options o;
     mg_opt_options_default(&o);
     o.allow_end_grain = true; /* the cut that takes the mortise corners faces the post's end (issue #14) */
@@ -293,7 +277,7 @@ static void test_flip_clearance(void **state)
 {
     (void)state;
     const double r = 3.175, c = 0.2, a = 12.0, L = 15.0;
-    mg_joint *j = load("tests/examples/square_peg.mxg");
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_opt_options o;
     mg_opt_options_default(&o);
     o.clearance = c;
@@ -371,7 +355,7 @@ static void test_flip_random_pegs(void **state)
 static void test_output_radius(void **state)
 {
     (void)state;
-    mg_joint *j = load("tests/examples/square_peg.mxg");
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     j->tool_radius = 6.0;
     mg_error err;
     const mg_opt_method inits[] = {MG_OPT_FLIP, MG_OPT_GRADIENT_MO};

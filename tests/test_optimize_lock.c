@@ -28,17 +28,6 @@
 #define R_BIT 3.175
 #define R_SMALL 1.5875
 
-static mg_joint *load(const char *rel)
-{
-    char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
-    mg_joint *j = NULL;
-    mg_error err;
-    mg_error_clear(&err);
-    assert_ok(mg_mxg_load(path, NULL, 0, &j, &err), &err);
-    return j;
-}
-
 static void interlock(const mg_joint *j, bool verdict_only, mg_interlock_report *r)
 {
     mg_interlock_opts o;
@@ -104,14 +93,14 @@ static mg_joint *optimise(const mg_joint *j, const double *bits, size_t nbits, m
 static void test_verdict_only_agrees(void **state)
 {
     (void)state;
-    mg_joint *hook = load("tests/data/lock-hook.mxg");
+    mg_joint *hook = mg_test_load_joint("tests/data/lock-hook.mxg");
     check_agreement(hook, true);
     mg_joint_opt_report rep;
     mg_joint *out = optimise(hook, NULL, 0, &rep);
     check_agreement(out, false); /* the milled hook: lost, free parts */
     mg_joint_free(out);
     mg_joint_free(hook);
-    mg_joint *ari = load("joints/ari-tsugi.mxg");
+    mg_joint *ari = mg_test_load_joint("joints/ari-tsugi.mxg");
     check_agreement(ari, true);
     mg_joint_free(ari);
 }
@@ -121,7 +110,7 @@ static void test_verdict_only_agrees(void **state)
 static void test_hook_lost_with_one_bit(void **state)
 {
     (void)state;
-    mg_joint *hook = load("tests/data/lock-hook.mxg");
+    mg_joint *hook = mg_test_load_joint("tests/data/lock-hook.mxg");
     mg_joint_opt_report rep;
     mg_joint *out = optimise(hook, NULL, 0, &rep);
     assert_true(rep.fits);
@@ -154,7 +143,7 @@ static void test_hook_lost_with_one_bit(void **state)
 static void test_hook_kept_with_small_bit(void **state)
 {
     (void)state;
-    mg_joint *hook = load("tests/data/lock-hook.mxg");
+    mg_joint *hook = mg_test_load_joint("tests/data/lock-hook.mxg");
     const double bits[1] = {R_SMALL};
     mg_joint_opt_report rep;
     mg_joint *out = optimise(hook, bits, 1, &rep);
@@ -183,7 +172,7 @@ static void test_hook_kept_with_small_bit(void **state)
 static void test_okkake_locks_with_one_bit(void **state)
 {
     (void)state;
-    mg_joint *ok = load("joints/okkake-daisen-tsugi.mxg");
+    mg_joint *ok = mg_test_load_joint("joints/okkake-daisen-tsugi.mxg");
     mg_joint_opt_report rep;
     mg_joint *out = optimise(ok, NULL, 0, &rep);
     if (!rep.locks)

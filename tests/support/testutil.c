@@ -7,6 +7,7 @@
 #include "testutil.h"
 #include "migumi/common.h"
 #include "migumi/geom2.h"
+#include "migumi/mxg.h"
 
 #include <jansson.h>
 
@@ -89,6 +90,16 @@ int mg_test_run(const char *cmd, char **out)
     else
         free(buf);
     return WIFEXITED(st) ? WEXITSTATUS(st) : 128;
+}
+
+mg_joint *mg_test_load_joint(const char *rel)
+{
+    char buf[1024];
+    mg_joint *j = NULL;
+    mg_error err;
+    mg_error_clear(&err);
+    assert_ok(mg_mxg_load(mg_test_path(buf, sizeof buf, MG_SOURCE_DIR, rel), NULL, 0, &j, &err), &err);
+    return j;
 }
 
 void mg_test_load_geom_json(const char *name, mg_shape *S)

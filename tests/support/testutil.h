@@ -28,6 +28,11 @@ const char *mg_test_path(char *buf, size_t cap, const char *dir, const char *nam
 /* Run a shell command, capture stdout+stderr into *out (malloc'd), return exit status. */
 int mg_test_run(const char *cmd, char **out);
 
+/* Load the .mxg file rel (a path from the source folder, e.g. "joints/ari-tsugi.mxg");
+ * a file that does not load fails the test with the loader's message (file:line:col). */
+struct mg_joint;
+struct mg_joint *mg_test_load_joint(const char *rel);
+
 /* Append the loops of a `migumi geom` JSON shape file (tests/data/geom/NAME) to *S;
  * a file that does not parse fails the test with its line and column. */
 struct mg_shape;
