@@ -20,6 +20,7 @@
 
 #include <math.h>
 #include <stdio.h>
+#include <stdlib.h>
 #include <string.h>
 
 #include "migumi/analysis.h"
@@ -118,7 +119,7 @@ static void test_guard_odf_model(void **state)
     dilate_cut(bad, 0, 0, 1.0);
     mg_joint_opt_report rep;
     memset(&rep, 0, sizeof rep);
-    assert_ok(opt_joint_guard(j, R, true, &bad, &rep, &err), &err);
+    assert_ok(opt_joint_guard(j, R, true, NULL, NULL, &bad, &rep, &err), &err);
     double Vmo = mo_violation(j);
     printf("square peg: ODF model V %.2f millable %d; guard V %.2f, ODF kept %d (MO %.2f)\n", ev.violation,
            ev.millable, rep.guard_V, rep.guard_odf, Vmo);
@@ -182,7 +183,7 @@ static void test_guard_gradient_worse(void **state)
     double Vbad = violation(bad, j), Vmo = mo_violation(j);
     mg_joint_opt_report rep;
     memset(&rep, 0, sizeof rep);
-    assert_ok(opt_joint_guard(j, R, false, &bad, &rep, &err), &err);
+    assert_ok(opt_joint_guard(j, R, false, NULL, NULL, &bad, &rep, &err), &err);
     double V = violation(bad, j);
     printf("dilated pocket: V model %.2f, MO %.2f, guarded %.2f (%zu cut(s) on MO)\n", Vbad, Vmo, V,
            rep.guard_mo_cuts);
@@ -212,7 +213,7 @@ static void test_guard_per_cut(void **state)
     double Vmixed = violation(mixed, j), Vmo = mo_violation(j);
     mg_joint_opt_report rep;
     memset(&rep, 0, sizeof rep);
-    assert_ok(opt_joint_guard(j, R, false, &mixed, &rep, &err), &err);
+    assert_ok(opt_joint_guard(j, R, false, NULL, NULL, &mixed, &rep, &err), &err);
     double V = violation(mixed, j);
     printf("good peg, dilated pocket: V model %.2f, MO %.2f, guarded %.2f (%zu cut(s) on MO)\n", Vmixed, Vmo, V,
            rep.guard_mo_cuts);
@@ -226,6 +227,77 @@ static void test_guard_per_cut(void **state)
     mg_joint_free(j);
 }
 
+/* The slice stage's other candidates (joint_guard.h), judged per cut by the exact 3D V:
+ * the model's peg cut is the flip result's shoulder dilated by 1 mm (a gap all round),
+ * MO's shoulder leaves the peg sharp (overlap at the pocket's milled corners), and the
+ * one candidate that fits MO's pocket, the flip result's own shoulder, is given only as
+ * a restart candidate; the pocket gets a bad candidate too. The guard must take the
+ * shoulder's candidate: V equal to the flip result's, evaluated independently, and below
+ * the model and MO. And no single switch of the result (each combination evaluated
+ * independently) is lower: the search ends at a local minimum of the exact V. */
+static void test_guard_candidates(void **state)
+{
+    (void)state;
+    mg_joint *j = load_peg();
+    mg_error err;
+    mg_joint *flip = NULL, *mo = NULL;
+    assert_ok(mg_joint_optimize(j, R, MG_OPT_FLIP, NULL, &flip, NULL, &err), &err);
+    assert_ok(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), &err);
+    assert_int_equal(flip->parts[0].ncuts, 1);
+    assert_int_equal(flip->parts[1].ncuts, 1);
+    mg_joint *model = mg_joint_clone(flip);
+    assert_non_null(model);
+    dilate_cut(model, 1, 0, 1.0);
+    mg_joint *badpocket = mg_joint_clone(mo);
+    assert_non_null(badpocket);
+    dilate_cut(badpocket, 0, 0, 1.0);
+    double Vflip = violation(flip, j), Vmodel = violation(model, j), Vmo = mo_violation(j);
+    opt_guard_alts alts = {.n = 2};
+    alts.alt = calloc(2 * OPT_ALT_N, sizeof *alts.alt);
+    alts.slice = calloc(2, sizeof *alts.slice);
+    assert_non_null(alts.alt);
+    assert_non_null(alts.slice);
+    alts.slice[0] = 0;
+    alts.slice[1] = 1;
+    alts.alt[0 * OPT_ALT_N + OPT_ALT_DESCENT] = mg_csg_clone(badpocket->parts[0].cuts[0].profile);
+    alts.alt[1 * OPT_ALT_N + OPT_ALT_RESTART] = mg_csg_clone(flip->parts[1].cuts[0].profile);
+    mg_joint_opt_report rep;
+    memset(&rep, 0, sizeof rep);
+    mg_joint *out = mg_joint_clone(model);
+    assert_non_null(out);
+    assert_ok(opt_joint_guard(j, R, false, &alts, NULL, &out, &rep, &err), &err);
+    double V = violation(out, j);
+    printf("candidates: V model %.2f, MO %.2f, flip %.2f; guarded %.2f (independent %.2f), %zu cut(s) on a "
+           "candidate, %zu on MO, %zu evaluations\n",
+           Vmodel, Vmo, Vflip, rep.guard_V, V, rep.guard_alt_cuts, rep.guard_mo_cuts, rep.guard_evals);
+    assert_true(Vflip < 0.1 * Vmo && Vmodel > Vmo); /* the case */
+    assert_near(rep.guard_V, V, 1e-6);
+    assert_near(V, Vflip, 1e-6);
+    assert_true(rep.guard_alt_cuts >= 1);
+    /* local minimum: every single switch of the result, built and evaluated here */
+    const mg_csg *opts[2][2 + OPT_ALT_N] = {
+        {model->parts[0].cuts[0].profile, mo->parts[0].cuts[0].profile, badpocket->parts[0].cuts[0].profile},
+        {model->parts[1].cuts[0].profile, mo->parts[1].cuts[0].profile, NULL, flip->parts[1].cuts[0].profile}};
+    for (size_t u = 0; u < 2; u++)
+        for (size_t c = 0; c < 2 + OPT_ALT_N; c++) {
+            if (!opts[u][c])
+                continue;
+            mg_joint *t = mg_joint_clone(out);
+            assert_non_null(t);
+            mg_csg_free(t->parts[u].cuts[0].profile);
+            t->parts[u].cuts[0].profile = mg_csg_clone(opts[u][c]);
+            assert_true(violation(t, j) >= V - 1e-6);
+            mg_joint_free(t);
+        }
+    opt_guard_alts_free(&alts);
+    mg_joint_free(out);
+    mg_joint_free(badpocket);
+    mg_joint_free(model);
+    mg_joint_free(mo);
+    mg_joint_free(flip);
+    mg_joint_free(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -234,6 +306,7 @@ int main(void)
         cmocka_unit_test(test_guard_per_cut),
         cmocka_unit_test(test_slice_guard_baselines),
         cmocka_unit_test(test_guard_odf_model),
+        cmocka_unit_test(test_guard_candidates),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -228,6 +228,9 @@ typedef struct mg_joint_opt_report {
                                                    * MO, the guarded result (<= both) */
     size_t guard_mo_cuts;      /* design cuts that took their MO profile */
     size_t guard_dropped;      /* added (seeded) cuts dropped */
+    size_t guard_alt_cuts;     /* cuts that took another candidate of the slice stage (the
+                                * descent's, the restart's, the seed, ODF at r) */
+    size_t guard_evals;        /* exact 3D evaluations the per-cut choice made */
     bool guard_odf;            /* --init odf: the whole ODF model (millable as written and
                                 * better) replaced the per-cut choice */
     double guard_V_odf;        /* its exact 3D V (mm^3), NAN when not millable as written */

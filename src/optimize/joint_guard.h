@@ -8,15 +8,36 @@
  * margin (2 r + one voxel), so the guard measures V exactly as bench does. */
 #define OPT_GUARD_VOXELS 32
 
+/* The slice stage's other candidates for a cut, beside the one it chose (docs/optimize.md
+ * §2 step 9): the ramped descent's paths, the restart's (from the baseline at the target
+ * radius), the seed (a cut with a seed: its region) and ODF at the target radius. The
+ * slice V that chose among them on the representative plane is a proxy for the 3D V,
+ * so the guard judges them again by the exact 3D V. */
+enum { OPT_ALT_DESCENT, OPT_ALT_RESTART, OPT_ALT_SEED, OPT_ALT_ODF, OPT_ALT_N };
+
+/* Per unit u (the model's cuts, part by part, in cut order): alt[u * OPT_ALT_N + t] the
+ * profile of candidate t (millable as written on its own: a dilated path), NULL where
+ * there is none or it equals the chosen cut; slice[u] the slice set whose run gave it
+ * (-1: none), so that the cuts of one slice can switch together. */
+typedef struct opt_guard_alts {
+    size_t n;
+    mg_csg **alt;
+    long *slice;
+} opt_guard_alts;
+void opt_guard_alts_free(opt_guard_alts *a);
+
 /* *model is the gradient method's result for the design j0: every part holds j0's cuts
  * in j0's order, then the cuts it added (seeded on mating parts). Replace it by the
- * combination, per cut, of {its gradient cut, its MO cut (open(profile, r_i))} and, for
- * an added cut, {kept, dropped} with the lowest exact 3D V against the design (ties: the
- * lower D), found from the better of all-gradient and all-MO by passes of single
- * switches. So V(*model) <= V(MO). With with_odf, the ODF model (mg_baseline), whole,
- * replaces that choice when it is millable as written and better (V, then D). Fills
+ * combination, per cut, of {its gradient cut, its MO cut (open(profile, r_i)), its
+ * candidates in alts (may be NULL)} and, for an added cut, also {dropped}, with the
+ * lowest exact 3D V against the design (ties: the lower D). The search starts from the
+ * best uniform choice (every cut the same kind) and makes passes of switches, of a
+ * slice set's cuts together and of single cuts. So V(*model) <= V(MO) and <= the V of
+ * every uniform choice. With with_odf, the ODF model (mg_baseline), whole, replaces
+ * that choice when it is millable as written and better (V, then D). memo (may be
+ * NULL): the exact sections' memo the evaluations share (results do not change). Fills
  * rep->guard_*. */
-mg_status opt_joint_guard(const mg_joint *j0, double r, bool with_odf, mg_joint **model, mg_joint_opt_report *rep,
-                          mg_error *err);
+mg_status opt_joint_guard(const mg_joint *j0, double r, bool with_odf, const opt_guard_alts *alts,
+                          struct mg_memo *memo, mg_joint **model, mg_joint_opt_report *rep, mg_error *err);
 
 #endif

@@ -148,6 +148,11 @@ typedef struct gcut {
     bool seeded;
     bool has_seed;   /* the path starts from `seed` (seeded cuts; every cut with --refine) */
     bool done;
+    /* the slice stage's other candidates for the joint guard (joint_guard.h), cut frame,
+     * n == 0: none; `mo` MO's path there (erode(f, r)), to leave out a candidate equal to
+     * it; `slice` the slice set that gave `opt` (-1: none) */
+    mg_shape alt[OPT_ALT_N], mo;
+    long slice;
 } gcut;
 
 static mg_status rect_shape(mg_bbox2 b, mg_shape *out, mg_error *err)
@@ -401,7 +406,7 @@ static mg_status slice_baseline(const mg_slice_problem *P, const gcut *gc, const
  * radius (no ramp); P keeps the new result when its slice V (0.1 mm grid) is lower than
  * *ov + *gp, else its old paths. */
 static mg_status restart_at_baseline(mg_slice_problem *P, const mg_slice_problem *M, const mg_opt_options *o,
-                                     mg_opt_report *rep, double *ov, double *gp, mg_error *err)
+                                     mg_opt_report *rep, double *ov, double *gp, mg_shape *rpaths, mg_error *err)
 {
     mg_slice_problem Q;
     memset(&Q, 0, sizeof Q);
@@ -430,6 +435,8 @@ static mg_status restart_at_baseline(mg_slice_problem *P, const mg_slice_problem
         st = mg_slice_optimize(&Q, &full, &qrep, err);
     if (st == MG_OK)
         st = mg_slice_violation(&Q, 0.1, &qov, &qgp, err);
+    for (size_t i = 0; i < P->ncuts && st == MG_OK && rpaths; i++)
+        st = mg_shape_copy(&rpaths[i], &Q.cuts[i].path, err); /* the restart's own result */
     if (st == MG_OK && qov + qgp < *ov + *gp) {
         for (size_t i = 0; i < P->ncuts; i++) {
             mg_shape t = P->cuts[i].path;
@@ -443,6 +450,57 @@ static mg_status restart_at_baseline(mg_slice_problem *P, const mg_slice_problem
     Q.parts = NULL;
     Q.nparts = 0;
     mg_slice_problem_free(&Q);
+    return st;
+}
+
+#define CAND_MO OPT_ALT_N     /* cand[]: MO's path after the OPT_ALT_N candidates */
+#define CAND_N (OPT_ALT_N + 1)
+
+/* cand[i * CAND_N + t] = a copy of cut i's path in P (frozen cuts: none). */
+static mg_status copy_paths(const mg_slice_problem *P, mg_shape *cand, int t, mg_error *err)
+{
+    mg_status st = MG_OK;
+    for (size_t i = 0; i < P->ncuts && st == MG_OK; i++) {
+        mg_shape *d = &cand[i * CAND_N + (size_t)t];
+        mg_shape_free(d);
+        if (!P->cuts[i].frozen)
+            st = mg_shape_copy(d, &P->cuts[i].path, err);
+    }
+    return st;
+}
+
+static bool shape_same(const mg_shape *a, const mg_shape *b)
+{
+    if (a->n != b->n)
+        return false;
+    for (size_t l = 0; l < a->n; l++)
+        if (a->loops[l].n != b->loops[l].n ||
+            memcmp(a->loops[l].v, b->loops[l].v, a->loops[l].n * sizeof *a->loops[l].v) != 0)
+            return false;
+    return true;
+}
+
+/* G's candidates for the joint guard from the slice frame (cand: CAND_N paths), mapped
+ * by (A, t) into the cut frame; a candidate equal to the chosen path, to MO's or to an
+ * earlier candidate is left out (it would give the same model). */
+static mg_status keep_candidates(gcut *G, const mg_shape *cand, const double A[2][2], mg_vec2 t, long slice,
+                                 mg_error *err)
+{
+    G->slice = slice;
+    mg_status st = opt_shape_xform(&cand[CAND_MO], A, t, &G->mo, err);
+    for (int k = 0; k < OPT_ALT_N && st == MG_OK; k++) {
+        mg_shape_free(&G->alt[k]);
+        /* a cut with a seed: its seed is MO's baseline path there */
+        const mg_shape *src = k == OPT_ALT_SEED ? (G->has_seed ? &cand[CAND_MO] : NULL) : &cand[k];
+        if (!src || src->n == 0)
+            continue;
+        st = opt_shape_xform(src, A, t, &G->alt[k], err);
+        bool dup = st == MG_OK && (shape_same(&G->alt[k], &G->opt) || (!G->has_seed && shape_same(&G->alt[k], &G->mo)));
+        for (int q = 0; q < k && !dup; q++)
+            dup = shape_same(&G->alt[k], &G->alt[q]);
+        if (dup)
+            mg_shape_free(&G->alt[k]);
+    }
     return st;
 }
 
@@ -674,14 +732,23 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
                     mg_shape_free(&ap);
                 }
             double ov0 = 0, gp0 = 0, ov1 = 0, gp1 = 0, mo_loss = 0;
+            /* the candidates the joint guard judges again in 3D, slice frame: per cut
+             * OPT_ALT_N paths, then MO's (CAND_MO) */
+            mg_shape *cand = calloc(P.ncuts * CAND_N + 1, sizeof *cand);
+            if (!cand)
+                st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
             /* the baselines of this slice, paths at the full radius: MO, and with the ODF
              * initialisation also ODF itself; the better one (slice V) is the guard */
             if (st == MG_OK)
                 st = slice_baseline(&P, gc, gid, &plane, o, false, &M, &ov0, &gp0, &mo_loss, err);
+            if (st == MG_OK)
+                st = copy_paths(&M, cand, CAND_MO, err);
             if (st == MG_OK && odf && !o->refine) {
                 mg_slice_problem Q;
                 double ovq = 0, gpq = 0, lq = 0;
                 st = slice_baseline(&P, gc, gid, &plane, o, true, &Q, &ovq, &gpq, &lq, err);
+                if (st == MG_OK)
+                    st = copy_paths(&Q, cand, OPT_ALT_ODF, err);
                 if (st == MG_OK && ovq + gpq < ov0 + gp0) {
                     mg_slice_problem_free(&M);
                     M = Q;
@@ -711,12 +778,20 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
             if (st == MG_OK)
                 st = mg_slice_violation(&P, 0.1, &ov1, &gp1, err);
             bool ramped = o->r_start > 0.0 && o->r_start < 1.0 && !o->refine;
+            if (st == MG_OK)
+                st = copy_paths(&P, cand, OPT_ALT_DESCENT, err);
             if (st == MG_OK && ramped && ov1 + gp1 > ov0 + gp0) {
                 /* the descent with the gradual radius ended worse than its baseline: once
                  * more from the baseline's paths at the target radius (docs/optimize.md §2
                  * step 6; the start is a candidate of the selection, so this gives back at
                  * most the baseline's V) */
-                st = restart_at_baseline(&P, &M, &oo, &orep, &ov1, &gp1, err);
+                mg_shape *rp = calloc(P.ncuts + 1, sizeof *rp);
+                st = rp ? restart_at_baseline(&P, &M, &oo, &orep, &ov1, &gp1, rp, err)
+                        : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+                for (size_t i = 0; rp && i < P.ncuts; i++) {
+                    cand[i * CAND_N + OPT_ALT_RESTART] = rp[i];
+                }
+                free(rp);
                 R->nslices_restarted++;
             }
             if (st == MG_OK) {
@@ -747,8 +822,13 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
                     G->done = st == MG_OK;
                     if (G->done && !keep_mo)
                         R->ncuts_optimised++;
+                    if (st == MG_OK)
+                        st = keep_candidates(G, &cand[i * CAND_N], A, t, (long)R->nslices - 1, err);
                 }
             }
+            for (size_t i = 0; cand && i < P.ncuts * CAND_N; i++)
+                mg_shape_free(&cand[i]);
+            free(cand);
         }
         free(gid);
         mg_slice_problem_free(&M);
@@ -838,7 +918,8 @@ static mg_status seeded_joint(const mg_joint *j, double r, const mg_opt_options 
 }
 
 static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_all, double r, bool odf,
-                              const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep, mg_error *err);
+                              const mg_opt_options *o, mg_joint **out, opt_guard_alts *alts,
+                              mg_joint_opt_report *rep, mg_error *err);
 
 /* V, D (exact, as written) and the assembly check of a model against the design. */
 static mg_status fit_of(const mg_joint *model, const mg_joint *j, double r, double *V, double *D, bool *fits,
@@ -881,7 +962,7 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
         ro.r_start = 1.0; /* the flip result is made for the target radius */
         mg_joint *g = NULL;
         mg_joint_opt_report GR;
-        st = gradient_run(j, *out, true, r, false, &ro, &g, &GR, err);
+        st = gradient_run(j, *out, true, r, false, &ro, &g, NULL, &GR, err);
         double V = 0, D = 0;
         bool fits = false;
         if (st == MG_OK)
@@ -944,11 +1025,15 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
     }
     mg_joint_opt_report R;
     memset(&R, 0, sizeof R);
-    mg_status st = gradient_run(j, seeded, false, r, method == MG_OPT_GRADIENT_ODF, o, out, &R, err);
+    opt_guard_alts alts;
+    memset(&alts, 0, sizeof alts);
+    mg_status st = gradient_run(j, seeded, false, r, method == MG_OPT_GRADIENT_ODF, o, out, &alts, &R, err);
     mg_joint_free(seeded);
-    /* never worse than MO on the joint: the exact 3D V decides, per cut (joint_guard.c) */
+    /* never worse than MO on the joint, nor than the slice stage's other candidates: the
+     * exact 3D V decides, per cut (joint_guard.c) */
     if (st == MG_OK && !o->no_joint_guard)
-        st = opt_joint_guard(j, r, method == MG_OPT_GRADIENT_ODF, out, &R, err);
+        st = opt_joint_guard(j, r, method == MG_OPT_GRADIENT_ODF, &alts, o->memo, out, &R, err);
+    opt_guard_alts_free(&alts);
     if (st != MG_OK) {
         mg_joint_free(*out);
         *out = NULL;
@@ -958,11 +1043,35 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
     return st;
 }
 
+/* The slice stage's other candidates as profiles (dilate(path, r_i)) for the joint guard;
+ * gc is in the model's cut order (part by part). */
+static mg_status guard_alts(const gcut *gc, size_t ng, opt_guard_alts *a, mg_error *err)
+{
+    a->n = ng;
+    a->alt = calloc(ng * OPT_ALT_N + 1, sizeof *a->alt);
+    a->slice = calloc(ng + 1, sizeof *a->slice);
+    if (!a->alt || !a->slice)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t g = 0; g < ng; g++) {
+        a->slice[g] = gc[g].done ? gc[g].slice : -1;
+        for (int k = 0; k < OPT_ALT_N && gc[g].done; k++) {
+            if (gc[g].alt[k].n == 0)
+                continue;
+            mg_csg *p = opt_dilated_profile(&gc[g].alt[k], gc[g].radius);
+            if (!p)
+                return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+            a->alt[g * OPT_ALT_N + (size_t)k] = p;
+        }
+    }
+    return MG_OK;
+}
+
 /* The gradient method on the design j0 (its cuts' profiles are the targets). s (may be
  * NULL) is j0 with cuts added on mating parts (their paths start from their regions
  * there); with seed_all, every cut's path starts from its region in s (the refinement). */
 static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_all, double r, bool odf,
-                              const mg_opt_options *o, mg_joint **out, mg_joint_opt_report *rep, mg_error *err)
+                              const mg_opt_options *o, mg_joint **out, opt_guard_alts *alts,
+                              mg_joint_opt_report *rep, mg_error *err)
 {
     *out = NULL;
     const mg_joint *j = s ? s : j0;
@@ -986,6 +1095,7 @@ static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_a
             gc[g].depth = cut->depth;
             gc[g].radius = mg_cut_radius(j, cut, r);
             gc[g].group = -1;
+            gc[g].slice = -1;
             gc[g].seeded = c >= j0->parts[k].ncuts;
             gc[g].has_seed = gc[g].seeded || (seed_all && s);
             if (!gc[g].seeded)
@@ -1045,10 +1155,15 @@ static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_a
     }
     mg_eval_free(abare);
     mg_joint_free(bare);
+    if (st == MG_OK && alts)
+        st = guard_alts(gc, ng, alts, err);
     for (size_t a = 0; a < ng; a++) {
         mg_shape_free(&gc[a].design);
         mg_shape_free(&gc[a].opt);
         mg_shape_free(&gc[a].seed);
+        mg_shape_free(&gc[a].mo);
+        for (int k = 0; k < OPT_ALT_N; k++)
+            mg_shape_free(&gc[a].alt[k]);
     }
     free(gc);
     if (st != MG_OK) {
