@@ -1055,6 +1055,74 @@ done:
 
 /* ------------------------------------------------------------- violation ---- */
 
+/* A box that surely holds shape s: per segment its chord's box grown by the sagitta
+ * (a sweep up to 180 degrees lies there) or, for a longer arc, by its circle's diameter
+ * (every point of the circle is within 2 R of an end). */
+static mg_bbox2 safe_box(const mg_shape *s)
+{
+    mg_bbox2 b = {HUGE_VAL, HUGE_VAL, -HUGE_VAL, -HUGE_VAL};
+    for (size_t l = 0; l < s->n; l++)
+        for (size_t i = 0; i < s->loops[l].n; i++) {
+            mg_vertex a = s->loops[l].v[i], e = s->loops[l].v[(i + 1) % s->loops[l].n];
+            double bu = fabs(a.bulge), c = hypot(e.x - a.x, e.y - a.y);
+            double g = bu <= 1.0 ? 0.5 * bu * c : 0.5 * c * (1.0 + bu * bu) / bu; /* sagitta; 2 R */
+            b.minx = fmin(b.minx, fmin(a.x, e.x) - g);
+            b.miny = fmin(b.miny, fmin(a.y, e.y) - g);
+            b.maxx = fmax(b.maxx, fmax(a.x, e.x) + g);
+            b.maxy = fmax(b.maxy, fmax(a.y, e.y) + g);
+        }
+    return b;
+}
+
+#define BOX_MARGIN 1e-6 /* mm: a point this far outside a safe box is surely outside its shape */
+
+static bool off_box(mg_bbox2 b, double m, mg_vec2 x)
+{
+    m += BOX_MARGIN;
+    return x.x < b.minx - m || x.x > b.maxx + m || x.y < b.miny - m || x.y > b.maxy + m;
+}
+
+/* The sign tests of slice_areas, each equal to the sign of sctx_part_sdf / sctx_design_sdf
+ * (max(sdf_F, ...) < 0: every term negative), skipping the terms that a box proves
+ * negative and stopping at the first that is not. vF: sdf_F(x), NAN before it is known. */
+typedef struct area_boxes {
+    mg_bbox2 *part, *path, *design;
+} area_boxes;
+
+static double fixed_sdf(const mg_slice_problem *p, const area_boxes *B, size_t a, mg_vec2 x, double *vF)
+{
+    if (isnan(*vF))
+        *vF = off_box(B->part[a], 0.0, x) ? HUGE_VAL : oshape_sdf(&p->parts[a].fixed, x, NULL);
+    return *vF;
+}
+
+static bool part_holds(const sctx *c, const area_boxes *B, size_t a, mg_vec2 x, double *vF)
+{
+    const mg_slice_problem *p = c->p;
+    if (!(fixed_sdf(p, B, a, x, vF) < 0.0))
+        return false;
+    for (size_t j = 0; j < p->ncuts; j++) {
+        if (p->cuts[j].part != a || p->cuts[j].path.n == 0 || off_box(B->path[j], c->rad[j], x))
+            continue;
+        if (c->rad[j] - oshape_sdf(&p->cuts[j].path, x, NULL) >= 0.0)
+            return false;
+    }
+    return true;
+}
+
+static bool design_holds(const mg_slice_problem *p, const area_boxes *B, size_t a, mg_vec2 x, double *vF)
+{
+    if (!(fixed_sdf(p, B, a, x, vF) < 0.0))
+        return false;
+    for (size_t j = 0; j < p->ncuts; j++) {
+        if (p->cuts[j].part != a || p->cuts[j].design.n == 0 || off_box(B->design[j], 0.0, x))
+            continue;
+        if (-oshape_sdf(&p->cuts[j].design, x, NULL) >= 0.0)
+            return false;
+    }
+    return true;
+}
+
 /* Overlap and gap areas on a grid of `cell`; with dev, also the deviation area: what
  * each part holds unlike its design (the 2D form of D), summed over the parts. */
 static mg_status slice_areas(const mg_slice_problem *p, double cell, double *overlap, double *gap, double *dev,
@@ -1090,6 +1158,19 @@ static mg_status slice_areas(const mg_slice_problem *p, double cell, double *ove
         sctx_free(&c);
         return mg_fail(err, MG_ERR_INPUT, NULL, 0, 0, "violation cell %g mm is too small", cell);
     }
+    area_boxes B = {calloc(p->nparts + 1, sizeof *B.part), calloc(p->ncuts + 1, sizeof *B.path),
+                    calloc(p->ncuts + 1, sizeof *B.design)};
+    double *vF = calloc(p->nparts + 1, sizeof *vF);
+    if (!B.part || !B.path || !B.design || !vF) {
+        st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+        goto done;
+    }
+    for (size_t a = 0; a < p->nparts; a++)
+        B.part[a] = safe_box(&p->parts[a].fixed);
+    for (size_t j = 0; j < p->ncuts; j++) {
+        B.path[j] = safe_box(&p->cuts[j].path);
+        B.design[j] = safe_box(&p->cuts[j].design);
+    }
     double ov = 0.0, gp = 0.0, dv = 0.0, a2 = cell * cell;
     for (long iy = 0; iy < ny; iy++) {
         double rov = 0.0, rgp = 0.0, rdv = 0.0;
@@ -1098,16 +1179,18 @@ static mg_status slice_areas(const mg_slice_problem *p, double cell, double *ove
             int cnt = 0;
             bool design = false;
             for (size_t a = 0; a < p->nparts; a++) {
-                bool held = sctx_part_sdf(&c, a, x, NULL) < 0.0;
+                vF[a] = NAN;
+                bool held = part_holds(&c, &B, a, x, &vF[a]);
                 cnt += held;
                 if (dev) {
-                    bool in_design = sctx_design_sdf(&c, a, x) < 0.0;
+                    bool in_design = design_holds(p, &B, a, x, &vF[a]);
                     design = design || in_design;
                     rdv += held != in_design ? a2 : 0.0;
-                } else if (!design && sctx_design_sdf(&c, a, x) < 0.0) {
-                    design = true;
                 }
             }
+            /* the gap needs the design only where no part holds x */
+            for (size_t a = 0; !dev && cnt == 0 && !design && a < p->nparts; a++)
+                design = design_holds(p, &B, a, x, &vF[a]);
             if (cnt >= 2)
                 rov += a2;
             else if (cnt == 0 && design)
@@ -1121,8 +1204,13 @@ static mg_status slice_areas(const mg_slice_problem *p, double cell, double *ove
     *gap = gp;
     if (dev)
         *dev = dv;
+done:
+    free(B.part);
+    free(B.path);
+    free(B.design);
+    free(vF);
     sctx_free(&c);
-    return MG_OK;
+    return st;
 }
 
 mg_status mg_slice_violation(const mg_slice_problem *p, double cell, double *overlap, double *gap,
