@@ -9,10 +9,11 @@
 #define OPT_GUARD_VOXELS 32
 
 /* The slice stage's other candidates for a cut, beside the one it chose (docs/optimize.md
- * §2 step 9): the ramped descent's paths, the restart's (from the baseline at the target
- * radius), the seed (a cut with a seed: its region) and ODF at the target radius. The
- * slice V that chose among them on the representative plane is a proxy for the 3D V,
- * so the guard judges them again by the exact 3D V. */
+ * §2 step 9): the ramped descent's paths, the restart's (the descent from the baseline
+ * at the target radius; with the ODF initialisation it runs on every slice, also where
+ * the ramped descent won there), the seed (a cut with a seed: its region) and ODF at the
+ * target radius. The slice V that chose among them on the representative plane is a
+ * proxy for the 3D V, so the guard judges them again by the exact 3D V. */
 enum { OPT_ALT_DESCENT, OPT_ALT_RESTART, OPT_ALT_SEED, OPT_ALT_ODF, OPT_ALT_N };
 
 /* Per unit u (the model's cuts, part by part, in cut order): alt[u * OPT_ALT_N + t] the

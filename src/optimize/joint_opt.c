@@ -403,10 +403,12 @@ static mg_status slice_baseline(const mg_slice_problem *P, const gcut *gc, const
 }
 
 /* The descent once more on slice P, from the paths of its baseline M at the target
- * radius (no ramp); P keeps the new result when its slice V (0.1 mm grid) is lower than
- * *ov + *gp, else its old paths. */
+ * radius (no ramp); with adopt, P keeps the new result when its slice V (0.1 mm grid) is
+ * lower than *ov + *gp, else its old paths. rpaths (P->ncuts, may be NULL) get the
+ * restart's own paths either way. */
 static mg_status restart_at_baseline(mg_slice_problem *P, const mg_slice_problem *M, const mg_opt_options *o,
-                                     mg_opt_report *rep, double *ov, double *gp, mg_shape *rpaths, mg_error *err)
+                                     bool adopt, mg_opt_report *rep, double *ov, double *gp, mg_shape *rpaths,
+                                     mg_error *err)
 {
     mg_slice_problem Q;
     memset(&Q, 0, sizeof Q);
@@ -437,7 +439,7 @@ static mg_status restart_at_baseline(mg_slice_problem *P, const mg_slice_problem
         st = mg_slice_violation(&Q, 0.1, &qov, &qgp, err);
     for (size_t i = 0; i < P->ncuts && st == MG_OK && rpaths; i++)
         st = mg_shape_copy(&rpaths[i], &Q.cuts[i].path, err); /* the restart's own result */
-    if (st == MG_OK && qov + qgp < *ov + *gp) {
+    if (st == MG_OK && adopt && qov + qgp < *ov + *gp) {
         for (size_t i = 0; i < P->ncuts; i++) {
             mg_shape t = P->cuts[i].path;
             P->cuts[i].path = Q.cuts[i].path;
@@ -780,19 +782,21 @@ static mg_status optimise_group(mg_joint *work, const mg_joint *j, const mg_eval
             bool ramped = o->r_start > 0.0 && o->r_start < 1.0 && !o->refine;
             if (st == MG_OK)
                 st = copy_paths(&P, cand, OPT_ALT_DESCENT, err);
-            if (st == MG_OK && ramped && ov1 + gp1 > ov0 + gp0) {
+            bool lost = ov1 + gp1 > ov0 + gp0;
+            if (st == MG_OK && ramped && (lost || odf)) {
                 /* the descent with the gradual radius ended worse than its baseline: once
                  * more from the baseline's paths at the target radius (docs/optimize.md §2
                  * step 6; the start is a candidate of the selection, so this gives back at
-                 * most the baseline's V) */
+                 * most the baseline's V). With the ODF initialisation the restart also runs
+                 * where the ramped descent won, as a candidate of the joint guard only */
                 mg_shape *rp = calloc(P.ncuts + 1, sizeof *rp);
-                st = rp ? restart_at_baseline(&P, &M, &oo, &orep, &ov1, &gp1, rp, err)
+                mg_opt_report qrep;
+                st = rp ? restart_at_baseline(&P, &M, &oo, lost, lost ? &orep : &qrep, &ov1, &gp1, rp, err)
                         : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-                for (size_t i = 0; rp && i < P.ncuts; i++) {
+                for (size_t i = 0; rp && i < P.ncuts; i++)
                     cand[i * CAND_N + OPT_ALT_RESTART] = rp[i];
-                }
                 free(rp);
-                R->nslices_restarted++;
+                R->nslices_restarted += lost;
             }
             if (st == MG_OK) {
                 /* never worse than MO on this slice: otherwise keep the MO mill paths */
