@@ -165,14 +165,14 @@ static mg_status try_choice(guard *g, unsigned char *ch, const unsigned char *t,
 }
 
 /* The best uniform choice: every cut its choice c where it has one (else the slice
- * stage's), for every c; all-gradient (c = 0) first, so that it wins ties. */
-static mg_status guard_start(guard *g, unsigned char *ch, unsigned char *t, mg_joint_opt_report *rep, double *bV,
-                             double *bD, mg_error *err)
+ * stage's), for every c below nc; all-gradient (c = 0) first, so that it wins ties. */
+static mg_status guard_start(guard *g, int nc, unsigned char *ch, unsigned char *t, mg_joint_opt_report *rep,
+                             double *bV, double *bD, mg_error *err)
 {
     memset(ch, 0, g->nunits);
     mg_status st = guard_eval(g, ch, bV, bD, err);
     rep->guard_V_gradient = *bV;
-    for (int c = 1; c < GUARD_NC && st == MG_OK; c++) {
+    for (int c = 1; c < nc && st == MG_OK; c++) {
         bool any = false;
         for (size_t u = 0; u < g->nunits; u++) {
             t[u] = has_choice(g, u, c) ? (unsigned char)c : 0;
@@ -190,15 +190,13 @@ static mg_status guard_start(guard *g, unsigned char *ch, unsigned char *t, mg_j
     return st;
 }
 
-/* Passes of switches from the best uniform choice: the cuts of one slice set together
- * (mating cuts were optimised together), then single cuts. */
-static mg_status guard_search(guard *g, unsigned char *ch, mg_joint_opt_report *rep, double *bestD, mg_error *err)
+/* Passes of switches among the choices below nc from ch: the cuts of one slice set
+ * together (mating cuts were optimised together), then single cuts. */
+static mg_status guard_passes(guard *g, int nc, unsigned char *ch, unsigned char *t, double *pbV, double *pbD,
+                              mg_error *err)
 {
-    double bV, bD;
-    unsigned char *t = malloc(g->nunits + 1);
-    if (!t)
-        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
-    mg_status st = guard_start(g, ch, t, rep, &bV, &bD, err);
+    double bV = *pbV, bD = *pbD;
+    mg_status st = MG_OK;
     for (int pass = 0; pass < GUARD_PASSES && st == MG_OK; pass++) {
         bool moved = false;
         for (size_t u = 0; u < g->nunits && st == MG_OK; u++) {
@@ -206,7 +204,7 @@ static mg_status guard_search(guard *g, unsigned char *ch, mg_joint_opt_report *
             bool first = s >= 0;
             for (size_t w = 0; w < u && first; w++)
                 first = slice_of(g, w) != s;
-            for (int c = 0; first && c < GUARD_NC && st == MG_OK; c++) {
+            for (int c = 0; first && c < nc && st == MG_OK; c++) {
                 memcpy(t, ch, g->nunits);
                 for (size_t w = u; w < g->nunits; w++)
                     if (slice_of(g, w) == s && has_choice(g, w, c))
@@ -215,7 +213,7 @@ static mg_status guard_search(guard *g, unsigned char *ch, mg_joint_opt_report *
             }
         }
         for (size_t u = 0; u < g->nunits && st == MG_OK; u++)
-            for (int c = 0; c < GUARD_NC && st == MG_OK; c++) {
+            for (int c = 0; c < nc && st == MG_OK; c++) {
                 if (c == ch[u] || !has_choice(g, u, c))
                     continue;
                 memcpy(t, ch, g->nunits);
@@ -225,6 +223,33 @@ static mg_status guard_search(guard *g, unsigned char *ch, mg_joint_opt_report *
         if (!moved)
             break;
     }
+    *pbV = bV;
+    *pbD = bD;
+    return st;
+}
+
+/* From the best uniform choice, passes of switches; then, from that result, every cut's
+ * air opening all at once and passes with it among the choices. */
+static mg_status guard_search(guard *g, unsigned char *ch, mg_joint_opt_report *rep, double *bestD, mg_error *err)
+{
+    double bV, bD;
+    unsigned char *t = malloc(g->nunits + 1);
+    if (!t)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    const int air = 2 + OPT_ALT_AIR;
+    mg_status st = guard_start(g, air, ch, t, rep, &bV, &bD, err);
+    if (st == MG_OK)
+        st = guard_passes(g, air, ch, t, &bV, &bD, err);
+    bool any = false;
+    for (size_t u = 0; u < g->nunits; u++) {
+        t[u] = has_choice(g, u, air) ? (unsigned char)air : ch[u];
+        any = any || t[u] == air;
+    }
+    bool moved = false;
+    if (st == MG_OK && any)
+        st = try_choice(g, ch, t, &bV, &bD, &moved, err);
+    if (st == MG_OK && any)
+        st = guard_passes(g, GUARD_NC, ch, t, &bV, &bD, err);
     free(t);
     rep->guard_V = bV;
     *bestD = bD;

@@ -14,7 +14,11 @@
  * the ramped descent won there), the seed (a cut with a seed: its region) and ODF at the
  * target radius. The slice V that chose among them on the representative plane is a
  * proxy for the 3D V, so the guard judges them again by the exact 3D V. */
-enum { OPT_ALT_DESCENT, OPT_ALT_RESTART, OPT_ALT_SEED, OPT_ALT_ODF, OPT_ALT_N };
+enum { OPT_ALT_DESCENT, OPT_ALT_RESTART, OPT_ALT_SEED, OPT_ALT_ODF, OPT_ALT_AIR, OPT_ALT_N };
+/* OPT_ALT_AIR, a design cut's air opening open((R - S) ∪ f, r) ∩ R0 (S its part's bare
+ * stock: the bit may also move in the air outside the stock, issue #15 Deliver 1), is
+ * tried only after the search over the others has ended, from its result, so it can
+ * only lower V further. */
 
 /* Per unit u (the model's cuts, part by part, in cut order): alt[u * OPT_ALT_N + t] the
  * profile of candidate t (millable as written on its own: a dilated path), NULL where
@@ -33,8 +37,8 @@ void opt_guard_alts_free(opt_guard_alts *a);
  * candidates in alts (may be NULL)} and, for an added cut, also {dropped}, with the
  * lowest exact 3D V against the design (ties: the lower D). The search starts from the
  * best uniform choice (every cut the same kind) and makes passes of switches, of a
- * slice set's cuts together and of single cuts. So V(*model) <= V(MO) and <= the V of
- * every uniform choice. With with_odf, the ODF model (mg_baseline), whole, replaces
+ * slice set's cuts together and of single cuts; then once more with the air openings.
+ * So V(*model) <= V(MO) and <= the V of every uniform choice but the air's. With with_odf, the ODF model (mg_baseline), whole, replaces
  * that choice when it is millable as written and better (V, then D). memo (may be
  * NULL): the exact sections' memo the evaluations share (results do not change). Fills
  * rep->guard_*. */

@@ -1047,9 +1047,30 @@ mg_status mg_joint_optimize(const mg_joint *j, double r, mg_opt_method method, c
     return st;
 }
 
-/* The slice stage's other candidates as profiles (dilate(path, r_i)) for the joint guard;
- * gc is in the model's cut order (part by part). */
-static mg_status guard_alts(const gcut *gc, size_t ng, opt_guard_alts *a, mg_error *err)
+/* A design cut's air opening (air_open) as a candidate profile, NULL when there is none
+ * or it is MO's open(f, r). */
+static mg_status air_candidate(const mg_eval *abare, const gcut *G, mg_csg **out, mg_error *err)
+{
+    *out = NULL;
+    if (!G->done || G->seeded || !(G->radius > 0.0) || G->design.n == 0)
+        return MG_OK; /* a cut the optimiser did not write has its air opening already */
+    mg_shape P = {0}, O = {0};
+    mg_status st = air_open(abare, G, &P, err);
+    if (st == MG_OK && P.n)
+        st = mg_shape_open(&G->design, G->radius, &O, err);
+    if (st == MG_OK && P.n && !shape_same(&P, &O)) {
+        *out = shape_csg(&P);
+        if (!*out)
+            st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    mg_shape_free(&P);
+    mg_shape_free(&O);
+    return st;
+}
+
+/* The slice stage's other candidates as profiles (dilate(path, r_i)) for the joint guard,
+ * and every design cut's air opening; gc is in the model's cut order (part by part). */
+static mg_status guard_alts(const mg_eval *abare, const gcut *gc, size_t ng, opt_guard_alts *a, mg_error *err)
 {
     a->n = ng;
     a->alt = calloc(ng * OPT_ALT_N + 1, sizeof *a->alt);
@@ -1066,6 +1087,9 @@ static mg_status guard_alts(const gcut *gc, size_t ng, opt_guard_alts *a, mg_err
                 return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
             a->alt[g * OPT_ALT_N + (size_t)k] = p;
         }
+        mg_status st = air_candidate(abare, &gc[g], &a->alt[g * OPT_ALT_N + OPT_ALT_AIR], err);
+        if (st != MG_OK)
+            return st;
     }
     return MG_OK;
 }
@@ -1157,10 +1181,10 @@ static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_a
             st = mg_cut_wrap_open(c, gc[a].radius, err);
         }
     }
+    if (st == MG_OK && alts)
+        st = guard_alts(abare, gc, ng, alts, err);
     mg_eval_free(abare);
     mg_joint_free(bare);
-    if (st == MG_OK && alts)
-        st = guard_alts(gc, ng, alts, err);
     for (size_t a = 0; a < ng; a++) {
         mg_shape_free(&gc[a].design);
         mg_shape_free(&gc[a].opt);
