@@ -288,8 +288,9 @@ static mg_status guard_odf(const guard *g, double bV, double bD, bool *use, mg_j
 
 static void count_choices(const guard *g, const unsigned char *ch, mg_joint_opt_report *rep)
 {
-    rep->guard_mo_cuts = rep->guard_dropped = rep->guard_alt_cuts = 0;
+    rep->guard_mo_cuts = rep->guard_dropped = rep->guard_alt_cuts = rep->guard_air_cuts = 0;
     for (size_t u = 0; u < g->nunits; u++) {
+        rep->guard_air_cuts += ch[u] == 2 + OPT_ALT_AIR;
         if (ch[u] >= 2)
             rep->guard_alt_cuts++;
         else if (ch[u] == 1 && g->cut[u] < g->j0->parts[g->part[u]].ncuts)
