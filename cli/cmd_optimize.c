@@ -199,9 +199,10 @@ static void print_fit(const mg_joint *j, const mg_joint *out, double r, double c
 {
     if (rep->guard_checked)
         printf("joint guard: V gradient %.2f, MO %.2f -> %.2f mm^3 (%zu cut(s) on MO, %zu added cut(s) dropped, "
-               "%zu cut(s) on another candidate of the slice stage (%zu of them its air opening), %zu evaluations%s)\n",
+               "%zu cut(s) on another candidate of the slice stage (%zu of them its air opening; %zu air "
+               "opening(s) not millable, left out), %zu evaluations%s)\n",
                rep->guard_V_gradient, rep->guard_V_mo, rep->guard_V, rep->guard_mo_cuts, rep->guard_dropped,
-               rep->guard_alt_cuts, rep->guard_air_cuts, rep->guard_evals, rep->guard_odf ? "; the ODF model, millable as written, kept whole" : "");
+               rep->guard_alt_cuts, rep->guard_air_cuts, rep->guard_air_unmillable, rep->guard_evals, rep->guard_odf ? "; the ODF model, millable as written, kept whole" : "");
     if (!rep->fit_checked)
         return;
     printf("fit: %s (assembles %s, overlap %.2f, gap %.2f, V %.2f, D %.2f mm^3%s%s)\n",

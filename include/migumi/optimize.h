@@ -231,6 +231,7 @@ typedef struct mg_joint_opt_report {
     size_t guard_alt_cuts;     /* cuts that took another candidate of the slice stage (the
                                 * descent's, the restart's, the seed, ODF at r) */
     size_t guard_air_cuts;     /* of those, cuts that took their air opening */
+    size_t guard_air_unmillable; /* air openings left out: not millable as written */
     size_t guard_evals;        /* exact 3D evaluations the per-cut choice made */
     bool guard_odf;            /* --init odf: the whole ODF model (millable as written and
                                 * better) replaced the per-cut choice */

@@ -38,6 +38,7 @@ typedef struct guard {
     size_t *part, *cut; /* unit u = cut `cut[u]` of part `part[u]` in grad */
     tried *seen;        /* every choice vector evaluated, with its V and D */
     size_t nseen, capseen;
+    unsigned char *no_air; /* per unit: its air opening is not millable as written */
 } guard;
 
 void opt_guard_alts_free(opt_guard_alts *a)
@@ -58,7 +59,47 @@ static const mg_csg *alt_of(const guard *g, size_t u, int c)
     return g->alts->alt[u * OPT_ALT_N + (size_t)(c - 2)];
 }
 
-static bool has_choice(const guard *g, size_t u, int c) { return c < 2 || alt_of(g, u, c) != NULL; }
+static bool has_choice(const guard *g, size_t u, int c)
+{
+    if (c == 2 + OPT_ALT_AIR && g->no_air && g->no_air[u])
+        return false;
+    return c < 2 || alt_of(g, u, c) != NULL;
+}
+
+static mg_status guard_model(const guard *g, const unsigned char *ch, mg_joint **out, mg_error *err);
+
+/* The air openings that are not millable as written (the stock's section may change
+ * across a cut's depth more than air_open's five samples see) are left out: each one is
+ * tested in the model with only that cut switched, by the analysis' millability test. */
+static mg_status air_millable(guard *g, unsigned char *ch, mg_joint_opt_report *rep, mg_error *err)
+{
+    mg_status st = MG_OK;
+    rep->guard_air_unmillable = 0;
+    for (size_t u = 0; u < g->nunits && st == MG_OK; u++) {
+        if (!alt_of(g, u, 2 + OPT_ALT_AIR))
+            continue;
+        memset(ch, 0, g->nunits);
+        ch[u] = 2 + OPT_ALT_AIR;
+        mg_joint *m = NULL;
+        mg_eval *an = NULL;
+        mg_mill_report mr = {0};
+        st = guard_model(g, ch, &m, err);
+        if (st == MG_OK)
+            st = mg_eval_new(m, g->r, MG_CUTS_AS_WRITTEN, 0, &an, err);
+        if (st == MG_OK)
+            st = mg_millability(an, NAN, 0, &mr, err);
+        for (size_t i = 0; st == MG_OK && i < mr.ncuts; i++)
+            if (mr.cuts[i].part == g->part[u] && mr.cuts[i].cut == g->cut[u] && !mr.cuts[i].millable) {
+                g->no_air[u] = 1;
+                rep->guard_air_unmillable++;
+            }
+        mg_mill_report_free(&mr);
+        mg_eval_free(an);
+        mg_joint_free(m);
+    }
+    memset(ch, 0, g->nunits);
+    return st;
+}
 
 static long slice_of(const guard *g, size_t u) { return g->alts && u < g->alts->n ? g->alts->slice[u] : -1; }
 
@@ -237,7 +278,9 @@ static mg_status guard_search(guard *g, unsigned char *ch, mg_joint_opt_report *
     if (!t)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     const int air = 2 + OPT_ALT_AIR;
-    mg_status st = guard_start(g, air, ch, t, rep, &bV, &bD, err);
+    mg_status st = air_millable(g, ch, rep, err);
+    if (st == MG_OK)
+        st = guard_start(g, air, ch, t, rep, &bV, &bD, err);
     if (st == MG_OK)
         st = guard_passes(g, air, ch, t, &bV, &bD, err);
     bool any = false;
@@ -321,8 +364,9 @@ mg_status opt_joint_guard(const mg_joint *j0, double r, bool with_odf, const opt
         g.nunits += (*model)->parts[k].ncuts;
     g.part = calloc(g.nunits + 1, sizeof *g.part);
     g.cut = calloc(g.nunits + 1, sizeof *g.cut);
+    g.no_air = calloc(g.nunits + 1, 1);
     ch = calloc(g.nunits + 1, 1);
-    if (st == MG_OK && (!g.part || !g.cut || !ch))
+    if (st == MG_OK && (!g.part || !g.cut || !g.no_air || !ch))
         st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     if (st == MG_OK) {
         size_t u = 0;
@@ -358,6 +402,7 @@ mg_status opt_joint_guard(const mg_joint *j0, double r, bool with_odf, const opt
     free(g.seen);
     free(g.part);
     free(g.cut);
+    free(g.no_air);
     free(ch);
     mg_eval_free(design);
     mg_memo_free(own);
