@@ -298,6 +298,42 @@ static void test_guard_candidates(void **state)
     mg_joint_free(j);
 }
 
+/* An air opening that is not millable as written is left out, however low its V: on the
+ * square peg with MO's cuts, the pocket's "air opening" is given as its raw design
+ * profile (sharp corners: V 0 against the sharp peg, but not millable). The guard keeps
+ * MO's V and a millable result (both evaluated independently) and counts the one left
+ * out; taking it would have given V 0. */
+static void test_guard_air_unmillable(void **state)
+{
+    (void)state;
+    mg_joint *j = load_peg();
+    mg_error err;
+    mg_joint *mo = NULL;
+    assert_ok(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), &err);
+    opt_guard_alts alts = {.n = 2};
+    alts.alt = calloc(2 * OPT_ALT_N, sizeof *alts.alt);
+    alts.slice = calloc(2, sizeof *alts.slice);
+    assert_non_null(alts.alt);
+    assert_non_null(alts.slice);
+    alts.slice[0] = alts.slice[1] = -1;
+    alts.alt[0 * OPT_ALT_N + OPT_ALT_AIR] = mg_csg_clone(j->parts[0].cuts[0].profile);
+    mg_joint_opt_report rep;
+    memset(&rep, 0, sizeof rep);
+    mg_joint *out = mg_joint_clone(mo);
+    assert_non_null(out);
+    assert_ok(opt_joint_guard(j, R, false, &alts, NULL, &out, &rep, &err), &err);
+    double Vmo = mo_violation(j), V = violation(out, j); /* violation() asserts millable */
+    printf("unmillable air opening: guarded V %.2f (MO %.2f), %zu left out, %zu taken\n", V, Vmo,
+           rep.guard_air_unmillable, rep.guard_air_cuts);
+    assert_int_equal(rep.guard_air_unmillable, 1);
+    assert_int_equal(rep.guard_air_cuts, 0);
+    assert_near(V, Vmo, 1e-6);
+    opt_guard_alts_free(&alts);
+    mg_joint_free(out);
+    mg_joint_free(mo);
+    mg_joint_free(j);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -307,6 +343,7 @@ int main(void)
         cmocka_unit_test(test_slice_guard_baselines),
         cmocka_unit_test(test_guard_odf_model),
         cmocka_unit_test(test_guard_candidates),
+        cmocka_unit_test(test_guard_air_unmillable),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }
