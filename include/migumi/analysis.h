@@ -248,13 +248,16 @@ void mg_interlock_report_free(mg_interlock_report *r);
  * in state 0 and every assembly state in key order, interpolated linearly (translation
  * linearly, rotation along the geodesic) in steps such that no corner of any stock box
  * moves more than `step` (default 0.5 mm); all parts move together; the assembled state
- * itself is the first configuration tested. At every step the
+ * itself is the first configuration tested. At every state (the assembled state and
+ * each state key the path reaches) the overlap volume of every pair is integrated
+ * slice-wise exactly (2D booleans on sections, as mg_coupling_compute), so that a sliver
+ * thinner than the row spacing is measured too. At every step the
  * overlap volume of each pair whose placed stock boxes intersect is integrated exactly
  * along rows of spacing `cell` (default 1 mm) parallel to the dominant axis of the pair's
  * relative translation in that segment (the longest side of the boxes' intersection when
  * they do not move apart), so that an interference the motion creates is measured along
- * its depth from the first step; a step collides when some pair's overlap exceeds `tol` (default
- * 0.5 mm^3). At the last state every pair of parts must be apart by `clearance`
+ * its depth from the first step; a state or step collides when some pair's overlap
+ * exceeds `tol` (default 0.5 mm^3: the epsilon of "no overlap"). At the last state every pair of parts must be apart by `clearance`
  * (default 1 mm): their placed stock boxes are further apart than that, or else no grid
  * row (three axis directions, spacing `cell`) through the boxes' intersection grown by
  * the clearance finds the two parts closer than that along the row. A joint without
@@ -280,6 +283,8 @@ typedef struct mg_assembly_report {
     double from_key, to_key, fraction;
     size_t a, b;
     double overlap;
+    bool exact;           /* the collision was found by the exact integration at a state
+                           * (else by the rows of a step) */
     double max_overlap;   /* largest pair overlap over the steps tested (mm^3) */
     bool separated;       /* at the last state every pair is apart */
     size_t sep_a, sep_b;  /* a pair still in contact (when !separated) */

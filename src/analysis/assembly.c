@@ -2,6 +2,7 @@
  * states in small steps and no two parts may overlap on the way; at the last state the
  * parts are apart. Definitions: include/migumi/dataset.h. */
 #include "an_internal.h"
+#include "coupling.h"
 #include "migumi/analysis.h"
 #include "rows.h"
 
@@ -308,6 +309,68 @@ static mg_status config_overlap(const mg_eval *a, const seg_interp *si, double c
     return MG_OK;
 }
 
+/* Exact overlap of every pair at the current placements, slice-wise (2D booleans on
+ * sections, Gauss-Legendre between breakpoints: the integration of `migumi check`), over
+ * the union along the slice axis of the pairs' box intersections. The rows of
+ * pair_overlap sample the cross-section of an overlap at `cell`: a sliver thinner than
+ * that running along the rows (a pin whose edges sit in the fillets of its hole) falls
+ * between them. The first pair over tol (or the largest) is reported. */
+static mg_status state_overlap(const mg_eval *a, double tol, double *maxov, size_t *ia, size_t *ib,
+                               bool *hit, mg_error *err)
+{
+    *maxov = 0;
+    *hit = false;
+    const size_t np = a->nparts, npairs = np * (np - (np > 0)) / 2;
+    int A = an_choose_axis(a);
+    double wlo = INFINITY, whi = -INFINITY;
+    for (size_t i = 0; i < np; i++)
+        for (size_t k = i + 1; k < np; k++) {
+            mg_vec3 alo, ahi, blo, bhi;
+            placed_bbox(&a->parts[i], &alo, &ahi);
+            placed_bbox(&a->parts[k], &blo, &bhi);
+            bool meet = true;
+            for (int q = 0; q < 3; q++)
+                meet = meet && fmin(mg_v3_get(ahi, q), mg_v3_get(bhi, q)) -
+                                       fmax(mg_v3_get(alo, q), mg_v3_get(blo, q)) > 1e-9;
+            if (meet) {
+                wlo = fmin(wlo, fmax(mg_v3_get(alo, A), mg_v3_get(blo, A)));
+                whi = fmax(whi, fmin(mg_v3_get(ahi, A), mg_v3_get(bhi, A)));
+            }
+        }
+    if (!(whi > wlo))
+        return MG_OK;
+    box3 *omega = malloc(npairs * sizeof *omega);
+    mg_coupling c = {0};
+    c.pairs = calloc(npairs, sizeof *c.pairs);
+    if (!omega || !c.pairs) {
+        free(omega);
+        free(c.pairs);
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    }
+    c.npairs = npairs;
+    for (size_t k = 0; k < npairs; k++)
+        omega[k] = box_empty(); /* no gap wanted: only the pair overlaps */
+    mg_coupling_opts o = mg_coupling_opts_default();
+    /* intervals up to an eighth of the range (check: 1/32), a third of the sections: the
+     * fillet slivers of tests/test_assembly_exact.c come out within 0.1 % (with 3 Gauss
+     * nodes, 1 % low) */
+    o.max_step = (whi - wlo) / 8;
+    mg_status st = an_exact_metrics(a, NULL, &o, A, omega, npairs, wlo, whi, &c, err);
+    for (size_t x = 0, k = 0; x < np && !st; x++)
+        for (size_t y = x + 1; y < np; y++, k++) {
+            double v = c.pairs[k].overlap;
+            if (!*hit && (v > *maxov || v > tol)) {
+                *maxov = v;
+                *ia = x;
+                *ib = y;
+                *hit = v > tol;
+            }
+        }
+    free(omega);
+    mg_coupling_free(&c);
+    return st;
+}
+
 mg_assembly_opts mg_assembly_opts_default(void)
 {
     return (mg_assembly_opts){.step = 0.5, .cell = 1, .tol = 0.5, .clearance = 1};
@@ -358,8 +421,23 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
             }
             double ov = 0;
             size_t ia = 0, ib = 0;
-            bool hit = false;
-            st = config_overlap(a, si, cell, tol, &ov, &ia, &ib, &hit, &s, err);
+            bool hit = false, exact = false;
+            /* a state itself (the assembled one, each state reached) exactly, then the
+             * rows along the motion, which see what the motion creates */
+            if (m == 0 || m == n) {
+                st = state_overlap(a, tol, &ov, &ia, &ib, &hit, err);
+                exact = hit;
+            }
+            if (!st && !hit) {
+                double sov = ov;
+                size_t sa = ia, sb = ib;
+                st = config_overlap(a, si, cell, tol, &ov, &ia, &ib, &hit, &s, err);
+                if (!hit && sov > ov) {
+                    ov = sov;
+                    ia = sa;
+                    ib = sb;
+                }
+            }
             if (st)
                 break;
             out->steps++;
@@ -373,6 +451,7 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
                 out->a = ia;
                 out->b = ib;
                 out->overlap = ov;
+                out->exact = exact;
                 break;
             }
         }

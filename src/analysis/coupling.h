@@ -108,7 +108,8 @@ mg_status an_voxel_metrics(vox_ctx *v, const box3 *omega_pairs, mg_coupling *out
                            int64_t *pair_gap, int64_t *tot, mg_error *err);
 
 /* ---- exact slice-wise pass (coupling_exact.c) */
-/* slices perpendicular to axis A over [wlo, whi] */
+/* slices perpendicular to axis A over [wlo, whi]; d NULL: only the pair overlaps of a
+ * (out->pairs[k].overlap; the assembly check's states) */
 mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling_opts *o, int A,
                            const box3 *omega_pairs, size_t npairs, double wlo, double whi, mg_coupling *out,
                            mg_error *err);

@@ -256,6 +256,34 @@ static mg_status exact_slice(const mg_eval *a, const mg_eval *d, int A, double w
     return st;
 }
 
+/* Only the pair overlaps (d == NULL in an_exact_metrics): the sections of a's parts and
+ * the area of each pair's intersection; the assembly check's exact state test. */
+static mg_status pair_slice(const mg_eval *a, int A, double w, double ftol, slice_res *r)
+{
+    const size_t np = a->nparts;
+    mg_frame P;
+    plane_frame(A, w, &P);
+    mg_error *err = &r->err;
+    mg_shape *S = calloc(np ? np : 1, sizeof *S), tmp = {0};
+    mg_status st = S ? MG_OK : mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t i = 0; i < np && !st; i++)
+        st = mg_eval_part_section(&a->parts[i], &P, ftol, &S[i], err);
+    for (size_t x = 0; x < np && !st; x++)
+        for (size_t y = x + 1; y < np && !st; y++) {
+            if (S[x].n == 0 || S[y].n == 0)
+                continue;
+            st = an_bool(&S[x], &S[y], MG_BOOL_INTERSECTION, &tmp, err);
+            if (!st)
+                r->pov[pair_index(x, y, np)] = mg_shape_area(&tmp);
+            mg_shape_free(&tmp);
+        }
+    for (size_t i = 0; S && i < np; i++)
+        mg_shape_free(&S[i]);
+    free(S);
+    r->st = st;
+    return st;
+}
+
 typedef struct bpts {
     double *v;
     size_t n, cap;
@@ -480,7 +508,8 @@ mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling
     int mode = 0; /* 0: all sections constant between breakpoints, 1: polynomial, 2: curved */
     bool oblique = false;
     const mg_eval *js[2] = {a, d};
-    for (int q = 0; q < 2; q++)
+    const int nj = d ? 2 : 1; /* d NULL: the pair overlaps of a only */
+    for (int q = 0; q < nj; q++)
         for (size_t i = 0; i < js[q]->nparts; i++) {
             const mg_eval_part *p = &js[q]->parts[i];
             mg_vec3 lo, hi;
@@ -500,13 +529,13 @@ mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling
         }
     {
         size_t nall = 0;
-        for (int q = 0; q < 2; q++)
+        for (int q = 0; q < nj; q++)
             for (size_t i = 0; i < js[q]->nparts; i++)
                 nall += js[q]->parts[i].ncuts + 1;
         wprism *all = calloc(nall ? nall : 1, sizeof *all);
         if (all) {
             size_t m = 0;
-            for (int q = 0; q < 2; q++)
+            for (int q = 0; q < nj; q++)
                 for (size_t i = 0; i < js[q]->nparts; i++) {
                     const mg_eval_part *p = &js[q]->parts[i];
                     for (size_t c = 0; c <= p->ncuts; c++) {
@@ -580,7 +609,7 @@ mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling
         res[s].pov = pbuf + 2 * s * (npairs ? npairs : 1);
         res[s].pgap = res[s].pov + (npairs ? npairs : 1);
     }
-    slice_keys K = {mg_eval_memo(a), NULL, NULL};
+    slice_keys K = {d ? mg_eval_memo(a) : NULL, NULL, NULL};
     if (K.memo) {
         K.pa = malloc(2 * (a->nparts ? a->nparts : 1) * sizeof *K.pa);
         K.pd = K.pa ? K.pa + a->nparts : NULL;
@@ -594,7 +623,11 @@ mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling
     for (long s = 0; s < (long)ns; s++) {
         size_t k = (size_t)s / (size_t)ng, g = (size_t)s % (size_t)ng;
         double w = slice_pos(iv[2 * k], iv[2 * k + 1], gx[g], gw[g], mode, NULL);
-        exact_slice(a, d, A, w, omega_pairs, npairs, o->flatten_tol > 0 ? o->flatten_tol : 1e-3, &K, &res[s]);
+        double ftol = o->flatten_tol > 0 ? o->flatten_tol : 1e-3;
+        if (d)
+            exact_slice(a, d, A, w, omega_pairs, npairs, ftol, &K, &res[s]);
+        else
+            pair_slice(a, A, w, ftol, &res[s]);
     }
     free(K.pa);
     mg_status st = MG_OK;
