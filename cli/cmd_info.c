@@ -150,6 +150,7 @@ static json_t *info_json(const char *path, const mg_joint *j)
         json_object_set_new(jp, "cuts", cuts);
         json_object_set_new(jp, "setups", json_integer((json_int_t)mg_part_setups(p)));
         json_object_set_new(jp, "end_grain_cuts", json_integer((json_int_t)end_grain_cuts(p)));
+        json_object_set_new(jp, "allow_end_grain", json_boolean(p->allow_end_grain));
         json_array_append_new(parts, jp);
     }
     json_object_set_new(root, "parts", parts);
@@ -195,10 +196,11 @@ static void print_text(const char *path, const mg_joint *j)
         const mg_part *p = &j->parts[i];
         mg_vec3 lo, hi;
         mg_stock_bbox(&p->stock, &lo, &hi);
-        printf("part %s: stock %s %g x %g x %g mm, bbox [%g, %g, %g] .. [%g, %g, %g], %zu cut%s, %zu setup%s\n",
+        printf("part %s: stock %s %g x %g x %g mm, bbox [%g, %g, %g] .. [%g, %g, %g], %zu cut%s, %zu setup%s%s\n",
                p->name, stock_kind_name(p->stock.kind), clean(hi.x - lo.x), clean(hi.y - lo.y), clean(hi.z - lo.z),
                clean(lo.x), clean(lo.y), clean(lo.z), clean(hi.x), clean(hi.y), clean(hi.z), p->ncuts,
-               p->ncuts == 1 ? "" : "s", mg_part_setups(p), mg_part_setups(p) == 1 ? "" : "s");
+               p->ncuts == 1 ? "" : "s", mg_part_setups(p), mg_part_setups(p) == 1 ? "" : "s",
+               p->allow_end_grain ? ", end grain allowed" : "");
         for (size_t k = 0; k < p->ncuts; k++) {
             const mg_cut *c = &p->cuts[k];
             mg_vec3 o = cleanv(c->frame.origin), n = cleanv(c->frame.n);

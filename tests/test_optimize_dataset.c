@@ -35,12 +35,15 @@ typedef struct result {
     size_t bit_changes, on_small; /* the report's bit changes; cuts on a bit below r */
 } result;
 
-/* setups (distinct cut directions of a part) facing their stock's end grain */
+/* setups (distinct cut directions of a part) facing their stock's end grain, on the
+ * parts whose file does not allow it (`allow end_grain`: the finger joint's) */
 static int end_grain_setups(const mg_joint *j)
 {
     int n = 0;
     for (size_t k = 0; k < j->nparts; k++) {
         const mg_part *p = &j->parts[k];
+        if (p->allow_end_grain)
+            continue;
         for (size_t c = 0; c < p->ncuts; c++) {
             bool seen = false;
             for (size_t q = 0; q < c && !seen; q++) {

@@ -62,6 +62,10 @@ typedef struct mg_part {
     mg_stock stock;
     mg_cut *cuts;
     size_t ncuts;
+    bool allow_end_grain; /* `allow end_grain` (in the part or at the top level): the user
+                           * allows setups on this part's end grain (the board clamped
+                           * upright, e.g. in a box-joint fixture); the optimiser may then
+                           * add cuts facing it (docs/mxg-language.md, section 6) */
     int line, col;
 } mg_part;
 

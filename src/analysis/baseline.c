@@ -73,6 +73,7 @@ mg_joint *mg_joint_clone(const mg_joint *j)
             d->line = s->line;
             d->col = s->col;
             d->stock = s->stock;
+            d->allow_end_grain = s->allow_end_grain;
             d->stock.profile = NULL;
             if (s->stock.profile && !(d->stock.profile = mg_csg_clone(s->stock.profile)))
                 ok = false;

@@ -544,6 +544,15 @@ static void emit(ectx *x, const mg_joint *j, mg_buf *out)
         }
         mg_buf_printf(out, "]");
     }
+    bool any_eg = false;
+    for (size_t i = 0; i < j->nparts; i++)
+        if (j->parts[i].allow_end_grain) {
+            mg_buf_printf(out, "%s", any_eg ? ", " : ",\n    \"" MG_JX_END_GRAIN "\": [");
+            mx_buf_quoted(out, j->parts[i].name ? j->parts[i].name : "");
+            any_eg = true;
+        }
+    if (any_eg)
+        mg_buf_printf(out, "]");
     mg_buf_printf(out, ",\n    \"%s\": %s,\n    \"%s\": [", MG_JX_INCH, j->units_inch ? "true" : "false",
                   MG_JX_PARAMS);
     bool firstp = true;

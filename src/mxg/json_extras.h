@@ -19,6 +19,8 @@
 #define MG_JX_PARAMS "params"           /* [{name, value, overridden}] (informative) */
 #define MG_JX_MORPH "morph"           /* {sketch node id: .mxg text of the profile with morphology} */
 #define MG_JX_CUTS "cuts"               /* {cut LHF node id: {part, name, radius_mm?}} */
+#define MG_JX_END_GRAIN "allow_end_grain" /* [part name]: the parts whose end grain the user
+                                           * allows setups on (`allow end_grain`) */
 
 /* The extent [*lo, *hi] of a stock along the unit direction n (exact for boxes and
  * cylinders; for extrusions the profile's bounding box is used). Decides which end of a

@@ -148,6 +148,19 @@ static void apply_extras(jctx *c, json_t *x, mg_joint *j)
     c->extra_cuts = json_is_object(cuts) ? cuts : NULL;
     json_t *morph = json_object_get(x, MG_JX_MORPH);
     c->extra_morph = json_is_object(morph) ? morph : NULL;
+    json_t *eg = json_object_get(x, MG_JX_END_GRAIN);
+    c->extra_end_grain = json_is_array(eg) ? eg : NULL;
+}
+
+/* whether x-migumi.allow_end_grain names the part registered as json_name */
+static bool extra_allows_end_grain(const jctx *c, const char *json_name)
+{
+    for (size_t k = 0; c->extra_end_grain && k < json_array_size(c->extra_end_grain); k++) {
+        json_t *v = json_array_get(c->extra_end_grain, k);
+        if (json_is_string(v) && strcmp(json_string_value(v), json_name) == 0)
+            return true;
+    }
+    return false;
 }
 
 static int state_cmp(const void *a, const void *b)
@@ -469,6 +482,7 @@ mg_status mg_json_import(const char *text, size_t len, const char *filename,
         j->parts[q] = parts[q].part;
         memset(&parts[q].part, 0, sizeof parts[q].part);
         j->parts[q].name = nm;
+        j->parts[q].allow_end_grain = extra_allows_end_grain(&c, jn);
         j->nparts++;
     }
     if (s == MG_OK)

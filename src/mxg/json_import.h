@@ -39,6 +39,7 @@ typedef struct jctx {
     int depth;
     json_t *extra_cuts; /* x-migumi.cuts: { lhf node id: {name, radius_mm} } or NULL */
     json_t *extra_morph; /* x-migumi.morph: { sketch node id: .mxg profile text } or NULL */
+    json_t *extra_end_grain; /* x-migumi.allow_end_grain: [part name] or NULL */
 } jctx;
 
 typedef struct jval {

@@ -291,6 +291,8 @@ bool mg_joint_equal(const mg_joint *a, const mg_joint *b, double tol, char *why,
             return WHY("part %zu name '%s' vs '%s'", i, p->name, q->name);
         if (!stock_eq(&p->stock, &q->stock, tol))
             return WHY("part '%s': stock differs", p->name);
+        if (p->allow_end_grain != q->allow_end_grain)
+            return WHY("part '%s': end grain allowed in one only", p->name);
         if (p->ncuts != q->ncuts)
             return WHY("part '%s': cut count %zu vs %zu", p->name, p->ncuts, q->ncuts);
         for (size_t k = 0; k < p->ncuts; k++) {

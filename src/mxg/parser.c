@@ -14,7 +14,7 @@ typedef struct stp {
     mx_parser p;
     mg_joint *j;
     double unit; /* mm per file unit */
-    st_pos units_at, tool_at, joint_at, assembly_at;
+    st_pos units_at, tool_at, joint_at, assembly_at, allow_at;
     bool geometry_seen;
     mx_map parts;
     st_pos *part_at;   /* per part: name token */
@@ -25,7 +25,7 @@ typedef struct stp {
     bool *ov_used;
 } stp;
 
-static const char *const top_words[] = {"units", "tool", "param", "let", "joint", "part", "assembly"};
+static const char *const top_words[] = {"units", "tool", "param", "let", "joint", "part", "assembly", "allow"};
 
 static mg_status nomem(stp *s)
 {
@@ -812,6 +812,29 @@ static bool grow_with_pos(void **items, size_t size, st_pos **at, size_t *cap)
     return true;
 }
 
+/* `allow end_grain` (cur is `allow`): the only permission so far; *at is where it was
+ * given before in the same scope (line 0: not yet), `scope` names it for the duplicate
+ * message ("" at the top level, " in part 'p'" in a part). */
+static mg_status st_allow(stp *s, st_pos *at, const char *scope)
+{
+    mx_parser *p = &s->p;
+    st_pos kw = {p->cur.line, p->cur.col};
+    mg_status st = mx_advance(p);
+    if (st != MG_OK)
+        return st;
+    if (p->cur.kind != MG_TK_IDENT)
+        return found_err(s, "a permission after 'allow' ('end_grain')");
+    if (!mx_is_ident(&p->cur, "end_grain")) {
+        static const char *const words[] = {"end_grain"};
+        return unknown_word(s, "permission", " after 'allow'", words, 1, "'end_grain'");
+    }
+    if (at->line)
+        return mx_fail(p, kw.line, kw.col, "duplicate 'allow end_grain'%s (first at %d:%d)", scope, at->line,
+                       at->col);
+    *at = kw;
+    return mx_advance(p);
+}
+
 static mg_status st_part(stp *s)
 {
     mx_parser *p = &s->p;
@@ -851,7 +874,7 @@ static mg_status st_part(stp *s)
         return st;
     mx_map cutnames;
     memset(&cutnames, 0, sizeof cutnames);
-    st_pos stock_at = {0, 0};
+    st_pos stock_at = {0, 0}, allow_at = {0, 0};
     size_t capcuts = 0;
     while (st == MG_OK) {
         if ((st = skip_semis(s)) != MG_OK)
@@ -876,15 +899,21 @@ static mg_status st_part(stp *s)
                 st = eval_stock(s, part);
         } else if (mx_is_ident(&p->cur, "cut")) {
             st = parse_cut(s, part, &cutnames, &capcuts);
+        } else if (mx_is_ident(&p->cur, "allow")) {
+            char scope[96];
+            snprintf(scope, sizeof scope, " in part %s", q);
+            st = st_allow(s, &allow_at, scope);
+            if (st == MG_OK)
+                part->allow_end_grain = true;
         } else if (p->cur.kind == MG_TK_EOF) {
             st = mx_fail(p, p->cur.line, p->cur.col,
                          "unexpected end of file: part %s (at %d:%d) is not closed with '}'", q,
                          name.line, name.col);
         } else if (p->cur.kind == MG_TK_IDENT) {
-            static const char *const words[] = {"stock", "cut"};
-            st = unknown_word(s, "statement", " in a part", words, 2, "'stock', 'cut' or '}'");
+            static const char *const words[] = {"stock", "cut", "allow"};
+            st = unknown_word(s, "statement", " in a part", words, 3, "'stock', 'cut', 'allow' or '}'");
         } else {
-            st = found_err(s, "'stock', 'cut' or '}'");
+            st = found_err(s, "'stock', 'cut', 'allow' or '}'");
         }
     }
     mx_map_free(&cutnames);
@@ -1127,7 +1156,7 @@ static mg_status parse_file(stp *s)
         if (p->cur.kind == MG_TK_EOF)
             break;
         if (p->cur.kind != MG_TK_IDENT) {
-            st = found_err(s, "a statement (units, tool, param, let, joint, part or assembly)");
+            st = found_err(s, "a statement (units, tool, param, let, joint, part, assembly or allow)");
             break;
         }
         if (mx_is_ident(&p->cur, "units"))
@@ -1144,6 +1173,8 @@ static mg_status parse_file(stp *s)
             st = st_part(s);
         else if (mx_is_ident(&p->cur, "assembly"))
             st = st_assembly(s);
+        else if (mx_is_ident(&p->cur, "allow"))
+            st = st_allow(s, &s->allow_at, "");
         else {
             char q[64];
             mx_quote(q, sizeof q, p->cur.start, p->cur.len);
@@ -1152,8 +1183,8 @@ static mg_status parse_file(stp *s)
             else if (mx_is_ident(&p->cur, "state"))
                 st = mx_fail(p, p->cur.line, p->cur.col, "%s is only valid inside assembly", q);
             else
-                st = unknown_word(s, "statement", "", top_words, 7,
-                                  "units, tool, param, let, joint, part or assembly");
+                st = unknown_word(s, "statement", "", top_words, 8,
+                                  "units, tool, param, let, joint, part, assembly or allow");
         }
     }
     if (st != MG_OK)
@@ -1183,6 +1214,8 @@ static mg_status parse_file(stp *s)
     }
     if (s->j->nparts == 0)
         return mx_fail(p, p->cur.line, p->cur.col, "the file declares no part");
+    for (size_t i = 0; s->allow_at.line && i < s->j->nparts; i++)
+        s->j->parts[i].allow_end_grain = true; /* top-level `allow end_grain`: every part */
     if (s->j->nstates > 1)
         qsort(s->j->states, s->j->nstates, sizeof *s->j->states, cmp_state);
     return MG_OK;

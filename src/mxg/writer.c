@@ -429,12 +429,22 @@ mg_status mg_mxg_write(const mg_joint *j, mg_buf *out, mg_error *err)
         mg_buf_printf(out, "}\n");
     }
 
+    /* `allow end_grain` once at the top when every part has it, else in each part */
+    size_t nallow = 0;
+    for (size_t i = 0; i < j->nparts; i++)
+        nallow += j->parts[i].allow_end_grain;
+    bool allow_all = j->nparts > 0 && nallow == j->nparts;
+    if (allow_all)
+        mg_buf_printf(out, "\nallow end_grain\n");
+
     for (size_t i = 0; i < j->nparts && w.st == MG_OK; i++) {
         const mg_part *p = &j->parts[i];
         mg_buf_printf(out, "\npart ");
         wident(&w, "part", p->name);
         mg_buf_printf(out, " {\n");
         wstock(&w, &p->stock);
+        if (p->allow_end_grain && !allow_all)
+            mg_buf_printf(out, "  allow end_grain\n");
         for (size_t k = 0; k < p->ncuts && w.st == MG_OK; k++) {
             const mg_cut *c = &p->cuts[k];
             mg_buf_printf(out, "  cut ");

@@ -646,7 +646,8 @@ static size_t setups_of(const mg_eval_part *p)
 /* a new setup along n (part frame) obeys the user's rules */
 static bool new_setup_allowed(const mg_opt_options *o, const mg_eval_part *p, mg_vec3 n)
 {
-    if (!o->allow_end_grain && mg_stock_end_grain(&p->src->stock, n))
+    /* the user allows end grain on the command line, or the joint file on this part */
+    if (!o->allow_end_grain && !p->src->allow_end_grain && mg_stock_end_grain(&p->src->stock, n))
         return false;
     if (o->max_setups > 0 && setups_of(p) >= (size_t)o->max_setups)
         return false;
