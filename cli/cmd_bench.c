@@ -617,6 +617,14 @@ static void print_bench_text(const mg_bench_row *rows, size_t n, const mg_bench_
         }
         printf("\n");
     }
+    bool any_eg = false;
+    for (size_t i = 0; i < n; i++)
+        if (rows[i].end_grain[0]) {
+            if (!any_eg)
+                printf("\nend-grain setups allowed by the joint file (`allow end_grain`):\n");
+            any_eg = true;
+            printf("  %s: %s\n", rows[i].name, rows[i].end_grain);
+        }
     bool any_err = false;
     for (size_t i = 0; i < n; i++)
         for (int m = 0; m < MG_BENCH_COUNT; m++)
@@ -685,6 +693,8 @@ static void print_bench_json(const mg_bench_row *rows, size_t n, const mg_bench_
     for (size_t i = 0; i < n; i++) {
         json_t *o = json_object();
         json_object_set_new(o, "joint", json_string(rows[i].name));
+        if (rows[i].end_grain[0])
+            json_object_set_new(o, "end_grain_allowed", json_string(rows[i].end_grain));
         for (int m = 0; m < MG_BENCH_COUNT; m++) {
             const mg_bench_cell *c = &rows[i].m[m];
             if (!c->run)

@@ -299,6 +299,8 @@ typedef struct mg_bench_cell {
 typedef struct mg_bench_row {
     char name[128];
     mg_bench_cell m[MG_BENCH_COUNT];
+    char end_grain[128]; /* the parts whose file allows end-grain setups (`allow
+                          * end_grain`): "" none, "every part", or names, comma-separated */
 } mg_bench_row;
 
 /* Load the joint at path and run every method asked for (errors land in the cells). */

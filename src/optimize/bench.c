@@ -155,17 +155,38 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
     c->secs = now_s() - t0;
 }
 
+/* row->end_grain: where the joint file allows end-grain setups (the report says so) */
+static void note_end_grain(const mg_joint *j, mg_bench_row *row)
+{
+    size_t n = 0, len = 0;
+    for (size_t i = 0; i < j->nparts; i++)
+        n += j->parts[i].allow_end_grain;
+    if (n == 0)
+        return;
+    if (n == j->nparts) {
+        snprintf(row->end_grain, sizeof row->end_grain, "every part");
+        return;
+    }
+    for (size_t i = 0; i < j->nparts && len < sizeof row->end_grain; i++)
+        if (j->parts[i].allow_end_grain)
+            len += (size_t)snprintf(row->end_grain + len, sizeof row->end_grain - len, "%s%s", len ? ", " : "",
+                                    j->parts[i].name);
+}
+
 void mg_bench_joint_file(const char *path, const mg_bench_opts *ba, mg_bench_row *row)
 {
     stem_of(path, row->name, sizeof row->name);
+    row->end_grain[0] = '\0';
     mg_error err;
     mg_error_clear(&err);
     mg_joint *j = NULL;
     mg_eval *design = NULL;
     mg_memo *memo = NULL;
     mg_status st = mg_mxg_load(path, NULL, 0, &j, &err);
-    if (!st)
+    if (!st) {
+        note_end_grain(j, row);
         st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, &err);
+    }
     /* the methods' evaluations slice the same design (and often the same parts) at
      * mostly the same heights: one memo of sections for all of them */
     if (!st && (memo = mg_memo_new(BENCH_MEMO_VERTS)) != NULL)
