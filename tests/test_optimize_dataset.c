@@ -175,8 +175,10 @@ static void test_dataset_optimised(void **state)
      * (#16), 21/30 on the reworked one (more faithful, harder joints) and 23/30 with the
      * relief by disks (shingiri-daimochi-tsugi; sao-shachi-tsugi needed it until its
      * wedge keys, which fit without), 24/30 with tasuki-gake-watari-ago's X-in-plan
-     * ago (#16), at r = 3.175 with one bit and no new end-grain setup; issue #14 asks 29 */
-    assert_true(fits >= 24);
+     * ago (#16), at r = 3.175 with one bit and no new end-grain setup; 23/30 since the
+     * assembly check integrates every state exactly (suberi-hozo-sashi's "fit" had its
+     * pin jammed by 4.65 mm^3, tests/test_assembly_exact.c); issue #14 asks 29 */
+    assert_true(fits >= 23);
     assert_int_equal(millable, (int)n);
     assert_true(ours >= odf);
     /* with a second bit of r / 2 allowed: a joint that fits with one bit fits as it is

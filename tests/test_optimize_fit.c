@@ -193,8 +193,10 @@ static void test_clearance_ari(void **state)
 static void test_clearance_finger(void **state)
 {
     (void)state;
-    /* the finger joint's slot-end fillets are reachable only from the boards' end grain:
-     * with the default rules it cannot fit, and says so */
+    /* the finger joint's slot-end fillets are reachable only from the boards' end grain,
+     * which its file allows (`allow end_grain`); with one bit 20.7 mm^3 of board overlap
+     * still stays beside the pin holes (docs/benchmarks.md, "Fourth session"): it does
+     * not fit, and says so */
     clearance_joint("joints/finger-joint.mxg", false);
 }
 
