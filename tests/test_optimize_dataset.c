@@ -243,8 +243,10 @@ static void test_dataset_optimised(void **state)
     }
     printf("fits with bits 3.175, 1.5875: %d/%zu\n", fits2, n);
     /* measured 28/30 before the relief spent its budget on the cheapest disks first, 29/30
-     * after (daimochi-tsugi); the finger joint needs end grain (docs/optimize.md, "Fits") */
-    assert_true(fits2 >= 29);
+     * after (daimochi-tsugi); 30/30 since the finger joint's file allows end grain
+     * (`allow end_grain`: its boards and pin stand in a box-joint fixture) and
+     * suberi-hozo-sashi, which no longer fits with one bit, fits with the small bit */
+    assert_true(fits2 >= 30);
     free(two);
     free(res);
     mg_free_joint_files(files, n);
