@@ -4,7 +4,8 @@
  * Issue #14: the assembly check runs on every optimised joint (independently of the
  * optimiser's own verdict, which must agree with it), the joints that fit (assemble and
  * V < tau) are counted, and no part gains a cut facing its end grain (the default
- * forbids it) or more than one new setup per new cut kept; the joints that do not fit
+ * forbids it; the finger joint's file allows it, `allow end_grain`) or more than one
+ * new setup per new cut kept; the joints that do not fit
  * run again with a second bit (1.5875) allowed, and the fits with two bits are counted.
  * Joints run in parallel (OpenMP); the checks run afterwards on the main thread. */
 #include <setjmp.h>
