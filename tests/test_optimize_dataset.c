@@ -4,7 +4,8 @@
  * Issue #14: the assembly check runs on every optimised joint (independently of the
  * optimiser's own verdict, which must agree with it), the joints that fit (assemble and
  * V < tau) are counted, and no part gains a cut facing its end grain (the default
- * forbids it) or more than one new setup per new cut kept; the joints that do not fit
+ * forbids it; the finger joint's file allows it, `allow end_grain`) or more than one
+ * new setup per new cut kept; the joints that do not fit
  * run again with a second bit (1.5875) allowed, and the fits with two bits are counted.
  * Joints run in parallel (OpenMP); the checks run afterwards on the main thread. */
 #include <setjmp.h>
@@ -35,12 +36,15 @@ typedef struct result {
     size_t bit_changes, on_small; /* the report's bit changes; cuts on a bit below r */
 } result;
 
-/* setups (distinct cut directions of a part) facing their stock's end grain */
+/* setups (distinct cut directions of a part) facing their stock's end grain, on the
+ * parts whose file does not allow it (`allow end_grain`: the finger joint's) */
 static int end_grain_setups(const mg_joint *j)
 {
     int n = 0;
     for (size_t k = 0; k < j->nparts; k++) {
         const mg_part *p = &j->parts[k];
+        if (p->allow_end_grain)
+            continue;
         for (size_t c = 0; c < p->ncuts; c++) {
             bool seen = false;
             for (size_t q = 0; q < c && !seen; q++) {
@@ -172,8 +176,10 @@ static void test_dataset_optimised(void **state)
      * (#16), 21/30 on the reworked one (more faithful, harder joints) and 23/30 with the
      * relief by disks (shingiri-daimochi-tsugi; sao-shachi-tsugi needed it until its
      * wedge keys, which fit without), 24/30 with tasuki-gake-watari-ago's X-in-plan
-     * ago (#16), at r = 3.175 with one bit and no new end-grain setup; issue #14 asks 29 */
-    assert_true(fits >= 24);
+     * ago (#16), at r = 3.175 with one bit and no new end-grain setup; 23/30 since the
+     * assembly check integrates every state exactly (suberi-hozo-sashi's "fit" had its
+     * pin jammed by 4.65 mm^3, tests/test_assembly_exact.c); issue #14 asks 29 */
+    assert_true(fits >= 23);
     assert_int_equal(millable, (int)n);
     assert_true(ours >= odf);
     /* with a second bit of r / 2 allowed: a joint that fits with one bit fits as it is
@@ -238,8 +244,10 @@ static void test_dataset_optimised(void **state)
     }
     printf("fits with bits 3.175, 1.5875: %d/%zu\n", fits2, n);
     /* measured 28/30 before the relief spent its budget on the cheapest disks first, 29/30
-     * after (daimochi-tsugi); the finger joint needs end grain (docs/optimize.md, "Fits") */
-    assert_true(fits2 >= 29);
+     * after (daimochi-tsugi); 30/30 since the finger joint's file allows end grain
+     * (`allow end_grain`: its boards and pin stand in a box-joint fixture) and
+     * suberi-hozo-sashi, which no longer fits with one bit, fits with the small bit */
+    assert_true(fits2 >= 30);
     free(two);
     free(res);
     mg_free_joint_files(files, n);
