@@ -40,17 +40,6 @@ static mg_joint *parse(const char *text)
     return j;
 }
 
-static mg_joint *load(const char *rel)
-{
-    char path[1024];
-    mg_test_path(path, sizeof path, MG_SOURCE_DIR, rel);
-    mg_joint *j = NULL;
-    mg_error err;
-    mg_error_clear(&err);
-    assert_ok(mg_mxg_load(path, NULL, 0, &j, &err), &err);
-    return j;
-}
-
 static mg_assembly_report check(const mg_joint *j)
 {
     mg_assembly_report r;
@@ -132,7 +121,7 @@ static double voxel_pair_overlap(const mg_joint *j, size_t a, size_t b)
 static void test_suberi_optimised(void **state)
 {
     (void)state;
-    mg_joint *j = load("tests/data/suberi-hozo-sashi-optimised.mxg");
+    mg_joint *j = mg_test_load_joint("tests/data/suberi-hozo-sashi-optimised.mxg");
     mg_assembly_report r = check(j);
     assert_false(r.ok);
     assert_true(r.collision && r.exact);
@@ -150,7 +139,7 @@ static void test_twins_pass(void **state)
     (void)state;
     const char *files[] = {"joints/suberi-hozo-sashi.mxg", "tests/data/sashi-awase-komisen-uchi-optimised.mxg"};
     for (size_t f = 0; f < 2; f++) {
-        mg_joint *j = load(files[f]);
+        mg_joint *j = mg_test_load_joint(files[f]);
         mg_assembly_report r = check(j);
         if (!r.ok)
             fail_msg("%s: the assembly check fails (pair %zu-%zu, %.3f mm^3)", files[f], r.a, r.b, r.overlap);

@@ -228,7 +228,7 @@ static void test_guard_per_cut(void **state)
 static void test_guard_candidates(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_error err;
     mg_joint *flip = NULL, *mo = NULL;
     assert_ok(mg_joint_optimize(j, R, MG_OPT_FLIP, NULL, &flip, NULL, &err), &err);
@@ -296,7 +296,7 @@ static void test_guard_candidates(void **state)
 static void test_guard_air_unmillable(void **state)
 {
     (void)state;
-    mg_joint *j = load_peg();
+    mg_joint *j = mg_test_load_joint("tests/examples/square_peg.mxg");
     mg_error err;
     mg_joint *mo = NULL;
     assert_ok(mg_baseline(j, MG_METHOD_MO, R, &mo, &err), &err);
