@@ -76,7 +76,8 @@ static size_t setups(const mg_joint *j)
     return n;
 }
 
-static void run_joint(const char *path, double r, const mg_opt_options *o, result *res)
+/* with_odf: also the ODF baseline's V (the one-bit sweep compares against it) */
+static void run_joint(const char *path, double r, const mg_opt_options *o, bool with_odf, result *res)
 {
     mg_error err;
     mg_error_clear(&err);
@@ -90,8 +91,8 @@ static void run_joint(const char *path, double r, const mg_opt_options *o, resul
               mg_joint_optimize(j, r, MG_OPT_FLIP, o, &out, &rep, &err) == MG_OK &&
               mg_assembly_check(out, NULL, &as, &err) == MG_OK &&
               mg_evaluate_model(out, design, r, &co, true, &us, &err) == MG_OK &&
-              mg_baseline(j, MG_METHOD_ODF, r, &odf, &err) == MG_OK &&
-              mg_evaluate_model(odf, design, r, &co, false, &them, &err) == MG_OK;
+              (!with_odf || (mg_baseline(j, MG_METHOD_ODF, r, &odf, &err) == MG_OK &&
+                             mg_evaluate_model(odf, design, r, &co, false, &them, &err) == MG_OK));
     res->millable = us.millable;
     res->coupled = us.coupled;
     res->V = us.violation;
@@ -137,7 +138,7 @@ static void test_dataset_optimised(void **state)
     const double r = 3.175;
 #pragma omp parallel for schedule(dynamic, 1)
     for (long i = 0; i < (long)n; i++)
-        run_joint(files[i], r, NULL, &res[i]);
+        run_joint(files[i], r, NULL, true, &res[i]);
     int ours = 0, odf = 0, millable = 0, assembles = 0, fits = 0;
     for (size_t i = 0; i < n; i++) {
         const char *base = strrchr(files[i], '/');
@@ -189,7 +190,7 @@ static void test_dataset_optimised(void **state)
 #pragma omp parallel for schedule(dynamic, 1)
     for (long i = 0; i < (long)n; i++)
         if (!res[i].fits)
-            run_joint(files[i], r, &o, &two[i]);
+            run_joint(files[i], r, &o, false, &two[i]);
     int fits2 = fits;
     for (size_t i = 0; i < n; i++) {
         if (res[i].fits)

@@ -75,19 +75,26 @@ static bool better(const attempt *a, const attempt *b)
  * its relief pass with `relief` (the plain attempt's state, continued: the relief pass
  * follows the same growth). With a clearance, the gap is the requested fit up to gap0
  * (the plain attempt's gap, INFINITY for the plain attempt itself) plus tau: a relief
- * that opens more does not fit. */
+ * that opens more does not fit. overlap0: the plain attempt's overlap (the relief stops
+ * when it cannot remove it). *made: false when the relief left the state as the plain
+ * attempt had it (the same attempt again) or stopped (it cannot fit): no attempt then. */
 static mg_status run_attempt(opt_flip_state *fs, const mg_joint *src, const mg_eval *design, opt_lock_ctx *lk,
-                             double r, const mg_opt_options *o, bool relief, double gap0, attempt *at, mg_error *err)
+                             double r, const mg_opt_options *o, bool relief, double gap0, double overlap0, attempt *at,
+                             bool *made, mg_error *err)
 {
     memset(at, 0, sizeof *at);
+    *made = false;
     at->relief = relief;
+    opt_relief_outcome ro = OPT_RELIEF_CHANGED;
+    mg_status st = relief ? opt_flip_relieve(fs, o, overlap0, &ro, err) : MG_OK;
+    if (st || ro != OPT_RELIEF_CHANGED)
+        return st;
     at->joint = mg_joint_clone(src);
     if (!at->joint)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    *made = true;
     at->joint->tool_radius = r; /* the output is made for this bit: check/mesh default to it */
-    mg_status st = relief ? opt_flip_relieve(fs, o, err) : MG_OK;
-    if (!st)
-        st = opt_flip_write(fs, at->joint, &at->fr, err);
+    st = opt_flip_write(fs, at->joint, &at->fr, err);
     mg_coupling_opts co = mg_coupling_opts_default(); /* Omega with its margin, as check and bench */
     co.voxels = 8;                                     /* the voxel figures are not used */
     if (!st)
@@ -127,16 +134,21 @@ static mg_status plain_and_relief(const mg_joint *src, const mg_eval *design, op
     mg_status st = opt_flip_grow(src, r, o, mg_eval_memo(design), &fs, err);
     /* the relief pass only when this plain attempt does not fit (it cannot give back a
      * feature that locks; *best may hold an earlier attempt that fits but does not lock) */
-    bool plain_fits = false;
-    for (int relief = 0; relief < 2 && !st && !done(best) && !plain_fits; relief++) {
+    bool plain_fits = false, made = true;
+    double overlap0 = INFINITY;
+    for (int relief = 0; relief < 2 && !st && !done(best) && !plain_fits && made; relief++) {
         if (o->progress && gap_plain && relief)
             o->progress(o->progress_user, "fit: relief pass", 0, 1, 0.0);
         attempt at;
-        st = run_attempt(fs, src, design, lk, r, o, relief != 0, gap0, &at, err);
+        st = run_attempt(fs, src, design, lk, r, o, relief != 0, gap0, overlap0, &at, &made, err);
+        if (!made)
+            break; /* the relief changed nothing, or cannot fit */
         at.bit_changes = bit_changes;
         plain_fits = !st && at.fits;
         if (!st && !relief && gap_plain)
             *gap_plain = gap0 = at.ev.gap;
+        if (!st && !relief)
+            overlap0 = at.ev.overlap;
         if (!st)
             consider(best, &at);
         else
@@ -273,8 +285,9 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
         opt_flip_state *fs = NULL;
         attempt at = {0};
         st = opt_flip_grow(j, r, &plain, mg_eval_memo(design), &fs, err);
+        bool made = false;
         if (!st)
-            st = run_attempt(fs, j, design, &lk, r, &plain, false, gap0, &at, err);
+            st = run_attempt(fs, j, design, &lk, r, &plain, false, gap0, INFINITY, &at, &made, err);
         opt_flip_state_free(fs);
         if (!st)
             consider(&best, &at);

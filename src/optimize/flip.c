@@ -421,13 +421,24 @@ static mg_status fpush(flist *l, mg_error *err)
     return MG_OK;
 }
 
-/* Gauss-Seidel passes over every cut; pass 0 of a run without own design allowed. */
+/* Gauss-Seidel passes over every cut; pass 0 of a run without own design allowed.
+ * *settled (may be NULL): the last pass grew no cut (the state is a fixed point of the
+ * zero-gap rule). changed (may be NULL: every cut runs): one flag per part; only the
+ * cuts of a part flagged run, and a cut that grows flags its part. For a state that was
+ * settled and has since only lost material from the flagged parts, that is the same
+ * pass: a cut's unsafe region U = union_h (K_h - O_h) keeps its K_h when its part is
+ * unchanged, while the others' sections O_h only shrink (and new prisms only add
+ * heights), so U only grows and open(W - U) only shrinks: it grew nothing before, it
+ * grows nothing now. */
 static mg_status run_passes(mg_eval *a, const mg_eval *design, flist *L, int npass, bool first_restricted,
-                            const grow_rule *rule, const mg_opt_options *o, opt_flip_report *rep, mg_error *err)
+                            const grow_rule *rule, const mg_opt_options *o, opt_flip_report *rep, bool *changed,
+                            bool *settled, mg_error *err)
 {
     mg_status st = MG_OK;
+    bool any = true, own = true;
     for (int pass = 0; pass < npass && !st; pass++) {
-        bool any = false, own = !(first_restricted && pass == 0);
+        own = !(first_restricted && pass == 0);
+        any = false;
         char stage[64];
         snprintf(stage, sizeof stage, "flip pass %d", rep->passes + 1);
         for (size_t i = 0; i < L->n && !st; i++) {
@@ -435,12 +446,16 @@ static mg_status run_passes(mg_eval *a, const mg_eval *design, flist *L, int npa
                 o->progress(o->progress_user, stage, (int)i, (int)L->n, 0.0);
             if (L->c[i].disk)
                 continue; /* open(W - U) lies in W = its shape */
+            if (changed && !changed[L->c[i].part])
+                continue; /* nothing it could take has appeared (see above) */
             bool grew = false;
             st = grow_cut(a, design, &L->c[i].W, L->c[i].r, L->c[i].part, L->c[i].idx, own, rule, &grew, NULL,
                           err);
             if (grew) {
                 any = true;
                 rep->grown++;
+                if (changed)
+                    changed[L->c[i].part] = true;
             }
         }
         rep->passes++;
@@ -449,6 +464,8 @@ static mg_status run_passes(mg_eval *a, const mg_eval *design, flist *L, int npa
         if (!any && own)
             break;
     }
+    if (settled)
+        *settled = !st && !any && own;
     return st;
 }
 
@@ -857,18 +874,30 @@ static const double relief_ratio[] = {2.0, 8.0, INFINITY};
 #define RELIEF_PAD 0.02     /* mm: the disk's radius over r, so that erode(C, r) keeps its centre */
 
 /* The point of R (its loops' vertices and segment midpoints) farthest outside the mill
- * path g, with the unit direction from g to it (the SDF gradient). */
+ * path g, with the unit direction from g to it (the SDF gradient); the first such point
+ * in loop order on a tie. The SDF is 1-Lipschitz, so a point within d of a point already
+ * measured at s cannot lie farther than s + d: such points (most of a densely flattened
+ * loop) are not measured unless that bound comes within FAR_SLACK of the best (the
+ * rounding of a measured SDF is far below it), and the same point wins. */
+#define FAR_SLACK 1e-9 /* mm */
 static double farthest_point(const mg_shape *R, const mg_shape *g, mg_vec2 *q, mg_vec2 *dir)
 {
-    double best = -INFINITY;
+    double best = -INFINITY, dlast = 0.0;
+    mg_vec2 last = {0, 0};
+    bool have = false;
     for (size_t l = 0; l < R->n; l++) {
         const mg_loop *lp = &R->loops[l];
         for (size_t v = 0; v < lp->n; v++) {
             const mg_vertex *a = &lp->v[v], *b = &lp->v[(v + 1) % lp->n];
             mg_vec2 pts[2] = {{a->x, a->y}, {0.5 * (a->x + b->x), 0.5 * (a->y + b->y)}};
             for (int t = 0; t < (a->bulge == 0.0 ? 2 : 1); t++) {
+                if (have && dlast + hypot(pts[t].x - last.x, pts[t].y - last.y) < best - FAR_SLACK)
+                    continue; /* cannot beat the best */
                 mg_vec2 gr;
                 double d = mg_shape_sdf(g, pts[t], &gr);
+                last = pts[t];
+                dlast = d;
+                have = true;
                 if (d > best) {
                     best = d;
                     *q = pts[t];
@@ -908,10 +937,12 @@ static double area_in(const mg_shape *X, const mg_shape *S, const mg_shape *minu
 
 /* Where a relief disk X goes: the floor *zf (cut frame) just below the lowest layer in
  * which X meets the overlap, and the volume of material only part k holds that a prism
- * of X from there to the tool removes (*cost, mm^3). `done` (may be empty): what the cut
- * already removes. */
-static mg_status disk_place(const layers *l, const mg_shape *X, const mg_shape *done, double *zf, double *cost,
-                            double *gain, mg_error *err)
+ * of X from there to the tool removes (*cost, mm^3), with the overlap it removes (*gain).
+ * `done` (may be empty): what the cut already removes. The sums stop once *cost exceeds
+ * `cap` (the budget left: the disk is refused whatever the rest adds, every term being
+ * >= 0). */
+static mg_status disk_place(const layers *l, const mg_shape *X, const mg_shape *done, double cap, double *zf,
+                            double *cost, double *gain, mg_error *err)
 {
     mg_status st = MG_OK;
     size_t i0 = l->n;
@@ -920,7 +951,7 @@ static mg_status disk_place(const layers *l, const mg_shape *X, const mg_shape *
             i0 = i;
     *zf = i0 < l->n ? layer_floor(l, i0) : l->hi;
     *cost = *gain = 0.0;
-    for (size_t i = i0; i < l->n && !st; i++) {
+    for (size_t i = i0; i < l->n && !st && !(*cost > cap); i++) {
         *cost += area_in(X, &l->v[i].U, done, &st, err) * layer_w(l, i);
         *gain += area_in(X, &l->v[i].I, done, &st, err) * layer_w(l, i);
     }
@@ -936,10 +967,11 @@ static mg_status disk_place(const layers *l, const mg_shape *X, const mg_shape *
  * the same direction (same setup, named like a new cut). A disk is kept while the
  * material only part k holds that it removes (a gap) fits in *budget (mm^3), which it
  * then uses up, and is at most `ratio` times the overlap it removes (both over the
- * layers from its floor up). A union of r-disks and an r-open region is r-open, so every cut stays
- * millable. *grew: some disk was kept. */
+ * layers from its floor up; *gained adds up the overlap of the disks kept). A union of
+ * r-disks and an r-open region is r-open, so every cut stays millable. *grew: some disk
+ * was kept. */
 static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_t ci, const grow_rule *rule,
-                              double ratio, double *budget, bool *grew, bool *again, mg_error *err)
+                              double ratio, double *budget, double *gained, bool *grew, bool *again, mg_error *err)
 {
     *grew = false;
     *again = false;
@@ -961,15 +993,17 @@ static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_
     if (!st && P.n)
         st = mg_shape_copy(&taken, &a->parts[c.part].cuts[c.idx].shape, err);
     int it = 0;
+    bool g_stale = true;
     for (; it < RELIEF_MAX_DISKS && !st && P.n; it++) {
         mg_shape R = {0}, X = {0}, N = {0};
         st = mg_shape_boolean(&P, &taken, MG_BOOL_DIFFERENCE, &R, err);
         bool done = st || R.n == 0 || mg_shape_area(&R) < 1e-4;
-        if (!done) {
+        if (!done && g_stale) { /* the mill path of what the cut takes so far */
             mg_shape_free(&g);
             st = taken.n ? mg_shape_erode(&taken, r, &g, err) : MG_OK;
-            done = st || g.n == 0;
+            g_stale = false;
         }
+        done = done || st || g.n == 0;
         mg_vec2 q = {0, 0}, dir = {0, 0};
         if (!done)
             done = !(farthest_point(&R, &g, &q, &dir) > 0.0);
@@ -978,11 +1012,17 @@ static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_
             mg_vec2 ctr = {q.x - dir.x * (r - RELIEF_PAD), q.y - dir.y * (r - RELIEF_PAD)};
             st = opt_shape_xform(&disk0, A, ctr, &X, err);
         }
+        /* the area test decides alone, before the layers are summed, when the verdict
+         * needs no cost for a later round: none comes after an unbounded ratio (and
+         * cost > inf * gain never holds), or this cut runs again anyway */
+        bool area_first = !done && !st && (isinf(ratio) || *again);
+        bool too_big = area_first && area_in(&X, &U, &taken, &st, err) > RELIEF_COST * r * r;
         double zf = 0.0, cost = 0.0, gain = 0.0;
-        if (!done && !st)
-            st = disk_place(&lay, &X, &taken, &zf, &cost, &gain, err);
+        if (!done && !st && !too_big)
+            st = disk_place(&lay, &X, &taken, *budget, &zf, &cost, &gain, err);
         bool reject = !done && !st &&
-                      (cost > *budget || cost > ratio * gain || area_in(&X, &U, &taken, &st, err) > RELIEF_COST * r * r);
+                      (too_big || cost > *budget || cost > ratio * gain ||
+                       (!area_first && area_in(&X, &U, &taken, &st, err) > RELIEF_COST * r * r));
         if (reject && !st) /* too dear: the overlap under this disk stays, try the next point */
             st = mg_shape_boolean_into(&P, &X, MG_BOOL_DIFFERENCE, err);
         if (reject && cost <= *budget && cost > ratio * gain)
@@ -1031,7 +1071,9 @@ static mg_status relief_disks(mg_eval *a, const mg_eval *design, flist *L, size_
         }
         if (!done && !st) {
             *budget -= cost;
+            *gained += gain;
             *grew = true;
+            g_stale = true;
         }
         mg_shape_free(&R);
         mg_shape_free(&X);
@@ -1089,6 +1131,7 @@ struct opt_flip_state {
     flist L;
     grow_rule rule;
     bool own_memo;
+    bool settled; /* the last pass of the growth grew nothing (run_passes) */
     opt_flip_report rep;
 };
 
@@ -1143,11 +1186,11 @@ mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg
         }
     size_t norig = L->n;
     if (!st)
-        st = run_passes(s->a, s->design, L, FLIP_PASSES, true, &s->rule, o, &s->rep, err);
+        st = run_passes(s->a, s->design, L, FLIP_PASSES, true, &s->rule, o, &s->rep, NULL, &s->settled, err);
     if (!st && !o->no_new_cuts) {
         st = new_cuts(s->a, s->design, L, norig, &s->rule, o, &s->rep, err);
         if (!st && L->n > norig)
-            st = run_passes(s->a, s->design, L, 2, false, &s->rule, o, &s->rep, err);
+            st = run_passes(s->a, s->design, L, 2, false, &s->rule, o, &s->rep, NULL, &s->settled, err);
     }
     if (st) {
         opt_flip_state_free(s);
@@ -1157,32 +1200,70 @@ mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg
     return MG_OK;
 }
 
-mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error *err)
+/* Before round q > 0 of the relief: the overlap still to remove (the state's exact
+ * overlap before the relief less what the disks kept so far took) would cost more than
+ * the budget left at the ratio of the round before. A disk the later rounds take costs
+ * more than that ratio (else the round before had taken it: a disk's cost, the material
+ * only its part holds, only grows as other disks go in, and its gain only shrinks), so
+ * the rounds cannot remove that overlap and the result cannot assemble: the relief
+ * stops. RELIEF_HOPE is the margin on that estimate (the zero-gap pass after the disks
+ * takes overlap for nothing; measured on the dataset: docs/optimize.md, "Fits"). */
+#define RELIEF_LEFT_EPS 0.5 /* mm^3: overlap below this may still assemble (fit.c) */
+#define RELIEF_HOPE 1.5
+static bool relief_hopeless(double overlap, double gained, size_t q, double budget)
+{
+    if (q == 0 || !isfinite(overlap))
+        return false;
+    double left = overlap - gained;
+    return left > RELIEF_LEFT_EPS && relief_ratio[q - 1] * left > RELIEF_HOPE * budget;
+}
+
+mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, double overlap, opt_relief_outcome *out,
+                           mg_error *err)
 {
     /* the overlap that no zero-gap growth removes: disks on each cut (a little gap for
      * no overlap), the cheapest per mm^3 of overlap first (relief_ratio), then the
      * zero-gap rule again */
-    double budget = RELIEF_BUDGET;
+    *out = OPT_RELIEF_CHANGED;
+    double budget = RELIEF_BUDGET, gained = 0.0;
     mg_status st = MG_OK;
-    size_t n = s->L.n;
+    size_t n = s->L.n, np = s->a->nparts, kept = 0;
     /* a cut runs again in the next round only when a disk waited for a higher ratio
      * (overlap only shrinks and gaps only grow, so nothing else changes its verdict) */
-    bool *again = malloc((n ? n : 1) * sizeof *again);
+    bool *again = malloc((n + np + 1) * sizeof *again);
     if (!again)
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    bool *changed = again + n; /* parts a disk went into */
     for (size_t i = 0; i < n; i++)
         again[i] = true;
-    for (size_t q = 0; q < sizeof relief_ratio / sizeof relief_ratio[0] && !st; q++)
+    for (size_t k = 0; k < np; k++)
+        changed[k] = false;
+    size_t nq = sizeof relief_ratio / sizeof relief_ratio[0];
+    for (size_t q = 0; q < nq && !st && *out == OPT_RELIEF_CHANGED; q++) {
+        if (relief_hopeless(overlap, gained, q, budget)) {
+            *out = OPT_RELIEF_HOPELESS;
+            break;
+        }
         for (size_t i = 0; i < n && !st; i++) {
             if (!again[i])
                 continue;
             bool grew = false;
-            st = relief_disks(s->a, s->design, &s->L, i, &s->rule, relief_ratio[q], &budget, &grew, &again[i], err);
+            st = relief_disks(s->a, s->design, &s->L, i, &s->rule, relief_ratio[q], &budget, &gained, &grew,
+                              &again[i], err);
             s->rep.relieved += grew;
+            kept += grew;
+            if (grew)
+                changed[s->L.c[i].part] = true;
         }
+    }
+    /* the zero-gap rule again, on the parts the disks changed when the growth had
+     * settled (run_passes); nothing to do when no disk went in */
+    if (!st && *out == OPT_RELIEF_CHANGED && kept == 0 && s->settled)
+        *out = OPT_RELIEF_SAME;
+    if (!st && *out == OPT_RELIEF_CHANGED)
+        st = run_passes(s->a, s->design, &s->L, 1, false, &s->rule, o, &s->rep, s->settled ? changed : NULL, NULL,
+                        err);
     free(again);
-    if (!st)
-        st = run_passes(s->a, s->design, &s->L, 1, false, &s->rule, o, &s->rep, err);
     return st;
 }
 
@@ -1225,8 +1306,9 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
     memset(rep, 0, sizeof *rep);
     opt_flip_state *s = NULL;
     mg_status st = opt_flip_grow(j, r, o, NULL, &s, err);
+    opt_relief_outcome ro;
     if (!st && relief)
-        st = opt_flip_relieve(s, o, err);
+        st = opt_flip_relieve(s, o, INFINITY, &ro, err);
     if (!st)
         st = opt_flip_write(s, out, rep, err);
     opt_flip_state_free(s);

@@ -33,7 +33,16 @@ mg_status opt_flip(const mg_joint *j, double r, const mg_opt_options *o, bool re
 typedef struct opt_flip_state opt_flip_state;
 mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg_memo *memo, opt_flip_state **out,
                         mg_error *err);
-mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, mg_error *err);
+/* opt_flip_relieve: `overlap` is the state's exact overlap (mm^3; INFINITY: unknown);
+ * *out says whether the state changed, or the relief stopped since the overlap left
+ * would cost more than its gap budget (the state is then half relieved: drop it). */
+typedef enum opt_relief_outcome {
+    OPT_RELIEF_CHANGED,  /* disks went in (and the zero-gap pass after them ran) */
+    OPT_RELIEF_SAME,     /* no disk went in: the state is as it was */
+    OPT_RELIEF_HOPELESS  /* stopped: it cannot assemble */
+} opt_relief_outcome;
+mg_status opt_flip_relieve(opt_flip_state *s, const mg_opt_options *o, double overlap, opt_relief_outcome *out,
+                           mg_error *err);
 mg_status opt_flip_write(const opt_flip_state *s, mg_joint *out, opt_flip_report *rep, mg_error *err);
 void opt_flip_state_free(opt_flip_state *s);
 
