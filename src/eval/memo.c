@@ -18,7 +18,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MEMO_BUCKETS 4096 /* a power of two */
+#define MEMO_BUCKETS0 4096 /* the first table; a power of two, doubled as entries come */
 
 typedef struct memo_entry {
     uint64_t k1, k2;
@@ -27,7 +27,9 @@ typedef struct memo_entry {
 } memo_entry;
 
 struct mg_memo {
-    memo_entry *bucket[MEMO_BUCKETS];
+    memo_entry **bucket; /* nbuckets chains; kept at most one entry per bucket on average
+                          * (a fixed table made chains of tens on the longer runs) */
+    size_t nbuckets, nentries;
     size_t verts, max_verts;
     size_t hits, misses;
 };
@@ -117,7 +119,15 @@ mg_memo *mg_memo_new(size_t max_vertices)
 {
     mg_memo *m = calloc(1, sizeof *m);
     if (m)
+        m->bucket = calloc(MEMO_BUCKETS0, sizeof *m->bucket);
+    if (m && !m->bucket) {
+        free(m);
+        return NULL;
+    }
+    if (m) {
+        m->nbuckets = MEMO_BUCKETS0;
         m->max_verts = max_vertices;
+    }
     return m;
 }
 
@@ -130,7 +140,7 @@ static void entry_free(memo_entry *e)
 
 static void memo_clear(mg_memo *c)
 {
-    for (size_t b = 0; b < MEMO_BUCKETS; b++) {
+    for (size_t b = 0; b < c->nbuckets; b++) {
         for (memo_entry *e = c->bucket[b], *nx; e; e = nx) {
             nx = e->next;
             entry_free(e);
@@ -138,6 +148,26 @@ static void memo_clear(mg_memo *c)
         c->bucket[b] = NULL;
     }
     c->verts = 0;
+    c->nentries = 0;
+}
+
+/* Double the table (a failed allocation keeps the old one: only lookups get slower). */
+static void memo_grow(mg_memo *c)
+{
+    size_t nb = 2 * c->nbuckets;
+    memo_entry **b = calloc(nb, sizeof *b);
+    if (!b)
+        return;
+    for (size_t i = 0; i < c->nbuckets; i++)
+        for (memo_entry *e = c->bucket[i], *nx; e; e = nx) {
+            nx = e->next;
+            memo_entry **slot = &b[e->k1 & (nb - 1)];
+            e->next = *slot;
+            *slot = e;
+        }
+    free(c->bucket);
+    c->bucket = b;
+    c->nbuckets = nb;
 }
 
 void mg_memo_free(mg_memo *c)
@@ -145,12 +175,13 @@ void mg_memo_free(mg_memo *c)
     if (!c)
         return;
     memo_clear(c);
+    free(c->bucket);
     free(c);
 }
 
 static memo_entry *find(mg_memo *c, mg_digest key)
 {
-    for (memo_entry *e = c->bucket[key.a & (MEMO_BUCKETS - 1)]; e; e = e->next)
+    for (memo_entry *e = c->bucket[key.a & (c->nbuckets - 1)]; e; e = e->next)
         if (e->k1 == key.a && e->k2 == key.b)
             return e;
     return NULL;
@@ -206,10 +237,13 @@ void mg_memo_put(mg_memo *c, mg_digest key, const mg_shape v[MG_MEMO_SHAPES])
         if (!dup) {
             if (c->verts + nv > c->max_verts)
                 memo_clear(c);
-            memo_entry **slot = &c->bucket[key.a & (MEMO_BUCKETS - 1)];
+            if (c->nentries >= c->nbuckets)
+                memo_grow(c);
+            memo_entry **slot = &c->bucket[key.a & (c->nbuckets - 1)];
             e->next = *slot;
             *slot = e;
             c->verts += nv;
+            c->nentries++;
         }
     }
     if (dup)

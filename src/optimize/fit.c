@@ -342,11 +342,25 @@ mg_status opt_fit(const mg_joint *j, double r, const mg_opt_options *o, mg_joint
             attempt_free(&all);
         if (st || !all_fits)
             continue;
+        /* the fewest changes by bisection: k cuts on this bit is the top k of cb, so a k
+         * that fits (and locks) makes every larger k fit in practice; lo..hi brackets the
+         * fewest, hi fits (nb: `all`) */
         attempt fewest = {0};
-        for (size_t k = 1; k < nb && !st && !done(&fewest); k++) {
+        size_t lo = 1, hi = nb;
+        while (lo < hi && !st) {
+            size_t k = lo + (hi - lo) / 2;
             if (o->progress)
                 o->progress(o->progress_user, "fit: smaller bit", (int)k, (int)nb, 0.0);
-            st = try_bits(j, design, &lk, r, o, bits[bi], cb, k, gap0, &fewest, err);
+            attempt t = {0};
+            st = try_bits(j, design, &lk, r, o, bits[bi], cb, k, gap0, &t, err);
+            if (!st && done(&t)) {
+                attempt_free(&fewest);
+                fewest = t;
+                hi = k;
+            } else {
+                attempt_free(&t);
+                lo = k + 1;
+            }
         }
         if (!st && done(&fewest)) {
             attempt_free(&best);
