@@ -25,17 +25,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-static bool same_shape(const mg_shape *a, const mg_shape *b)
-{
-    if (a->n != b->n)
-        return false;
-    for (size_t l = 0; l < a->n; l++)
-        if (a->loops[l].n != b->loops[l].n ||
-            memcmp(a->loops[l].v, b->loops[l].v, a->loops[l].n * sizeof *a->loops[l].v) != 0)
-            return false;
-    return true;
-}
-
 static mg_joint *load_joint(const char *name)
 {
     char rel[256];
@@ -73,7 +62,7 @@ static void check_inputs(const mg_eval_part *p, size_t *equal, size_t *fixed, co
                 mg_test_assert_same_shape(&sec, &prev, what);
                 (*equal)++;
             }
-            if (ok && have && !same_shape(&sec, &prev))
+            if (ok && have && !mg_shape_identical(&sec, &prev))
                 assert_false(d.a == dprev.a && d.b == dprev.b);
             *fixed += ok;
             mg_shape_free(&prev);

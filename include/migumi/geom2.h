@@ -40,6 +40,9 @@ mg_status mg_loop_copy(mg_loop *dst, const mg_loop *src, mg_error *err);
 void mg_loop_free(mg_loop *l);
 void mg_shape_free(mg_shape *s);
 mg_status mg_shape_copy(mg_shape *dst, const mg_shape *src, mg_error *err);
+/* The same loops with the same vertices, bit for bit (not geometric equality: a loop
+ * started elsewhere or a vertex moved by an ulp differs). */
+bool mg_shape_identical(const mg_shape *a, const mg_shape *b);
 /* Append a copy of l to s. */
 mg_status mg_shape_add_loop(mg_shape *s, const mg_loop *l, mg_error *err);
 

@@ -55,6 +55,17 @@ mg_status mg_shape_add_loop(mg_shape *s, const mg_loop *l, mg_error *err)
     return st;
 }
 
+bool mg_shape_identical(const mg_shape *a, const mg_shape *b)
+{
+    if (a->n != b->n)
+        return false;
+    for (size_t l = 0; l < a->n; l++)
+        if (a->loops[l].n != b->loops[l].n ||
+            (a->loops[l].n && memcmp(a->loops[l].v, b->loops[l].v, a->loops[l].n * sizeof *a->loops[l].v) != 0))
+            return false;
+    return true;
+}
+
 mg_status mg_shape_copy(mg_shape *dst, const mg_shape *src, mg_error *err)
 {
     dst->loops = NULL;

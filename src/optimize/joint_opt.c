@@ -471,17 +471,6 @@ static mg_status copy_paths(const mg_slice_problem *P, mg_shape *cand, int t, mg
     return st;
 }
 
-static bool shape_same(const mg_shape *a, const mg_shape *b)
-{
-    if (a->n != b->n)
-        return false;
-    for (size_t l = 0; l < a->n; l++)
-        if (a->loops[l].n != b->loops[l].n ||
-            memcmp(a->loops[l].v, b->loops[l].v, a->loops[l].n * sizeof *a->loops[l].v) != 0)
-            return false;
-    return true;
-}
-
 /* G's candidates for the joint guard from the slice frame (cand: CAND_N paths), mapped
  * by (A, t) into the cut frame; a candidate equal to the chosen path, to MO's or to an
  * earlier candidate is left out (it would give the same model). */
@@ -497,9 +486,9 @@ static mg_status keep_candidates(gcut *G, const mg_shape *cand, const double A[2
         if (!src || src->n == 0)
             continue;
         st = opt_shape_xform(src, A, t, &G->alt[k], err);
-        bool dup = st == MG_OK && (shape_same(&G->alt[k], &G->opt) || (!G->has_seed && shape_same(&G->alt[k], &G->mo)));
+        bool dup = st == MG_OK && (mg_shape_identical(&G->alt[k], &G->opt) || (!G->has_seed && mg_shape_identical(&G->alt[k], &G->mo)));
         for (int q = 0; q < k && !dup; q++)
-            dup = shape_same(&G->alt[k], &G->alt[q]);
+            dup = mg_shape_identical(&G->alt[k], &G->alt[q]);
         if (dup)
             mg_shape_free(&G->alt[k]);
     }
@@ -1058,7 +1047,7 @@ static mg_status air_candidate(const mg_eval *abare, const gcut *G, mg_csg **out
     mg_status st = air_open(abare, G, &P, err);
     if (st == MG_OK && P.n)
         st = mg_shape_open(&G->design, G->radius, &O, err);
-    if (st == MG_OK && P.n && !shape_same(&P, &O)) {
+    if (st == MG_OK && P.n && !mg_shape_identical(&P, &O)) {
         *out = shape_csg(&P);
         if (!*out)
             st = mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
