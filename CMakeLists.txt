@@ -190,6 +190,14 @@ if(BUILD_TESTING)
     add_test(NAME ${name} COMMAND ${name} WORKING_DIRECTORY ${CMAKE_BINARY_DIR})
     set_tests_properties(${name} PROPERTIES ENVIRONMENT "OMP_NUM_THREADS=2;OMP_WAIT_POLICY=passive;ASAN_OPTIONS=detect_leaks=1:abort_on_error=0;UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1" TIMEOUT 900)
   endforeach()
+  # The dataset sweeps optimise the 30 joints (one bit) and the seven that need a second
+  # bit: under ASan + UBSan on 2 shared cores the second took 736 s of the 900 s limit
+  # (clean-clone CI, 2026-12-17), so they get twice the limit; still bounded.
+  foreach(t test_optimize_dataset test_optimize_dataset_bits)
+    if(TEST ${t})
+      set_tests_properties(${t} PROPERTIES TIMEOUT 1800)
+    endif()
+  endforeach()
   # Shell-driven tests (CLI behaviour, bad-input corpus): tests/*.sh, each one CTest test.
   file(GLOB MG_TEST_SH CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*.sh)
   foreach(src ${MG_TEST_SH})
