@@ -118,16 +118,15 @@ static digest section_key(const mg_eval_part *p, const mg_frame *plane, double t
 mg_memo *mg_memo_new(size_t max_vertices)
 {
     mg_memo *m = calloc(1, sizeof *m);
-    if (m)
-        m->bucket = calloc(MEMO_BUCKETS0, sizeof *m->bucket);
-    if (m && !m->bucket) {
+    if (!m)
+        return NULL;
+    m->bucket = calloc(MEMO_BUCKETS0, sizeof *m->bucket);
+    if (!m->bucket) {
         free(m);
         return NULL;
     }
-    if (m) {
-        m->nbuckets = MEMO_BUCKETS0;
-        m->max_verts = max_vertices;
-    }
+    m->nbuckets = MEMO_BUCKETS0;
+    m->max_verts = max_vertices;
     return m;
 }
 

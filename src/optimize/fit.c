@@ -134,12 +134,13 @@ static mg_status plain_and_relief(const mg_joint *src, const mg_eval *design, op
     mg_status st = opt_flip_grow(src, r, o, mg_eval_memo(design), &fs, err);
     /* the relief pass only when this plain attempt does not fit (it cannot give back a
      * feature that locks; *best may hold an earlier attempt that fits but does not lock) */
-    bool plain_fits = false, made = true;
+    bool plain_fits = false;
     double overlap0 = INFINITY;
-    for (int relief = 0; relief < 2 && !st && !done(best) && !plain_fits && made; relief++) {
+    for (int relief = 0; relief < 2 && !st && !done(best) && !plain_fits; relief++) {
         if (o->progress && gap_plain && relief)
             o->progress(o->progress_user, "fit: relief pass", 0, 1, 0.0);
         attempt at;
+        bool made = false;
         st = run_attempt(fs, src, design, lk, r, o, relief != 0, gap0, overlap0, &at, &made, err);
         if (!made)
             break; /* the relief changed nothing, or cannot fit */
