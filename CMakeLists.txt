@@ -192,10 +192,12 @@ if(BUILD_TESTING)
   endforeach()
   # The dataset sweeps optimise the 30 joints (one bit) and the seven that need a second
   # bit: under ASan + UBSan on 2 shared cores the second took 736 s of the 900 s limit
-  # (clean-clone CI, 2026-12-17), so they get twice the limit; still bounded.
+  # (clean-clone CI, 2026-12-17), so they get twice the limit; still bounded. A fresh
+  # clone has no CTest timing history, so COST makes `ctest -j` start them first: the
+  # short tests then fill the other core instead of the longest one starting last.
   foreach(t test_optimize_dataset test_optimize_dataset_bits)
     if(TEST ${t})
-      set_tests_properties(${t} PROPERTIES TIMEOUT 1800)
+      set_tests_properties(${t} PROPERTIES TIMEOUT 1800 COST 1000)
     endif()
   endforeach()
   # Shell-driven tests (CLI behaviour, bad-input corpus): tests/*.sh, each one CTest test.
