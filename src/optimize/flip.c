@@ -344,9 +344,48 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
     return st;
 }
 
+/* A new cut's window W grown by the overlap its part k holds along the cut (ovl: the
+ * union over the cut's heights of k's material another part also holds): each piece of
+ * dilate(ovl, 2r) that meets W joins it. A new cut then takes a whole band of overlap it
+ * reaches, not only the part within 2r of the residual it was made for; else a second
+ * new cut from the other end takes the rest and the corner between the two stays, which
+ * neither bit reaches (the finger joint: board_b's new -X cut took its slot fillets in
+ * board_a's fingers down to y = 7.33 only, board_a's new -Y cut stopped there, and 20.7
+ * mm^3 stayed). The zero-gap rule still decides what the cut removes. */
+static mg_status window_extend(const mg_shape *ovl, double r, mg_shape *W, mg_error *err)
+{
+    if (ovl->n == 0 || W->n == 0)
+        return MG_OK;
+    mg_shape D = {0}, F = {0};
+    mg_status st = mg_shape_dilate(ovl, 2.0 * r, &D, err);
+    for (size_t l = 0; l < D.n && !st; l++) {
+        if (mg_loop_signed_area(&D.loops[l]) <= 0.0)
+            continue; /* a hole: its outer loop decides */
+        mg_shape S = {0}, T = {0};
+        st = mg_shape_from_loops(&D.loops[l], 1, &S, err);
+        if (!st)
+            st = mg_shape_boolean(&S, W, MG_BOOL_INTERSECTION, &T, err);
+        if (!st && T.n && mg_shape_area(&T) > 1e-6)
+            st = mg_shape_boolean_into(&F, &S, MG_BOOL_UNION, err);
+        mg_shape_free(&S);
+        mg_shape_free(&T);
+    }
+    if (!st && F.n)
+        st = mg_shape_boolean_into(&F, &D, MG_BOOL_INTERSECTION, err);
+    if (!st && F.n)
+        st = mg_shape_boolean_into(W, &F, MG_BOOL_UNION, err);
+    mg_shape_free(&D);
+    mg_shape_free(&F);
+    return st;
+}
+
 /* One update of cut ci of part k inside the window W; *grew: its area grew by more than
- * 1e-6 mm^2. */
-static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, double r, size_t k, size_t ci,
+ * 1e-6 mm^2. With `gain` (a trial of a new cut), *gain gets the area of the part's
+ * footprint the new region covers, and W is first grown by the overlap along the cut
+ * (window_extend; the trial keeps it) unless the rule has a clearance: with one, the
+ * finger joint's pin then met a kernel fault (docs/optimize.md, "Fits") and lost its
+ * whole section; the clearance runs keep the windows of before. */
+static mg_status grow_cut(mg_eval *a, const mg_eval *design, mg_shape *W, double r, size_t k, size_t ci,
                           bool own, const grow_rule *rule, bool *grew, double *gain, mg_error *err)
 {
     *grew = false;
@@ -355,11 +394,25 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, 
     if (W->n == 0)
         return MG_OK;
     mg_prism *pr = &a->parts[k].cuts[ci];
-    mg_shape box = {0}, U = {0}, A = {0}, C = {0}, N = {0}, F = {0};
+    mg_shape box = {0}, U = {0}, A = {0}, C = {0}, N = {0}, F = {0}, P = {0};
     mg_bbox2 b = mg_shape_bbox(W);
-    mg_status st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
+    mg_status st = MG_OK;
+    bool extend = gain && !(rule->clear > 0.0);
+    if (extend) { /* the clip holds the part's whole stock seen along the cut */
+        mg_shape S = {0};
+        double zt, zb;
+        st = mg_eval_stock_projection(&a->parts[k], &pr->frame, &S, &zt, &zb, err);
+        mg_bbox2 sb = S.n ? mg_shape_bbox(&S) : b;
+        b = (mg_bbox2){fmin(b.minx, sb.minx - 2.0 * r), fmin(b.miny, sb.miny - 2.0 * r),
+                       fmax(b.maxx, sb.maxx + 2.0 * r), fmax(b.maxy, sb.maxy + 2.0 * r)};
+        mg_shape_free(&S);
+    }
     if (!st)
-        st = unsafe_region(a, design, !own, k, ci, &box, rule, &U, gain ? &F : NULL, NULL, NULL, err);
+        st = mg_shape_rect(b.minx - 1.0, b.miny - 1.0, b.maxx + 1.0, b.maxy + 1.0, &box, err);
+    if (!st)
+        st = unsafe_region(a, design, !own, k, ci, &box, rule, &U, gain ? &F : NULL, extend ? &P : NULL, NULL, err);
+    if (!st && extend)
+        st = window_extend(&P, r, W, err);
     if (!st)
         st = mg_shape_boolean(W, &U, MG_BOOL_DIFFERENCE, &A, err);
     if (!st && A.n)
@@ -389,6 +442,7 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, const mg_shape *W, 
     mg_shape_free(&C);
     mg_shape_free(&N);
     mg_shape_free(&F);
+    mg_shape_free(&P);
     return st;
 }
 
