@@ -73,8 +73,8 @@ static void test_dataset_optimised(void **state)
      * (shingiri-daimochi-tsugi), 24/30 with tasuki-gake-watari-ago's X-in-plan ago (#16),
      * at r = 3.175 with one bit and no new end-grain setup; 23/30 since the assembly check
      * integrates every state exactly (suberi-hozo-sashi's "fit" had its pin jammed by
-     * 4.65 mm^3, tests/test_assembly_exact.c); 25/30 since a new cut's window takes the whole
-     * band of overlap it reaches (the finger joint and suberi-hozo-sashi); issue #14 asks
+     * 4.65 mm^3, tests/test_assembly_exact.c); 24/30 since a new setup's window takes the whole
+     * band of overlap it reaches (the finger joint); issue #14 asks
      * 29. The per-joint check above holds every joint but the named ones to its fit. */
     assert_true(fits >= (int)(n - NOT_ONE_BIT_N));
     assert_int_equal(millable, (int)n);

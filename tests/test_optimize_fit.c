@@ -180,7 +180,7 @@ static void test_clearance_finger(void **state)
 {
     (void)state;
     /* the finger joint's slot-end fillets are reachable only from the boards' end grain,
-     * which its file allows (`allow end_grain`); it fits with one bit (V 1.91 mm^3), but
+     * which its file allows (`allow end_grain`); it fits with one bit (V 0.00 mm^3), but
      * with --clearance 0.1 8.6 mm^3 of board overlap stays (docs/benchmarks.md, "Fifth
      * session"): it does not fit, and says so */
     clearance_joint("joints/finger-joint.mxg", false);

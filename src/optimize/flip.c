@@ -118,7 +118,7 @@ static mg_status all_events(const mg_eval *a, mg_vec3 o, mg_vec3 n, double lo, d
 }
 
 /* Heights (cut frame z) at which the unsafe region of cut ci of part k is sampled. */
-static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg_error *err)
+static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, bool floor, hlist *l, mg_error *err)
 {
     const mg_eval_part *p = &a->parts[k];
     const mg_prism *pr = &p->cuts[ci];
@@ -136,6 +136,13 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
     mg_status st = MG_OK;
     for (size_t s = 0; s < nstep && !st; s++)
         st = hpush(l, lo + ((double)s + 0.5) * (hi - lo) / (double)nstep, err);
+    /* `floor` (a trial of a new setup, whose window takes its band of overlap): a trial
+     * prism has no shape yet, so its floor is no event of all_events; sample just above
+     * it, else a wall slanted along n between the floor and the sample above opens a gap
+     * (the finger joint's pin: its new -X cut, 1.75 deep, cut 1.9 mm^3 of the pin's
+     * rounded edges between x = 5.53 and its floor at 5.75) */
+    if (!st && floor && pr->shape.n == 0 && lo + FLIP_EVENT < hi)
+        st = hpush(l, lo + FLIP_EVENT, err);
     if (!st)
         st = all_events(a, w.origin, w.n, lo, hi, FLIP_EVENT, 1e-6, l, err);
     return st;
@@ -147,6 +154,7 @@ static mg_status cut_heights(const mg_eval *a, size_t k, size_t ci, hlist *l, mg
 typedef struct grow_rule {
     double clear;
     mg_memo *memo; /* of the sections (set on the evals) and the layers; may be NULL */
+    bool extend;   /* trials of a new setup: the window takes its band of overlap (window_extend) */
 } grow_rule;
 
 /* The sampled heights of a cut with, at each, what only part k holds (U) and what it
@@ -293,7 +301,7 @@ static mg_status unsafe_region(mg_eval *a, const mg_eval *design, bool forbid_ow
     mg_eval_part *p = &a->parts[k];
     mg_prism *pr = &p->cuts[ci];
     hlist hl = {0};
-    mg_status st = cut_heights(a, k, ci, &hl, err);
+    mg_status st = cut_heights(a, k, ci, rule->extend && !(rule->clear > 0.0), &hl, err);
     if (!st && lay && hl.n) {
         lay->v = calloc(hl.n, sizeof *lay->v);
         if (!lay->v)
@@ -397,7 +405,7 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, mg_shape *W, double
     mg_shape box = {0}, U = {0}, A = {0}, C = {0}, N = {0}, F = {0}, P = {0};
     mg_bbox2 b = mg_shape_bbox(W);
     mg_status st = MG_OK;
-    bool extend = gain && !(rule->clear > 0.0);
+    bool extend = gain && rule->extend && !(rule->clear > 0.0);
     if (extend) { /* the clip holds the part's whole stock seen along the cut */
         mg_shape S = {0};
         double zt, zb;
@@ -815,7 +823,9 @@ static mg_status other_dirs(mg_eval *a, const mg_eval *design, flist *L, size_t 
             if (has_setup(pm, cand[q]) == (fresh != 0) || (fresh && !new_setup_allowed(o, pm, cand[q])))
                 continue;
             trial tr;
-            st = dir_trial(a, design, src, wi, depth, rb, rarea, m, cand[q], rule, &tr, err);
+            grow_rule rf = *rule;
+            rf.extend = fresh != 0;
+            st = dir_trial(a, design, src, wi, depth, rb, rarea, m, cand[q], &rf, &tr, err);
             /* a new setup must take at least half of the residual to be worth it */
             bool worth = !fresh || tr.gain >= 0.5 * rarea;
             if (!st && tr.k >= 0 && worth && tr.score > best.score) {
@@ -878,7 +888,9 @@ static mg_status new_cuts(mg_eval *a, const mg_eval *design, flist *L, size_t no
                     if (has_setup(pm, nl) == (fresh != 0) || (fresh && !new_setup_allowed(o, pm, nl)))
                         continue;
                     trial tr;
-                    st = best_trial(a, design, &src, &wi, depth, rarea, &Wr, m, side, rule, &tr, err);
+                    grow_rule rf = *rule;
+                    rf.extend = fresh != 0;
+                    st = best_trial(a, design, &src, &wi, depth, rarea, &Wr, m, side, &rf, &tr, err);
                     if (!st && tr.k >= 0 && !fresh) {
                         taken += tr.gain;
                         st = keep_trial(a, L, i, m, src.r, &tr, err);
@@ -1213,7 +1225,7 @@ mg_status opt_flip_grow(const mg_joint *j, double r, const mg_opt_options *o, mg
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
     s->j = j;
     s->own_memo = memo == NULL;
-    s->rule = (grow_rule){o->clearance, memo ? memo : mg_memo_new(FLIP_MEMO_VERTS)};
+    s->rule = (grow_rule){o->clearance, memo ? memo : mg_memo_new(FLIP_MEMO_VERTS), false};
     if (!s->rule.memo) {
         free(s);
         return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
