@@ -44,8 +44,9 @@ const char *const help_optimize =
     "  -o OUT.mxg          output joint (written atomically)\n"
     "  --init flip|mo|odf  method (default flip, see above)\n"
     "  --no-new-cuts       flip: never add a cut to a part\n"
-    "  --refine            flip: then the gradient losses from a result that fits, kept when\n"
-    "                      it still fits with a lower D (prints V and D before and after)\n"
+    "  --refine            flip: then, from a result that fits, the flip method in the other\n"
+    "                      sweep orders and the gradient losses; a candidate is kept when it\n"
+    "                      still fits with a lower D (prints V and D before and after)\n"
     "  --bits R2,R3...     flip: smaller bits (radii in mm) a cut may get when the joint does\n"
     "                      not fit with R (default: the file's `tool radius` list after R)\n"
     "  --allow-end-grain   flip: a new cut direction may face a board's end grain (by default\n"
@@ -212,8 +213,10 @@ static void print_fit(const mg_joint *j, const mg_joint *out, double r, double c
     if (!rep->fits)
         printf("  why: %s\n", rep->fit_reason);
     if (rep->refine_tried)
-        printf("refine: V %.2f -> %.2f mm^3, D %.2f -> %.2f mm^3 (%s)\n", rep->refine_V0, rep->refine_V1,
-               rep->refine_D0, rep->refine_D1, rep->refined ? "kept" : "not kept: it would not fit, or D is not lower");
+        printf("refine: V %.2f -> %.2f mm^3, D %.2f -> %.2f mm^3 (%s; %zu candidate(s))\n", rep->refine_V0,
+               rep->refine_V1, rep->refine_D0, rep->refine_D1,
+               rep->refined ? rep->refine_from : "flip result kept: no candidate fits with a lower D",
+               rep->refine_candidates);
     for (size_t k = 0; k < out->nparts; k++) {
         const mg_part *p = &out->parts[k];
         printf("  %s: %zu setup(s) (design %zu):", p->name ? p->name : "?", mg_part_setups(p),

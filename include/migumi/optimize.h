@@ -61,8 +61,10 @@ typedef struct mg_opt_options {
                            * wants another topology (0, default: only on a rejected step) */
     bool no_new_cuts;     /* flip stage (and the gradient method's seeded cuts): never add a
                            * cut to a part (default false) */
-    bool refine;          /* flip: then the gradient losses from the result that fits, kept
-                           * when it still fits with a lower D (default false) */
+    bool refine;          /* flip: then candidates from the result that fits (the flip
+                           * method in other sweep orders, the gradient losses), kept when
+                           * one still fits with a lower D (default false) */
+    bool refine_no_gradient; /* refine: skip the gradient candidate (default false) */
     bool no_joint_guard;  /* mo/odf: skip the joint-level guard (the per-cut choice between
                            * the gradient result and MO by the exact 3D V; default false) */
     double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2
@@ -220,8 +222,10 @@ typedef struct mg_joint_opt_report {
     char lock_reason[400];     /* design_locks && !locks: why ("" otherwise) */
     /* o->refine (flip): the gradient refinement of a result that fits */
     bool refine_tried, refined; /* tried (the flip result fits); kept (still fits, lower D) */
-    double refine_V0, refine_D0, refine_V1, refine_D1; /* exact V, D: the flip result / the refined
-                                                        * candidate, kept or not (mm^3) */
+    double refine_V0, refine_D0, refine_V1, refine_D1; /* exact V, D: the flip result / the
+                                                        * result kept (mm^3) */
+    size_t refine_candidates;  /* candidates tried */
+    char refine_from[40];      /* the candidate kept: "flip" (none lower), "parts reversed", ... */
     /* mo/odf: the joint-level guard (docs/optimize.md §2 step 9) */
     bool guard_checked;
     double guard_V_gradient, guard_V_mo, guard_V; /* exact 3D V (mm^3): the slice stage's result,

@@ -936,10 +936,99 @@ static mg_status fit_of(const mg_joint *model, const mg_joint *j, double r, doub
     return st;
 }
 
-/* --refine: the flip result that fits, then the gradient losses from it (every path starts
- * from the flip stage's region, at the target radius) to give back design material; the
- * refined joint is kept only when it still fits (assembles, V < tau, millable) and its D
- * is lower. rep->refine_* hold V and D before and after. */
+/* Reverse the first n cuts of part p in place (the cuts after them stay). */
+static void reverse_cuts(mg_part *p, size_t n)
+{
+    for (size_t a = 0, b = n; a + 1 < b; a++, b--) {
+        mg_cut t = p->cuts[a];
+        p->cuts[a] = p->cuts[b - 1];
+        p->cuts[b - 1] = t;
+    }
+}
+
+/* Reverse the order of j's parts in place; the states' moves follow their parts. */
+static void reverse_parts(mg_joint *j)
+{
+    size_t n = j->nparts;
+    for (size_t a = 0, b = n; a + 1 < b; a++, b--) {
+        mg_part t = j->parts[a];
+        j->parts[a] = j->parts[b - 1];
+        j->parts[b - 1] = t;
+    }
+    for (size_t s = 0; s < j->nstates; s++)
+        for (size_t m = 0; m < j->states[s].nmoves; m++)
+            j->states[s].moves[m].part = n - 1 - j->states[s].moves[m].part;
+}
+
+/* The flip method's sweeps visit the cuts in file order, and the first cut that can
+ * take an overlap takes it: which part gives up its design material there (costing D
+ * twice the overlap) and which loses its residual (D falls) follows that order. One
+ * refinement candidate: the flip method (with its fit loop) run on j with its parts
+ * reversed (rev_parts) and/or every part's cuts reversed (rev_cuts), written back in j's
+ * order (new cuts after the design's, as always). NULL in *out when it does not fit. */
+static mg_status flip_reordered(const mg_joint *j, double r, const mg_opt_options *o, bool rev_parts, bool rev_cuts,
+                                mg_joint **out, mg_error *err)
+{
+    *out = NULL;
+    mg_joint *p = mg_joint_clone(j);
+    if (!p)
+        return mg_fail(err, MG_ERR_NOMEM, NULL, 0, 0, "out of memory");
+    for (size_t k = 0; k < p->nparts && rev_cuts; k++)
+        reverse_cuts(&p->parts[k], p->parts[k].ncuts);
+    if (rev_parts)
+        reverse_parts(p);
+    mg_joint_opt_report R;
+    memset(&R, 0, sizeof R);
+    mg_joint *g = NULL;
+    mg_status st = opt_fit(p, r, o, &g, &R, err);
+    mg_joint_free(p);
+    if (st != MG_OK || !R.fits) {
+        mg_joint_free(g);
+        return st;
+    }
+    if (rev_parts)
+        reverse_parts(g);
+    for (size_t k = 0; k < g->nparts && rev_cuts; k++)
+        reverse_cuts(&g->parts[k], j->parts[k].ncuts);
+    *out = g;
+    return MG_OK;
+}
+
+/* Whether candidate g (a model of j) fits, locks where the flip result did and has a D
+ * below *D: then it replaces *best (taken), and *V, *D get its figures. */
+#define REFINE_D_EPS 0.01 /* mm^3: a candidate must lower D by more than this */
+
+static mg_status refine_take(const mg_joint *j, double r, bool must_lock, mg_joint **g, mg_joint **best, double *V,
+                             double *D, mg_error *err)
+{
+    double gV = 0, gD = 0;
+    bool fits = false;
+    mg_status st = fit_of(*g, j, r, &gV, &gD, &fits, err);
+    bool lower = st == MG_OK && fits && gD < *D - REFINE_D_EPS;
+    if (lower && must_lock) {
+        opt_lock_ctx lk;
+        opt_lock_ctx_init(&lk, j);
+        opt_lock l;
+        st = opt_lock_test(&lk, *g, &l, err);
+        lower = st == MG_OK && l.locks;
+        opt_lock_ctx_free(&lk);
+    }
+    if (lower) {
+        mg_joint_free(*best);
+        *best = *g;
+        *g = NULL;
+        *V = gV;
+        *D = gD;
+    }
+    return st;
+}
+
+/* --refine (docs/optimize.md §2.2): the flip result that fits, then candidates that may
+ * fit with less D: the flip method in the other sweep orders (flip_reordered), then the
+ * gradient losses from the best so far (every path starts from its region, at the target
+ * radius). A candidate is kept only when it fits (millable as written, the assembly
+ * check, V < tau; locks where the flip result does) and its D is lower; otherwise the flip
+ * result stays. rep->refine_* hold V and D before and after. */
 static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out,
                              mg_joint_opt_report *rep, mg_error *err)
 {
@@ -950,43 +1039,65 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
         return st;
     R.refine_V0 = R.refine_V1 = R.fit_violation;
     R.refine_D0 = R.refine_D1 = R.fit_deviation;
+    snprintf(R.refine_from, sizeof R.refine_from, "%s", "flip");
     if (R.fits) {
-        mg_opt_options ro = *o;
-        ro.r_start = 1.0; /* the flip result is made for the target radius */
-        mg_joint *g = NULL;
-        mg_joint_opt_report GR;
-        st = gradient_run(j, *out, true, r, false, &ro, &g, NULL, &GR, err);
-        double V = 0, D = 0;
-        bool fits = false;
-        if (st == MG_OK)
-            st = fit_of(g, j, r, &V, &D, &fits, err);
+        static const struct {
+            bool parts, cuts, no_new;
+            const char *name;
+        } orders[] = {{true, false, false, "parts reversed"},
+                      {true, true, false, "parts and cuts reversed"},
+                      {false, true, false, "cuts reversed"},
+                      {false, false, true, "no new cuts"},
+                      {true, false, true, "no new cuts, parts reversed"},
+                      {true, true, true, "no new cuts, parts and cuts reversed"},
+                      {false, true, true, "no new cuts, cuts reversed"}};
         R.refine_tried = true;
-        if (st == MG_OK) {
-            R.refine_V1 = V;
-            R.refine_D1 = D;
-        }
-        /* a result that locked must still lock (docs/optimize.md, "Locks") */
-        if (st == MG_OK && fits && D < R.refine_D0 && R.locks) {
-            opt_lock_ctx lk;
-            opt_lock_ctx_init(&lk, j);
-            opt_lock l;
-            st = opt_lock_test(&lk, g, &l, err);
-            fits = st == MG_OK && l.locks;
-            opt_lock_ctx_free(&lk);
-        }
-        if (st == MG_OK && fits && D < R.refine_D0) {
-            mg_joint_free(*out);
-            *out = g;
+        mg_opt_options ro = *o;
+        double V = R.fit_violation, D = R.fit_deviation;
+        mg_joint *best = NULL, *g = NULL;
+        for (size_t i = 0; i < sizeof orders / sizeof orders[0] && st == MG_OK; i++) {
+            if ((orders[i].parts && j->nparts < 2) || (orders[i].no_new && (o->no_new_cuts || R.flip_new_cuts == 0)))
+                continue;
+            R.refine_candidates++;
+            ro.no_new_cuts = o->no_new_cuts || orders[i].no_new;
+            st = flip_reordered(j, r, &ro, orders[i].parts, orders[i].cuts, &g, err);
+            ro.no_new_cuts = o->no_new_cuts;
+            if (st == MG_OK && g) {
+                st = refine_take(j, r, R.locks, &g, &best, &V, &D, err);
+                if (best && !g && st == MG_OK)
+                    snprintf(R.refine_from, sizeof R.refine_from, "%s", orders[i].name);
+            }
+            mg_joint_free(g);
             g = NULL;
-            R.refined = true;
-            R.fit_violation = V;
-            R.fit_deviation = D;
         }
-        mg_joint_free(g);
+        if (st == MG_OK && !o->refine_no_gradient) {
+            ro.r_start = 1.0; /* the flip result is made for the target radius */
+            mg_joint_opt_report GR;
+            R.refine_candidates++;
+            st = gradient_run(j, best ? best : *out, true, r, false, &ro, &g, NULL, &GR, err);
+            if (st == MG_OK) {
+                bool had = best != NULL;
+                mg_joint *prev = best;
+                st = refine_take(j, r, R.locks, &g, &best, &V, &D, err);
+                if (st == MG_OK && best != prev)
+                    snprintf(R.refine_from, sizeof R.refine_from, "%s", had ? "reordered, then gradient" : "gradient");
+            }
+            mg_joint_free(g);
+        }
         if (st != MG_OK) {
+            mg_joint_free(best);
             mg_joint_free(*out);
             *out = NULL;
             return st;
+        }
+        R.refine_V1 = V;
+        R.refine_D1 = D;
+        if (best) {
+            mg_joint_free(*out);
+            *out = best;
+            R.refined = true;
+            R.fit_violation = V;
+            R.fit_deviation = D;
         }
     }
     if (rep)
