@@ -45,8 +45,9 @@ const char *const help_optimize =
     "  --init flip|mo|odf  method (default flip, see above)\n"
     "  --no-new-cuts       flip: never add a cut to a part\n"
     "  --refine            flip: then, from a result that fits, the flip method in the other\n"
-    "                      sweep orders and the gradient losses; a candidate is kept when it\n"
+    "                      sweep orders and without new cuts; a candidate is kept when it\n"
     "                      still fits with a lower D (prints V and D before and after)\n"
+    "  --refine-gradient   with --refine: also the gradient losses from the best candidate\n"
     "  --bits R2,R3...     flip: smaller bits (radii in mm) a cut may get when the joint does\n"
     "                      not fit with R (default: the file's `tool radius` list after R)\n"
     "  --allow-end-grain   flip: a new cut direction may face a board's end grain (by default\n"
@@ -322,6 +323,8 @@ int cmd_optimize(int argc, char **argv)
             o.no_new_cuts = true;
         } else if (!strcmp(a, "--refine")) {
             o.refine = true;
+        } else if (!strcmp(a, "--refine-gradient")) {
+            o.refine_gradient = true;
         } else if (!strcmp(a, "--allow-end-grain")) {
             o.allow_end_grain = true;
         } else if (!strcmp(a, "--no-end-grain")) {

@@ -62,9 +62,10 @@ typedef struct mg_opt_options {
     bool no_new_cuts;     /* flip stage (and the gradient method's seeded cuts): never add a
                            * cut to a part (default false) */
     bool refine;          /* flip: then candidates from the result that fits (the flip
-                           * method in other sweep orders, the gradient losses), kept when
+                           * method in other sweep orders and without new cuts), kept when
                            * one still fits with a lower D (default false) */
-    bool refine_no_gradient; /* refine: skip the gradient candidate (default false) */
+    bool refine_gradient; /* refine: also the gradient losses from the best candidate (about
+                           * 4x the CPU of the other candidates; default false) */
     bool no_joint_guard;  /* mo/odf: skip the joint-level guard (the per-cut choice between
                            * the gradient result and MO by the exact 3D V; default false) */
     double entropy_threshold; /* 0.5: L_P entropy weighting (3+ parts): normalised top-2

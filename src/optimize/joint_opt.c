@@ -1070,7 +1070,7 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
             mg_joint_free(g);
             g = NULL;
         }
-        if (st == MG_OK && !o->refine_no_gradient) {
+        if (st == MG_OK && o->refine_gradient) {
             ro.r_start = 1.0; /* the flip result is made for the target radius */
             mg_joint_opt_report GR;
             R.refine_candidates++;
