@@ -70,7 +70,7 @@ const char *const help_bench =
     "  --methods LIST  comma-separated (default: design,mo,odf,dogbone,tbone,ours; 'gradient'\n"
     "                  adds the paper's gradient method, ODF initialisation at r/2: minutes;\n"
     "                  gradient-no-ls|-no-lp|-no-locc|-no-ramp|-no-odf: its ablations)\n"
-    "  --refine        'ours' with the gradient refinement (migumi optimize --refine)\n"
+    "  --refine        'ours' with the refinement (migumi optimize --refine)\n"
     "  --ablation      the paper's Table 2: 'gradient' and its five ablations, median V and D\n"
     "                  beside the paper's values\n"
     "  --jobs N        joints evaluated in parallel (default 1); output order is fixed\n"
