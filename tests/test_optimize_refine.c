@@ -8,7 +8,7 @@
  * mg_assembly_check, both against the refined joint as returned. On the square peg the
  * flip result is already the least D a fit can have (the pocket cannot lose its corner
  * slivers, so the peg must: D = 2 (4 - pi) r^2 L), so nothing lowers it: refine keeps the
- * flip result byte for byte. */
+ * flip result byte for byte. Both are deterministic (the same program text twice). */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -73,6 +73,18 @@ static void test_refine_lowers_D(void **state)
     assert_true(er.ev.violation < MG_TAU_DEFAULT);
     assert_true(er.ev.coupled && er.ev.millable && er.assembles);
     assert_true(rr.fits);
+    /* deterministic: the same input gives the same program text */
+    mg_joint_opt_report r2;
+    mg_joint *again = optimize(j, r, true, &r2);
+    mg_buf b1 = {0}, b2 = {0};
+    mg_error err;
+    assert_ok(mg_mxg_write(ref, &b1, &err), &err);
+    assert_ok(mg_mxg_write(again, &b2, &err), &err);
+    assert_int_equal(b1.len, b2.len);
+    assert_memory_equal(b1.data, b2.data, b1.len);
+    mg_buf_free(&b1);
+    mg_buf_free(&b2);
+    mg_joint_free(again);
     /* written in the design's order: the same parts, the design's cuts first, in order */
     assert_int_equal(ref->nparts, j->nparts);
     for (size_t k = 0; k < j->nparts; k++) {
