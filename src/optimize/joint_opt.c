@@ -914,24 +914,21 @@ static mg_status gradient_run(const mg_joint *j0, const mg_joint *s, bool seed_a
                               const mg_opt_options *o, mg_joint **out, opt_guard_alts *alts,
                               mg_joint_opt_report *rep, mg_error *err);
 
-/* V, D (exact, as written) and the assembly check of a model against the design. */
-static mg_status fit_of(const mg_joint *model, const mg_joint *j, double r, double *V, double *D, bool *fits,
+/* The exact metrics (as written, millable) and the assembly check of a model against the
+ * design j; *fits: assembles, millable and V < tau. */
+static mg_status fit_of(const mg_joint *model, const mg_joint *j, double r, mg_model_eval *ev, bool *fits,
                         mg_error *err)
 {
     mg_eval *design = NULL;
     mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &design, err);
-    mg_model_eval ev;
     mg_coupling_opts co = mg_coupling_opts_default();
     if (st == MG_OK)
-        st = mg_evaluate_model(model, design, r, &co, true, &ev, err);
+        st = mg_evaluate_model(model, design, r, &co, true, ev, err);
     mg_assembly_report as;
     if (st == MG_OK)
         st = mg_assembly_check(model, NULL, &as, err);
-    if (st == MG_OK) {
-        *V = ev.violation;
-        *D = ev.deviation;
-        *fits = as.ok && ev.coupled && ev.millable;
-    }
+    if (st == MG_OK)
+        *fits = as.ok && ev->coupled && ev->millable;
     mg_eval_free(design);
     return st;
 }
@@ -994,17 +991,18 @@ static mg_status flip_reordered(const mg_joint *j, double r, const mg_opt_option
     return MG_OK;
 }
 
-/* Whether candidate g (a model of j) fits, locks where the flip result did and has a D
- * below *D: then it replaces *best (taken), and *V, *D get its figures. */
+/* Whether candidate g (a model of j) fits, locks where the flip result did (must_lock)
+ * and has a D below the best's (bev->deviation): then it replaces *best (taken; *g
+ * becomes NULL) and *bev gets its metrics. */
 #define REFINE_D_EPS 0.01 /* mm^3: a candidate must lower D by more than this */
 
-static mg_status refine_take(const mg_joint *j, double r, bool must_lock, mg_joint **g, mg_joint **best, double *V,
-                             double *D, mg_error *err)
+static mg_status refine_take(const mg_joint *j, double r, bool must_lock, mg_joint **g, mg_joint **best,
+                             mg_model_eval *bev, mg_error *err)
 {
-    double gV = 0, gD = 0;
+    mg_model_eval ev;
     bool fits = false;
-    mg_status st = fit_of(*g, j, r, &gV, &gD, &fits, err);
-    bool lower = st == MG_OK && fits && gD < *D - REFINE_D_EPS;
+    mg_status st = fit_of(*g, j, r, &ev, &fits, err);
+    bool lower = st == MG_OK && fits && ev.deviation < bev->deviation - REFINE_D_EPS;
     if (lower && must_lock) {
         opt_lock_ctx lk;
         opt_lock_ctx_init(&lk, j);
@@ -1017,16 +1015,15 @@ static mg_status refine_take(const mg_joint *j, double r, bool must_lock, mg_joi
         mg_joint_free(*best);
         *best = *g;
         *g = NULL;
-        *V = gV;
-        *D = gD;
+        *bev = ev;
     }
     return st;
 }
 
 /* --refine (docs/optimize.md §2.2): the flip result that fits, then candidates that may
- * fit with less D: the flip method in the other sweep orders (flip_reordered), then the
- * gradient losses from the best so far (every path starts from its region, at the target
- * radius). A candidate is kept only when it fits (millable as written, the assembly
+ * fit with less D: the flip method in the other sweep orders and without new cuts
+ * (flip_reordered), then, with o->refine_gradient, the gradient losses from the best so
+ * far (every path starts from its region, at the target radius). A candidate is kept only when it fits (millable as written, the assembly
  * check, V < tau; locks where the flip result does) and its D is lower; otherwise the flip
  * result stays. rep->refine_* hold V and D before and after. */
 static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *o, mg_joint **out,
@@ -1053,7 +1050,8 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
                       {false, true, true, "no new cuts, cuts reversed"}};
         R.refine_tried = true;
         mg_opt_options ro = *o;
-        double V = R.fit_violation, D = R.fit_deviation;
+        mg_model_eval bev = {.overlap = R.fit_overlap, .gap = R.fit_gap, .violation = R.fit_violation,
+                             .deviation = R.fit_deviation};
         mg_joint *best = NULL, *g = NULL;
         for (size_t i = 0; i < sizeof orders / sizeof orders[0] && st == MG_OK; i++) {
             if ((orders[i].parts && j->nparts < 2) || (orders[i].no_new && (o->no_new_cuts || R.flip_new_cuts == 0)))
@@ -1063,7 +1061,7 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
             st = flip_reordered(j, r, &ro, orders[i].parts, orders[i].cuts, &g, err);
             ro.no_new_cuts = o->no_new_cuts;
             if (st == MG_OK && g) {
-                st = refine_take(j, r, R.locks, &g, &best, &V, &D, err);
+                st = refine_take(j, r, R.locks, &g, &best, &bev, err);
                 if (best && !g && st == MG_OK)
                     snprintf(R.refine_from, sizeof R.refine_from, "%s", orders[i].name);
             }
@@ -1078,7 +1076,7 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
             if (st == MG_OK) {
                 bool had = best != NULL;
                 mg_joint *prev = best;
-                st = refine_take(j, r, R.locks, &g, &best, &V, &D, err);
+                st = refine_take(j, r, R.locks, &g, &best, &bev, err);
                 if (st == MG_OK && best != prev)
                     snprintf(R.refine_from, sizeof R.refine_from, "%s", had ? "reordered, then gradient" : "gradient");
             }
@@ -1090,14 +1088,16 @@ static mg_status flip_refine(const mg_joint *j, double r, const mg_opt_options *
             *out = NULL;
             return st;
         }
-        R.refine_V1 = V;
-        R.refine_D1 = D;
+        R.refine_V1 = bev.violation;
+        R.refine_D1 = bev.deviation;
         if (best) {
             mg_joint_free(*out);
             *out = best;
             R.refined = true;
-            R.fit_violation = V;
-            R.fit_deviation = D;
+            R.fit_overlap = bev.overlap;
+            R.fit_gap = bev.gap;
+            R.fit_violation = bev.violation;
+            R.fit_deviation = bev.deviation;
         }
     }
     if (rep)
