@@ -47,7 +47,7 @@ const char *const help_optimize =
     "  --refine            flip: then, from a result that fits, the flip method in the other\n"
     "                      sweep orders and without new cuts; a candidate is kept when it\n"
     "                      still fits with a lower D (prints V and D before and after)\n"
-    "  --refine-gradient   with --refine: also the gradient losses from the best candidate\n"
+    "  --refine-gradient   --refine, and then the gradient losses from the best candidate\n"
     "  --bits R2,R3...     flip: smaller bits (radii in mm) a cut may get when the joint does\n"
     "                      not fit with R (default: the file's `tool radius` list after R)\n"
     "  --allow-end-grain   flip: a new cut direction may face a board's end grain (by default\n"
@@ -324,7 +324,7 @@ int cmd_optimize(int argc, char **argv)
         } else if (!strcmp(a, "--refine")) {
             o.refine = true;
         } else if (!strcmp(a, "--refine-gradient")) {
-            o.refine_gradient = true;
+            o.refine = o.refine_gradient = true;
         } else if (!strcmp(a, "--allow-end-grain")) {
             o.allow_end_grain = true;
         } else if (!strcmp(a, "--no-end-grain")) {
