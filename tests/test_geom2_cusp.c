@@ -15,7 +15,13 @@
  *    neck 2 r wide (a half-disc lobe) instead: the expected value is then the interval
  *    between the two;
  *  - a polygon whose edges carry bulges below 1e-9 has its polygon's area (the circular
- *    segments add |bulge| L^2 / 3 at most) and keeps its vertices. */
+ *    segments add |bulge| L^2 / 3 at most) and keeps its vertices;
+ *  - (a fifth-session fault: a dilation lost its whole loop at a run of nearly straight
+ *    inner corners, tests/data/geom/C2_dilate_inner_chain_lost.json, a section the
+ *    optimiser made) a rectangle w x h whose top edge carries a chain of sub-micron
+ *    segments within h0 of the edge, bowed in or zigzagging (turns of 1e-7 to 1e-2
+ *    rad): a shape within h0 of the rectangle, so its offset by d lies between the
+ *    rectangle's offsets by d - h0 and d + h0, closed-form for both signs. */
 #include <setjmp.h>
 #include <stdarg.h>
 #include <stddef.h>
@@ -210,6 +216,37 @@ static void test_repro_files(void **state)
         mg_shape_free(&S);
         expect_file("B2_near_straight_arc_distorted.json", 2, 0, 0.5 * s);
     }
+    /* C2: a 14-vertex loop with four nearly collinear segments of 0.2-0.6 um (inner
+     * corners turning by ~1e-4 rad); dilated by 1 and 3.175 it came back empty. Without
+     * its 6th vertex it is within h of itself (h: that vertex to the chord of its
+     * neighbours), so the two dilations' areas differ by at most (perimeter + 2 pi d) h
+     * plus the kernel's relative 1e-9 */
+    {
+        mg_shape S = {NULL, 0}, T = {NULL, 0};
+        mg_test_load_geom_json("C2_dilate_inner_chain_lost.json", &S);
+        assert_int_equal(S.n, 1);
+        assert_int_equal(S.loops[0].n, 14);
+        const mg_vertex *v = S.loops[0].v;
+        double ex = v[6].x - v[4].x, ey = v[6].y - v[4].y;
+        double h = fabs(ex * (v[5].y - v[4].y) - ey * (v[5].x - v[4].x)) / hypot(ex, ey);
+        mg_vertex w[13];
+        for (size_t i = 0, q = 0; i < 14; i++)
+            if (i != 5)
+                w[q++] = v[i];
+        mg_test_xform I = {1, 0, 1, 0, 0};
+        mg_test_add_loop_x(&T, w, 13, &I);
+        const double ds[] = {0.1, 1.0, 2.0, 3.175};
+        for (size_t q = 0; q < 4; q++) {
+            bool ok, ok2;
+            double got = op_area(&S, 0, ds[q], &ok, NULL), want = op_area(&T, 0, ds[q], &ok2, NULL);
+            double slack = (mg_shape_perimeter(&S) + 2 * PI * ds[q]) * h + 1e-9 * want;
+            fprintf(stderr, "C2 dilate %g: area %.12g, without the 6th vertex %.12g (h %.3g)\n", ds[q], got, want, h);
+            report(ok && ok2 && want > 0 && fabs(got - want) <= slack, &S, "C2 dilate %g: area %.17g, expected %.17g",
+                   ds[q], got, want);
+        }
+        mg_shape_free(&S);
+        mg_shape_free(&T);
+    }
     assert_int_equal(failures, 0);
 }
 
@@ -331,6 +368,64 @@ static void flat_arc_case(mg_rng *g, bool convex)
     mg_shape_free(&S);
 }
 
+/* A rectangle w x h (counter-clockwise) whose top edge carries a chain of m sub-micron
+ * segments starting at x0, each vertex moved by at most h0 off the edge (bowed inward,
+ * or zigzagging both ways); offset by d (d < 0: eroded), its area lies between the
+ * rectangle's offsets by d -+ h0 (Steiner: (w + 2 e)(h + 2 e) + (4 - pi) e^2 ... for
+ * e > 0 the corners are round: w h + 2 (w + h) e + pi e^2; for e < 0, (w + 2e)(h + 2e)). */
+static size_t chain_invalid;
+
+static double rect_offset_area(double w, double h, double e)
+{
+    return e >= 0 ? w * h + 2 * (w + h) * e + PI * e * e : (w + 2 * e) * (h + 2 * e);
+}
+
+static void chain_case(mg_rng *g, bool erode)
+{
+    double k;
+    mg_test_xform X = random_xform(g, &k);
+    double w = U(g, 4, 20), h = U(g, 4, 20), d = U(g, 0.05, 0.4) * fmin(w, h);
+    size_t m = 2 + (size_t)U(g, 0, 12);
+    double len = logU(g, 1e-8, 1e-6) * w, turn = logU(g, 1e-7, 1e-2), x0 = U(g, 0.2, 0.8) * w;
+    bool bow = U(g, 0, 1) < 0.5;
+    mg_vertex v[24] = {{0, 0, 0}, {w, 0, 0}, {w, h, 0}};
+    size_t n = 3;
+    double h0 = 0;
+    for (size_t i = 0; i <= m; i++) { /* right to left along the top edge */
+        double t = (double)i / (double)m, off;
+        if (bow)
+            off = -turn * len * (double)m * (double)m * t * (1 - t) / 2; /* ~ the turns' sagitta */
+        else
+            off = (i % 2 ? 1 : -1) * turn * len * U(g, 0.2, 1.0);
+        v[n].x = x0 + len * (double)(m - i);
+        v[n].y = h + off;
+        v[n].bulge = 0;
+        h0 = fmax(h0, fabs(off));
+        n++;
+    }
+    v[n++] = (mg_vertex){0, h, 0};
+    mg_shape S = {NULL, 0};
+    mg_test_add_loop_x(&S, v, n, &X);
+    double e = (erode ? -d : d) * k, hk = h0 * k, wk = w * k, hh = h * k;
+    double lo = rect_offset_area(wk, hh, e - hk), hi = rect_offset_area(wk, hh, e + hk);
+    bool ok;
+    size_t nl;
+    double got = op_area(&S, 0, e, &ok, &nl);
+    double slack = 1e-8 * hi;
+    /* The area (and a result at all) is asserted on every case. Validity is counted: an
+     * erosion of a zigzag leaves arcs of radius |d| round vertices a micron apart, which
+     * cross at a tiny angle and overlap within tolerance over a stretch; the validity
+     * check flags some of those (3 of 1000 here, with the area right to 1e-9), a known
+     * open fault of near-coincident arcs. Before the inner-join rule 86 of the 1000
+     * were invalid or lost their loop. */
+    if (!ok || nl != 1)
+        chain_invalid++;
+    report(got >= lo - slack && got <= hi + slack, &S,
+           "chain (%s, %zu segments of %.3g, turns %.3g) offset %.17g: area %.17g, expected %.17g .. %.17g, %zu loops",
+           bow ? "bowed" : "zigzag", m, len * k, turn, e, got, lo, hi, nl);
+    mg_shape_free(&S);
+}
+
 static void test_random_families(void **state)
 {
     (void)state;
@@ -345,6 +440,11 @@ static void test_random_families(void **state)
         h_neck_case(&g);
     for (int i = 0; i < 1000; i++, cases++)
         flat_arc_case(&g, i % 2 == 0);
+    chain_invalid = 0;
+    for (int i = 0; i < 1000; i++, cases++)
+        chain_case(&g, i % 2 == 1);
+    fprintf(stderr, "chains: %zu of 1000 results invalid or not one loop (their areas asserted)\n", chain_invalid);
+    assert_true(chain_invalid <= 10);
     fprintf(stderr, "%zu random A/B cases, %zu failed\n", cases, failures);
     assert_int_equal(failures, 0);
 }

@@ -126,6 +126,22 @@ static mg_status raw_offset_loop(const gseg *g, size_t m, double d, double tol, 
          * been dropped as well. */
         if (MG_PI - fabs(phi) <= MG_REVERSAL_ANGLE && (phi > 0) != (d > 0))
             phi += d > 0 ? 2.0 * MG_PI : -2.0 * MG_PI;
+        if ((phi > 0) != (d > 0)) {
+            /* An inner corner (the offsets overlap there): every point of a round join
+             * but its ends is strictly nearer than |d| to one of the two segments, so
+             * the join never bounds the result; join through the vertex instead, whose
+             * pieces lie well inside and are always dropped. A round join at a nearly
+             * straight inner corner is within the filter's eps of the two offsets it
+             * runs back over, is kept, and (an arc, not coincident with them) can make
+             * the stitching lose the whole loop: a dilation of 14 vertices with four
+             * nearly collinear 0.6 um segments gave area 0. */
+            st = push(out, n, cap, Q, s->b, 0.0, err);
+            if (st == MG_OK)
+                st = push(out, n, cap, s->b, P2, 0.0, err);
+            if (st != MG_OK)
+                return st;
+            continue;
+        }
         if (fabs(phi) > MG_PI) {
             /* the arrangement takes arcs of at most a half turn: split the cap */
             mg_vec2 v = s->b, u = {Q.x - v.x, Q.y - v.y};
