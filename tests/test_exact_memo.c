@@ -202,6 +202,58 @@ static void test_lent_memo_same_result(void **state)
     mg_joint_free(j);
 }
 
+static void assert_same_assembly(const mg_assembly_report *a, const mg_assembly_report *b, const char *what)
+{
+    if (a->ok != b->ok || a->collision != b->collision || a->exact != b->exact || a->steps != b->steps ||
+        a->a != b->a || a->b != b->b || a->separated != b->separated ||
+        memcmp(&a->overlap, &b->overlap, sizeof a->overlap) != 0 ||
+        memcmp(&a->max_overlap, &b->max_overlap, sizeof a->max_overlap) != 0 ||
+        memcmp(&a->fraction, &b->fraction, sizeof a->fraction) != 0)
+        fail_msg("%s: the assembly check with a memo differs (ok %d/%d, steps %zu/%zu, overlap %.17g/%.17g, max "
+                 "%.17g/%.17g)",
+                 what, a->ok, b->ok, a->steps, b->steps, a->overlap, b->overlap, a->max_overlap, b->max_overlap);
+}
+
+/* The assembly check through a memo (mg_assembly_opts.memo: its exact state tests'
+ * sections and pair intersections) reports what it reports without, on a cold memo, on
+ * a warm one (then answered by the memo alone) and on a memo another joint filled: the
+ * jammed optimised suberi-hozo-sashi (a collision found exactly at the assembled state)
+ * and joints that pass. */
+static void test_assembly_memo(void **state)
+{
+    (void)state;
+    const char *files[] = {"tests/data/suberi-hozo-sashi-optimised.mxg", "joints/kanawa-tsugi.mxg",
+                           "joints/shingiri-daimochi-tsugi.mxg", "joints/finger-joint.mxg"};
+    mg_memo *shared = mg_memo_new((size_t)1 << 22);
+    assert_non_null(shared);
+    for (size_t q = 0; q < sizeof files / sizeof files[0]; q++) {
+        mg_joint *j = mg_test_load_joint(files[q]);
+        mg_error err;
+        mg_assembly_report r0, r1;
+        assert_ok(mg_assembly_check(j, NULL, &r0, &err), &err);
+        mg_assembly_opts o = mg_assembly_opts_default();
+        o.memo = mg_memo_new((size_t)1 << 22);
+        assert_non_null(o.memo);
+        size_t h1 = 0, m1 = 0, h2 = 0, m2 = 0;
+        for (int rep = 0; rep < 2; rep++) { /* cold, then warm */
+            assert_ok(mg_assembly_check(j, &o, &r1, &err), &err);
+            assert_same_assembly(&r0, &r1, files[q]);
+            if (rep == 0)
+                mg_memo_stats(o.memo, &h1, &m1);
+        }
+        mg_memo_stats(o.memo, &h2, &m2);
+        assert_true(m1 > 0);       /* the check went through the memo */
+        assert_int_equal(m2, m1);  /* the repeat missed nothing */
+        assert_true(h2 > h1);
+        mg_memo_free(o.memo);
+        o.memo = shared; /* holding the joints before */
+        assert_ok(mg_assembly_check(j, &o, &r1, &err), &err);
+        assert_same_assembly(&r0, &r1, files[q]);
+        mg_joint_free(j);
+    }
+    mg_memo_free(shared);
+}
+
 int main(void)
 {
     const struct CMUnitTest tests[] = {
@@ -209,6 +261,7 @@ int main(void)
         cmocka_unit_test(test_section_inputs_oblique),
         cmocka_unit_test(test_exact_pass_memo),
         cmocka_unit_test(test_lent_memo_same_result),
+        cmocka_unit_test(test_assembly_memo),
     };
     return cmocka_run_group_tests(tests, NULL, NULL);
 }

@@ -269,8 +269,11 @@ typedef struct mg_assembly_opts {
     double cell;      /* mm, row spacing of the overlap integration; <= 0: 1 */
     double tol;       /* mm^3, overlap allowed at a step; <= 0: 0.5 */
     double clearance; /* mm, distance counted as "apart" at the last state; <= 0: 1 */
+    mg_memo *memo;        /* the exact state tests' sections and pair intersections through
+                           * this memo (eval.h; borrowed; NULL: none): the same results, bit
+                           * for bit, shared with evaluations of the same model */
 } mg_assembly_opts;
-/* step 0.5 mm, cell 1 mm, tol 0.5 mm^3, clearance 1 mm. */
+/* step 0.5 mm, cell 1 mm, tol 0.5 mm^3, clearance 1 mm, no memo. */
 mg_assembly_opts mg_assembly_opts_default(void);
 
 typedef struct mg_assembly_report {

@@ -391,6 +391,7 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
     mg_status st = mg_eval_new(j, 0, MG_CUTS_DESIGN, 0, &a, err);
     if (st)
         return st;
+    mg_eval_set_memo(a, opt ? opt->memo : NULL);
     size_t np = a->nparts;
     seg_interp *si = calloc(np, sizeof *si);
     row_scratch s = {0};

@@ -257,8 +257,11 @@ static mg_status exact_slice(const mg_eval *a, const mg_eval *d, int A, double w
 }
 
 /* Only the pair overlaps (d == NULL in an_exact_metrics): the sections of a's parts and
- * the area of each pair's intersection; the assembly check's exact state test. */
-static mg_status pair_slice(const mg_eval *a, int A, double w, double ftol, slice_res *r)
+ * the area of each pair's intersection; the assembly check's exact state test. With a
+ * memo on a's parts, the sections and the intersections go through it under the keys of
+ * exact_slice (KEY_PAIR of the parts' digests): the evaluation of the same model and the
+ * checks of the optimiser's attempts share them, bit for bit. */
+static mg_status pair_slice(const mg_eval *a, int A, double w, double ftol, const slice_keys *K, slice_res *r)
 {
     const size_t np = a->nparts;
     mg_frame P;
@@ -272,7 +275,7 @@ static mg_status pair_slice(const mg_eval *a, int A, double w, double ftol, slic
         for (size_t y = x + 1; y < np && !st; y++) {
             if (S[x].n == 0 || S[y].n == 0)
                 continue;
-            st = an_bool(&S[x], &S[y], MG_BOOL_INTERSECTION, &tmp, err);
+            st = keyed_bool(K, KEY_PAIR, K->pa, x, y, &P, ftol, &S[x], &S[y], MG_BOOL_INTERSECTION, &tmp, err);
             if (!st)
                 r->pov[pair_index(x, y, np)] = mg_shape_area(&tmp);
             mg_shape_free(&tmp);
@@ -609,14 +612,15 @@ mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling
         res[s].pov = pbuf + 2 * s * (npairs ? npairs : 1);
         res[s].pgap = res[s].pov + (npairs ? npairs : 1);
     }
-    slice_keys K = {d ? mg_eval_memo(a) : NULL, NULL, NULL};
+    slice_keys K = {mg_eval_memo(a), NULL, NULL};
     if (K.memo) {
         K.pa = malloc(2 * (a->nparts ? a->nparts : 1) * sizeof *K.pa);
         K.pd = K.pa ? K.pa + a->nparts : NULL;
         K.memo = K.pa ? K.memo : NULL; /* without the digests: no memo, only time lost */
         for (size_t i = 0; K.pa && i < a->nparts; i++) {
             K.pa[i] = part_digest(&a->parts[i]);
-            K.pd[i] = part_digest(&d->parts[i]);
+            if (d)
+                K.pd[i] = part_digest(&d->parts[i]);
         }
     }
 #pragma omp parallel for schedule(dynamic, 1)
@@ -627,7 +631,7 @@ mg_status an_exact_metrics(const mg_eval *a, const mg_eval *d, const mg_coupling
         if (d)
             exact_slice(a, d, A, w, omega_pairs, npairs, ftol, &K, &res[s]);
         else
-            pair_slice(a, A, w, ftol, &res[s]);
+            pair_slice(a, A, w, ftol, &K, &res[s]);
     }
     free(K.pa);
     mg_status st = MG_OK;

@@ -142,10 +142,12 @@ static void bench_method(const mg_joint *j, const mg_eval *design, mg_bench_meth
         c->V = ev.violation;
         c->D = ev.deviation;
         mg_assembly_report as;
+        mg_assembly_opts ao = mg_assembly_opts_default();
+        ao.memo = mg_eval_memo(design); /* the evaluation's sections, as far as they match */
         if (assembles >= 0) {
             c->assembles = assembles != 0;
             c->fits = c->assembles && ev.coupled;
-        } else if (mg_assembly_check(model, NULL, &as, &err) == MG_OK) {
+        } else if (mg_assembly_check(model, &ao, &as, &err) == MG_OK) {
             c->assembles = as.ok;
             c->fits = as.ok && ev.coupled;
         }

@@ -99,8 +99,10 @@ static mg_status run_attempt(opt_flip_state *fs, const mg_joint *src, const mg_e
     co.voxels = 8;                                     /* the voxel figures are not used */
     if (!st)
         st = mg_evaluate_model(at->joint, design, r, &co, false, &at->ev, err);
+    mg_assembly_opts ao = mg_assembly_opts_default();
+    ao.memo = mg_eval_memo(design); /* the evaluation's sections and overlaps, as far as they match */
     if (!st)
-        st = mg_assembly_check(at->joint, NULL, &at->as, err);
+        st = mg_assembly_check(at->joint, &ao, &at->as, err);
     if (!st)
         at->fits = at->as.ok && (o->clearance > 0.0 ? at->ev.overlap < FIT_OVERLAP_EPS && at->ev.gap < gap0 + MG_TAU_DEFAULT
                                                     : at->ev.coupled);
