@@ -25,15 +25,16 @@
  * - daimochi-tsugi: the fillets where the lower's lap floor meets the stub tenon's face
  *   (and the upper's, mirrored) sit in the other member's edge; the relief pass must
  *   spend its gap budget on the cheapest disks first, whichever cut they are on.
- * Then: kakushi-arigata-kumi-tsugi (10.9 mm^3 of overlap left for 133 of gap), kanawa-tsugi
- * (its key is rounded only from its end grain; dogbones ~345 mm^3) and suberi-hozo-sashi (its
- * pin jammed by 4.65 mm^3, tests/test_assembly_exact.c). The finger joint fits with one bit
- * since a new setup's window takes the whole band of overlap it reaches (flip.c,
- * window_extend; docs/optimize.md, "Fits"). */
+ * Then: kakushi-arigata-kumi-tsugi (10.9 mm^3 of overlap left for 133 of gap) and
+ * kanawa-tsugi (its key is rounded only from its end grain; dogbones ~345 mm^3). The finger
+ * joint fits with one bit since a new setup's window takes the whole band of overlap it
+ * reaches (flip.c, window_extend; docs/optimize.md, "Fits"); suberi-hozo-sashi (relief pass)
+ * since a mill path whose dilation the 2D kernel gets wrong is written without its
+ * sub-micrometre steps (flip.c, final_path: its komisen lost 553 mm^3 to a lost hole). */
 #define NEED_SMALL_N 3
 static const char *const not_one_bit[] = {"uwaba-tome-toshi-hozo-tsugi.mxg", "ken-tome-hozo-tsugi.mxg",
                                           "daimochi-tsugi.mxg",              "kakushi-arigata-kumi-tsugi.mxg",
-                                          "kanawa-tsugi.mxg",                "suberi-hozo-sashi.mxg"};
+                                          "kanawa-tsugi.mxg"};
 #define NOT_ONE_BIT_N (sizeof not_one_bit / sizeof not_one_bit[0])
 
 /* index in not_one_bit of the joint file path, or -1 */
