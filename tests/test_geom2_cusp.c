@@ -16,9 +16,9 @@
  *    between the two;
  *  - a polygon whose edges carry bulges below 1e-9 has its polygon's area (the circular
  *    segments add |bulge| L^2 / 3 at most) and keeps its vertices;
- *  - (a fifth-session fault: a dilation lost its whole loop at a run of nearly straight
- *    inner corners, tests/data/geom/C2_dilate_inner_chain_lost.json, a section the
- *    optimiser made) a rectangle w x h whose top edge carries a chain of sub-micron
+ *  - (a fifth-session fault: a dilation lost its whole loop, or a hole, at nearly
+ *    straight inner corners: tests/data/geom/C2_dilate_inner_chain_lost.json and C3_*,
+ *    sections the optimiser made) a rectangle w x h whose top edge carries a chain of sub-micron
  *    segments within h0 of the edge, bowed in or zigzagging (turns of 1e-7 to 1e-2
  *    rad): a shape within h0 of the rectangle, so its offset by d lies between the
  *    rectangle's offsets by d - h0 and d + h0, closed-form for both signs. */
@@ -246,6 +246,24 @@ static void test_repro_files(void **state)
         }
         mg_shape_free(&S);
         mg_shape_free(&T);
+    }
+    /* C3: the four corner pieces of a mill path (suberi-hozo-sashi's komisen, a ring of
+     * 338.05 mm^2 round a hole of 55.58), two with a 4e-4 mm line between two arcs;
+     * dilated by r = 3.175 they must give back the ring, hole included (they gave the
+     * ring with its hole filled, 393.64). The ring is the region the optimiser dilated
+     * them from: C3_ring_region.json, an r-open region, so its area is the expected one. */
+    {
+        mg_shape E = {NULL, 0}, C = {NULL, 0};
+        mg_test_load_geom_json("C3_dilate_ring_pieces_hole_lost.json", &E);
+        mg_test_load_geom_json("C3_ring_region.json", &C);
+        bool ok;
+        size_t nl;
+        double got = op_area(&E, 0, 3.175, &ok, &nl), want = mg_shape_area(&C);
+        fprintf(stderr, "C3 dilate 3.175: area %.12g in %zu loops, the ring %.12g in %zu\n", got, nl, want, C.n);
+        report(ok && nl == C.n && near_rel(got, want, 1e-6), &E, "C3: area %.17g in %zu loops, expected %.17g in %zu",
+               got, nl, want, C.n);
+        mg_shape_free(&E);
+        mg_shape_free(&C);
     }
     assert_int_equal(failures, 0);
 }
