@@ -4,8 +4,8 @@
  *  - --clearance 0.1 on the square peg: no overlap, assembles, and the gap is the
  *    clearance times the interface the cuts reach (the peg's walls: (P C + pi C^2) L,
  *    within 5 %); on ari-tsugi: no overlap beyond the assembly check's tolerance and the
- *    joint assembles; the finger joint, whose slot-end fillets only an end-grain setup
- *    reaches, reports why it does not fit;
+ *    joint assembles; the finger joint (its file allows end grain) fits, its gap within
+ *    5 % of C x the range its interface can have;
  *  - new cuts sit on the stock face the bit enters from (plane at the stock's top along
  *    its normal) and no part gains a setup facing its end grain;
  *  - a smaller bit: the optimiser gives it to cuts only when the joint does not fit
@@ -176,14 +176,22 @@ static void test_clearance_ari(void **state)
     assert_true(fabs(gap - expect) <= 0.05 * expect);
 }
 
+/* The finger joint (joints/finger-joint.mxg: boards 15 mm thick, fingers 15 wide, a pin
+ * 7 x 7 x 70) with --clearance 0.1 fits (no overlap, assembles). Its interface is the
+ * design's contact faces: 6 band faces of 15 x 15 less the pin's 7 x 7, the slot ends
+ * (450 + 600 mm^2) and the pin's four walls (4 x 7 x 70): 4 066 mm^2. Each of its 12
+ * slot-end fillet lines (15 mm) and 4 pin edges (70 mm) that stays round shortens it by
+ * (2 - pi/2) r; which of them the end-grain cuts square off is the optimiser's choice,
+ * so the gap must lie within 5 % of C x [the interface with all of them round, with
+ * none]: [3 439, 4 066] mm^2. */
 static void test_clearance_finger(void **state)
 {
     (void)state;
-    /* the finger joint's slot-end fillets are reachable only from the boards' end grain,
-     * which its file allows (`allow end_grain`); it fits with one bit (V 0.00 mm^3), but
-     * with --clearance 0.1 8.6 mm^3 of board overlap stays (docs/benchmarks.md, "Fifth
-     * session"): it does not fit, and says so */
-    clearance_joint("joints/finger-joint.mxg", false);
+    const double r = 3.175, c = 0.1, faces = 6 * (15.0 * 15.0 - 49.0) + 450.0 + 600.0 + 4 * 7.0 * 70.0;
+    const double lo = faces - (2.0 - M_PI / 2.0) * r * (12 * 15.0 + 4 * 70.0);
+    double gap = clearance_joint("joints/finger-joint.mxg", true);
+    printf("finger-joint clearance %.2f: gap %.4f, expected %.4f .. %.4f\n", c, gap, c * lo, c * faces);
+    assert_true(gap >= 0.95 * c * lo && gap <= 1.05 * c * faces);
 }
 
 /* every cut the optimiser added sits on its stock's face along its normal, no part gains

@@ -390,10 +390,11 @@ static mg_status window_extend(const mg_shape *ovl, double r, mg_shape *W, mg_er
 /* One update of cut ci of part k inside the window W; *grew: its area grew by more than
  * 1e-6 mm^2. With `gain` (a trial of a new cut), *gain gets the area of the part's
  * footprint the new region covers; when the trial is a new setup's (rule->extend), W is
- * first grown by the overlap along the cut (window_extend; the trial keeps it), unless
- * the rule has a clearance: with one, the finger joint's pin then met a kernel fault
- * (docs/optimize.md, "Fits") and lost its whole section. Trials along existing setups
- * keep their windows (extended too, daimochi-tsugi with two bits kept 21 mm^3). */
+ * first grown by the overlap along the cut (window_extend; the trial keeps it), with a
+ * clearance too (the finger joint's pin lost its whole section that way until the
+ * kernel's inner-join fault was fixed, docs/benchmarks.md, "Fifth session: lead").
+ * Trials along existing setups keep their windows (extended too, daimochi-tsugi with
+ * two bits kept 21 mm^3). */
 static mg_status grow_cut(mg_eval *a, const mg_eval *design, mg_shape *W, double r, size_t k, size_t ci,
                           bool own, const grow_rule *rule, bool *grew, double *gain, mg_error *err)
 {
@@ -406,7 +407,7 @@ static mg_status grow_cut(mg_eval *a, const mg_eval *design, mg_shape *W, double
     mg_shape box = {0}, U = {0}, A = {0}, C = {0}, N = {0}, F = {0}, P = {0};
     mg_bbox2 b = mg_shape_bbox(W);
     mg_status st = MG_OK;
-    bool extend = gain && rule->extend && !(rule->clear > 0.0);
+    bool extend = gain && rule->extend;
     if (extend) { /* the clip holds the part's whole stock seen along the cut */
         mg_shape S = {0};
         double zt, zb;
