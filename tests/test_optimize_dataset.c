@@ -74,8 +74,9 @@ static void test_dataset_optimised(void **state)
      * at r = 3.175 with one bit and no new end-grain setup; 23/30 since the assembly check
      * integrates every state exactly (suberi-hozo-sashi's "fit" had its pin jammed by
      * 4.65 mm^3, tests/test_assembly_exact.c); 24/30 since a new setup's window takes the whole
-     * band of overlap it reaches (the finger joint); issue #14 asks
-     * 29. The per-joint check above holds every joint but the named ones to its fit. */
+     * band of overlap it reaches (the finger joint); 25/30 since the kernel's offsets join
+     * inner corners through the vertex (suberi's komisen ring kept its hole); issue #14
+     * asks 29. The per-joint check above holds every joint but the named ones to its fit. */
     assert_true(fits >= (int)(n - NOT_ONE_BIT_N));
     assert_int_equal(millable, (int)n);
     assert_true(ours >= odf);

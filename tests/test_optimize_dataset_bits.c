@@ -53,8 +53,9 @@ static void test_dataset_two_bits(void **state)
     /* measured 28/30 before the relief spent its budget on the cheapest disks first, 29/30
      * after (daimochi-tsugi); 30/30 since the finger joint's file allows end grain
      * (`allow end_grain`: its boards and pin stand in a box-joint fixture) and
-     * suberi-hozo-sashi, which no longer fits with one bit, fits with the small bit; the
-     * finger joint fits with one bit since the fifth session (test_optimize_dataset) */
+     * suberi-hozo-sashi, which then did not fit with one bit, fits with the small bit; the
+     * finger joint and suberi fit with one bit since the fifth session
+     * (test_optimize_dataset), and the five left here fit with the small bit */
     printf("fit with bits 3.175, 1.5875: %d/%zu of the joints that need more than one bit\n", fits2, NOT_ONE_BIT_N);
 }
 
