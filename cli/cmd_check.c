@@ -340,9 +340,11 @@ static int check_assembly(const check_args *a, const mg_joint *j)
         printf("%s: assembly %s (%zu steps, %.2f s)\n", a->file, r.ok ? "ok" : "FAILS", r.steps, secs);
         if (!r.has_states)
             printf("  the joint has no assembly states\n");
-        if (r.collision)
-            printf("  first collision: %s and %s overlap %.3g mm^3 at %.0f%% of the way from state %g to %g\n", pa, pb,
-                   r.overlap, 100.0 * r.fraction, r.from_key, r.to_key);
+        if (r.collision) {
+            char where[96];
+            mg_assembly_where(&r, where, sizeof where);
+            printf("  first collision: %s and %s overlap %.3g mm^3 %s\n", pa, pb, r.overlap, where);
+        }
         if (r.has_states && !r.collision && !r.separated) /* a collision stops the check first */
             printf("  at the last state %s and %s are still within %.3g mm\n", part_name(j, r.sep_a),
                    part_name(j, r.sep_b), r.sep_distance);

@@ -86,6 +86,19 @@ static void test_pin_slivers(void **state)
     assert_true(r.collision);
     assert_true(r.exact);
     assert_true(r.from_key == 0 && r.to_key == 1 && r.fraction == 0);
+    /* the message names the state, not "0% of the way from state 0 to 1" */
+    char where[96];
+    mg_assembly_where(&r, where, sizeof where);
+    assert_string_equal(where, "in the assembled state");
+    mg_assembly_report mid = r;
+    mid.fraction = 0.25;
+    mg_assembly_where(&mid, where, sizeof where);
+    assert_string_equal(where, "at 25% of the way from state 0 to 1");
+    mid.from_key = 1;
+    mid.to_key = 2;
+    mid.fraction = 1;
+    mg_assembly_where(&mid, where, sizeof where);
+    assert_string_equal(where, "at state 2");
     assert_int_equal(r.a, 0);
     assert_int_equal(r.b, 1);
     assert_near(r.overlap, want, 0.01 * want);

@@ -297,6 +297,10 @@ typedef struct mg_assembly_report {
 mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
                             mg_assembly_report *out, mg_error *err);
 
+/* Where the first collision of `r` is, as words for a message: "in the assembled state",
+ * "at state K" or "at P% of the way from state A to B" (NUL-terminated, truncated to n). */
+void mg_assembly_where(const mg_assembly_report *r, char *buf, size_t n);
+
 /* ---- validation ---- */
 typedef struct mg_validate_opts {
     double cell;          /* mm; <= 0: 0.5 */

@@ -8,6 +8,7 @@
 
 #include <float.h>
 #include <math.h>
+#include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 
@@ -489,4 +490,18 @@ mg_status mg_assembly_check(const mg_joint *j, const mg_assembly_opts *opt,
     free(si);
     mg_eval_free(a);
     return st;
+}
+
+void mg_assembly_where(const mg_assembly_report *r, char *buf, size_t n)
+{
+    if (!buf || n == 0)
+        return;
+    /* a collision at a state itself reads better than "0% of the way" */
+    double key = r->fraction <= 0.0 ? r->from_key : r->to_key;
+    if ((r->fraction <= 0.0 || r->fraction >= 1.0) && key == 0.0)
+        snprintf(buf, n, "in the assembled state");
+    else if (r->fraction <= 0.0 || r->fraction >= 1.0)
+        snprintf(buf, n, "at state %g", key);
+    else
+        snprintf(buf, n, "at %.0f%% of the way from state %g to %g", 100.0 * r->fraction, r->from_key, r->to_key);
 }

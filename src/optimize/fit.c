@@ -232,12 +232,15 @@ static void fill_report(const attempt *at, double r, const mg_opt_options *o, mg
     const char *pb = at->as.b < j->nparts && j->parts[at->as.b].name ? j->parts[at->as.b].name : "?";
     if (!at->as.has_states)
         snprintf(rep->fit_reason, sizeof rep->fit_reason, "the joint has no assembly states to check");
-    else if (at->as.collision)
+    else if (at->as.collision) {
+        char where[96];
+        mg_assembly_where(&at->as, where, sizeof where);
         snprintf(rep->fit_reason, sizeof rep->fit_reason,
-                 "%s and %s still overlap by %.3g mm^3 (at %.0f%% of the way from state %g to %g): no cut "
+                 "%s and %s still overlap by %.3g mm^3 (%s): no cut "
                  "direction the setup rules allow reaches that material at r = %g mm%s",
-                 pa, pb, at->as.overlap, 100.0 * at->as.fraction, at->as.from_key, at->as.to_key, r,
+                 pa, pb, at->as.overlap, where, r,
                  o->nbits ? " or with the smaller bits" : " (allow a smaller bit with --bits)");
+    }
     else if (!at->as.separated)
         snprintf(rep->fit_reason, sizeof rep->fit_reason, "the parts are not apart at the last assembly state");
     else if (o->clearance > 0.0)
