@@ -430,15 +430,29 @@ static void chain_case(mg_rng *g, bool erode)
     size_t nl;
     double got = op_area(&S, 0, e, &ok, &nl);
     double slack = 1e-8 * hi;
-    /* The area (and a result at all) is asserted on every case. Validity is counted: an
-     * erosion of a zigzag leaves arcs of radius |d| round vertices a micron apart, which
-     * cross at a tiny angle and overlap within tolerance over a stretch; the validity
-     * check flags some of those (3 of 1000 here, with the area right to 1e-9), a known
-     * open fault of near-coincident arcs. Before the inner-join rule 86 of the 1000
-     * were invalid or lost their loop. */
-    if (!ok || nl != 1)
+    /* The area (and a result at all) is asserted on every case, validity and one loop
+     * on every chain that leaves its edge by more than the tolerance. A chain within the
+     * tolerance of its edge is a feature normalisation removes, and this input is not
+     * normalised (the kernel's operations take normalised shapes: every shape the
+     * kernel returns is one): 3 of the 1000 give results the validity check flags
+     * there (arcs of radius |d| round vertices a micron apart, crossing at a tiny
+     * angle), areas right; those are counted, and the same input normalised first must
+     * give a valid result. Before the inner-join rule 86 of the 1000 were invalid or
+     * lost their loop. */
+    bool sub_tol = (!ok || nl != 1) && hk <= kernel_tol(&S);
+    if (sub_tol) {
         chain_invalid++;
-    report(got >= lo - slack && got <= hi + slack, &S,
+        mg_shape N = {NULL, 0};
+        assert_int_equal(mg_shape_from_loops(S.loops, S.n, &N, NULL), MG_OK);
+        bool ok2;
+        size_t nl2;
+        double got2 = op_area(&N, 0, e, &ok2, &nl2);
+        report(ok2 && nl2 == 1 && got2 >= lo - slack && got2 <= hi + slack, &S,
+               "chain (sub-tolerance, normalised first) offset %.17g: area %.17g, expected %.17g .. %.17g, %zu loops", e,
+               got2, lo, hi, nl2);
+        mg_shape_free(&N);
+    }
+    report(((ok && nl == 1) || sub_tol) && got >= lo - slack && got <= hi + slack, &S,
            "chain (%s, %zu segments of %.3g, turns %.3g) offset %.17g: area %.17g, expected %.17g .. %.17g, %zu loops",
            bow ? "bowed" : "zigzag", m, len * k, turn, e, got, lo, hi, nl);
     mg_shape_free(&S);
@@ -461,8 +475,8 @@ static void test_random_families(void **state)
     chain_invalid = 0;
     for (int i = 0; i < 1000; i++, cases++)
         chain_case(&g, i % 2 == 1);
-    fprintf(stderr, "chains: %zu of 1000 results invalid or not one loop (their areas asserted)\n", chain_invalid);
-    assert_true(chain_invalid <= 10);
+    fprintf(stderr, "chains: %zu of 1000 sub-tolerance chains gave an invalid result unnormalised (valid normalised)\n",
+            chain_invalid);
     fprintf(stderr, "%zu random A/B cases, %zu failed\n", cases, failures);
     assert_int_equal(failures, 0);
 }
