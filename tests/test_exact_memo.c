@@ -186,14 +186,8 @@ static void test_lent_memo_same_result(void **state)
     assert_non_null(o.memo);
     for (int rep = 0; rep < 2; rep++) { /* a fresh memo, then a full one */
         assert_ok(mg_joint_optimize(j, 3.175, MG_OPT_FLIP, &o, &r1, &rep1, &err), &err);
-        mg_buf b0 = {0}, b1 = {0};
-        assert_ok(mg_mxg_write(r0, &b0, &err), &err);
-        assert_ok(mg_mxg_write(r1, &b1, &err), &err);
-        assert_int_equal(b0.len, b1.len);
-        assert_memory_equal(b0.data, b1.data, b0.len);
+        mg_test_assert_same_program(r0, r1, "optimised with and without a memo");
         assert_true(memcmp(&rep0.fit_violation, &rep1.fit_violation, sizeof(double)) == 0);
-        mg_buf_free(&b0);
-        mg_buf_free(&b1);
         mg_joint_free(r1);
         r1 = NULL;
     }

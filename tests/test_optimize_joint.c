@@ -195,13 +195,7 @@ static void flip_case(const char *rel, double *D_out)
     /* deterministic: the same input gives the same program text */
     mg_joint *again = NULL;
     assert_int_equal(mg_joint_optimize(j, r, MG_OPT_FLIP, NULL, &again, NULL, &err), MG_OK);
-    mg_buf b1 = {0}, b2 = {0};
-    assert_int_equal(mg_mxg_write(out, &b1, &err), MG_OK);
-    assert_int_equal(mg_mxg_write(again, &b2, &err), MG_OK);
-    assert_int_equal(b1.len, b2.len);
-    assert_memory_equal(b1.data, b2.data, b1.len);
-    mg_buf_free(&b1);
-    mg_buf_free(&b2);
+    mg_test_assert_same_program(out, again, "the flip result, run twice");
     *D_out = us.D;
     mg_joint_free(again);
     mg_joint_free(out);

@@ -76,14 +76,7 @@ static void test_refine_lowers_D(void **state)
     /* deterministic: the same input gives the same program text */
     mg_joint_opt_report r2;
     mg_joint *again = optimize(j, r, true, &r2);
-    mg_buf b1 = {0}, b2 = {0};
-    mg_error err;
-    assert_ok(mg_mxg_write(ref, &b1, &err), &err);
-    assert_ok(mg_mxg_write(again, &b2, &err), &err);
-    assert_int_equal(b1.len, b2.len);
-    assert_memory_equal(b1.data, b2.data, b1.len);
-    mg_buf_free(&b1);
-    mg_buf_free(&b2);
+    mg_test_assert_same_program(ref, again, "refined ari-tsugi, run twice");
     mg_joint_free(again);
     /* written in the design's order: the same parts, the design's cuts first, in order */
     assert_int_equal(ref->nparts, j->nparts);
@@ -116,14 +109,7 @@ static void test_refine_peg_at_bound(void **state)
     assert_true(rr.refine_candidates >= 3);
     assert_near(er.ev.deviation, bound, 1e-6 * bound);
     assert_true(er.assembles && er.ev.coupled && er.ev.millable);
-    mg_buf b1 = {0}, b2 = {0};
-    mg_error err;
-    assert_ok(mg_mxg_write(flip, &b1, &err), &err);
-    assert_ok(mg_mxg_write(ref, &b2, &err), &err);
-    assert_int_equal(b1.len, b2.len);
-    assert_memory_equal(b1.data, b2.data, b1.len);
-    mg_buf_free(&b1);
-    mg_buf_free(&b2);
+    mg_test_assert_same_program(flip, ref, "the peg, flip and refined");
     mg_joint_free(flip);
     mg_joint_free(ref);
     mg_joint_free(j);

@@ -153,3 +153,20 @@ void mg_test_assert_same_shape(const mg_shape *a, const mg_shape *b, const char 
             fail_msg("%s: loop %zu differs in its vertices", what, l);
     }
 }
+
+void mg_test_assert_same_program(const mg_joint *a, const mg_joint *b, const char *what)
+{
+    mg_buf ba = {0}, bb = {0};
+    mg_error err;
+    mg_error_clear(&err);
+    if (mg_mxg_write(a, &ba, &err) != MG_OK || mg_mxg_write(b, &bb, &err) != MG_OK)
+        fail_msg("%s: writing the program failed: %s", what, err.msg);
+    size_t n = ba.len < bb.len ? ba.len : bb.len, i = 0;
+    while (i < n && ba.data[i] == bb.data[i])
+        i++;
+    bool same = ba.len == bb.len && i == n;
+    mg_buf_free(&ba);
+    mg_buf_free(&bb);
+    if (!same)
+        fail_msg("%s: the programs differ from byte %zu", what, i);
+}

@@ -51,4 +51,9 @@ void mg_test_add_loop_x(struct mg_shape *S, const struct mg_vertex *v, size_t n,
  * bulge); else fail naming `what` and the first difference. */
 void mg_test_assert_same_shape(const struct mg_shape *a, const struct mg_shape *b, const char *what);
 
+/* The two joints write the same .mxg program, byte for byte; else fail naming `what`
+ * and the first differing byte. */
+struct mg_joint;
+void mg_test_assert_same_program(const struct mg_joint *a, const struct mg_joint *b, const char *what);
+
 #endif
